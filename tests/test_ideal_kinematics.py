@@ -182,3 +182,51 @@ def test_body_states_scale_with_speed(demo, long_train):
     # O(dt^2) truncation ~1e-7 m/s; second difference amplifies rounding 1e-12/dt^2 = 1e-4
     np.testing.assert_allclose(st.com_velocity, vel, atol=1e-6)
     np.testing.assert_allclose(st.com_acceleration, acc, atol=2e-3)
+
+
+_ARRAYS = ("s_c", "d_s_c", "dd_s_c", "s_star", "kingpin_angles", "body_position",
+           "d_body_position", "dd_body_position", "body_rotation", "body_omega",
+           "d_body_omega", "body_com", "d_body_com", "dd_body_com", "residual")
+
+
+def test_continuation_agrees_with_cold_starts(demo, long_train):
+    """Dense stations continue from their neighbour's solution; stations further
+    apart than CONTINUATION_STEP start each car from the car ahead. Both must
+    find the same configuration (the loop, s 560-640 m, and its approach)."""
+    from coaster_exudyn.ideal.kinematics import CONTINUATION_STEP
+
+    dense = np.arange(540.0, 660.0, 0.01)
+    sparse = dense[::1300]                           # 13 m apart: cold starts only
+    assert np.diff(sparse).min() > CONTINUATION_STEP
+    kd = solve_kinematics(demo, long_train, dense)
+    ks = solve_kinematics(demo, long_train, sparse)
+    # both solve |Phi| < 1e-12 (1e-10 accepted); the configuration is then
+    # fixed to about 1e-11 m / rad (condition of the car equations ~10)
+    assert np.abs(kd.body_position[::1300] - ks.body_position).max() < 1e-9
+    assert np.abs(kd.body_rotation[::1300] - ks.body_rotation).max() < 1e-9
+    assert np.abs(kd.d_body_com[::1300] - ks.d_body_com).max() < 1e-8
+    # shuffled stations: nearly all cold starts, same answer
+    order = np.random.default_rng(3).permutation(len(dense))[:2000]
+    kr = solve_kinematics(demo, long_train, dense[order])
+    assert np.abs(kr.body_position - kd.body_position[order]).max() < 1e-9
+    assert np.abs(kr.dd_body_com - kd.dd_body_com[order]).max() < 1e-7
+
+
+def test_result_does_not_depend_on_thread_count(demo, long_train):
+    """Stations are solved in fixed chunks; one thread or several, the bits agree."""
+    numba = pytest.importorskip("numba")
+    from coaster_exudyn.ideal.kinematics import SERIAL_BELOW
+
+    if numba.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip("one numba thread only")
+    s = np.linspace(0.0, demo.length, SERIAL_BELOW + 1000, endpoint=False)
+    before = numba.get_num_threads()
+    try:
+        numba.set_num_threads(2)
+        k2 = solve_kinematics(demo, long_train, s)
+        numba.set_num_threads(1)
+        k1 = solve_kinematics(demo, long_train, s)
+    finally:
+        numba.set_num_threads(before)
+    for name in _ARRAYS:
+        assert np.array_equal(getattr(k1, name), getattr(k2, name)), name

@@ -2,17 +2,18 @@
 
 The small dense algebra per station: Newton steps on the four car
 equations, the implicit-function-theorem derivatives, the bogie yaw/pitch
-solution and its derivatives; and :func:`car_newton`, the whole car Newton
-over all stations with the track evaluated by the compiled evaluators of
-:mod:`coaster_exudyn.tracks._compiled` (same math as ``Track``, to the bit).
-See :mod:`coaster_exudyn.ideal.kinematics` for the equations.
+solution and its derivatives; and :func:`solve_stations`, the whole train
+at a range of stations with the track evaluated by the compiled evaluators
+of :mod:`coaster_exudyn.tracks._compiled` (same math as ``Track``), and
+:func:`solve_train`, the same over chunks on numba's threads. See
+:mod:`coaster_exudyn.ideal.kinematics` for the equations.
 """
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
-from ..tracks._compiled import cubic, eval_stations, frame_at, locate, quintic
+from ..tracks._compiled import cubic, frame_at, locate, quintic
 
 
 @njit(cache=True, inline="always")
@@ -23,8 +24,9 @@ def _cross(a, b, out):
 
 
 @njit(cache=True, inline="always")
-def _solve4(A, b, x):
-    """Gaussian elimination with partial pivoting, A (4, 4) and b (4,) overwritten."""
+def _lu4(A, piv):
+    """LU factorization with partial pivoting of A (4, 4) in place (unit lower
+    factor below the diagonal); row swaps in piv (4,) int. False if singular."""
     n = 4
     for k in range(n):
         p = k
@@ -33,6 +35,7 @@ def _solve4(A, b, x):
             if abs(A[i, k]) > big:
                 big = abs(A[i, k])
                 p = i
+        piv[k] = p
         if big == 0.0:
             return False
         if p != k:
@@ -40,30 +43,69 @@ def _solve4(A, b, x):
                 tmp = A[k, j]
                 A[k, j] = A[p, j]
                 A[p, j] = tmp
+        for i in range(k + 1, n):
+            f = A[i, k] / A[k, k]
+            A[i, k] = f
+            for j in range(k + 1, n):
+                A[i, j] -= f * A[k, j]
+    return True
+
+
+@njit(cache=True, inline="always")
+def _lu_solve4(A, piv, b, x):
+    """x = A^-1 b from the factors of :func:`_lu4`; b (4,) overwritten."""
+    n = 4
+    for k in range(n):                # P b (the swaps also moved the stored multipliers)
+        p = piv[k]
+        if p != k:
             tmp = b[k]
             b[k] = b[p]
             b[p] = tmp
+    for k in range(n):                # L y = P b
         for i in range(k + 1, n):
-            f = A[i, k] / A[k, k]
-            for j in range(k, n):
-                A[i, j] -= f * A[k, j]
-            b[i] -= f * b[k]
+            b[i] -= A[i, k] * b[k]
     for i in range(n - 1, -1, -1):
         acc = b[i]
         for j in range(i + 1, n):
             acc -= A[i, j] * x[j]
         x[i] = acc / A[i, i]
+
+
+@njit(cache=True, inline="always")
+def _solve4(A, b, x, piv):
+    """x = A^-1 b by Gaussian elimination with partial pivoting; A (4, 4) and
+    b (4,) overwritten, piv (4,) int scratch. False if A is singular."""
+    if not _lu4(A, piv):
+        return False
+    _lu_solve4(A, piv, b, x)
     return True
 
 
 @njit(cache=True, inline="always")
-def _newton_step(n, r, F, w, R, H, h, s, lo, hi, A, rhs, dx):
+def _rodrigues(p0, p1, p2):
+    """expm([p]x) (Rodrigues' formula), row-major entries e00, e01, ... e22."""
+    th2 = p0 * p0 + p1 * p1 + p2 * p2
+    if th2 < 1e-8:
+        a = 1.0 - th2 / 6.0
+        b = 0.5 - th2 / 24.0
+    else:
+        th = np.sqrt(th2)
+        a = np.sin(th) / th
+        b = (1.0 - np.cos(th)) / th2
+    # K^2 = p p^T - th2 I
+    return (1.0 + b * (p0 * p0 - th2), -a * p2 + b * p0 * p1, a * p1 + b * p0 * p2,
+            a * p2 + b * p0 * p1, 1.0 + b * (p1 * p1 - th2), -a * p0 + b * p1 * p2,
+            -a * p1 + b * p0 * p2, a * p0 + b * p1 * p2, 1.0 + b * (p2 * p2 - th2))
+
+
+@njit(cache=True, inline="always")
+def _newton_step(n, r, F, w, R, H, h, s, lo, hi, A, rhs, dx, piv):
     """One Newton step on the car equations at station n (in place).
 
     r (N,3), F (N,3,3), w (N,3): track at s; R (N,3,3) car rotations, updated
     as R expm([dphi]x); H (N,3) hitch points ahead; h (3,) front hitch in car
-    axes; s (N,) stations, clipped to [lo, hi]; A (4,4), rhs (4,), dx (4,)
-    scratch. Returns False on a singular Jacobian (station left unchanged).
+    axes; s (N,) stations, clipped to [lo, hi]; A (4,4), rhs (4,), dx (4,),
+    piv (4,) int scratch. Returns False on a singular Jacobian (station left unchanged).
     """
     for i in range(3):
         rhs[i] = -(r[n, i] + R[n, i, 0] * h[0] + R[n, i, 1] * h[1] + R[n, i, 2] * h[2]
@@ -86,29 +128,11 @@ def _newton_step(n, r, F, w, R, H, h, s, lo, hi, A, rhs, dx):
     A[3, 1] = -u1
     A[3, 2] = u0
     A[3, 3] = 0.0
-    if not _solve4(A, rhs, dx):
+    if not _solve4(A, rhs, dx, piv):
         return False
     s[n] = min(max(s[n] + dx[0], lo), hi)
-    # Rodrigues: E = expm([dphi]x), R <- R E
-    p0, p1, p2 = dx[1], dx[2], dx[3]
-    th2 = p0 * p0 + p1 * p1 + p2 * p2
-    if th2 < 1e-8:
-        a = 1.0 - th2 / 6.0
-        b = 0.5 - th2 / 24.0
-    else:
-        th = np.sqrt(th2)
-        a = np.sin(th) / th
-        b = (1.0 - np.cos(th)) / th2
-    # K^2 = phi phi^T - th2 I
-    e00 = 1.0 + b * (p0 * p0 - th2)
-    e11 = 1.0 + b * (p1 * p1 - th2)
-    e22 = 1.0 + b * (p2 * p2 - th2)
-    e01 = -a * p2 + b * p0 * p1
-    e10 = a * p2 + b * p0 * p1
-    e02 = a * p1 + b * p0 * p2
-    e20 = -a * p1 + b * p0 * p2
-    e12 = -a * p0 + b * p1 * p2
-    e21 = a * p0 + b * p1 * p2
+    # R <- R expm([dphi]x)
+    e00, e01, e02, e10, e11, e12, e20, e21, e22 = _rodrigues(dx[1], dx[2], dx[3])
     for i in range(3):
         q0, q1, q2 = R[n, i, 0], R[n, i, 1], R[n, i, 2]
         R[n, i, 0] = q0 * e00 + q1 * e10 + q2 * e20
@@ -129,15 +153,6 @@ def _car_residual(n, r, F, R, H, h, s):
         e = max(e, abs(v))
     v = F[n, 0, 1] * R[n, 0, 2] + F[n, 1, 1] * R[n, 1, 2] + F[n, 2, 1] * R[n, 2, 2]
     return max(e, abs(v))
-
-
-@njit(cache=True)
-def compose(A, B, out):
-    """out[n] = A[n] @ B[n] for (N, 3, 3) arrays."""
-    for n in range(A.shape[0]):
-        for i in range(3):
-            for j in range(3):
-                out[n, i, j] = A[n, i, 0] * B[n, 0, j] + A[n, i, 1] * B[n, 1, j] + A[n, i, 2] * B[n, 2, j]
 
 
 @njit(cache=True, inline="always")
@@ -164,20 +179,8 @@ def _point_at(p, dp, ddp, R, om, al, local, x, wx, c1, c2, out_p, out_dp, out_dd
     out_ddp[2] = ddp[2] + (a0 * x1 - a1 * x0) + (o0 * w1 - o1 * w0)
 
 
-@njit(cache=True)
-def point_kinematics(p, dp, ddp, R, om, al, local, out_p, out_dp, out_ddp):
-    """A body-fixed point ``local`` and its first two s-derivatives at all stations."""
-    x = np.empty(3)
-    wx = np.empty(3)
-    c1 = np.empty(3)
-    c2 = np.empty(3)
-    for n in range(p.shape[0]):
-        _point_at(p[n], dp[n], ddp[n], R[n], om[n], al[n], local, x, wx, c1, c2,
-                  out_p[n], out_dp[n], out_ddp[n])
-
-
 @njit(cache=True, inline="always")
-def _car_derivatives(r1, r2, F, w, w1, Rc, h, dH, ddH, om, al, A, A0, rhs, x,
+def _car_derivatives(r1, r2, F, w, w1, Rc, h, dH, ddH, om, al, A, piv, rhs, x,
                      hw, b, nc, b_s, b_ss, ey, we, wwe, w1e, t1, t2, t3, omv):
     """Implicit-function-theorem derivatives of (s_c, R_c) with respect to s_z at
     one station.
@@ -186,7 +189,7 @@ def _car_derivatives(r1, r2, F, w, w1, Rc, h, dH, ddH, om, al, A, A0, rhs, x,
     A = [[t, -[R h]x], [b_s.n_c, (n_c x b)^T]]; writes omega into om, alpha into
     al and returns (ok, s', s''), ok False if A is singular. r1, r2, w, w1 (3,):
     track at s_c; F (3, 3) frame there; Rc (3, 3) car rotation; dH, ddH (3,)
-    hitch ahead; A, A0 (4, 4), rhs, x (4,) and the rest (3,) scratch (passed in:
+    hitch ahead; A (4, 4), piv (4,) int, rhs, x (4,) and the rest (3,) scratch (passed in:
     views or allocations per station would dominate the arithmetic).
     """
     ey[0], ey[1], ey[2] = 0.0, 1.0, 0.0
@@ -202,22 +205,20 @@ def _car_derivatives(r1, r2, F, w, w1, Rc, h, dH, ddH, om, al, A, A0, rhs, x,
         b_ss[i] = (F[i, 0] * (wwe[0] + w1e[0]) + F[i, 1] * (wwe[1] + w1e[1])
                    + F[i, 2] * (wwe[2] + w1e[2]))
     for i in range(3):
-        A0[i, 0] = r1[i]
+        A[i, 0] = r1[i]
     # -[hw]x
-    A0[0, 1], A0[0, 2], A0[0, 3] = 0.0, hw[2], -hw[1]
-    A0[1, 1], A0[1, 2], A0[1, 3] = -hw[2], 0.0, hw[0]
-    A0[2, 1], A0[2, 2], A0[2, 3] = hw[1], -hw[0], 0.0
-    A0[3, 0] = b_s[0] * nc[0] + b_s[1] * nc[1] + b_s[2] * nc[2]
+    A[0, 1], A[0, 2], A[0, 3] = 0.0, hw[2], -hw[1]
+    A[1, 1], A[1, 2], A[1, 3] = -hw[2], 0.0, hw[0]
+    A[2, 1], A[2, 2], A[2, 3] = hw[1], -hw[0], 0.0
+    A[3, 0] = b_s[0] * nc[0] + b_s[1] * nc[1] + b_s[2] * nc[2]
     _cross(nc, b, t1)
-    A0[3, 1], A0[3, 2], A0[3, 3] = t1[0], t1[1], t1[2]
-    for i in range(4):
-        for j in range(4):
-            A[i, j] = A0[i, j]
+    A[3, 1], A[3, 2], A[3, 3] = t1[0], t1[1], t1[2]
+    if not _lu4(A, piv):                  # one factorization for both right-hand sides
+        return False, 0.0, 0.0
     for i in range(3):
         rhs[i] = dH[i]
     rhs[3] = 0.0
-    if not _solve4(A, rhs, x):
-        return False, 0.0, 0.0
+    _lu_solve4(A, piv, rhs, x)
     d = x[0]
     for i in range(3):
         omv[i] = x[1 + i]
@@ -232,11 +233,7 @@ def _car_derivatives(r1, r2, F, w, w1, Rc, h, dH, ddH, om, al, A, A0, rhs, x,
     rhs[3] = (-(b_ss[0] * nc[0] + b_ss[1] * nc[1] + b_ss[2] * nc[2]) * d * d
               - 2.0 * d * (b_s[0] * t1[0] + b_s[1] * t1[1] + b_s[2] * t1[2])
               - (b[0] * t3[0] + b[1] * t3[1] + b[2] * t3[2]))
-    for i in range(4):
-        for j in range(4):
-            A[i, j] = A0[i, j]
-    if not _solve4(A, rhs, x):
-        return False, d, 0.0
+    _lu_solve4(A, piv, rhs, x)
     for i in range(3):
         al[i] = x[1 + i]
     return True, d, x[0]
@@ -271,12 +268,17 @@ def _bogie_kinematics(d1, d2, r1, r2, r3, Rc, om, al, k, Fs, ts1, ts2, out_ang,
     d0 = Rc[0, 0] * Fs[0, 0] + Rc[1, 0] * Fs[1, 0] + Rc[2, 0] * Fs[2, 0]
     dy = Rc[0, 1] * Fs[0, 0] + Rc[1, 1] * Fs[1, 0] + Rc[2, 1] * Fs[2, 0]
     dz = Rc[0, 2] * Fs[0, 0] + Rc[1, 2] * Fs[1, 0] + Rc[2, 2] * Fs[2, 0]
-    psi = np.arctan2(dy, d0)
-    theta = -np.arcsin(min(max(dz, -1.0), 1.0))
-    out_ang[0] = psi
-    out_ang[1] = theta
-    cp, sp = np.cos(psi), np.sin(psi)
-    ct, st = np.cos(theta), np.sin(theta)
+    # psi = atan2(d_y, d_x), theta = -atan2(d_z, rho): their sines and cosines
+    # follow from d itself (|d| = 1 to rounding), without trigonometry
+    rho = np.sqrt(d0 * d0 + dy * dy)
+    nd = np.sqrt(rho * rho + dz * dz)
+    if rho > 0.0:
+        cp, sp = d0 / rho, dy / rho
+    else:                                  # bogie axis along z_c: yaw undefined, take 0
+        cp, sp = 1.0, 0.0
+    ct, st = rho / nd, -dz / nd
+    out_ang[0] = np.arctan2(dy, d0)
+    out_ang[1] = -np.arctan2(dz, rho)
     for i in range(3):
         # columns of R_c Rz(psi) Ry(theta)
         x_i = Rc[i, 0] * cp * ct + Rc[i, 1] * sp * ct - Rc[i, 2] * st
@@ -332,45 +334,88 @@ def _bogie_kinematics(d1, d2, r1, r2, r3, Rc, om, al, k, Fs, ts1, ts2, out_ang,
     return res
 
 
-BAD_STATION, BAD_HEADING, SINGULAR, BAD_BOGIE_STATION, BAD_KINGPIN = 0, 1, 2, 3, 5
-"""Indices into the ``flags`` of :func:`car_pass` (bogie entries: + side)."""
+# ------------------------------------------------------------- whole train
+ST_BAD_STATION = 1
+"""Status bit: station outside the open track or not finite (column 0: s_z,
+car columns: s_c); the track was evaluated clamped."""
+ST_START = 2
+"""Status bit: the car's start station lies behind the start of an open track."""
+ST_NEWTON = 4
+"""Status bit: the car Newton did not reach ``accept_tol``."""
+ST_HEADING = 8
+"""Status bit: car axis and centerline tangent too far apart, or s_c not behind the body ahead."""
+ST_SINGULAR = 16
+"""Status bit: singular derivative matrix."""
+ST_BOGIE_STATION = 32
+"""Status bit (left; << 1 right): corrected bogie station outside the open track."""
+ST_KINGPIN = 128
+"""Status bit (left; << 1 right): bogie yaw or pitch beyond ``max_kingpin``."""
+
+GEO_ROWS = 13
+"""Rows of the ``geo`` array of :func:`solve_stations` (all in body axes [m]):
+0, 1 front-axle kingpins (left, right); 2 front-axle rear hitch; 3, 4, 5
+centres of mass of front axle, its left and right bogie; 6 car front hitch;
+7, 8 car kingpins; 9, 10, 11 centres of mass of car, left and right bogie;
+12 car rear hitch."""
 
 
 @njit(cache=True)
-def car_pass(ct, c, s, s_ahead, err, F, H, dH, ddH, h, kingpins, com, hitch_next,
-             cos_max_car, max_kingpin, P, dP, ddP, Rb, Om, dOm, C, dC, ddC,
-             s_c, d_s_c, dd_s_c, s_star, angles, residual, H_next, dH_next, ddH_next,
-             R_rel, chord, heading, flags):
-    """Everything of car c after its Newton, one station at a time in one pass.
+def solve_stations(n0, n1, ct, s_z, geo, spacing, max_step, lo, hi, check_start, tol,
+                   accept_tol, max_iter, cos_max_car, max_kingpin, P, dP, ddP, Rb, Om, dOm, C, dC, ddC,
+                   s_c, d_s_c, dd_s_c, s_star, angles, residual, newton_err, heading,
+                   s_start, status):
+    """The whole train at stations n0 <= n < n1, one station at a time.
 
-    Per station: the track at s_c; the heading check; the implicit-function-
-    theorem derivatives; the car centre derivatives; both bogies (corrected
-    station, track there, kingpin point, yaw-pitch rotation and its
-    derivatives); the centres of mass of the car and its bogies; the rear
-    hitch of the car and its derivatives for the car behind (H_next ...); and,
-    for c >= 2, the warm start of the car behind: chord = s_c - s_ahead and
-    R_rel = F^T R_c. Results go straight into the body-major outputs (P ...
-    (nb, N, ...), body index 3 c + j) and the station-major ones (s_c ...
-    column c - 1); residual is raised to the car and bogie residuals.
+    Per station: the front axle and its bogies (track frame at s_z); then car
+    after car: the warm start (cars 1, 2 from the straight-track ``spacing``
+    (2,) and aligned with the track; cars 3.. repeat the chord and the
+    orientation relative to the track frame of the car ahead), the Newton on
+    the four car equations (quasi-Newton: the small db/ds term of the
+    Jacobian uses the angular rate at the start) until max |Phi| < tol, or
+    below accept_tol without a fourfold decrease (the rounding floor far from
+    the origin), or max_iter steps; the implicit-function-theorem derivatives;
+    both bogies; the centres of mass; and the rear hitch for the car behind.
+    Everything of one station stays in registers and small scratch arrays;
+    outputs are written once, station-major: P ... (N, nb, 3) and Rb (N, nb,
+    3, 3) with body index 3 c + j, s_c ... (N, n_cars) column c - 1.
 
-    s, s_ahead, err (N,): station of car c, of the body ahead, Newton residual;
-    F (N, 3, 3): frame at s; H, dH, ddH (N, 3): hitch ahead; h (3,) front hitch,
-    kingpins (2, 3), com (3, 3) (car, left, right bogie) and hitch_next (3,) in
-    car axes. heading (N,) receives t(s_c).x_c. flags (7,) int64, -1 on entry,
-    receives the first failing station of each check (see ``BAD_STATION`` ...).
+    ct: CompiledTrack; geo (GEO_ROWS, 3) train geometry (see ``GEO_ROWS``);
+    lo, hi: station bounds (open track [0, L]); check_start: flag warm
+    starts below 0 (open tracks). Checks do not raise (numba): each failure
+    sets a bit in status[n, body] (``ST_*``; column 0 front axle, c car c),
+    and the cars behind a failed car are not solved at that station. newton_err,
+    heading and s_start (N, n_cars) keep what the error messages need.
     """
-    ic = 3 * c
+    nc = s_c.shape[1]
     Pc, W, hp = ct.pos_coef, ct.w_coef, ct.h_pow
     # per-station data lives in these small arrays, copied in and out by
     # element: array views of the outputs per station cost reference counting
     # that is several times the arithmetic
+    F1 = np.empty((1, 3, 3))
+    Fs = np.empty((1, 3, 3))
+    r = np.empty((1, 3))
+    wq = np.empty((1, 3))
+    Rq = np.empty((1, 3, 3))
+    Hq = np.empty((1, 3))
+    sq = np.empty(1)
+    R_rel = np.empty((3, 3))
+    Rc = np.empty((3, 3))
+    Fn = np.empty((3, 3))
+    Fs0 = np.empty((3, 3))
+    Rk = np.empty((3, 3))
+    A = np.empty((4, 4))
+    piv = np.empty(4, dtype=np.int64)
+    rhs = np.empty(4)
+    x4 = np.empty(4)
+    h = np.empty(3)
+    H = np.empty(3)
+    dH = np.empty(3)
+    ddH = np.empty(3)
     r1 = np.empty(3)
     r2 = np.empty(3)
     r3 = np.empty(3)
     w = np.empty(3)
     w1 = np.empty(3)
-    dHn = np.empty(3)
-    ddHn = np.empty(3)
     om = np.empty(3)
     al = np.empty(3)
     p = np.empty(3)
@@ -382,189 +427,260 @@ def car_pass(ct, c, s, s_ahead, err, F, H, dH, ddH, h, kingpins, com, hitch_next
     wx = np.empty(3)
     c1 = np.empty(3)
     c2 = np.empty(3)
-    k = np.empty(3)
     loc = np.empty(3)
     op = np.empty(3)
     odp = np.empty(3)
     oddp = np.empty(3)
     omb = np.empty(3)
     alb = np.empty(3)
+    q = np.empty(3)
+    dq = np.empty(3)
+    ddq = np.empty(3)
+    ang = np.empty(2)
     s0, s1, s2, s3, s4, s5, s6, s7 = (np.empty(3), np.empty(3), np.empty(3), np.empty(3),
                                       np.empty(3), np.empty(3), np.empty(3), np.empty(3))
-    s8, s9, s10, s11, s12, s13, s14, s15 = (np.empty(3), np.empty(3), np.empty(3),
-                                            np.empty(3), np.empty(3), np.empty(3),
-                                            np.empty(3), np.empty(3))
-    ang = np.empty(2)
-    R = np.empty((3, 3))
-    Fn = np.empty((3, 3))
-    Rk = np.empty((3, 3))
-    A = np.empty((4, 4))
-    A0 = np.empty((4, 4))
-    rhs = np.empty(4)
-    x4 = np.empty(4)
-    Fs = np.empty((1, 3, 3))
-    Fs0 = np.empty((3, 3))
-    for n in range(s.shape[0]):
-        sn = s[n]
-        i, xl, ok = locate(ct, sn)
-        if not ok and flags[0] < 0:
-            flags[0] = n
-        r1[0], r1[1], r1[2] = quintic(Pc, i, xl, 1, hp)
-        r2[0], r2[1], r2[2] = quintic(Pc, i, xl, 2, hp)
-        r3[0], r3[1], r3[2] = quintic(Pc, i, xl, 3, hp)
+    s8, s9, s10, s11, s12 = (np.empty(3), np.empty(3), np.empty(3), np.empty(3),
+                             np.empty(3))
+    for a in range(3):
+        h[a] = geo[6, a]
+    solved_prev = 0                       # cars solved at station n - 1
+    for n in range(n0, n1):
+        residual[n] = 0.0
+        solved = 0
+        # cars start from their solution at the previous station when it is close
+        step = s_z[n] - s_z[n - 1] if n > n0 else np.inf
+        if not abs(step) <= max_step:
+            solved_prev = 0
+        # ---------------- front axle: the track frame at s_z, bogies rigid
+        i, xl, ok = locate(ct, s_z[n])
+        if not ok:
+            status[n, 0] |= ST_BAD_STATION
+        p[0], p[1], p[2] = quintic(Pc, i, xl, 0, hp)
+        dp[0], dp[1], dp[2] = quintic(Pc, i, xl, 1, hp)
+        ddp[0], ddp[1], ddp[2] = quintic(Pc, i, xl, 2, hp)
+        frame_at(ct, i, xl, F1, 0)
         w[0], w[1], w[2] = cubic(W, i, xl, 0, hp)
         w1[0], w1[1], w1[2] = cubic(W, i, xl, 1, hp)
         for a in range(3):
             for b in range(3):
-                R[a, b] = Rb[ic, n, a, b]
-                Fn[a, b] = F[n, a, b]
-            dHn[a] = dH[n, a]
-            ddHn[a] = ddH[n, a]
-            p[a] = P[ic, n, a]
-        hd = R[0, 0] * r1[0] + R[1, 0] * r1[1] + R[2, 0] * r1[2]
-        heading[n] = hd
-        if not (hd > cos_max_car and sn < s_ahead[n]) and flags[1] < 0:
-            flags[1] = n
-        residual[n] = max(residual[n], err[n])
-        if c >= 2:
-            chord[n] = sn - s_ahead[n]
-            for a in range(3):
-                for b in range(3):
-                    R_rel[n, a, b] = Fn[0, a] * R[0, b] + Fn[1, a] * R[1, b] + Fn[2, a] * R[2, b]
-        # derivatives by the implicit function theorem
-        ok, d, dd = _car_derivatives(r1, r2, Fn, w, w1, R, h, dHn, ddHn, om, al,
-                                     A, A0, rhs, x4, s0, s1, s2, s3, s4, s5, s6, s7, s8,
-                                     s9, s10, s11, s12)
-        if not ok:
-            if flags[2] < 0:
-                flags[2] = n
-            continue
-        s_c[n, c - 1], d_s_c[n, c - 1], dd_s_c[n, c - 1] = sn, d, dd
+                Fn[a, b] = F1[0, a, b]
         for a in range(3):
-            dp[a] = r1[a] * d
-            ddp[a] = r2[a] * (d * d) + r1[a] * dd
-            dP[ic, n, a] = dp[a]
-            ddP[ic, n, a] = ddp[a]
-            Om[ic, n, a] = om[a]
-            dOm[ic, n, a] = al[a]
-        # bogies
+            om[a] = Fn[a, 0] * w[0] + Fn[a, 1] * w[1] + Fn[a, 2] * w[2]
+            al[a] = Fn[a, 0] * w1[0] + Fn[a, 1] * w1[1] + Fn[a, 2] * w1[2]
+        for k in range(3):
+            for a in range(3):
+                Om[n, k, a] = om[a]
+                dOm[n, k, a] = al[a]
+                for b in range(3):
+                    Rb[n, k, a, b] = Fn[a, b]
+        for a in range(3):
+            P[n, 0, a] = p[a]
+            dP[n, 0, a] = dp[a]
+            ddP[n, 0, a] = ddp[a]
         for si in range(2):
-            kb = ic + 1 + si
             for a in range(3):
-                k[a] = kingpins[si, a]
-            acc = 0.0
+                loc[a] = geo[si, a]
+            _point_at(p, dp, ddp, Fn, om, al, loc, x, wx, c1, c2, op, odp, oddp)
             for a in range(3):
-                acc += r1[a] * (R[a, 0] * k[0] + R[a, 1] * k[1] + R[a, 2] * k[2])
-            ss = sn + acc
-            s_star[n, c - 1, si] = ss
-            j, xs, ok = locate(ct, ss)
-            if not ok and flags[3 + si] < 0:
-                flags[3 + si] = n
-            ts1[0], ts1[1], ts1[2] = quintic(Pc, j, xs, 2, hp)
-            ts2[0], ts2[1], ts2[2] = quintic(Pc, j, xs, 3, hp)
-            frame_at(ct, j, xs, Fs, 0)
+                P[n, 1 + si, a] = op[a]
+                dP[n, 1 + si, a] = odp[a]
+                ddP[n, 1 + si, a] = oddp[a]
+                loc[a] = geo[4 + si, a]
+            _point_at(op, odp, oddp, Fn, om, al, loc, x, wx, c1, c2, q, dq, ddq)
             for a in range(3):
+                C[n, 1 + si, a] = q[a]
+                dC[n, 1 + si, a] = dq[a]
+                ddC[n, 1 + si, a] = ddq[a]
+        for a in range(3):
+            loc[a] = geo[3, a]
+        _point_at(p, dp, ddp, Fn, om, al, loc, x, wx, c1, c2, q, dq, ddq)
+        for a in range(3):
+            C[n, 0, a] = q[a]
+            dC[n, 0, a] = dq[a]
+            ddC[n, 0, a] = ddq[a]
+            loc[a] = geo[2, a]
+        _point_at(p, dp, ddp, Fn, om, al, loc, x, wx, c1, c2, H, dH, ddH)
+        s_ahead = s_z[n]
+        chord = 0.0
+        # ---------------- cars
+        for c in range(1, nc + 1):
+            ic = 3 * c
+            st = 0
+            prev = c <= solved_prev
+            if prev:                      # continuation from the previous station
+                sn = s_c[n - 1, c - 1] + step * (d_s_c[n - 1, c - 1]
+                                                 + 0.5 * step * dd_s_c[n - 1, c - 1])
+            elif c >= 3:
+                sn = s_ahead + chord
+            else:
+                sn = s_ahead - spacing[c - 1]
+            s_start[n, c - 1] = sn
+            if check_start and sn < 0.0:
+                st |= ST_START
+            sq[0] = min(max(sn, lo), hi)
+            # Newton on the car equations
+            i, xl, ok = locate(ct, sq[0])
+            r[0, 0], r[0, 1], r[0, 2] = quintic(Pc, i, xl, 0, hp)
+            frame_at(ct, i, xl, F1, 0)
+            i0, x0 = i, xl
+            for a in range(3):
+                Hq[0, a] = H[a]
+            if prev:                      # R(s_z + step) = expm([phi]x) R(s_z), phi by Taylor
+                e00, e01, e02, e10, e11, e12, e20, e21, e22 = _rodrigues(
+                    step * (Om[n - 1, ic, 0] + 0.5 * step * dOm[n - 1, ic, 0]),
+                    step * (Om[n - 1, ic, 1] + 0.5 * step * dOm[n - 1, ic, 1]),
+                    step * (Om[n - 1, ic, 2] + 0.5 * step * dOm[n - 1, ic, 2]))
                 for b in range(3):
-                    Fs0[a, b] = Fs[0, a, b]
-            _point_at(p, dp, ddp, R, om, al, k, x, wx, c1, c2, op, odp, oddp)
-            res = _bogie_kinematics(d, dd, r1, r2, r3, R, om, al, k, Fs0, ts1, ts2,
-                                    ang, Rk, omb, alb, s0, s1, s2, s3, s4, s5, s6, s7,
-                                    s8, s9, s10, s11)
-            angles[n, c - 1, si, 0] = ang[0]
-            angles[n, c - 1, si, 1] = ang[1]
-            if not (abs(ang[0]) < max_kingpin and abs(ang[1]) < max_kingpin) \
-                    and flags[5 + si] < 0:
-                flags[5 + si] = n
-            residual[n] = max(residual[n], res)
+                    q0, q1, q2 = Rb[n - 1, ic, 0, b], Rb[n - 1, ic, 1, b], Rb[n - 1, ic, 2, b]
+                    Rq[0, 0, b] = e00 * q0 + e01 * q1 + e02 * q2
+                    Rq[0, 1, b] = e10 * q0 + e11 * q1 + e12 * q2
+                    Rq[0, 2, b] = e20 * q0 + e21 * q1 + e22 * q2
+            elif c >= 3:                  # the car ahead's orientation to the track
+                for a in range(3):
+                    for b in range(3):
+                        Rq[0, a, b] = (F1[0, a, 0] * R_rel[0, b] + F1[0, a, 1] * R_rel[1, b]
+                                       + F1[0, a, 2] * R_rel[2, b])
+            else:                         # aligned with the track
+                for a in range(3):
+                    for b in range(3):
+                        Rq[0, a, b] = F1[0, a, b]
+            err = _car_residual(0, r, F1, Rq, Hq, h, sq)
+            previous = np.inf
+            for it in range(max_iter):
+                if not err >= tol:        # converged (or nan: flagged below)
+                    break
+                if err < accept_tol and err > 0.25 * previous:
+                    break                 # rounding floor (coordinates far from the origin)
+                previous = err
+                if it == 0:               # angular rate at the start, for the Jacobian
+                    wq[0, 0], wq[0, 1], wq[0, 2] = cubic(W, i0, x0, 0, hp)
+                if not _newton_step(0, r, F1, wq, Rq, Hq, h, sq, lo, hi, A, rhs, x4, piv):
+                    err = np.inf
+                    break
+                i, xl, ok = locate(ct, sq[0])
+                r[0, 0], r[0, 1], r[0, 2] = quintic(Pc, i, xl, 0, hp)
+                frame_at(ct, i, xl, F1, 0)
+                err = _car_residual(0, r, F1, Rq, Hq, h, sq)
+            sn = sq[0]
+            s_c[n, c - 1] = sn
+            newton_err[n, c - 1] = err
+            if not err <= accept_tol:
+                status[n, c] |= st | ST_NEWTON
+                break
+            if not ok:
+                st |= ST_BAD_STATION
+            # ------------ the car at its solution
+            r1[0], r1[1], r1[2] = quintic(Pc, i, xl, 1, hp)
+            r2[0], r2[1], r2[2] = quintic(Pc, i, xl, 2, hp)
+            r3[0], r3[1], r3[2] = quintic(Pc, i, xl, 3, hp)
+            w[0], w[1], w[2] = cubic(W, i, xl, 0, hp)
+            w1[0], w1[1], w1[2] = cubic(W, i, xl, 1, hp)
             for a in range(3):
-                P[kb, n, a] = op[a]
-                dP[kb, n, a] = odp[a]
-                ddP[kb, n, a] = oddp[a]
-                Om[kb, n, a] = omb[a]
-                dOm[kb, n, a] = alb[a]
+                p[a] = r[0, a]
                 for b in range(3):
-                    Rb[kb, n, a, b] = Rk[a, b]
-                loc[a] = com[1 + si, a]
-            # centre of mass of the bogie
-            _point_at(op, odp, oddp, Rk, omb, alb, loc, x, wx, c1, c2, s13, s14, s15)
+                    Rc[a, b] = Rq[0, a, b]
+                    Fn[a, b] = F1[0, a, b]
+            hd = Rc[0, 0] * r1[0] + Rc[1, 0] * r1[1] + Rc[2, 0] * r1[2]
+            heading[n, c - 1] = hd
+            if not (hd > cos_max_car and sn < s_ahead):
+                st |= ST_HEADING
+            residual[n] = max(residual[n], err)
+            if c >= 2:                    # warm start of the car behind
+                chord = sn - s_ahead
+                for a in range(3):
+                    for b in range(3):
+                        R_rel[a, b] = Fn[0, a] * Rc[0, b] + Fn[1, a] * Rc[1, b] + Fn[2, a] * Rc[2, b]
+            # derivatives by the implicit function theorem
+            ok, d, dd = _car_derivatives(r1, r2, Fn, w, w1, Rc, h, dH, ddH, om, al,
+                                         A, piv, rhs, x4, s0, s1, s2, s3, s4, s5, s6, s7, s8,
+                                         s9, s10, s11, s12)
+            if not ok:
+                status[n, c] |= st | ST_SINGULAR
+                break
+            d_s_c[n, c - 1], dd_s_c[n, c - 1] = d, dd
             for a in range(3):
-                C[kb, n, a] = s13[a]
-                dC[kb, n, a] = s14[a]
-                ddC[kb, n, a] = s15[a]
-        # centre of mass of the car; rear hitch for the car behind
-        for a in range(3):
-            loc[a] = com[0, a]
-        _point_at(p, dp, ddp, R, om, al, loc, x, wx, c1, c2, op, odp, oddp)
-        for a in range(3):
-            C[ic, n, a] = op[a]
-            dC[ic, n, a] = odp[a]
-            ddC[ic, n, a] = oddp[a]
-        _point_at(p, dp, ddp, R, om, al, hitch_next, x, wx, c1, c2, op, odp, oddp)
-        for a in range(3):
-            H_next[n, a] = op[a]
-            dH_next[n, a] = odp[a]
-            ddH_next[n, a] = oddp[a]
+                dp[a] = r1[a] * d
+                ddp[a] = r2[a] * (d * d) + r1[a] * dd
+                P[n, ic, a] = p[a]
+                dP[n, ic, a] = dp[a]
+                ddP[n, ic, a] = ddp[a]
+                Om[n, ic, a] = om[a]
+                dOm[n, ic, a] = al[a]
+                for b in range(3):
+                    Rb[n, ic, a, b] = Rc[a, b]
+            # bogies
+            for si in range(2):
+                kb = ic + 1 + si
+                for a in range(3):
+                    loc[a] = geo[7 + si, a]
+                acc = 0.0
+                for a in range(3):
+                    acc += r1[a] * (Rc[a, 0] * loc[0] + Rc[a, 1] * loc[1] + Rc[a, 2] * loc[2])
+                ss = sn + acc
+                s_star[n, c - 1, si] = ss
+                j, xs, ok = locate(ct, ss)
+                if not ok:
+                    st |= ST_BOGIE_STATION << si
+                ts1[0], ts1[1], ts1[2] = quintic(Pc, j, xs, 2, hp)
+                ts2[0], ts2[1], ts2[2] = quintic(Pc, j, xs, 3, hp)
+                frame_at(ct, j, xs, Fs, 0)
+                for a in range(3):
+                    for b in range(3):
+                        Fs0[a, b] = Fs[0, a, b]
+                _point_at(p, dp, ddp, Rc, om, al, loc, x, wx, c1, c2, op, odp, oddp)
+                res = _bogie_kinematics(d, dd, r1, r2, r3, Rc, om, al, loc, Fs0, ts1, ts2,
+                                        ang, Rk, omb, alb, s0, s1, s2, s3, s4, s5, s6, s7,
+                                        s8, s9, s10, s11)
+                angles[n, c - 1, si, 0] = ang[0]
+                angles[n, c - 1, si, 1] = ang[1]
+                if not (abs(ang[0]) < max_kingpin and abs(ang[1]) < max_kingpin):
+                    st |= ST_KINGPIN << si
+                residual[n] = max(residual[n], res)
+                for a in range(3):
+                    P[n, kb, a] = op[a]
+                    dP[n, kb, a] = odp[a]
+                    ddP[n, kb, a] = oddp[a]
+                    Om[n, kb, a] = omb[a]
+                    dOm[n, kb, a] = alb[a]
+                    for b in range(3):
+                        Rb[n, kb, a, b] = Rk[a, b]
+                    loc[a] = geo[10 + si, a]
+                _point_at(op, odp, oddp, Rk, omb, alb, loc, x, wx, c1, c2, q, dq, ddq)
+                for a in range(3):
+                    C[n, kb, a] = q[a]
+                    dC[n, kb, a] = dq[a]
+                    ddC[n, kb, a] = ddq[a]
+            # centre of mass of the car; its rear hitch for the car behind
+            for a in range(3):
+                loc[a] = geo[9, a]
+            _point_at(p, dp, ddp, Rc, om, al, loc, x, wx, c1, c2, q, dq, ddq)
+            for a in range(3):
+                C[n, ic, a] = q[a]
+                dC[n, ic, a] = dq[a]
+                ddC[n, ic, a] = ddq[a]
+                loc[a] = geo[12, a]
+            _point_at(p, dp, ddp, Rc, om, al, loc, x, wx, c1, c2, H, dH, ddH)
+            if st:
+                status[n, c] |= st
+                break
+            s_ahead = sn
+            solved = c
+        solved_prev = solved
 
 
-@njit(cache=True, inline="always")
-def _worst(err):
-    """max(err) propagating nan, as numpy's ``max``."""
-    worst = -np.inf
-    for n in range(err.shape[0]):
-        e = err[n]
-        if e != e:
-            return e
-        if e > worst:
-            worst = e
-    return worst
-
-
-@njit(cache=True)
-def car_newton(ct, H, h, s, R_rel, lo, hi, tol, accept_tol, max_iter, w, R, r, F, err):
-    """Newton on the 4 car equations at all stations, track evaluation included.
-
-    ct: CompiledTrack; H (N,3) hitch points ahead; h (3,) front hitch in car
-    axes; s (N,) start stations, updated in place (clipped to [lo, hi]);
-    R_rel (N,3,3) start orientation relative to the track frame; w (N,3)
-    scratch (the angular rate at the start). Outputs: R (N,3,3) car rotations, r (N,3) and F (N,3,3) track position and frame
-    at the returned s, err (N,) max |Phi| there (inf at every station after
-    a singular Jacobian, nan where s is not finite).
-
-    All stations iterate together and stop together: when max |Phi| < tol,
-    or below accept_tol without a fourfold decrease (the rounding floor far
-    from the origin), or after max_iter steps. One pass over the stations per
-    step: step, track at the new s, residual. The frame angular rate enters
-    the Jacobian only through the small term db/ds . n_c; it is evaluated at
-    the start only (quasi-Newton: still superlinear, s moves by millimetres
-    after the first step).
-    """
-    N = s.shape[0]
-    none3 = np.empty((0, 3))
-    A = np.empty((4, 4))
-    rhs = np.empty(4)
-    dx = np.empty(4)
-    P, hp = ct.pos_coef, ct.h_pow
-    eval_stations(ct, s, r, none3, none3, none3, F, w, none3)
-    compose(F, R_rel, R)
-    for n in range(N):
-        err[n] = _car_residual(n, r, F, R, H, h, s)
-    previous = np.inf
-    for _ in range(max_iter):
-        worst = _worst(err)
-        if not worst >= tol:          # converged (or nan: reported by the caller)
-            return
-        if worst < accept_tol and worst > 0.25 * previous:
-            return                    # rounding floor (coordinates far from the origin)
-        previous = worst
-        ok = True
-        for n in range(N):
-            if not _newton_step(n, r, F, w, R, H, h, s, lo, hi, A, rhs, dx):
-                ok = False
-                continue
-            i, x, _ = locate(ct, s[n])
-            r[n, 0], r[n, 1], r[n, 2] = quintic(P, i, x, 0, hp)
-            frame_at(ct, i, x, F, n)
-            err[n] = _car_residual(n, r, F, R, H, h, s)
-        if not ok:
-            err[:] = np.inf
-            return
+@njit(cache=True, parallel=True)
+def solve_train(chunk, ct, s_z, geo, spacing, max_step, lo, hi, check_start, tol, accept_tol,
+                max_iter, cos_max_car, max_kingpin, P, dP, ddP, Rb, Om, dOm, C, dC, ddC,
+                s_c, d_s_c, dd_s_c, s_star, angles, residual, newton_err, heading,
+                s_start, status):
+    """:func:`solve_stations` over all stations in chunks of ``chunk`` stations
+    shared among numba's threads. Chunks are solved independently (the
+    continuation restarts at each), so the chunk size, not the number of
+    threads, fixes the result."""
+    N = s_z.shape[0]
+    for k in prange((N + chunk - 1) // chunk):
+        solve_stations(k * chunk, min((k + 1) * chunk, N), ct, s_z, geo, spacing, max_step,
+                       lo, hi, check_start, tol, accept_tol, max_iter, cos_max_car,
+                       max_kingpin, P, dP, ddP, Rb, Om, dOm, C, dC, ddC, s_c, d_s_c,
+                       dd_s_c, s_star, angles, residual, newton_err, heading, s_start,
+                       status)

@@ -20,21 +20,28 @@ Constraint equations (track frame R(s) = [t b n], centerline r(s)):
   bogie rotation R_b = R_c Rz(psi) Ry(theta) (the kingpin frees yaw, then
   pitch) with t_b^T n(s*) = 0 and t_b^T b(s*) = 0, i.e. t_b = t(s*); this
   pair has the closed-form solution psi = atan2(d_y, d_x),
-  theta = -asin(d_z) with d = R_c^T t(s*).
+  theta = -atan2(d_z, (d_x^2 + d_y^2)^(1/2)) with d = R_c^T t(s*).
 
-The car equations are solved by Newton, over all stations at once and car
-after car (each warm-started from the car ahead: same spacing and the same
-orientation relative to the local track frame), with the rotation updated
-incrementally, R <- R expm([dphi]x) (dphi in car axes): no Euler angles, so
-loops and vertical sections are regular. Everything per station runs in
-compiled kernels (:mod:`._kernels`): the whole car Newton including the
-track evaluation (the numba evaluators of :mod:`..tracks._compiled`, the
-same arithmetic as ``Track``, so results equal the numpy evaluation to the
-bit); then one pass per car over the stations (``_kernels.car_pass``) for
-the derivatives, both bogies, the centres of mass, the hitch and warm start
-of the car behind, writing straight into the outputs. Python only chains
-the cars and raises on the checks the kernels flag. Closed tracks: stations are wrapped by the
-track; s_c is returned unwrapped (continuous, s_c < s_z).
+The car equations are solved by Newton at each station, car after car,
+with the rotation updated incrementally, R <- R expm([dphi]x) (dphi in car
+axes): no Euler angles, so loops and vertical sections are regular. Start
+values: a station closer than ``CONTINUATION_STEP`` to the one before it
+continues from that station's solution (second-order Taylor predictor in
+s_z for s_c and for the rotation, typically within 1e-10 m, so one Newton
+step or none); otherwise each car starts from the car ahead (same spacing
+and the same orientation relative to the local track frame; cars 1 and 2
+from the straight-track spacing, aligned with the track).
+
+Everything of one station runs in one compiled kernel
+(:func:`._kernels.solve_stations`): the front axle, each car's Newton with
+the track evaluation (the numba evaluators of :mod:`..tracks._compiled`,
+the same arithmetic as ``Track``), the derivatives, both bogies, the centres
+of mass and the hitch of the car behind, written once into station-major
+outputs. Stations are solved in independent chunks of ``CHUNK``, shared
+among numba's threads; the chunking, not the thread count, fixes the result
+to the bit. Python allocates the outputs and raises on the checks the
+kernel flags. Closed tracks: stations are wrapped by the track; s_c is
+returned unwrapped (continuous, s_c < s_z).
 
 Derivatives with respect to s_z follow from the implicit function theorem,
 differentiating Phi twice along the solution (exact for the interpolated
@@ -50,10 +57,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from ..errors import InputError, SimulationError
-from ..tracks._compiled import eval_stations, raise_bad_station
+from ..tracks._compiled import raise_bad_station
 from ..train import SIDES
 from . import _kernels
 
@@ -66,16 +74,6 @@ MAX_KINGPIN_ANGLE = np.radians(45.0)
 possible; beyond it the car is too long for the curve (kingpin stops)."""
 MAX_CAR_ANGLE = np.radians(60.0)
 """Largest angle between car x axis and t_CL(s_c) [rad] accepted."""
-
-# ---------------------------------------------------------------- helpers
-def _dot(a, b):
-    return np.einsum("...i,...i->...", a, b)
-
-
-def _mv(R, v):
-    """R (..., 3, 3) times v (..., 3) or (3,)."""
-    return np.einsum("...ij,...j->...i", R, v)
-
 
 # ---------------------------------------------------------------- results
 @dataclass(frozen=True, eq=False)
@@ -203,63 +201,94 @@ def body_mass_properties(train):
 
 
 # ---------------------------------------------------------------- solver
-class _Workspace:
-    """Scratch arrays of one solve, allocated once and reused car after car
-    (fresh memory costs a page fault per 4 kB on first touch, which at 1e5
-    stations is as much as the arithmetic)."""
-
-    def __init__(self, N):
-        e3 = lambda: np.empty((N, 3))
-        self.w, self.w1, self.w_newton = e3(), e3(), e3()
-        # hitch ahead of the car being solved and of the car behind it (swapped)
-        self.hitch = [(e3(), e3(), e3()), (e3(), e3(), e3())]
-        self.F = np.empty((N, 3, 3))
-        self.R_rel = np.empty((N, 3, 3))
-        self.R_rel[:] = np.eye(3)
-        self.err, self.chord, self.heading = np.empty(N), np.empty(N), np.empty(N)
+SERIAL_BELOW = 4096
+"""Fewer stations than this are solved on the calling thread (thread start-up
+costs more than it saves)."""
+CHUNK = 1024
+"""Stations per independent chunk of the solve. The continuation restarts at
+each chunk, so this (not the number of threads) fixes the result."""
+CONTINUATION_STEP = 0.25
+"""Largest |s_z[n] - s_z[n-1]| [m] for which station n starts from the
+solution at station n - 1 (second-order Taylor predictor in s_z; its error,
+about |d2s_c/ds_z2| step^2 / 2 < 1 mm here, is far inside Newton's basin).
+Larger steps start each car from the car ahead, as a single station does."""
 
 
-_NONE3 = np.empty((0, 3))
-_NONE33 = np.empty((0, 3, 3))
+def _first(mask):
+    """Index of the first True in mask, -1 if none."""
+    j = int(np.argmax(mask))
+    return j if mask[j] else -1
 
 
-def _evaluate(track, s, r=_NONE3, r1=_NONE3, r2=_NONE3, r3=_NONE3, F=_NONE33, w=_NONE3,
-              w1=_NONE3):
-    """Compiled track evaluation at stations s into the given (N, 3) / (N, 3, 3)
-    arrays, one pass. Stations outside an open track raise the InputError of
-    ``Track``."""
-    bad = eval_stations(track.compiled, s, r, r1, r2, r3, F, w, w1)
-    if bad >= 0:
-        raise_bad_station(track, s[bad])
-
-
-def _raise_car_flags(track, c, s_z, s, heading, s_star, angles, flags):
-    """Raise the first failed check of :func:`._kernels.car_pass` for car c, in
-    the order the checks build on each other."""
+def _raise_status(track, train, s_z, status, s_c, s_start, newton_err, heading, s_star,
+                  angles):
+    """Raise the first failure the kernel flagged, in the order the checks build
+    on each other: the front axle, then car after car (for one car: start
+    station, Newton, station, heading, Jacobian, bogie stations, kingpins)."""
     K = _kernels
-    if flags[K.BAD_STATION] >= 0:
-        raise_bad_station(track, s[flags[K.BAD_STATION]])
-    j = flags[K.BAD_HEADING]
+    if not status.any():
+        return
+    j = _first(status[:, 0] & K.ST_BAD_STATION != 0)
     if j >= 0:
-        raise SimulationError(
-            f"ideal kinematics: impossible geometry for car {c} at s_z = {s_z[j]:.6g} m "
-            f"(angle car/centerline {np.degrees(np.arccos(np.clip(heading[j], -1, 1))):.1f} "
-            f"deg, s_c = {s[j]:.6g} m): train too long for the curve")
-    if flags[K.SINGULAR] >= 0:
-        raise SimulationError(f"ideal kinematics: singular constraint Jacobian for car {c}")
-    for si in range(2):
-        j = flags[K.BAD_BOGIE_STATION + si]
+        raise_bad_station(track, s_z[j])
+    for c in range(1, train.n_cars + 1):
+        st = status[:, c]
+        if not st.any():
+            continue
+        j = _first(st & K.ST_START != 0)
         if j >= 0:
-            raise_bad_station(track, s_star[j, c - 1, si])
-    for si in range(2):
-        j = flags[K.BAD_KINGPIN + si]
+            s0 = s_start[j, c - 1]
+            raise InputError(f"car {c} would lie behind the start of the open track "
+                             f"(s_z = {s_z[j]:.6g} m, estimated s_c = {s0:.6g} m); "
+                             f"use s_z >= about {s_z[j] - s0:.4g} m",
+                             source=track.source or track.name, where="s_z")
+        j = _first(st & K.ST_NEWTON != 0)
         if j >= 0:
-            ang = angles[j, c - 1, si]
             raise SimulationError(
-                f"ideal kinematics: impossible geometry for the {SIDES[si]} bogie of car "
-                f"{c} at s_z = {s_z[j]:.6g} m: kingpin yaw {np.degrees(ang[0]):.1f} deg, "
-                f"pitch {np.degrees(ang[1]):.1f} deg exceed "
-                f"{np.degrees(MAX_KINGPIN_ANGLE):.0f} deg: train too long for the curve")
+                f"ideal kinematics: Newton failed for car {c} at s_z = {s_z[j]:.6g} m "
+                f"(max |Phi| = {newton_err[j, c - 1]:.3g}); the car may be too long for "
+                f"the curve there")
+        j = _first(st & K.ST_BAD_STATION != 0)
+        if j >= 0:
+            raise_bad_station(track, s_c[j, c - 1])
+        j = _first(st & K.ST_HEADING != 0)
+        if j >= 0:
+            hd = np.clip(heading[j, c - 1], -1.0, 1.0)
+            raise SimulationError(
+                f"ideal kinematics: impossible geometry for car {c} at s_z = {s_z[j]:.6g} m "
+                f"(angle car/centerline {np.degrees(np.arccos(hd)):.1f} deg, "
+                f"s_c = {s_c[j, c - 1]:.6g} m): train too long for the curve")
+        if _first(st & K.ST_SINGULAR != 0) >= 0:
+            raise SimulationError(f"ideal kinematics: singular constraint Jacobian for car {c}")
+        for si in range(2):
+            j = _first(st & (K.ST_BOGIE_STATION << si) != 0)
+            if j >= 0:
+                raise_bad_station(track, s_star[j, c - 1, si])
+        for si in range(2):
+            j = _first(st & (K.ST_KINGPIN << si) != 0)
+            if j >= 0:
+                ang = angles[j, c - 1, si]
+                raise SimulationError(
+                    f"ideal kinematics: impossible geometry for the {SIDES[si]} bogie of car "
+                    f"{c} at s_z = {s_z[j]:.6g} m: kingpin yaw {np.degrees(ang[0]):.1f} deg, "
+                    f"pitch {np.degrees(ang[1]):.1f} deg exceed "
+                    f"{np.degrees(MAX_KINGPIN_ANGLE):.0f} deg: train too long for the curve")
+    raise AssertionError(f"unhandled kinematics status {np.unique(status)}")  # pragma: no cover
+
+
+def _geometry(train):
+    """The ``geo`` rows of :func:`._kernels.solve_stations` (see ``GEO_ROWS``)."""
+    _, com, _ = body_mass_properties(train)
+    fa, car = train.front_axle, train.car
+    rows = [fa.kingpins[0], fa.kingpins[1], fa.rear_hitch, com[0], com[1], com[2],
+            car.front_hitch, car.kingpins[0], car.kingpins[1], com[3], com[4], com[5],
+            car.rear_hitch]
+    geo = np.ascontiguousarray(np.array(rows, dtype=float))
+    assert geo.shape == (_kernels.GEO_ROWS, 3)
+    # straight-track spacing of car 1 (behind the front axle) and car 2
+    h_f = np.linalg.norm(car.front_hitch)
+    spacing = np.array([np.linalg.norm(fa.rear_hitch) + h_f, np.linalg.norm(car.rear_hitch) + h_f])
+    return geo, spacing
 
 
 def solve_kinematics(track, train, s_z, *, tol=NEWTON_TOL, max_iter=30,
@@ -275,7 +304,7 @@ def solve_kinematics(track, train, s_z, *, tol=NEWTON_TOL, max_iter=30,
     tol : float
         Newton target for max |Phi| [m].
     max_iter : int
-        Newton iterations per car.
+        Newton iterations per car and station.
     check_rails : bool
         Verify the train's nominal gauge and rail radius against the track.
 
@@ -290,99 +319,45 @@ def solve_kinematics(track, train, s_z, *, tol=NEWTON_TOL, max_iter=30,
         curve): the message names s_z and the car.
     InputError
         On open tracks, when a car would lie behind the start of the track.
+
+    Notes
+    -----
+    Stations are independent: from ``SERIAL_BELOW`` stations on they are
+    shared among numba's threads (``numba.set_num_threads`` or the
+    ``NUMBA_NUM_THREADS`` environment variable set how many); the results
+    do not depend on the number of threads.
     """
     if check_rails:
         train.check_track(track)
-    s_z = np.atleast_1d(np.asarray(s_z, dtype=float)).ravel()
+    s_z = np.ascontiguousarray(np.atleast_1d(np.asarray(s_z, dtype=float)).ravel())
     N, nc = len(s_z), train.n_cars
     nb = 3 * (nc + 1)
-    L = track.length
-    s_range = (-np.inf, np.inf) if track.closed else (0.0, L)
-    _, com_local, _ = body_mass_properties(train)
+    lo, hi = (-np.inf, np.inf) if track.closed else (0.0, track.length)
+    geo, spacing = _geometry(train)
 
-    # body-major storage (contiguous per body for the kernels); returned as
-    # (N, nb, ...) views
-    P = np.empty((nb, N, 3))
+    P = np.empty((N, nb, 3))
     dP, ddP = np.empty_like(P), np.empty_like(P)
-    Rb = np.empty((nb, N, 3, 3))
+    Rb = np.empty((N, nb, 3, 3))
     Om, dOm = np.empty_like(P), np.empty_like(P)
+    C, dC, ddC = np.empty_like(P), np.empty_like(P), np.empty_like(P)
     s_c = np.empty((N, nc))
     d_s_c, dd_s_c = np.empty_like(s_c), np.empty_like(s_c)
+    newton_err, heading, s_start = np.empty_like(s_c), np.empty_like(s_c), np.empty_like(s_c)
     s_star = np.empty((N, nc, 2))
     angles = np.empty((N, nc, 2, 2))
-    residual = np.zeros(N)
-
-    # front axle: track frame at s_z; bogies rigid
-    ws = _Workspace(N)
-    s_z = np.ascontiguousarray(s_z)
-    _evaluate(track, s_z, r=P[0], r1=dP[0], r2=ddP[0], F=Rb[0], w=ws.w, w1=ws.w1)
-    F = Rb[0]
-    Om[0] = _mv(F, ws.w)
-    dOm[0] = _mv(F, ws.w1)
-    for si in range(2):
-        _kernels.point_kinematics(P[0], dP[0], ddP[0], Rb[0], Om[0], dOm[0],
-                                  np.ascontiguousarray(train.front_axle.kingpins[si]),
-                                  P[1 + si], dP[1 + si], ddP[1 + si])
-        Rb[1 + si], Om[1 + si], dOm[1 + si] = F, Om[0], dOm[0]
-
-    h_f = np.ascontiguousarray(train.car.front_hitch, dtype=float)
-    kingpins = np.ascontiguousarray(train.car.kingpins, dtype=float)
-    rear_hitch = np.ascontiguousarray(train.car.rear_hitch, dtype=float)
-    C, dC, ddC = np.empty_like(P), np.empty_like(P), np.empty_like(P)
-    H, dH, ddH = ws.hitch[0]
-    _kernels.point_kinematics(P[0], dP[0], ddP[0], Rb[0], Om[0], dOm[0],
-                              np.ascontiguousarray(train.front_axle.rear_hitch, dtype=float),
-                              H, dH, ddH)
-    s_ahead = s_z
-    for c in range(1, nc + 1):
-        ic = 3 * c
-        H, dH, ddH = ws.hitch[(c - 1) % 2]
-        # warm start: cars 3.. repeat the spacing and the orientation relative
-        # to the local track frame of the car ahead (same hitch geometry);
-        # cars 1, 2 start from the straight-track spacing, aligned with the track
-        if c >= 3:
-            s0 = s_ahead + ws.chord
-        else:
-            hitch = train.front_axle.rear_hitch if c == 1 else rear_hitch
-            s0 = s_ahead - (np.linalg.norm(hitch) + np.linalg.norm(h_f))
-        if not track.closed and np.any(s0 < 0.0):
-            j = int(np.argmax(s0 < 0.0))
-            raise InputError(f"car {c} would lie behind the start of the open track "
-                             f"(s_z = {s_z[j]:.6g} m, estimated s_c = {s0[j]:.6g} m); "
-                             f"use s_z >= about {s_z[j] - s0[j]:.4g} m",
-                             source=track.source or track.name, where="s_z")
-        s0 = np.clip(s0, *s_range)
-        # Newton: car rotation and centre straight into the outputs
-        s, R, err = s0, Rb[ic], ws.err
-        _kernels.car_newton(track.compiled, H, h_f, s, ws.R_rel,
-                            float(s_range[0]), float(s_range[1]), float(tol), ACCEPT_TOL,
-                            int(max_iter), ws.w_newton, R, P[ic], ws.F, err)
-        bad = ~(err <= ACCEPT_TOL)
-        if np.any(bad):
-            j = int(np.argmax(bad))
-            raise SimulationError(
-                f"ideal kinematics: Newton failed for car {c} at s_z = {s_z[j]:.6g} m "
-                f"(max |Phi| = {err[j]:.3g}); the car may be too long for the curve there")
-        # everything else of the car in one pass over the stations: derivatives
-        # (implicit function theorem), bogies, centres of mass, the hitch and
-        # the warm start of the car behind
-        flags = np.full(7, -1, dtype=np.int64)
-        H2, dH2, ddH2 = ws.hitch[c % 2]
-        _kernels.car_pass(track.compiled, c, s, s_ahead, err, ws.F, H, dH, ddH, h_f,
-                          kingpins, np.ascontiguousarray(com_local[ic:ic + 3]), rear_hitch,
-                          float(np.cos(MAX_CAR_ANGLE)), float(MAX_KINGPIN_ANGLE),
-                          P, dP, ddP, Rb, Om, dOm, C, dC, ddC, s_c, d_s_c, dd_s_c,
-                          s_star, angles, residual, H2, dH2, ddH2, ws.R_rel, ws.chord,
-                          ws.heading, flags)
-        _raise_car_flags(track, c, s_z, s, ws.heading, s_star, angles, flags)
-        s_ahead = s
-
-    # centres of mass of the front axle and its bogies
-    for k in range(3):
-        _kernels.point_kinematics(P[k], dP[k], ddP[k], Rb[k], Om[k], dOm[k],
-                                  np.ascontiguousarray(com_local[k]), C[k], dC[k], ddC[k])
-    P, dP, ddP, Rb, Om, dOm, C, dC, ddC = (np.moveaxis(a, 0, 1)
-                                           for a in (P, dP, ddP, Rb, Om, dOm, C, dC, ddC))
+    residual = np.empty(N)
+    status = np.zeros((N, nc + 1), dtype=np.int32)
+    args = (track.compiled, s_z, geo, spacing, CONTINUATION_STEP, float(lo), float(hi), not track.closed,
+            float(tol), ACCEPT_TOL, int(max_iter), float(np.cos(MAX_CAR_ANGLE)),
+            float(MAX_KINGPIN_ANGLE), P, dP, ddP, Rb, Om, dOm, C, dC, ddC, s_c, d_s_c,
+            dd_s_c, s_star, angles, residual, newton_err, heading, s_start, status)
+    if N < SERIAL_BELOW or numba.get_num_threads() == 1:
+        for n0 in range(0, N, CHUNK):
+            _kernels.solve_stations(n0, min(n0 + CHUNK, N), *args)
+    else:
+        _kernels.solve_train(CHUNK, *args)
+    _raise_status(track, train, s_z, status, s_c, s_start, newton_err, heading, s_star,
+                  angles)
     return KinematicsSolution(
         s_z=s_z, s_c=s_c, d_s_c=d_s_c, dd_s_c=dd_s_c, s_star=s_star, kingpin_angles=angles,
         body_position=P, d_body_position=dP, dd_body_position=ddP, body_rotation=Rb,
