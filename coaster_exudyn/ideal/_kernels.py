@@ -7,6 +7,11 @@ at a range of stations with the track evaluated by the compiled evaluators
 of :mod:`coaster_exudyn.tracks._compiled` (same math as ``Track``), and
 :func:`solve_train`, the same over chunks on numba's threads. See
 :mod:`coaster_exudyn.ideal.kinematics` for the equations.
+
+All kernels use numba's numpy error model: a division by zero gives inf or
+nan instead of a check per division (the Python model's checks cost a
+quarter of the run time here); non-finite results fail the residual checks
+and are flagged like any other failure.
 """
 from __future__ import annotations
 
@@ -16,14 +21,14 @@ from numba import njit, prange
 from ..tracks._compiled import cubic, frame_at, locate, quintic
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _cross(a, b, out):
     out[0] = a[1] * b[2] - a[2] * b[1]
     out[1] = a[2] * b[0] - a[0] * b[2]
     out[2] = a[0] * b[1] - a[1] * b[0]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _lu4(A, piv):
     """LU factorization with partial pivoting of A (4, 4) in place (unit lower
     factor below the diagonal); row swaps in piv (4,) int. False if singular."""
@@ -51,7 +56,7 @@ def _lu4(A, piv):
     return True
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _lu_solve4(A, piv, b, x):
     """x = A^-1 b from the factors of :func:`_lu4`; b (4,) overwritten."""
     n = 4
@@ -71,7 +76,7 @@ def _lu_solve4(A, piv, b, x):
         x[i] = acc / A[i, i]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _solve4(A, b, x, piv):
     """x = A^-1 b by Gaussian elimination with partial pivoting; A (4, 4) and
     b (4,) overwritten, piv (4,) int scratch. False if A is singular."""
@@ -81,7 +86,7 @@ def _solve4(A, b, x, piv):
     return True
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _rodrigues(p0, p1, p2):
     """expm([p]x) (Rodrigues' formula), row-major entries e00, e01, ... e22."""
     th2 = p0 * p0 + p1 * p1 + p2 * p2
@@ -98,7 +103,7 @@ def _rodrigues(p0, p1, p2):
             -a * p1 + b * p0 * p2, a * p0 + b * p1 * p2, 1.0 + b * (p2 * p2 - th2))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _newton_step(n, r, F, w, R, H, h, s, lo, hi, A, rhs, dx, piv):
     """One Newton step on the car equations at station n (in place).
 
@@ -141,7 +146,7 @@ def _newton_step(n, r, F, w, R, H, h, s, lo, hi, A, rhs, dx, piv):
     return True
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _car_residual(n, r, F, R, H, h, s):
     """max |Phi| of the car equations at station n (nan if s[n] is not finite:
     the track was then evaluated clamped)."""
@@ -155,7 +160,7 @@ def _car_residual(n, r, F, R, H, h, s):
     return max(e, abs(v))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _point_at(p, dp, ddp, R, om, al, local, x, wx, c1, c2, out_p, out_dp, out_ddp):
     """A body-fixed point ``local`` and its first two s-derivatives at one station
     (p, dp, ddp, om, al (3,), R (3, 3); x, wx, c1, c2 unused). Scalar
@@ -179,7 +184,7 @@ def _point_at(p, dp, ddp, R, om, al, local, x, wx, c1, c2, out_p, out_dp, out_dd
     out_ddp[2] = ddp[2] + (a0 * x1 - a1 * x0) + (o0 * w1 - o1 * w0)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _car_derivatives(r1, r2, F, w, w1, Rc, h, dH, ddH, om, al, A, piv, rhs, x,
                      hw, b, nc, b_s, b_ss, ey, we, wwe, w1e, t1, t2, t3, omv):
     """Implicit-function-theorem derivatives of (s_c, R_c) with respect to s_z at
@@ -239,7 +244,7 @@ def _car_derivatives(r1, r2, F, w, w1, Rc, h, dH, ddH, om, al, A, piv, rhs, x,
     return True, d, x[0]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _bogie_kinematics(d1, d2, r1, r2, r3, Rc, om, al, k, Fs, ts1, ts2, out_ang,
                       out_R, out_om, out_al, kw, okw, c1, c2, zc, yb, zb, tb,
                       omb, tmp, tmp2, omz):
@@ -359,7 +364,7 @@ centres of mass of front axle, its left and right bogie; 6 car front hitch;
 12 car rear hitch."""
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def solve_stations(n0, n1, ct, s_z, geo, spacing, max_step, lo, hi, check_start, tol,
                    accept_tol, max_iter, cos_max_car, max_kingpin, P, dP, ddP, Rb, Om, dOm, C, dC, ddC,
                    s_c, d_s_c, dd_s_c, s_star, angles, residual, newton_err, heading,
@@ -668,7 +673,7 @@ def solve_stations(n0, n1, ct, s_z, geo, spacing, max_step, lo, hi, check_start,
         solved_prev = solved
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, error_model="numpy", parallel=True)
 def solve_train(chunk, ct, s_z, geo, spacing, max_step, lo, hi, check_start, tol, accept_tol,
                 max_iter, cos_max_car, max_kingpin, P, dP, ddP, Rb, Om, dOm, C, dC, ddC,
                 s_c, d_s_c, dd_s_c, s_star, angles, residual, newton_err, heading,

@@ -25,6 +25,11 @@ Two layers, as elsewhere in the package:
   :func:`compiled_frame`, :func:`compiled_angular_rate`,
   :func:`compiled_rail_axis`, :func:`compiled_point`).
 
+Division by zero follows numpy (inf/nan, no check per division: numba's
+default Python error model tests every divisor, which costs the ideal
+kinematics a quarter of its time); degenerate input shows up as non-finite
+results, which the callers check.
+
 Out-of-range stations. numba cannot raise :class:`InputError` with a rich
 message, so the kernels signal instead: a station outside an open track (or
 a non-finite station) is evaluated clamped (open: to [0, length]; non-finite:
@@ -73,7 +78,7 @@ def compiled_track(knots) -> CompiledTrack:
 
 
 # ------------------------------------------------------------------ kernels
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def locate(ct, s):
     """Interval index, local coordinate x in [0, 1] and ok flag of station ``s``.
 
@@ -83,7 +88,7 @@ def locate(ct, s):
     return _locate(ct.h, ct.n_intervals, ct.closed, ct.length, ct.slack, s)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _locate(h, n_intervals, closed, length, slack, s):
     if not np.isfinite(s):
         ok = False
@@ -99,7 +104,7 @@ def _locate(h, n_intervals, closed, length, slack, s):
     return i, u - i, ok
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _factor(j, der):
     """d^der/dx^der of x^j is _factor(j, der) x^(j - der)."""
     f = 1.0
@@ -108,7 +113,7 @@ def _factor(j, der):
     return f
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _horner(C, i, x, deg, der, h_pow):
     f = _factor(deg, der)
     a0 = C[i, deg, 0] * f
@@ -125,7 +130,7 @@ def _horner(C, i, x, deg, der, h_pow):
     return a0, a1, a2
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def horner(C, i, x, der, h_pow):
     """``der``-th s-derivative of interval polynomial ``C[i]`` (3 components) at x.
 
@@ -138,7 +143,7 @@ def horner(C, i, x, der, h_pow):
     return _horner(C, i, x, deg, der, h_pow)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def quintic(C, i, x, der, h_pow):
     """:func:`horner` for the position coefficients (degree 5), ``der`` <= 5.
 
@@ -148,13 +153,13 @@ def quintic(C, i, x, der, h_pow):
     return _horner(C, i, x, 5, der, h_pow)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def cubic(C, i, x, der, h_pow):
     """:func:`horner` for the up-vector and angular-rate coefficients (degree 3)."""
     return _horner(C, i, x, 3, der, h_pow)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def frame_at(ct, i, x, F, n):
     """Track frame [t b n] (columns) at interval i, local x, into F[n] (3, 3)."""
     t0, t1, t2 = quintic(ct.pos_coef, i, x, 1, ct.h_pow)
@@ -172,12 +177,12 @@ def frame_at(ct, i, x, F, n):
     F[n, 0, 2], F[n, 1, 2], F[n, 2, 2] = n0, n1, n2
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _put(out, n, v):
     out[n, 0], out[n, 1], out[n, 2] = v
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def eval_stations(ct, s, r, r1, r2, r3, F, w, w1):
     """Evaluate the track at stations s (N,) in one pass.
 
@@ -209,7 +214,7 @@ def eval_stations(ct, s, r, r1, r2, r3, F, w, w1):
     return bad
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def eval_rail_axis(ct, s, e, der, out):
     """Rail axis r + R e (der 0) or its s-derivative 1, 2 at stations s into out (N, 3).
 
@@ -246,7 +251,7 @@ def eval_rail_axis(ct, s, e, der, out):
     return bad
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def eval_point(pos_coef, h, n_intervals, closed, length, slack, s, out):
     """Centerline r(s) and unit tangent t(s) of one station into out (2, 3); returns ok.
 
