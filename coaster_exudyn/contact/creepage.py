@@ -40,13 +40,13 @@ from numba import njit
 DEFAULT_V_EPS = 0.1
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def regularized_speed(V, v_eps):
     """sqrt(V^2 + v_eps^2) [m/s]: the creepage denominator, >= v_eps."""
     return math.sqrt(V * V + v_eps * v_eps)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def tangential_speed(v_w, n_k):
     """|v_w - (v_w . n_k) n_k| [m/s] of the wheel-centre velocity v_w (3,) [m/s]."""
     vn = v_w[0] * n_k[0] + v_w[1] * n_k[1] + v_w[2] * n_k[2]
@@ -56,7 +56,7 @@ def tangential_speed(v_w, n_k):
     return math.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def creepages(v_k, omega, n_k, h, V, v_eps):
     """Longitudinal, lateral and spin creepage of one contact.
 

@@ -139,7 +139,7 @@ class RunningWheelGeometry:
 RUNNING_WHEEL = RunningWheelGeometry()
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def combined_elastic_constants(E1, nu1, E2, nu2):
     """Contact modulus and Kalker's combined shear modulus and Poisson ratio.
 
@@ -167,7 +167,7 @@ def combined_elastic_constants(E1, nu1, E2, nu2):
     return E_star, G, nu
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def hertz_semi_axes(Q, R_w, R_R, E_star):
     """Hertz semi-axes of the crossed-cylinder running-wheel contact.
 

@@ -131,7 +131,7 @@ KALKER_C23 = np.array([
 ])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def ellipse_abscissa(a_over_b):
     """Table abscissa u [-] of an ellipse ratio a/b [-] (clamped to [0, 10])."""
     r = a_over_b
@@ -144,7 +144,7 @@ def ellipse_abscissa(a_over_b):
     return 2.0 - 1.0 / r
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _interp_table(table, u, nu):
     n = KALKER_U.shape[0]
     # Rows are equally spaced by 0.1 in u: the index is found by arithmetic.
@@ -178,7 +178,7 @@ def _interp_table(table, u, nu):
     return v0 + tu * (v1 - v0)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def kalker_coefficients(a_over_b, nu):
     """Kalker's creep coefficients for one contact ellipse.
 

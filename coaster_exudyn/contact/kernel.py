@@ -6,7 +6,10 @@ numba-compiled function loops over every wheel of the train, finds its rail
 coordinate, contact frame, penetration and forces, and assembles the
 generalized forces on the coordinates of the bodies carrying the wheels
 (the *hosts*: the front axle and the car bogies) and on the wheels' rolling
-coordinates. No Python runs per wheel.
+coordinates. No Python runs per wheel. All contact kernels use numba's
+numpy error model (no zero test per division; about 10 % of a force call):
+a degenerate state gives non-finite forces, which the solver and
+:func:`~coaster_exudyn.real.simulate.simulate` report as a failed step.
 
 Geometry (paper section 2.2, Figures 2 and 3)
 ---------------------------------------------
@@ -135,32 +138,32 @@ OPT_NCOLS = 3
 # the stack, so a wheel evaluation allocates nothing (small arrays cost
 # ~0.1 us each and dominated the kernel's time).
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _cross(a, b):
     return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _dot(a, b):
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _add(a, b):
     return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _sub(a, b):
     return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _scale(a, k):
     return (a[0] * k, a[1] * k, a[2] * k)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _mv(R, v):
     """R v for a row-major 9-tuple R."""
     return (R[0] * v[0] + R[1] * v[1] + R[2] * v[2],
@@ -168,7 +171,7 @@ def _mv(R, v):
             R[6] * v[0] + R[7] * v[1] + R[8] * v[2])
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _mm(A, B):
     """A B for row-major 9-tuples."""
     return (A[0] * B[0] + A[1] * B[3] + A[2] * B[6], A[0] * B[1] + A[1] * B[4] + A[2] * B[7],
@@ -179,12 +182,12 @@ def _mm(A, B):
             A[6] * B[2] + A[7] * B[5] + A[8] * B[8])
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _row3(a, i):
     return (a[i], a[i + 1], a[i + 2])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def ep_rotation(p0, p1, p2, p3):
     """Rotation matrix (row-major 9-tuple) of Euler parameters, unnormalized as
     Exudyn uses them (Exudyn's ``EulerParameters2RotationMatrix``)."""
@@ -196,7 +199,7 @@ def ep_rotation(p0, p1, p2, p3):
             -2.0 * p2 * p2 - 2.0 * p1 * p1 + 1.0)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def ep_G(p0, p1, p2, p3):
     """G(p) (row-major 3 x 4 as a 12-tuple) with omega_world = G p_dot."""
     return (-2.0 * p1, 2.0 * p0, -2.0 * p3, 2.0 * p2,
@@ -204,7 +207,7 @@ def ep_G(p0, p1, p2, p3):
             -2.0 * p3, -2.0 * p2, 2.0 * p1, 2.0 * p0)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def rail_eval(rail, side, s, h, length, closed):
     """Quintic Hermite evaluation of a rail table at centerline coordinate s.
 
@@ -264,7 +267,7 @@ def rail_eval(rail, side, s, h, length, closed):
     return (r0, r1, r2), (a0, a1, a2), (b0, b1, b2)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def project_on_rail(rail, side, p, s0, h, length, closed):
     """Rail coordinate s of the orthogonal projection of point p, by Newton.
 
@@ -288,7 +291,7 @@ def project_on_rail(rail, side, p, s0, h, length, closed):
     return s
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _wheel(w, q, qt, qref, host_off, bi, bf, wi, wf, rail, rail_h, length, closed,
            opt, s_b, fh, diag, store):
     """Generalized force of wheel w on its host (added to fh[0:7]); returns
@@ -397,7 +400,7 @@ def _wheel(w, q, qt, qref, host_off, bi, bf, wi, wf, rail, rail_h, length, close
     return spin_moment
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def drive_point(t, breaks, coefs, frozen_s, centerline, h, length, closed):
     """The drive's target: s_z(t) and the centerline point and tangent there.
 
@@ -422,7 +425,7 @@ def drive_point(t, breaks, coefs, frozen_s, centerline, h, length, closed):
     return sz, r, tt
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def contact_forces(q, qt, qref, host_off, bi, bf, wi, wf, rail, rail_h, length, closed,
                    opt, s_b, diag):
     """Generalized contact forces of all wheels on the GenericODE2 coordinates.
@@ -446,7 +449,7 @@ def contact_forces(q, qt, qref, host_off, bi, bf, wi, wf, rail, rail_h, length, 
     return f
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _host_force(hidx, host_wheels_ptr, host_wheels, q, qt, qref, host_off, bi, bf, wi, wf,
                 rail, rail_h, length, closed, opt, s_b, diag, out_host, out_spin):
     # the wheels add into out_host directly
@@ -458,7 +461,7 @@ def _host_force(hidx, host_wheels_ptr, host_wheels, q, qt, qref, host_off, bi, b
             opt, s_b, out_host, diag, False)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def contact_jacobian(q, qt, qref, host_off, host_wheels_ptr, host_wheels, bi, bf, wi, wf,
                      rail, rail_h, length, closed, opt, s_b, diag, f_q, f_qt):
     """Exudyn's GenericODE2 user Jacobian -f_q df/dq - f_qt df/dqt, dense.

@@ -41,7 +41,7 @@ UPSTOP = 2
 WHEEL_TYPE_NAMES = ("running", "side", "upstop")
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def running_wheel_force(delta, delta_dot, k, c, n):
     """Eq. (1): PU running-wheel normal force and its elastic energy.
 
@@ -74,7 +74,7 @@ def running_wheel_force(delta, delta_dot, k, c, n):
     return f, k * dn1 * delta * delta / (n + 1.0)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def absorber_wheel_force(delta, delta_dot, k, c, delta_0):
     """Eq. (2): Kelvin-Voigt side/upstop wheel force with preload delta_0.
 
@@ -107,7 +107,7 @@ def absorber_wheel_force(delta, delta_dot, k, c, delta_0):
     return f, 0.5 * k * d * d
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def normal_force(wheel_type, delta, delta_dot, k, c, exponent_or_preload):
     """Dispatch on the wheel type code: eq. (1) for RUNNING, eq. (2) otherwise.
 

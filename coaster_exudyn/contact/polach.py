@@ -204,7 +204,7 @@ POLACH_STEEL_WET = PolachParameters(mu0=0.30, A=0.40, B=0.20, kA=0.30, kS=0.10)
 POLACH_PU_ON_STEEL = PolachParameters(mu0=0.40, A=1.0, B=0.0, kA=1.0, kS=1.0)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def friction_coefficient(w, mu0, A, B):
     """Friction coefficient mu(w) = mu0 [(1 - A) exp(-B w) + A] [-].
 
@@ -213,7 +213,7 @@ def friction_coefficient(w, mu0, A, B):
     return mu0 * ((1.0 - A) * math.exp(-B * abs(w)) + A)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def polach_force(Q, sx, sy, psi, V, a, b, G, c11, c22, c23, mu0, A, B, kA, kS):
     """Tangential contact force on the wheel by Polach's method.
 
@@ -277,7 +277,7 @@ def polach_force(Q, sx, sy, psi, V, a, b, G, c11, c22, c23, mu0, A, B, kA, kS):
     return -fx, -fy
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def polach_forces_kernel(Q, sx, sy, psi, V, a, b, G, c11, c22, c23,
                          mu0, A, B, kA, kS, Fx, Fy):
     """Loop :func:`polach_force` over 1-D arrays of equal length into Fx, Fy."""

@@ -50,7 +50,7 @@ def offset_from_coefficient(c_rr: float, wheel_radius: float) -> float:
     return c_rr * wheel_radius
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def rolling_resistance_offset(e, V, v_eps):
     """Signed offset of F_N along h [m]: e tanh(V / v_eps).
 
@@ -60,7 +60,7 @@ def rolling_resistance_offset(e, V, v_eps):
     return e * math.tanh(V / v_eps)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def rolling_resistance_torque(F_N, e, V, v_eps):
     """Rolling resistance torque about the wheel axis y_w [N m].
 

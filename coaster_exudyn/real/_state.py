@@ -15,7 +15,7 @@ from numba import njit
 from ..contact.kernel import _add, _cross, _dot, _mv, _row3, _scale, ep_G, ep_rotation
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _body(q, qt, qtt, qref, o):
     x = (qref[o] + q[o], qref[o + 1] + q[o + 1], qref[o + 2] + q[o + 2])
     p0 = qref[o + 3] + q[o + 3]; p1 = qref[o + 4] + q[o + 4]
@@ -33,7 +33,7 @@ def _body(q, qt, qtt, qref, o):
     return x, R, v, w, a, al
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def energies(q, qt, qref, offsets, mass, com, inertia, g0):
     """Kinetic and potential energy [J] of rigid bodies with Euler parameters.
 
@@ -56,7 +56,7 @@ def energies(q, qt, qref, offsets, mass, com, inertia, g0):
     return T, V
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def felt_acceleration(q, qt, qtt, qref, offsets, com, g0, out):
     """Felt CM acceleration R^T (a_CM + g0 e_z) / g0 [g] of bodies into out (nb, 3)."""
     for i in range(offsets.shape[0]):

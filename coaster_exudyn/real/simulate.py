@@ -406,6 +406,10 @@ class _Recorder:
                               + tt[2] * (x_fa[2] - r_cl[2])))
         # derailment: a wheel far from its rail, or off an open track
         gap = -diag[:, K.D_DELTA]
+        if not np.all(np.isfinite(gap)):          # a degenerate state: nan/inf forces
+            bad = int(np.argmin(np.isfinite(gap)))
+            self.stop_message = self._wheel_message(t, s, bad, "has a non-finite contact state")
+            return False
         worst = int(np.argmax(gap))
         if gap[worst] > DERAIL_LIMIT:
             self.stop_message = self._wheel_message(t, s, worst, f"left its rail: gap {gap[worst] * 1e3:.1f} mm "
