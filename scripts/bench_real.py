@@ -21,6 +21,10 @@ ideal ride with full losses; speed ~17 -> 24 m/s):
   plus Python user-function overhead and its dense Jacobian) costs on top.
 - ``rtf_simulate_*``: end-to-end real-time factor of ``simulate()`` (ideal
   start, settling, recording at 500 Hz) for the two contact cases.
+- ``contact_calls_per_step``, ``contact_us_per_call``,
+  ``contact_share_of_solver_wall``: how often the solver calls the contact
+  forces (all wheels, one call), what a call costs from Python, and their
+  share of the solver's wall time (tangential case, separate run).
 
 Only ratios within one run mean much on a shared machine.
 """
@@ -98,6 +102,36 @@ def _rtf(mbs):
     return DURATION / (time.perf_counter() - t0)
 
 
+def _contact_share(track, train, ride):
+    """Contact force calls per solver step and their share of the solver's wall
+    time (tangential case), in a separate run so the timers do not touch the
+    real-time factors above."""
+    from coaster_exudyn.real.contact_model import ContactArrays
+
+    forces = ContactArrays.forces
+    tally = {"calls": 0, "time": 0.0}
+
+    def timed(self, q, qt):
+        t0 = time.perf_counter()
+        f = forces(self, q, qt)
+        tally["time"] += time.perf_counter() - t0
+        tally["calls"] += 1
+        return f
+
+    SC, mbs = _build(track, train, ride, True)
+    ContactArrays.forces = timed
+    try:
+        t0 = time.perf_counter()
+        _rtf(mbs)
+        wall = time.perf_counter() - t0
+    finally:
+        ContactArrays.forces = forces
+    steps = DURATION / DEFAULT_STEP
+    return {"contact_calls_per_step": tally["calls"] / steps,
+            "contact_us_per_call": 1e6 * tally["time"] / max(tally["calls"], 1),
+            "contact_share_of_solver_wall": tally["time"] / wall}
+
+
 def main(out_dir="out/bench") -> dict:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -111,6 +145,7 @@ def main(out_dir="out/bench") -> dict:
                                       ("springs", False, True)):
         SC, mbs = _build(track, train, ride, tangential, springs)
         res[f"rtf_{name}"] = _rtf(mbs)
+    res.update(_contact_share(track, train, ride))
     res["tangential_cost_ratio"] = res["rtf_normal"] / res["rtf_tangential"]
     res["contact_cost_ratio"] = res["rtf_springs"] / res["rtf_normal"]
     for name, tangential in (("normal", False), ("tangential", True)):
