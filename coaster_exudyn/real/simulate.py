@@ -147,11 +147,20 @@ def _implicit_settings(step, t_end, spectral_radius):
     return ss
 
 
+NEWTON_RELATIVE_TOLERANCE = 1e-8
+"""Relative tolerance of Exudyn's Newton in each implicit step [-]."""
+NEWTON_ABSOLUTE_TOLERANCE = 1e-6
+"""Absolute tolerance of Exudyn's Newton (residual of the equations, ~N)."""
+
+
 def _solver_settings(step, t_end, output_step, solution_file):
     ss = _implicit_settings(step, t_end, spectral_radius=0.8)
     ti = ss.timeIntegration
-    ti.newton.relativeTolerance = 1e-8
-    ti.newton.absoluteTolerance = 1e-6
+    # Newton tolerances: with 1e-6 / 1e-4 the step study's differences grow
+    # from 0.0006 g to 0.0011-0.0013 g (longitudinal), the Newton error then
+    # dominating the step error; 15 % fewer contact calls do not pay for that
+    ti.newton.relativeTolerance = NEWTON_RELATIVE_TOLERANCE
+    ti.newton.absoluteTolerance = NEWTON_ABSOLUTE_TOLERANCE
     ti.newton.maxModifiedNewtonIterations = 12
     ti.adaptiveStep = True
     ti.minimumStepSize = step / 64
