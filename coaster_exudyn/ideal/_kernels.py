@@ -364,6 +364,25 @@ centres of mass of front axle, its left and right bogie; 6 car front hitch;
 12 car rear hitch."""
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _put3(A, dA, ddA, n, k, v, dv, ddv):
+    """A[n, k], dA[n, k], ddA[n, k] = v, dv, ddv (a point and its derivatives)."""
+    for a in range(3):
+        A[n, k, a] = v[a]
+        dA[n, k, a] = dv[a]
+        ddA[n, k, a] = ddv[a]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _put_rotation(Rb, Om, dOm, n, k, R, om, al):
+    """Rb[n, k], Om[n, k], dOm[n, k] = R, omega, alpha of body k at station n."""
+    for a in range(3):
+        Om[n, k, a] = om[a]
+        dOm[n, k, a] = al[a]
+        for b in range(3):
+            Rb[n, k, a, b] = R[a, b]
+
+
 @njit(cache=True, error_model="numpy")
 def solve_stations(n0, n1, ct, s_z, geo, spacing, max_step, lo, hi, check_start, tol,
                    accept_tol, max_iter, cos_max_car, max_kingpin, P, dP, ddP, Rb, Om, dOm, C, dC, ddC,
@@ -473,36 +492,22 @@ def solve_stations(n0, n1, ct, s_z, geo, spacing, max_step, lo, hi, check_start,
             om[a] = Fn[a, 0] * w[0] + Fn[a, 1] * w[1] + Fn[a, 2] * w[2]
             al[a] = Fn[a, 0] * w1[0] + Fn[a, 1] * w1[1] + Fn[a, 2] * w1[2]
         for k in range(3):
-            for a in range(3):
-                Om[n, k, a] = om[a]
-                dOm[n, k, a] = al[a]
-                for b in range(3):
-                    Rb[n, k, a, b] = Fn[a, b]
-        for a in range(3):
-            P[n, 0, a] = p[a]
-            dP[n, 0, a] = dp[a]
-            ddP[n, 0, a] = ddp[a]
+            _put_rotation(Rb, Om, dOm, n, k, Fn, om, al)
+        _put3(P, dP, ddP, n, 0, p, dp, ddp)
         for si in range(2):
             for a in range(3):
                 loc[a] = geo[si, a]
             _point_at(p, dp, ddp, Fn, om, al, loc, x, wx, c1, c2, op, odp, oddp)
+            _put3(P, dP, ddP, n, 1 + si, op, odp, oddp)
             for a in range(3):
-                P[n, 1 + si, a] = op[a]
-                dP[n, 1 + si, a] = odp[a]
-                ddP[n, 1 + si, a] = oddp[a]
                 loc[a] = geo[4 + si, a]
             _point_at(op, odp, oddp, Fn, om, al, loc, x, wx, c1, c2, q, dq, ddq)
-            for a in range(3):
-                C[n, 1 + si, a] = q[a]
-                dC[n, 1 + si, a] = dq[a]
-                ddC[n, 1 + si, a] = ddq[a]
+            _put3(C, dC, ddC, n, 1 + si, q, dq, ddq)
         for a in range(3):
             loc[a] = geo[3, a]
         _point_at(p, dp, ddp, Fn, om, al, loc, x, wx, c1, c2, q, dq, ddq)
+        _put3(C, dC, ddC, n, 0, q, dq, ddq)
         for a in range(3):
-            C[n, 0, a] = q[a]
-            dC[n, 0, a] = dq[a]
-            ddC[n, 0, a] = ddq[a]
             loc[a] = geo[2, a]
         _point_at(p, dp, ddp, Fn, om, al, loc, x, wx, c1, c2, H, dH, ddH)
         s_ahead = s_z[n]
@@ -606,13 +611,8 @@ def solve_stations(n0, n1, ct, s_z, geo, spacing, max_step, lo, hi, check_start,
             for a in range(3):
                 dp[a] = r1[a] * d
                 ddp[a] = r2[a] * (d * d) + r1[a] * dd
-                P[n, ic, a] = p[a]
-                dP[n, ic, a] = dp[a]
-                ddP[n, ic, a] = ddp[a]
-                Om[n, ic, a] = om[a]
-                dOm[n, ic, a] = al[a]
-                for b in range(3):
-                    Rb[n, ic, a, b] = Rc[a, b]
+            _put3(P, dP, ddP, n, ic, p, dp, ddp)
+            _put_rotation(Rb, Om, dOm, n, ic, Rc, om, al)
             # bogies
             for si in range(2):
                 kb = ic + 1 + si
@@ -641,28 +641,18 @@ def solve_stations(n0, n1, ct, s_z, geo, spacing, max_step, lo, hi, check_start,
                 if not (abs(ang[0]) < max_kingpin and abs(ang[1]) < max_kingpin):
                     st |= ST_KINGPIN << si
                 residual[n] = max(residual[n], res)
+                _put3(P, dP, ddP, n, kb, op, odp, oddp)
+                _put_rotation(Rb, Om, dOm, n, kb, Rk, omb, alb)
                 for a in range(3):
-                    P[n, kb, a] = op[a]
-                    dP[n, kb, a] = odp[a]
-                    ddP[n, kb, a] = oddp[a]
-                    Om[n, kb, a] = omb[a]
-                    dOm[n, kb, a] = alb[a]
-                    for b in range(3):
-                        Rb[n, kb, a, b] = Rk[a, b]
                     loc[a] = geo[10 + si, a]
                 _point_at(op, odp, oddp, Rk, omb, alb, loc, x, wx, c1, c2, q, dq, ddq)
-                for a in range(3):
-                    C[n, kb, a] = q[a]
-                    dC[n, kb, a] = dq[a]
-                    ddC[n, kb, a] = ddq[a]
+                _put3(C, dC, ddC, n, kb, q, dq, ddq)
             # centre of mass of the car; its rear hitch for the car behind
             for a in range(3):
                 loc[a] = geo[9, a]
             _point_at(p, dp, ddp, Rc, om, al, loc, x, wx, c1, c2, q, dq, ddq)
+            _put3(C, dC, ddC, n, ic, q, dq, ddq)
             for a in range(3):
-                C[n, ic, a] = q[a]
-                dC[n, ic, a] = dq[a]
-                ddC[n, ic, a] = ddq[a]
                 loc[a] = geo[12, a]
             _point_at(p, dp, ddp, Rc, om, al, loc, x, wx, c1, c2, H, dH, ddH)
             if st:
