@@ -5,7 +5,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 OUT ?= out
 
-.PHONY: demo test bench install clean
+.PHONY: demo test bench install clean clean-numba
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -28,3 +28,8 @@ bench: $(VENV)/.installed
 
 clean:
 	rm -rf $(OUT) .pytest_cache
+
+# numba's on-disk cache is checked per source file: after editing a module
+# whose kernels others inline (tracks/_compiled.py, contact/*.py), drop it
+clean-numba:
+	find coaster_exudyn -name '*.nbi' -delete -o -name '*.nbc' -delete

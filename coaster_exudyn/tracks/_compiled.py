@@ -95,12 +95,13 @@ def _locate(h, n_intervals, closed, length, slack, s):
         sw = 0.0
     elif closed:
         ok = True
-        sw = np.mod(s, length)
+        # np.mod returns s itself on [0, length): skip its fmod there
+        sw = s if 0.0 <= s < length else np.mod(s, length)
     else:
         ok = s >= -slack and s <= length + slack
         sw = min(max(s, 0.0), length)
     u = sw / h
-    i = min(int(np.floor(u)), n_intervals - 1)
+    i = min(int(u), n_intervals - 1)        # u >= 0 here: truncation is floor
     return i, u - i, ok
 
 
