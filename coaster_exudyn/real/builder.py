@@ -31,6 +31,7 @@ All rigid bodies use Euler parameters (no singularity in loops).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from numbers import Real
 
 import exudyn as exu
 import exudyn.itemInterface as eii
@@ -38,6 +39,7 @@ import numpy as np
 from exudyn.rigidBodyUtilities import RigidBodyInertia
 
 from .. import G0
+from ..errors import InputError
 from ..contact import kernel as K
 from ..contact.normal import RUNNING
 from ..train import combine_rigid_parts
@@ -98,6 +100,21 @@ class RealOptions:
     contact_stiffness_scale: float = 1.0
     gravity: tuple = (0.0, 0.0, -G0)
     front_axle_bogie_pitch: bool = False
+
+    def __post_init__(self):
+        # a bad value here would otherwise surface as nan forces mid-run
+        for name in ("v_eps", "contact_stiffness_scale"):
+            value = getattr(self, name)
+            if not (isinstance(value, Real) and np.isfinite(value) and value > 0):
+                raise InputError(f"must be a finite number > 0, got {value!r}",
+                                 where=f"RealOptions.{name}")
+        try:
+            g = np.asarray(self.gravity, dtype=float)
+        except (TypeError, ValueError):
+            g = None
+        if g is None or g.shape != (3,) or not np.all(np.isfinite(g)):
+            raise InputError(f"must be 3 finite numbers [m/s^2], got {self.gravity!r}",
+                             where="RealOptions.gravity")
 
 
 @dataclass
