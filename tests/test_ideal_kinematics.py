@@ -204,12 +204,14 @@ def test_continuation_agrees_with_cold_starts(demo, long_train):
     # fixed to about 1e-11 m / rad (condition of the car equations ~10)
     assert np.abs(kd.body_position[::1300] - ks.body_position).max() < 1e-9
     assert np.abs(kd.body_rotation[::1300] - ks.body_rotation).max() < 1e-9
+    # derivatives come from the configuration through the implicit-function
+    # theorem: its 1e-11 differences grow by the curvature terms (~1e2 1/m)
     assert np.abs(kd.d_body_com[::1300] - ks.d_body_com).max() < 1e-8
     # shuffled stations: nearly all cold starts, same answer
     order = np.random.default_rng(3).permutation(len(dense))[:2000]
     kr = solve_kinematics(demo, long_train, dense[order])
     assert np.abs(kr.body_position - kd.body_position[order]).max() < 1e-9
-    assert np.abs(kr.dd_body_com - kd.dd_body_com[order]).max() < 1e-7
+    assert np.abs(kr.dd_body_com - kd.dd_body_com[order]).max() < 1e-7  # one more such factor
 
 
 def test_result_does_not_depend_on_thread_count(demo, long_train):
