@@ -1,4 +1,4 @@
-"""Shared fixtures of the real-system tests: the default train, tracks, rides."""
+"""Shared fixtures: the two trains, tracks, rides."""
 from __future__ import annotations
 
 import dataclasses
@@ -34,6 +34,11 @@ def rail_kw(train):
 @pytest.fixture(scope="session")
 def train():
     return Train.from_file(ROOT / "models" / "default.toml")
+
+
+@pytest.fixture(scope="session")
+def long_train():
+    return Train.from_file(ROOT / "models" / "long.toml")
 
 
 @pytest.fixture(scope="session")

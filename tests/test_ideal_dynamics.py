@@ -16,18 +16,8 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture(scope="module")
-def demo():
-    return Track.from_file(ROOT / "tracks" / "demo.toml")
-
-
-@pytest.fixture(scope="module")
-def default_train():
-    return Train.from_file(ROOT / "models" / "default.toml")
-
-
-@pytest.fixture(scope="module")
-def demo_tables(demo, default_train):
-    return tabulate(demo, default_train)
+def demo_tables(demo_track, train):
+    return tabulate(demo_track, train)
 
 
 def highest_point(track):
@@ -52,15 +42,15 @@ def short_car_train(n_cars=3, car_mass=500.0, hitch=0.05):
     return Train._from_dict(data, "short-car test train")
 
 
-def test_no_dissipation_conserves_energy_over_full_lap(demo, default_train, demo_tables):
+def test_no_dissipation_conserves_energy_over_full_lap(demo_track, train, demo_tables):
     # from the lift top (highest point) with 4 m/s once round the closed
     # circuit, through the seam, everything non-conservative off
-    s0 = highest_point(demo)
-    ride = simulate_ride(demo, default_train, s_start=s0, v_start=4.0, laps=1,
+    s0 = highest_point(demo_track)
+    ride = simulate_ride(demo_track, train, s_start=s0, v_start=4.0, laps=1,
                          drives=False, drag=False, rolling_resistance=False,
                          tables=demo_tables)
     assert not ride.stalled
-    assert ride.s_z[-1] == pytest.approx(s0 + demo.length, abs=1e-6)
+    assert ride.s_z[-1] == pytest.approx(s0 + demo_track.length, abs=1e-6)
     E = ride.kinetic + ride.potential
     # the ODE uses the derivative of the same Hermite splines it reports, so
     # only the integration error remains: the default DOP853 tolerances
@@ -89,8 +79,8 @@ def test_short_cars_move_like_point_mass_through_loop():
     np.testing.assert_allclose(ride.v, expected, atol=1e-4)
 
 
-def test_energy_balance_with_drives_drag_and_rolling(demo, default_train, demo_tables):
-    ride = simulate_ride(demo, default_train, s_start=20.0, v_start=0.0, t_end=45.0,
+def test_energy_balance_with_drives_drag_and_rolling(demo_track, train, demo_tables):
+    ride = simulate_ride(demo_track, train, s_start=20.0, v_start=0.0, t_end=45.0,
                          tables=demo_tables, on_stall="flag")
     bal = ride.energy_balance
     # dissipation and drive work are ODE states: the balance holds to the tolerance
@@ -98,28 +88,28 @@ def test_energy_balance_with_drives_drag_and_rolling(demo, default_train, demo_t
     assert np.all(np.diff(ride.dissipated) >= -1e-9)
     # the lift chain holds the train just below its chain speed on the straight
     # part of the lift (regularization band 0.2 m/s, load ~30 % of the chain force)
-    lift = next(d for d in demo.drives if d.kind == "lift")
+    lift = next(d for d in demo_track.drives if d.kind == "lift")
     on = (ride.s_z > lift.s_start + 20.0) & (ride.s_z < lift.s_end - 20.0)
     assert on.sum() > 100
     assert np.all(ride.v[on] <= lift.speed + 1e-9) and np.all(ride.v[on] > lift.speed - 0.2)
 
 
-def test_stall_is_reported_with_position(demo, default_train, demo_tables):
+def test_stall_is_reported_with_position(demo_track, train, demo_tables):
     kw = dict(s_start=20.0, v_start=2.0, t_end=60.0, drives=False, tables=demo_tables)
     with pytest.raises(SimulationError) as err:
-        simulate_ride(demo, default_train, **kw)
+        simulate_ride(demo_track, train, **kw)
     assert "stalled" in str(err.value) and "s_z =" in str(err.value)
     ride = err.value.partial_result
     assert ride.stalled
     # 2 m/s climbs about v^2/(2 g) = 0.2 m up the lift before rolling back
-    lift = next(d for d in demo.drives if d.kind == "lift")
+    lift = next(d for d in demo_track.drives if d.kind == "lift")
     assert lift.s_start < ride.stall_s < lift.s_end
-    flagged = simulate_ride(demo, default_train, on_stall="flag", **kw)
+    flagged = simulate_ride(demo_track, train, on_stall="flag", **kw)
     assert flagged.stalled and flagged.stall_s == pytest.approx(ride.stall_s)
 
 
-def test_interpolant_is_smooth_and_consistent(demo, default_train, demo_tables):
-    ride = simulate_ride(demo, default_train, s_start=20.0, v_start=0.0, t_end=10.0,
+def test_interpolant_is_smooth_and_consistent(demo_track, train, demo_tables):
+    ride = simulate_ride(demo_track, train, s_start=20.0, v_start=0.0, t_end=10.0,
                          tables=demo_tables)
     s, v, a = ride.at(ride.t)
     np.testing.assert_allclose(s, ride.s_z, atol=1e-12)   # interpolates the samples

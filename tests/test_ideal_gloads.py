@@ -2,20 +2,13 @@
 from pathlib import Path
 
 import numpy as np
-import pytest
 
 from coaster_exudyn import G0, cli
 from coaster_exudyn.ideal import rigid_train_gloads, simulate_ride, solve_kinematics
 from coaster_exudyn.plotting.ride_plots import plot_ideal_ride
 from coaster_exudyn.tracks import Track
-from coaster_exudyn.train import Train
 
 ROOT = Path(__file__).resolve().parents[1]
-
-
-@pytest.fixture(scope="module")
-def train():
-    return Train.from_file(ROOT / "models" / "default.toml")
 
 
 def highest_point(track):

@@ -1,5 +1,4 @@
 """Ideal-system kinematics (paper sec. 2.1): constraints, derivatives, seams, errors."""
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -7,26 +6,13 @@ import pytest
 from coaster_exudyn.errors import InputError, SimulationError
 from coaster_exudyn.ideal import solve_kinematics
 from coaster_exudyn.tracks import Track
-from coaster_exudyn.train import Train
-
-ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture(scope="module")
-def long_train():
-    return Train.from_file(ROOT / "models" / "long.toml")
-
-
-@pytest.fixture(scope="module")
-def demo():
-    return Track.from_file(ROOT / "tracks" / "demo.toml")
-
-
-@pytest.fixture(scope="module")
-def demo_kinematics(demo, long_train):
+def demo_kinematics(demo_track, long_train):
     # 0.25 m stations over the whole closed circuit, the seam included
-    s = np.arange(0.0, demo.length, 0.25)
-    return solve_kinematics(demo, long_train, s)
+    s = np.arange(0.0, demo_track.length, 0.25)
+    return solve_kinematics(demo_track, long_train, s)
 
 
 def _dot(a, b):
@@ -40,7 +26,7 @@ def test_residual_over_whole_demo_track(demo_kinematics):
     assert demo_kinematics.residual.max() <= 1e-10
 
 
-def test_constraints_rechecked_from_positions_and_rotations(demo, long_train, demo_kinematics):
+def test_constraints_rechecked_from_positions_and_rotations(demo_track, long_train, demo_kinematics):
     """Recompute every constraint of Phi from the returned bodies, not from `residual`."""
     k = demo_kinematics
     train = long_train
@@ -51,16 +37,16 @@ def test_constraints_rechecked_from_positions_and_rotations(demo, long_train, de
     np.testing.assert_allclose(np.swapaxes(R, -1, -2) @ R, np.broadcast_to(np.eye(3), R.shape),
                                atol=1e-12)  # expm updates keep R orthonormal to rounding
     # front axle = track frame at s_z
-    r, F = demo.position_and_frame(k.s_z)
+    r, F = demo_track.position_and_frame(k.s_z)
     assert np.abs(k.front_axle_position - r).max() <= tol
     assert np.abs(k.front_axle_rotation - F).max() <= 1e-12
     for c in range(n):
         Rc, pc = k.car_rotation[:, c], k.car_center[:, c]
         # p_c on the centerline at s_c, and no other centerline point closer:
         # the chord to r(s_c +- 0.1) is longer than the distance
-        assert np.abs(pc - demo.position(k.s_c[:, c])).max() <= tol
+        assert np.abs(pc - demo_track.position(k.s_c[:, c])).max() <= tol
         # roll blocked: b_CL(s_c) . n_c = 0
-        b = demo.frame(k.s_c[:, c])[:, :, 1]
+        b = demo_track.frame(k.s_c[:, c])[:, :, 1]
         assert np.abs(_dot(b, Rc[:, :, 2])).max() <= 1e-11
         # spherical joint: front hitch of the car = rear hitch of the body ahead
         if c == 0:
@@ -76,9 +62,9 @@ def test_constraints_rechecked_from_positions_and_rotations(demo, long_train, de
             # kingpin fixed in the car
             assert np.abs(pk - pc - np.einsum("nij,j->ni", Rc, train.car.kingpins[si])).max() <= tol
             # s* = s_c + t(s_c).(p_k - p_c), then t_b . n(s*) = t_b . b(s*) = 0
-            s_star = k.s_c[:, c] + _dot(demo.position(k.s_c[:, c], 1), pk - pc)
+            s_star = k.s_c[:, c] + _dot(demo_track.position(k.s_c[:, c], 1), pk - pc)
             assert np.abs(s_star - k.s_star[:, c, si]).max() <= tol
-            Fs = demo.frame(s_star)
+            Fs = demo_track.frame(s_star)
             assert np.abs(_dot(Rb[:, :, 0], Fs[:, :, 2])).max() <= 1e-11
             assert np.abs(_dot(Rb[:, :, 0], Fs[:, :, 1])).max() <= 1e-11
             # kingpin frees yaw then pitch only: R_c^T R_b = Rz Ry has element (2,1) = 0
@@ -166,8 +152,8 @@ def test_straight_track_nominal_configuration(long_train):
         assert np.abs(points - rails).max() < 1e-10
 
 
-def test_body_states_scale_with_speed(demo, long_train):
-    k = solve_kinematics(demo, long_train, [300.0, 410.0])
+def test_body_states_scale_with_speed(demo_track, long_train):
+    k = solve_kinematics(demo_track, long_train, [300.0, 410.0])
     v, a = 12.0, -1.5
     st = k.body_states(1, v, a)
     assert st.position.shape == (3 * (long_train.n_cars + 1), 3)
@@ -175,8 +161,8 @@ def test_body_states_scale_with_speed(demo, long_train):
     # a motion s_z(t) = s0 + v t + a t^2 / 2 through station 1: time differences
     dt = 1e-4
     s0 = 410.0
-    kp = solve_kinematics(demo, long_train, [s0 + v * dt + 0.5 * a * dt * dt])
-    km = solve_kinematics(demo, long_train, [s0 - v * dt + 0.5 * a * dt * dt])
+    kp = solve_kinematics(demo_track, long_train, [s0 + v * dt + 0.5 * a * dt * dt])
+    km = solve_kinematics(demo_track, long_train, [s0 - v * dt + 0.5 * a * dt * dt])
     vel = (kp.body_com[0] - km.body_com[0]) / (2 * dt)
     acc = (kp.body_com[0] - 2 * k.body_com[1] + km.body_com[0]) / dt ** 2
     # O(dt^2) truncation ~1e-7 m/s; second difference amplifies rounding 1e-12/dt^2 = 1e-4
@@ -189,7 +175,7 @@ _ARRAYS = ("s_c", "d_s_c", "dd_s_c", "s_star", "kingpin_angles", "body_position"
            "d_body_omega", "body_com", "d_body_com", "dd_body_com", "residual")
 
 
-def test_continuation_agrees_with_cold_starts(demo, long_train):
+def test_continuation_agrees_with_cold_starts(demo_track, long_train):
     """Dense stations continue from their neighbour's solution; stations further
     apart than CONTINUATION_STEP start each car from the car ahead. Both must
     find the same configuration (the loop, s 560-640 m, and its approach)."""
@@ -198,8 +184,8 @@ def test_continuation_agrees_with_cold_starts(demo, long_train):
     dense = np.arange(540.0, 660.0, 0.01)
     sparse = dense[::1300]                           # 13 m apart: cold starts only
     assert np.diff(sparse).min() > CONTINUATION_STEP
-    kd = solve_kinematics(demo, long_train, dense)
-    ks = solve_kinematics(demo, long_train, sparse)
+    kd = solve_kinematics(demo_track, long_train, dense)
+    ks = solve_kinematics(demo_track, long_train, sparse)
     # both solve |Phi| < 1e-12 (1e-10 accepted); the configuration is then
     # fixed to about 1e-11 m / rad (condition of the car equations ~10)
     assert np.abs(kd.body_position[::1300] - ks.body_position).max() < 1e-9
@@ -209,25 +195,25 @@ def test_continuation_agrees_with_cold_starts(demo, long_train):
     assert np.abs(kd.d_body_com[::1300] - ks.d_body_com).max() < 1e-8
     # shuffled stations: nearly all cold starts, same answer
     order = np.random.default_rng(3).permutation(len(dense))[:2000]
-    kr = solve_kinematics(demo, long_train, dense[order])
+    kr = solve_kinematics(demo_track, long_train, dense[order])
     assert np.abs(kr.body_position - kd.body_position[order]).max() < 1e-9
     assert np.abs(kr.dd_body_com - kd.dd_body_com[order]).max() < 1e-7  # one more such factor
 
 
-def test_result_does_not_depend_on_thread_count(demo, long_train):
+def test_result_does_not_depend_on_thread_count(demo_track, long_train):
     """Stations are solved in fixed chunks; one thread or several, the bits agree."""
     numba = pytest.importorskip("numba")
     from coaster_exudyn.ideal.kinematics import SERIAL_BELOW
 
     if numba.config.NUMBA_NUM_THREADS < 2:
         pytest.skip("one numba thread only")
-    s = np.linspace(0.0, demo.length, SERIAL_BELOW + 1000, endpoint=False)
+    s = np.linspace(0.0, demo_track.length, SERIAL_BELOW + 1000, endpoint=False)
     before = numba.get_num_threads()
     try:
         numba.set_num_threads(2)
-        k2 = solve_kinematics(demo, long_train, s)
+        k2 = solve_kinematics(demo_track, long_train, s)
         numba.set_num_threads(1)
-        k1 = solve_kinematics(demo, long_train, s)
+        k1 = solve_kinematics(demo_track, long_train, s)
     finally:
         numba.set_num_threads(before)
     for name in _ARRAYS:

@@ -9,14 +9,8 @@ from coaster_exudyn.contact import kernel as K
 from coaster_exudyn.real.builder import RealOptions
 from coaster_exudyn.real.simulate import simulate
 from coaster_exudyn.tracks import Track
-from coaster_exudyn.train import Train
 
 from conftest import ROOT, constant_speed_ride, rail_kw
-
-
-@pytest.fixture(scope="module")
-def long_train():
-    return Train.from_file(ROOT / "models" / "long.toml")
 
 
 def test_long_train_stands_on_its_wheels(long_train):
