@@ -258,11 +258,8 @@ def comfort_values(t, acc_g, axis_factors=AXIS_FACTORS) -> ComfortResult:
     -------
     ComfortResult
     """
-    from coaster_exudyn.analysis.psd import resample_uniform
-    acc_g = np.asarray(acc_g, dtype=float)
-    if acc_g.ndim != 3 or acc_g.shape[2] != 3:
-        raise InputError(f"acc_g must have shape (nt, n_cars, 3), got "
-                         f"{acc_g.shape}", where="acc_g")
+    from coaster_exudyn.analysis.psd import car_axes_array, resample_uniform
+    acc_g = car_axes_array(acc_g, "acc_g")
     tu, au = resample_uniform(t, acc_g)
     fs = 1.0 / np.median(np.diff(tu))
     a = au * G0

@@ -347,12 +347,9 @@ def check_acceleration_envelope(t, acc, limits: AccelerationLimits | None = None
     InputError
         Sample rate below the table's ``min_sample_rate_hz``, bad shapes.
     """
-    from coaster_exudyn.analysis.psd import resample_uniform
+    from coaster_exudyn.analysis.psd import car_axes_array, resample_uniform
     limits = AccelerationLimits.from_file() if limits is None else limits
-    acc = np.asarray(acc, dtype=float)
-    if acc.ndim != 3 or acc.shape[2] != 3:
-        raise InputError(f"acc must have shape (nt, n_cars, 3), got "
-                         f"{acc.shape}", where="acc")
+    acc = car_axes_array(acc)
     tu, au = resample_uniform(t, acc)
     dt = float(np.median(np.diff(tu)))
     fs = 1.0 / dt

@@ -39,6 +39,16 @@ UNIFORM_RTOL = 1e-6
 """Relative spread of time steps below which a grid counts as uniform [-]."""
 
 
+def car_axes_array(acc, name: str = "acc") -> np.ndarray:
+    """``acc`` as a float array of shape (nt, n_cars, 3) (car axes x, y, z),
+    or an InputError naming the argument."""
+    acc = np.asarray(acc, dtype=float)
+    if acc.ndim != 3 or acc.shape[2] != 3:
+        raise InputError(f"{name} must have shape (nt, n_cars, 3), got {acc.shape}",
+                         where=name)
+    return acc
+
+
 def is_uniform(t) -> bool:
     """True when the steps of ``t`` [s] agree to :data:`UNIFORM_RTOL`."""
     dt = np.diff(np.asarray(t, dtype=float))
@@ -292,10 +302,7 @@ def vibration_psd(t, acc, cutoff_hz: float = 0.5, order: int = 4,
     -------
     VibrationPSD
     """
-    acc = np.asarray(acc, dtype=float)
-    if acc.ndim != 3 or acc.shape[2] != 3:
-        raise InputError(f"acc must have shape (nt, n_cars, 3), got "
-                         f"{acc.shape}", where="acc")
+    acc = car_axes_array(acc)
     resampled = not is_uniform(t) or fs_hz is not None
     tu, au = resample_uniform(t, acc, fs_hz)
     fs = 1.0 / np.median(np.diff(tu))
