@@ -22,7 +22,7 @@ from coaster_exudyn.contact.kalker import kalker_coefficients
 from coaster_exudyn.contact.polach import POLACH_STEEL_DRY, polach_force
 
 
-@njit(cache=True)
+@njit  # no disk cache: loaded by file path, numba cannot find "<dynamic>" on reload
 def _loop_normal(delta, k, n):
     acc = 0.0
     for i in range(delta.shape[0]):
@@ -32,7 +32,7 @@ def _loop_normal(delta, k, n):
     return acc
 
 
-@njit(cache=True)
+@njit  # no disk cache: loaded by file path, numba cannot find "<dynamic>" on reload
 def _loop_polach(Q, sx, sy, psi, V, a, b, G, c11, c22, c23, mu0, A, B, kA, kS):
     acc = 0.0
     for i in range(Q.shape[0]):
@@ -42,7 +42,7 @@ def _loop_polach(Q, sx, sy, psi, V, a, b, G, c11, c22, c23, mu0, A, B, kA, kS):
     return acc
 
 
-@njit(cache=True)
+@njit  # no disk cache: loaded by file path, numba cannot find "<dynamic>" on reload
 def _loop_chain(Q, sx, sy, psi, V, R_w, R_R, E_star, G, nu, mu0, A, B, kA, kS):
     acc = 0.0
     for i in range(Q.shape[0]):

@@ -118,8 +118,12 @@ def test_friction_falls_to_A_mu0():
 def test_matches_literal_published_equations():
     # The kernel evaluates K_M by an algebraically identical closed form;
     # both agree to rounding (1e-9 relative, the published form loses a few
-    # digits to cancellation at small and large eps_M).
+    # digits to cancellation at small and large eps_M) wherever the
+    # published force dissipates. Where it would feed the slip (sy and psi
+    # of opposite signs, px sx + py sy < 0), the kernel bounds the spin
+    # force so that the power is zero and Fx is unchanged (module docstring).
     rng = np.random.default_rng(11)
+    n_bounded = 0
     for _ in range(300):
         sx, sy = rng.normal(0, 0.02, 2)
         psi = rng.normal(0, 1.0)
@@ -127,7 +131,32 @@ def test_matches_literal_published_equations():
         fx, fy = force(sx, sy, psi, params=params)
         px, py = published_polach(Q, sx, sy, psi, V, *GEOM, *params)
         assert fx == pytest.approx(-px, rel=1e-9, abs=1e-9)
-        assert fy == pytest.approx(-py, rel=1e-9, abs=1e-9)
+        if px * sx + py * sy >= 0.0:
+            assert fy == pytest.approx(-py, rel=1e-9, abs=1e-9)
+        else:
+            n_bounded += 1
+            # zero power to rounding of the two products (1e-9 of each)
+            assert abs(fx * sx + fy * sy) <= 1e-9 * (abs(fx * sx) + abs(fy * sy)) + 1e-15
+    assert 0 < n_bounded < 150     # both branches are exercised
+
+
+def test_creep_power_never_positive_over_random_states():
+    # Issue 10: with Polach's spin force and no spin moment the power
+    # F . v_slip could be positive (+1.4 W measured at sy = 1e-3,
+    # psi = -0.5 1/m). After the dissipation bound Fx sx + Fy sy <= 0 for
+    # every state: the force on the wheel never feeds the slip. Bound:
+    # 1e-12 of |F| |s| for rounding.
+    rng = np.random.default_rng(2026)
+    for params in (POLACH_STEEL_DRY.kernel_args(), POLACH_STEEL_WET.kernel_args(), BASIC):
+        for _ in range(3000):
+            sx, sy = rng.normal(0, 10.0 ** rng.uniform(-4, -0.5), 2)
+            psi = rng.normal(0, 10.0 ** rng.uniform(-2, 1.5))
+            fx, fy = force(sx, sy, psi, params=params)
+            scale = math.hypot(fx, fy) * math.hypot(sx, sy)
+            assert fx * sx + fy * sy <= 1e-12 * scale + 1e-300, (sx, sy, psi, fx, fy)
+    # the reported case itself: sy = 1e-3 and psi = -0.5 1/m
+    fx, fy = force(0.0, 1e-3, -0.5)
+    assert fy * 1e-3 <= 0.0
 
 
 def test_force_opposes_slip_and_is_odd():

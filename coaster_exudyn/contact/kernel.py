@@ -13,24 +13,30 @@ a degenerate state gives non-finite forces, which the solver and
 
 Geometry (paper section 2.2, Figures 2 and 3)
 ---------------------------------------------
-- Each bogie has a virtual bogie point (its ``rail_point``) whose rail
-  coordinate s_b is the orthogonal projection onto its rail axis, solved by
-  Newton warm-started from the last value (the paper's "one additional rail
-  coordinate per bogie", kept consistent with the bogie by projection rather
-  than as an extra state).
-- Front and rear rail coordinates s_b^(F,B) = s_b +- b t_b^T t_R. The rail is
-  parametrized by the centerline coordinate s, not by its own arc length, so
-  the offset b t_b^T t_R [m along the rail] is divided by |dr_R/ds| (exact on
-  straights, first order in curves; the paper's approximation otherwise).
+- Each wheel is projected exactly on its rail: the rail coordinate s_w of
+  the common perpendicular of the wheel axis (the line c_w + lambda y_w)
+  and the rail axis r_R(s), solved by Newton warm-started from the wheel's
+  last value (:func:`project_wheel_axis`). The paper places the wheels at
+  s_b^(F,B) = s_b +- b t_b^T t_R from the bogie's rail coordinate s_b; that
+  point is not the foot of the perpendicular in curves, and there the
+  penetration rate v_w^T n_k is not the time derivative of the penetration
+  (measured on a banked R 20 m circle at 15 m/s: rms 0.6 mm/s for a
+  constant penetration, and a contact that created energy in curves). The
+  bogie's ``rail_point`` and half wheelbase only give the first warm start.
 - Contact normal n_k = sigma (t_R x y_w)/|t_R x y_w| with sigma = +-1 fixed
   per wheel so that n_k points from the rail axis to the wheel centre in the
   nominal configuration; heading h = y_w x n_k; lateral l = n_k x h = y_w.
+  At the common perpendicular, c_w - r_R = (d^T y_w) y_w + |d_perp| n_k.
 - Penetration delta = R_w + R_R - (c_w - r_R)^T n_k (distance between the
-  wheel axis and the rail tangent line minus the radii); delta_dot =
-  -v_w^T n_k.
+  wheel axis and the rail axis minus the radii); contact point
+  r_k = c_w + lambda y_w - R_w n_k on the common perpendicular; delta_dot =
+  -n_k^T v(r_k), the exact time derivative of delta (the rail point and the
+  normal are stationary at the perpendicular), so the elastic parts of eqs.
+  (1) and (2) are conservative and only their damping dissipates
+  (tests/test_contact_conservative.py).
 - Normal force from eq. (1) (running) or eq. (2) (side, upstop), see
   :mod:`coaster_exudyn.contact.normal`, applied at the contact point
-  r_k = c_w - R_w n_k, shifted along h by the rolling-resistance offset when
+  r_k, shifted along h by the rolling-resistance offset when
   tangential contact is on (:mod:`coaster_exudyn.contact.rolling_resistance`).
 - Tangential forces from creepages and Polach's method
   (:mod:`coaster_exudyn.contact.creepage`, :mod:`~coaster_exudyn.contact.polach`)
@@ -292,13 +298,55 @@ def project_on_rail(rail, side, p, s0, h, length, closed):
 
 
 @njit(cache=True, error_model="numpy")
+def project_wheel_axis(rail, side, c, y, s0, h, length, closed):
+    """Closest approach of a wheel axis (line c + lambda y) to its rail axis.
+
+    The common perpendicular of the wheel-axis line and the rail curve
+    r_R(s): the rail coordinate s solves f(s) = d_perp^T r_R'(s) = 0 with
+    d = c - r_R(s), d_perp = d - (d^T y) y (the part of d across the wheel
+    axis), and lambda = -d^T y. Newton from the warm start s0 (the wheel's
+    value of the previous call):
+    f'(s) = -(|r_R'|^2 - (r_R'^T y)^2) + d_perp^T r_R''.
+
+    At the solution the connecting vector d_perp is normal to both the rail
+    tangent and the wheel axis, so it lies along n_k = +-(t_R x y)/|t_R x y|
+    and the distance |d_perp| is a function of the configuration whose
+    derivative needs no term from the moving rail point or the moving normal
+    (both are stationary there). That makes the penetration rate the exact
+    time derivative of the penetration and the elastic parts of eqs. (1) and
+    (2) conservative.
+
+    Returns s, r_R(s), r_R'(s) and lambda [m].
+    """
+    s = s0
+    for _ in range(30):
+        r, r1, r2 = rail_eval(rail, side, s, h, length, closed)
+        d = _sub(c, r)
+        dy = _dot(d, y)
+        dp = _sub(d, _scale(y, dy))
+        f = _dot(dp, r1)
+        r1y = _dot(r1, y)
+        df = -(_dot(r1, r1) - r1y * r1y) + _dot(dp, r2)
+        ds = -f / df
+        if ds > 0.5:
+            ds = 0.5
+        elif ds < -0.5:
+            ds = -0.5
+        s += ds
+        if abs(ds) < 1e-13 * (1.0 + abs(s)):
+            break
+    r, r1, _r2 = rail_eval(rail, side, s, h, length, closed)
+    return s, r, r1, -_dot(_sub(c, r), y)
+
+
+@njit(cache=True, error_model="numpy")
 def _wheel(w, q, qt, qref, host_off, bi, bf, wi, wf, rail, rail_h, length, closed,
-           opt, s_b, fh, diag, store):
+           opt, s_w, fh, diag, store):
     """Generalized force of wheel w on its host (added to fh[0:7]); returns
     the generalized force on the wheel's rolling coordinate.
 
-    ``store``: write diagnostics into diag[w] and the warm start s_b (False
-    during differentiation).
+    ``store``: write diagnostics into diag[w] and the warm start s_w[w]
+    (False during differentiation).
     """
     b_idx = wi[w, WI_BOGIE]
     wtype = wi[w, WI_TYPE]
@@ -322,30 +370,28 @@ def _wheel(w, q, qt, qref, host_off, bi, bf, wi, wf, rail, rail_h, length, close
             bf[b_idx, BF_ROT + 6], bf[b_idx, BF_ROT + 7], bf[b_idx, BF_ROT + 8])
     Rb = _mm(Rh, Rloc)
     ob = _add(x, _mv(Rh, _row3(bf[b_idx], BF_POS)))
-    rp = _add(ob, _mv(Rb, _row3(bf[b_idx], BF_RAILPOINT)))
-    sb = project_on_rail(rail, side, rp, s_b[b_idx], rail_h, length, closed)
-    if store:
-        s_b[b_idx] = sb
-    r0, r01, _r02 = rail_eval(rail, side, sb, rail_h, length, closed)
-    metric = math.sqrt(_dot(r01, r01))
-    tb = (Rb[0], Rb[3], Rb[6])
-    cos_tb = _dot(tb, r01) / metric
-    sw = sb + wf[w, WF_FB] * bf[b_idx, BF_HALF_WB] * cos_tb / metric
-    rR, rR1, _rR2 = rail_eval(rail, side, sw, rail_h, length, closed)
-    tR = _scale(rR1, 1.0 / math.sqrt(_dot(rR1, rR1)))
     c = _add(ob, _mv(Rb, _row3(wf[w], WF_CENTER)))
     y = _mv(Rb, _row3(wf[w], WF_AXIS))
+    # exact projection of the wheel axis on the rail (conservative contact)
+    sw, rR, rR1, lam = project_wheel_axis(rail, side, c, y, s_w[w], rail_h, length, closed)
+    if store:
+        s_w[w] = sw
+    tR = _scale(rR1, 1.0 / math.sqrt(_dot(rR1, rR1)))
     nraw = _cross(tR, y)
     n = _scale(nraw, wf[w, WF_SIGMA] / math.sqrt(_dot(nraw, nraw)))
     Rw = wf[w, WF_RADIUS]
     RR = opt[OPT_RAIL_RADIUS]
     delta = Rw + RR - _dot(_sub(c, rR), n)
+    # contact point: on the common perpendicular, R_w from the wheel axis
+    rk = _sub(_add(c, _scale(y, lam)), _scale(n, Rw))
     vc = _add(v, _cross(om, _sub(c, x)))
     vn = _dot(vc, n)
-    delta_dot = -vn
+    # exact d(delta)/dt = -n^T (velocity of the host point at r_k): the
+    # terms of the moving rail point and normal vanish at the common
+    # perpendicular (see project_wheel_axis)
+    delta_dot = -_dot(_add(v, _cross(om, _sub(rk, x))), n)
     FN, eel = normal_force(wtype, delta, delta_dot, wf[w, WF_K], wf[w, WF_C], wf[w, WF_N_OR_D0])
     F = _scale(n, FN)
-    rk = _sub(c, _scale(n, Rw))
     # moment about the host reference point; the normal force passes the
     # wheel axis, so it has no moment on the rolling coordinate
     mom = _cross(_sub(rk, x), F)
@@ -427,19 +473,19 @@ def drive_point(t, breaks, coefs, frozen_s, centerline, h, length, closed):
 
 @njit(cache=True, error_model="numpy")
 def contact_forces(q, qt, qref, host_off, bi, bf, wi, wf, rail, rail_h, length, closed,
-                   opt, s_b, diag):
+                   opt, s_w, diag):
     """Generalized contact forces of all wheels on the GenericODE2 coordinates.
 
     Parameters are the plain arrays of :class:`ContactArrays`; q, qt are the
     object's displacement coordinates and velocities as Exudyn passes them.
-    Updates the warm starts ``s_b`` and the diagnostics ``diag`` in place.
+    Updates the warm starts ``s_w`` and the diagnostics ``diag`` in place.
     """
     f = np.zeros(q.shape[0])
     fh = np.zeros(7)
     for w in range(wi.shape[0]):
         fh[:] = 0.0
         ms = _wheel(w, q, qt, qref, host_off, bi, bf, wi, wf, rail, rail_h, length, closed,
-                    opt, s_b, fh, diag, True)
+                    opt, s_w, fh, diag, True)
         o = host_off[bi[wi[w, WI_BOGIE], BI_HOST]]
         for k in range(7):
             f[o + k] += fh[k]
@@ -451,19 +497,19 @@ def contact_forces(q, qt, qref, host_off, bi, bf, wi, wf, rail, rail_h, length, 
 
 @njit(cache=True, error_model="numpy")
 def _host_force(hidx, host_wheels_ptr, host_wheels, q, qt, qref, host_off, bi, bf, wi, wf,
-                rail, rail_h, length, closed, opt, s_b, diag, out_host, out_spin):
+                rail, rail_h, length, closed, opt, s_w, diag, out_host, out_spin):
     # the wheels add into out_host directly
     out_host[:] = 0.0
     for j in range(host_wheels_ptr[hidx], host_wheels_ptr[hidx + 1]):
         w = host_wheels[j]
         out_spin[j - host_wheels_ptr[hidx]] = _wheel(
             w, q, qt, qref, host_off, bi, bf, wi, wf, rail, rail_h, length, closed,
-            opt, s_b, out_host, diag, False)
+            opt, s_w, out_host, diag, False)
 
 
 @njit(cache=True, error_model="numpy")
 def contact_jacobian(q, qt, qref, host_off, host_wheels_ptr, host_wheels, bi, bf, wi, wf,
-                     rail, rail_h, length, closed, opt, s_b, diag, f_q, f_qt):
+                     rail, rail_h, length, closed, opt, s_w, diag, f_q, f_qt):
     """Exudyn's GenericODE2 user Jacobian -f_q df/dq - f_qt df/dqt, dense.
 
     Central differences host by host; perturbations 1e-7 (positions, Euler
@@ -503,13 +549,13 @@ def contact_jacobian(q, qt, qref, host_off, host_wheels_ptr, host_wheels, bi, bf
             else:
                 qp[idx] = q[idx] + eps
             _host_force(h, host_wheels_ptr, host_wheels, qp, qtp, qref, host_off, bi, bf, wi,
-                        wf, rail, rail_h, length, closed, opt, s_b, diag, fa, sa)
+                        wf, rail, rail_h, length, closed, opt, s_w, diag, fa, sa)
             if vel:
                 qtp[idx] = qt[idx] - eps
             else:
                 qp[idx] = q[idx] - eps
             _host_force(h, host_wheels_ptr, host_wheels, qp, qtp, qref, host_off, bi, bf, wi,
-                        wf, rail, rail_h, length, closed, opt, s_b, diag, fb, sbuf)
+                        wf, rail, rail_h, length, closed, opt, s_w, diag, fb, sbuf)
             if vel:
                 qtp[idx] = qt[idx]
             else:

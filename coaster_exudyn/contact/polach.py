@@ -79,6 +79,28 @@ with the dry-steel ratio kS/kA = 0.4 (largest 0.9988 Q mu), but up to
 of the states). The kernel scales (Fx, Fy) back to |F| = Q mu in such
 states; elsewhere it is the published law unchanged.
 
+Dissipation bound on the spin force (a deviation from the published law)
+--------------------------------------------------------------------------
+The creep part (F sx / s_C, F sy / s_C) is parallel to the creepage
+(sx, sy) and opposes the slip, so its power on the slip velocity
+V_reg (sx, sy) is -V_reg F (sx^2 + sy^2) / s_C <= 0. Polach's spin force
+F_yS follows psi, not sy: when sy and psi have opposite signs (a wheel
+skidding sideways while it spins the other way) F_yS sy < 0 and the
+resultant can do positive work on the slip (measured +1.4 W at
+sy = 1e-3, psi = -0.5 1/m for the default running wheel). Kalker's full
+theory pairs the spin force with a spin moment M_z whose power
+-M_z omega_n restores the balance; the paper, like this package, applies
+no spin moment. So that the creep power of every wheel is <= 0 (the
+model's dissipation never decreases), F_yS is bounded to
+
+    F_yS sy >= -F (sx^2 + sy^2) / s_C,
+
+which makes the power exactly zero at the bound and leaves the published
+law unchanged wherever its power is already <= 0 (every state with
+sy psi >= 0, all pure-spin states, and small psi against sy). The bound
+is continuous in the creepages. Checked over random states in
+tests/test_polach.py.
+
 Sign convention
 ---------------
 Creepages are slip velocities of the wheel relative to the rail at the
@@ -268,7 +290,12 @@ def polach_force(Q, sx, sy, psi, V, a, b, G, c11, c22, c23, mu0, A, B, kA, kS):
         eps_m = (8.0 / 3.0) * G * b * math.sqrt(a * b) * c23 * abs(syc) / (qmu * ks)
         one_e2 = 1.0 + eps_m * eps_m
         k_m = -(2.0 / 3.0) * eps_m / (one_e2 * one_e2)
-        fy += -(9.0 / 16.0) * a * qmu * k_m * ks * (psi / sc)
+        fys = -(9.0 / 16.0) * a * qmu * k_m * ks * (psi / sc)
+        # dissipation bound (module docstring): F_yS sy >= -F (sx^2 + sy^2)/s_C
+        floor = -F * (sx * sx + sy * sy) / sc
+        if fys * sy < floor:
+            fys = floor / sy
+        fy += fys
         # Coulomb bound on the resultant (see module docstring).
         f = math.hypot(fx, fy)
         if f > qmu:

@@ -84,7 +84,7 @@ class ContactArrays:
     length: float
     closed: bool
     opt: np.ndarray
-    s_b: np.ndarray
+    s_w: np.ndarray
     qref: np.ndarray
     diag: np.ndarray = field(init=False)
 
@@ -99,7 +99,7 @@ class ContactArrays:
         """Generalized forces for GenericODE2 displacement coordinates q, qt."""
         return K.contact_forces(np.asarray(q, float), np.asarray(qt, float), self.qref,
                                 self.host_off, self.bi, self.bf, self.wi, self.wf, self.rail,
-                                self.rail_h, self.length, self.closed, self.opt, self.s_b,
+                                self.rail_h, self.length, self.closed, self.opt, self.s_w,
                                 self.diag)
 
     def jacobian(self, q, qt, f_q, f_qt):
@@ -107,7 +107,7 @@ class ContactArrays:
         return K.contact_jacobian(np.asarray(q, float), np.asarray(qt, float), self.qref,
                                   self.host_off, self.host_wheels_ptr, self.host_wheels,
                                   self.bi, self.bf, self.wi, self.wf, self.rail, self.rail_h,
-                                  self.length, self.closed, self.opt, self.s_b, self.diag,
+                                  self.length, self.closed, self.opt, self.s_w, self.diag,
                                   float(f_q), float(f_qt))
 
 
@@ -127,7 +127,8 @@ def build_contact_arrays(track, train, *, host_of_bogie, bogie_pose_in_host, hos
     spin_index : (n_wheels,) int
         GenericODE2 coordinate of each wheel's rolling coordinate (-1: none).
     s_b0 : (n_bogies,) float
-        Initial rail coordinates of the bogies' rail points [m].
+        Initial rail coordinates of the bogies' rail points [m]; the wheels'
+        warm starts s_b0 +- b follow from them.
     tangential : bool
         Creep forces and rolling resistance on (the paper's second case).
     v_eps : float
@@ -186,6 +187,12 @@ def build_contact_arrays(track, train, *, host_of_bogie, bogie_pose_in_host, hos
         wf[w, K.WF_NU] = nu
         wf[w, K.WF_ESTAR] = E_star
         wf[w, K.WF_ERR] = wt.rolling_offset[w]
+    # first warm start of each wheel's rail coordinate: the paper's
+    # s_b +- b (the kernel then projects every wheel exactly on its rail)
+    s_b0 = np.asarray(s_b0, float)
+    s_w0 = s_b0[wt.bogie] + wt.fb_sign * wt.half_wheelbase
+    if track.closed:
+        s_w0 = np.mod(s_w0, float(track.length))
     n_hosts = len(host_offsets)
     hw = [[w for w in range(nw) if host_of_bogie[wt.bogie[w]] == hh] for hh in range(n_hosts)]
     ptr = np.zeros(n_hosts + 1, np.int64)
@@ -199,5 +206,5 @@ def build_contact_arrays(track, train, *, host_of_bogie, bogie_pose_in_host, hos
         host_off=np.asarray(host_offsets, np.int64), host_wheels_ptr=ptr,
         host_wheels=np.array([w for lst in hw for w in lst], np.int64),
         bi=bi, bf=bf, wi=wi, wf=wf, rail=rail, rail_h=h, length=float(track.length),
-        closed=bool(track.closed), opt=opt, s_b=np.asarray(s_b0, float).copy(),
+        closed=bool(track.closed), opt=opt, s_w=s_w0,
         qref=np.zeros(0))

@@ -1,0 +1,175 @@
+"""The normal contact is conservative (issue 10).
+
+Before the exact projection of each wheel axis on its rail, the kernel's
+penetration rate was not the time derivative of its penetration: the wheel's
+rail point was the paper's s_b +- b t_b^T t_R, not the foot of the common
+perpendicular, and the term of the moving contact normal was missing. On a
+banked R 20 m circle at 15 m/s a constant penetration was reported with a
+rate of rms 0.6 mm/s, and a normal-contact run's dissipated energy went down
+to -40 J in the demo's curves: the contact created energy exactly where
+self-excitation is to be judged.
+
+Checks here, on tight circles where the old error was largest:
+
+- delta_dot against central differences of delta along the motion, for
+  every wheel type loaded, at the settled state and at random velocities;
+- a conservative run (no damping, no creep) keeps T + V + E_el - W_drive
+  constant within the integrator's error, and that error falls with the
+  step like a second-order method's (a non-conservative force would leave
+  an error independent of the step);
+- with damping, creep and rolling resistance the dissipated energy never
+  decreases and no wheel's creep power is positive.
+"""
+from __future__ import annotations
+
+import exudyn as exu
+import numpy as np
+import pytest
+
+from coaster_exudyn.contact import kernel as K
+from coaster_exudyn.ideal.kinematics import solve_kinematics
+from coaster_exudyn.real.builder import RealOptions, build_real_system
+from coaster_exudyn.real.simulate import _RideSpline, initial_state, settle_static, simulate
+from coaster_exudyn.tracks import Track
+
+from conftest import constant_speed_ride, rail_kw, undamped
+
+S0 = 5.0   # [m] start station on the circles
+
+# (radius [m], bank [rad], speed [m/s]): the banked circle of the issue
+# (running and side wheels loaded) and a flat tight circle at speed (the
+# outer upstops and the inner side wheels loaded as well)
+CIRCLES = {"banked_R20": (20.0, 0.5, 15.0), "flat_R15": (15.0, 0.0, 20.0)}
+
+
+def _settled_contact(track, train, v):
+    """Contact arrays and the contact object's q, qt after settling at S0."""
+    ride = constant_speed_ride(S0, v)
+    spline = _RideSpline(ride.t, ride.s_z)
+    kin = solve_kinematics(track, train, np.array([S0]))
+    init = initial_state(track, train, kin, 0, v, 0.0)
+    SC = exu.SystemContainer()
+    mbs = SC.AddSystem()
+    h = build_real_system(mbs, track, train, init, drive_s=spline.shifted(0.0),
+                          options=RealOptions(tangential=False))
+    mbs.Assemble()
+    settle_static(mbs, h, S0)
+    sd = mbs.systemData
+    cfg = exu.ConfigurationType.Initial
+    ltg = np.asarray(sd.GetObjectLTGODE2(h.contact_object), int)
+    q = np.asarray(sd.GetODE2Coordinates(configuration=cfg))[ltg]
+    qt = np.asarray(sd.GetODE2Coordinates_t(configuration=cfg))[ltg]
+    return SC, h.contact, q, qt
+
+
+def _random_velocity(contact, q, qt, rng):
+    """qt plus random host and spin rates; Euler-parameter rates stay
+    orthogonal to the parameters (the kinematic identity omega = G p_t
+    the kernel uses needs p^T p_t = 0)."""
+    out = qt.copy()
+    for o in contact.host_off:
+        out[o:o + 3] += rng.normal(0.0, 0.05, 3)                 # [m/s]
+        p = contact.qref[o + 3:o + 7] + q[o + 3:o + 7]
+        dp = rng.normal(0.0, 0.05, 4)                            # ~0.1 rad/s
+        out[o + 3:o + 7] += dp - (dp @ p) / (p @ p) * p
+    return out
+
+
+@pytest.fixture(scope="module", params=sorted(CIRCLES))
+def settled(request, train):
+    radius, bank, v = CIRCLES[request.param]
+    track = Track.circle(radius, bank=bank, **rail_kw(train))
+    return _settled_contact(track, train, v)
+
+
+def _rate_error(contact, q, qt, dt=1e-5):
+    contact.forces(q, qt)
+    d0 = contact.diag.copy()
+    warm = contact.s_w.copy()
+    contact.forces(q + dt * qt, qt)
+    dp = contact.diag[:, K.D_DELTA].copy()
+    contact.s_w[:] = warm
+    contact.forces(q - dt * qt, qt)
+    dm = contact.diag[:, K.D_DELTA].copy()
+    contact.s_w[:] = warm
+    return d0, d0[:, K.D_DELTA_DOT] - (dp - dm) / (2.0 * dt)
+
+
+def test_penetration_rate_is_the_derivative_of_the_penetration(settled, train):
+    _sc, contact, q, qt = settled
+    rng = np.random.default_rng(10)
+    for velocities in (qt, _random_velocity(contact, q, qt, rng)):
+        d0, err = _rate_error(contact, q, velocities)
+        loaded = d0[:, K.D_FN] > 0.0
+        # 1e-6 m/s: central differences over +-10 us carry truncation
+        # ~dt^2 delta''' (1e-10 m/s at these speeds) and round-off
+        # ~1e-15 m / 1e-5 s = 1e-10 m/s; measured <= 5e-11 m/s. The old
+        # kernel's error was 6e-4 m/s rms on the banked circle
+        assert np.abs(err[loaded]).max() < 1e-6, np.abs(err[loaded]).max()
+        # the random velocities really move the wheels against their rails
+        if velocities is not qt:
+            assert np.abs(d0[loaded, K.D_DELTA_DOT]).max() > 1e-2
+
+
+def test_every_wheel_type_is_loaded_on_one_of_the_circles(train):
+    # guards the test above: on the two circles together every wheel type
+    # carries load (measured: running 16 and side 14 wheels on the banked
+    # circle, upstops 7 on the flat one)
+    codes = train.wheel_table().type_code
+    loaded_types = set()
+    for radius, bank, v in CIRCLES.values():
+        track = Track.circle(radius, bank=bank, **rail_kw(train))
+        _sc, contact, q, qt = _settled_contact(track, train, v)
+        contact.forces(q, qt)
+        loaded_types |= set(codes[contact.diag[:, K.D_FN] > 0.0].tolist())
+    assert loaded_types == {0, 1, 2}
+
+
+@pytest.fixture(scope="module")
+def banked_circle(train):
+    radius, bank, _v = CIRCLES["banked_R20"]
+    return Track.circle(radius, bank=bank, **rail_kw(train))
+
+
+def _mechanical(r):
+    return r.kinetic + r.potential + r.elastic - r.drive_work
+
+
+def test_conservative_run_on_tight_banked_circle(banked_circle, train):
+    v = CIRCLES["banked_R20"][2]
+    drifts = []
+    for step in (1e-3, 5e-4):
+        r = simulate(banked_circle, undamped(train), ride=constant_speed_ride(S0, v),
+                     duration=1.0, tangential=False, progress=False, step=step,
+                     output_step=1e-3)
+        e = _mechanical(r)
+        drifts.append(float(np.abs(e - e[0]).max()))
+    # Measured 0.16 J at 1e-3 s and 0.05 J at 5e-4 s of 420 kJ kinetic
+    # energy. The bound 2e-6 of the kinetic energy (0.8 J) is five times
+    # the 1e-3 s error; the halved step must cut the error at least by 2
+    # (generalized-alpha is second order, its numerical dissipation falls
+    # even faster): energy created by a non-conservative contact law does
+    # not depend on the step
+    assert drifts[0] < 2e-6 * r.kinetic.mean(), drifts
+    assert drifts[1] < 0.5 * drifts[0], drifts
+
+
+@pytest.mark.parametrize("tangential", [False, True], ids=["normal", "creep"])
+def test_dissipation_never_decreases_and_creep_never_feeds(banked_circle, train, tangential):
+    v = CIRCLES["banked_R20"][2]
+    r = simulate(banked_circle, train, ride=constant_speed_ride(S0, v), duration=0.6,
+                 tangential=tangential, progress=False)
+    # Normal contact only, the dissipation is the contact damping alone,
+    # small on a steady circle: a contact that creates energy shows as a
+    # decrease (the old kernel: -40 J over the demo window). -1e-2 J per
+    # 2 ms output step allows the trapezoidal integration of the contact
+    # power against the sampled elastic energy (measured >= -4.5e-3 J per
+    # step in the undamped run, where nothing dissipates). With creep the
+    # rolling resistance adds ~37 J per step
+    assert np.diff(r.dissipated).min() > -1e-2
+    assert r.dissipated[-1] > 0.0
+    assert r.wheel_diag[:, :, K.D_PCREEP].max() <= 0.0
+    assert r.wheel_diag[:, :, K.D_PRR].max() <= 0.0
+    e = r.total_energy()
+    # balance to 5e-5 of the kinetic energy (21 J); measured 9 J with creep
+    assert np.abs(e - e[0]).max() < 5e-5 * r.kinetic.mean()
