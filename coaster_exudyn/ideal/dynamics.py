@@ -28,7 +28,10 @@ Non-conservative generalized forces Q_nc:
   the wheels must supply F = m_g (a_g + g0 e_z) (a_g = ddC_g v^2, the
   tangential part left out), resolved in the car axes: the z part loads the
   running wheels (> 0) or the upstops (< 0), the y part the side wheels;
-  the preloads k delta_0 of the upstop and side wheels add to the loads.
+  the preloads k delta_0 of the upstop and side wheels add to the loads,
+  and so does the guide wheels' squeeze of each car's rigid axle in curves
+  (:mod:`coaster_exudyn.ideal.guidance`: 4 k max(delta_0 + delta_sq/2, 0)
+  per car; 2.8 mm of squeeze, ~14 kN of guide-wheel load on R 15 m).
   Force = sum over types of (coefficient of that wheel type) * load,
   opposing the motion (|x| and sign(v) smoothed over 1 N and 0.01 m/s);
 - drive sections of the track (lift, launch, brake, station), regularized
@@ -52,6 +55,7 @@ from scipy.interpolate import BPoly, CubicHermiteSpline, CubicSpline
 
 from .. import G0
 from ..errors import InputError, SimulationError
+from .guidance import side_wheel_squeeze, squeeze_side_load
 from .kinematics import body_mass_properties, solve_kinematics
 
 AIR_DENSITY = 1.2
@@ -59,6 +63,7 @@ AIR_DENSITY = 1.2
 _LOAD_EPS = 1.0          # [N] smoothing of |load|
 _SPEED_EPS = 0.01        # [m/s] smoothing of sign(v) in rolling resistance
 _SECTION_RAMP = 0.5      # [m] width of the ramp in/out of a drive section
+_GROUP_COLS = 6          # load-table columns per group (RideTables.loads)
 
 
 def _ramp(x):
@@ -105,19 +110,20 @@ def _generalized_forces(row, s, v, ng, length, closed, c_run, c_side, c_up, prel
                         codes, dv, ramp_len):
     """(Q_drive, Q_dissipative) [N] at station s, speed v: the same laws as
     :func:`drive_force` and the module docstring, compiled for the ODE hot path.
-    ``row`` is the stacked table row [M, V, M', V', 5 per group, car offsets]."""
+    ``row`` is the stacked table row [M, V, M', V', 6 per group, car offsets]."""
     q_diss = 0.0
     if use_rr or use_drag:
         sg = np.tanh(v / 0.01)     # _SPEED_EPS
         for g in range(ng):
-            o = 4 + 5 * g
+            o = 4 + _GROUP_COLS * g
             ratio = row[o + 4]
             if use_rr:
                 lz = row[o] * v * v + row[o + 1]
                 ly = row[o + 2] * v * v + row[o + 3]
                 az = np.sqrt(lz * lz + 1.0)        # _LOAD_EPS = 1 N
                 ay = np.sqrt(ly * ly + 1.0)
-                f = 0.5 * (c_run + c_up) * az + 0.5 * (c_run - c_up) * lz + c_side * ay + preload
+                f = (0.5 * (c_run + c_up) * az + 0.5 * (c_run - c_up) * lz
+                     + c_side * (ay + row[o + 5]) + preload)
                 q_diss += sg * f * ratio
             if use_drag:
                 vc = ratio * v
@@ -129,7 +135,7 @@ def _generalized_forces(row, s, v, ng, length, closed, c_run, c_side, c_up, prel
         for k in range(nsec):
             share = 0.0
             for j in range(nbod):
-                x = s if j == 0 else s + row[4 + 5 * ng + j - 1]
+                x = s if j == 0 else s + row[4 + _GROUP_COLS * ng + j - 1]
                 if closed:
                     x = x % length
                 share += (_ramp1((x - starts[k]) / ramp_len + 0.5)
@@ -185,8 +191,9 @@ class RideTables:
     ``stacked`` evaluates [M, V, M', V', loads...] at once (hot path).
     ``loads`` interpolates per group (front axle, cars) the columns
     f_n, g_n, f_b, g_b [N per (m/s)^2 and N] of the wheel loads
-    load_z = f_n v^2 + g_n, load_y = f_b v^2 + g_b, the group speed ratios
-    |dC_g| [-] and the car station offsets s_c - s_z [m].
+    load_z = f_n v^2 + g_n, load_y = f_b v^2 + g_b, the group speed ratio
+    |dC_g| [-] and the guide-wheel squeeze load [N] (:mod:`.guidance`), then
+    the car station offsets s_c - s_z [m].
     """
     s: np.ndarray
     M: np.ndarray
@@ -245,6 +252,8 @@ def tabulate(track, train, step=0.25, kinematics=None) -> RideTables:
     energy = CubicHermiteSpline(s, np.stack([M, V], 1), np.stack([dM, dV], 1))
     cols = []
     n_groups = train.n_cars + 1
+    side = train.wheel_types["side"]
+    squeeze = squeeze_side_load(side_wheel_squeeze(track, train, kin), side.k, side.delta_0)
     for c in range(n_groups):
         ks = [3 * c, 3 * c + 1, 3 * c + 2]
         mg = m[ks].sum()
@@ -252,7 +261,8 @@ def tabulate(track, train, step=0.25, kinematics=None) -> RideTables:
         speed = np.einsum("k,nk->n", m[ks], np.linalg.norm(dC[:, ks], axis=2)) / mg
         y_c, z_c = R[:, 3 * c, :, 1], R[:, 3 * c, :, 2]
         cols += [mg * np.einsum("ni,ni->n", acc, z_c), mg * G0 * z_c[:, 2],
-                 mg * np.einsum("ni,ni->n", acc, y_c), mg * G0 * y_c[:, 2], speed]
+                 mg * np.einsum("ni,ni->n", acc, y_c), mg * G0 * y_c[:, 2], speed,
+                 squeeze[:, c - 1] if c > 0 else np.zeros(len(s))]
     offsets = kin.s_c - kin.s_z[:, None]
     table = np.column_stack(cols + [offsets[:, i] for i in range(train.n_cars)])
     if track.closed:
@@ -395,7 +405,7 @@ def simulate_ride(track, train, *, s_start=0.0, v_start=0.0, t_end=None, s_end=N
     wrap = (lambda s: s % L) if track.closed else (lambda s: s)
     wheel = train.wheel_types
     c_run, c_side, c_up = (wheel[k].rolling_resistance for k in ("running", "side", "upstop"))
-    per_bogie = {k: sum(wheel[w.type].k * wheel[w.type].delta_0
+    per_bogie = {k: sum(wheel[w.type].k * max(wheel[w.type].delta_0, 0.0)
                         for w in train.bogie_types["left"].wheels if w.type == k)
                  for k in ("side", "upstop")}
     # preloads of a group (2 bogies): upstops pull down and the running wheels
