@@ -18,6 +18,16 @@ References
 .. [2] P. D. Welch, "The use of fast Fourier transform for the estimation of
    power spectra", IEEE Trans. Audio Electroacoustics 15(2), 1967, 70-73
    (segment, window, |FFT|^2 / (fs sum w^2) density scaling).
+
+Notes
+-----
+The high pass keeps the rigid ride's curve entries (1-2 Hz): on the demo
+track their PSD is about 100 times that of the real-minus-ideal vibration
+below 5 Hz. :mod:`coaster_exudyn.analysis.vibration` analyses
+a_rel = car_acc - car_acc_ideal instead and keeps this method as
+``method="paper_highpass"``. Figures of a :class:`VibrationPSD` are drawn by
+:mod:`coaster_exudyn.plotting.vibration_plots` (analysis never imports
+plotting).
 """
 from __future__ import annotations
 
@@ -249,24 +259,6 @@ class VibrationPSD:
         path.write_text(json.dumps(self.parameters, indent=2))
         written.append(path)
         return written
-
-    def plot_max_psd_vs_time(self, path, label: str = "case"):
-        """Write the Fig. 4 analogue for this result alone (PNG)."""
-        from coaster_exudyn.plotting import vibration_plots
-        return vibration_plots.plot_max_psd_vs_time({label: self}, path)
-
-    def plot_max_psd_vs_frequency(self, path, label: str = "case"):
-        """Write the Fig. 5 analogue for this result alone (PNG)."""
-        from coaster_exudyn.plotting import vibration_plots
-        return vibration_plots.plot_max_psd_vs_frequency({label: self}, path)
-
-    def plot_spectrograms(self, directory) -> list[Path]:
-        """Write one spectrogram PNG per car into ``directory``."""
-        from coaster_exudyn.plotting import vibration_plots
-        out = Path(directory)
-        return [vibration_plots.plot_spectrogram(
-            self, car, out / f"spectrogram_car{car + 1}.png")
-            for car in range(self.n_cars)]
 
 
 def vibration_psd(t, acc, cutoff_hz: float = 0.5, order: int = 4,

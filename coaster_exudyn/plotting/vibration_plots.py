@@ -1,5 +1,10 @@
 """Vibration figures as PNG files: the paper's Figs. 4 and 5 and companions.
 
+The maximum-PSD figures take a ``VibrationPSD`` (high-passed g-loads,
+:mod:`coaster_exudyn.analysis.psd`) or a ``RelativeVibration`` (a_rel = real
+minus ideal, or the paper's high pass, :mod:`coaster_exudyn.analysis.vibration`);
+the Welch, band-RMS and per-element figures take a ``RelativeVibration``.
+
 Every function writes one file and returns its path; every axis is labelled
 with its unit. Figures are built as ``matplotlib.figure.Figure`` objects
 without pyplot, so no window can open and the user's backend is untouched.
@@ -42,6 +47,11 @@ def _save(fig, path) -> Path:
     return path
 
 
+def _signal_name(res) -> str:
+    method = getattr(res, "method", "paper_highpass")
+    return "$a_{rel}$" if method == "relative" else "high-passed g-load"
+
+
 def _max_psd_figure(results_by_case, path, which: str, axes):
     cases = _cases(results_by_case)
     fig, grid = _subplots(len(axes), len(cases), squeeze=False,
@@ -58,7 +68,8 @@ def _max_psd_figure(results_by_case, path, which: str, axes):
                 ax.semilogy(x, np.maximum(values[car, j], _FLOOR),
                             label=f"car {car + 1}", lw=1.0)
             ax.set_ylabel(f"max PSD {axis} [g$^2$/Hz]")
-            ax.set_title(f"{label + ': ' if label else ''}{_AXIS_NAME[axis]}")
+            ax.set_title(f"{label + ': ' if label else ''}{_signal_name(res)}, "
+                         f"{_AXIS_NAME[axis]}")
             ax.grid(True, which="both", alpha=0.3)
         grid[-1, col].set_xlabel("time t [s]" if which == "time"
                                  else "frequency f [Hz]")
@@ -104,6 +115,121 @@ def plot_spectrogram(result, car: int, path, axes=("y", "z")) -> Path:
         ax.set_ylabel("frequency f [Hz]")
         ax.set_title(f"car {car + 1}: {_AXIS_NAME[axis]}")
     grid[-1, 0].set_xlabel("time t [s]")
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def plot_spectrograms(result, directory, axes=("y", "z")) -> list[Path]:
+    """One spectrogram PNG per car, ``spectrogram_car{i}.png`` in ``directory``."""
+    out = Path(directory)
+    return [plot_spectrogram(result, car, out / f"spectrogram_car{car + 1}.png", axes)
+            for car in range(result.psd.shape[0])]
+
+
+def plot_welch_psd(results_by_case, path, axes=("y", "z")) -> Path:
+    """Welch PSD with its confidence band, one line per car, cases side by side.
+
+    Parameters
+    ----------
+    results_by_case : RelativeVibration or mapping of str to RelativeVibration
+    path : str or Path
+        PNG file to write.
+    axes : sequence of {"x", "y", "z"}, optional
+        Rows of panels.
+    """
+    cases = _cases(results_by_case)
+    fig, grid = _subplots(len(axes), len(cases), squeeze=False, sharex=True,
+                          figsize=(5.5 * len(cases), 3.2 * len(axes)))
+    for col, (label, res) in enumerate(cases.items()):
+        f = res.welch_frequencies
+        level = res.parameters.get("confidence", 0.9)
+        for row, axis in enumerate(axes):
+            ax = grid[row, col]
+            j = _AXES.index(axis)
+            for car in range(res.n_cars):
+                line, = ax.semilogy(f, np.maximum(res.welch_psd[car, j], _FLOOR), lw=1.0,
+                                    label=f"car {car + 1}")
+                ax.fill_between(f, np.maximum(res.welch_lower[car, j], _FLOOR),
+                                np.maximum(res.welch_upper[car, j], _FLOOR),
+                                color=line.get_color(), alpha=0.2, lw=0)
+            ax.set_ylabel(f"PSD {axis} [g$^2$/Hz]")
+            ax.set_title(f"{label + ': ' if label else ''}Welch PSD of {_signal_name(res)}, "
+                         f"{_AXIS_NAME[axis]} ({level:.0%} band)")
+            ax.grid(True, which="both", alpha=0.3)
+        grid[-1, col].set_xlabel("frequency f [Hz]")
+    grid[0, 0].legend(fontsize="small", ncol=2)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def plot_band_rms(results_by_case, path) -> Path:
+    """Band RMS per car and axis, one group of bars per band, cases side by side.
+
+    Parameters
+    ----------
+    results_by_case : RelativeVibration or mapping of str to RelativeVibration
+    path : str or Path
+    """
+    cases = _cases(results_by_case)
+    first = next(iter(cases.values()))
+    n_bands = len(first.bands)
+    fig, grid = _subplots(1, n_bands, squeeze=False, figsize=(4.5 * n_bands, 3.8))
+    labels = [f"car {c + 1} {a}" for c in range(first.n_cars) for a in _AXES]
+    x = np.arange(len(labels))
+    width = 0.8 / len(cases)
+    for b, (name, lo, hi) in enumerate(first.bands):
+        ax = grid[0, b]
+        for k, (label, res) in enumerate(cases.items()):
+            ax.bar(x + (k - (len(cases) - 1) / 2) * width,
+                   res.band_rms[b].reshape(-1) * 1e3, width, label=label or None)
+        ax.set_xticks(x, labels, rotation=90, fontsize="small")
+        ax.set_ylabel("band RMS [mg]")
+        ax.set_title(f"{_signal_name(first)}, [{lo:g}, {hi:g}) Hz")
+        ax.grid(True, axis="y", alpha=0.3)
+    if any(cases):
+        grid[0, 0].legend(fontsize="small")
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def plot_element_band_rms(results_by_case, path, axis: str = "z") -> Path:
+    """Band RMS per track element (by name) along one car axis.
+
+    One row of panels per band, one column per case; per element one bar per
+    car. Elements no car visited are left out.
+
+    Parameters
+    ----------
+    results_by_case : RelativeVibration or mapping of str to RelativeVibration
+    path : str or Path
+    axis : {"x", "y", "z"}
+    """
+    cases = _cases(results_by_case)
+    first = next(iter(cases.values()))
+    j = _AXES.index(axis)
+    visited = [e for e in range(len(first.element_names))
+               if any(r.element_samples[e].sum() for r in cases.values())]
+    names = [first.element_names[e] for e in visited]
+    n_bands = len(first.bands)
+    fig, grid = _subplots(n_bands, len(cases), squeeze=False, sharex=True,
+                          figsize=(max(5.0, 0.6 * len(names) + 2.5) * len(cases),
+                                   2.8 * n_bands))
+    x = np.arange(len(names))
+    width = 0.8 / max(first.n_cars, 1)
+    for col, (label, res) in enumerate(cases.items()):
+        for b, (band, lo, hi) in enumerate(res.bands):
+            ax = grid[b, col]
+            for car in range(res.n_cars):
+                v = res.element_band_rms[visited, b, car, j] if visited else np.zeros(0)
+                ax.bar(x + (car - (res.n_cars - 1) / 2) * width,
+                       np.nan_to_num(v) * 1e3, width, label=f"car {car + 1}")
+            ax.set_ylabel(f"RMS {axis} [mg]")
+            ax.set_title(f"{label + ': ' if label else ''}{_signal_name(res)}, "
+                         f"{_AXIS_NAME[axis]}, [{lo:g}, {hi:g}) Hz", fontsize="medium")
+            ax.grid(True, axis="y", alpha=0.3)
+        grid[-1, col].set_xticks(x, names, rotation=45, ha="right")
+        grid[-1, col].set_xlabel("track element")
+    grid[0, 0].legend(fontsize="small", ncol=3)
     fig.tight_layout()
     return _save(fig, path)
 
@@ -195,3 +321,95 @@ def plot_stability_map(s, zeta, freq, path) -> Path:
     ax2.grid(True, alpha=0.3)
     fig.tight_layout()
     return _save(fig, path)
+
+
+def write_relative_vibration(results_by_case, track, out_dir, *, train=None,
+                             bands=None, window_s: float = 1.0, overlap: float = 0.5,
+                             confidence: float = 0.9, cutoff_hz: float = 0.5,
+                             order: int = 4, paper_highpass: bool = True) -> list[Path]:
+    """Analyse real-system results as a_rel = real - ideal and write CSV + figures.
+
+    For every case the :class:`~coaster_exudyn.analysis.vibration.RelativeVibration`
+    of a_rel (and, with ``paper_highpass``, of the paper's 0.5 Hz high pass)
+    is computed; the files are
+
+    - ``relative/<case>/`` and ``paper_highpass/<case>/``: the CSV tables of
+      :meth:`RelativeVibration.to_csv`;
+    - ``band_rms_comparison.csv``: band RMS of a_rel per band, car and axis
+      for every case, and the ratio of each case to the first one;
+    - figures ``max_psd_vs_time_relative.png``, ``max_psd_vs_frequency_relative.png``
+      (the paper's Figs. 4/5 layout for a_rel), ``welch_psd_relative.png``,
+      ``band_rms_relative.png``, ``element_band_rms_relative_{y,z}.png``
+      (when the track has named elements), and with ``paper_highpass``
+      ``max_psd_vs_time_paper_highpass.png``,
+      ``max_psd_vs_frequency_paper_highpass.png``.
+
+    Parameters
+    ----------
+    results_by_case : mapping of str to RideResult
+        E.g. {"normal": r1, "tangential": r2}, cases side by side in that order.
+    track : Track
+        The track of the runs (element names and extents).
+    out_dir : str or Path
+    train : Train, optional
+        Assign each car to elements by its own station (ideal kinematics);
+        default: by the front axle's s_z.
+    bands : mapping or sequence, optional
+        Named half-open bands [Hz]; default ``vibration.DEFAULT_BANDS``.
+    window_s, overlap, confidence, cutoff_hz, order :
+        As :meth:`RelativeVibration.from_result`.
+    paper_highpass : bool
+        Also analyse and plot with the paper's high pass.
+
+    Returns
+    -------
+    list of pathlib.Path
+        Every file written.
+    """
+    import csv
+
+    from coaster_exudyn.analysis import vibration as vib
+    out = Path(out_dir)
+    kw = dict(bands=vib.DEFAULT_BANDS if bands is None else bands, window_s=window_s,
+              overlap=overlap, confidence=confidence, cutoff_hz=cutoff_hz, order=order)
+    methods = ("relative", "paper_highpass") if paper_highpass else ("relative",)
+    analysed = {m: {} for m in methods}
+    files = []
+    for case, res in dict(results_by_case).items():
+        for m in methods:
+            a = vib.RelativeVibration.from_result(res, track, train=train, method=m, **kw)
+            analysed[m][case] = a
+            files += a.to_csv(out / m / case)
+    rel = analysed["relative"]
+    if not rel:
+        return files
+    names = list(rel)
+    first = rel[names[0]]
+    path = out / "band_rms_comparison.csv"
+    with path.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["band", "lo_hz", "hi_hz", "car", "axis"]
+                   + [f"{c}_rms_g" for c in names]
+                   + [f"{c}_over_{names[0]}" for c in names[1:]])
+        for b, (band, lo, hi) in enumerate(first.bands):
+            for car in range(first.n_cars):
+                for j, axis in enumerate(_AXES):
+                    v = [rel[c].band_rms[b, car, j] for c in names]
+                    w.writerow([band, f"{lo:g}", f"{hi:g}", car + 1, axis]
+                               + [f"{x:.6g}" for x in v]
+                               + [f"{x / v[0]:.6g}" if v[0] > 0 else "nan" for x in v[1:]])
+    files.append(path)
+    files.append(plot_max_psd_vs_time(rel, out / "max_psd_vs_time_relative.png"))
+    files.append(plot_max_psd_vs_frequency(rel, out / "max_psd_vs_frequency_relative.png"))
+    files.append(plot_welch_psd(rel, out / "welch_psd_relative.png"))
+    files.append(plot_band_rms(rel, out / "band_rms_relative.png"))
+    if len(first.element_names):
+        for axis in ("y", "z"):
+            files.append(plot_element_band_rms(
+                rel, out / f"element_band_rms_relative_{axis}.png", axis))
+    if paper_highpass:
+        hp = analysed["paper_highpass"]
+        files.append(plot_max_psd_vs_time(hp, out / "max_psd_vs_time_paper_highpass.png"))
+        files.append(plot_max_psd_vs_frequency(
+            hp, out / "max_psd_vs_frequency_paper_highpass.png"))
+    return files

@@ -1,0 +1,720 @@
+"""Vibration as real minus ideal: spectra, band RMS and where the train shakes.
+
+The real train's felt accelerations ``car_acc`` contain the rigid ride along
+the curves (the ideal motion) plus the vibration of the elastic contacts. The
+paper removes the first part with a 0.5 Hz high pass ([1]_, sec. 3); this
+package has the ideal motion exactly (``car_acc_ideal``, the rigid train at
+the same times, in the same car axes), so the primary signal here is
+
+    a_rel(t) = car_acc(t) - car_acc_ideal(t)            [g]
+
+for every car and car axis x, y, z. On the demo track the high pass keeps
+the curve entries (1-2 Hz) of the rigid ride: their PSD is about 100 times
+that of a_rel below 5 Hz (issue 10 of the project, measured on ``make demo``
+output), so the high-passed figure shows the track, not the vibration. The
+paper's method stays available as ``method="paper_highpass"``.
+
+What :func:`relative_vibration` computes from the signal:
+
+- the spectrogram PSD and its maxima over time and over frequency (the
+  layout of the paper's Figs. 4 and 5);
+- the Welch PSD [2]_ with chi-square confidence bounds;
+- band RMS in named bands from the integral of the one-sided Welch PSD;
+- the same band RMS per named track element, each car assigned to the
+  element under its own station.
+
+Conventions
+-----------
+Bands are half-open, [lo, hi): a bin at exactly 5 Hz belongs to "5-20 Hz",
+never to "0.5-5 Hz", so adjacent bands never count a bin twice. Band mean
+squares are the rectangle sum ``sum(P_k) df`` over the band's bins: with the
+one-sided density scaling of ``scipy.signal`` that sum over all bins is the
+(window-weighted) mean square of the signal (Parseval), so band mean squares
+of bands that tile the axis add up to it exactly. The parameters record that
+check as ``parseval_ratio`` (Welch total / time-domain mean square).
+
+Confidence bounds (Bendat and Piersol [3]_, eq. 8.159): with nu equivalent
+degrees of freedom the PSD estimate S_hat satisfies, with probability
+1 - alpha,
+
+    nu S_hat / chi2_{nu; 1 - alpha/2}  <=  S  <=  nu S_hat / chi2_{nu; alpha/2}
+
+(chi2_{nu; p} the p-quantile). For K segments with overlap, Welch [2]_
+(eq. 17; also Percival and Walden [4]_, eq. 292b) gives
+
+    nu = 2 K / (1 + 2 sum_{j=1}^{K-1} (1 - j/K) rho_j^2),
+    rho_j = sum_n w_n w_{n + jD} / sum_n w_n^2,
+
+with window w, segment step D. For a Hann window at 50 % overlap rho_1 = 1/6
+and rho_j = 0 for j >= 2, so nu = 2K / (1 + (K-1)/(18 K)), about 1.89 K; the
+code evaluates rho_j from the window actually used. The DC and Nyquist bins
+have half these degrees of freedom (real periodogram values); their bounds
+use nu/2.
+
+Per element: the signal is split into bands by an orthonormal DCT-II of the
+whole record (basis k at k fs / (2 N) Hz; the even extension has no jump at
+the record ends, so no end leakage), which is an exact orthogonal partition:
+the per-band signals add up to the signal and their energies add up to its
+energy. Each sample of car c is assigned to the element that contains the
+car's station (its central point s_c from the ideal kinematics when a train
+is given, else the front axle's s_z), and the band RMS of an element is the
+RMS of the band signal over those samples.
+
+References
+----------
+.. [1] A. Zamora Agusti, A. Kecskemethy, "Self-excitability of roller
+   coaster trains along spatial trajectories", sec. 3, Figs. 4 and 5.
+.. [2] P. D. Welch, "The use of fast Fourier transform for the estimation of
+   power spectra: a method based on time averaging over short, modified
+   periodograms", IEEE Trans. Audio Electroacoustics 15(2), 1967, 70-73.
+.. [3] J. S. Bendat, A. G. Piersol, "Random Data: Analysis and Measurement
+   Procedures", 4th ed., Wiley, 2010, sec. 8.5.4.
+.. [4] D. B. Percival, A. T. Walden, "Spectral Analysis for Physical
+   Applications", Cambridge University Press, 1993, sec. 6.17.
+"""
+from __future__ import annotations
+
+import csv
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy import fft as sfft
+from scipy import signal, stats
+
+from coaster_exudyn.analysis.filters import butterworth_highpass
+from coaster_exudyn.analysis.psd import (AXES, car_axes_array, is_uniform,
+                                         max_psd_vs_frequency, max_psd_vs_time,
+                                         resample_uniform, spectrogram_psd)
+from coaster_exudyn.errors import InputError
+
+DEFAULT_BANDS = (("0.5-5 Hz", 0.5, 5.0), ("5-20 Hz", 5.0, 20.0),
+                 ("20-80 Hz", 20.0, 80.0))
+"""Named bands (name, lo [Hz], hi [Hz]), half-open [lo, hi): rigid-ride
+leakage and car-body modes; wheel-contact bounce; higher contact modes."""
+
+METHODS = ("relative", "paper_highpass")
+"""``relative``: a_rel = car_acc - car_acc_ideal (default).
+``paper_highpass``: car_acc through a zero-phase Butterworth high pass, the
+paper's method ([1]_ sec. 3)."""
+
+MIN_SEGMENT_SAMPLES = 8
+"""Fewest samples per Welch / spectrogram segment accepted."""
+
+
+# --------------------------------------------------------------- signals
+def relative_acceleration(result) -> np.ndarray:
+    """Felt acceleration of the real train minus that of the ideal train.
+
+    Parameters
+    ----------
+    result : RideResult
+        Needs ``car_acc`` and ``car_acc_ideal``, both (nt, n_cars, 3) [g] in
+        car axes x, y, z at the same times ``t``.
+
+    Returns
+    -------
+    numpy.ndarray, shape (nt, n_cars, 3)
+        a_rel = car_acc - car_acc_ideal [g], every car.
+
+    Raises
+    ------
+    InputError
+        ``car_acc_ideal`` missing, of another shape, or not finite (the ideal
+        g-loads failed in the run: ``simulate`` fills them with NaN then).
+    """
+    acc = car_axes_array(getattr(result, "car_acc", None), "car_acc")
+    ideal = getattr(result, "car_acc_ideal", None)
+    if ideal is None:
+        raise InputError("the result has no ideal g-loads; a_rel needs them",
+                         where="car_acc_ideal")
+    ideal = car_axes_array(ideal, "car_acc_ideal")
+    if ideal.shape != acc.shape:
+        raise InputError(f"car_acc_ideal has shape {ideal.shape}, car_acc "
+                         f"{acc.shape}; they must match", where="car_acc_ideal")
+    bad = ~np.isfinite(ideal)
+    if bad.any():
+        raise InputError(f"car_acc_ideal is not finite in {int(bad.any(axis=(1, 2)).sum())} "
+                         f"of {ideal.shape[0]} samples (the ideal g-loads failed in the "
+                         "run); a_rel needs finite values everywhere",
+                         where="car_acc_ideal")
+    return acc - ideal
+
+
+# ----------------------------------------------------------------- bands
+def normalize_bands(bands) -> tuple:
+    """Bands as a tuple of (name, lo, hi); accepts a mapping name -> (lo, hi)
+    or a sequence of (name, lo, hi). Checks 0 <= lo < hi (InputError naming
+    ``bands.<name>``)."""
+    items = bands.items() if hasattr(bands, "items") else (
+        (b[0], b[1:]) for b in bands)
+    out = []
+    for name, edges in items:
+        try:
+            lo, hi = (float(e) for e in edges)
+        except (TypeError, ValueError):
+            raise InputError(f"band {name!r} must be (lo, hi) in Hz, got {edges!r}",
+                             where=f"bands.{name}") from None
+        if not (np.isfinite(lo) and np.isfinite(hi) and 0.0 <= lo < hi):
+            raise InputError(f"band {name!r} = [{lo:g}, {hi:g}) Hz; need "
+                             f"0 <= lo < hi", where=f"bands.{name}")
+        out.append((str(name), lo, hi))
+    if not out:
+        raise InputError("need at least one band", where="bands")
+    if len({b[0] for b in out}) != len(out):
+        raise InputError(f"band names must be unique, got {[b[0] for b in out]}",
+                         where="bands")
+    return tuple(out)
+
+
+def check_bands_resolvable(bands, fs_hz: float, df_hz: float) -> None:
+    """InputError unless every band lies below Nyquist (hi <= fs/2 + df, so
+    that [lo, hi) can hold the Nyquist bin) and holds at least one frequency
+    bin of spacing ``df_hz`` [Hz]."""
+    nyq = 0.5 * fs_hz
+    for name, lo, hi in bands:
+        # half-open: a band that holds the Nyquist bin ends above fs/2
+        if hi > (nyq + df_hz) * (1 + 1e-12):
+            raise InputError(f"band {name!r} reaches {hi:g} Hz but the sample rate "
+                             f"{fs_hz:g} Hz resolves up to {nyq:g} Hz; allowed: "
+                             f"hi <= fs/2 + df = {nyq + df_hz:g} Hz", where=f"bands.{name}.hi")
+        k = np.arange(np.floor(lo / df_hz) - 1, np.ceil(hi / df_hz) + 2)
+        if not np.any(band_mask(k * df_hz, lo, hi)):
+            raise InputError(f"band {name!r} = [{lo:g}, {hi:g}) Hz holds no frequency "
+                             f"bin at the resolution {df_hz:g} Hz (window_s = "
+                             f"{1 / df_hz:g} s); allowed: hi - lo >= {df_hz:g} Hz or a "
+                             "longer window", where=f"bands.{name}")
+
+
+EDGE_TOL = 1e-6
+"""Band edges are compared with the bins after moving them down by this
+fraction of the bin spacing: a bin meant to sit on an edge lies a few ulp
+either side of it when fs comes from 1/median(dt) (4.9999999999 Hz for
+5 Hz), and must still fall into the band above."""
+
+
+def band_mask(frequencies, lo: float, hi: float) -> np.ndarray:
+    """Bins of the half-open band [lo, hi) [Hz] on a uniform grid (a bin
+    within :data:`EDGE_TOL` bin spacings of an edge counts as on it)."""
+    f = np.asarray(frequencies, dtype=float)
+    tol = EDGE_TOL * (f[1] - f[0]) if f.size > 1 else 0.0
+    return (f >= lo - tol) & (f < hi - tol)
+
+
+def band_mean_square(frequencies, psd, lo: float, hi: float) -> np.ndarray:
+    """Mean square in [lo, hi) from a one-sided density PSD (last axis is
+    frequency, uniform spacing): ``sum(P_k) df`` over the band's bins.
+
+    Parameters
+    ----------
+    frequencies : array_like, shape (nf,)
+        Uniformly spaced bins [Hz].
+    psd : array_like, shape (..., nf)
+        One-sided PSD [unit^2/Hz].
+
+    Returns
+    -------
+    numpy.ndarray, shape (...)
+        [unit^2].
+    """
+    f = np.asarray(frequencies, dtype=float)
+    df = f[1] - f[0]
+    return np.sum(np.asarray(psd)[..., band_mask(f, lo, hi)], axis=-1) * df
+
+
+# ----------------------------------------------------------------- Welch
+def overlap_correlation(window, nperseg: int, noverlap: int) -> np.ndarray:
+    """rho_j = sum_n w_n w_{n+jD} / sum_n w_n^2 for j = 1, 2, ... while the
+    shifted windows still overlap (D = nperseg - noverlap) [-]."""
+    w = signal.get_window(window, nperseg) if isinstance(window, str) else np.asarray(window)
+    step = nperseg - noverlap
+    e = np.dot(w, w)
+    return np.array([np.dot(w[:nperseg - j * step], w[j * step:]) / e
+                     for j in range(1, (nperseg - 1) // step + 1)])
+
+
+def welch_dof(window, nperseg: int, noverlap: int, n_segments: int) -> float:
+    """Equivalent degrees of freedom of a Welch PSD estimate (Welch 1967,
+    eq. 17; Percival and Walden 1993, eq. 292b), for the bins between DC and
+    Nyquist.
+
+    nu = 2 K / (1 + 2 sum_{j=1}^{K-1} (1 - j/K) rho_j^2), rho_j from
+    :func:`overlap_correlation`; Hann at 50 %: about 1.89 K.
+    """
+    k = int(n_segments)
+    rho = overlap_correlation(window, nperseg, noverlap)[:max(k - 1, 0)]
+    j = np.arange(1, rho.size + 1)
+    return float(2 * k / (1.0 + 2.0 * np.sum((1.0 - j / k) * rho**2)))
+
+
+def chi2_bounds(psd, dof, confidence: float = 0.9):
+    """Two-sided chi-square confidence bounds of a PSD estimate (Bendat and
+    Piersol 2010, eq. 8.159).
+
+    Parameters
+    ----------
+    psd : array_like
+        Estimates S_hat [unit^2/Hz].
+    dof : float or array_like
+        Equivalent degrees of freedom, broadcast against ``psd``.
+    confidence : float
+        1 - alpha, in (0, 1).
+
+    Returns
+    -------
+    lower, upper : numpy.ndarray
+        nu S_hat / chi2_{nu; 1-alpha/2} and nu S_hat / chi2_{nu; alpha/2}.
+    """
+    if not 0.0 < confidence < 1.0:
+        raise InputError(f"confidence = {confidence!r}; allowed (0, 1)",
+                         where="confidence")
+    alpha = 1.0 - confidence
+    psd = np.asarray(psd, dtype=float)
+    dof = np.asarray(dof, dtype=float)
+    lower = dof * psd / stats.chi2.ppf(1.0 - alpha / 2, dof)
+    upper = dof * psd / stats.chi2.ppf(alpha / 2, dof)
+    return lower, upper
+
+
+def welch_psd(x, fs_hz: float, window: str = "hann", window_s: float = 1.0,
+              overlap: float = 0.5, axis: int = 0):
+    """One-sided Welch PSD (density scaling, segment mean removed).
+
+    Returns
+    -------
+    frequencies : numpy.ndarray, shape (nf,)
+        [Hz].
+    psd : numpy.ndarray
+        ``x``'s shape with the time axis replaced by frequency as the last
+        axis [unit^2/Hz].
+    dof : numpy.ndarray, shape (nf,)
+        Equivalent degrees of freedom per bin (:func:`welch_dof`; half at DC
+        and Nyquist).
+    n_segments : int
+    """
+    x = np.asarray(x, dtype=float)
+    nperseg = int(round(window_s * fs_hz))
+    noverlap = min(int(round(overlap * nperseg)), nperseg - 1)
+    f, p = signal.welch(x, fs=fs_hz, window=window, nperseg=nperseg,
+                        noverlap=noverlap, detrend="constant", return_onesided=True,
+                        scaling="density", axis=axis, average="mean")
+    if axis not in (-1, x.ndim - 1):
+        p = np.moveaxis(p, axis, -1)
+    n_seg = (x.shape[axis] - noverlap) // (nperseg - noverlap)
+    nu = welch_dof(window, nperseg, noverlap, n_seg)
+    dof = np.full(f.size, nu)
+    dof[0] = nu / 2
+    if nperseg % 2 == 0:
+        dof[-1] = nu / 2
+    return f, p, dof, n_seg
+
+
+# ---------------------------------------------------- per-element bands
+def dct_band_signals(x, fs_hz: float, bands, axis: int = 0) -> np.ndarray:
+    """Split a uniformly sampled signal into half-open bands by an
+    orthonormal DCT-II (basis k at k fs / (2N) Hz).
+
+    Returns
+    -------
+    numpy.ndarray, shape (n_bands,) + x.shape
+        Band signals [unit(x)]; for bands that tile [0, fs/2] they add up to
+        ``x`` and their squares sum to x's energy (orthogonality).
+    """
+    x = np.asarray(x, dtype=float)
+    n = x.shape[axis]
+    c = sfft.dct(x, type=2, norm="ortho", axis=axis)
+    f = np.arange(n) * fs_hz / (2.0 * n)
+    shape = [1] * x.ndim
+    shape[axis] = n
+    out = np.empty((len(bands),) + x.shape)
+    for i, (_, lo, hi) in enumerate(bands):
+        m = band_mask(f, lo, hi).reshape(shape)
+        out[i] = sfft.idct(c * m, type=2, norm="ortho", axis=axis)
+    return out
+
+
+def element_of_station(stations, extents: dict) -> np.ndarray:
+    """Index into ``list(extents)`` of the element containing each station
+    ([s0, s1) half-open), -1 outside every element."""
+    s = np.asarray(stations, dtype=float)
+    idx = np.full(s.shape, -1, dtype=int)
+    for i, (s0, s1) in enumerate(extents.values()):
+        idx[(s >= s0) & (s < s1) & (idx < 0)] = i
+    return idx
+
+
+def element_band_rms(band_signals, element_index, n_elements: int):
+    """RMS of each band signal over the samples of each element, per car.
+
+    Parameters
+    ----------
+    band_signals : array_like, shape (n_bands, ns, n_cars, 3)
+    element_index : array_like of int, shape (ns, n_cars)
+        Element of each car at each sample (-1: none).
+    n_elements : int
+
+    Returns
+    -------
+    rms : numpy.ndarray, shape (n_elements, n_bands, n_cars, 3)
+        [unit]; NaN where a car has no sample on the element.
+    samples : numpy.ndarray of int, shape (n_elements, n_cars)
+    """
+    b = np.asarray(band_signals, dtype=float)
+    idx = np.asarray(element_index)
+    n_cars = b.shape[2]
+    rms = np.full((n_elements, b.shape[0], n_cars, 3), np.nan)
+    samples = np.zeros((n_elements, n_cars), dtype=int)
+    for e in range(n_elements):
+        for c in range(n_cars):
+            sel = idx[:, c] == e
+            samples[e, c] = int(sel.sum())
+            if samples[e, c]:
+                rms[e, :, c, :] = np.sqrt(np.mean(b[:, sel, c, :] ** 2, axis=1))
+    return rms, samples
+
+
+def car_stations(result, track, train=None) -> tuple[np.ndarray, str]:
+    """Station of every car at every sample [m], wrapped on closed tracks.
+
+    With ``train`` the ideal kinematics' car central points s_c at the
+    result's s_z; without it the front axle's s_z for every car.
+
+    Returns
+    -------
+    stations : numpy.ndarray, shape (nt, n_cars)
+    kind : str
+        ``"car_central_point"`` or ``"front_axle"``.
+    """
+    s_z = np.asarray(result.s_z, dtype=float)
+    n_cars = np.asarray(result.car_acc).shape[1]
+    if train is None:
+        s = np.repeat(s_z[:, None], n_cars, axis=1)
+        kind = "front_axle"
+    else:
+        from coaster_exudyn.ideal.kinematics import solve_kinematics
+        s = np.asarray(solve_kinematics(track, train, s_z).s_c, dtype=float)
+        if s.shape != (s_z.size, n_cars):
+            raise InputError(f"train has {s.shape[1]} cars, the result {n_cars}",
+                             where="train")
+        kind = "car_central_point"
+    if track.closed:
+        s = np.mod(s, track.length)
+    return s, kind
+
+
+# ------------------------------------------------------------- result
+@dataclass(frozen=True)
+class RelativeVibration:
+    """Vibration of every car: spectra, band RMS, band RMS per track element.
+
+    Attributes
+    ----------
+    method : str
+        ``"relative"`` (a_rel = car_acc - car_acc_ideal) or
+        ``"paper_highpass"`` (high-passed car_acc), see :data:`METHODS`.
+    t : numpy.ndarray, shape (ns,)
+        Uniform sample times [s].
+    signal : numpy.ndarray, shape (ns, n_cars, 3)
+        The analysed signal in car axes x, y, z [g].
+    times : numpy.ndarray, shape (nt,)
+        Spectrogram segment centres [s] (clock of ``t``).
+    frequencies : numpy.ndarray, shape (nf,)
+        Spectrogram bins [Hz].
+    spectrogram : numpy.ndarray, shape (n_cars, 3, nf, nt)
+        [g^2/Hz].
+    max_psd_vs_time, max_psd_vs_frequency : numpy.ndarray
+        (n_cars, 3, nt) and (n_cars, 3, nf) [g^2/Hz]: the paper's Figs. 4, 5.
+    welch_frequencies : numpy.ndarray, shape (nw,)
+        [Hz].
+    welch_psd, welch_lower, welch_upper : numpy.ndarray, shape (n_cars, 3, nw)
+        Welch PSD and its confidence bounds [g^2/Hz].
+    welch_dof : numpy.ndarray, shape (nw,)
+        Equivalent degrees of freedom per bin [-].
+    bands : tuple of (str, float, float)
+        (name, lo [Hz], hi [Hz]), half-open.
+    band_rms : numpy.ndarray, shape (n_bands, n_cars, 3)
+        sqrt of the integrated Welch PSD over each band [g].
+    element_names : tuple of str
+    element_extents : numpy.ndarray, shape (n_elements, 2)
+        [s0, s1) of each element [m].
+    element_band_rms : numpy.ndarray, shape (n_elements, n_bands, n_cars, 3)
+        [g]; NaN where the car never was on the element.
+    element_samples : numpy.ndarray, shape (n_elements, n_cars)
+        Samples of each car on each element.
+    parameters : dict
+        Method, window, window_s [s], overlap, fs_hz [Hz], confidence,
+        welch_segments, station kind, resampled, parseval_ratio (n_cars x 3).
+    """
+
+    method: str
+    t: np.ndarray
+    signal: np.ndarray
+    times: np.ndarray
+    frequencies: np.ndarray
+    spectrogram: np.ndarray
+    max_psd_vs_time: np.ndarray
+    max_psd_vs_frequency: np.ndarray
+    welch_frequencies: np.ndarray
+    welch_psd: np.ndarray
+    welch_lower: np.ndarray
+    welch_upper: np.ndarray
+    welch_dof: np.ndarray
+    bands: tuple
+    band_rms: np.ndarray
+    element_names: tuple
+    element_extents: np.ndarray
+    element_band_rms: np.ndarray
+    element_samples: np.ndarray
+    parameters: dict = field(default_factory=dict)
+
+    # the plotting module reads these like VibrationPSD's
+    @property
+    def psd(self) -> np.ndarray:
+        """Alias of :attr:`spectrogram` (n_cars, 3, nf, nt) [g^2/Hz]."""
+        return self.spectrogram
+
+    @property
+    def n_cars(self) -> int:
+        return int(self.signal.shape[1])
+
+    @property
+    def band_names(self) -> tuple:
+        return tuple(b[0] for b in self.bands)
+
+    def band_index(self, band: str) -> int:
+        try:
+            return self.band_names.index(band)
+        except ValueError:
+            raise InputError(f"band must be one of {self.band_names}, got {band!r}",
+                             where="band") from None
+
+    def largest_element(self, band: str, car: int, axis: str) -> tuple[str, float]:
+        """Element with the largest band RMS of car ``car`` (1-based) along
+        ``axis``: (name, rms [g]); ("", nan) without elements."""
+        j = AXES.index(axis)
+        v = self.element_band_rms[:, self.band_index(band), car - 1, j]
+        if v.size == 0 or np.all(np.isnan(v)):
+            return "", float("nan")
+        k = int(np.nanargmax(v))
+        return self.element_names[k], float(v[k])
+
+    @classmethod
+    def from_result(cls, result, track=None, *, train=None, method: str = "relative",
+                    bands=DEFAULT_BANDS, window_s: float = 1.0, overlap: float = 0.5,
+                    window: str = "hann", confidence: float = 0.9,
+                    cutoff_hz: float = 0.5, order: int = 4, element_extents=None
+                    ) -> "RelativeVibration":
+        """Analyse a :class:`~coaster_exudyn.real.results.RideResult`.
+
+        Parameters
+        ----------
+        result : RideResult
+        track : Track, optional
+            For the per-element band RMS: its ``element_extents`` (name ->
+            (s0, s1) [m]) unless ``element_extents`` is given. Without either
+            there are no elements.
+        train : Train, optional
+            Assign each car by its own station s_c (ideal kinematics);
+            default: the front axle's s_z for every car.
+        method : {"relative", "paper_highpass"}
+        bands : mapping or sequence
+            Named half-open bands [Hz], default :data:`DEFAULT_BANDS`.
+        window_s : float
+            Spectrogram and Welch segment length [s]; resolution 1/window_s.
+        overlap : float
+            Segment overlap fraction in [0, 1).
+        window : str
+            ``scipy.signal.get_window`` name.
+        confidence : float
+            Level of the Welch bounds in (0, 1).
+        cutoff_hz, order :
+            High pass of ``method="paper_highpass"`` [Hz], Butterworth order.
+        element_extents : mapping, optional
+            name -> (s0, s1) [m], overriding the track's.
+        """
+        if method == "relative":
+            acc = relative_acceleration(result)
+        elif method == "paper_highpass":
+            acc = car_axes_array(result.car_acc, "car_acc")
+        else:
+            raise InputError(f"method = {method!r}; allowed: {', '.join(METHODS)}",
+                             where="method")
+        extents = element_extents
+        if extents is None and track is not None:
+            extents = getattr(track, "element_extents", None)
+        stations, kind = (None, "none")
+        if extents:
+            if track is None:
+                raise InputError("element_extents need the track (stations wrap on "
+                                 "closed tracks)", where="track")
+            stations, kind = car_stations(result, track, train)
+        return relative_vibration(
+            result.t, acc, stations=stations, element_extents=extents, method=method,
+            bands=bands, window_s=window_s, overlap=overlap, window=window,
+            confidence=confidence, cutoff_hz=cutoff_hz, order=order, station_kind=kind)
+
+    # ------------------------------------------------------------ CSV
+    def to_csv(self, directory) -> list[Path]:
+        """Write the tables and parameters into ``directory``.
+
+        Files: ``max_psd_vs_time.csv`` (``time_s``, then
+        ``car{i}_{axis}_g2_per_hz``), ``max_psd_vs_frequency.csv``
+        (``frequency_hz``, same columns), ``welch_psd.csv`` (``frequency_hz``,
+        ``dof``, then ``car{i}_{axis}_{psd|lower|upper}_g2_per_hz``),
+        ``band_rms.csv`` (band, lo_hz, hi_hz, car, axis, rms_g),
+        ``element_band_rms.csv`` (element, s_start_m, s_end_m, car,
+        samples, axis, band, rms_g) and ``vibration_parameters.json``.
+        """
+        out = Path(directory)
+        out.mkdir(parents=True, exist_ok=True)
+        cols = [f"car{i + 1}_{a}" for i in range(self.n_cars) for a in AXES]
+        written = []
+
+        def table(name, header, rows):
+            path = out / name
+            with path.open("w", newline="") as fh:
+                w = csv.writer(fh)
+                w.writerow(header)
+                w.writerows(rows)
+            written.append(path)
+
+        def fmt(v):
+            return f"{v:.9g}"
+
+        for name, key, x, values in (
+                ("max_psd_vs_time.csv", "time_s", self.times, self.max_psd_vs_time),
+                ("max_psd_vs_frequency.csv", "frequency_hz", self.frequencies,
+                 self.max_psd_vs_frequency)):
+            v = values.reshape(-1, values.shape[-1])
+            table(name, [key] + [c + "_g2_per_hz" for c in cols],
+                  [[fmt(x[k])] + [fmt(u) for u in v[:, k]] for k in range(x.size)])
+        stack = np.stack([self.welch_psd, self.welch_lower, self.welch_upper], axis=2)
+        stack = stack.reshape(-1, self.welch_frequencies.size)
+        header = ["frequency_hz", "dof"] + [f"{c}_{q}_g2_per_hz" for c in cols
+                                             for q in ("psd", "lower", "upper")]
+        table("welch_psd.csv", header,
+              [[fmt(f), fmt(d)] + [fmt(u) for u in stack[:, k]]
+               for k, (f, d) in enumerate(zip(self.welch_frequencies, self.welch_dof))])
+        table("band_rms.csv", ["band", "lo_hz", "hi_hz", "car", "axis", "rms_g"],
+              [[nm, fmt(lo), fmt(hi), c + 1, a, fmt(self.band_rms[b, c, j])]
+               for b, (nm, lo, hi) in enumerate(self.bands)
+               for c in range(self.n_cars) for j, a in enumerate(AXES)])
+        table("element_band_rms.csv",
+              ["element", "s_start_m", "s_end_m", "car", "samples", "axis", "band", "rms_g"],
+              [[el, fmt(self.element_extents[e, 0]), fmt(self.element_extents[e, 1]), c + 1,
+                int(self.element_samples[e, c]), a, nm,
+                fmt(self.element_band_rms[e, b, c, j])]
+               for e, el in enumerate(self.element_names) for c in range(self.n_cars)
+               if self.element_samples[e, c]
+               for j, a in enumerate(AXES) for b, (nm, _, _) in enumerate(self.bands)])
+        path = out / "vibration_parameters.json"
+        path.write_text(json.dumps(self.parameters, indent=2))
+        written.append(path)
+        return written
+
+
+def relative_vibration(t, acc, *, stations=None, element_extents=None,
+                       method: str = "relative", bands=DEFAULT_BANDS,
+                       window_s: float = 1.0, overlap: float = 0.5,
+                       window: str = "hann", confidence: float = 0.9,
+                       cutoff_hz: float = 0.5, order: int = 4,
+                       fs_hz: float | None = None, station_kind: str = "given"
+                       ) -> RelativeVibration:
+    """Spectra, band RMS and per-element band RMS of a (nt, n_cars, 3) signal.
+
+    The array form of :meth:`RelativeVibration.from_result`: ``acc`` is
+    a_rel already (``method="relative"``) or the raw car_acc, which is
+    high-passed here (``method="paper_highpass"``).
+
+    Parameters
+    ----------
+    t : array_like, shape (nt,)
+        Sample times [s]; a non-uniform grid is linearly interpolated to a
+        uniform one (``parameters["resampled"]``).
+    acc : array_like, shape (nt, n_cars, 3)
+        [g], car axes x, y, z.
+    stations : array_like, shape (nt, n_cars), optional
+        Station of each car at each sample [m] (same times as ``t``).
+    element_extents : mapping of str to (float, float), optional
+        Element name -> [s0, s1) [m].
+    fs_hz : float, optional
+        Resample to this rate [Hz].
+
+    Other parameters as :meth:`RelativeVibration.from_result`.
+
+    Raises
+    ------
+    InputError
+        ``window_s`` shorter than 8 samples or longer than the record
+        (``window_s``), ``overlap`` outside [0, 1), a band with lo >= hi, above
+        Nyquist or without a bin (``bands.<name>``), bad ``method``.
+    """
+    if method not in METHODS:
+        raise InputError(f"method = {method!r}; allowed: {', '.join(METHODS)}",
+                         where="method")
+    bands = normalize_bands(bands)
+    acc = car_axes_array(acc)
+    t = np.asarray(t, dtype=float)
+    resampled = not is_uniform(t) or fs_hz is not None
+    tu, au = resample_uniform(t, acc, fs_hz)
+    fs = 1.0 / np.median(np.diff(tu))
+    duration = tu.size / fs
+    nperseg = int(round(window_s * fs))
+    if not (MIN_SEGMENT_SAMPLES <= nperseg <= tu.size):
+        raise InputError(f"window_s = {window_s!r} s is {nperseg} samples at {fs:g} Hz; "
+                         f"allowed: {MIN_SEGMENT_SAMPLES / fs:g} s to the record length "
+                         f"{duration:g} s", where="window_s")
+    if not 0.0 <= overlap < 1.0:
+        raise InputError(f"overlap = {overlap!r}; allowed [0, 1)", where="overlap")
+    check_bands_resolvable(bands, fs, fs / nperseg)
+    if method == "paper_highpass":
+        au = butterworth_highpass(au, cutoff_hz, fs, order=order, axis=0)
+
+    moved = np.moveaxis(au, 0, -1)            # (n_cars, 3, ns)
+    f, tt, p = spectrogram_psd(moved, fs, window, window_s, overlap, axis=-1)
+    wf, wp, dof, n_seg = welch_psd(moved, fs, window, window_s, overlap, axis=-1)
+    lower, upper = chi2_bounds(wp, dof, confidence)
+    brms = np.sqrt(np.stack([band_mean_square(wf, wp, lo, hi) for _, lo, hi in bands]))
+    # Parseval: the whole Welch PSD integrates to the Hann-weighted mean square
+    # of the segments; for a stationary signal that is the variance
+    total = np.sum(wp, axis=-1) * (wf[1] - wf[0])
+    var = np.var(moved, axis=-1)
+    parseval = np.where(var > 0, total / np.where(var > 0, var, 1.0), np.nan)
+
+    names, ext_arr = (), np.zeros((0, 2))
+    e_rms = np.zeros((0, len(bands)) + au.shape[1:])
+    e_samples = np.zeros((0, au.shape[1]), dtype=int)
+    if element_extents:
+        if stations is None:
+            raise InputError("element_extents need the stations of the cars",
+                             where="stations")
+        st = np.asarray(stations, dtype=float)
+        if st.shape != acc.shape[:2]:
+            raise InputError(f"stations must have shape {acc.shape[:2]}, got {st.shape}",
+                             where="stations")
+        if resampled:
+            st = np.column_stack([np.interp(tu, t, st[:, c]) for c in range(st.shape[1])])
+        names = tuple(str(k) for k in element_extents)
+        ext_arr = np.array([tuple(map(float, v)) for v in element_extents.values()])
+        idx = element_of_station(st, dict(zip(names, map(tuple, ext_arr))))
+        e_rms, e_samples = element_band_rms(dct_band_signals(au, fs, bands, axis=0),
+                                            idx, len(names))
+    params = dict(method=method, signal=("car_acc - car_acc_ideal" if method == "relative"
+                                          else f"car_acc high-passed at {cutoff_hz:g} Hz "
+                                               f"(Butterworth order {order}, zero phase)"),
+                  window=str(window), window_s=float(window_s), overlap=float(overlap),
+                  fs_hz=float(fs), resampled=bool(resampled), confidence=float(confidence),
+                  welch_segments=int(n_seg), welch_dof=float(dof[1]),
+                  bands=[list(b) for b in bands], band_edges="half-open [lo, hi)",
+                  station=station_kind, unit="g", psd_unit="g^2/Hz",
+                  parseval_ratio=np.round(parseval, 6).tolist())
+    if method == "paper_highpass":
+        params.update(cutoff_hz=float(cutoff_hz), order=int(order))
+    return RelativeVibration(
+        method=method, t=tu, signal=au, times=tt + tu[0], frequencies=f, spectrogram=p,
+        max_psd_vs_time=max_psd_vs_time(p), max_psd_vs_frequency=max_psd_vs_frequency(p),
+        welch_frequencies=wf, welch_psd=wp, welch_lower=lower, welch_upper=upper,
+        welch_dof=dof, bands=bands, band_rms=brms, element_names=names,
+        element_extents=ext_arr, element_band_rms=e_rms, element_samples=e_samples,
+        parameters=params)
