@@ -1,4 +1,6 @@
 """Vibration figures are written as PNG files (never a window)."""
+from types import SimpleNamespace
+
 import numpy as np
 
 from coaster_exudyn.analysis.envelope import check_acceleration_envelope
@@ -20,9 +22,9 @@ def test_all_figures_written(tmp_path):
     cases = {"normal contact only": normal, "with creep forces": creep}
     paths = [vp.plot_max_psd_vs_time(cases, tmp_path / "fig4.png"),
              vp.plot_max_psd_vs_frequency(cases, tmp_path / "fig5.png"),
-             normal.plot_max_psd_vs_time(tmp_path / "fig4_single.png"),
+             vp.plot_max_psd_vs_time(normal, tmp_path / "fig4_single.png"),
              vp.plot_g_loads(t, acc, 1, tmp_path / "g_car2.png")]
-    paths += normal.plot_spectrograms(tmp_path / "spec")
+    paths += vp.plot_spectrograms(normal, tmp_path / "spec")
     check = check_acceleration_envelope(t, acc)
     paths.append(vp.plot_acceleration_envelope(check, 1, tmp_path / "env.png"))
     s, z, f = stability_map([0.0, 1.0, 2.0],
@@ -31,3 +33,43 @@ def test_all_figures_written(tmp_path):
     assert len(paths) == 8
     for p in paths:
         assert p.read_bytes()[:4] == PNG, p
+
+
+def test_relative_vibration_figures_and_tables(tmp_path):
+    fs = 500.0
+    t = np.arange(0.0, 6.0, 1.0 / fs)
+    rng = np.random.default_rng(2)
+    ideal = np.zeros((t.size, 3, 3))
+    ideal[:, :, 1] = 0.3 * np.sin(2 * np.pi * 0.7 * t)[:, None]   # rigid curve entry
+    ideal[:, :, 2] = 1.0
+    track = SimpleNamespace(closed=False, length=200.0,
+                            element_extents={"drop": (0.0, 40.0), "pullout": (40.0, 200.0)})
+
+    noise = 0.01 * rng.normal(size=ideal.shape)
+
+    def ride(scale):
+        acc = ideal + scale * noise
+        return SimpleNamespace(t=t, s_z=10.0 + 10.0 * t, v=10.0 + 0 * t, car_acc=acc,
+                               car_acc_ideal=ideal)
+
+    files = vp.write_relative_vibration({"normal": ride(1.0), "tangential": ride(2.0)},
+                                        track, tmp_path)
+    names = {p.relative_to(tmp_path).as_posix() for p in files}
+    for fig in ("max_psd_vs_time_relative", "max_psd_vs_frequency_relative",
+                "welch_psd_relative", "band_rms_relative", "element_band_rms_relative_y",
+                "element_band_rms_relative_z", "max_psd_vs_time_paper_highpass",
+                "max_psd_vs_frequency_paper_highpass"):
+        assert f"{fig}.png" in names
+        assert (tmp_path / f"{fig}.png").read_bytes()[:4] == PNG
+    for case in ("normal", "tangential"):
+        for m in ("relative", "paper_highpass"):
+            for table in ("band_rms.csv", "welch_psd.csv", "element_band_rms.csv",
+                          "max_psd_vs_time.csv", "max_psd_vs_frequency.csv"):
+                assert f"{m}/{case}/{table}" in names
+    rows = (tmp_path / "band_rms_comparison.csv").read_text().splitlines()
+    assert rows[0].endswith("tangential_over_normal")
+    # 3 bands x 3 cars x 3 axes; the same noise twice as strong: the analysis
+    # is linear in a_rel, so the ratio is 2 to the 6 digits written
+    assert len(rows) == 1 + 27
+    ratios = np.array([float(r.split(",")[-1]) for r in rows[1:]])
+    np.testing.assert_allclose(ratios, 2.0, rtol=1e-5)
