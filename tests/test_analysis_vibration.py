@@ -242,3 +242,39 @@ def test_paper_highpass_method_equals_vibration_psd():
     rigid[:, :, 2] = 1.0
     rel = vib.RelativeVibration.from_result(_result(t, acc, rigid))
     assert np.all(res.band_rms[0, :, 1] > 10 * rel.band_rms[0, :, 1])
+
+
+# -- a short real run -----------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def steady_straight_run(straight, train):
+    from conftest import constant_speed_ride
+    from coaster_exudyn.real.simulate import simulate
+    return simulate(straight, train, ride=constant_speed_ride(20.0, 10.0), duration=0.4,
+                    tangential=True, progress=False)
+
+
+def test_a_rel_of_a_steady_run_on_a_straight_is_zero(steady_straight_run):
+    r = steady_straight_run
+    a = vib.relative_acceleration(r)
+    # the ideal train at constant speed on a level straight feels (0, 0, 1) g;
+    # the prescribed s_z(t) goes through a cubic spline whose second
+    # derivative is ~1e-8 m/s^2 off zero (measured 5e-9 g)
+    np.testing.assert_allclose(r.car_acc_ideal, np.broadcast_to([0.0, 0.0, 1.0],
+                                                                r.car_acc_ideal.shape),
+                               atol=1e-6)
+    # lateral: the train and track are mirror-symmetric, so only round-off
+    # (measured 7e-10 g)
+    assert np.abs(a[:, :, 1]).max() < 1e-7
+    # x and z: the start leaves a short bounce (measured 13 mg peak in z at
+    # t = 0.04 s, car 2; 1.8 mg left after t = 0.2 s: the car-pitch mode,
+    # ~8 Hz, ~7 % damped, see test_real_statics). 20 mg is below the 0.05 g
+    # resolution of ride plots (test_real_start); 3 mg after 0.2 s is 3e-3 of
+    # the 1 g the riders feel. A sign or frame error in a_rel would leave
+    # ~1 g in z, a wrong time alignment ~the bounce itself, not its decay.
+    assert np.abs(a).max() < 0.02
+    assert np.abs(a[r.t > 0.2]).max() < 3e-3
+    res = vib.RelativeVibration.from_result(r, window_s=0.2,
+                                            bands=(("5-20 Hz", 5.0, 20.0),
+                                                   ("20-80 Hz", 20.0, 80.0)))
+    assert np.all(res.band_rms < 5e-3)
