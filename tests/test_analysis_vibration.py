@@ -207,8 +207,11 @@ def test_per_element_assignment_by_each_cars_station():
         assert res.element_band_rms[1, b, car, 2] == pytest.approx(amp / np.sqrt(2),
                                                                    rel=0.02)
         assert np.all(res.element_band_rms[[0, 2], b, car, 2] < 0.05 * amp)
-        assert vib.RelativeVibration.largest_element(res, "5-20 Hz", car + 1, "z")[0] == "B"
+        assert res.largest_element("5-20 Hz", car + 1, "z")[0] == "B"
     assert np.all(res.element_band_rms[:, :, :, :2] == 0.0)
+    # B lasts 3 s = 15 periods of 5 Hz: it stops counting above 15 periods
+    assert res.largest_element("5-20 Hz", 1, "z", min_periods=14.9)[0] == "B"
+    assert res.largest_element("5-20 Hz", 1, "z", min_periods=15.1)[0] != "B"
 
 
 def test_from_result_uses_the_tracks_elements():

@@ -30,8 +30,11 @@ never to "0.5-5 Hz", so adjacent bands never count a bin twice. Band mean
 squares are the rectangle sum ``sum(P_k) df`` over the band's bins: with the
 one-sided density scaling of ``scipy.signal`` that sum over all bins is the
 (window-weighted) mean square of the signal (Parseval), so band mean squares
-of bands that tile the axis add up to it exactly. The parameters record that
-check as ``parseval_ratio`` (Welch total / time-domain mean square).
+of bands that tile the axis add up to it exactly. The parameters record
+``parseval_ratio`` = Welch total / time-domain variance: 1 for a stationary
+signal (white noise: within 3 %, tested); on a ride section it also measures
+non-stationarity, because the Hann segments weight the record's ends less
+(demo window, a_rel: 1.0-1.26, the bank ramp lies mid-record).
 
 Confidence bounds (Bendat and Piersol [3]_, eq. 8.159): with nu equivalent
 degrees of freedom the PSD estimate S_hat satisfies, with probability
@@ -489,11 +492,26 @@ class RelativeVibration:
             raise InputError(f"band must be one of {self.band_names}, got {band!r}",
                              where="band") from None
 
-    def largest_element(self, band: str, car: int, axis: str) -> tuple[str, float]:
+    def element_dwell(self) -> np.ndarray:
+        """Time each car spends on each element, (n_elements, n_cars) [s]."""
+        return self.element_samples / self.parameters["fs_hz"]
+
+    def largest_element(self, band: str, car: int, axis: str,
+                        min_periods: float = 1.0) -> tuple[str, float]:
         """Element with the largest band RMS of car ``car`` (1-based) along
-        ``axis``: (name, rms [g]); ("", nan) without elements."""
+        ``axis``: (name, rms [g]); ("", nan) when none qualifies.
+
+        Only elements on which the car stays at least ``min_periods`` periods
+        of the band's lowest frequency count: an RMS over a fraction of a
+        period (a 4 m straight passed in 0.15 s, in a 0.5-5 Hz band) is the
+        local phase of one oscillation, not a level.
+        """
+        b = self.band_index(band)
         j = AXES.index(axis)
-        v = self.element_band_rms[:, self.band_index(band), car - 1, j]
+        lo = self.bands[b][1]
+        v = self.element_band_rms[:, b, car - 1, j].copy()
+        if v.size and lo > 0:
+            v[self.element_dwell()[:, car - 1] * lo < min_periods] = np.nan
         if v.size == 0 or np.all(np.isnan(v)):
             return "", float("nan")
         k = int(np.nanargmax(v))
@@ -503,8 +521,8 @@ class RelativeVibration:
     def from_result(cls, result, track=None, *, train=None, method: str = "relative",
                     bands=DEFAULT_BANDS, window_s: float = 1.0, overlap: float = 0.5,
                     window: str = "hann", confidence: float = 0.9,
-                    cutoff_hz: float = 0.5, order: int = 4, element_extents=None
-                    ) -> "RelativeVibration":
+                    cutoff_hz: float = 0.5, order: int = 4, element_extents=None,
+                    stations=None) -> "RelativeVibration":
         """Analyse a :class:`~coaster_exudyn.real.results.RideResult`.
 
         Parameters
@@ -532,6 +550,9 @@ class RelativeVibration:
             High pass of ``method="paper_highpass"`` [Hz], Butterworth order.
         element_extents : mapping, optional
             name -> (s0, s1) [m], overriding the track's.
+        stations : tuple (numpy.ndarray, str), optional
+            The output of :func:`car_stations` for this result, to reuse
+            (the ideal kinematics at every sample costs ~0.1 s per run).
         """
         if method == "relative":
             acc = relative_acceleration(result)
@@ -543,12 +564,15 @@ class RelativeVibration:
         extents = element_extents
         if extents is None and track is not None:
             extents = getattr(track, "element_extents", None)
-        stations, kind = (None, "none")
+        given, (stations, kind) = stations, (None, "none")
         if extents:
-            if track is None:
+            if given is not None:
+                stations, kind = given
+            elif track is None:
                 raise InputError("element_extents need the track (stations wrap on "
                                  "closed tracks)", where="track")
-            stations, kind = car_stations(result, track, train)
+            else:
+                stations, kind = car_stations(result, track, train)
         return relative_vibration(
             result.t, acc, stations=stations, element_extents=extents, method=method,
             bands=bands, window_s=window_s, overlap=overlap, window=window,
@@ -564,7 +588,9 @@ class RelativeVibration:
         ``dof``, then ``car{i}_{axis}_{psd|lower|upper}_g2_per_hz``),
         ``band_rms.csv`` (band, lo_hz, hi_hz, car, axis, rms_g),
         ``element_band_rms.csv`` (element, s_start_m, s_end_m, car,
-        samples, axis, band, rms_g) and ``vibration_parameters.json``.
+        dwell_s, axis, band, periods (dwell times the band's lo: below 1 the
+        RMS is not a level, see :meth:`largest_element`), rms_g) and
+        ``vibration_parameters.json``.
         """
         out = Path(directory)
         out.mkdir(parents=True, exist_ok=True)
@@ -600,14 +626,16 @@ class RelativeVibration:
               [[nm, fmt(lo), fmt(hi), c + 1, a, fmt(self.band_rms[b, c, j])]
                for b, (nm, lo, hi) in enumerate(self.bands)
                for c in range(self.n_cars) for j, a in enumerate(AXES)])
+        dwell = self.element_dwell() if self.element_names else np.zeros((0, self.n_cars))
         table("element_band_rms.csv",
-              ["element", "s_start_m", "s_end_m", "car", "samples", "axis", "band", "rms_g"],
+              ["element", "s_start_m", "s_end_m", "car", "dwell_s", "axis", "band",
+               "periods", "rms_g"],
               [[el, fmt(self.element_extents[e, 0]), fmt(self.element_extents[e, 1]), c + 1,
-                int(self.element_samples[e, c]), a, nm,
+                fmt(dwell[e, c]), a, nm, fmt(dwell[e, c] * lo),
                 fmt(self.element_band_rms[e, b, c, j])]
                for e, el in enumerate(self.element_names) for c in range(self.n_cars)
                if self.element_samples[e, c]
-               for j, a in enumerate(AXES) for b, (nm, _, _) in enumerate(self.bands)])
+               for j, a in enumerate(AXES) for b, (nm, lo, _) in enumerate(self.bands)])
         path = out / "vibration_parameters.json"
         path.write_text(json.dumps(self.parameters, indent=2))
         written.append(path)

@@ -376,8 +376,11 @@ def write_relative_vibration(results_by_case, track, out_dir, *, train=None,
     analysed = {m: {} for m in methods}
     files = []
     for case, res in dict(results_by_case).items():
+        ext = getattr(track, "element_extents", None)
+        stations = vib.car_stations(res, track, train) if ext else None
         for m in methods:
-            a = vib.RelativeVibration.from_result(res, track, train=train, method=m, **kw)
+            a = vib.RelativeVibration.from_result(res, track, train=train, method=m,
+                                                  stations=stations, **kw)
             analysed[m][case] = a
             files += a.to_csv(out / m / case)
     rel = analysed["relative"]
