@@ -196,7 +196,8 @@ def plot_element_band_rms(results_by_case, path, axis: str = "z") -> Path:
     """Band RMS per track element (by name) along one car axis.
 
     One row of panels per band, one column per case; per element one bar per
-    car. Elements no car visited are left out.
+    car. Elements no car visited are left out; hatched bars: the car stayed
+    on the element less than one period of the band's lowest frequency.
 
     Parameters
     ----------
@@ -219,10 +220,17 @@ def plot_element_band_rms(results_by_case, path, axis: str = "z") -> Path:
     for col, (label, res) in enumerate(cases.items()):
         for b, (band, lo, hi) in enumerate(res.bands):
             ax = grid[b, col]
+            dwell = res.element_samples / res.parameters["fs_hz"]
             for car in range(res.n_cars):
                 v = res.element_band_rms[visited, b, car, j] if visited else np.zeros(0)
-                ax.bar(x + (car - (res.n_cars - 1) / 2) * width,
-                       np.nan_to_num(v) * 1e3, width, label=f"car {car + 1}")
+                bars = ax.bar(x + (car - (res.n_cars - 1) / 2) * width,
+                              np.nan_to_num(v) * 1e3, width, label=f"car {car + 1}")
+                # shorter than one period of the band's lowest frequency: the
+                # RMS is a phase of one oscillation, not a level (hatched)
+                for bar, e in zip(bars, visited):
+                    if dwell[e, car] * lo < 1.0:
+                        bar.set_hatch("//")
+                        bar.set_alpha(0.45)
             ax.set_ylabel(f"RMS {axis} [mg]")
             ax.set_title(f"{label + ': ' if label else ''}{_signal_name(res)}, "
                          f"{_AXIS_NAME[axis]}, [{lo:g}, {hi:g}) Hz", fontsize="medium")
