@@ -281,3 +281,16 @@ def test_a_rel_of_a_steady_run_on_a_straight_is_zero(steady_straight_run):
                                             bands=(("5-20 Hz", 5.0, 20.0),
                                                    ("20-80 Hz", 20.0, 80.0)))
     assert np.all(res.band_rms < 5e-3)
+
+
+def test_creep_sensitivity_rejects_a_bad_polach_change(capsys):
+    import importlib.util
+    from pathlib import Path
+    path = Path(__file__).resolve().parents[1] / "scripts" / "creep_sensitivity.py"
+    spec = importlib.util.spec_from_file_location("creep_sensitivity", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    # kS > kA violates Polach's kS <= kA; the script stops before simulating
+    assert mod.main(["--kA", "0.3", "--kS", "0.5"]) == 2
+    err = capsys.readouterr().err
+    assert "wheel_types." in err and ".kS" in err and "kA = 0.3" in err

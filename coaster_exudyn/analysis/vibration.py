@@ -9,10 +9,13 @@ the same times, in the same car axes), so the primary signal here is
     a_rel(t) = car_acc(t) - car_acc_ideal(t)            [g]
 
 for every car and car axis x, y, z. On the demo track the high pass keeps
-the curve entries (1-2 Hz) of the rigid ride: their PSD is about 100 times
-that of a_rel below 5 Hz (issue 10 of the project, measured on ``make demo``
-output), so the high-passed figure shows the track, not the vibration. The
-paper's method stays available as ``method="paper_highpass"``.
+the curve entries (1-2 Hz) of the rigid ride: in the ``make demo`` window
+(s_z = 142 m + 5 s, default train, normal contact) the maximum PSD below
+5 Hz of the high-passed g-loads is 90-170 times that of a_rel laterally and
+350-850 times vertically (cars 1-3, measured with this module), and its
+0.5-5 Hz band RMS is the same with and without creep to 2 digits, so the
+high-passed figure shows the track, not the vibration. The paper's method
+stays available as ``method="paper_highpass"``.
 
 What :func:`relative_vibration` computes from the signal:
 
