@@ -39,14 +39,14 @@ signal (white noise: within 3 %, tested); on a ride section it also measures
 non-stationarity, because the Hann segments weight the record's ends less
 (demo window, a_rel: 1.0-1.26, the bank ramp lies mid-record).
 
-Confidence bounds (Bendat and Piersol [3]_, eq. 8.159): with nu equivalent
+Confidence bounds (Bendat and Piersol [3]_, ch. 8): with nu equivalent
 degrees of freedom the PSD estimate S_hat satisfies, with probability
 1 - alpha,
 
     nu S_hat / chi2_{nu; 1 - alpha/2}  <=  S  <=  nu S_hat / chi2_{nu; alpha/2}
 
 (chi2_{nu; p} the p-quantile). For K segments with overlap, Welch [2]_
-(eq. 17; also Percival and Walden [4]_, eq. 292b) gives
+(also Percival and Walden [4]_, sec. 6.17) gives
 
     nu = 2 K / (1 + 2 sum_{j=1}^{K-1} (1 - j/K) rho_j^2),
     rho_j = sum_n w_n w_{n + jD} / sum_n w_n^2,
@@ -74,7 +74,7 @@ References
    power spectra: a method based on time averaging over short, modified
    periodograms", IEEE Trans. Audio Electroacoustics 15(2), 1967, 70-73.
 .. [3] J. S. Bendat, A. G. Piersol, "Random Data: Analysis and Measurement
-   Procedures", 4th ed., Wiley, 2010, sec. 8.5.4.
+   Procedures", 4th ed., Wiley, 2010, ch. 8 (errors of spectral estimates).
 .. [4] D. B. Percival, A. T. Walden, "Spectral Analysis for Physical
    Applications", Cambridge University Press, 1993, sec. 6.17.
 """
@@ -242,7 +242,7 @@ def overlap_correlation(window, nperseg: int, noverlap: int) -> np.ndarray:
 
 def welch_dof(window, nperseg: int, noverlap: int, n_segments: int) -> float:
     """Equivalent degrees of freedom of a Welch PSD estimate (Welch 1967,
-    eq. 17; Percival and Walden 1993, eq. 292b), for the bins between DC and
+    sec. 6.17 of Percival and Walden 1993), for the bins between DC and
     Nyquist.
 
     nu = 2 K / (1 + 2 sum_{j=1}^{K-1} (1 - j/K) rho_j^2), rho_j from
@@ -256,7 +256,7 @@ def welch_dof(window, nperseg: int, noverlap: int, n_segments: int) -> float:
 
 def chi2_bounds(psd, dof, confidence: float = 0.9):
     """Two-sided chi-square confidence bounds of a PSD estimate (Bendat and
-    Piersol 2010, eq. 8.159).
+    Piersol 2010, ch. 8).
 
     Parameters
     ----------
