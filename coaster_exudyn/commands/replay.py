@@ -1,23 +1,45 @@
-"""``coaster-exudyn replay RESULT_DIR``: a saved run in Exudyn's viewer."""
+"""``coaster-exudyn replay RESULT_DIR``: a saved run in Exudyn's viewer, following the train."""
 from __future__ import annotations
+
+from ..real.replay import VIEWER_ZOOM
 
 
 def add_parser(sub):
     p = sub.add_parser("replay", help="replay a saved real-system run in Exudyn's viewer",
                        description="Rebuild the model of a run saved with simulate(out_dir=...) "
-                                   "and open Exudyn's solution viewer on its solution.txt.")
-    p.add_argument("result_dir", help="directory with metadata.json and solution.txt")
+                                   "and open Exudyn's solution viewer on its solution.txt, the "
+                                   "camera following one body of the train and the wheels "
+                                   "coloured by their normal force (blue 0 to red at the run's "
+                                   "largest load).")
+    p.add_argument("result_dir", help="directory with metadata.json, arrays.npz and solution.txt")
+    p.add_argument("--follow", default="car1",
+                   help="body the camera follows: front_axle, car1, car2, ... (default car1)")
+    p.add_argument("--camera", choices=("chase", "world"), default="chase",
+                   help="chase: the view turns with the followed body; world: it keeps the "
+                        "world's directions and only moves (default chase)")
+    p.add_argument("--zoom", type=float, default=VIEWER_ZOOM,
+                   help=f"Exudyn's initial zoom, smaller is closer (default {VIEWER_ZOOM:g})")
+    p.add_argument("--no-wheel-forces", action="store_true",
+                   help="do not draw the wheels coloured by normal force")
     p.add_argument("--check", action="store_true",
-                   help="only rebuild and check the solution file against the model (no window)")
+                   help="only rebuild, check the solution file against the model and set up the "
+                        "view (no window)")
     p.set_defaults(func=_run)
 
 
 def _run(args) -> int:
-    from ..real.replay import rebuild, replay
+    from ..real.replay import configure_viewer, load_saved_run, replay
+    kw = dict(follow=args.follow, zoom=args.zoom, camera=args.camera,
+              wheel_forces=not args.no_wheel_forces)
     if args.check:
-        _sc, _mbs, _h, sol = rebuild(args.result_dir)
-        print(f"{args.result_dir}: {len(sol['data'])} frames of {int(sol['columnsExported'][0])} coordinates "
+        run = load_saved_run(args.result_dir, graphics=True)
+        view = configure_viewer(run, **kw)
+        print(f"{args.result_dir}: {len(run.solution['data'])} frames of {run.n_ode2} coordinates "
               "match the rebuilt model")
+        scale = view["force_scale"]
+        print(f"view: follows {view['follow']} ({view['camera']} camera, marker {view['marker']}), "
+              f"zoom {view['zoom']:g}"
+              + (f", wheels coloured 0 to {scale / 1e3:g} kN" if scale else ""))
         return 0
-    replay(args.result_dir)
+    replay(args.result_dir, **kw)
     return 0
