@@ -108,7 +108,7 @@ def load_saved_run(result_dir, graphics=True) -> SavedRun:
     meta_path, sol_path = d / "metadata.json", d / "solution.txt"
     for p in (meta_path, sol_path):
         if not p.is_file():
-            raise InputError("missing; replay needs a result saved by simulate(out_dir=...)",
+            raise InputError("missing; needs a run saved by simulate(out_dir=...)",
                              source=p)
     meta = json.loads(meta_path.read_text())
     for key in ("track_source", "train_source", "s_start", "options"):
