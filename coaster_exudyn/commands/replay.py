@@ -9,8 +9,8 @@ def add_parser(sub):
                        description="Rebuild the model of a run saved with simulate(out_dir=...) "
                                    "and open Exudyn's solution viewer on its solution.txt, the "
                                    "camera following one body of the train and the wheels "
-                                   "coloured by their normal force (blue 0 to red at the run's "
-                                   "largest load).")
+                                   "coloured by their normal force (dark blue 0 to dark red at "
+                                   "the run's largest load).")
     p.add_argument("result_dir", help="directory with metadata.json, arrays.npz and solution.txt")
     p.add_argument("--follow", default="car1",
                    help="body the camera follows: front_axle, car1, car2, ... (default car1)")

@@ -37,6 +37,7 @@ from matplotlib.figure import Figure
 from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection
 
 from ..errors import InputError
+from ..real.replay import FORCE_COLORMAP
 
 FORMATS = (".mp4", ".gif")
 """Output formats, chosen by the file suffix."""
@@ -60,7 +61,6 @@ RAIL_AHEAD, RAIL_BEHIND = 12.0, 22.0
 TIE_STEP = 1.0
 """Spacing of the drawn ties (cross lines between the rails) [m]."""
 
-_CMAP = "turbo"
 
 
 @dataclass
@@ -274,7 +274,7 @@ class _Scene:
         self.solids = Poly3DCollection([], edgecolors=(0.15, 0.15, 0.15, 0.6), linewidths=0.3)
         ax.add_collection3d(self.solids, autolim=False)
         self.norm = Normalize(0.0, self.force_scale / 1e3)
-        self.cmap = colormaps[_CMAP]
+        self.cmap = colormaps[FORCE_COLORMAP]
         self.label = self.fig.text(0.01, 0.97, "", fontsize=9, family="monospace", va="top")
         meta = self.run.metadata
         case = "normal + tangential" if meta.get("options", {}).get("tangential") else "normal only"

@@ -41,6 +41,10 @@ VIEWER_ZOOM = 4.0
 and its neighbours fill a 16:9 window (checked on raytraced images of the
 default train)."""
 
+FORCE_COLORMAP = "turbo"
+"""Matplotlib colour map of the wheels' normal force (dark blue at 0, dark
+red at the run's largest wheel load), in the viewer and the animation."""
+
 
 @dataclass(eq=False)
 class SavedRun:
@@ -337,7 +341,7 @@ def configure_viewer(run: SavedRun, follow="car1", zoom=VIEWER_ZOOM, camera="cha
     starts on the body (no fit to the whole track) at a visible height of
     ``zoom`` metres, seen from behind, left and above. With ``wheel_forces``
     a ground object draws every wheel as a disc coloured by its normal force
-    at the viewer's current time (blue 0 to red at the run's largest load;
+    at the viewer's current time (:data:`FORCE_COLORMAP`, 0 to the run's largest load;
     a graphics user function, which Exudyn calls on every redraw).
 
     Call before ``mbs.SolutionViewer``; no window is opened here.
@@ -345,8 +349,9 @@ def configure_viewer(run: SavedRun, follow="car1", zoom=VIEWER_ZOOM, camera="cha
     Returns
     -------
     dict
-        The settings applied (marker number, zoom, model rotation, centre
-        point, force scale [N]) for reports and tests.
+        The settings applied (marker number, zoom, model rotation, the
+        followed point at the first frame, the wheels' ground object and
+        their colour scale's top [N]) for reports and tests.
     """
     from .results import RideResult
 
@@ -403,21 +408,23 @@ def configure_viewer(run: SavedRun, follow="car1", zoom=VIEWER_ZOOM, camera="cha
     vs.general.graphicsUpdateInterval = 0.02
     vs.openGL.lineWidth = 2.0
     applied = dict(marker=marker, follow=follow, camera=camera, zoom=float(zoom),
-                   model_rotation=rotation, center_point=center0, force_scale=None)
+                   model_rotation=rotation, center_point=center0, wheel_object=None,
+                   force_scale=None)
     if wheel_forces:
         result = RideResult.load(run.directory)
-        applied["force_scale"] = _add_wheel_graphics(run, result)
+        applied["wheel_object"], applied["force_scale"] = _add_wheel_graphics(run, result)
     return applied
 
 
 def _add_wheel_graphics(run, result) -> float:
-    """A ground object that draws the wheels coloured by normal force."""
+    """A ground object that draws the wheels coloured by normal force;
+    returns its object number and the colour scale's top [N]."""
     from matplotlib import colormaps
 
     mbs, h = run.mbs, run.handles
     fn = result.wheel_normal_force
     scale = normal_force_scale(fn)
-    cmap = colormaps["coolwarm"]
+    cmap = colormaps[FORCE_COLORMAP]
     widths = _wheel_widths(run.train, h.contact.wi[:, K.WI_TYPE])
     t_run = np.asarray(result.t, float)
     vis = exu.ConfigurationType.Visualization
@@ -437,10 +444,10 @@ def _add_wheel_graphics(run, result) -> float:
                                              nTiles=12))
         return gfx
 
-    mbs.AddObject(exu.itemInterface.ObjectGround(
-        visualization=exu.itemInterface.VObjectGround(graphicsDataUserFunction=draw)))
+    obj = int(mbs.AddObject(exu.itemInterface.ObjectGround(
+        visualization=exu.itemInterface.VObjectGround(graphicsDataUserFunction=draw))))
     mbs.Assemble()
-    return scale
+    return obj, scale
 
 
 def _wheel_widths(train, type_codes) -> np.ndarray:
