@@ -106,14 +106,19 @@ def test_bad_options_name_the_option(saved, run, tmp_path, kwargs, where):  # no
     assert err.value.where == where
 
 
-def test_unknown_format_and_missing_solution(saved, tmp_path):  # noqa: F811
+def test_unknown_format_and_missing_files(saved, tmp_path):  # noqa: F811
     with pytest.raises(InputError, match="mp4") as err:
         render_animation(saved, tmp_path / "x.avi")
     assert err.value.where == "out"
-    for name in ("metadata.json", "arrays.npz"):
-        shutil.copy(saved / name, tmp_path / name)
-    with pytest.raises(InputError, match="solution.txt"):
-        render_animation(tmp_path, tmp_path / "x.gif", frames=1)
+    files = ("metadata.json", "arrays.npz", "solution.txt")
+    for missing in files:
+        d = tmp_path / missing.split(".")[0]
+        d.mkdir()
+        for name in files:
+            if name != missing:
+                shutil.copy(saved / name, d / name)
+        with pytest.raises(InputError, match=missing.replace(".", r"\.")):
+            render_animation(d, tmp_path / "x.gif", frames=1)
 
 
 def test_cli_names_the_option(saved, tmp_path, capsys):  # noqa: F811

@@ -93,14 +93,17 @@ def _check_options(out_path, frames, fps, size):
     return out, (w, h)
 
 
-def _check_follow_early(run_dir, follow):
-    """Validate ``follow`` against the run's car count before the slow rebuild."""
+def _check_run_dir(run_dir, follow):
+    """The run's files and ``follow`` checked before the slow rebuild."""
     from ..real.replay import check_follow
-    meta_path = Path(run_dir) / "metadata.json"
-    if meta_path.is_file():
-        n_cars = json.loads(meta_path.read_text()).get("n_cars")
-        if isinstance(n_cars, int):
-            check_follow(follow, n_cars)
+    d = Path(run_dir)
+    for name in ("metadata.json", "arrays.npz", "solution.txt"):
+        if not (d / name).is_file():
+            raise InputError("missing; the animation needs a run saved by simulate(out_dir=...)",
+                             source=d / name)
+    n_cars = json.loads((d / "metadata.json").read_text()).get("n_cars")
+    if isinstance(n_cars, int):
+        check_follow(follow, n_cars)
 
 
 def select_rows(times, frames=None, fps=25.0) -> np.ndarray:
@@ -336,12 +339,11 @@ def prepare_scene(run_dir, frames=None, follow="car1", fps=25.0, size=(960, 540)
     the figure; returns the scene, whose ``draw(i)`` renders frame i of
     ``len(scene.rows)``. Parameters as :func:`render_animation`."""
     from ..real.replay import check_follow, load_saved_run
-    from ..real.results import RideResult
     _, size = _check_options("frames.mp4", frames, fps, size)
-    _check_follow_early(run_dir, follow)
+    _check_run_dir(run_dir, follow)
     run = run or load_saved_run(run_dir, graphics=False)
     check_follow(follow, run.train.n_cars)
-    result = RideResult.load(run.directory)
+    result = run.result()
     rows = select_rows(run.times, frames, fps)
     return _Scene(run, result, rows, follow, size)
 

@@ -30,6 +30,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import exudyn as exu
+import exudyn.itemInterface as eii
 import numpy as np
 
 from ..contact import kernel as K
@@ -69,6 +70,15 @@ class SavedRun:
     track: object
     train: object
     metadata: dict
+
+    def result(self):
+        """The run's RideResult (arrays.npz); InputError naming the file if missing."""
+        from .results import RideResult
+        path = self.directory / "arrays.npz"
+        if not path.is_file():
+            raise InputError("missing; the wheel forces and speeds come from the run's arrays",
+                             source=path)
+        return RideResult.load(self.directory)
 
     @property
     def n_ode2(self) -> int:
@@ -353,8 +363,6 @@ def configure_viewer(run: SavedRun, follow="car1", zoom=VIEWER_ZOOM, camera="cha
         followed point at the first frame, the wheels' ground object and
         their colour scale's top [N]) for reports and tests.
     """
-    from .results import RideResult
-
     check_follow(follow, run.train.n_cars)
     if camera not in ("chase", "world"):
         raise InputError(f"unknown camera {camera!r}; use 'chase' or 'world'", where="camera")
@@ -366,7 +374,7 @@ def configure_viewer(run: SavedRun, follow="car1", zoom=VIEWER_ZOOM, camera="cha
     else:
         c = int(follow[3:]) - 1
         body, node, local = h.car_bodies[c], h.car_nodes[c], np.asarray(h.car_com_local[c], float)
-    marker = int(mbs.AddMarker(exu.itemInterface.MarkerBodyRigid(
+    marker = int(mbs.AddMarker(eii.MarkerBodyRigid(
         bodyNumber=body, localPosition=[float(x) for x in local])))
     q0 = run.coordinates([0])
     p0, R0 = _node_poses(mbs, [node], q0)
@@ -411,7 +419,7 @@ def configure_viewer(run: SavedRun, follow="car1", zoom=VIEWER_ZOOM, camera="cha
                    model_rotation=rotation, center_point=center0, wheel_object=None,
                    force_scale=None)
     if wheel_forces:
-        result = RideResult.load(run.directory)
+        result = run.result()
         applied["wheel_object"], applied["force_scale"] = _add_wheel_graphics(run, result)
     return applied
 
@@ -444,8 +452,8 @@ def _add_wheel_graphics(run, result) -> float:
                                              nTiles=12))
         return gfx
 
-    obj = int(mbs.AddObject(exu.itemInterface.ObjectGround(
-        visualization=exu.itemInterface.VObjectGround(graphicsDataUserFunction=draw))))
+    obj = int(mbs.AddObject(eii.ObjectGround(
+        visualization=eii.VObjectGround(graphicsDataUserFunction=draw))))
     mbs.Assemble()
     return obj, scale
 
