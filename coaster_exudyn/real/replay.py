@@ -348,11 +348,12 @@ def configure_viewer(run: SavedRun, follow="car1", zoom=VIEWER_ZOOM, camera="cha
     body; ``camera="chase"`` also turns the view with the body
     (``trackMarkerOrientation``), so the train stays in the picture through
     turns and inversions, ``"world"`` keeps the world's directions. The view
-    starts on the body (no fit to the whole track) at a visible height of
-    ``zoom`` metres, seen from behind, left and above. With ``wheel_forces``
-    a ground object draws every wheel as a disc coloured by its normal force
-    at the viewer's current time (:data:`FORCE_COLORMAP`, 0 to the run's largest load;
-    a graphics user function, which Exudyn calls on every redraw).
+    starts on the body (no fit to the whole track) at Exudyn's zoom
+    ``zoom`` (:data:`VIEWER_ZOOM`), seen from behind, left and above. With
+    ``wheel_forces`` a ground object draws every wheel as a cylinder
+    coloured by its normal force at the viewer's current time
+    (:data:`FORCE_COLORMAP`, 0 to the run's largest wheel load; a graphics
+    user function, which Exudyn calls on every redraw).
 
     Call before ``mbs.SolutionViewer``; no window is opened here.
 
@@ -367,7 +368,7 @@ def configure_viewer(run: SavedRun, follow="car1", zoom=VIEWER_ZOOM, camera="cha
     if camera not in ("chase", "world"):
         raise InputError(f"unknown camera {camera!r}; use 'chase' or 'world'", where="camera")
     if not (np.isfinite(zoom) and zoom > 0):
-        raise InputError(f"must be > 0 [m], got {zoom!r}", where="zoom")
+        raise InputError(f"must be a number > 0, got {zoom!r}", where="zoom")
     mbs, h, SC = run.mbs, run.handles, run.SC
     if follow == "front_axle":
         body, node, local = h.front_axle_body, h.front_axle_node, np.zeros(3)
