@@ -486,7 +486,7 @@ def run_scenario(scenario, out_dir, progress=True) -> dict:
                                              figs / f"g_loads_{case}_car{car + 1}.png",
                                              title=f"car {car + 1}: chassis g-loads, {case} contact"))
         if "spectrograms" in an["figures"] and case in psds:
-            files += psds[case].plot_spectrograms(figs / f"spectrograms_{case}")
+            files += vp.plot_spectrograms(psds[case], figs / f"spectrograms_{case}")
         summary["cases"][case] = info
     if results and "g_loads" in an["figures"]:
         res = next(iter(results.values()))
