@@ -181,3 +181,24 @@ def test_moving_state_has_creep_damping_inversely_proportional_to_speed(straight
     # the other half (left with a small creepage after settling, off the
     # linear Polach slope); a linearization at rest would give 1
     np.testing.assert_allclose(d[10.0] / d[20.0], 2.0, rtol=0.03)
+
+
+def test_gravity_and_dalembert_settling_differ_on_a_curve(train):
+    """Issue 11's bug: loads="gravity" gave a stiffness bit-identical to the
+    default, because the settle swapped in the d'Alembert loads anyway.
+
+    On a banked R 20 m circle at 15 m/s the d'Alembert loads m (g - a_cm)
+    press the cars into the outer rail and the running wheels 1.4x harder
+    than gravity alone; the running wheels' tangent stiffness
+    1.5 k delta^0.5 grows with the load, so K must differ (by far more
+    than rounding: measured 30 % of its largest entry; 0 before the fix)."""
+    from coaster_exudyn.tracks import Track
+    from conftest import rail_kw
+    track = Track.circle(20.0, bank=0.5, **rail_kw(train))
+    K = {}
+    for loads in ("dalembert", "gravity"):
+        lin = linearize_at(track, train, 10.0, 15.0, tangential=False, loads=loads,
+                           geometric_stiffness=False)
+        K[loads] = lin.K_full
+    diff = np.abs(K["dalembert"] - K["gravity"]).max()
+    assert diff > 1e-3 * np.abs(K["gravity"]).max(), diff

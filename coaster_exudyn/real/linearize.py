@@ -310,37 +310,6 @@ def _bodies(train, handles):
     return out
 
 
-def _com_acceleration(bs, i, com_local):
-    """Ideal CM acceleration [m/s^2]: a_o + alpha x r + omega x (omega x r)."""
-    r = bs.rotation[i] @ np.asarray(com_local, float)
-    w, al = bs.angular_velocity[i], bs.angular_acceleration[i]
-    return bs.acceleration[i] + np.cross(al, r) + np.cross(w, np.cross(w, r))
-
-
-def _gravity_loads(mbs):
-    """Body number -> number of its LoadMassProportional (the gravity load)."""
-    loads = {}
-    for ln in range(mbs.systemData.NumberOfLoads()):
-        ld = mbs.GetLoad(ln)
-        if ld.get("loadType") != "MassProportional":
-            continue
-        body = mbs.GetMarker(ld["markerNumber"]).get("bodyNumber")
-        if body is not None:
-            loads[int(body)] = ln
-    return loads
-
-
-def _set_dalembert_loads(mbs, train, handles, kin, v, a, g):
-    """Replace each body's gravity load m g by m (g - a_cm) of the ideal motion."""
-    bs = kin.body_states(0, v, a)
-    loads = _gravity_loads(mbs)
-    for name, body, _, ideal_index, com in _bodies(train, handles):
-        if body not in loads:
-            raise InputError(f"no gravity load found on body {name!r}", where="loads")
-        acc = _com_acceleration(bs, ideal_index, com)
-        mbs.SetLoadParameter(loads[body], "loadVector", list(map(float, g - acc)))
-
-
 def _coordinates(mbs, train, handles):
     def idx(node, k):
         i0 = int(mbs.GetNodeODE2Index(node))
@@ -398,12 +367,10 @@ def linearize_at(track, train, s_z, v, a=0.0, tangential=True, options: RealOpti
     mbs = SC.AddSystem()
     handles = build_real_system(mbs, track, train, init, drive_s=lambda t: s_z, options=opts)
     mbs.Assemble()
-    g = np.asarray(opts.gravity, float)
     if settle:
-        if loads == "dalembert":
-            # constant loads: they shift the settled state, not K or D
-            _set_dalembert_loads(mbs, train, handles, kin, float(v), float(a), g)
-        settle_static(mbs, handles, s_z)
+        # the loads set the settled state (and through it K and D); the
+        # gravity loads of options.gravity are restored afterwards
+        settle_static(mbs, handles, s_z, inertial=(loads == "dalembert"), gravity=opts.gravity)
     handles.drive_state["frozen_s"] = s_z
     M, K, D, C, K_g = exudyn_linearization(mbs, geometric_stiffness=geometric_stiffness)
     N = constraint_nullspace(C)
