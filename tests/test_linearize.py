@@ -188,7 +188,7 @@ def test_gravity_and_dalembert_settling_differ_on_a_curve(train):
     default, because the settle swapped in the d'Alembert loads anyway.
 
     On a banked R 20 m circle at 15 m/s the d'Alembert loads m (g - a_cm)
-    press the cars into the outer rail and the running wheels 1.4x harder
+    press the cars into the outer rail and the running wheels harder
     than gravity alone; the running wheels' tangent stiffness
     1.5 k delta^0.5 grows with the load, so K must differ (by far more
     than rounding: measured 30 % of its largest entry; 0 before the fix)."""
