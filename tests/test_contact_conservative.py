@@ -173,3 +173,37 @@ def test_dissipation_never_decreases_and_creep_never_feeds(banked_circle, train,
     e = r.total_energy()
     # balance to 5e-5 of the kinetic energy (21 J); measured 9 J with creep
     assert np.abs(e - e[0]).max() < 5e-5 * r.kinetic.mean()
+
+
+def _impulses():
+    from coaster_exudyn.excitation.impulse import Impulse
+    return [Impulse(body="car1", s_position=S0 + 2.0, duration=0.05, force=(0.0, 5000.0, 0.0),
+                    name="push"),
+            Impulse(body="car2.bogie_left", s_position=S0 + 4.0, duration=0.02,
+                    torque=(0.0, 0.0, 2000.0), name="yaw")]
+
+
+def _irregular(track):
+    from coaster_exudyn.excitation.deviation import rail_deviation_function
+    from coaster_exudyn.excitation.irregularity import (IrregularitySpectrum, LocalDefect,
+                                                        rail_deviations)
+    vertical = IrregularitySpectrum.german_high_speed("high", "vertical", 0.5, 40.0)
+    lateral = IrregularitySpectrum.german_high_speed("high", "lateral", 0.5, 40.0)
+    dev = rail_deviations(track.length + 0.25, 0.25, vertical, lateral, seed=7,
+                          defects_left=[LocalDefect(kind="dip", position_m=S0 + 5.0,
+                                                    length_m=1.0, size_m=0.002)])
+    return rail_deviation_function(track, dev)
+
+
+@pytest.mark.parametrize("kind", ["hard", "external"])
+def test_dissipation_never_decreases_under_excitation(banked_circle, train, kind):
+    """The package's other run types (paper sec. 2.3 b, c): impulses on the
+    bodies, random rail irregularities with a local dip. Same bound as
+    above; the excitation loads the contacts unsteadily, so damping and
+    creep dissipate, and a non-conservative contact would show."""
+    v = CIRCLES["banked_R20"][2]
+    kw = dict(impulses=_impulses()) if kind == "hard" else dict(deviation=_irregular(banked_circle))
+    r = simulate(banked_circle, train, ride=constant_speed_ride(S0, v), duration=0.6,
+                 tangential=True, progress=False, **kw)
+    assert np.diff(r.dissipated).min() > -1e-2
+    assert r.wheel_diag[:, :, K.D_PCREEP].max() <= 0.0
