@@ -19,6 +19,7 @@ from coaster_exudyn.contact.kalker import (KALKER_C11, KALKER_C22, KALKER_C23, K
 from coaster_exudyn.contact.rolling_resistance import (
     DEFAULT_ROLLING_RESISTANCE_COEFFICIENT, offset_from_coefficient,
     rolling_resistance_torque, rolling_resistance_torques)
+from coaster_exudyn.contact import kernel as K
 from coaster_exudyn.errors import InputError
 
 # ---------------------------------------------------------------- Kalker
@@ -314,3 +315,13 @@ def test_bench_creep_runs_small(tmp_path):
     result = mod.main(tmp_path, n_states=1000)
     assert result["polach_over_normal_cost"] > 0.0
     assert (tmp_path / "bench_creep.json").exists()
+
+
+def test_diagnostics_names_are_the_kernel_columns():
+    """Issue 11: the result's column names come from the kernel's D_* columns,
+    one name per column, none left out and none twice."""
+    from coaster_exudyn.real.results import DIAG_NAMES
+    cols = {v for k, v in vars(K).items() if k.startswith("D_") and k != "D_NCOLS"}
+    assert cols == set(range(K.D_NCOLS))
+    assert len(DIAG_NAMES) == K.D_NCOLS == len(set(DIAG_NAMES))
+    assert DIAG_NAMES[K.D_FN] == "normal_force" and DIAG_NAMES[K.D_DELTA_DOT] == "delta_dot"

@@ -1,7 +1,8 @@
 """Polach's creep force law: limits of the published equations.
 
 The expected values come from the limits that hold by construction
-(REFERENCE.md section 2) and from an independent, literal numpy transcription
+(Polach, Wear 258 (2005) 992-1000; Polach, Vehicle System Dynamics 33
+suppl. (1999) 728-739) and from an independent, literal numpy transcription
 of the published equations in this file, not from any code port.
 """
 from __future__ import annotations

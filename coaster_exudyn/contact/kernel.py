@@ -1,7 +1,8 @@
 """The wheel-rail contact of all wheels: one compiled call per RHS evaluation.
 
-This is the hot path of the real system (paper section 2.2, REFERENCE.md
-section 6): per right-hand-side evaluation of the Exudyn solver, a single
+This is the hot path of the real system (Zamora Agusti and Kecskemethy,
+"Self-excitability of roller coaster trains along spatial trajectories",
+section 2.2): per right-hand-side evaluation of the Exudyn solver, a single
 numba-compiled function loops over every wheel of the train, finds its rail
 coordinate, contact frame, penetration and forces, and assembles the
 generalized forces on the coordinates of the bodies carrying the wheels
@@ -131,6 +132,14 @@ D_PCREEP = 11        # power of the creep forces (<= 0) [W]
 D_PRR = 12           # power of the rolling-resistance offset (<= 0) [W]
 D_V = 13             # rolling speed [m/s]
 D_NCOLS = 14
+
+DIAG_COLUMNS = {
+    D_S: "s", D_DELTA: "delta", D_DELTA_DOT: "delta_dot", D_FN: "normal_force",
+    D_FX: "creep_force_heading", D_FY: "creep_force_lateral", D_SX: "creepage_x",
+    D_SY: "creepage_y", D_PSI: "spin", D_EEL: "elastic_energy", D_POWER: "contact_power",
+    D_PCREEP: "creep_power", D_PRR: "rolling_resistance_power", D_V: "rolling_speed",
+}
+"""Name of each diagnostics column (``RideResult.wheel_diag``), SI units as above."""
 
 # options vector ``opt``
 OPT_TANGENTIAL = 0   # 1.0: creep forces and rolling resistance on

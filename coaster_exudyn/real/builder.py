@@ -24,7 +24,7 @@ Topology (paper Fig. 1):
   the front axle node (``ObjectConnectorCoordinateVector``), so the front axle
   keeps its other 5 mobilities relative to the centerline frame. It is a
   dot product with the unit tangent and stays well-posed where t_CL is
-  vertical or upside down (REFERENCE.md section 6).
+  vertical or upside down (tried on a point driven through a vertical loop).
 
 All rigid bodies use Euler parameters (no singularity in loops).
 """

@@ -16,10 +16,8 @@ import numpy as np
 
 from ..contact import kernel as K
 
-DIAG_NAMES = ("s", "delta", "delta_dot", "normal_force", "creep_force_heading",
-              "creep_force_lateral", "creepage_x", "creepage_y", "spin", "elastic_energy",
-              "contact_power", "creep_power", "rolling_resistance_power", "rolling_speed")
-"""Column names of ``wheel_diag`` (kernel diagnostics, SI units)."""
+DIAG_NAMES = tuple(K.DIAG_COLUMNS[i] for i in range(K.D_NCOLS))
+"""Column names of ``wheel_diag`` (the kernel's diagnostics, SI units)."""
 
 _ARRAYS = ("t", "s_z", "v", "car_acc", "car_acc_ideal", "wheel_diag", "kinetic", "potential",
            "elastic", "dissipated", "drive_work", "drive_force", "constraint_residual")
