@@ -1,8 +1,8 @@
 """ISO 2631-1 frequency weightings Wk, Wd; weighted r.m.s. and VDV.
 
 The weighting is the product of four analogue transfer functions in
-s = j 2 pi f (ISO 2631-1:1997, Annex A; parameters as in
-../shared/REFERENCE.md section 4):
+s = j 2 pi f (ISO 2631-1:1997, "Mechanical vibration and shock - Evaluation
+of human exposure to whole-body vibration", Annex A, Table A.2):
 
 - band-limiting high pass  Hh = 1 / (1 + sqrt2 w1/s + (w1/s)^2),
 - band-limiting low pass   Hl = 1 / (1 + sqrt2 s/w2 + (s/w2)^2),
