@@ -327,6 +327,74 @@ class FrontAxle:
 
 
 @dataclass(frozen=True, eq=False)
+class Seats:
+    """Where the riders of one car sit: the points at which loads are assessed.
+
+    Seats are laid out in rows (front row first) of equal seats. Each seat has
+    a rider reference point (the heart or chest point: where the ride
+    accelerations are assessed) and a head point ``head_height`` above it
+    along the seat z axis. All positions in car axes (origin p_c, x forward,
+    y left, z up). Every point must lie inside the car body box, the one
+    envelope the file gives for where riders can be.
+
+    Attributes
+    ----------
+    rows_x : ndarray (n_rows,)
+        x of the heart point of each row [m], front row first.
+    seats_y : ndarray (n_per_row,)
+        y of the heart point of each seat of a row [m] (same in every row).
+    seat_names : tuple of str
+        Name of each seat of a row ("left", "right", ...).
+    heart_z : float
+        z of the heart point [m].
+    head_height : float
+        Head above the heart point along the seat z axis [m].
+    recline : float
+        Seat axes pitched back about the car y axis by this angle [rad]
+        (0: the seat shares its car's axes).
+    box_min, box_max : ndarray (3,)
+        Corners of the car body box in car axes [m]; every heart and head
+        point must lie inside it.
+    """
+    rows_x: np.ndarray
+    seats_y: np.ndarray
+    seat_names: tuple
+    heart_z: float
+    head_height: float
+    recline: float
+    box_min: np.ndarray
+    box_max: np.ndarray
+
+    @property
+    def n_seats(self) -> int:
+        """Seats per car."""
+        return len(self.rows_x) * len(self.seats_y)
+
+    @property
+    def labels(self) -> list[str]:
+        """Seat labels within a car, row-major: ``"row1.left"``, ``"row1.right"``, ..."""
+        return [f"row{r + 1}.{n}" for r in range(len(self.rows_x)) for n in self.seat_names]
+
+    @property
+    def heart_points(self) -> np.ndarray:
+        """(n_seats, 3) heart points in car axes [m], in :attr:`labels` order."""
+        return np.array([[x, y, self.heart_z] for x in self.rows_x for y in self.seats_y],
+                        dtype=float).reshape(-1, 3)
+
+    @property
+    def seat_rotation(self) -> np.ndarray:
+        """(3, 3) seat axes as columns in car axes (a pitch by -recline about y)."""
+        c, s = math.cos(self.recline), math.sin(self.recline)
+        # reclined back: the seat z axis tilts towards -x
+        return np.array([[c, 0.0, -s], [0.0, 1.0, 0.0], [s, 0.0, c]])
+
+    @property
+    def head_offset(self) -> np.ndarray:
+        """(3,) head point minus heart point in car axes [m]."""
+        return self.head_height * self.seat_rotation[:, 2]
+
+
+@dataclass(frozen=True, eq=False)
 class CarType:
     """A car (chassis with riders), without its bogies; origin = p_c.
 
@@ -349,6 +417,8 @@ class CarType:
         Kingpin positions (left, right) in car axes [m].
     drag_area : float
         Aerodynamic c_d * A [m^2].
+    seats : Seats or None
+        Seat layout (``[car.seats]``); None when the file has none.
     """
     chassis_mass: float
     rider_count: int
@@ -359,6 +429,7 @@ class CarType:
     rear_hitch: np.ndarray
     kingpins: np.ndarray
     drag_area: float
+    seats: Seats | None = None
 
     @property
     def mass(self) -> float:
@@ -534,7 +605,12 @@ class Train:
                       front_hitch=cr.array("front_hitch", (3,), -10.0, 10.0),
                       rear_hitch=cr.array("rear_hitch", (3,), -10.0, 10.0),
                       kingpins=cr.array("kingpins", (2, 3), -10.0, 10.0),
-                      drag_area=cr.number("drag_area", 0.0, 20.0))
+                      drag_area=cr.number("drag_area", 0.0, 20.0),
+                      seats=_read_seats(cr, source) if "seats" in cr.table else None)
+        if car.seats is not None and car.rider_count not in (0, car.seats.n_seats):
+            raise InputError(f"{car.seats.n_seats} seats in [car.seats] but rider_count = "
+                             f"{car.rider_count}; allowed: 0 (empty car) or the number of seats",
+                             source=source, where="car.rider_count")
         _check_kingpins(car.kingpins, bogie_types, rail, source, "car.kingpins")
         if car.front_hitch[0] <= 0.0:
             raise InputError("front hitch must be ahead of p_c (x > 0)",
@@ -586,6 +662,19 @@ class Train:
             body = "front_axle" if c == 0 else f"car{c}"
             names += [body, f"{body}.bogie_left", f"{body}.bogie_right"]
         return names
+
+    @property
+    def seat_names(self) -> list[str]:
+        """Names of every seat of the train, car by car: ``"car2.row1.left"``.
+        Without ``[car.seats]`` each car has one seat ``"cm"`` at its CM."""
+        labels = self.car.seats.labels if self.car.seats is not None else ["cm"]
+        return [f"car{c + 1}.{lab}" for c in range(self.n_cars) for lab in labels]
+
+    def seat_points(self) -> np.ndarray:
+        """(n_seats_per_car, 3) heart points in car axes [m] (the CM without seats)."""
+        if self.car.seats is None:
+            return np.asarray(self.car.com, float).reshape(1, 3)
+        return self.car.seats.heart_points
 
     def bogie_body_inertia(self, side: str):
         """Mass [kg], CM [m] (bogie axes) and inertia about that CM [kg m^2] of the
@@ -645,6 +734,62 @@ class Train:
                     f"train is built for {key} = {mine} m but the track has {theirs} m "
                     f"(allowed difference {CHECK_TRACK_TOLERANCE} m)",
                     source=self.source, where=f"rail.{key}")
+
+
+MAX_RECLINE_DEG = 60.0
+"""[deg] largest seat recline accepted in ``car.seats.recline_deg``."""
+
+
+def _read_seats(car_reader, source) -> Seats:
+    """``[car.seats]``: rows, seats per row, heart point, head height, body box."""
+    sr = car_reader.sub("seats")
+
+    def vector(key, lo, hi):
+        raw = sr._raw(key, None)
+        n = len(raw) if isinstance(raw, list) and raw else 1
+        return sr.array(key, (n,), lo, hi)
+
+    rows_x = vector("rows_x", -10.0, 10.0)
+    if np.any(np.diff(rows_x) >= 0.0):
+        raise InputError(f"rows_x must be front row first (strictly decreasing x), got "
+                         f"{rows_x.tolist()}", source=source, where=f"{sr.where}.rows_x")
+    seats_y = vector("seats_y", -5.0, 5.0)
+    names = sr._raw("seat_names", None)
+    if (not isinstance(names, list) or len(names) != len(seats_y)
+            or not all(isinstance(n, str) and n.isidentifier() for n in names)
+            or len(set(names)) != len(names)):
+        raise InputError(f"expected {len(seats_y)} distinct names (letters, digits, _), one per "
+                         f"entry of seats_y, got {names!r}", source=source,
+                         where=f"{sr.where}.seat_names")
+    seats = Seats(rows_x=rows_x, seats_y=seats_y, seat_names=tuple(names),
+                  heart_z=sr.number("heart_z", -10.0, 10.0),
+                  head_height=sr.number("head_height", 0.0, 1.5),
+                  recline=math.radians(sr.number("recline_deg", -MAX_RECLINE_DEG,
+                                                 MAX_RECLINE_DEG, default=0.0)),
+                  box_min=sr.array("box_min", (3,), -10.0, 10.0),
+                  box_max=sr.array("box_max", (3,), -10.0, 10.0))
+    if np.any(seats.box_max <= seats.box_min):
+        raise InputError(f"box_max {seats.box_max.tolist()} must exceed box_min "
+                         f"{seats.box_min.tolist()} in x, y and z", source=source,
+                         where=f"{sr.where}.box_max")
+    lo, hi = seats.box_min - _GEOMETRY_TOLERANCE, seats.box_max + _GEOMETRY_TOLERANCE
+    box = f"[{seats.box_min.tolist()}, {seats.box_max.tolist()}] m (car axes, box_min/box_max)"
+    n_per = len(seats_y)
+    for i, p in enumerate(seats.heart_points):
+        bad = (p < lo) | (p > hi)
+        if bad.any():
+            axis = int(np.argmax(bad))
+            key = (f"rows_x[{i // n_per}]", f"seats_y[{i % n_per}]", "heart_z")[axis]
+            raise InputError(f"heart point of seat {seats.labels[i]} at {p.round(4).tolist()} m "
+                             f"lies outside the car body box {box}", source=source,
+                             where=f"{sr.where}.{key}")
+        head = p + seats.head_offset
+        if np.any((head < lo) | (head > hi)):
+            raise InputError(f"head of seat {seats.labels[i]} at {head.round(4).tolist()} m "
+                             f"lies outside the car body box {box}", source=source,
+                             where=f"{sr.where}.head_height")
+    sr.done()
+    return seats
 
 
 def combine_rigid_parts(parts):
