@@ -5,7 +5,7 @@ along spatial trajectories", sec. 2.1.
 """
 from .kinematics import BodyStates, KinematicsSolution, solve_kinematics
 from .dynamics import IdealRide, simulate_ride
-from .gloads import rigid_train_gloads
+from .gloads import SeatLoads, rigid_train_gloads, seat_gloads
 
 __all__ = ["KinematicsSolution", "BodyStates", "solve_kinematics", "IdealRide",
-           "simulate_ride", "rigid_train_gloads"]
+           "simulate_ride", "rigid_train_gloads", "seat_gloads", "SeatLoads"]
