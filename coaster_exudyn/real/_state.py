@@ -67,3 +67,17 @@ def felt_acceleration(q, qt, qtt, qref, offsets, com, g0, out):
         out[i, 0] = (R[0] * f[0] + R[3] * f[1] + R[6] * f[2]) / g0
         out[i, 1] = (R[1] * f[0] + R[4] * f[1] + R[7] * f[2]) / g0
         out[i, 2] = (R[2] * f[0] + R[5] * f[1] + R[8] * f[2]) / g0
+
+
+@njit(cache=True, error_model="numpy")
+def car_motion(q, qt, qtt, qref, offsets, com, g0, felt, omega, alpha):
+    """Felt CM load [g] (as :func:`felt_acceleration`), angular velocity [rad/s]
+    and angular acceleration [rad/s^2] of bodies, all in body axes, into
+    ``felt``, ``omega`` and ``alpha`` (nb, 3): what seat loads are built from
+    (:func:`coaster_exudyn.ideal.gloads.seat_felt_gloads`)."""
+    felt_acceleration(q, qt, qtt, qref, offsets, com, g0, felt)
+    for i in range(offsets.shape[0]):
+        _x, R, _v, w, _a, al = _body(q, qt, qtt, qref, offsets[i])
+        for k in range(3):
+            omega[i, k] = R[k] * w[0] + R[3 + k] * w[1] + R[6 + k] * w[2]
+            alpha[i, k] = R[k] * al[0] + R[3 + k] * al[1] + R[6 + k] * al[2]

@@ -23,6 +23,9 @@ DIAG_NAMES = ("s", "delta", "delta_dot", "normal_force", "creep_force_heading",
 
 _ARRAYS = ("t", "s_z", "v", "car_acc", "car_acc_ideal", "wheel_diag", "kinetic", "potential",
            "elastic", "dissipated", "drive_work", "drive_force", "constraint_residual")
+_SEAT_ARRAYS = ("seat_acc", "seat_acc_ideal", "car_omega", "car_alpha", "car_omega_ideal",
+                "car_alpha_ideal")
+"""Per-seat arrays; absent (None) in results written before seats existed."""
 
 
 @dataclass(eq=False)
@@ -45,8 +48,16 @@ class RideResult:
     drive_force : (nt,) [N] drive force on the front axle along t_CL.
     constraint_residual : (nt,) [m] drive constraint residual.
     wheel_labels : list of (car, side, wheel type, front/rear).
-    metadata : dict, JSON-serializable.
+    metadata : dict, JSON-serializable; ``metadata["seats"]`` holds the seat
+        geometry (``head_offset``, ``seat_rotation``, ``car_of_seat``).
     partial : bool, True when the run stopped early (see ``message``).
+    seat_names : list of str, ``"car2.row1.left"``, the columns of ``seat_acc``.
+    seat_acc : (nt, n_seats, 3) [g] felt load at each seat's reference (heart)
+        point in seat axes, from the car's CM load, angular velocity and
+        angular acceleration (:func:`coaster_exudyn.ideal.gloads.seat_felt_gloads`).
+    seat_acc_ideal : (nt, n_seats, 3) [g] the same for the ideal train.
+    car_omega, car_alpha : (nt, n_cars, 3) [rad/s], [rad/s^2] angular velocity
+        and acceleration of each car in car axes; ``*_ideal`` for the ideal train.
     """
     t: np.ndarray
     s_z: np.ndarray
@@ -65,6 +76,29 @@ class RideResult:
     metadata: dict = field(default_factory=dict)
     partial: bool = False
     message: str = ""
+    seat_names: list = field(default_factory=list)
+    seat_acc: np.ndarray | None = None
+    seat_acc_ideal: np.ndarray | None = None
+    car_omega: np.ndarray | None = None
+    car_alpha: np.ndarray | None = None
+    car_omega_ideal: np.ndarray | None = None
+    car_alpha_ideal: np.ndarray | None = None
+
+    def seat_loads(self, ideal: bool = False):
+        """The seat loads as a :class:`~coaster_exudyn.ideal.gloads.SeatLoads`
+        (real train, or the ideal one with ``ideal=True``); None when the
+        result has no seat arrays."""
+        from ..ideal.gloads import SeatLoads
+        acc = self.seat_acc_ideal if ideal else self.seat_acc
+        if acc is None:
+            return None
+        geo = self.metadata.get("seats", {})
+        return SeatLoads(t=self.t, s_z=self.s_z, names=list(self.seat_names), acc=acc,
+                         car_omega=self.car_omega_ideal if ideal else self.car_omega,
+                         car_alpha=self.car_alpha_ideal if ideal else self.car_alpha,
+                         car_of_seat=np.asarray(geo.get("car_of_seat", []), int),
+                         head_offset=np.asarray(geo.get("head_offset", [0.0, 0.0, 0.0]), float),
+                         seat_rotation=np.asarray(geo.get("seat_rotation", np.eye(3)), float))
 
     @property
     def wheel_normal_force(self) -> np.ndarray:
@@ -91,8 +125,11 @@ class RideResult:
         """Write arrays.npz and metadata.json into ``directory``."""
         d = Path(directory)
         d.mkdir(parents=True, exist_ok=True)
-        np.savez_compressed(d / "arrays.npz", **{k: getattr(self, k) for k in _ARRAYS})
+        arrays = {k: getattr(self, k) for k in _ARRAYS}
+        arrays.update({k: getattr(self, k) for k in _SEAT_ARRAYS if getattr(self, k) is not None})
+        np.savez_compressed(d / "arrays.npz", **arrays)
         meta = dict(self.metadata)
+        meta["seat_names"] = list(self.seat_names)
         meta.update(partial=self.partial, message=self.message,
                     wheel_labels=[list(x) for x in self.wheel_labels],
                     wheel_diag_columns=list(DIAG_NAMES))
@@ -104,12 +141,50 @@ class RideResult:
         d = Path(directory)
         with np.load(d / "arrays.npz") as z:
             arrays = {k: z[k] for k in _ARRAYS}
+            arrays.update({k: z[k] for k in _SEAT_ARRAYS if k in z.files})
         meta = json.loads((d / "metadata.json").read_text())
+        arrays["seat_names"] = list(meta.pop("seat_names", []))
         labels = [tuple(x) for x in meta.pop("wheel_labels")]
         partial = bool(meta.pop("partial", False))
         message = meta.pop("message", "")
         meta.pop("wheel_diag_columns", None)
         return cls(**arrays, wheel_labels=labels, metadata=meta, partial=partial, message=message)
+
+
+def attach_seat_loads(result, track, train, a, car_omega, car_alpha):
+    """Add the seat arrays to ``result`` (real: from the recorded car motion;
+    ideal: from the ideal kinematics at the result's s_z, v and ``a`` [m/s^2]).
+
+    The ideal part is computed like ``car_acc_ideal``: when it fails (an
+    impossible station) it is nan and the real seat loads are kept.
+    """
+    from ..ideal.gloads import felt_gloads, seat_loads_from_car
+    from ..ideal.kinematics import solve_kinematics
+    real = seat_loads_from_car(result.t, result.s_z, result.car_acc, car_omega, car_alpha, train)
+    n, nc = len(result.t), train.n_cars
+    try:
+        if not n:
+            raise ValueError("no samples")
+        kin = solve_kinematics(track, train, result.s_z)
+        v = np.asarray(result.v, float)[:, None, None]
+        a = np.asarray(a, float)[:, None, None]
+        R = kin.car_rotation
+        to_car = lambda w: np.einsum("...ji,...j->...i", R, w)  # noqa: E731  R^T w per car
+        om_i = to_car(kin.car_omega * v)
+        al_i = to_car(kin.d_car_omega * v * v + kin.car_omega * a)
+        felt_i = felt_gloads(R, kin.dd_car_com * v * v + kin.d_car_com * a)
+        ideal = seat_loads_from_car(result.t, result.s_z, felt_i, om_i, al_i, train).acc
+    except Exception:  # the ideal comparison must not lose the real results
+        om_i = al_i = np.full((n, nc, 3), np.nan)
+        ideal = np.full_like(real.acc, np.nan)
+    result.seat_names = list(real.names)
+    result.seat_acc, result.seat_acc_ideal = real.acc, ideal
+    result.car_omega, result.car_alpha = real.car_omega, real.car_alpha
+    result.car_omega_ideal, result.car_alpha_ideal = om_i, al_i
+    result.metadata["seats"] = dict(head_offset=real.head_offset.tolist(),
+                                    seat_rotation=real.seat_rotation.tolist(),
+                                    car_of_seat=real.car_of_seat.tolist())
+    return result
 
 
 def _json_default(o):

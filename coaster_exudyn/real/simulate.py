@@ -30,7 +30,7 @@ from ..contact import kernel as K
 from ..errors import InputError, SimulationError
 from . import _state
 from .builder import BodyState, InitialState, RealOptions, build_real_system
-from .results import RideResult
+from .results import RideResult, attach_seat_loads
 
 DEFAULT_STEP = 1e-3
 """Time step [s] (see the step-convergence study)."""
@@ -367,11 +367,17 @@ class _Recorder:
         return T + 0.5 * float(self.spin_J @ (spin_rates ** 2)), V
 
     def car_acc(self, q_all, qt_all):
+        """Felt CM load of each car [g]; keeps its angular velocity and
+        acceleration (car axes) in ``rows["car_omega"]``, ``rows["car_alpha"]``
+        for the seat loads."""
         sd = self.mbs.systemData
         qtt_all = np.asarray(sd.GetODE2Coordinates_tt())
         out = np.empty((self.train.n_cars, 3))
-        _state.felt_acceleration(q_all, qt_all, qtt_all, self.qref_all, self.car_off,
-                                 self.car_com, G0, out)
+        omega, alpha = np.empty_like(out), np.empty_like(out)
+        _state.car_motion(q_all, qt_all, qtt_all, self.qref_all, self.car_off,
+                          self.car_com, G0, out, omega, alpha)
+        self.rows.setdefault("car_omega", []).append(omega)
+        self.rows.setdefault("car_alpha", []).append(alpha)
         return out
 
     def __call__(self, mbs, t):
@@ -457,13 +463,17 @@ class _Recorder:
             ideal = ideal_car_gloads(track, train, s_z, v, a) if n else np.zeros((0, train.n_cars, 3))
         except Exception:  # the ideal comparison must not lose the real results
             ideal = np.full((n, train.n_cars, 3), np.nan)
-        return RideResult(
+        result = RideResult(
             t=t, s_z=s_z, v=np.asarray(v), car_acc=np.array(r["car_acc"]).reshape(n, train.n_cars, 3),
             car_acc_ideal=ideal, wheel_diag=np.array(r["diag"]).reshape(n, -1, K.D_NCOLS),
             kinetic=np.array(r["kin"]), potential=np.array(r["pot"]), elastic=el,
             dissipated=dissipated, drive_work=drive_work, drive_force=np.array(r["lam"]),
             constraint_residual=np.array(r["res"]), wheel_labels=list(self.labels),
             metadata=metadata, partial=partial, message=message)
+        shape = (n, train.n_cars, 3)
+        return attach_seat_loads(result, track, train, ride_a(t_start + t) if n else np.zeros(0),
+                                 np.array(r.get("car_omega", [])).reshape(shape),
+                                 np.array(r.get("car_alpha", [])).reshape(shape))
 
 
 def _abs(path):
