@@ -1,4 +1,4 @@
-"""Zero-phase Butterworth filters for g-load time series.
+"""Butterworth filters for g-load time series: zero-phase, and single-pass.
 
 The paper (sec. 3) high-pass filters the chassis g-loads "to eliminate the
 low-frequency components corresponding to the ideal movement along a curve"
@@ -7,6 +7,12 @@ before the PSD; the acceleration-envelope check low-pass filters them at
 (``scipy.signal.sosfiltfilt``), so they add no phase shift, the magnitude
 response is that of the designed filter *squared* (-6 dB at the cutoff instead
 of -3 dB) and the effective order is doubled.
+
+The acceleration assessment of ASTM F2291 / EN 13814 as practised runs the
+4-pole, 5 Hz low pass once, forward in time (:func:`butterworth_lowpass_causal`,
+-3 dB at the cutoff, the phase lag of a causal filter, like a recorder's
+anti-alias filter); :func:`assessment_lowpass` selects it or, as a stated
+option, the zero-phase filter.
 
 References
 ----------
@@ -137,3 +143,58 @@ def zero_phase_gain(f_hz, cutoff_hz: float, fs_hz: float, order: int = 4,
     _, h = signal.sosfreqz(sos, worN=np.atleast_1d(np.asarray(f_hz, float)),
                            fs=fs_hz)
     return np.abs(h) ** 2
+
+
+def butterworth_lowpass_causal(x, cutoff_hz: float, fs_hz: float, order: int = 4,
+                               axis: int = 0) -> np.ndarray:
+    """Single-pass (causal) Butterworth low pass, started at steady state.
+
+    The filter state starts as if the first sample had been held forever
+    (``scipy.signal.sosfilt_zi`` times ``x[0]``), so a trace starting at
+    1 g does not ring from an implied jump up from 0.
+
+    Parameters
+    ----------
+    x : array_like
+        Signal sampled uniformly at ``fs_hz`` (any unit, e.g. [g]).
+    cutoff_hz : float
+        -3 dB frequency [Hz], in (0, fs_hz/2).
+    fs_hz : float
+        Sample rate [Hz].
+    order : int, optional
+        Number of poles.
+    axis : int, optional
+        Time axis of ``x``.
+
+    Returns
+    -------
+    numpy.ndarray
+        Filtered signal, same shape and unit as ``x`` (delayed: the group
+        delay of a 4-pole filter at low frequency is 2.6 / (2 pi f_c) s,
+        about 83 ms at 5 Hz).
+    """
+    sos = _design(order, cutoff_hz, fs_hz, "lowpass")
+    x = np.moveaxis(np.asarray(x, dtype=float), axis, 0)
+    if x.shape[0] < 1:
+        raise InputError("need at least one sample", where="x")
+    zi = signal.sosfilt_zi(sos)                          # (n_sections, 2)
+    zi = zi.reshape(zi.shape + (1,) * (x.ndim - 1)) * x[0][None, None]
+    y, _ = signal.sosfilt(sos, x, axis=0, zi=zi)
+    return np.moveaxis(y, 0, axis)
+
+
+def assessment_lowpass(x, cutoff_hz: float, fs_hz: float, order: int = 4, axis: int = 0,
+                       zero_phase: bool = False) -> np.ndarray:
+    """The assessment's low pass: single pass (default) or zero phase.
+
+    Parameters
+    ----------
+    x, cutoff_hz, fs_hz, order, axis : see :func:`butterworth_lowpass_causal`.
+    zero_phase : bool, optional
+        Run the filter forward and backward (:func:`butterworth_lowpass`:
+        no delay, -6 dB at the cutoff, twice the roll-off) instead of the
+        practised single pass.
+    """
+    if zero_phase:
+        return butterworth_lowpass(x, cutoff_hz, fs_hz, order=order, axis=axis)
+    return butterworth_lowpass_causal(x, cutoff_hz, fs_hz, order=order, axis=axis)

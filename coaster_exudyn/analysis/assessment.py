@@ -1,0 +1,856 @@
+"""Acceleration assessment per seat, in the manner of ASTM F2291 / EN 13814 as practised.
+
+The procedure follows the standards as practitioners apply them (secondary
+sources: Rohde 2024 on vibration dose values, Cargill 2019 PSPE slides),
+NOT the standards' text, which this package has not checked; the numbers
+are data (:func:`default_limits_path`, to be replaced by the user with the
+edition they must apply):
+
+1. Each seat's g-load trace (seat axes x, y, z) is low-pass filtered with a
+   4-pole Butterworth filter at 5 Hz, run once forward in time (zero phase
+   as a stated option), on data sampled at >= 150 Hz.
+2. **Duration limits** (rule ``duration.<direction>``): the filtered trace is
+   sliced at levels ``level_step_g`` = 0.1 g apart; every run of the trace
+   beyond a level is an event with that level and its duration (crossing
+   times linearly interpolated between samples). Events shorter than 0.2 s
+   are not assessed; the others must not exceed the direction's limit
+   curve at their duration (linear between the table's points). Margin:
+   ``|limit(T)| - |level|`` [g], the least over all events.
+3. **Combined two-axis check** (``combined.<a>_<b>``): (a/A)^2 + (b/B)^2 <= 1,
+   A and B the 0.2 s limits of the directions of the quadrant the sample is
+   in; a value above 1 must last 0.2 s to count. Margin: ``1 - E`` [-], E the
+   largest value held for 0.2 s.
+4. **Reversal** (``reversal.<axis>``): for x and y, a lobe of one sign whose
+   peak lies less than 0.2 s from the peak of an opposite lobe may reach
+   only 50 % of its direction's 0.2 s limit. Margin: ``0.5 |A| - |peak|`` [g].
+5. **Airtime to positive g** (``airtime_exit``): after >= 200 ms at Gz <= 0
+   the rise from 0 to 2 g takes >= 133 ms. Margin: ``rise - 0.133`` [s].
+6. **Onset rate** (``onset.<axis>``): jerk from the least-squares slope over
+   0.1 s of the filtered trace; at most 10 g/s. Margin: ``10 - |jerk|`` [g/s].
+7. **Restraint-class diagram** (``restraint_area``): the (x, z) trace
+   low-passed at 1 Hz against the table's areas; reports the area reached
+   (the shipped areas are illustrative).
+8. **Sideways head load** (``head_sideways``): roll acceleration times head
+   height, 5 Hz filtered; reported, checked only when the table gives a
+   limit.
+
+Every :class:`Finding` names the seat, the rule, the time, the station and
+the track element of its worst point.
+
+References
+----------
+.. [1] ASTM F2291, "Standard Practice for Design of Amusement Rides and
+   Devices" (acceleration limits by axis and duration).
+.. [2] EN 13814-1:2019, "Safety of amusement rides and amusement devices -
+   Part 1: Design and manufacture".
+.. [3] Rohde (2024), on vibration dose values of rides, and Cargill (2019),
+   PSPE conference slides, as summarized in the research notes of the
+   openFVD fork mbuck21/openFVD (docs/research/r3-force-limits.md):
+   the practised figures of the shipped table.
+"""
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+from scipy.ndimage import minimum_filter1d
+from scipy.signal import savgol_filter
+
+from coaster_exudyn.analysis.filters import assessment_lowpass
+from coaster_exudyn.errors import InputError, read_toml
+
+DIRECTIONS = ("x_plus", "x_minus", "y_plus", "y_minus", "z_plus", "z_minus")
+AXES = "xyz"
+MAX_DURATION_S = 90.0
+"""[s] the limit curves end here (their last value is held up to it)."""
+_SECTIONS = {"assessment", "limits", "combined", "reversal", "airtime_exit", "onset",
+             "restraint", "head"}
+
+
+def default_limits_path() -> Path:
+    """Path of the shipped table (practised figures, secondary sources)."""
+    return Path(str(resources.files("coaster_exudyn") / "data" / "acceleration_limits.toml"))
+
+
+# ----------------------------------------------------------------- the table
+@dataclass(frozen=True)
+class DirectionLimit:
+    """Limit curve of one direction: allowed g-load against event duration.
+
+    Attributes
+    ----------
+    direction : str
+        "x_plus", ..., "z_minus".
+    durations_s : tuple of float
+        Strictly increasing durations of the curve's points [s].
+    limits_g : tuple of float
+        Allowed g-load at those durations [g], signed like the direction,
+        magnitude non-increasing; linear in between, the last value held.
+    description, source : str
+    """
+    direction: str
+    durations_s: tuple
+    limits_g: tuple
+    description: str = ""
+    source: str = ""
+
+    @property
+    def axis(self) -> int:
+        """Seat axis index 0, 1, 2 for x, y, z."""
+        return AXES.index(self.direction[0])
+
+    @property
+    def sign(self) -> float:
+        """+1 for *_plus, -1 for *_minus."""
+        return 1.0 if self.direction.endswith("plus") else -1.0
+
+    def allowed(self, duration_s):
+        """Allowed g-load [g] (signed) for events of ``duration_s`` [s]."""
+        return np.interp(duration_s, self.durations_s, self.limits_g)
+
+    @property
+    def short_limit(self) -> float:
+        """The limit at the shortest assessed duration (the 0.2 s limit) [g]."""
+        return float(self.limits_g[0])
+
+
+class _Section:
+    """Reads one table of the limits file; errors name file and dotted key."""
+
+    def __init__(self, data, where, source, allowed):
+        if not isinstance(data, dict):
+            raise InputError("expected a table", source=source, where=where)
+        unknown = set(data) - set(allowed)
+        if unknown:
+            key = sorted(unknown)[0]
+            raise InputError(f"unknown key; expected one of {sorted(allowed)}", source=source,
+                             where=f"{where}.{key}")
+        self.data, self.where, self.source = data, where, source
+
+    def number(self, key, default, lo, hi, lo_open=True):
+        value = self.data.get(key, default)
+        ok = (isinstance(value, (int, float)) and not isinstance(value, bool)
+              and math.isfinite(value) and (value > lo if lo_open else value >= lo) and value <= hi)
+        if not ok:
+            raise InputError(f"must be a number in {'(' if lo_open else '['}{lo:g}, {hi:g}], "
+                             f"got {value!r}", source=self.source, where=f"{self.where}.{key}")
+        return float(value)
+
+    def text(self, key):
+        value = self.data.get(key, "")
+        if not isinstance(value, str):
+            raise InputError(f"expected a string, got {value!r}", source=self.source,
+                             where=f"{self.where}.{key}")
+        return value
+
+    def axes(self, key, default):
+        value = self.data.get(key, default)
+        if not (isinstance(value, list) and all(v in ("x", "y") for v in value)):
+            raise InputError(f"expected a list of 'x' and 'y', got {value!r}",
+                             source=self.source, where=f"{self.where}.{key}")
+        return tuple(value)
+
+
+@dataclass(frozen=True)
+class RestraintArea:
+    """One area of the restraint-class diagram: a polygon in the (x, z) plane [g]."""
+    name: str
+    polygon: np.ndarray = field(repr=False)
+
+
+@dataclass(frozen=True)
+class AssessmentLimits:
+    """The limits table and the rule settings (see the shipped file).
+
+    Build with :meth:`from_file`; every number is validated there.
+    """
+    directions: tuple
+    lowpass_hz: float = 5.0
+    lowpass_order: int = 4
+    zero_phase: bool = False
+    min_sample_rate_hz: float = 150.0
+    min_duration_s: float = 0.2
+    level_step_g: float = 0.1
+    combined_pairs: tuple = (("x", "z"), ("y", "z"))
+    reversal_axes: tuple = ("x", "y")
+    reversal_window_s: float = 0.2
+    reversal_fraction: float = 0.5
+    airtime_min_s: float = 0.2
+    airtime_to_g: float = 2.0
+    airtime_min_rise_s: float = 0.133
+    onset_window_s: float = 0.1
+    onset_limit_g_per_s: float = 10.0
+    onset_advice_g_per_s: float = 5.0
+    restraint_lowpass_hz: float = 1.0
+    restraint_tolerance_g: float = 0.05
+    restraint_areas: tuple = ()
+    head_limit_g: float | None = None
+    sources: dict = field(default_factory=dict)
+    source: str = ""
+
+    def direction(self, name: str) -> DirectionLimit:
+        """The curve of one direction; KeyError names the ones in the table."""
+        for d in self.directions:
+            if d.direction == name:
+                return d
+        raise KeyError(f"no direction {name!r} in {self.source}; "
+                       f"have {[d.direction for d in self.directions]}")
+
+    @classmethod
+    def from_file(cls, path=None) -> "AssessmentLimits":
+        """Read and validate a limits table (default: the shipped one).
+
+        Raises
+        ------
+        InputError
+            Unknown or missing key, value out of range, durations not
+            increasing, limit magnitudes increasing with duration; the
+            message names the file and the dotted key.
+        """
+        path = default_limits_path() if path is None else Path(path)
+        return cls.from_dict(read_toml(path, "limits table"), source=path)
+
+    @classmethod
+    def from_dict(cls, data: dict, source=None) -> "AssessmentLimits":
+        """Validate a parsed table (same layout as the TOML file)."""
+        src = "" if source is None else str(source)
+        unknown = set(data) - _SECTIONS
+        if unknown:
+            raise InputError(f"unknown section; expected some of {sorted(_SECTIONS)}",
+                             source=src, where=sorted(unknown)[0])
+        a = _Section(data.get("assessment", {}), "assessment", src,
+                     {"lowpass_hz", "lowpass_order", "zero_phase", "min_sample_rate_hz",
+                      "min_duration_s", "level_step_g"})
+        order = a.data.get("lowpass_order", 4)
+        if not (isinstance(order, int) and not isinstance(order, bool) and 1 <= order <= 10):
+            raise InputError(f"must be an integer in [1, 10], got {order!r}", source=src,
+                             where="assessment.lowpass_order")
+        zero_phase = a.data.get("zero_phase", False)
+        if not isinstance(zero_phase, bool):
+            raise InputError(f"must be true or false, got {zero_phase!r}", source=src,
+                             where="assessment.zero_phase")
+        settings = dict(
+            lowpass_hz=a.number("lowpass_hz", 5.0, 0.0, 1e3),
+            lowpass_order=order, zero_phase=zero_phase,
+            min_sample_rate_hz=a.number("min_sample_rate_hz", 150.0, 0.0, 1e6),
+            min_duration_s=a.number("min_duration_s", 0.2, 0.0, 10.0),
+            level_step_g=a.number("level_step_g", 0.1, 0.0, 1.0))
+        dirs = _read_directions(data.get("limits", {}), src)
+        sources = {d.direction: d.source for d in dirs}
+
+        c = _Section(data.get("combined", {}), "combined", src, {"pairs", "source"})
+        pairs = c.data.get("pairs", [["x", "z"], ["y", "z"]])
+        if not (isinstance(pairs, list) and all(
+                isinstance(p, list) and len(p) == 2 and p[0] in AXES and p[1] in AXES
+                and p[0] != p[1] for p in pairs)):
+            raise InputError(f"expected a list of axis pairs like ['x', 'z'], got {pairs!r}",
+                             source=src, where="combined.pairs")
+        sources["combined"] = c.text("source")
+        r = _Section(data.get("reversal", {}), "reversal", src,
+                     {"axes", "window_s", "fraction", "source"})
+        sources["reversal"] = r.text("source")
+        e = _Section(data.get("airtime_exit", {}), "airtime_exit", src,
+                     {"min_airtime_s", "to_g", "min_rise_s", "source"})
+        sources["airtime_exit"] = e.text("source")
+        o = _Section(data.get("onset", {}), "onset", src,
+                     {"window_s", "limit_g_per_s", "advice_g_per_s", "source"})
+        sources["onset"] = o.text("source")
+        rs = _Section(data.get("restraint", {}), "restraint", src,
+                      {"lowpass_hz", "tolerance_g", "areas", "source"})
+        sources["restraint_area"] = rs.text("source")
+        h = _Section(data.get("head", {}), "head", src, {"limit_g", "source"})
+        sources["head_sideways"] = h.text("source")
+        head_limit = h.number("limit_g", 1.0, 0.0, 20.0) if "limit_g" in h.data else None
+        settings.update(
+            combined_pairs=tuple(tuple(p) for p in pairs),
+            reversal_axes=r.axes("axes", ["x", "y"]),
+            reversal_window_s=r.number("window_s", 0.2, 0.0, 5.0),
+            reversal_fraction=r.number("fraction", 0.5, 0.0, 1.0),
+            airtime_min_s=e.number("min_airtime_s", 0.2, 0.0, 10.0),
+            airtime_to_g=e.number("to_g", 2.0, 0.0, 10.0),
+            airtime_min_rise_s=e.number("min_rise_s", 0.133, 0.0, 5.0),
+            onset_window_s=o.number("window_s", 0.1, 0.0, 5.0),
+            onset_limit_g_per_s=o.number("limit_g_per_s", 10.0, 0.0, 1e3),
+            onset_advice_g_per_s=o.number("advice_g_per_s", 5.0, 0.0, 1e3),
+            restraint_lowpass_hz=rs.number("lowpass_hz", 1.0, 0.0, 100.0),
+            restraint_tolerance_g=rs.number("tolerance_g", 0.05, 0.0, 1.0, lo_open=False),
+            restraint_areas=_read_areas(rs.data.get("areas", []), src),
+            head_limit_g=head_limit)
+        return cls(directions=tuple(dirs), sources=sources, source=src, **settings)
+
+
+def _read_directions(limits, src):
+    if not isinstance(limits, dict) or not limits:
+        raise InputError("no limit curves given", source=src, where="limits")
+    unknown = set(limits) - set(DIRECTIONS)
+    if unknown:
+        raise InputError(f"unknown direction; expected one of {list(DIRECTIONS)}", source=src,
+                         where=f"limits.{sorted(unknown)[0]}")
+    dirs = []
+    for name in DIRECTIONS:
+        if name not in limits:
+            continue
+        where = f"limits.{name}"
+        sec = _Section(limits[name], where, src, {"description", "durations_s", "limits_g",
+                                                  "source"})
+        for key in ("durations_s", "limits_g"):
+            if key not in sec.data:
+                raise InputError("missing key", source=src, where=f"{where}.{key}")
+        try:
+            dur = np.asarray(sec.data["durations_s"], dtype=float)
+            lim = np.asarray(sec.data["limits_g"], dtype=float)
+        except (TypeError, ValueError):
+            raise InputError("durations_s and limits_g must be lists of numbers", source=src,
+                             where=where) from None
+        if dur.ndim != 1 or dur.size == 0 or dur.size != lim.size:
+            raise InputError(f"durations_s and limits_g must be lists of equal, non-zero "
+                             f"length; got {dur.size} and {lim.size}", source=src, where=where)
+        if (not np.all(np.isfinite(dur)) or np.any(dur <= 0) or np.any(np.diff(dur) <= 0)
+                or dur[-1] > MAX_DURATION_S):
+            raise InputError(f"durations must be finite, > 0, strictly increasing and at most "
+                             f"{MAX_DURATION_S:g} s, got {dur.tolist()}", source=src,
+                             where=f"{where}.durations_s")
+        sign = 1.0 if name.endswith("plus") else -1.0
+        if np.any(~np.isfinite(lim)) or np.any(sign * lim <= 0):
+            raise InputError(f"limits must be finite and {'> 0' if sign > 0 else '< 0'} for "
+                             f"this direction, got {lim.tolist()}", source=src,
+                             where=f"{where}.limits_g")
+        rise = np.flatnonzero(np.diff(sign * lim) > 0)
+        if rise.size:
+            i = int(rise[0]) + 1
+            raise InputError(f"limit magnitudes must not increase with duration: "
+                             f"{lim[i - 1]:g} g at {dur[i - 1]:g} s, then {lim[i]:g} g at "
+                             f"{dur[i]:g} s (limits_g[{i}])", source=src,
+                             where=f"{where}.limits_g")
+        dirs.append(DirectionLimit(name, tuple(dur.tolist()), tuple(lim.tolist()),
+                                   sec.text("description"), sec.text("source")))
+    return dirs
+
+
+def _read_areas(areas, src):
+    if not isinstance(areas, list):
+        raise InputError("expected a list of areas", source=src, where="restraint.areas")
+    out = []
+    for i, area in enumerate(areas):
+        where = f"restraint.areas[{i}]"
+        sec = _Section(area, where, src, {"name", "polygon"})
+        try:
+            poly = np.asarray(sec.data.get("polygon"), dtype=float)
+        except (TypeError, ValueError):
+            poly = np.zeros((0,))
+        if poly.ndim != 2 or poly.shape[0] < 3 or poly.shape[1] != 2 or not np.all(np.isfinite(poly)):
+            raise InputError("polygon must list at least 3 points [x_g, z_g]", source=src,
+                             where=f"{where}.polygon")
+        out.append(RestraintArea(str(sec.text("name") or i + 2), poly))
+    return tuple(out)
+
+
+# ----------------------------------------------------------------- findings
+@dataclass(frozen=True)
+class Finding:
+    """The outcome of one rule for one seat, at its worst point.
+
+    Attributes
+    ----------
+    seat : str
+        Seat name ("car2.row1.left").
+    rule : str
+        "duration.z_plus", "combined.x_z", "reversal.y", "airtime_exit",
+        "onset.z", "restraint_area", "head_sideways".
+    passed : bool or None
+        None for a value that is only reported (no limit).
+    margin : float
+        Distance to the limit at the worst point, positive when passing,
+        in ``unit``; nan when the rule had nothing to assess.
+    unit : str
+    value : float
+        The assessed quantity at the worst point (level, peak, rise time, ...).
+    limit : float
+        The limit it was compared with (nan when none).
+    time : float
+        Time of the worst point [s] (nan when none).
+    station : float
+        Seat's track station there [m] (nan when none).
+    element : str
+        Track element there ("" when unknown).
+    detail : str
+        One sentence for the report.
+    """
+    seat: str
+    rule: str
+    passed: bool | None
+    margin: float
+    unit: str
+    value: float = math.nan
+    limit: float = math.nan
+    time: float = math.nan
+    station: float = math.nan
+    element: str = ""
+    detail: str = ""
+
+
+@dataclass(eq=False)
+class SeatAssessment:
+    """All findings of all seats, with the filtered traces they came from.
+
+    Attributes
+    ----------
+    findings : list of Finding
+    t : ndarray (nt,) [s] uniform times.
+    names : list of str
+    acc_filtered : ndarray (nt, n_seats, 3) [g] 5 Hz traces.
+    acc_restraint : ndarray (nt, n_seats, 3) [g] 1 Hz traces.
+    jerk : ndarray (nt, n_seats, 3) [g/s]
+    restraint_area : dict seat -> area name reached
+    limits : AssessmentLimits
+    """
+    findings: list
+    t: np.ndarray
+    names: list
+    acc_filtered: np.ndarray
+    acc_restraint: np.ndarray
+    jerk: np.ndarray
+    restraint_area: dict
+    limits: AssessmentLimits
+
+    @property
+    def passed(self) -> bool:
+        """True when no rule fails at any seat."""
+        return all(f.passed is not False for f in self.findings)
+
+    def for_seat(self, seat: str) -> list:
+        return [f for f in self.findings if f.seat == seat]
+
+    def finding(self, seat: str, rule: str) -> Finding:
+        for f in self.findings:
+            if f.seat == seat and f.rule == rule:
+                return f
+        raise KeyError(f"no finding {rule!r} for seat {seat!r}")
+
+    def worst(self) -> Finding | None:
+        """The checked finding with the smallest margin relative to its limit."""
+        checked = [f for f in self.findings if f.passed is not None and np.isfinite(f.margin)]
+        if not checked:
+            return None
+        return min(checked, key=_relative_margin)
+
+    def to_csv(self, path) -> Path:
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with path.open("w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(["seat", "rule", "passed", "margin", "unit", "value", "limit", "time_s",
+                        "station_m", "element", "detail"])
+            for f in self.findings:
+                w.writerow([f.seat, f.rule, "" if f.passed is None else f.passed,
+                            f"{f.margin:.6g}", f.unit, f"{f.value:.6g}", f"{f.limit:.6g}",
+                            f"{f.time:.6g}", f"{f.station:.6g}", f.element, f.detail])
+        return path
+
+
+def _relative_margin(f: Finding) -> float:
+    scale = abs(f.limit) if np.isfinite(f.limit) and f.limit != 0 else 1.0
+    return f.margin / scale
+
+
+# ----------------------------------------------------------------- helpers
+def _crossing(t, x, i, level):
+    """Time where x crosses level between samples i - 1 and i (linear)."""
+    x0, x1 = x[i - 1], x[i]
+    if x1 == x0:
+        return float(t[i])
+    return float(t[i - 1] + (level - x0) / (x1 - x0) * (t[i] - t[i - 1]))
+
+
+def events(t, x, level, sign):
+    """Runs of ``sign * x >= sign * level`` with interpolated start and end times.
+
+    Parameters
+    ----------
+    t : ndarray (nt,) [s]
+    x : ndarray (nt,) [g]
+    level : float [g]
+    sign : float, +1 or -1
+
+    Returns
+    -------
+    list of (t_start, t_end, i_start, i_end)
+        Interpolated crossing times [s] and the sample range [i_start, i_end)
+        of each run; a run touching an end of the record starts or ends there.
+    """
+    tol = 1e-9 * max(1.0, abs(level))
+    beyond = sign * (x - level) >= -tol
+    padded = np.concatenate(([False], beyond, [False])).astype(np.int8)
+    d = np.diff(padded)
+    out = []
+    for i0, i1 in zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1)):
+        ts = float(t[0]) if i0 == 0 else _crossing(t, x, i0, level)
+        te = float(t[-1]) if i1 == len(x) else _crossing(t, x, i1, level)
+        out.append((ts, te, int(i0), int(i1)))
+    return out
+
+
+class _Where:
+    """Seat stations and the track element at a time."""
+
+    def __init__(self, t, stations, track):
+        self.t, self.stations, self.track = t, stations, track
+        self.extents = getattr(track, "element_extents", None) or {}
+
+    def __call__(self, seat_index, time):
+        if self.stations is None or not np.isfinite(time):
+            return math.nan, ""
+        s = float(np.interp(time, self.t, self.stations[:, seat_index]))
+        return s, self.element(s)
+
+    def element(self, s):
+        if self.track is not None and getattr(self.track, "closed", False):
+            s = s % self.track.length
+        for name, (s0, s1) in self.extents.items():
+            if s0 - 1e-9 <= s <= s1 + 1e-9:
+                return name
+        return ""
+
+
+def nominal_seat_stations(train, s_z):
+    """(nt, n_seats) track stations of the seats [m] from the front-axle station.
+
+    Straight-track spacing: car c's centre p_c lies ``|front axle rear hitch| +
+    front_hitch_x + (c - 1)(front_hitch_x - rear_hitch_x)`` behind s_z and a
+    seat ``x_seat`` ahead of p_c. In curves the chord shortens this by
+    about L^3 kappa^2 / 24 per car (< 1 cm for 2.6 m cars on R >= 10 m).
+    """
+    car, fa = train.car, train.front_axle
+    h_f, h_r = float(car.front_hitch[0]), float(car.rear_hitch[0])
+    first = abs(float(fa.rear_hitch[0])) + h_f
+    x_seat = train.seat_points()[:, 0]
+    back = np.concatenate([first + c * (h_f - h_r) - x_seat for c in range(train.n_cars)])
+    return np.asarray(s_z, float)[:, None] - back[None, :]
+
+
+# ----------------------------------------------------------------- the rules
+def _duration_rule(seat, i, t, x, lim: DirectionLimit, L: AssessmentLimits, where):
+    sign = lim.sign
+    peak = float(np.max(sign * x))
+    step = L.level_step_g
+    n_levels = int(math.floor(peak / step + 1e-9))
+    worst = None
+    for j in range(1, n_levels + 1):
+        level = sign * j * step
+        for ts, te, _, _ in events(t, x, level, sign):
+            T = te - ts
+            if T < L.min_duration_s - 1e-9:
+                continue
+            allowed = float(lim.allowed(min(T, MAX_DURATION_S)))
+            margin = abs(allowed) - abs(level)
+            if worst is None or margin < worst[0]:
+                worst = (margin, level, allowed, ts, T)
+    rule = f"duration.{lim.direction}"
+    if worst is None:
+        return Finding(seat, rule, True, math.nan, "g", detail=f"no event of >= "
+                       f"{L.min_duration_s:g} s beyond {sign * step:+.1f} g")
+    margin, level, allowed, ts, T = worst
+    s, el = where(i, ts)
+    return Finding(seat, rule, margin >= -1e-9, margin, "g", level, allowed, ts, s, el,
+                   f"{T:.3f} s beyond {level:+.1f} g; allowed {allowed:+.2f} g for that duration")
+
+
+def _sustained_max(y, n):
+    """The minimum of y over the n samples centred on each sample: a value
+    of it is held for n samples."""
+    n = int(max(1, min(n, y.size)))
+    return minimum_filter1d(y, n, mode="nearest")
+
+
+def _combined_rule(seat, i, t, acc, pair, L, where, dt):
+    a_ax, b_ax = (AXES.index(p) for p in pair)
+    a, b = acc[:, a_ax], acc[:, b_ax]
+    try:
+        A = np.where(a >= 0, L.direction(f"{pair[0]}_plus").short_limit,
+                     L.direction(f"{pair[0]}_minus").short_limit)
+        B = np.where(b >= 0, L.direction(f"{pair[1]}_plus").short_limit,
+                     L.direction(f"{pair[1]}_minus").short_limit)
+    except KeyError as exc:
+        raise InputError(f"combined pair {pair} needs both directions of each axis: {exc}",
+                         source=L.source, where="combined.pairs") from None
+    E = (a / A) ** 2 + (b / B) ** 2
+    n = int(round(L.min_duration_s / dt)) + 1          # samples spanning min_duration_s
+    held = _sustained_max(E, n)
+    k = int(np.argmax(held))
+    value = float(held[k])
+    s, el = where(i, t[k])
+    rule = f"combined.{pair[0]}_{pair[1]}"
+    return Finding(seat, rule, value <= 1.0 + 1e-9, 1.0 - value, "-", value, 1.0, float(t[k]),
+                   s, el, f"(a/A)^2 + (b/B)^2 = {value:.3f} held {L.min_duration_s:g} s "
+                   f"({pair[0]} {a[k]:+.2f} g, {pair[1]} {b[k]:+.2f} g)")
+
+
+def _lobes(t, x):
+    """(peak time, peak value) of each run of one sign of x."""
+    sgn = np.sign(x)
+    out = []
+    i = 0
+    n = len(x)
+    while i < n:
+        if sgn[i] == 0:
+            i += 1
+            continue
+        j = i
+        while j < n and sgn[j] == sgn[i]:
+            j += 1
+        k = i + int(np.argmax(np.abs(x[i:j])))
+        out.append((float(t[k]), float(x[k])))
+        i = j
+    return out
+
+
+def _reversal_rule(seat, i, t, acc, axis, L, where):
+    ax = AXES.index(axis)
+    A = {1.0: abs(L.direction(f"{axis}_plus").short_limit),
+         -1.0: abs(L.direction(f"{axis}_minus").short_limit)}
+    lobes = _lobes(t, acc[:, ax])
+    worst = None
+    for (t1, p1), (t2, p2) in zip(lobes[:-1], lobes[1:]):
+        if t2 - t1 >= L.reversal_window_s:
+            continue
+        for tp, p in ((t1, p1), (t2, p2)):
+            allowed = L.reversal_fraction * A[math.copysign(1.0, p)]
+            margin = allowed - abs(p)
+            if worst is None or margin < worst[0]:
+                worst = (margin, p, allowed, tp, t2 - t1)
+    rule = f"reversal.{axis}"
+    if worst is None:
+        return Finding(seat, rule, True, math.nan, "g",
+                       detail=f"no opposite peaks closer than {L.reversal_window_s:g} s")
+    margin, p, allowed, tp, gap = worst
+    s, el = where(i, tp)
+    return Finding(seat, rule, margin >= -1e-9, margin, "g", p, allowed, tp, s, el,
+                   f"peak {p:+.2f} g {gap:.3f} s from an opposite peak; allowed "
+                   f"{allowed:.2f} g ({L.reversal_fraction:.0%} of the 0.2 s limit)")
+
+
+def _airtime_rule(seat, i, t, z, L, where):
+    worst = None
+    for ts, te, i0, i1 in events(t, z, 0.0, -1.0):
+        if te - ts < L.airtime_min_s - 1e-9 or i1 >= len(z):
+            continue
+        # the rise: from the upward 0 g crossing to the first to_g crossing,
+        # unless the trace falls back to <= 0 g before
+        k = i1
+        while k < len(z) and z[k] < L.airtime_to_g and z[k] > 0.0:
+            k += 1
+        if k >= len(z) or z[k] <= 0.0:
+            continue
+        rise = _crossing(t, z, k, L.airtime_to_g) - te
+        margin = rise - L.airtime_min_rise_s
+        if worst is None or margin < worst[0]:
+            worst = (margin, rise, te, ts)
+    if worst is None:
+        return Finding(seat, "airtime_exit", True, math.nan, "s",
+                       detail=f"no rise to {L.airtime_to_g:g} g after >= "
+                              f"{L.airtime_min_s:g} s at Gz <= 0")
+    margin, rise, te, ts = worst
+    s, el = where(i, te)
+    return Finding(seat, "airtime_exit", margin >= -1e-9, margin, "s", rise,
+                   L.airtime_min_rise_s, te, s, el,
+                   f"{te - ts:.2f} s at Gz <= 0, then 0 -> {L.airtime_to_g:g} g in "
+                   f"{rise * 1e3:.0f} ms (at least {L.airtime_min_rise_s * 1e3:.0f} ms)")
+
+
+def onset_rate(x, dt, window_s=0.1, axis=0):
+    """Jerk [g/s]: least-squares slope of x over ``window_s`` centred windows.
+
+    A straight-line fit over an odd number of samples spanning about
+    ``window_s`` (Savitzky-Golay, polynomial order 1, first derivative).
+    """
+    n = int(round(window_s / dt))
+    n = max(3, n + 1 if n % 2 == 0 else n)
+    if n > np.shape(x)[axis]:
+        raise InputError(f"record of {np.shape(x)[axis]} samples shorter than the {n}-sample "
+                         f"onset window", where="x")
+    return savgol_filter(x, n, 1, deriv=1, delta=dt, axis=axis, mode="interp")
+
+
+def _onset_rule(seat, i, t, jerk, axis, L, where):
+    ax = AXES.index(axis)
+    j = np.abs(jerk[:, ax])
+    k = int(np.argmax(j))
+    value = float(j[k])
+    s, el = where(i, t[k])
+    advice = (f"; above the {L.onset_advice_g_per_s:g} g/s design advice"
+              if value > L.onset_advice_g_per_s else "")
+    return Finding(seat, f"onset.{axis}", value <= L.onset_limit_g_per_s + 1e-9,
+                   L.onset_limit_g_per_s - value, "g/s", float(jerk[k, ax]),
+                   L.onset_limit_g_per_s, float(t[k]), s, el,
+                   f"{jerk[k, ax]:+.2f} g/s over {L.onset_window_s:g} s{advice}")
+
+
+def _inside_by(poly, pts, tol):
+    """True where a point lies inside the polygon more than tol from its edges
+    (tol >= 0), or inside or within -tol of it (tol < 0); even-odd rule."""
+    x, y = pts[:, 0], pts[:, 1]
+    inside = np.zeros(len(pts), bool)
+    dist = np.full(len(pts), np.inf)
+    n = len(poly)
+    for k in range(n):
+        (x0, y0), (x1, y1) = poly[k], poly[(k + 1) % n]
+        cond = (y0 > y) != (y1 > y)                      # edge straddles the ray
+        xc = x0 + (y - y0) * (x1 - x0) / (y1 - y0 if y1 != y0 else 1.0)
+        inside ^= cond & (x < xc)
+        ex, ey = x1 - x0, y1 - y0
+        u = np.clip(((x - x0) * ex + (y - y0) * ey) / max(ex * ex + ey * ey, 1e-300), 0.0, 1.0)
+        dist = np.minimum(dist, np.hypot(x - x0 - u * ex, y - y0 - u * ey))
+    if tol >= 0:
+        return inside & (dist > tol)
+    return inside | (dist <= -tol)
+
+
+def _point_areas(areas, pts, tol):
+    """Area index per point (0 = area 1, k = areas[k - 1]): the most demanding
+    area the point lies inside by more than ``tol``; a point within ``tol`` of
+    an area's edge is credited to the least demanding area it lies in or
+    near (the diagram's tolerance, not a step up)."""
+    n = len(pts)
+    deep = np.zeros(n, int)
+    near = np.zeros(n, int)
+    for k, area in enumerate(areas, start=1):
+        deep = np.where(_inside_by(area.polygon, pts, tol), k, deep)
+    for k in range(len(areas), 0, -1):
+        close = _inside_by(areas[k - 1].polygon, pts, -tol)
+        near = np.where(close, k, near)
+    return np.where(deep > 0, deep, near)
+
+
+def _restraint_rule(seat, i, t, acc1, L, where):
+    pts = acc1[:, [0, 2]]
+    idx = _point_areas(L.restraint_areas, pts, L.restraint_tolerance_g)
+    k = int(np.argmax(idx))
+    if idx[k] == 0:
+        return "1", Finding(seat, "restraint_area", None, math.nan, "",
+                            detail="stays in area 1 (in none of the table's areas)")
+    name = L.restraint_areas[idx[k] - 1].name
+    s, el = where(i, t[k])
+    return name, Finding(seat, "restraint_area", None, math.nan, "", math.nan, math.nan,
+                         float(t[k]), s, el, f"reaches area {name} (x {pts[k, 0]:+.2f} g, "
+                                             f"z {pts[k, 1]:+.2f} g, 1 Hz)")
+
+
+def _head_rule(seat, i, t, head, L, where):
+    k = int(np.argmax(np.abs(head)))
+    value = float(head[k])
+    s, el = where(i, t[k])
+    lim = L.head_limit_g
+    text = f"roll acceleration x head height: {value:+.2f} g"
+    if lim is None:
+        return Finding(seat, "head_sideways", None, math.nan, "g", value, math.nan, float(t[k]),
+                       s, el, text + " (reported; no limit in the table)")
+    return Finding(seat, "head_sideways", abs(value) <= lim + 1e-9, lim - abs(value), "g", value,
+                   lim, float(t[k]), s, el, text)
+
+
+# ----------------------------------------------------------------- the assessment
+def assess_seats(t, acc, names, limits: AssessmentLimits | None = None, *, stations=None,
+                 track=None, head_sideways=None, filter_signal: bool = True,
+                 zero_phase: bool | None = None) -> SeatAssessment:
+    """Assess every seat's g-load trace against every rule (module doc).
+
+    Parameters
+    ----------
+    t : array_like (nt,)
+        Sample times [s]; a non-uniform grid is resampled linearly.
+    acc : array_like (nt, n_seats, 3)
+        Felt g-loads in seat axes [g] (e.g. ``SeatLoads.acc``).
+    names : list of str
+        Seat names, one per column of ``acc``.
+    limits : AssessmentLimits, optional
+        Default: the shipped table.
+    stations : array_like (nt, n_seats), optional
+        Track station of each seat [m] (:func:`nominal_seat_stations`).
+    track : Track, optional
+        For the element names (``track.element_extents``) and wrapping.
+    head_sideways : array_like (nt, n_seats), optional
+        Sideways head load from roll acceleration [g]
+        (``SeatLoads.head_sideways()``); the head rule is skipped without it.
+    filter_signal : bool
+        Apply the table's low passes (default); False assesses the given
+        trace as it is (constructed test signals).
+    zero_phase : bool, optional
+        Override the table's ``assessment.zero_phase``.
+
+    Returns
+    -------
+    SeatAssessment
+
+    Raises
+    ------
+    InputError
+        Sample rate below the table's ``assessment.min_sample_rate_hz`` or too
+        low for a filter cutoff, bad shapes; names the file and key.
+    """
+    from coaster_exudyn.analysis.psd import resample_uniform
+    L = AssessmentLimits.from_file() if limits is None else limits
+    acc = np.asarray(acc, dtype=float)
+    if acc.ndim != 3 or acc.shape[2] != 3 or acc.shape[1] != len(names):
+        raise InputError(f"acc must have shape (nt, {len(names)} seats, 3), got {acc.shape}",
+                         where="acc")
+    extra = [] if stations is None else [np.asarray(stations, float)]
+    if head_sideways is not None:
+        extra.append(np.asarray(head_sideways, float))
+    tu, au = resample_uniform(t, acc)
+    extra = [resample_uniform(t, e)[1] for e in extra]
+    st = extra[0] if stations is not None else None
+    head = extra[-1] if head_sideways is not None else None
+    dt = float(np.median(np.diff(tu)))
+    fs = 1.0 / dt
+    if fs < L.min_sample_rate_hz * (1 - 1e-9):
+        raise InputError(f"sample rate {fs:g} Hz is below the {L.min_sample_rate_hz:g} Hz the "
+                         f"assessment requires", source=L.source,
+                         where="assessment.min_sample_rate_hz")
+    for key, fc in (("assessment.lowpass_hz", L.lowpass_hz),
+                    ("restraint.lowpass_hz", L.restraint_lowpass_hz)):
+        if filter_signal and fc >= 0.5 * fs:
+            raise InputError(f"cutoff {fc:g} Hz is not below the Nyquist frequency "
+                             f"{0.5 * fs:g} Hz of the {fs:g} Hz sample rate", source=L.source,
+                             where=key)
+    zp = L.zero_phase if zero_phase is None else bool(zero_phase)
+    if filter_signal:
+        af = assessment_lowpass(au, L.lowpass_hz, fs, L.lowpass_order, axis=0, zero_phase=zp)
+        a1 = assessment_lowpass(au, L.restraint_lowpass_hz, fs, L.lowpass_order, axis=0,
+                                zero_phase=zp)
+        if head is not None:
+            head = assessment_lowpass(head, L.lowpass_hz, fs, L.lowpass_order, axis=0,
+                                      zero_phase=zp)
+    else:
+        af = a1 = au
+    jerk = onset_rate(af, dt, L.onset_window_s, axis=0)
+    where = _Where(tu, st, track)
+    findings, areas = [], {}
+    for i, seat in enumerate(names):
+        x = af[:, i]
+        for lim in L.directions:
+            findings.append(_duration_rule(seat, i, tu, x[:, lim.axis], lim, L, where))
+        for pair in L.combined_pairs:
+            findings.append(_combined_rule(seat, i, tu, x, pair, L, where, dt))
+        for axis in L.reversal_axes:
+            findings.append(_reversal_rule(seat, i, tu, x, axis, L, where))
+        findings.append(_airtime_rule(seat, i, tu, x[:, 2], L, where))
+        for axis in AXES:
+            findings.append(_onset_rule(seat, i, tu, jerk[:, i], axis, L, where))
+        area, f = _restraint_rule(seat, i, tu, a1[:, i], L, where)
+        areas[seat] = area
+        findings.append(f)
+        if head is not None:
+            findings.append(_head_rule(seat, i, tu, head[:, i], L, where))
+    return SeatAssessment(findings, tu, list(names), af, a1, jerk, areas, L)
+
+
+def assess_seat_loads(loads, train=None, track=None, limits=None, **kw) -> SeatAssessment:
+    """:func:`assess_seats` of a :class:`~coaster_exudyn.ideal.gloads.SeatLoads`,
+    with the seat stations from ``train`` and the head loads included."""
+    stations = nominal_seat_stations(train, loads.s_z) if train is not None else None
+    return assess_seats(loads.t, loads.acc, loads.names, limits, stations=stations, track=track,
+                        head_sideways=loads.head_sideways(), **kw)
