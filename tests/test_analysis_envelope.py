@@ -1,4 +1,11 @@
-"""Acceleration-envelope check: plateaus, spikes, table validation."""
+"""Acceleration-envelope check: plateaus, spikes, table validation.
+
+Updated with the limits file (issue 14): the shipped table now holds the
+practised limit curves (linear between points, starting at the 0.2 s
+assessment threshold) instead of illustrative step envelopes, and the low
+pass runs once forward (as practised) instead of forward-backward; the
+expected durations, levels and times below follow from those.
+"""
 import numpy as np
 import pytest
 
@@ -23,11 +30,12 @@ def _ride(z_pulses=(), car_count=1):
 LIMITS = AccelerationLimits.from_file()
 
 
-def test_shipped_table_is_valid_and_illustrative():
+def test_shipped_table_is_valid_and_not_the_standard():
     text = default_limits_path().read_text()
-    assert "ILLUSTRATIVE" in text and "NOT the text" in text
+    assert "NOT the text" in text
     z_plus = [d for d in LIMITS.directions if d.direction == "z_plus"][0]
-    assert z_plus.limits_g[0] == 6.0 and z_plus.durations_s[0] == 1.0
+    # the curves start at the 0.2 s below which events are not assessed
+    assert z_plus.limits_g[0] == 6.0 and z_plus.durations_s[0] == 0.2
     assert LIMITS.lowpass_hz == 5.0 and LIMITS.lowpass_order == 4
     assert LIMITS.min_duration_s == 0.2
 
@@ -37,9 +45,13 @@ def test_half_second_plateau_above_limit_fails():
     row = check.row(1, "z_plus")
     assert not row.passed and not check.passed
     assert row.failed_limit_g == 6.0
-    # the 5 Hz low pass rounds the edges: ~0.4 s of the 0.5 s stay above 6 g
-    assert 0.3 < row.failed_duration_s < 0.55
-    assert 9.9 < row.failure_time_s < 10.2
+    # the single-pass 5 Hz filter overshoots the 7 g step by ~11 %: the worst
+    # event is a slice above 7 g lasting just over the 0.2 s threshold, which
+    # no duration allows (allowed_duration 0); its start is delayed by the
+    # filter's group delay and the overshoot's rise (~0.3 s after 10 s)
+    assert 0.2 <= row.failed_duration_s < 0.55 and row.allowed_duration_s == 0.0
+    assert row.peak_g > 7.0
+    assert 10.0 < row.failure_time_s < 10.4
 
 
 def test_tenth_second_spike_above_limit_passes():
@@ -60,18 +72,26 @@ def test_unfiltered_spike_of_0p19_s_passes_0p2_s_fails():
 
 
 def test_duration_steps_of_the_envelope():
-    # -1.3 g: beyond the -1.1 g step, allowed for up to 1 s
-    short = check_acceleration_envelope(T, _ride([(10.0, 0.6, -1.3)]), LIMITS)
-    long = check_acceleration_envelope(T, _ride([(10.0, 2.0, -1.3)]), LIMITS)
+    # -1.3 g: within -1.5 g up to 4 s, then the curve rises linearly to -1.1 g
+    # at 7 s and crosses -1.3 g at 5.5 s
+    # (unfiltered: the filter's ringing after the step crosses the plateau
+    # level and splits its slice, which would test the filter, not the curve)
+    short = check_acceleration_envelope(T, _ride([(10.0, 5.0, -1.3)]), LIMITS, filter_signal=False)
+    long = check_acceleration_envelope(T, _ride([(10.0, 6.5, -1.3)]), LIMITS, filter_signal=False)
     assert short.row(1, "z_minus").passed
     row = long.row(1, "z_minus")
-    assert not row.passed and row.failed_limit_g == -1.1
-    assert row.allowed_duration_s == 1.0
-    # 3.5 g for 10 s is within the 12 s allowed above 3 g; 20 s is not
+    assert not row.passed
+    # the -1.3 g slice lasts the 6.5 s plateau (one 5 ms sample of rounding);
+    # allowed at that duration -1.5 + 0.4 (6.5 - 4) / 3 = -1.167 g
+    assert row.failed_duration_s == pytest.approx(6.5, abs=0.006)
+    assert row.failed_limit_g == pytest.approx(-1.5 + 0.4 * 2.5 / 3.0, abs=1e-3)
+    # the linear curve crosses -1.3 g at 5.5 s (grid of 4.5 ms in _longest_allowed)
+    assert row.allowed_duration_s == pytest.approx(5.5, abs=0.005)
+    # 3.5 g: allowed up to 4.5 s (between 4 g at 4 s and 3 g at 5 s)
     assert check_acceleration_envelope(
-        T, _ride([(5.0, 10.0, 3.5)]), LIMITS).row(1, "z_plus").passed
+        T, _ride([(5.0, 4.0, 3.5)]), LIMITS).row(1, "z_plus").passed
     assert not check_acceleration_envelope(
-        T, _ride([(5.0, 20.0, 3.5)]), LIMITS).row(1, "z_plus").passed
+        T, _ride([(5.0, 5.0, 3.5)]), LIMITS).row(1, "z_plus").passed
 
 
 def test_sustained_level_curve():
