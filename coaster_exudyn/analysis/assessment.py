@@ -516,8 +516,11 @@ class _Where:
         return ""
 
 
-def nominal_seat_stations(train, s_z):
+def nominal_seat_stations(train, s_z, seat_x=None):
     """(nt, n_seats) track stations of the seats [m] from the front-axle station.
+
+    ``seat_x``: x of the points per car in car axes [m]; default the seats'
+    heart points (``train.seat_points()``).
 
     Straight-track spacing: car c's centre p_c lies ``|front axle rear hitch| +
     front_hitch_x + (c - 1)(front_hitch_x - rear_hitch_x)`` behind s_z and a
@@ -527,7 +530,7 @@ def nominal_seat_stations(train, s_z):
     car, fa = train.car, train.front_axle
     h_f, h_r = float(car.front_hitch[0]), float(car.rear_hitch[0])
     first = abs(float(fa.rear_hitch[0])) + h_f
-    x_seat = train.seat_points()[:, 0]
+    x_seat = train.seat_points()[:, 0] if seat_x is None else np.asarray(seat_x, float)
     back = np.concatenate([first + c * (h_f - h_r) - x_seat for c in range(train.n_cars)])
     return np.asarray(s_z, float)[:, None] - back[None, :]
 

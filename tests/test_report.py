@@ -1,0 +1,126 @@
+"""The HTML ride report: every figure and table present, embedded, parseable."""
+from __future__ import annotations
+
+import base64
+from html.parser import HTMLParser
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from coaster_exudyn import cli
+from coaster_exudyn.ideal import seat_gloads, simulate_ride
+from coaster_exudyn.real.results import RideResult
+from coaster_exudyn.report import relative_vibration, write_report
+
+ROOT = Path(__file__).resolve().parents[1]
+CASE_FIGURES = {"track", "ride", "seat_traces", "seat_envelopes", "restraint", "vibration_psd"}
+CASE_TABLES = {"rules", "restraint", "band_rms", "comfort"}
+
+
+class _Collect(HTMLParser):
+    def __init__(self):
+        super().__init__()
+        self.figures, self.tables, self.rows, self.current = {}, {}, {}, None
+        self.worst = None
+
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs)
+        if tag == "img" and "data-figure" in a:
+            self.figures[a["data-figure"]] = a.get("src", "")
+        if tag == "table" and "data-table" in a:
+            self.current = a["data-table"]
+            self.tables[self.current] = 0
+        if tag == "tr" and self.current is not None:
+            self.tables[self.current] += 1
+        if "data-worst" in a:
+            self.worst = a["data-worst"]
+
+    def handle_endtag(self, tag):
+        if tag == "table":
+            self.current = None
+
+
+def _parse(path):
+    p = _Collect()
+    p.feed(Path(path).read_text(encoding="utf-8"))
+    for key, src in p.figures.items():
+        assert src.startswith("data:image/png;base64,"), key
+        assert base64.b64decode(src.split(",", 1)[1])[:8] == b"\x89PNG\r\n\x1a\n", key
+    return p
+
+
+VIB_HZ, VIB_G = 12.0, 0.05
+
+
+def _synthetic_run(directory, demo_track, train, s0, vib=VIB_G):
+    """A saved 'run': the ideal seat loads over the airtime hill plus a 12 Hz
+    vertical vibration of known amplitude as the 'real' train."""
+    ride = simulate_ride(demo_track, train, s_start=s0, v_start=22.0, t_end=3.0)
+    t = np.arange(0.0, 3.0, 1 / 250.0)
+    loads = seat_gloads((demo_track, train), ride, t=t)
+    s, v, _a = ride.at(t)
+    n, nc, ns = len(t), train.n_cars, len(loads.names)
+    real = loads.acc.copy()
+    real[:, :, 2] += vib * np.sin(2 * np.pi * VIB_HZ * t)[:, None]
+    z = np.zeros(n)
+    r = RideResult(t=t, s_z=s, v=v, car_acc=np.zeros((n, nc, 3)), car_acc_ideal=np.zeros((n, nc, 3)),
+                   wheel_diag=np.zeros((n, 1, 14)), kinetic=z, potential=z, elastic=z,
+                   dissipated=z, drive_work=z, drive_force=z, constraint_residual=z,
+                   wheel_labels=[(0, "left", "running", "front")],
+                   metadata=dict(track=demo_track.name, train=train.name,
+                                 track_source=str(ROOT / "tracks" / "demo.toml"),
+                                 train_source=str(ROOT / "models" / "default.toml"),
+                                 seats=dict(head_offset=loads.head_offset.tolist(),
+                                            seat_rotation=loads.seat_rotation.tolist(),
+                                            car_of_seat=loads.car_of_seat.tolist())),
+                   seat_names=loads.names, seat_acc=real, seat_acc_ideal=loads.acc,
+                   car_omega=loads.car_omega, car_alpha=loads.car_alpha,
+                   car_omega_ideal=loads.car_omega, car_alpha_ideal=loads.car_alpha)
+    assert ns == 12
+    return r.save(directory)
+
+
+def test_band_rms_of_a_known_vibration():
+    t = np.arange(0.0, 10.0, 1 / 250.0)
+    real = np.zeros((t.size, 1, 3))
+    real[:, 0, 2] = VIB_G * np.sin(2 * np.pi * VIB_HZ * t)
+    f, psd, rms = relative_vibration(t, real, np.zeros_like(real))
+    # a sine of amplitude A has r.m.s. A / sqrt 2, all of it in the 5-20 Hz
+    # band; the Hann window's leakage keeps it inside one band (0.1 %)
+    assert rms[0, 2, 1] == pytest.approx(VIB_G / np.sqrt(2), rel=1e-3)
+    assert rms[0, 2, 0] < 1e-3 * VIB_G and rms[0, 1, 1] == 0.0
+
+
+def test_study_report_has_every_figure_and_table(tmp_path, demo_track, train):
+    study = tmp_path / "study"
+    _synthetic_run(study / "hill", demo_track, train, 455.0)
+    _synthetic_run(study / "calm", demo_track, train, 455.0, vib=0.0)
+    rc = cli.main(["report", str(study)])
+    assert rc == 0
+    p = _parse(study / "report.html")
+    assert "cases" in p.tables and p.tables["cases"] == 1 + 2      # header + one row per case
+    for k in range(2):
+        assert {f"case{k}.{f}" for f in CASE_FIGURES} <= set(p.figures)
+        assert {f"case{k}.{t}" for t in CASE_TABLES} <= set(p.tables)
+    # the rules table: a header and one row per finding (12 seats x 17 rules)
+    n_rules = 6 + 2 + 2 + 1 + 3 + 1 + 1
+    assert p.tables["case0.rules"] == 1 + 12 * n_rules
+    assert p.worst is not None
+    text = (study / "report.html").read_text()
+    assert "car3.row2.right" in text and "not checked against the standards" in text
+
+
+def test_report_of_a_real_run(tmp_path, demo_track, train):
+    """A short real run of the pull-out (same setup as test_real_seats)."""
+    from coaster_exudyn.real.builder import RealOptions
+    from coaster_exudyn.real.simulate import simulate
+    ride = simulate_ride(demo_track, train, s_start=0.0, v_start=1.0, laps=1.0)
+    t0 = float(np.interp(175.0, ride.s_z, ride.t))
+    out = tmp_path / "run"
+    simulate(demo_track, train, ride=ride, t_start=t0, duration=0.3, tangential=False,
+             progress=False, out_dir=out, options=RealOptions(front_axle_bogie_pitch=True))
+    path = write_report(out)
+    p = _parse(path)
+    assert CASE_FIGURES <= set(p.figures) and CASE_TABLES <= set(p.tables)
+    assert "cases" not in p.tables
