@@ -68,3 +68,16 @@ def test_saved_and_loaded_seat_arrays(run):
     loads = back.seat_loads()
     np.testing.assert_array_equal(loads.seat("car2.row1.left"), r.seat_acc[:, 4])
     np.testing.assert_allclose(loads.head_offset, [0.0, 0.0, 0.4], atol=1e-15)
+
+
+def test_report_of_the_real_run(run):
+    """The HTML report of a real run (figures and tables: tests/test_report.py)."""
+    from test_report import CASE_FIGURES, CASE_TABLES, _parse
+
+    from coaster_exudyn.report import write_report
+    r, _, out = run
+    p = _parse(write_report(out))
+    assert CASE_FIGURES <= set(p.figures) and CASE_TABLES <= set(p.tables)
+    assert "cases" not in p.tables
+    # one rules row per finding: 12 seats x 16 rules (head rule included)
+    assert p.tables["rules"] == 1 + len(r.seat_names) * 16

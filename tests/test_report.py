@@ -103,24 +103,9 @@ def test_study_report_has_every_figure_and_table(tmp_path, demo_track, train):
     for k in range(2):
         assert {f"case{k}.{f}" for f in CASE_FIGURES} <= set(p.figures)
         assert {f"case{k}.{t}" for t in CASE_TABLES} <= set(p.tables)
-    # the rules table: a header and one row per finding (12 seats x 17 rules)
+    # the rules table: a header and one row per finding (12 seats x 16 rules)
     n_rules = 6 + 2 + 2 + 1 + 3 + 1 + 1
     assert p.tables["case0.rules"] == 1 + 12 * n_rules
     assert p.worst is not None
     text = (study / "report.html").read_text()
     assert "car3.row2.right" in text and "not checked against the standards" in text
-
-
-def test_report_of_a_real_run(tmp_path, demo_track, train):
-    """A short real run of the pull-out (same setup as test_real_seats)."""
-    from coaster_exudyn.real.builder import RealOptions
-    from coaster_exudyn.real.simulate import simulate
-    ride = simulate_ride(demo_track, train, s_start=0.0, v_start=1.0, laps=1.0)
-    t0 = float(np.interp(175.0, ride.s_z, ride.t))
-    out = tmp_path / "run"
-    simulate(demo_track, train, ride=ride, t_start=t0, duration=0.3, tangential=False,
-             progress=False, out_dir=out, options=RealOptions(front_axle_bogie_pitch=True))
-    path = write_report(out)
-    p = _parse(path)
-    assert CASE_FIGURES <= set(p.figures) and CASE_TABLES <= set(p.tables)
-    assert "cases" not in p.tables

@@ -109,7 +109,7 @@ def seat_traces_figure(assessment, seats, title="") -> Figure:
                 ax.axhline(d.limits_g[-1], color="0.5", ls=":", lw=0.8)
         ax.set_ylabel(f"{_AXIS_NAME[axis]} [g]")
         ax.grid(True, alpha=0.3)
-    axs[0].legend(fontsize="x-small", ncol=4)
+    axs[0].legend(fontsize="x-small", ncol=4, loc="upper right")
     axs[0].set_title(title + f" ({L.lowpass_hz:g} Hz, "
                      f"{'zero phase' if L.zero_phase else 'single pass'}; dashed: 0.2 s "
                      f"limits, dotted: sustained)")
@@ -149,7 +149,7 @@ def seat_envelope_figure(assessment, seats) -> Figure:
         ax.set_xlabel("duration [s]")
         ax.set_ylabel(f"sustained {_AXIS_NAME[axis]} [g]")
         ax.grid(True, which="both", alpha=0.3)
-    axs[0].legend(fontsize="x-small")
+    axs[0].legend(fontsize="x-small", loc="lower left")
     fig.suptitle("limit curves (black) and the level each seat holds for a duration")
     fig.tight_layout()
     return fig
@@ -173,7 +173,7 @@ def restraint_figure(assessment, seats) -> Figure:
     ax.set_ylabel("z (1 Hz) [g]")
     ax.set_title(f"restraint-class diagram (areas from {Path(L.source).name or 'table'})")
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize="x-small")
+    ax.legend(fontsize="x-small", loc="upper right")
     fig.tight_layout()
     return fig
 
@@ -196,6 +196,6 @@ def relative_psd_figure(f, psd, names) -> Figure:
         ax.set_title(f"real - ideal, {_AXIS_NAME[_AXES[j]]}")
         ax.grid(True, which="both", alpha=0.3)
     axs[0].set_ylabel("PSD [g$^2$/Hz]")
-    axs[0].legend(fontsize="x-small")
+    axs[0].legend(fontsize="x-small", loc="lower left")
     fig.tight_layout()
     return fig
