@@ -26,10 +26,10 @@ then turned into seat axes by the seat rotation S (g_seat_axes = S^T g_seat).
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 from scipy.interpolate import CubicSpline
-
-from dataclasses import dataclass
 
 from .. import G0
 from ..errors import InputError
