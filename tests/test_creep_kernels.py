@@ -325,3 +325,11 @@ def test_diagnostics_names_are_the_kernel_columns():
     assert cols == set(range(K.D_NCOLS))
     assert len(DIAG_NAMES) == K.D_NCOLS == len(set(DIAG_NAMES))
     assert DIAG_NAMES[K.D_FN] == "normal_force" and DIAG_NAMES[K.D_DELTA_DOT] == "delta_dot"
+
+
+def test_wheel_series_fields_are_the_diagnostics_names():
+    """Named wheel access covers every diagnostics column, by name."""
+    import dataclasses
+    from coaster_exudyn.real.results import DIAG_NAMES, WheelSeries
+    fields = [f.name for f in dataclasses.fields(WheelSeries)]
+    assert fields[2:] == list(DIAG_NAMES)

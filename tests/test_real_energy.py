@@ -142,3 +142,14 @@ def test_creep_power_is_energy_lost_without_damping(creep_only_straight):
     # drift of the conservative run; creep power with the wrong sign or the
     # rolling-resistance power left out is a kJ error
     assert abs(lost - loss_diag) < 10.0, (lost, loss_diag)
+
+
+def test_named_wheel_access(full_straight):
+    r = full_straight
+    w = r.wheel("car1", "left", "running", "front")
+    i = r.wheel_index(1, "left", "running", "front")
+    np.testing.assert_array_equal(w.normal_force, r.wheel_diag[:, i, K.D_FN])
+    np.testing.assert_array_equal(w.delta_dot, r.wheel_diag[:, i, K.D_DELTA_DOT])
+    assert r.wheel(0, "right", "upstop", "rear").label == (0, "right", "upstop", "rear")
+    with pytest.raises(KeyError):
+        r.wheel("car9", "left", "running", "front")

@@ -26,6 +26,27 @@ _SEAT_ARRAYS = ("seat_acc", "seat_acc_ideal", "car_omega", "car_alpha", "car_ome
 """Per-seat arrays; absent (None) in results written before seats existed."""
 
 
+@dataclass(frozen=True, eq=False)
+class WheelSeries:
+    """One wheel's diagnostics over time (:meth:`RideResult.wheel`), SI units."""
+    label: tuple
+    t: np.ndarray
+    s: np.ndarray
+    delta: np.ndarray
+    delta_dot: np.ndarray
+    normal_force: np.ndarray
+    creep_force_heading: np.ndarray
+    creep_force_lateral: np.ndarray
+    creepage_x: np.ndarray
+    creepage_y: np.ndarray
+    spin: np.ndarray
+    elastic_energy: np.ndarray
+    contact_power: np.ndarray
+    creep_power: np.ndarray
+    rolling_resistance_power: np.ndarray
+    rolling_speed: np.ndarray
+
+
 @dataclass(eq=False)
 class RideResult:
     """Time series of a real-system run.
@@ -114,6 +135,26 @@ class RideResult:
             if tuple(lab) == key:
                 return i
         raise KeyError(f"no wheel {key}; labels are (car, side, type, front/rear)")
+
+    def wheel(self, car, side: str, wheel_type: str, position: str) -> "WheelSeries":
+        """Time series of one wheel by name, e.g. ``wheel("car1", "left", "running", "front")``.
+
+        ``car`` is ``"front_axle"``, ``"car<i>"`` or the number (0 = front
+        axle). The returned object has one (nt,) array per diagnostics
+        column, named as in :data:`DIAG_NAMES` (``.normal_force`` [N],
+        ``.delta`` [m], ...), so no kernel column number is needed outside
+        the contact package.
+        """
+        if isinstance(car, str):
+            if car == "front_axle":
+                car = 0
+            elif car.startswith("car") and car[3:].isdigit():
+                car = int(car[3:])
+            else:
+                raise KeyError(f"car {car!r}: expected 'front_axle' or 'car<i>'")
+        i = self.wheel_index(int(car), side, wheel_type, position)
+        return WheelSeries(label=tuple(self.wheel_labels[i]), t=self.t,
+                           **{name: self.wheel_diag[:, i, col] for col, name in enumerate(DIAG_NAMES)})
 
     def total_energy(self) -> np.ndarray:
         """T + V + elastic + dissipated - drive work [J]: constant if balanced."""
