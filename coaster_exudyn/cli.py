@@ -42,6 +42,9 @@ def main(argv: list[str] | None = None) -> int:
     except CoasterError as exc:
         print(f"coaster-exudyn: error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:       # a second Ctrl-C (the first one stops cleanly)
+        print("coaster-exudyn: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -11,7 +11,7 @@ from coaster_exudyn.errors import InputError
 from coaster_exudyn.excitation.deviation import rail_deviation_function
 from coaster_exudyn.excitation.impulse import Impulse
 from coaster_exudyn.excitation.irregularity import RailDeviations
-from coaster_exudyn.excitation.scenarios import Scenario, run_scenario
+from coaster_exudyn.app.scenario import Scenario, run_scenario
 from coaster_exudyn.tracks import Track
 from coaster_exudyn.train import Train
 
@@ -192,7 +192,7 @@ def test_cli_registers_run():
 
 def test_duration_override_caps_an_s_window():
     s = Scenario.from_file(ROOT / "scripts" / "scenarios" / "hard_impulse.toml").with_duration(1.0)
-    from coaster_exudyn.excitation.scenarios import _window_times
+    from coaster_exudyn.app.scenario import _window_times
     t = np.linspace(0.0, 150.0, 1501)   # reaches 300 m, past s_to
     ride = SimpleNamespace(t=t, s_z=2.0 * t)   # 2 m/s: s_from 130 m at t = 65 s
     t0, dur = _window_times(s, ride)

@@ -1,14 +1,18 @@
 """Scenarios as data: one TOML file names track, train, excitation, contact
-cases, ride window, solver step and analysis; :func:`run_scenario` runs it.
+cases, ride window, solver step and analysis; :func:`run_scenario` runs it
+and returns a :class:`ScenarioResult` that saves to and loads from one
+directory.
 
 The three excitation kinds of the paper (sec. 2.3): ``"soft"`` (the track
-geometry alone), ``"hard"`` (force/torque pulses, :mod:`.impulse`) and
-``"external"`` (rail irregularities and local defects, :mod:`.irregularity`
-through :mod:`.deviation`). The analysis is that of sec. 3: high-passed
-chassis g-loads, their spectrogram PSD with the maximum over frequency vs
-time (Fig. 4) and over time vs frequency (Fig. 5), compared across the
-contact cases; plus g-loads real vs ideal, the acceleration envelope check
-and the ISO 2631-1 comfort values.
+geometry alone), ``"hard"`` (force/torque pulses,
+:mod:`coaster_exudyn.excitation.impulse`) and ``"external"`` (rail
+irregularities and local defects, :mod:`coaster_exudyn.excitation.irregularity`
+through :mod:`coaster_exudyn.excitation.deviation`). The analysis is that of
+sec. 3: high-passed chassis g-loads, their spectrogram PSD with the maximum
+over frequency vs time (Fig. 4) and over time vs frequency (Fig. 5),
+compared across the contact cases; plus g-loads real vs ideal, the
+acceleration envelope check, the ISO 2631-1 comfort values and the per-case
+metrics of :mod:`.metrics`.
 
 File layout (all tables optional except ``track`` and ``train``; paths are
 relative to the scenario file)::
@@ -18,7 +22,7 @@ relative to the scenario file)::
     train = "../../models/default.toml"
 
     [ride]        # ideal ride: s_start [m], v_start [m/s], laps | t_end [s] | s_end [m]
-    [window]      # real run: t_start + duration [s]  or  s_from + s_to [m]
+    [window]      # real run: t_start + duration [s]  or  s_from + (s_to | duration)
     [contact]     # cases = ["normal", "tangential"]  or  tangential = true
     [model]       # front_axle_bogie_pitch = true | false (RealOptions, default false)
     [solver]      # step, output_step [s], settle
@@ -26,25 +30,34 @@ relative to the scenario file)::
     [[excitation.impulses]]        # hard: body, s_position, duration, force | torque, name
     [excitation.irregularity]      # external: seed, ds, vertical = {...}, lateral = {...}
     [[excitation.defects]]         # external: rail ("left"|"right"|"both"), kind, position_m, length_m, size_m
-    [analysis]    # cutoff_hz, order, window_s, overlap, figures = [...], comfort, envelope
+    [analysis]    # cutoff_hz, order, window_s, overlap, figures = [...], comfort, envelope, bands_hz
+
+Stations (``ride.s_start``, ``window.s_from``/``s_to``, an impulse's
+``s_position``, a defect's ``position_m``) are numbers [m] or track element
+references: ``"drop"`` (its start), ``"drop.end"``, ``"loop + 10.0"`` or a
+table ``{element = "loop", offset = 10.0}`` (see
+:func:`coaster_exudyn.app.inputs.resolve_position`).
 """
 from __future__ import annotations
 
 import json
 import math
-import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from coaster_exudyn.app.control import RunProgress, StopRequest, log
+from coaster_exudyn.app.inputs import load_track, load_train, resolve_position
 from coaster_exudyn.errors import InputError, SimulationError, read_toml
 from coaster_exudyn.excitation.impulse import Impulse
 from coaster_exudyn.real.builder import RealOptions
 
 KINDS = ("soft", "hard", "external")
 CASES = ("normal", "tangential")
-FIGURES = ("max_psd_vs_time", "max_psd_vs_frequency", "g_loads", "envelope", "spectrograms")
+FIGURES = ("max_psd_vs_time", "max_psd_vs_frequency", "g_loads", "envelope", "spectrograms",
+           "track", "ideal_ride", "real_vs_ideal", "wheel_forces", "energy_balance")
+"""Figure names of ``analysis.figures``; the first four are the default."""
 
 _TOP = {"name", "description", "track", "train", "ride", "window", "contact", "model", "solver",
         "excitation", "analysis"}
@@ -55,7 +68,8 @@ _TABLES = {
     "model": {"front_axle_bogie_pitch"},
     "solver": {"step", "output_step", "settle"},
     "excitation": {"kind", "impulses", "irregularity", "defects"},
-    "analysis": {"cutoff_hz", "order", "window_s", "overlap", "figures", "comfort", "envelope"},
+    "analysis": {"cutoff_hz", "order", "window_s", "overlap", "figures", "comfort", "envelope",
+                 "bands_hz"},
 }
 _IRREG = {"seed", "ds", "vertical", "lateral"}
 _SPECTRUM = {"kind", "amplitude", "wavelength_min_m", "wavelength_max_m", "omega_c", "omega_r",
@@ -118,8 +132,13 @@ class Scenario:
         ``seed``, ``ds`` [m], ``vertical``/``lateral`` spectrum tables.
     defects : tuple of (rail, LocalDefect)
     analysis : dict
-        cutoff_hz [Hz], order, window_s [s], overlap, figures, comfort, envelope.
+        cutoff_hz [Hz], order, window_s [s], overlap, figures, comfort,
+        envelope, bands_hz (list of [lo, hi) [Hz] of the vibration band RMS).
     source : str
+    front_axle_bogie_pitch : bool
+    train_overrides, track_overrides : dict
+        Dotted keys of the train and track files replaced for this scenario
+        (a study case), see :mod:`coaster_exudyn.app.inputs`.
     """
 
     name: str
@@ -138,6 +157,16 @@ class Scenario:
     analysis: dict = field(default_factory=dict)
     source: str = ""
     front_axle_bogie_pitch: bool = False
+    train_overrides: dict = field(default_factory=dict)
+    track_overrides: dict = field(default_factory=dict)
+
+    def load_track(self):
+        """The scenario's track (with its overrides)."""
+        return load_track(self.track_path, self.track_overrides)
+
+    def load_train(self):
+        """The scenario's train (with its overrides)."""
+        return load_train(self.train_path, self.train_overrides)
 
     @classmethod
     def from_file(cls, path) -> "Scenario":
@@ -154,8 +183,13 @@ class Scenario:
         return cls.from_dict(data, source=path, base=path.parent)
 
     @classmethod
-    def from_dict(cls, data: dict, source=None, base=None) -> "Scenario":
-        """Validate a scenario table; relative paths are resolved against ``base``."""
+    def from_dict(cls, data: dict, source=None, base=None, train_overrides=None,
+                  track_overrides=None) -> "Scenario":
+        """Validate a scenario table; relative paths are resolved against ``base``.
+
+        The track and the train are read (with their overrides) to check
+        them and to resolve element names into stations.
+        """
         src = source
         base = Path(base) if base is not None else Path.cwd()
         _check_keys(data, _TOP, src, "")
@@ -171,9 +205,19 @@ class Scenario:
             if not p.exists():
                 raise InputError(f"file not found: {p}", source=src, where=key)
             paths[key] = p
+        train_overrides = dict(train_overrides or {})
+        track_overrides = dict(track_overrides or {})
+        track = load_track(paths["track"], track_overrides)
+        load_train(paths["train"], train_overrides)
+
+        def station(table, key, where, default=None):
+            if key not in table:
+                return default
+            return resolve_position(track, table[key], src, f"{where}.{key}")
+
         # ideal ride
         r = data.get("ride", {})
-        ride = dict(s_start=_number(r, "s_start", src, "ride", 0.0, minimum=0.0),
+        ride = dict(s_start=station(r, "s_start", "ride", 0.0),
                     v_start=_number(r, "v_start", src, "ride", 1.0, minimum=0.0), on_stall="flag")
         stops = [k for k in ("laps", "t_end", "s_end") if k in r]
         if len(stops) > 1:
@@ -186,16 +230,20 @@ class Scenario:
                 ride[k] = _bool(r, k, src, "ride", True)
         # window
         w = data.get("window", {})
-        by_t = "t_start" in w or "duration" in w
         by_s = "s_from" in w or "s_to" in w
-        if by_t and by_s:
-            raise InputError("give t_start/duration or s_from/s_to, not both", source=src,
-                             where="window.s_from")
+        if "t_start" in w and "s_from" in w:
+            raise InputError("give t_start or s_from, not both", source=src, where="window.s_from")
+        if "s_to" in w and "duration" in w:
+            raise InputError("give s_to or duration, not both", source=src, where="window.duration")
         if by_s:
-            window = dict(s_from=_number(w, "s_from", src, "window"),
-                          s_to=_number(w, "s_to", src, "window"))
-            if None in window.values() or window["s_to"] <= window["s_from"]:
-                raise InputError("need s_from < s_to [m]", source=src, where="window.s_to")
+            window = dict(s_from=station(w, "s_from", "window"), s_to=station(w, "s_to", "window"),
+                          duration=_number(w, "duration", src, "window", positive=True))
+            if window["s_from"] is None:
+                raise InputError("missing (the start station of the window)", source=src,
+                                 where="window.s_from")
+            if window["s_to"] is not None and window["s_to"] <= window["s_from"]:
+                raise InputError(f"need s_from < s_to, got {window['s_from']:.3f} m and "
+                                 f"{window['s_to']:.3f} m", source=src, where="window.s_to")
         else:
             window = dict(t_start=_number(w, "t_start", src, "window", 0.0, minimum=0.0),
                           duration=_number(w, "duration", src, "window", positive=True))
@@ -238,14 +286,24 @@ class Scenario:
             if not isinstance(items, list) or not items:
                 raise InputError("kind 'hard' needs a non-empty [[excitation.impulses]] list",
                                  source=src, where="excitation.impulses")
-            impulses = tuple(Impulse.from_dict({"name": f"impulse{i + 1}", **it}, source=src,
-                                               where=f"excitation.impulses[{i}]")
-                             for i, it in enumerate(items))
+            impulses = []
+            for i, it in enumerate(items):
+                where = f"excitation.impulses[{i}]"
+                if isinstance(it, dict) and "s_position" in it:
+                    it = {**it, "s_position": station(it, "s_position", where)}
+                impulses.append(Impulse.from_dict({"name": f"impulse{i + 1}", **it}, source=src,
+                                                  where=where))
+            impulses = tuple(impulses)
         irregularity, defects = None, ()
         if kind == "external":
             irregularity = _irregularity(e.get("irregularity"), src)
-            defects = tuple(_defect(d, src, f"excitation.defects[{i}]")
-                            for i, d in enumerate(e.get("defects", [])))
+            defects = []
+            for i, d in enumerate(e.get("defects", [])):
+                where = f"excitation.defects[{i}]"
+                if isinstance(d, dict) and "position_m" in d:
+                    d = {**d, "position_m": station(d, "position_m", where)}
+                defects.append(_defect(d, src, where))
+            defects = tuple(defects)
         # analysis
         a = data.get("analysis", {})
         figures = a.get("figures", list(FIGURES[:4]))
@@ -259,21 +317,29 @@ class Scenario:
         overlap = _number(a, "overlap", src, "analysis", 0.5, minimum=0.0)
         if overlap >= 1.0:
             raise InputError(f"must be in [0, 1), got {overlap}", source=src, where="analysis.overlap")
+        from coaster_exudyn.app.metrics import DEFAULT_BANDS_HZ, check_bands
+        bands = check_bands(a.get("bands_hz", [list(b) for b in DEFAULT_BANDS_HZ]), src,
+                            "analysis.bands_hz")
         analysis = dict(cutoff_hz=_number(a, "cutoff_hz", src, "analysis", 0.5, positive=True),
                         order=order, window_s=_number(a, "window_s", src, "analysis", 1.0, positive=True),
                         overlap=overlap, figures=tuple(figures),
                         comfort=_bool(a, "comfort", src, "analysis", True),
-                        envelope=_bool(a, "envelope", src, "analysis", True))
+                        envelope=_bool(a, "envelope", src, "analysis", True), bands_hz=bands)
         name = data.get("name", Path(source).stem if source else "scenario")
         return cls(name=str(name), track_path=paths["track"], train_path=paths["train"], ride=ride,
                    window=window, cases=cases, step=step, output_step=output_step, settle=settle,
                    kind=kind, impulses=impulses, irregularity=irregularity, defects=defects,
                    analysis=analysis, source=str(source or ""),
-                   front_axle_bogie_pitch=front_axle_bogie_pitch)
+                   front_axle_bogie_pitch=front_axle_bogie_pitch,
+                   train_overrides=train_overrides, track_overrides=track_overrides)
 
     def with_duration(self, duration: float) -> "Scenario":
         """The same scenario with the real run cut to ``duration`` [s] from its start."""
         from dataclasses import replace
+        if isinstance(duration, bool) or not isinstance(duration, (int, float)) or not (
+                math.isfinite(duration) and duration > 0):
+            raise InputError(f"must be a finite number > 0 [s], got {duration!r}",
+                             source=self.source, where="window.duration")
         return replace(self, window={**self.window, "duration": float(duration)})
 
 
@@ -343,8 +409,10 @@ def _window_times(scenario, ride):
                 return float(t[0])
             return float(np.interp(x, s[k - 1:k + 1], t[k - 1:k + 1]))
         t0 = time_at(w["s_from"], "s_from")
-        dur = time_at(w["s_to"], "s_to") - t0
-        if w.get("duration") is not None:   # a --duration override caps the window
+        dur = float(t[-1]) - t0
+        if w.get("s_to") is not None:
+            dur = time_at(w["s_to"], "s_to") - t0
+        if w.get("duration") is not None:   # a duration (or --duration) caps the window
             dur = min(dur, w["duration"])
         return t0, dur
     t0 = w["t_start"]
@@ -366,12 +434,142 @@ def build_deviation(scenario, track):
     return rail_deviation_function(track, dev), dev
 
 
-def _log(progress, msg):
-    if progress:
-        print(msg, file=sys.stderr, flush=True)
+# -- the result ---------------------------------------------------------------
+
+STATUSES = ("ok", "partial", "interrupted", "failed")
+"""Case status: ran to the end with every analysis (``ok``); stopped early
+by the physics (``partial``: derailment, Newton failure); stopped on request
+(``interrupted``); or an analysis or setup error (``failed``)."""
 
 
-def run_scenario(scenario, out_dir, progress=True) -> dict:
+@dataclass
+class CaseOutcome:
+    """One contact case of a scenario run.
+
+    Attributes
+    ----------
+    case : str
+        ``"normal"`` or ``"tangential"``.
+    status : str
+        One of :data:`STATUSES`.
+    directory : str
+        The case's :class:`coaster_exudyn.real.results.RideResult` directory,
+        relative to the scenario result directory ("" when nothing was saved).
+    message : str
+        Why the run stopped early, if it did.
+    errors : list of str
+        Analysis errors (each an InputError message).
+    metrics : dict
+        Per-case metrics (:func:`coaster_exudyn.app.metrics.case_metrics`).
+    """
+
+    case: str
+    status: str = "ok"
+    directory: str = ""
+    message: str = ""
+    errors: list = field(default_factory=list)
+    metrics: dict = field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok" and not self.errors
+
+
+@dataclass
+class ScenarioResult:
+    """Everything a scenario run wrote, as one object on one directory.
+
+    ``save(directory)`` writes ``summary.json``; the cases' RideResult
+    directories (``real/<case>/``), CSVs and figures are written by the run
+    itself. ``ScenarioResult.load(directory)`` reads the summary back and
+    :meth:`ride_result` a case's time series.
+
+    Attributes
+    ----------
+    name, source, track, train, kind : str
+    t_start, duration : float
+        Real-run window on the ideal ride's clock [s].
+    ideal_ride_message : str
+    cases : dict of str -> CaseOutcome
+    files : list of str
+        Files written, relative to the directory.
+    parameters : dict
+        Overrides of the scenario and its train and track files (a study case).
+    interrupted : bool
+        Stopped on request (Ctrl-C); the cases not started are missing.
+    error : str
+        Setup error that stopped the run before any case, if any.
+    directory : str
+        Where it was saved or loaded.
+    """
+
+    name: str
+    source: str = ""
+    track: str = ""
+    train: str = ""
+    kind: str = "soft"
+    t_start: float = math.nan
+    duration: float = math.nan
+    ideal_ride_message: str = ""
+    cases: dict = field(default_factory=dict)
+    files: list = field(default_factory=list)
+    parameters: dict = field(default_factory=dict)
+    interrupted: bool = False
+    error: str = ""
+    directory: str = ""
+
+    @property
+    def ok(self) -> bool:
+        """Every case ran to the end with all its analyses."""
+        return (not self.interrupted and not self.error and bool(self.cases)
+                and all(c.ok for c in self.cases.values()))
+
+    def save(self, directory) -> Path:
+        """Write ``summary.json`` into ``directory``."""
+        d = Path(directory)
+        d.mkdir(parents=True, exist_ok=True)
+        data = {k: getattr(self, k) for k in ("name", "source", "track", "train", "kind",
+                                              "t_start", "duration", "ideal_ride_message",
+                                              "files", "parameters", "interrupted", "error")}
+        data["ok"] = self.ok
+        data["cases"] = {k: vars(c) for k, c in self.cases.items()}
+        (d / "summary.json").write_text(json.dumps(data, indent=2, default=_json_default))
+        self.directory = str(d)
+        return d / "summary.json"
+
+    @classmethod
+    def load(cls, directory) -> "ScenarioResult":
+        """Read a saved result (``summary.json``)."""
+        d = Path(directory)
+        try:
+            data = json.loads((d / "summary.json").read_text())
+        except (OSError, ValueError) as exc:
+            raise InputError(f"no readable summary.json: {exc}", source=d) from None
+        data.pop("ok", None)
+        cases = {k: CaseOutcome(**v) for k, v in data.pop("cases", {}).items()}
+        return cls(**data, cases=cases, directory=str(d))
+
+    def ride_result(self, case: str):
+        """The RideResult of a case (time series), read from its directory."""
+        from coaster_exudyn.real.results import RideResult
+        c = self.cases.get(case)
+        if c is None or not c.directory:
+            raise KeyError(f"no saved time series for case {case!r}; cases: {list(self.cases)}")
+        return RideResult.load(Path(self.directory) / c.directory)
+
+
+def _json_default(o):
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    if isinstance(o, (np.floating, np.integer, np.bool_)):
+        return o.item()
+    return str(o)
+
+
+# -- the runner -----------------------------------------------------------------
+
+def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = None,
+                 parameters=None) -> ScenarioResult:
     """Run a scenario: ideal ride, the real system per contact case, the analysis.
 
     Parameters
@@ -380,114 +578,190 @@ def run_scenario(scenario, out_dir, progress=True) -> dict:
     out_dir : path
         Output directory (created).
     progress : bool
-        Progress lines on stderr.
+        Progress bar (terminal) or lines on stderr.
+    stop : StopRequest, optional
+        Checked between phases and at every output step of a run; once
+        requested the current case is saved as partial (status
+        ``interrupted``) and no further case starts.
+    parameters : dict, optional
+        Recorded in the result (a study case's overrides).
 
     Returns
     -------
-    dict
-        The summary also written to ``out_dir/summary.json``: window, per
-        case its result directory, status message, peaks, comfort and
-        envelope verdicts, and the list of files written (``files``).
+    ScenarioResult
+        Also saved to ``out_dir/summary.json``. Analysis errors are listed
+        in each case's ``errors`` and make ``ok`` False.
+
+    Raises
+    ------
+    InputError
+        The scenario cannot start (bad file, window outside the ride).
 
     Files
     -----
-    ``<case>/`` RideResult (``RideResult.save``), ``<case>/psd/`` maximum-PSD
-    CSVs, ``<case>/comfort.csv``, ``<case>/envelope.csv``;
+    ``real/<case>/``: RideResult (``arrays.npz``, ``metadata.json``, Exudyn
+    ``solution.txt``), ``psd/`` maximum-PSD CSVs, ``comfort.csv``,
+    ``envelope.csv``, and with the matching ``analysis.figures``
+    ``gloads_real_vs_ideal.png``, ``wheel_forces.png``, ``energy_balance.png``;
     ``figures/max_psd_vs_time.png`` and ``figures/max_psd_vs_frequency.png``
-    (all cases side by side), ``figures/g_loads_<case>_car<i>.png`` and
+    (all cases side by side), ``figures/g_loads_<case>_car<i>.png``,
     ``figures/g_loads_ideal_car<i>.png``, ``figures/envelope_<case>_car<i>.png``;
-    ``ideal_ride.npz``, ``summary.json``.
+    ``track/`` (figure ``track``); ``ideal/ideal_ride.npz`` and with figure
+    ``ideal_ride`` ``ideal/ideal_ride.png`` and ``ideal/ideal_ride.csv``;
+    ``summary.json``.
     """
-    from coaster_exudyn.analysis.comfort import comfort_values
-    from coaster_exudyn.analysis.envelope import check_acceleration_envelope
-    from coaster_exudyn.analysis.psd import vibration_psd
     from coaster_exudyn.ideal.dynamics import simulate_ride
-    from coaster_exudyn.plotting import vibration_plots as vp
-    from coaster_exudyn.real.simulate import simulate
-    from coaster_exudyn.tracks import Track
-    from coaster_exudyn.train import Train
 
     if not isinstance(scenario, Scenario):
         scenario = Scenario.from_file(scenario)
+    quiet = not progress
+    stop = stop or StopRequest()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    figs = out / "figures"
+    an = scenario.analysis
     files = []
-    track = Track.from_file(scenario.track_path)
-    train = Train.from_file(scenario.train_path)
+    track = scenario.load_track()
+    train = scenario.load_train()
+    result = ScenarioResult(name=scenario.name, source=scenario.source,
+                            track=str(scenario.track_path), train=str(scenario.train_path),
+                            kind=scenario.kind, parameters=dict(parameters or {}),
+                            directory=str(out))
+    if "track" in an["figures"]:
+        from coaster_exudyn.plotting.track_plots import write_track_figures
+        files += write_track_figures(track, out / "track")
     ride_kw = dict(scenario.ride)
     if not any(k in ride_kw for k in ("laps", "t_end", "s_end")):
         ride_kw["laps" if track.closed else "s_end"] = 1.0 if track.closed else track.length
-    _log(progress, f"{scenario.name}: ideal ride of {train.name} on {track.name}")
+    log(quiet, f"{scenario.name}: ideal ride of {train.name} on {track.name}")
     ride = simulate_ride(track, train, **ride_kw)
-    np.savez_compressed(out / "ideal_ride.npz", t=ride.t, s_z=ride.s_z, v=ride.v, a=ride.a)
-    files.append(out / "ideal_ride.npz")
-    t_start, duration = _window_times(scenario, ride)
+    files += _write_ideal(out / "ideal", ride, track, train, "ideal_ride" in an["figures"])
+    result.ideal_ride_message = ride.message
+    result.t_start, result.duration = _window_times(scenario, ride)
     deviation, _ = build_deviation(scenario, track)
-    summary = dict(scenario=scenario.name, source=scenario.source, track=str(scenario.track_path),
-                   train=str(scenario.train_path), kind=scenario.kind, t_start=t_start,
-                   duration=duration, ideal_ride_message=ride.message, cases={})
     results, psds = {}, {}
-    an = scenario.analysis
     for case in scenario.cases:
-        _log(progress, f"{scenario.name}: real system, {case} contact, t = {t_start:.2f} s "
-                       f"+ {duration:.2f} s")
-        case_dir = out / case
-        info = dict(directory=str(case_dir), partial=False, message="")
-        try:
-            res = simulate(track, train, ride=ride, t_start=t_start, duration=duration,
-                           tangential=(case == "tangential"), step=scenario.step,
-                           output_step=scenario.output_step, out_dir=case_dir, progress=progress,
-                           settle=scenario.settle, deviation=deviation, impulses=scenario.impulses,
-                           options=RealOptions(front_axle_bogie_pitch=scenario.front_axle_bogie_pitch))
-        except SimulationError as exc:
-            res = exc.partial_result
-            info.update(partial=True, message=str(exc))
-            _log(progress, f"  {case}: {exc}")
-            if res is None or len(res.t) < 8:
-                summary["cases"][case] = info
-                continue
-        results[case] = res
-        info["wall_time_s"] = res.metadata.get("wall_time_s")
-        info["real_time_factor"] = res.metadata.get("real_time_factor")
-        acc = np.asarray(res.car_acc)
-        info["g_min"] = acc.min(axis=(0, 1)).tolist()
-        info["g_max"] = acc.max(axis=(0, 1)).tolist()
-        try:
-            psd = vibration_psd(res.t, acc, cutoff_hz=an["cutoff_hz"], order=an["order"],
-                                window_s=min(an["window_s"], float(res.t[-1] - res.t[0])),
-                                overlap=an["overlap"])
+        if stop.requested:
+            result.interrupted = True
+            break
+        outcome, res, psd, case_files = _run_case(scenario, case, track, train, ride, deviation,
+                                                  result.t_start, result.duration, out, quiet, stop)
+        result.cases[case] = outcome
+        files += case_files
+        if outcome.status == "interrupted":
+            result.interrupted = True
+        if res is not None:
+            results[case] = res
+        if psd is not None:
             psds[case] = psd
-            files += psd.to_csv(case_dir / "psd")
-            info["max_psd_g2_per_hz"] = psd.max_psd_vs_frequency.max(axis=(0, 2)).tolist()
+    files += _scenario_figures(scenario, results, psds, result.t_start, out)
+    result.files = sorted(str(Path(f).relative_to(out)) if Path(f).is_relative_to(out) else str(f)
+                          for f in files) + ["summary.json"]
+    result.save(out)
+    return result
+
+
+def _write_ideal(d, ride, track, train, figures):
+    d.mkdir(parents=True, exist_ok=True)
+    np.savez_compressed(d / "ideal_ride.npz", t=ride.t, s_z=ride.s_z, v=ride.v, a=ride.a)
+    files = [d / "ideal_ride.npz"]
+    if figures:
+        from coaster_exudyn.ideal.gloads import rigid_train_gloads
+        from coaster_exudyn.plotting.ride_plots import plot_ideal_ride
+        gl = rigid_train_gloads((track, train), ride)
+        files.append(plot_ideal_ride(ride, gl, d / "ideal_ride.png"))
+        header = "t_s,s_z_m,v_m_s,a_m_s2," + ",".join(
+            f"car{c + 1}_{ax}_g" for c in range(train.n_cars) for ax in "xyz")
+        table = np.column_stack([ride.t, ride.s_z, ride.v, ride.a, gl[1].reshape(len(ride.t), -1)])
+        np.savetxt(d / "ideal_ride.csv", table, delimiter=",", header=header, comments="")
+        files.append(d / "ideal_ride.csv")
+    return files
+
+
+def _run_case(scenario, case, track, train, ride, deviation, t_start, duration, out, quiet, stop):
+    """Run and analyse one contact case: (CaseOutcome, RideResult, PSD, files)."""
+    from coaster_exudyn.analysis.comfort import comfort_values
+    from coaster_exudyn.analysis.envelope import check_acceleration_envelope
+    from coaster_exudyn.analysis.psd import vibration_psd
+    from coaster_exudyn.app.metrics import case_metrics
+    from coaster_exudyn.plotting import real_plots as rp
+    from coaster_exudyn.plotting import vibration_plots as vp
+    from coaster_exudyn.real.simulate import simulate
+
+    an = scenario.analysis
+    figs = out / "figures"
+    case_dir = out / "real" / case
+    outcome = CaseOutcome(case=case, directory=str(Path("real") / case))
+    log(quiet, f"{scenario.name}: real system, {case} contact, t = {t_start:.2f} s "
+               f"+ {duration:.2f} s")
+    bar = RunProgress(f"{scenario.name} [{case}]", stop=stop, quiet=quiet)
+    try:
+        res = simulate(track, train, ride=ride, t_start=t_start, duration=duration,
+                       tangential=(case == "tangential"), step=scenario.step,
+                       output_step=scenario.output_step, out_dir=case_dir, progress=False,
+                       settle=scenario.settle, deviation=deviation, impulses=scenario.impulses,
+                       options=RealOptions(front_axle_bogie_pitch=scenario.front_axle_bogie_pitch),
+                       callback=bar)
+    except SimulationError as exc:
+        res = exc.partial_result
+        outcome.status = "interrupted" if stop.requested else "partial"
+        outcome.message = str(exc)
+        log(quiet, f"  {case}: {exc}")
+    finally:
+        bar.close()
+    files = []
+    if res is None or len(res.t) < 8:
+        outcome.errors.append("too short a record to analyse (fewer than 8 samples)")
+        return outcome, None, None, files
+    acc = np.asarray(res.car_acc)
+    psd = chk = cv = None
+    try:
+        psd = vibration_psd(res.t, acc, cutoff_hz=an["cutoff_hz"], order=an["order"],
+                            window_s=min(an["window_s"], float(res.t[-1] - res.t[0])),
+                            overlap=an["overlap"])
+        files += psd.to_csv(case_dir / "psd")
+    except InputError as exc:
+        outcome.errors.append(f"PSD: {exc}")
+    if an["comfort"]:
+        try:
+            cv = comfort_values(res.t, acc)
+            files.append(cv.to_csv(case_dir / "comfort.csv"))
         except InputError as exc:
-            info["psd_error"] = str(exc)
-        if an["comfort"]:
-            try:
-                cv = comfort_values(res.t, acc)
-                files.append(cv.to_csv(case_dir / "comfort.csv"))
-                info["comfort_total_rms_m_s2"] = cv.total_rms.tolist()
-            except InputError as exc:
-                info["comfort_error"] = str(exc)
-        if an["envelope"]:
-            try:
-                chk = check_acceleration_envelope(res.t, acc)
-                files.append(chk.to_csv(case_dir / "envelope.csv"))
-                info["envelope_passed"] = bool(chk.passed)
-                if "envelope" in an["figures"]:
-                    for car in range(1, res.n_cars + 1):
-                        files.append(vp.plot_acceleration_envelope(
-                            chk, car, figs / f"envelope_{case}_car{car}.png"))
-            except InputError as exc:
-                info["envelope_error"] = str(exc)
-        if "g_loads" in an["figures"]:
-            for car in range(res.n_cars):
-                files.append(vp.plot_g_loads(res.t + t_start, acc, car,
-                                             figs / f"g_loads_{case}_car{car + 1}.png",
-                                             title=f"car {car + 1}: chassis g-loads, {case} contact"))
-        if "spectrograms" in an["figures"] and case in psds:
-            files += psds[case].plot_spectrograms(figs / f"spectrograms_{case}")
-        summary["cases"][case] = info
+            outcome.errors.append(f"comfort: {exc}")
+    if an["envelope"]:
+        try:
+            chk = check_acceleration_envelope(res.t, acc)
+            files.append(chk.to_csv(case_dir / "envelope.csv"))
+        except InputError as exc:
+            outcome.errors.append(f"envelope: {exc}")
+    try:
+        outcome.metrics = case_metrics(res, envelope=chk, comfort=cv, psd=psd,
+                                       bands_hz=an["bands_hz"])
+    except InputError as exc:
+        outcome.errors.append(f"metrics: {exc}")
+    if chk is not None and "envelope" in an["figures"]:
+        for car in range(1, res.n_cars + 1):
+            files.append(vp.plot_acceleration_envelope(chk, car, figs / f"envelope_{case}_car{car}.png"))
+    if "g_loads" in an["figures"]:
+        for car in range(res.n_cars):
+            files.append(vp.plot_g_loads(res.t + t_start, acc, car,
+                                         figs / f"g_loads_{case}_car{car + 1}.png",
+                                         title=f"car {car + 1}: chassis g-loads, {case} contact"))
+    if "spectrograms" in an["figures"] and psd is not None:
+        files += psd.plot_spectrograms(figs / f"spectrograms_{case}")
+    if "real_vs_ideal" in an["figures"]:
+        files.append(rp.plot_real_vs_ideal_gloads(res, case_dir / "gloads_real_vs_ideal.png"))
+    if "wheel_forces" in an["figures"]:
+        files.append(rp.plot_wheel_forces(res, case_dir / "wheel_forces.png"))
+    if "energy_balance" in an["figures"]:
+        files.append(rp.plot_energy_balance(res, case_dir / "energy_balance.png"))
+    if outcome.errors:
+        log(quiet, f"  {case}: " + "; ".join(outcome.errors))
+    return outcome, res, psd, files
+
+
+def _scenario_figures(scenario, results, psds, t_start, out):
+    from coaster_exudyn.plotting import vibration_plots as vp
+    an, figs, files = scenario.analysis, out / "figures", []
     if results and "g_loads" in an["figures"]:
         res = next(iter(results.values()))
         ideal = np.asarray(res.car_acc_ideal)
@@ -500,7 +774,4 @@ def run_scenario(scenario, out_dir, progress=True) -> dict:
         files.append(vp.plot_max_psd_vs_time(psds, figs / "max_psd_vs_time.png"))
     if psds and "max_psd_vs_frequency" in an["figures"]:
         files.append(vp.plot_max_psd_vs_frequency(psds, figs / "max_psd_vs_frequency.png"))
-    summary["files"] = sorted(str(Path(f)) for f in files)
-    (out / "summary.json").write_text(json.dumps(summary, indent=2, default=str))
-    summary["files"].append(str(out / "summary.json"))
-    return summary
+    return files

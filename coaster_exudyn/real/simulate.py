@@ -328,7 +328,7 @@ class _Recorder:
     """Post-step recorder of everything the result needs, at output times."""
 
     def __init__(self, mbs, handles, train, ride, t_start, output_step, progress, t_end,
-                 open_track_length):
+                 open_track_length, callback=None):
         self.mbs, self.h, self.train, self.ride = mbs, handles, train, ride
         self.t_start, self.dt_out, self.progress, self.t_end = t_start, output_step, progress, t_end
         self.next_out = 0.0
@@ -359,6 +359,7 @@ class _Recorder:
         self.stop_message = ""
         self.open_length = open_track_length
         self.labels = train.wheel_labels
+        self.callback = callback
 
     def _energies(self, q_all, qt_all):
         T, V = _state.energies(q_all, qt_all, self.qref_all, self.body_off, self.body_mass,
@@ -430,6 +431,9 @@ class _Recorder:
             if len(bad):
                 self.stop_message = self._wheel_message(t, s, int(bad[0]), "ran off the end of the open track")
                 return False
+        if self.callback is not None and self.callback(t, self.t_end, s) is False:
+            self.stop_message = f"t = {t:.4f} s, s_z = {s:.3f} m: stopped on request (interrupted)"
+            return False
         if self.progress and t >= self.next_report:
             wall = time.perf_counter() - self.wall0
             print(f"  t = {t:7.3f} / {self.t_end:.3f} s   s_z = {s:8.2f} m   "
@@ -474,7 +478,7 @@ def _abs(path):
 def simulate(track, train, *, ride=None, t_start=0.0, duration=None, tangential=True,
              step=DEFAULT_STEP, output_step=DEFAULT_OUTPUT_STEP, options: RealOptions | None = None,
              out_dir=None, progress=True, settle=True, deviation=None, impulses=(),
-             ride_kwargs=None) -> RideResult:
+             ride_kwargs=None, callback=None) -> RideResult:
     """Ideal ride, then the real system driven along it.
 
     Parameters
@@ -503,6 +507,10 @@ def simulate(track, train, *, ride=None, t_start=0.0, duration=None, tangential=
         Rail deviations (external excitation), see ``rail_tables``.
     impulses : sequence of excitation.Impulse, optional
         Hard excitation: force pulses on named bodies at track positions.
+    callback : callable, optional
+        ``callback(t, duration, s_z)`` at every output time (t, duration [s],
+        s_z [m]), e.g. a progress bar; returning False stops the run, which
+        then ends like an interruption (partial result, SimulationError).
 
     Raises
     ------
@@ -553,7 +561,7 @@ def simulate(track, train, *, ride=None, t_start=0.0, duration=None, tangential=
         out.mkdir(parents=True, exist_ok=True)
         sol_file = out / "solution.txt"
     rec = _Recorder(mbs, handles, train, spline, t_start, output_step, progress, duration,
-                    None if track.closed else float(track.length))
+                    None if track.closed else float(track.length), callback)
     mbs.SetPostStepUserFunction(rec)
     ss = _solver_settings(step, duration, output_step, sol_file)
     if own_accelerations:

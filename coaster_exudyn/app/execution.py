@@ -1,0 +1,265 @@
+"""Running a study: in this process, on a local process pool, or on Dask.
+
+Models with Exudyn user functions cannot be pickled, so a worker gets only
+a :class:`coaster_exudyn.app.study.CaseSpec` (file paths and parameters) and
+rebuilds its case through the normal readers (:func:`run_case`). Each case
+writes into ``DIR/cases/<key>/``, keyed by a hash of its inputs
+(:func:`coaster_exudyn.app.study.case_key`); ``case.json`` there says whether
+it finished. A study started again runs only the cases that are missing,
+failed, interrupted or were killed while running. With ``--scheduler`` the
+workers must see DIR under the same path (a shared file system).
+
+Ctrl-C (SIGINT) in the main process writes the stop file ``DIR/.stop``;
+running cases see it within :data:`coaster_exudyn.app.control.STOP_POLL_S`
+plus one output step, save what they have (``partial: true``) and return;
+cases not started are cancelled. Pool workers ignore SIGINT themselves (a
+KeyboardInterrupt inside Exudyn's callbacks would be swallowed anyway).
+"""
+from __future__ import annotations
+
+import json
+import os
+import sys
+import time
+import traceback
+from pathlib import Path
+
+from coaster_exudyn.app.control import EXIT_INTERRUPTED, StopRequest, log, write_stop_file
+from coaster_exudyn.app.study import STOP_FILE
+
+DONE = "done"
+
+
+def _write_json(path, data):
+    tmp = Path(str(path) + ".tmp")
+    tmp.write_text(json.dumps(data, indent=2, default=str))
+    os.replace(tmp, path)
+
+
+def read_case(directory) -> dict | None:
+    """The ``case.json`` record of a case directory, or None."""
+    try:
+        return json.loads((Path(directory) / "case.json").read_text())
+    except (OSError, ValueError):
+        return None
+
+
+def run_case(spec, stop: StopRequest | None = None) -> dict:
+    """Rebuild one case from its files and parameters, run it, record it.
+
+    Returns the ``case.json`` record: index, key, parameters, status
+    (``done``, ``failed`` or ``interrupted``), error, per contact case the
+    status and metrics, wall time [s].
+    """
+    from coaster_exudyn import __version__
+    from coaster_exudyn.app.study import build_scenario
+    from coaster_exudyn.app.scenario import run_scenario
+    wall0 = time.perf_counter()
+    stop = stop or StopRequest(spec.stop_file or None)
+    d = Path(spec.directory)
+    d.mkdir(parents=True, exist_ok=True)
+    record = dict(index=spec.index, key=spec.key, parameters=spec.parameters, axes=spec.axes,
+                  version=__version__, status="running", error="", cases={})
+    _write_json(d / "case.json", record)
+    if stop.requested:                       # a study stopped before this case began
+        record.update(status="interrupted", error="interrupted before the start")
+        _write_json(d / "case.json", record)
+        return record
+    try:
+        scenario = build_scenario(spec.scenario_path, spec.parameters)
+        result = run_scenario(scenario, d, progress=False, stop=stop, parameters=spec.parameters)
+        record["cases"] = {k: dict(status=c.status, message=c.message, errors=c.errors,
+                                   metrics=c.metrics) for k, c in result.cases.items()}
+        if result.ok:
+            record["status"] = DONE
+        elif result.interrupted:
+            record["status"] = "interrupted"
+            record["error"] = "interrupted"
+        else:
+            record["status"] = "failed"
+            record["error"] = "; ".join(
+                f"{k}: {c.status}{': ' + c.message if c.message else ''}"
+                + "".join(f"; {e}" for e in c.errors)
+                for k, c in result.cases.items() if not c.ok) or result.error
+    except Exception as exc:  # a failing case must not stop the study
+        record["status"] = "failed"
+        record["error"] = f"{type(exc).__name__}: {exc}"
+        record["traceback"] = traceback.format_exc()
+    record["wall_time_s"] = time.perf_counter() - wall0
+    _write_json(d / "case.json", record)
+    return record
+
+
+def _init_worker():
+    """Pool worker: leave SIGINT to the main process (the stop file stops us)."""
+    import signal
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+class StudyProgress:
+    """Cases done / running / failed: a tqdm bar on a terminal, else lines."""
+
+    def __init__(self, total, already, quiet):
+        self.total, self.quiet = total, quiet
+        self.done, self.failed, self.running = already, 0, 0
+        self.bar = None
+        if not quiet and sys.stderr.isatty():
+            from tqdm import tqdm
+            self.bar = tqdm(total=total, initial=already, desc="study", unit="case",
+                            file=sys.stderr)
+            self._postfix()
+
+    def _postfix(self):
+        if self.bar is not None:
+            self.bar.set_postfix_str(f"running {self.running}, failed {self.failed}")
+
+    def update(self, record=None, running=None):
+        if running is not None:
+            self.running = running
+        if record is not None:
+            ok = record["status"] == DONE
+            self.done += ok
+            self.failed += not ok
+            if self.bar is not None:
+                self.bar.update(1)
+            else:
+                log(self.quiet, f"study: case {record['index']} {record['status']}"
+                                f"{': ' + record['error'] if record['error'] else ''} "
+                                f"({record.get('wall_time_s', 0.0):.0f} s); "
+                                f"{self.done} done, {self.failed} failed, "
+                                f"{self.total - self.done - self.failed} to go")
+        self._postfix()
+
+    def close(self):
+        if self.bar is not None:
+            self.bar.close()
+
+
+def run_study(study, out_dir, workers=None, dask=None, scheduler=None, quiet=False):
+    """Run every case of a study that is not done yet; return (StudyResult, exit code).
+
+    Parameters
+    ----------
+    study : Study or path
+    out_dir : path
+    workers : int, optional
+        Local processes (default one per core); 1 runs the cases in this
+        process. With ``dask="local"`` the number of LocalCluster workers.
+    dask : {"local"}, optional
+        Run on a new ``distributed.LocalCluster`` (closed at the end).
+    scheduler : str, optional
+        Address of an existing Dask scheduler (``tcp://host:port``).
+    quiet : bool
+        No progress output.
+
+    Returns
+    -------
+    (StudyResult, int)
+        The collected table and the exit code: 0 all cases done, 1 some
+        failed, 130 interrupted.
+    """
+    from coaster_exudyn.app.results import collect
+    from coaster_exudyn.app.study import Study
+    if not isinstance(study, Study):
+        study = Study.from_file(study)
+    out = Path(out_dir)
+    specs = study.resolve(out)              # every case validated before any run
+    out.mkdir(parents=True, exist_ok=True)
+    stop_file = out / STOP_FILE
+    stop_file.unlink(missing_ok=True)
+    _write_json(out / "study.json", dict(name=study.name, source=study.source,
+                                         parameters=study.parameter_names,
+                                         cases=[dict(index=s.index, key=s.key, axes=s.axes)
+                                                for s in specs]))
+    todo = [s for s in specs if (read_case(s.directory) or {}).get("status") != DONE]
+    workers = workers or os.cpu_count() or 1
+    backend = ("dask " + (scheduler or "local") if (dask or scheduler)
+               else "this process" if workers == 1 else f"{workers} processes")
+    log(quiet, f"study {study.name}: {len(specs)} cases, {len(specs) - len(todo)} already done, "
+               f"{len(todo)} to run on {backend}")
+    progress = StudyProgress(len(specs), len(specs) - len(todo), quiet)
+    stop = StopRequest()
+    try:
+        with stop.catch_sigint():
+            if not todo:
+                pass
+            elif dask or scheduler:
+                _run_dask(todo, workers, scheduler, stop, stop_file, progress)
+            elif workers == 1:
+                for spec in todo:
+                    if stop.requested:
+                        break
+                    progress.update(running=1)
+                    progress.update(run_case(spec, stop), running=0)
+            else:
+                _run_pool(todo, workers, stop, stop_file, progress)
+    finally:
+        progress.close()
+        stop_file.unlink(missing_ok=True)
+    result = collect(study, specs, out)
+    if stop.requested:
+        code = EXIT_INTERRUPTED
+    else:
+        code = 0 if not result.failed else 1
+    return result, code
+
+
+def _run_pool(todo, workers, stop, stop_file, progress):
+    import multiprocessing as mp
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+    ctx = mp.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=ctx,
+                             initializer=_init_worker) as ex:
+        pending = {ex.submit(run_case, spec): spec for spec in todo}
+        stopping = False
+        while pending:
+            done, _ = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
+            for f in done:
+                spec = pending.pop(f)
+                progress.update(_outcome(f, spec))
+            if stop.requested and not stopping:
+                stopping = True
+                write_stop_file(stop_file)
+                for f in list(pending):
+                    if f.cancel():
+                        pending.pop(f)
+            progress.update(running=sum(f.running() for f in pending))
+
+
+def _outcome(future, spec):
+    try:
+        return future.result()
+    except Exception as exc:  # a crashed worker
+        rec = read_case(spec.directory) or dict(index=spec.index, key=spec.key,
+                                                parameters=spec.parameters)
+        rec.update(status="failed", error=f"worker failed: {type(exc).__name__}: {exc}")
+        _write_json(Path(spec.directory) / "case.json", rec)
+        return rec
+
+
+def _run_dask(todo, workers, scheduler, stop, stop_file, progress):
+    from distributed import Client, LocalCluster
+    cluster = None
+    if scheduler:
+        client = Client(scheduler)
+    else:
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                               dashboard_address=None)
+        client = Client(cluster)
+    try:
+        pending = {client.submit(run_case, spec, pure=False, key=f"case-{spec.key}"): spec
+                   for spec in todo}
+        stopping = False
+        while pending:
+            time.sleep(0.2)
+            for f in [f for f in pending if f.done()]:
+                spec = pending.pop(f)
+                progress.update(_outcome(f, spec))
+            if stop.requested and not stopping:
+                stopping = True
+                write_stop_file(stop_file)
+            progress.update(running=min(len(pending), workers))
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()

@@ -1,0 +1,215 @@
+"""Input files with overrides: train and track built from their TOML tables
+with dotted keys replaced, and track positions given by element name.
+
+A study varies keys of the files a scenario uses (``wheel_types.running.mu0``
+of the train file, ``elements.3.radius`` of a track file). Each case is built
+from the file's table with its overrides applied and read by the normal
+validating reader (:meth:`coaster_exudyn.train.Train._from_dict`,
+:func:`coaster_exudyn.tracks.elements.build_track`), never by changing a
+built object, so a value out of range is the reader's error and worker
+processes can rebuild the case from (file path, overrides) alone.
+"""
+from __future__ import annotations
+
+import copy
+import json
+import re
+from pathlib import Path
+
+from coaster_exudyn.errors import InputError, read_toml
+
+_TRACK_CACHE: dict = {}
+_TRACK_CACHE_SIZE = 8
+
+
+def split_key(key: str) -> list:
+    """``"elements.3.radius"`` -> ``["elements", 3, "radius"]``."""
+    parts = []
+    for p in str(key).split("."):
+        if not p:
+            raise InputError(f"empty component in dotted key {key!r}", where=key)
+        parts.append(int(p) if p.isdigit() else p)
+    return parts
+
+
+def set_dotted(data: dict, key: str, value, source=None, create: bool = True) -> None:
+    """Set ``data[k1][k2]...`` for a dotted key, in place.
+
+    A ``*`` component applies the rest of the key to every entry of that
+    table (``wheel_types.*.mu0``); an integer component indexes a list
+    (``elements.3.radius``). Missing tables are created when ``create``;
+    the file's reader then decides whether the key is allowed.
+    """
+    parts = split_key(key)
+
+    def walk(node, i, done):
+        k = parts[i]
+        last = i == len(parts) - 1
+        if k == "*":
+            if not isinstance(node, dict) or not node:
+                raise InputError(f"'*' needs a table with entries at {'.'.join(map(str, done)) or 'top'}",
+                                 source=source, where=key)
+            for name in node:
+                walk_into(node, name, i, done, last)
+            return
+        walk_into(node, k, i, done, last)
+
+    def walk_into(node, k, i, done, last):
+        here = ".".join(map(str, done + [k]))
+        if isinstance(k, int):
+            if not isinstance(node, list) or not 0 <= k < len(node):
+                n = len(node) if isinstance(node, list) else 0
+                raise InputError(f"no list entry {k} (the list has {n} entries)", source=source,
+                                 where=here)
+        elif not isinstance(node, dict):
+            raise InputError(f"{'.'.join(map(str, done))} is not a table", source=source, where=here)
+        if last:
+            node[k] = copy.deepcopy(value)
+            return
+        if isinstance(k, str) and k not in node:
+            if not create:
+                raise InputError(f"no key {k!r} here (known: {sorted(node)})", source=source,
+                                 where=here)
+            node[k] = {}
+        walk(node[k], i + 1, done + [k])
+
+    walk(data, 0, [])
+
+
+def with_overrides(data: dict, overrides: dict, source=None) -> dict:
+    """A deep copy of ``data`` with every dotted key of ``overrides`` set."""
+    out = copy.deepcopy(data)
+    for key, value in overrides.items():
+        set_dotted(out, key, value, source=source)
+    return out
+
+
+def load_train(path, overrides: dict | None = None):
+    """The train of a model file with dotted-key overrides, validated."""
+    from coaster_exudyn.train import Train
+    path = Path(path)
+    if not overrides:
+        return Train.from_file(path)
+    data = with_overrides(read_toml(path, "train model file"), overrides, source=path)
+    reader = getattr(Train, "from_dict", None) or Train._from_dict
+    return reader(data, path)
+
+
+def load_track(path, overrides: dict | None = None):
+    """The track of a track file with dotted-key overrides (TOML element
+    builds only), validated; the last few are cached by (path, overrides)."""
+    path = Path(path)
+    key = (str(path.resolve()), path.stat().st_mtime_ns if path.exists() else 0,
+           json.dumps(overrides or {}, sort_keys=True, default=str))
+    if key in _TRACK_CACHE:
+        return _TRACK_CACHE[key]
+    from coaster_exudyn.tracks import Track
+    if not overrides:
+        track = Track.from_file(path)
+    else:
+        if path.suffix.lower() != ".toml":
+            raise InputError("track overrides need a TOML element build (.toml)", source=path,
+                             where=next(iter(overrides)))
+        track = _track_from_data(with_overrides(read_toml(path, "track file"), overrides,
+                                                source=path), path)
+    if len(_TRACK_CACHE) >= _TRACK_CACHE_SIZE:
+        _TRACK_CACHE.pop(next(iter(_TRACK_CACHE)))
+    _TRACK_CACHE[key] = track
+    return track
+
+
+def _track_from_data(data, path):
+    """The reading of :func:`coaster_exudyn.tracks.elements.track_from_toml`
+    on an already parsed (and overridden) table."""
+    from coaster_exudyn.tracks import elements as el
+    for key in data:
+        if key not in el._TOP_KEYS:
+            raise InputError(f"unknown key {key!r}; allowed: {', '.join(sorted(el._TOP_KEYS))}",
+                             source=path, where=key)
+    if "elements" not in data or not isinstance(data["elements"], list):
+        raise InputError("missing [[elements]] tables", source=path, where="elements")
+    if not isinstance(data.get("closed", False), bool):
+        raise InputError(f"closed = {data['closed']!r}; expected true or false", source=path,
+                         where="closed")
+    return el.build_track(data["elements"], source=path, gauge=data.get("gauge", 1.1),
+                          rail_offset=data.get("rail_offset", 0.0),
+                          rail_radius=data.get("rail_radius", 0.0254), start=data.get("start"),
+                          closed=data.get("closed", False), name=data.get("name", path.stem),
+                          drives=data.get("drive", []), close_with=data.get("close_with", []),
+                          step=data.get("step", 0.05))
+
+
+# -- positions by element name ----------------------------------------------
+
+def element_extents(track) -> dict:
+    """Element name -> (s_start, s_end) [m] of a track built from elements
+    (empty for a NoLimits 2 spline, which has no named elements)."""
+    return dict(getattr(track, "element_extents", None) or {})
+
+
+_POSITION = re.compile(r"^\s*([A-Za-z_][\w\-]*)\s*(?:\.(start|end))?\s*"
+                       r"(?:([+-])\s*([0-9]*\.?[0-9]+(?:[eE][+-]?[0-9]+)?))?\s*$")
+POSITION_KEYS = {"element", "offset", "at"}
+
+
+def resolve_position(track, spec, source=None, where="position") -> float:
+    """A centerline station [m] from a number or an element reference.
+
+    Parameters
+    ----------
+    track : Track
+    spec : float or str or dict
+        A station [m]; ``"drop"`` (start of element ``drop``), ``"drop.end"``,
+        ``"loop + 10.0"``, ``"loop.end - 5"``; or a table
+        ``{element = "loop", offset = 10.0, at = "start" | "end"}`` [m].
+    source, where : for the error message.
+
+    Raises
+    ------
+    InputError
+        Unknown element (listing the known names), a malformed reference, or
+        a station outside the track [0, length] m.
+    """
+    if isinstance(spec, bool):
+        raise InputError(f"must be a station [m] or an element name, got {spec!r}",
+                         source=source, where=where)
+    if isinstance(spec, (int, float)):
+        s = float(spec)
+    else:
+        if isinstance(spec, str):
+            m = _POSITION.match(spec)
+            if not m:
+                raise InputError(f"{spec!r} is not a station: expected a number [m], "
+                                 "'element', 'element.end', 'element + offset' or "
+                                 "'element.end - offset'", source=source, where=where)
+            name, at, sign, num = m.groups()
+            at = at or "start"
+            offset = (-1.0 if sign == "-" else 1.0) * float(num) if num else 0.0
+        elif isinstance(spec, dict):
+            bad = set(spec) - POSITION_KEYS
+            if bad or "element" not in spec:
+                raise InputError(f"a position table has keys {sorted(POSITION_KEYS)} with "
+                                 f"'element' required, got {sorted(spec)}", source=source,
+                                 where=where)
+            name, at = spec["element"], spec.get("at", "start")
+            offset = spec.get("offset", 0.0)
+            if at not in ("start", "end"):
+                raise InputError(f"at must be 'start' or 'end', got {at!r}", source=source,
+                                 where=f"{where}.at")
+            if isinstance(offset, bool) or not isinstance(offset, (int, float)):
+                raise InputError(f"offset must be a number [m], got {offset!r}", source=source,
+                                 where=f"{where}.offset")
+        else:
+            raise InputError(f"must be a station [m] or an element name, got {spec!r}",
+                             source=source, where=where)
+        ext = element_extents(track)
+        if name not in ext:
+            known = ", ".join(ext) if ext else "none (the track has no named elements)"
+            raise InputError(f"no track element {name!r}; known: {known}", source=source,
+                             where=where)
+        s = ext[name][0 if at == "start" else 1] + float(offset)
+    length = float(track.length)
+    if not 0.0 <= s <= length:
+        raise InputError(f"station {s:.3f} m is outside the track [0, {length:.3f}] m",
+                         source=source, where=where)
+    return s

@@ -1,0 +1,143 @@
+"""Study results: one row per (study case, contact case), as CSV and netCDF.
+
+``collect`` reads every case's ``case.json`` and writes into the study
+directory ``results.csv`` (one row per case and contact case: index, key,
+status, error, the parameters, the metrics of :mod:`.metrics`),
+``results.nc`` (an xarray Dataset, dimension ``case``, the parameters,
+contact case and status as coordinates, one variable per metric; netCDF3
+through scipy) and ``failed.txt`` (the failed cases with their errors).
+Plots of each metric against each parameter are written by
+:func:`coaster_exudyn.plotting.study_plots.plot_metrics_vs_parameters`.
+"""
+from __future__ import annotations
+
+import csv
+import math
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+
+@dataclass
+class StudyResult:
+    """The table of a study.
+
+    Attributes
+    ----------
+    name : str
+    parameters : list of str
+        Varied dotted keys.
+    rows : list of dict
+        One per (case, contact case): ``case``, ``key``, ``contact``,
+        ``status``, ``error``, the parameters, the metrics.
+    failed : list of dict
+        ``index``, ``key``, ``status``, ``error`` of every case not done.
+    directory : str
+    """
+
+    name: str
+    parameters: list
+    rows: list = field(default_factory=list)
+    failed: list = field(default_factory=list)
+    directory: str = ""
+
+    @property
+    def metric_names(self) -> list:
+        names = []
+        skip = {"case", "key", "contact", "status", "error", *self.parameters}
+        for r in self.rows:
+            names += [k for k in r if k not in skip and k not in names]
+        return names
+
+    def to_csv(self, path) -> Path:
+        path = Path(path)
+        cols = ["case", "key", "contact", "status", "error", *self.parameters, *self.metric_names]
+        with path.open("w", newline="") as fh:
+            w = csv.DictWriter(fh, fieldnames=cols, extrasaction="ignore")
+            w.writeheader()
+            for r in self.rows:
+                w.writerow({k: _cell(r.get(k, "")) for k in cols})
+        return path
+
+    def to_dataset(self):
+        """xarray Dataset: dimension ``case``, parameters as coordinates."""
+        import numpy as np
+        import xarray as xr
+        n = len(self.rows)
+        coords = {"case": ("case", np.array([r["case"] for r in self.rows], int)),
+                  "key": ("case", np.array([r["key"] for r in self.rows], str)),
+                  "contact": ("case", np.array([r["contact"] for r in self.rows], str)),
+                  "status": ("case", np.array([r["status"] for r in self.rows], str))}
+        for p in self.parameters:
+            vals = [r.get(p) for r in self.rows]
+            if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in vals):
+                arr = np.array(vals, float)
+            else:
+                arr = np.array([str(v) for v in vals], str)
+            coords[_var(p)] = ("case", arr)
+        data = {_var(m): ("case", np.array([_num(r.get(m)) for r in self.rows], float))
+                for m in self.metric_names}
+        ds = xr.Dataset(data, coords=coords, attrs=dict(study=self.name,
+                                                        parameters=", ".join(self.parameters)))
+        for p in self.parameters:
+            ds[_var(p)].attrs["dotted_key"] = p
+        if n == 0:
+            return ds
+        return ds
+
+    def to_netcdf(self, path) -> Path:
+        path = Path(path)
+        self.to_dataset().to_netcdf(path, engine="scipy")
+        return path
+
+
+def _cell(v):
+    if isinstance(v, float):
+        return repr(v)
+    if isinstance(v, (list, dict)):
+        return str(v)
+    return v
+
+
+def _num(v):
+    if isinstance(v, bool):
+        return float(v)
+    if isinstance(v, (int, float)):
+        return float(v)
+    return math.nan
+
+
+def _var(name: str) -> str:
+    """A netCDF-safe variable name for a dotted key (``*`` -> ``all``)."""
+    s = name.replace("*", "all")
+    s = re.sub(r"[^A-Za-z0-9_.]", "_", s)
+    return s if s[:1].isalpha() or s[:1] == "_" else f"p_{s}"
+
+
+def collect(study, specs, out_dir, plots=True) -> StudyResult:
+    """Gather every case's record into the study table and write it (see module doc)."""
+    from coaster_exudyn.app.execution import DONE, read_case
+    out = Path(out_dir)
+    res = StudyResult(name=study.name, parameters=study.parameter_names, directory=str(out))
+    for spec in specs:
+        rec = read_case(spec.directory) or dict(status="missing", error="not run", cases={})
+        status = rec.get("status", "missing")
+        if status != DONE:
+            res.failed.append(dict(index=spec.index, key=spec.key, status=status,
+                                   error=rec.get("error", "")))
+        cases = rec.get("cases") or {"": {}}
+        for contact, c in cases.items():
+            row = dict(case=spec.index, key=spec.key, contact=contact,
+                       status=c.get("status", status) if status == DONE else status,
+                       error=rec.get("error", ""))
+            row.update({p: spec.axes.get(p, spec.parameters.get(p)) for p in res.parameters})
+            row.update(c.get("metrics", {}))
+            res.rows.append(row)
+    res.to_csv(out / "results.csv")
+    res.to_netcdf(out / "results.nc")
+    lines = [f"case {f['index']} ({f['key']}): {f['status']}: {f['error']}" for f in res.failed]
+    (out / "failed.txt").write_text("\n".join(lines) + ("\n" if lines else ""))
+    if plots and res.rows:
+        from coaster_exudyn.plotting.study_plots import plot_metrics_vs_parameters
+        plot_metrics_vs_parameters(res, out / "plots")
+    return res

@@ -1,0 +1,258 @@
+"""Study files: a base scenario run over parameter axes.
+
+File layout (paths relative to the study file)::
+
+    name = "creep_sensitivity"
+    scenario = "../scenarios/creep_section.toml"   # the base scenario
+
+    [set]        # optional: overrides applied to every case
+    "window.duration" = 2.0
+
+    [axes]       # a grid: every combination, the first axis slowest
+    "train.wheel_types.*.mu0" = [0.3, 0.6]
+    "ride.v_start" = [1.0, 2.0]
+
+    # ... or a list of cases instead of [axes]:
+    [[cases]]
+    "train.wheel_types.*.kA" = 0.3
+    "train.wheel_types.*.kS" = 0.1
+
+Each key is dotted: ``train.<key>`` a key of the scenario's train model
+file, ``track.<key>`` of its track file (TOML element builds), anything else
+a key of the scenario file (``ride.v_start``, ``window.s_from``,
+``excitation.irregularity.seed``). A ``*`` component applies to every entry
+of a table, an integer one indexes a list (``track.elements.3.radius``).
+Keys may be quoted (as above) or written as nested tables.
+
+Every case is built through the normal readers (scenario, train, track)
+before the first run: a bad key or value is an :class:`InputError` naming
+the study file, the axis, the case and what the reader allows.
+"""
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from coaster_exudyn import __version__
+from coaster_exudyn.app.inputs import POSITION_KEYS
+from coaster_exudyn.errors import InputError, read_toml
+
+_TOP = {"name", "description", "scenario", "set", "axes", "cases"}
+
+
+def _flatten(table, prefix=""):
+    """Nested TOML tables -> {dotted key: leaf}; position tables stay leaves."""
+    out = {}
+    for k, v in table.items():
+        key = f"{prefix}{k}"
+        if isinstance(v, dict) and v and not set(v) <= POSITION_KEYS:
+            out.update(_flatten(v, key + "."))
+        else:
+            out[key] = v
+    return out
+
+
+def split_parameters(params: dict):
+    """(scenario, train, track) overrides of a case's dotted parameters."""
+    scen, train, track = {}, {}, {}
+    for k, v in params.items():
+        if k.startswith("train."):
+            train[k[len("train."):]] = v
+        elif k.startswith("track."):
+            track[k[len("track."):]] = v
+        else:
+            scen[k] = v
+    return scen, train, track
+
+
+def build_scenario(scenario_path, params: dict):
+    """The Scenario of one case: the scenario file with ``params`` applied
+    (validated by :meth:`coaster_exudyn.app.scenario.Scenario.from_dict`)."""
+    from coaster_exudyn.app.inputs import with_overrides
+    from coaster_exudyn.app.scenario import Scenario
+    path = Path(scenario_path)
+    scen, train, track = split_parameters(params)
+    data = with_overrides(read_toml(path, "scenario file"), scen, source=path)
+    return Scenario.from_dict(data, source=path, base=path.parent, train_overrides=train,
+                              track_overrides=track)
+
+
+def _file_digest(path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def case_key(scenario, params: dict) -> str:
+    """Hash of what determines a case's result: the contents of its scenario,
+    train and track files, its parameters and the package version."""
+    blob = json.dumps(dict(scenario=_file_digest(scenario.source),
+                           train=_file_digest(scenario.train_path),
+                           track=_file_digest(scenario.track_path),
+                           parameters=params, version=__version__),
+                      sort_keys=True, default=str)
+    return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+@dataclass(frozen=True)
+class CaseSpec:
+    """What a worker needs to rebuild and run one case (picklable).
+
+    Attributes
+    ----------
+    index : int
+        Case number in the study (0-based).
+    key : str
+        :func:`case_key`.
+    scenario_path : str
+    parameters : dict
+        Dotted key -> value (the study's ``set`` and the case's axes).
+    axes : dict
+        The varied parameters only.
+    directory : str
+        The case's result directory.
+    stop_file : str
+        Present when the study is asked to stop.
+    """
+
+    index: int
+    key: str
+    scenario_path: str
+    parameters: dict
+    axes: dict
+    directory: str
+    stop_file: str = ""
+
+
+@dataclass(frozen=True)
+class Study:
+    """A validated study file (see the module docstring).
+
+    Attributes
+    ----------
+    name, source : str
+    scenario_path : pathlib.Path
+    fixed : dict
+        Dotted key -> value for every case.
+    axes : tuple of (key, values)
+        Grid axes (empty for a list of cases).
+    case_list : tuple of dict
+        The cases of a list study (empty for a grid).
+    """
+
+    name: str
+    source: str
+    scenario_path: Path
+    fixed: dict = field(default_factory=dict)
+    axes: tuple = ()
+    case_list: tuple = ()
+
+    @classmethod
+    def from_file(cls, path) -> "Study":
+        """Read a study file (structure only; :meth:`resolve` checks the values)."""
+        path = Path(path)
+        data = read_toml(path, "study file")
+        for k in data:
+            if k not in _TOP:
+                raise InputError(f"unknown key (expected one of {sorted(_TOP)})", source=path,
+                                 where=k)
+        if not isinstance(data.get("scenario"), str):
+            raise InputError("missing or not a path string", source=path, where="scenario")
+        sp = Path(data["scenario"])
+        sp = sp if sp.is_absolute() else path.parent / sp
+        if not sp.is_file():
+            raise InputError(f"scenario file not found: {sp}", source=path, where="scenario")
+        if ("axes" in data) == ("cases" in data):
+            raise InputError("give either [axes] (a grid) or [[cases]] (a list)", source=path,
+                             where="axes")
+        fixed = data.get("set", {})
+        if not isinstance(fixed, dict):
+            raise InputError("must be a table of dotted keys", source=path, where="set")
+        fixed = _flatten(fixed)
+        axes, case_list = (), ()
+        if "axes" in data:
+            if not isinstance(data["axes"], dict) or not data["axes"]:
+                raise InputError("must be a non-empty table of dotted key = [values]",
+                                 source=path, where="axes")
+            flat = _flatten(data["axes"])
+            for k, v in flat.items():
+                if not isinstance(v, list) or not v:
+                    raise InputError(f"an axis is a non-empty list of values, got {v!r}",
+                                     source=path, where=f"axes.{k}")
+                if k in fixed:
+                    raise InputError("is both an axis and in [set]", source=path, where=f"axes.{k}")
+            axes = tuple((k, tuple(v)) for k, v in flat.items())
+        else:
+            items = data["cases"]
+            if not isinstance(items, list) or not items or not all(isinstance(c, dict) for c in items):
+                raise InputError("must be a non-empty list of tables ([[cases]])", source=path,
+                                 where="cases")
+            case_list = tuple(_flatten(c) for c in items)
+        return cls(name=str(data.get("name", path.stem)), source=str(path), scenario_path=sp,
+                   fixed=fixed, axes=axes, case_list=case_list)
+
+    def case_axes(self) -> list:
+        """The varied parameters of each case (dotted key -> value)."""
+        if self.axes:
+            keys = [k for k, _ in self.axes]
+            return [dict(zip(keys, combo)) for combo in itertools.product(*(v for _, v in self.axes))]
+        return [dict(c) for c in self.case_list]
+
+    @property
+    def parameter_names(self) -> list:
+        """Every varied key, in file order."""
+        if self.axes:
+            return [k for k, _ in self.axes]
+        names = []
+        for c in self.case_list:
+            names += [k for k in c if k not in names]
+        return names
+
+    def resolve(self, out_dir) -> list:
+        """Build and validate every case; a CaseSpec per case.
+
+        Raises
+        ------
+        InputError
+            Naming the study file, the axis (``axes.<key>`` or
+            ``cases[i].<key>``), the case and the reader's message (which
+            states the allowed range).
+        """
+        out = Path(out_dir)
+        specs, checked = [], set()
+        cases = self.case_axes()
+        for i, axes in enumerate(cases):
+            params = {**self.fixed, **axes}
+            # each value alone first, so that the error names its axis
+            for k, v in axes.items():
+                token = json.dumps([k, v], sort_keys=True, default=str)
+                if token in checked:
+                    continue
+                checked.add(token)
+                self._build({**self.fixed, k: v}, i, {k: v}, self._axis_where(i, k))
+            scenario = self._build(params, i, axes,
+                                   self._axis_where(i, next(iter(axes))) if len(axes) == 1 else
+                                   ("axes" if self.axes else f"cases[{i}]"))
+            key = case_key(scenario, params)
+            specs.append(CaseSpec(index=i, key=key, scenario_path=str(self.scenario_path),
+                                  parameters=params, axes=axes,
+                                  directory=str(out / "cases" / key),
+                                  stop_file=str(out / STOP_FILE)))
+        return specs
+
+    def _axis_where(self, i, key):
+        return f"axes.{key}" if self.axes else f"cases[{i}].{key}"
+
+    def _build(self, params, i, shown, where):
+        try:
+            return build_scenario(self.scenario_path, params)
+        except InputError as exc:
+            desc = ", ".join(f"{k} = {v!r}" for k, v in shown.items())
+            inner = ": ".join(p for p in (exc.source, exc.where) if p)
+            raise InputError(f"case {i} ({desc}): {inner + ': ' if inner else ''}{exc.detail}",
+                             source=self.source, where=where) from None
+
+
+STOP_FILE = ".stop"
+"""Name of the stop file in a study directory (see :mod:`.control`)."""

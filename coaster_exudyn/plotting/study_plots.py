@@ -1,0 +1,75 @@
+"""Figures of a study: each metric against each varied parameter."""
+from __future__ import annotations
+
+import math
+import re
+from pathlib import Path
+
+from matplotlib.figure import Figure
+
+_UNITS = (("_m_s2", "m/s^2"), ("_hz_g", "g"), ("_g", "g"), ("_n", "N"), ("_m", "m"),
+          ("_j", "J"), ("_s", "s"))
+
+
+def _unit(metric: str) -> str:
+    if metric.endswith("_rel") or metric in ("envelope_passed", "real_time_factor"):
+        return "-"
+    for suffix, unit in _UNITS:
+        if metric.endswith(suffix):
+            return unit
+    return "-"
+
+
+def summary_metrics(names) -> list:
+    """The metrics plotted: those not per car (the table has all of them)."""
+    return [m for m in names if not re.search(r"_car\d+", m)]
+
+
+def plot_metrics_vs_parameters(result, out_dir) -> list:
+    """One PNG per parameter, one panel per summary metric, a line per contact case.
+
+    Parameters
+    ----------
+    result : StudyResult
+    out_dir : path
+
+    Returns
+    -------
+    list of Path
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    metrics = summary_metrics(result.metric_names)
+    if not metrics:
+        return []
+    files = []
+    contacts = sorted({r["contact"] for r in result.rows})
+    for p in result.parameters:
+        values = [r.get(p) for r in result.rows]
+        numeric = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values)
+        labels = sorted({str(v) for v in values}) if not numeric else None
+        ncol = 4
+        nrow = math.ceil(len(metrics) / ncol)
+        fig = Figure(figsize=(4.0 * ncol, 2.6 * nrow), layout="constrained")
+        axes = fig.subplots(nrow, ncol, squeeze=False)
+        for ax, m in zip(axes.flat, metrics):
+            for contact in contacts:
+                rows = [r for r in result.rows if r["contact"] == contact
+                        and isinstance(r.get(m), (int, float))]
+                x = [r[p] if numeric else labels.index(str(r[p])) for r in rows]
+                y = [float(r[m]) for r in rows]
+                ax.plot(x, y, "o", label=contact or "case", alpha=0.8)
+            ax.set_ylabel(f"{m} [{_unit(m)}]", fontsize=7)
+            ax.set_xlabel(p, fontsize=7)
+            if not numeric:
+                ax.set_xticks(range(len(labels)), labels, fontsize=7)
+            ax.tick_params(labelsize=7)
+            ax.grid(True, alpha=0.3)
+        for ax in list(axes.flat)[len(metrics):]:
+            ax.set_visible(False)
+        axes.flat[0].legend(fontsize=7)
+        fig.suptitle(f"{result.name}: metrics against {p}")
+        path = out / (re.sub(r"[^A-Za-z0-9_.-]", "_", p.replace("*", "all")) + ".png")
+        fig.savefig(path, dpi=80)
+        files.append(path)
+    return files
