@@ -135,7 +135,8 @@ class StudyProgress:
             self.bar.close()
 
 
-def run_study(study, out_dir, workers=None, dask=None, scheduler=None, quiet=False):
+def run_study(study, out_dir, workers=None, dask=None, scheduler=None, quiet=False,
+              plots=True):
     """Run every case of a study that is not done yet; return (StudyResult, exit code).
 
     Parameters
@@ -151,6 +152,8 @@ def run_study(study, out_dir, workers=None, dask=None, scheduler=None, quiet=Fal
         Address of an existing Dask scheduler (``tcp://host:port``).
     quiet : bool
         No progress output.
+    plots : bool
+        Write the metric-against-parameter figures.
 
     Returns
     -------
@@ -196,7 +199,7 @@ def run_study(study, out_dir, workers=None, dask=None, scheduler=None, quiet=Fal
     finally:
         progress.close()
         stop_file.unlink(missing_ok=True)
-    result = collect(study, specs, out)
+    result = collect(study, specs, out, plots=plots)
     if stop.requested:
         code = EXIT_INTERRUPTED
     else:

@@ -50,8 +50,11 @@ def plot_metrics_vs_parameters(result, out_dir) -> list:
         labels = sorted({str(v) for v in values}) if not numeric else None
         ncol = 4
         nrow = math.ceil(len(metrics) / ncol)
-        fig = Figure(figsize=(4.0 * ncol, 2.6 * nrow), layout="constrained")
+        # a fixed grid: constrained layout took ~20 s per figure of 17 panels
+        fig = Figure(figsize=(4.0 * ncol, 2.6 * nrow))
         axes = fig.subplots(nrow, ncol, squeeze=False)
+        fig.subplots_adjust(left=0.06, right=0.98, bottom=0.08, top=0.92, wspace=0.45,
+                            hspace=0.6)
         for ax, m in zip(axes.flat, metrics):
             for contact in contacts:
                 rows = [r for r in result.rows if r["contact"] == contact

@@ -1,0 +1,55 @@
+"""``coaster-exudyn study STUDY --out DIR [--workers N | --dask local | --scheduler ADDR]``.
+
+Runs a study file (a base scenario over parameter axes, see
+:mod:`coaster_exudyn.app.study`): every case is validated first, then the
+cases not yet done in DIR run on a local process pool (default one worker
+per core; ``--workers 1`` runs them in this process), on a new Dask
+``LocalCluster`` (``--dask local``) or on an existing Dask scheduler
+(``--scheduler tcp://host:port``; the workers must see DIR). Writes
+``DIR/results.csv``, ``DIR/results.nc``, ``DIR/plots/`` and
+``DIR/failed.txt``.
+
+Exit status: 0 all cases done, 1 some failed (listed), 2 bad input, 130
+after Ctrl-C (finished cases are kept; run the same command to resume).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+
+def study(path, out, workers=None, dask=None, scheduler=None, quiet=False,
+          plots=True) -> int:
+    """Run a study file and print where its table is and which cases failed."""
+    from ..app.execution import run_study
+    result, code = run_study(path, out, workers=workers, dask=dask, scheduler=scheduler,
+                             quiet=quiet, plots=plots)
+    done = len({r["case"] for r in result.rows}) - len(result.failed)
+    print(f"study {result.name}: {done} cases done, {len(result.failed)} not done; "
+          f"table {Path(out) / 'results.csv'} and {Path(out) / 'results.nc'}")
+    for f in result.failed:
+        print(f"  case {f['index']} ({f['key']}): {f['status']}: {f['error']}")
+    if code == 130:
+        print("interrupted: run the same command again to resume")
+    return code
+
+
+def _study(args) -> int:
+    return study(args.study, args.out, workers=args.workers, dask=args.dask,
+                 scheduler=args.scheduler, quiet=args.quiet, plots=not args.no_plots)
+
+
+def add_parser(subparsers):
+    p = subparsers.add_parser("study", help="run a study file (a scenario over parameter axes)",
+                              description=__doc__.split("\n\n")[1])
+    p.add_argument("study", help="study file (see scripts/studies/)")
+    p.add_argument("--out", default="out/study", help="study directory (resumed if present)")
+    p.add_argument("--workers", type=int, default=None,
+                   help="local worker processes (default: one per core; 1: in this process)")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--dask", choices=["local"], default=None,
+                   help="run on a new Dask LocalCluster with --workers workers")
+    g.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler")
+    p.add_argument("--quiet", action="store_true", help="no progress output")
+    p.add_argument("--no-plots", action="store_true", help="table only, no figures")
+    p.set_defaults(func=_study)
+    return p
