@@ -11,7 +11,7 @@ from coaster_exudyn.errors import InputError
 from coaster_exudyn.excitation.deviation import rail_deviation_function
 from coaster_exudyn.excitation.impulse import Impulse
 from coaster_exudyn.excitation.irregularity import RailDeviations
-from coaster_exudyn.app.scenario import Scenario, run_scenario
+from coaster_exudyn.app.scenario import Scenario, ScenarioResult, run_scenario
 from coaster_exudyn.tracks import Track
 from coaster_exudyn.train import Train
 
@@ -93,10 +93,19 @@ def test_bad_impulse_names_its_index_and_field(tmp_path):
     assert err.value.where == "excitation.impulses[0].body"
 
 
-@pytest.mark.parametrize("name", ["paper_soft", "quick", "hard_impulse", "external_irregular"])
-def test_shipped_scenarios_load(name):
-    s = Scenario.from_file(ROOT / "scripts" / "scenarios" / f"{name}.toml")
-    assert s.name == name and s.cases
+@pytest.mark.parametrize("path", sorted((ROOT / "scripts" / "scenarios").glob("*.toml")),
+                         ids=lambda p: p.stem)
+def test_shipped_scenarios_load(path):
+    s = Scenario.from_file(path)
+    assert s.name == path.stem and s.cases
+
+
+@pytest.mark.parametrize("path", sorted((ROOT / "scripts" / "studies").glob("*.toml")),
+                         ids=lambda p: p.stem)
+def test_shipped_studies_resolve(path, tmp_path):
+    from coaster_exudyn.app.study import Study
+    specs = Study.from_file(path).resolve(tmp_path)
+    assert specs and len({s.key for s in specs}) == len(specs)
 
 
 def test_impulse_validation():
@@ -171,17 +180,51 @@ def test_run_scenario_writes_the_expected_files(tmp_path):
     p = tmp_path / "tiny.toml"
     p.write_text(_scenario_text(track))
     out = tmp_path / "out"
-    summary = run_scenario(Scenario.from_file(p), out, progress=False)
-    assert list(summary["cases"]) == ["normal"]
-    assert not summary["cases"]["normal"]["partial"]
-    expected = ["summary.json", "ideal_ride.npz", "normal/comfort.csv", "normal/envelope.csv",
-                "normal/psd/max_psd_vs_time.csv", "normal/psd/max_psd_vs_frequency.csv",
+    result = run_scenario(Scenario.from_file(p), out, progress=False)
+    assert list(result.cases) == ["normal"]
+    assert result.ok and result.cases["normal"].status == "ok"
+    expected = ["summary.json", "ideal/ideal_ride.npz", "real/normal/comfort.csv",
+                "real/normal/envelope.csv", "real/normal/arrays.npz", "real/normal/metadata.json",
+                "real/normal/psd/max_psd_vs_time.csv", "real/normal/psd/max_psd_vs_frequency.csv",
                 "figures/max_psd_vs_time.png", "figures/max_psd_vs_frequency.png",
                 "figures/g_loads_normal_car1.png", "figures/g_loads_ideal_car1.png",
                 "figures/envelope_normal_car1.png"]
     for name in expected:
         assert (out / name).is_file(), name
-    assert any((out / "normal").glob("*.npz")) or any((out / "normal").glob("*.json"))
+        assert name in result.files, name
+    # the result saved and loaded again, with the case's time series
+    back = ScenarioResult.load(out)
+    assert back.cases["normal"].metrics == result.cases["normal"].metrics
+    assert back.t_start == result.t_start and back.ok
+    rr = back.ride_result("normal")
+    assert rr.t[-1] == pytest.approx(1.0, abs=2e-3)   # the 1 s window, 2 ms output step
+
+
+def test_analysis_error_fails_the_run_and_the_cli(tmp_path):
+    # a 0.02 s window leaves 11 samples: too few for the 4th-order high pass
+    # of the PSD (it needs more than 15); that is an error, not a note
+    track = _straight_track_file(tmp_path)
+    p = tmp_path / "short.toml"
+    p.write_text(_scenario_text(track).replace("duration = 1.0", "duration = 0.02"))
+    from coaster_exudyn.cli import main
+    rc = main(["run", str(p), "--out", str(tmp_path / "out"), "--quiet"])
+    assert rc == 1
+    back = ScenarioResult.load(tmp_path / "out")
+    assert not back.ok and any("PSD" in e for e in back.cases["normal"].errors)
+
+
+def test_window_by_element_name(tmp_path):
+    track = _straight_track_file(tmp_path)
+    p = tmp_path / "named.toml"
+    p.write_text(_scenario_text(track).replace(
+        "t_start = 0.0\nduration = 1.0", 's_from = "all + 30.0"\ns_to = "all.end - 20.0"'))
+    s = Scenario.from_file(p)
+    assert s.window["s_from"] == 30.0 and s.window["s_to"] == pytest.approx(180.0)
+    p.write_text(_scenario_text(track).replace("t_start = 0.0\nduration = 1.0",
+                                               's_from = "loop"'))
+    with pytest.raises(InputError) as err:
+        Scenario.from_file(p)
+    assert err.value.where == "window.s_from" and "known: all" in str(err.value)
 
 
 def test_cli_registers_run():

@@ -709,6 +709,14 @@ def _run_case(scenario, case, track, train, ride, deviation, t_start, duration, 
     finally:
         bar.close()
     files = []
+    if outcome.status == "interrupted":
+        # stop fast: the partial record is saved; its analysis can be redone from it
+        if res is not None and len(res.t) >= 8:
+            try:
+                outcome.metrics = case_metrics(res, bands_hz=an["bands_hz"])
+            except InputError:
+                pass
+        return outcome, None, None, files
     if res is None or len(res.t) < 8:
         outcome.errors.append("too short a record to analyse (fewer than 8 samples)")
         return outcome, None, None, files

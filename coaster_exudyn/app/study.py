@@ -220,20 +220,22 @@ class Study:
             states the allowed range).
         """
         out = Path(out_dir)
-        specs, checked = [], set()
-        cases = self.case_axes()
-        for i, axes in enumerate(cases):
+        specs = []
+        for i, axes in enumerate(self.case_axes()):
             params = {**self.fixed, **axes}
-            # each value alone first, so that the error names its axis
-            for k, v in axes.items():
-                token = json.dumps([k, v], sort_keys=True, default=str)
-                if token in checked:
-                    continue
-                checked.add(token)
-                self._build({**self.fixed, k: v}, i, {k: v}, self._axis_where(i, k))
-            scenario = self._build(params, i, axes,
-                                   self._axis_where(i, next(iter(axes))) if len(axes) == 1 else
-                                   ("axes" if self.axes else f"cases[{i}]"))
+            try:
+                scenario = build_scenario(self.scenario_path, params)
+            except InputError as exc:
+                # name the axis whose value alone is bad; else the whole case
+                # (values that are only wrong together, e.g. kS > kA)
+                for k, v in axes.items():
+                    try:
+                        build_scenario(self.scenario_path, {**self.fixed, k: v})
+                    except InputError as alone:
+                        raise self._error(alone, i, {k: v}, self._axis_where(i, k)) from None
+                where = (self._axis_where(i, next(iter(axes))) if len(axes) == 1 else
+                         "axes" if self.axes else f"cases[{i}]")
+                raise self._error(exc, i, axes, where) from None
             key = case_key(scenario, params)
             specs.append(CaseSpec(index=i, key=key, scenario_path=str(self.scenario_path),
                                   parameters=params, axes=axes,
@@ -244,14 +246,11 @@ class Study:
     def _axis_where(self, i, key):
         return f"axes.{key}" if self.axes else f"cases[{i}].{key}"
 
-    def _build(self, params, i, shown, where):
-        try:
-            return build_scenario(self.scenario_path, params)
-        except InputError as exc:
-            desc = ", ".join(f"{k} = {v!r}" for k, v in shown.items())
-            inner = ": ".join(p for p in (exc.source, exc.where) if p)
-            raise InputError(f"case {i} ({desc}): {inner + ': ' if inner else ''}{exc.detail}",
-                             source=self.source, where=where) from None
+    def _error(self, exc, i, shown, where):
+        desc = ", ".join(f"{k} = {v!r}" for k, v in shown.items()) or "no parameters"
+        inner = ": ".join(p for p in (exc.source, exc.where) if p)
+        return InputError(f"case {i} ({desc}): {inner + ': ' if inner else ''}{exc.detail}",
+                          source=self.source, where=where)
 
 
 STOP_FILE = ".stop"

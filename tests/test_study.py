@@ -1,0 +1,311 @@
+"""Studies: validation before any run, three backends with identical results,
+resume after a kill, Ctrl-C of a run, and the per-case metrics."""
+from __future__ import annotations
+
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from coaster_exudyn.app.execution import read_case, run_study
+from coaster_exudyn.app.inputs import resolve_position, set_dotted
+from coaster_exudyn.app.metrics import band_rms, envelope_margin
+from coaster_exudyn.app.scenario import ScenarioResult
+from coaster_exudyn.app.study import Study
+from coaster_exudyn.errors import InputError
+
+ROOT = Path(__file__).resolve().parents[1]
+TRAIN = ROOT / "models" / "default.toml"
+
+TRACK_TEXT = """name = "runway"
+gauge = 1.1
+rail_offset = 0.0
+rail_radius = 0.0254
+closed = false
+[start]
+position = [0.0, 0.0, 2.0]
+heading_deg = 0.0
+[[elements]]
+type = "straight"
+name = "runway"
+length = 80.0
+"""
+
+
+def _scenario_text(duration=0.2):
+    # a straight track and no figures: the cheapest real run with creep
+    return f"""name = "tiny"
+track = "runway.toml"
+train = "{TRAIN}"
+[ride]
+s_start = "runway + 20.0"
+v_start = 10.0
+[window]
+t_start = 0.0
+duration = {duration}
+[contact]
+tangential = true
+[analysis]
+window_s = 0.1
+figures = []
+"""
+
+
+STUDY_TEXT = """name = "tiny_study"
+scenario = "tiny.toml"
+[axes]
+"train.wheel_types.*.mu0" = [0.3, 0.6]
+"ride.v_start" = [8.0, 10.0]
+"""
+
+
+def _files(d: Path, study=STUDY_TEXT, duration=0.2):
+    d.mkdir(parents=True, exist_ok=True)
+    (d / "runway.toml").write_text(TRACK_TEXT)
+    (d / "tiny.toml").write_text(_scenario_text(duration))
+    (d / "study.toml").write_text(study)
+    return d / "study.toml"
+
+
+@pytest.fixture(scope="module")
+def study_file(tmp_path_factory):
+    return _files(tmp_path_factory.mktemp("study"))
+
+
+def _arrays(out, key):
+    with np.load(Path(out) / "cases" / key / "real" / "tangential" / "arrays.npz") as z:
+        return {k: z[k] for k in z.files}
+
+
+@pytest.fixture(scope="module")
+def serial(study_file):
+    out = study_file.parent / "serial"
+    result, code = run_study(study_file, out, workers=1, quiet=True, plots=False)
+    return out, result, code
+
+
+def _cli(*args, **kw):
+    env = dict(os.environ, PYTHONPATH=str(ROOT), MPLBACKEND="Agg")
+    return subprocess.Popen([sys.executable, "-m", "coaster_exudyn", *map(str, args)], env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            # the default SIGINT disposition, even when pytest runs in
+                            # the background (where SIGINT may be ignored)
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL), **kw)
+
+
+# -- the three backends give the same numbers -----------------------------------
+
+def test_serial_study_runs_every_case_and_writes_the_table(serial, study_file):
+    out, result, code = serial
+    assert code == 0 and not result.failed
+    assert len(result.rows) == 4
+    # grid order: the first axis slowest
+    assert [(r["train.wheel_types.*.mu0"], r["ride.v_start"]) for r in result.rows] == [
+        (0.3, 8.0), (0.3, 10.0), (0.6, 8.0), (0.6, 10.0)]
+    import xarray as xr
+    ds = xr.open_dataset(out / "results.nc", engine="scipy")
+    assert ds.sizes["case"] == 4
+    np.testing.assert_array_equal(ds["ride.v_start"].values, [8.0, 10.0, 8.0, 10.0])
+    assert (out / "results.csv").read_text().count("\n") == 5
+    # each case directory is a ScenarioResult with its RideResult
+    key = result.rows[0]["key"]
+    sr = ScenarioResult.load(out / "cases" / key)
+    assert sr.ok and sr.parameters["ride.v_start"] == 8.0
+    rr = sr.ride_result("tangential")
+    # the recorder samples every output step (2 ms) over the 0.2 s window
+    assert len(rr.t) == 101 and not rr.partial
+    # the case speeds differ: the prescribed v follows ride.v_start (within the
+    # ideal ride's decay over 0.2 s on a level straight: rolling and drag losses)
+    assert rr.v[0] == pytest.approx(8.0, rel=1e-6)
+
+
+def test_pool_and_dask_give_bit_identical_cases(serial, study_file):
+    out_s, result_s, _ = serial
+    out_p = study_file.parent / "pool"
+    result_p, code_p = run_study(study_file, out_p, workers=2, quiet=True, plots=False)
+    out_d = study_file.parent / "dask"
+    result_d, code_d = run_study(study_file, out_d, workers=2, dask="local", quiet=True,
+                                 plots=False)
+    assert code_p == 0 and code_d == 0
+    keys = [r["key"] for r in result_s.rows]
+    assert keys == [r["key"] for r in result_p.rows] == [r["key"] for r in result_d.rows]
+    for key in keys:
+        a = _arrays(out_s, key)
+        for other in (out_p, out_d):
+            b = _arrays(other, key)
+            # bit-identical: the same deterministic code on the same inputs
+            for name in a:
+                np.testing.assert_array_equal(a[name], b[name], err_msg=f"{key} {name}")
+
+
+# -- resume ----------------------------------------------------------------------
+
+def test_killed_study_resumes_with_the_remaining_cases(tmp_path):
+    study = _files(tmp_path)
+    out = tmp_path / "out"
+    proc = _cli("study", study, "--out", out, "--workers", "1", "--no-plots")
+    specs = Study.from_file(study).resolve(out)
+    first = Path(specs[0].directory)
+    deadline = time.monotonic() + 600
+    while (read_case(first) or {}).get("status") != "done":
+        assert proc.poll() is None, proc.communicate()
+        assert time.monotonic() < deadline
+        time.sleep(0.2)
+    proc.kill()
+    proc.wait()
+    before = (first / "case.json").read_text()
+    result, code = run_study(study, out, workers=1, quiet=True, plots=False)
+    assert code == 0 and len(result.rows) == 4 and not result.failed
+    # the finished case was not run again: its record is untouched
+    assert (first / "case.json").read_text() == before
+    for spec in specs[1:]:
+        assert read_case(spec.directory)["status"] == "done"
+
+
+# -- Ctrl-C ------------------------------------------------------------------------
+
+def test_sigint_stops_a_run_with_a_partial_result(tmp_path):
+    _files(tmp_path, duration=10.0)
+    out = tmp_path / "out"
+    proc = _cli("run", tmp_path / "tiny.toml", "--out", out)
+    # the first progress line is printed at the first output step of the run
+    lines = []
+    for line in proc.stderr:
+        lines.append(line)
+        if "t = " in line and "/ 10.000 s" in line:
+            break
+    assert proc.poll() is None, "".join(lines)
+    proc.send_signal(signal.SIGINT)
+    try:
+        # 5 s: the callback sees the flag within one output step (2 ms of
+        # simulated time, well under a second of wall time even on a busy
+        # machine); the rest is saving the partial record
+        rc = proc.wait(timeout=5)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        raise
+    assert rc == 130
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["interrupted"] and summary["cases"]["tangential"]["status"] == "interrupted"
+    meta = json.loads((out / "real" / "tangential" / "metadata.json").read_text())
+    assert meta["partial"] is True
+
+
+# -- bad input: an error naming file, axis, case and range; nothing runs ------------
+
+@pytest.mark.parametrize("axes, where, words", [
+    ('"train.wheel_types.*.mu0" = [0.3, 3.0]', "axes.train.wheel_types.*.mu0",
+     ["case 1", "out of range", "2.0"]),
+    ('"train.wheel_types.running.kA" = [1.0, 0.2]', "axes.train.wheel_types.running.kA",
+     ["case 1", "kS"]),
+    ('"train.wheel_types.running.mu00" = [0.3]', "axes.train.wheel_types.running.mu00",
+     ["case 0", "mu00"]),
+    ('"ride.v_start" = [5.0, -1.0]', "axes.ride.v_start", ["case 1", ">= 0.0"]),
+    ('"window.s_from" = ["runway", "loop"]', "axes.window.s_from", ["case 1", "known: runway"]),
+    ('"solver.steps" = [0.001]', "axes.solver.steps", ["case 0", "unknown key"]),
+    ('"ride.v_start" = 5.0', "axes.ride.v_start", ["non-empty list"]),
+])
+def test_bad_axis_names_study_axis_case_and_range(tmp_path, axes, where, words):
+    study = _files(tmp_path, study=f'name = "bad"\nscenario = "tiny.toml"\n[axes]\n{axes}\n')
+    out = tmp_path / "out"
+    with pytest.raises(InputError) as err:
+        run_study(study, out, workers=1, quiet=True, plots=False)
+    assert err.value.source == str(study) and err.value.where == where
+    for w in words:
+        assert w in str(err.value), str(err.value)
+    assert not (out / "cases").exists()
+
+
+def test_study_cli_exit_code_for_bad_input(tmp_path):
+    study = _files(tmp_path, study='name = "bad"\nscenario = "tiny.toml"\n[axes]\n'
+                                   '"ride.v_start" = [-1.0]\n')
+    proc = _cli("study", study, "--out", tmp_path / "out", "--workers", "1")
+    out, err = proc.communicate(timeout=300)
+    assert proc.returncode == 2 and "axes.ride.v_start" in err and "study.toml" in err
+
+
+def test_study_file_needs_axes_or_cases(tmp_path):
+    study = _files(tmp_path, study='scenario = "tiny.toml"\n')
+    with pytest.raises(InputError) as err:
+        Study.from_file(study)
+    assert err.value.where == "axes"
+
+
+# -- inputs --------------------------------------------------------------------------
+
+def test_positions_by_element_name(tmp_path):
+    from coaster_exudyn.app.inputs import load_track
+    (tmp_path / "runway.toml").write_text(TRACK_TEXT)
+    track = load_track(tmp_path / "runway.toml")
+    assert resolve_position(track, "runway") == 0.0
+    assert resolve_position(track, "runway + 12.5") == 12.5
+    assert resolve_position(track, "runway.end - 5") == pytest.approx(75.0)
+    assert resolve_position(track, {"element": "runway", "offset": -3.0, "at": "end"}) == \
+        pytest.approx(77.0)
+    assert resolve_position(track, 42.0) == 42.0
+    with pytest.raises(InputError, match="known: runway"):
+        resolve_position(track, "loop", where="window.s_from")
+    with pytest.raises(InputError, match="outside the track"):
+        resolve_position(track, {"element": "runway", "offset": 3.0, "at": "end"})
+    with pytest.raises(InputError, match="not a station"):
+        resolve_position(track, "runway +")
+
+
+def test_set_dotted_wildcard_and_list_index():
+    data = {"wheel_types": {"running": {"mu0": 0.6}, "side": {"mu0": 0.6}},
+            "elements": [{"length": 1.0}, {"length": 2.0}]}
+    set_dotted(data, "wheel_types.*.mu0", 0.3)
+    set_dotted(data, "elements.1.length", 5.0)
+    assert data["wheel_types"]["running"]["mu0"] == data["wheel_types"]["side"]["mu0"] == 0.3
+    assert data["elements"][1]["length"] == 5.0 and data["elements"][0]["length"] == 1.0
+    with pytest.raises(InputError, match="no list entry 2"):
+        set_dotted(data, "elements.2.length", 1.0)
+
+
+# -- metrics: known answers --------------------------------------------------------
+
+def test_band_rms_of_sines_and_band_edges():
+    fs, n = 500.0, 1000                     # 2 s: bins every 0.5 Hz
+    t = np.arange(n) / fs
+    x = 0.3 * np.sin(2 * np.pi * 10.0 * t) + 0.1 * np.sin(2 * np.pi * 40.0 * t) + 0.05
+    rms = band_rms(t, x, [(0.5, 5.0), (5.0, 20.0), (20.0, 80.0), (10.0, 40.0)])
+    # on-bin sines: all power in one bin, A / sqrt(2); round-off ~1e-15
+    np.testing.assert_allclose(rms[:3], [0.0, 0.3 / math.sqrt(2), 0.1 / math.sqrt(2)],
+                               atol=1e-12)
+    # [10, 40): the 10 Hz bin is in (lower edge closed), the 40 Hz bin is not
+    assert rms[3] == pytest.approx(0.3 / math.sqrt(2), abs=1e-12)
+    # all bins together give the mean square (Parseval), DC included
+    full = band_rms(t, x, [(0.0, fs)])[0]
+    assert full == pytest.approx(math.sqrt(np.mean(x ** 2)), rel=1e-12)
+
+
+def _check(signal_z, fs=200.0):
+    from coaster_exudyn.analysis.envelope import (AccelerationLimits, DirectionLimit,
+                                                  check_acceleration_envelope)
+    lim = AccelerationLimits(directions=(DirectionLimit("z_plus", (1.0, math.inf), (3.0, 2.0)),),
+                             min_duration_s=0.2, min_sample_rate_hz=150.0)
+    t = np.arange(len(signal_z)) / fs
+    acc = np.zeros((len(t), 1, 3))
+    acc[:, 0, 2] = signal_z
+    return check_acceleration_envelope(t, acc, lim, filter_signal=False)
+
+
+def test_envelope_margin_known_answers():
+    fs = 200.0
+    base = np.full(2000, 1.0)               # 10 s at 1 g
+    pulse = base.copy()
+    pulse[400:500] = 2.5                    # 0.5 s at 2.5 g: within 3 g (<= 1 s)
+    chk = _check(pulse, fs)
+    # margins: 3 - 2.5 at the 0.2 s step, 2 - 1 for excursions over 1 s
+    assert chk.passed and envelope_margin(chk) == pytest.approx(0.5, abs=1e-12)
+    long = base.copy()
+    long[400:700] = 2.5                     # 1.5 s at 2.5 g: beyond 2 g for > 1 s
+    chk = _check(long, fs)
+    assert not chk.passed and envelope_margin(chk) == pytest.approx(-0.5, abs=1e-12)
