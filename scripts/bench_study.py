@@ -1,0 +1,79 @@
+"""Benchmark: a 4-case study on 2 worker processes against the same in one process.
+
+``main(out_dir)`` writes a tiny study (a 0.3 s window with creep on a
+straight track, the 2 x 2 grid mu0 x v_start of tests/test_study.py) and
+runs it twice from scratch: serially in this process and on a 2-process
+pool. The ratio of the wall times is the study's parallel efficiency on two
+cores (the goal is <= 0.55: each worker process pays its own imports and
+numba cache loads once).
+"""
+from __future__ import annotations
+
+import shutil
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+TRACK = """name = "runway"
+gauge = 1.1
+rail_offset = 0.0
+rail_radius = 0.0254
+closed = false
+[start]
+position = [0.0, 0.0, 2.0]
+heading_deg = 0.0
+[[elements]]
+type = "straight"
+name = "runway"
+length = 80.0
+"""
+
+SCENARIO = """name = "bench"
+track = "runway.toml"
+train = "{train}"
+[ride]
+s_start = "runway + 20.0"
+v_start = 10.0
+[window]
+t_start = 0.0
+duration = 0.3
+[contact]
+tangential = true
+[analysis]
+window_s = 0.1
+figures = []
+"""
+
+STUDY = """name = "bench_study"
+scenario = "bench.toml"
+[axes]
+"train.wheel_types.*.mu0" = [0.3, 0.6]
+"ride.v_start" = [8.0, 10.0]
+"""
+
+
+def main(out_dir) -> dict:
+    from coaster_exudyn.app.execution import run_study
+    d = Path(out_dir) / "bench_study"
+    shutil.rmtree(d, ignore_errors=True)
+    d.mkdir(parents=True)
+    (d / "runway.toml").write_text(TRACK)
+    (d / "bench.toml").write_text(SCENARIO.format(train=ROOT / "models" / "default.toml"))
+    (d / "study.toml").write_text(STUDY)
+    times = {}
+    for label, workers in (("serial", 1), ("pool2", 2)):
+        t0 = time.perf_counter()
+        result, code = run_study(d / "study.toml", d / label, workers=workers, quiet=True,
+                                 plots=False)
+        times[label] = time.perf_counter() - t0
+        if code != 0:
+            raise RuntimeError(f"{label}: {result.failed}")
+    return dict(serial_s=round(times["serial"], 2), two_workers_s=round(times["pool2"], 2),
+                two_workers_over_serial=round(times["pool2"] / times["serial"], 3))
+
+
+if __name__ == "__main__":
+    out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path("out/bench")
+    print(main(out))
