@@ -172,16 +172,16 @@ def test_killed_study_resumes_with_the_remaining_cases(tmp_path):
 # -- Ctrl-C ------------------------------------------------------------------------
 
 def test_sigint_stops_a_run_with_a_partial_result(tmp_path):
-    _files(tmp_path, duration=10.0)
+    _files(tmp_path, duration=4.0)     # 4 s at 10 m/s: s_z stays on the 80 m runway
     out = tmp_path / "out"
     proc = _cli("run", tmp_path / "tiny.toml", "--out", out)
     # the first progress line is printed at the first output step of the run
     lines = []
     for line in proc.stderr:
         lines.append(line)
-        if "t = " in line and "/ 10.000 s" in line:
+        if "t = " in line and "/ 4.000 s" in line:
             break
-    assert proc.poll() is None, "".join(lines)
+    assert proc.poll() is None, "".join(lines) + proc.stderr.read()
     proc.send_signal(signal.SIGINT)
     try:
         # 5 s: the callback sees the flag within one output step (2 ms of
@@ -208,7 +208,7 @@ def test_sigint_stops_a_run_with_a_partial_result(tmp_path):
     ('"train.wheel_types.running.mu00" = [0.3]', "axes.train.wheel_types.running.mu00",
      ["case 0", "mu00"]),
     ('"ride.v_start" = [5.0, -1.0]', "axes.ride.v_start", ["case 1", ">= 0.0"]),
-    ('"window.s_from" = ["runway", "loop"]', "axes.window.s_from", ["case 1", "known: runway"]),
+    ('"ride.s_start" = ["runway + 20.0", "loop"]', "axes.ride.s_start", ["case 1", "known: runway"]),
     ('"solver.steps" = [0.001]', "axes.solver.steps", ["case 0", "unknown key"]),
     ('"ride.v_start" = 5.0', "axes.ride.v_start", ["non-empty list"]),
 ])
