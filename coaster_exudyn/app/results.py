@@ -63,15 +63,14 @@ class StudyResult:
         """xarray Dataset: dimension ``case``, parameters as coordinates."""
         import numpy as np
         import xarray as xr
-        n = len(self.rows)
         coords = {"case": ("case", np.array([r["case"] for r in self.rows], int)),
                   "key": ("case", np.array([r["key"] for r in self.rows], str)),
                   "contact": ("case", np.array([r["contact"] for r in self.rows], str)),
                   "status": ("case", np.array([r["status"] for r in self.rows], str))}
         for p in self.parameters:
             vals = [r.get(p) for r in self.rows]
-            if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in vals):
-                arr = np.array(vals, float)
+            if is_numeric(vals):                       # a case without this key: nan
+                arr = np.array([math.nan if v is None else v for v in vals], float)
             else:
                 arr = np.array([str(v) for v in vals], str)
             coords[_var(p)] = ("case", arr)
@@ -81,14 +80,19 @@ class StudyResult:
                                                         parameters=", ".join(self.parameters)))
         for p in self.parameters:
             ds[_var(p)].attrs["dotted_key"] = p
-        if n == 0:
-            return ds
         return ds
 
     def to_netcdf(self, path) -> Path:
         path = Path(path)
         self.to_dataset().to_netcdf(path, engine="scipy")
         return path
+
+
+def is_numeric(values) -> bool:
+    """True when every value is a number or None (a case without the key)."""
+    vals = [v for v in values if v is not None]
+    return bool(vals) and all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                              for v in vals)
 
 
 def _cell(v):

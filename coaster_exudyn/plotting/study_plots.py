@@ -7,6 +7,8 @@ from pathlib import Path
 
 from matplotlib.figure import Figure
 
+from ..app.results import is_numeric
+
 _UNITS = (("_m_s2", "m/s^2"), ("_hz_g", "g"), ("_g", "g"), ("_n", "N"), ("_m", "m"),
           ("_j", "J"), ("_s", "s"))
 
@@ -46,7 +48,7 @@ def plot_metrics_vs_parameters(result, out_dir) -> list:
     contacts = sorted({r["contact"] for r in result.rows})
     for p in result.parameters:
         values = [r.get(p) for r in result.rows]
-        numeric = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values)
+        numeric = is_numeric(values)
         labels = sorted({str(v) for v in values}) if not numeric else None
         ncol = 4
         nrow = math.ceil(len(metrics) / ncol)
@@ -58,12 +60,13 @@ def plot_metrics_vs_parameters(result, out_dir) -> list:
         for ax, m in zip(axes.flat, metrics):
             for contact in contacts:
                 rows = [r for r in result.rows if r["contact"] == contact
-                        and isinstance(r.get(m), (int, float))]
+                        and isinstance(r.get(m), (int, float))
+                        and (not numeric or r.get(p) is not None)]
                 x = [r[p] if numeric else labels.index(str(r[p])) for r in rows]
                 y = [float(r[m]) for r in rows]
                 ax.plot(x, y, "o", label=contact or "case", alpha=0.8)
             ax.set_ylabel(f"{m} [{_unit(m)}]", fontsize=7)
-            ax.set_xlabel(p, fontsize=7)
+            ax.set_xlabel(f"{p} [unit of the key in its file]", fontsize=7)
             if not numeric:
                 ax.set_xticks(range(len(labels)), labels, fontsize=7)
             ax.tick_params(labelsize=7)
