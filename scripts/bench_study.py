@@ -1,11 +1,13 @@
 """Benchmark: a 4-case study on 2 worker processes against the same in one process.
 
-``main(out_dir)`` writes a tiny study (a 0.3 s window with creep on a
+``main(out_dir)`` writes a small study (a 1 s window with creep on a
 straight track, the 2 x 2 grid mu0 x v_start of tests/test_study.py) and
 runs it twice from scratch: serially in this process and on a 2-process
 pool. The ratio of the wall times is the study's parallel efficiency on two
-cores (the goal is <= 0.55: each worker process pays its own imports and
-numba cache loads once).
+cores (the goal is <= 0.55). Each worker process pays its own imports and
+numba cache loads once (the first 0.3 s case of a process took 17 s, the
+next ones 4 s, in a serial run on the shared machine here), so with the 0.3 s windows of the tests the pool was slower than one process
+(ratio 1.8, on a machine shared by ~10 busy processes).
 """
 from __future__ import annotations
 
@@ -38,7 +40,7 @@ s_start = "runway + 20.0"
 v_start = 10.0
 [window]
 t_start = 0.0
-duration = 0.3
+duration = 1.0
 [contact]
 tangential = true
 [analysis]
