@@ -18,7 +18,7 @@ $(VENV)/.installed: $(PY) pyproject.toml
 install: $(VENV)/.installed
 
 demo: $(VENV)/.installed
-	MPLBACKEND=Agg $(VENV)/bin/coaster-exudyn run scripts/scenarios/demo.toml --out $(OUT)
+	MPLBACKEND=Agg $(PY) -m coaster_exudyn run scripts/scenarios/demo.toml --out $(OUT)
 
 test: $(VENV)/.installed
 	MPLBACKEND=Agg $(PY) -m pytest
