@@ -708,7 +708,8 @@ def _run_case(scenario, case, track, train, ride, deviation, t_start, duration, 
         log(quiet, f"  {case}: {exc}")
     finally:
         bar.close()
-    files = []
+    files = [case_dir / f for f in ("arrays.npz", "metadata.json", "solution.txt")
+             if (case_dir / f).is_file()]
     if outcome.status == "interrupted":
         # stop fast: the partial record is saved; its analysis can be redone from it
         if res is not None and len(res.t) >= 8:
