@@ -309,3 +309,13 @@ def test_envelope_margin_known_answers():
     long[400:700] = 2.5                     # 1.5 s at 2.5 g: beyond 2 g for > 1 s
     chk = _check(long, fs)
     assert not chk.passed and envelope_margin(chk) == pytest.approx(-0.5, abs=1e-12)
+
+
+def test_cli_registers_study():
+    from coaster_exudyn.cli import build_parser
+    args = build_parser().parse_args(["study", "s.toml", "--out", "o", "--dask", "local",
+                                      "--workers", "2", "--no-plots"])
+    assert (args.study, args.out, args.dask, args.workers, args.no_plots) == (
+        "s.toml", "o", "local", 2, True) and callable(args.func)
+    with pytest.raises(SystemExit):      # --dask and --scheduler exclude each other
+        build_parser().parse_args(["study", "s.toml", "--dask", "local", "--scheduler", "tcp://x:1"])
