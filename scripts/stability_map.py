@@ -2,7 +2,7 @@
 
 Usage: ``python scripts/stability_map.py --out out/stability [--n 12]``.
 
-The ideal ride of the train (one lap, as in ``scripts/demo.py``: drag and
+The ideal ride of the train (one lap, as in ``scripts/scenarios/demo.toml``: drag and
 drives, no rolling resistance) gives the speed and acceleration at each of
 ``--n`` stations between ``--s-from`` and ``--s-to``; there the real system
 is linearized about the ideal state with the drive frozen
