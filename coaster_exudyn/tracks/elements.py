@@ -1,4 +1,4 @@
-"""Track element builder: straights, curves, vertical curves, helices, loops.
+"""Track element builder: straights, curves, vertical curves, helices, loops, rolls.
 
 Geometry
 --------
@@ -42,7 +42,46 @@ Elements (keys; lengths in m, angles in degrees as the key names say)
   heading term psi = a (1 - cos theta)/2 that returns to zero at the exit;
   ``a`` is solved by the secant method. A loop must start level and
   unbanked.
+``heartline_roll``: a roll about a straight axis ``heartline`` [m] (default
+  1.2) above the rails, along the incoming direction: the rider's heart moves
+  on a straight line while the track twists around it. ``roll_deg``
+  (default 360; + right-handed about the direction of travel, the left rail
+  rises first), and either ``length`` [m] (along the axis, transitions
+  included) or ``roll_rate_deg`` [deg/m of axis] (the constant core rate);
+  ``transition`` [m] (default a fifth of the length): the roll rate ramps in
+  and out with the C2 smootherstep, so the centerline's curvature (which
+  holds phi'') is C1.
+``corkscrew``: the same roll about an axis ``radius`` [m] above the rails: a
+  helical inversion whose centerline winds around the axis at that radius
+  with the riders' heads towards it; ``length`` or ``pitch`` [m of axis per
+  360 deg of the core rate], ``roll_deg``, ``transition``. The centerline of
+  its core is a helix of radius ``radius`` and pitch ``pitch``: curvature
+  R/(R^2 + c^2), torsion (= roll rate w_t) c/(R^2 + c^2), c = pitch/(2 pi).
 Every element takes an optional ``name`` (used by drives and ``close_with``).
+
+Heartline elements and automatic banking
+----------------------------------------
+Rolls, and curves or helices with ``heartline`` > 0, are built on their
+heartline H(u) (u its arc length): the angle profiles above describe H and
+its frame, and the centerline is c(u) = H(u) - h n(u). Because n is a unit
+vector, dc/du = R_H (1 - h w_b, h w_t, 0) (rates per heartline metre) is
+normal to n, so the centerline shares n exactly and its frame is the
+heartline frame turned about n (see ``_Element.centerline_state``). The
+element's length along the centerline follows from s(u) = int |dc/du| du.
+The element ends have zero rates, so the centerline meets its neighbours
+with the same position, frame and rate.
+
+``curve`` and ``helix`` take ``bank = "auto"`` with ``design_speed`` [m/s]
+(speed at the element start), ``heartline`` [m] (default 1.2) and
+``max_roll_rate_deg`` [deg/m] (default 10): the roll at each point is the one
+that makes a frictionless point mass at the heartline, at the design speed
+(and the speed that energy gives it as the heartline climbs), feel no
+lateral g; the turn rate then ramps with the C2 smootherstep so the roll is
+C2. A roll rate above ``max_roll_rate_deg`` is an error that names the
+transition length that would meet it. This is heartline banking as in
+coaster design practice (the rider's heart, not the rails, follows the
+designed path; e.g. Pendrill, "Rollercoaster loop shapes", Physics
+Education 40, 2005, on designing for the felt force).
 
 Closing a circuit
 -----------------
@@ -64,6 +103,7 @@ import numpy as np
 
 from ..errors import InputError, read_toml
 from .drives import DRIVE_KINDS, DriveSection
+from .pointmass import G0
 from .track import Knots, Track, check_rails
 
 _COMMON = {"type", "name"}
@@ -75,7 +115,12 @@ _KEYS = {
     "crest": {"radius", "angle_deg", "transition"},
     "helix": {"radius", "turns", "pitch", "bank_deg", "transition"},
     "loop": {"radius", "offset", "shape"},
+    "heartline_roll": {"length", "roll_rate_deg", "roll_deg", "heartline", "transition"},
+    "corkscrew": {"radius", "length", "pitch", "roll_deg", "transition"},
 }
+_BANK_KEYS = {"bank", "design_speed", "heartline", "max_roll_rate_deg"}
+for _k in ("curve", "helix"):
+    _KEYS[_k] = _KEYS[_k] | _BANK_KEYS
 _REQUIRED = {
     "straight": {"length"},
     "curve": {"radius", "angle_deg"},
@@ -84,10 +129,23 @@ _REQUIRED = {
     "crest": {"radius", "angle_deg"},
     "helix": {"radius", "turns", "pitch"},
     "loop": {"radius"},
+    "heartline_roll": set(),
+    "corkscrew": {"radius"},
 }
 _START_KEYS = {"position", "heading_deg", "pitch_deg", "roll_deg"}
 #: Default transition length [m] (capped by the element's own turn length).
 DEFAULT_TRANSITION = 12.0
+#: Default heartline height above the rails [m] for rolls and auto banking: a
+#: seated rider's heart about 1.1-1.3 m above the running surface.
+DEFAULT_HEARTLINE = 1.2
+MAX_HEARTLINE = 5.0
+#: Largest roll rate an automatic bank may reach unless the element says
+#: otherwise [deg/m]; real heartline rolls run 7-9 deg/m (360 deg in 40-50 m).
+DEFAULT_MAX_ROLL_RATE_DEG = 10.0
+#: Largest core roll rate of a heartline roll or corkscrew [deg/m].
+MAX_ROLL_RATE_DEG = 30.0
+MIN_CORKSCREW_RADIUS = 1.0
+MAX_CORKSCREW_RADIUS = 30.0
 
 # Position closure [m], frame closure [-] and rate closure [rad/m] accepted at
 # the seam of a closed circuit: the linear closure solve reaches ~1e-10 m; a
@@ -119,6 +177,30 @@ def _rate_ramp(x, L, Lt):
     return g, G, dg
 
 
+def _rate_ramp5(x, L, Lt):
+    """C2 rate shape g (smootherstep ramps) with integral G and g' on [0, L].
+
+    Used where the rate itself enters a derivative of the frame rate: the roll
+    rate of twisted elements (the centerline's curvature holds phi'') and the
+    turn rate of auto-banked curves (the bank follows the curvature).
+    """
+    x = np.clip(x, 0.0, L)
+    g = np.ones_like(x)
+    G = Lt / 2 + (x - Lt)
+    dg = np.zeros_like(x)
+    a = x < Lt
+    y = x[a] / Lt
+    g[a] = 10 * y**3 - 15 * y**4 + 6 * y**5
+    G[a] = Lt * (2.5 * y**4 - 3 * y**5 + y**6)
+    dg[a] = (30 * y**2 - 60 * y**3 + 30 * y**4) / Lt
+    e = x > L - Lt
+    y = (L - x[e]) / Lt
+    g[e] = 10 * y**3 - 15 * y**4 + 6 * y**5
+    G[e] = (L - Lt) - Lt * (2.5 * y**4 - 3 * y**5 + y**6)
+    dg[e] = -(30 * y**2 - 60 * y**3 + 30 * y**4) / Lt
+    return g, G, dg
+
+
 def _hold_ramp(x, L, Lt):
     """Angle shape P (0 -> 1 -> 0) with P', P'' on [0, L] (C2 ramps)."""
     x = np.clip(x, 0.0, L)
@@ -135,28 +217,48 @@ def _hold_ramp(x, L, Lt):
 
 @dataclass
 class _Element:
-    """One element with its local angle profiles (psi, theta, phi)."""
+    """One element with its local angle profiles (psi, theta, phi).
+
+    Heartline elements (``heartline > 0``) are built on their heartline: the
+    angle profiles describe the heartline path and frame as functions of the
+    heartline arc length u in [0, ``span``]; the centerline lies ``heartline``
+    below it along the up vector n, with length ``length`` (see
+    :meth:`prepare` and :meth:`centerline_state`).
+    """
 
     kind: str
     name: str
     length: float
     params: dict
     where: str
+    source: object = None
+    heartline: float = 0.0
+    span: float = 0.0
+
+    def __post_init__(self):
+        if not self.span:
+            self.span = self.length
 
     def profiles(self, x):
         """Local contributions [(a, a', a'') for psi, theta, phi] at x in [0, L].
 
         Beyond the element ends the caller masks derivatives; the angles are
         evaluated with x clipped, so they hold their final value after it.
+        For heartline elements x is the heartline arc length u.
         """
-        p, L = self.params, self.length
+        p, L = self.params, self.span
         z = np.zeros_like(x)
         zero = (z, z, z)
         k = self.kind
         if k == "straight":
             return zero, zero, zero
+        if k == "roll":
+            g, G, dg = _rate_ramp5(x, L, p["transition"])
+            rate = p["rate"]
+            return zero, zero, (rate * G, rate * g, rate * dg)
         if k in ("curve", "vertical", "helix"):
-            g, G, dg = _rate_ramp(x, L, p["transition"])
+            ramp = _rate_ramp5 if p.get("auto") else _rate_ramp
+            g, G, dg = ramp(x, L, p["transition"])
             rate = p["rate"]
             turn = (rate * G, rate * g, rate * dg)
             if k == "vertical":
@@ -166,6 +268,10 @@ class _Element:
             roll = (tuple(p["hold_roll"] * q for q in (P, dP, ddP)) if p["hold_roll"] else zero)
             pitch = (tuple(p["hold_pitch"] * q for q in (P, dP, ddP))
                      if p.get("hold_pitch") else zero)
+            spl = p.get("auto_roll")
+            if spl is not None:
+                xc = np.clip(x, 0.0, L)
+                roll = (spl(xc), spl(xc, 1), spl(xc, 2))
             return turn, pitch, roll
         if k == "loop":
             xc = np.clip(x, 0.0, L)
@@ -185,8 +291,162 @@ class _Element:
 
     def totals(self):
         """Angle changes (psi, theta, phi) across the whole element."""
-        x = np.array([self.length])
+        x = np.array([self.span])
         return tuple(float(c[0][0]) for c in self.profiles(x))
+
+    # -------------------------------------------------- built on the heartline
+    def _heartline_frame(self, a0, u):
+        """Heartline frame R_H, rate w_H and w_H' per heartline metre at u."""
+        prof = self.profiles(u)
+        ang = [(a + v, d1, d2) for a, (v, d1, d2) in zip(a0, prof)]
+        return _frame_from_angles(ang)
+
+    def prepare(self, a0):
+        """Set up what depends on the start angles ``a0`` (psi, theta, phi) [rad].
+
+        Auto bank: the roll that zeroes the lateral g at the heartline at the
+        design speed. Heartline elements: the table s(u) of centerline length
+        against heartline length, and the centerline length ``length``.
+        """
+        key = tuple(round(a, 15) for a in a0)
+        if getattr(self, "_prepared", None) == key:
+            return
+        self._prepared = key
+        if self.params.get("auto"):
+            _auto_bank(self, a0)
+        if self.heartline > 0:
+            self._a0 = tuple(a0)
+            _heartline_table(self)
+
+    def u_of_x(self, x):
+        """Heartline arc length u [m] at centerline distance x [m] from the start."""
+        st, ut, qt = self._s_tab, self._u_tab, self._q_tab
+        xc = np.clip(x, 0.0, st[-1])
+        i = np.clip(np.searchsorted(st, xc, side="right") - 1, 0, len(st) - 2)
+        hs = st[i + 1] - st[i]
+        y = (xc - st[i]) / hs
+        h00 = 2 * y**3 - 3 * y**2 + 1
+        h10 = y**3 - 2 * y**2 + y
+        h01 = -2 * y**3 + 3 * y**2
+        h11 = y**3 - y**2
+        return (h00 * ut[i] + h10 * hs / qt[i] + h01 * ut[i + 1] + h11 * hs / qt[i + 1])
+
+    def centerline_state(self, u, *, with_rate_derivative=True):
+        """Centerline frame R_c, rate w_c [rad/m] and w_c' [rad/m^2] per centerline metre.
+
+        The centerline is c(u) = H(u) - h n(u) with H the heartline and n its up
+        vector. With dn/du = R_H (w_b, -w_t, 0), dc/du = R_H (1 - h w_b, h w_t, 0)
+        is normal to n, so the centerline frame shares n and is the heartline
+        frame turned about n by alpha = atan2(h w_t, 1 - h w_b):
+        R_c = R_H Rz(alpha), and R_c^T dR_c/du = Rz(alpha)^T w_H + alpha' e_z,
+        divided by q = |dc/du| per centerline metre. w_c' is a central
+        difference in u (step 1e-5 m: truncation ~1e-10 d3w/du3, rounding ~1e-11).
+        """
+        h = self.heartline
+        R, w, w1 = self._heartline_frame(self._a0, u)
+        A = 1.0 - h * w[:, 1]
+        B = h * w[:, 0]
+        q = np.sqrt(A * A + B * B)
+        al = np.arctan2(B, A)
+        dal = (A * h * w1[:, 0] + B * h * w1[:, 1]) / (q * q)
+        ca, sa = np.cos(al), np.sin(al)
+        Rz = _stack33(ca, -sa, 0 * ca, sa, ca, 0 * ca, 0 * ca, 0 * ca, 1 + 0 * ca)
+        Rc = R @ Rz
+        wc = np.stack([ca * w[:, 0] + sa * w[:, 1], -sa * w[:, 0] + ca * w[:, 1],
+                       w[:, 2] + dal], 1) / q[:, None]
+        if not with_rate_derivative:
+            return Rc, wc, q
+        d = 1e-5
+        wp = self.centerline_state(np.minimum(u + d, self.span), with_rate_derivative=False)[1]
+        wm = self.centerline_state(np.maximum(u - d, 0.0), with_rate_derivative=False)[1]
+        du = np.minimum(u + d, self.span) - np.maximum(u - d, 0.0)
+        w1c = (wp - wm) / du[:, None] / q[:, None]
+        return Rc, wc, w1c
+
+
+def _heartline_table(e):
+    """Centerline length s(u) on a fine heartline grid (6-point Gauss per interval)."""
+    U, h = e.span, e.heartline
+    n_int = max(400, int(math.ceil(U / 0.02)))
+    ut = np.linspace(0.0, U, n_int + 1)
+    xi, wi = np.polynomial.legendre.leggauss(6)
+    hu = U / n_int
+    ug = (ut[:-1, None] + hu * (xi + 1) / 2).ravel()
+    _, w, _ = e._heartline_frame(e._a0, np.concatenate([ug, ut]))
+    A = 1.0 - h * w[:, 1]
+    if np.min(A) < 0.05:
+        j = int(np.argmin(A))
+        raise InputError(f"heartline = {h} m is too high for this element: the heartline "
+                         f"curves towards the rails with radius {1 / max(w[j, 1], 1e-12):.3g} m "
+                         "near its crest; expected a heartline height below about 0.95 times "
+                         "the crest radius", source=e.source, where=f"{e.where}.heartline")
+    q = np.sqrt(A * A + (h * w[:, 0]) ** 2)
+    qg, qt = q[:len(ug)].reshape(n_int, 6), q[len(ug):]
+    seg = qg @ wi * hu / 2
+    e._u_tab = ut
+    e._q_tab = qt
+    e._s_tab = np.concatenate([[0.0], np.cumsum(seg)])
+    e.length = float(e._s_tab[-1])
+
+
+def _auto_bank(e, a0):
+    """Roll profile phi(u) with zero lateral g at the heartline (point mass, design speed).
+
+    The heartline path H(u) comes from the element's heading and pitch alone.
+    A point mass on it at speed v feels f = v^2 dT/du + (dv/dt) T + g0 e_z per
+    unit mass; the tangential term has no lateral part, so the roll that puts
+    f in the (T, n) plane is phi = atan2(-f.b0, f.n0) in the frame (T, b0, n0)
+    of the element's start roll. v^2 = v_d^2 - 2 g0 (z_H - z_H(0)) (energy,
+    frictionless, from the design speed at the element start). phi is sampled
+    every <= 0.02 m and interpolated by a clamped cubic spline (phi' = 0 at
+    both ends, where the curvature ramps from zero).
+    """
+    p = e.params
+    if abs(math.remainder(a0[2], 2 * math.pi)) > 1e-9:
+        raise InputError(f"bank = \"auto\" needs an unbanked start (the track arrives with a "
+                         f"roll of {math.degrees(a0[2]):.3g} deg); put it after an unbanked "
+                         "element", source=e.source, where=f"{e.where}.bank")
+    U = e.span
+    n = max(2000, int(math.ceil(U / 0.02)))
+    u = np.linspace(0.0, U, n + 1)
+    saved, p["auto_roll"] = p.get("auto_roll"), None
+    hold_roll, p["hold_roll"] = p["hold_roll"], 0.0
+    (psi, dpsi, _), (th, dth, _), _ = e.profiles(u)
+    p["hold_roll"] = hold_roll
+    psi, th = psi + a0[0], th + a0[1]
+    cps, sps, cth, sth = np.cos(psi), np.sin(psi), np.cos(th), np.sin(th)
+    kap = (dpsi[:, None] * np.stack([-sps * cth, cps * cth, 0 * cps], 1)
+           + dth[:, None] * np.stack([-cps * sth, -sps * sth, cth], 1))
+    z = np.concatenate([[0.0], np.cumsum((sth[1:] + sth[:-1]) / 2 * np.diff(u))])
+    v2 = p["design_speed"] ** 2 - 2 * G0 * z
+    if np.min(v2) <= 0:
+        raise InputError(f"design_speed = {p['design_speed']} m/s does not carry a point mass "
+                         f"through this element (it climbs {z.max():.3g} m); expected at least "
+                         f"{math.sqrt(2 * G0 * z.max()):.3g} m/s", source=e.source,
+                         where=f"{e.where}.design_speed")
+    f = v2[:, None] * kap + np.array([0.0, 0.0, G0])
+    R = _rotation(psi, th, np.full_like(psi, a0[2]))
+    fb = np.einsum("ni,ni->n", f, R[:, :, 1])
+    fn = np.einsum("ni,ni->n", f, R[:, :, 2])
+    if np.min(fn) <= 0:
+        raise InputError("bank = \"auto\" would bank beyond 90 deg here (the felt load points "
+                         "away from the rails); use a larger radius or a lower design_speed",
+                         source=e.source, where=f"{e.where}.design_speed")
+    phi = np.arctan2(-fb, fn)
+    from scipy.interpolate import CubicSpline
+    spl = CubicSpline(u, phi, bc_type="clamped")
+    rate = np.max(np.abs(spl(u, 1)))
+    limit = math.radians(p["max_roll_rate_deg"])
+    if rate > limit * (1 + 1e-9):
+        need = p["transition"] * rate / limit
+        raise InputError(f"the automatic bank rolls at up to {math.degrees(rate):.3g} deg/m, "
+                         f"more than max_roll_rate_deg = {p['max_roll_rate_deg']:.3g}; lengthen "
+                         f"transition to about {need:.3g} m or more (allowed up to the turn "
+                         "length radius x angle) or lower design_speed", source=e.source,
+                         where=f"{e.where}.transition")
+    p["auto_roll"] = spl
+    p["max_roll_rate"] = float(rate)
+    del saved
 
 
 def _num(el, key, where, source, *, positive=False, nonneg=False, default=None):
@@ -226,7 +486,9 @@ def _parse_element(el, i, source, gauge):
     name = str(el.get("name", f"{kind}{i}"))
     if kind == "straight":
         length = _num(el, "length", where, source, positive=True)
-        return _Element(kind, name, length, {}, where)
+        return _Element(kind, name, length, {}, where, source)
+    if kind in ("heartline_roll", "corkscrew"):
+        return _parse_roll(el, kind, name, where, source)
     radius = _num(el, "radius", where, source, positive=True)
     if kind == "loop":
         shape = el.get("shape", "clothoid")
@@ -236,7 +498,7 @@ def _parse_element(el, i, source, gauge):
         offset = _num(el, "offset", where, source, default=0.0)
         length = (4 if shape == "clothoid" else 2) * np.pi * radius
         e = _Element(kind, name, length, {"radius": radius, "shape": shape, "a": 0.0,
-                                          "offset": offset}, where)
+                                          "offset": offset}, where, source)
         _solve_loop_offset(e, source)
         return e
     if kind == "helix":
@@ -248,7 +510,7 @@ def _parse_element(el, i, source, gauge):
         climb = math.atan2(pitch, 2 * math.pi * radius)
         total = 2 * math.pi * abs(turns)
         rate = math.copysign(math.cos(climb) / radius, turns)
-        bank = math.radians(_num(el, "bank_deg", where, source, default=0.0))
+        bank = _bank(el, where, source)
         hold_pitch = climb
     elif kind == "curve":
         ang = math.radians(_num(el, "angle_deg", where, source))
@@ -256,7 +518,7 @@ def _parse_element(el, i, source, gauge):
             raise InputError("angle_deg = 0; expected a nonzero turn (+ left, - right)",
                              source=source, where=f"{where}.angle_deg")
         total, rate = abs(ang), math.copysign(1.0 / radius, ang)
-        bank = math.radians(_num(el, "bank_deg", where, source, default=0.0))
+        bank = _bank(el, where, source)
         hold_pitch = 0.0
     else:
         ang = _num(el, "angle_deg", where, source)
@@ -277,16 +539,100 @@ def _parse_element(el, i, source, gauge):
         raise InputError(f"transition = {Lt} m is longer than the turn itself "
                          f"({turn_len:.6g} m = radius x angle); expected <= {turn_len:.6g} m",
                          source=source, where=f"{where}.transition")
-    if (bank or hold_pitch) and Lt == 0:
+    auto = bank == "auto"
+    if (auto or bank or hold_pitch) and Lt == 0:
         raise InputError("bank or helix climb needs transition > 0 [m] to ramp in and out",
                          source=source, where=f"{where}.transition")
-    if abs(bank) >= math.pi / 2:
+    if not auto and abs(bank) >= math.pi / 2:
         raise InputError(f"bank_deg = {math.degrees(bank)}; expected |bank_deg| < 90",
                          source=source, where=f"{where}.bank_deg")
     # inward bank: a left turn (rate > 0) rolls right-hand negative about t
-    hold_roll = -math.copysign(bank, rate) if bank else 0.0
+    hold_roll = -math.copysign(bank, rate) if (bank and not auto) else 0.0
     params = {"rate": rate, "transition": Lt, "hold_roll": hold_roll, "hold_pitch": hold_pitch}
-    return _Element(kind, name, turn_len + Lt, params, where)
+    heartline = 0.0
+    if auto:
+        params["auto"] = True
+        params["design_speed"] = _num(el, "design_speed", where, source, positive=True)
+        params["max_roll_rate_deg"] = _num(el, "max_roll_rate_deg", where, source,
+                                           positive=True, default=DEFAULT_MAX_ROLL_RATE_DEG)
+        heartline = _heartline(el, where, source, DEFAULT_HEARTLINE)
+    elif "heartline" in el:
+        heartline = _heartline(el, where, source, 0.0)
+    for key in ("design_speed", "max_roll_rate_deg"):
+        if key in el and not auto:
+            raise InputError(f"{key} is used with bank = \"auto\" only", source=source,
+                             where=f"{where}.{key}")
+    return _Element(kind, name, turn_len + Lt, params, where, source, heartline=heartline)
+
+
+def _bank(el, where, source):
+    """Inward bank [rad] from ``bank_deg``, or ``"auto"`` from ``bank = "auto"``."""
+    if "bank" in el:
+        if el["bank"] != "auto":
+            raise InputError(f"bank = {el['bank']!r}; expected \"auto\" (or give bank_deg "
+                             "[deg] instead)", source=source, where=f"{where}.bank")
+        if "bank_deg" in el:
+            raise InputError("give either bank = \"auto\" or bank_deg, not both",
+                             source=source, where=f"{where}.bank_deg")
+        return "auto"
+    return math.radians(_num(el, "bank_deg", where, source, default=0.0))
+
+
+def _heartline(el, where, source, default):
+    h = _num(el, "heartline", where, source, nonneg=True, default=default)
+    if h > MAX_HEARTLINE:
+        raise InputError(f"heartline = {h} m; expected 0 <= heartline <= {MAX_HEARTLINE} m",
+                         source=source, where=f"{where}.heartline")
+    return h
+
+
+def _parse_roll(el, kind, name, where, source):
+    """A heartline roll or a corkscrew: a roll about a straight axis (see module doc)."""
+    roll = _num(el, "roll_deg", where, source, default=360.0)
+    if not 0 < abs(roll) <= 720:
+        raise InputError(f"roll_deg = {roll}; expected 0 < |roll_deg| <= 720 (+ rolls "
+                         "right-handed about the direction of travel, left rail up first)",
+                         source=source, where=f"{where}.roll_deg")
+    roll = math.radians(roll)
+    if kind == "heartline_roll":
+        h = _heartline(el, where, source, DEFAULT_HEARTLINE)
+        rate_key = "roll_rate_deg"
+    else:
+        h = _num(el, "radius", where, source, positive=True)
+        if not MIN_CORKSCREW_RADIUS <= h <= MAX_CORKSCREW_RADIUS:
+            raise InputError(f"radius = {h} m; expected {MIN_CORKSCREW_RADIUS} <= radius <= "
+                             f"{MAX_CORKSCREW_RADIUS} m", source=source, where=f"{where}.radius")
+        rate_key = "pitch"
+    given = [k for k in ("length", rate_key) if k in el]
+    if len(given) != 1:
+        raise InputError(f"give exactly one of length [m] and {rate_key} "
+                         f"({'deg/m' if rate_key == 'roll_rate_deg' else 'm per turn'})",
+                         source=source, where=f"{where}.{given[-1] if given else 'length'}")
+    if "length" in el:
+        U = _num(el, "length", where, source, positive=True)
+        Lt = _num(el, "transition", where, source, positive=True, default=0.2 * U)
+        if not Lt <= U / 2:
+            raise InputError(f"transition = {Lt} m; expected 0 < transition <= length / 2 = "
+                             f"{U / 2:.6g} m", source=source, where=f"{where}.transition")
+        rate = abs(roll) / (U - Lt)
+    else:
+        if rate_key == "roll_rate_deg":
+            rate = math.radians(_num(el, rate_key, where, source, positive=True))
+        else:
+            rate = 2 * math.pi / _num(el, rate_key, where, source, positive=True)
+        core = abs(roll) / rate
+        Lt = _num(el, "transition", where, source, positive=True, default=0.25 * core)
+        if not Lt <= core:
+            raise InputError(f"transition = {Lt} m; expected 0 < transition <= the roll's "
+                             f"constant-rate length {core:.6g} m", source=source,
+                             where=f"{where}.transition")
+        U = core + Lt
+    if not rate <= math.radians(MAX_ROLL_RATE_DEG):
+        raise InputError(f"the roll rate is {math.degrees(rate):.3g} deg/m; expected at most "
+                         f"{MAX_ROLL_RATE_DEG} deg/m (lengthen the element)", source=source,
+                         where=f"{where}.{given[0]}")
+    params = {"rate": math.copysign(rate, roll), "transition": Lt, "roll": roll}
+    return _Element("roll", name, U, params, where, source, heartline=h, span=U)
 
 
 def _solve_loop_offset(e, source):
@@ -345,12 +691,45 @@ def _parse_start(start, source):
     return pos, ang
 
 
+def _rotation(psi, th, phi):
+    """R = Rz(psi) Ry(-th) Rx(phi) for arrays of angles, (N, 3, 3)."""
+    cps, sps = np.cos(psi), np.sin(psi)
+    cth, sth = np.cos(th), np.sin(th)
+    cph, sph = np.cos(phi), np.sin(phi)
+    o, l = 0 * cps, 1 + 0 * cps
+    Rz = _stack33(cps, -sps, o, sps, cps, o, o, o, l)
+    Ry = _stack33(cth, o, -sth, o, l, o, sth, o, cth)
+    Rx = _stack33(l, o, o, o, cph, -sph, o, sph, cph)
+    return Rz @ Ry @ Rx
+
+
+def _frame_from_angles(angles):
+    """Frame R, rate w and w' (track axes) from [(a, a', a'')] of psi, theta, phi."""
+    (psi, dpsi, ddpsi), (th, dth, ddth), (phi, dphi, ddphi) = angles
+    cth, sth = np.cos(th), np.sin(th)
+    cph, sph = np.cos(phi), np.sin(phi)
+    R = _rotation(psi, th, phi)
+    wt = dpsi * sth + dphi
+    wb = -dth * cph + dpsi * cth * sph
+    wn = dth * sph + dpsi * cth * cph
+    dwt = ddpsi * sth + dpsi * cth * dth + ddphi
+    dwb = (-ddth * cph + dth * sph * dphi + ddpsi * cth * sph
+           - dpsi * sth * dth * sph + dpsi * cth * cph * dphi)
+    dwn = (ddth * sph + dth * cph * dphi + ddpsi * cth * cph
+           - dpsi * sth * dth * cph - dpsi * cth * sph * dphi)
+    return R, np.stack([wt, wb, wn], 1), np.stack([dwt, dwb, dwn], 1)
+
+
 class _Layout:
     """Elements placed along s with their start angles (the build state)."""
 
     def __init__(self, elements, start_angles):
         self.elements = elements
         self.start_angles = start_angles
+        a0 = list(start_angles)
+        for e in elements:
+            e.prepare(tuple(a0))
+            a0 = [a + d for a, d in zip(a0, e.totals())]
         self.s0 = np.concatenate([[0.0], np.cumsum([e.length for e in elements])])
 
     @property
@@ -358,7 +737,11 @@ class _Layout:
         return float(self.s0[-1])
 
     def angles(self, s):
-        """(psi, theta, phi) each as (value, d/ds, d2/ds2) arrays at stations s."""
+        """(psi, theta, phi) each as (value, d/ds, d2/ds2) arrays at stations s.
+
+        Inside heartline elements the derivatives are per heartline metre and
+        the frame there comes from :meth:`_Element.centerline_state` instead.
+        """
         out = [[np.full_like(s, a0), np.zeros_like(s), np.zeros_like(s)]
                for a0 in self.start_angles]
         for e, s0 in zip(self.elements, self.s0[:-1]):
@@ -370,7 +753,8 @@ class _Layout:
             sel = x >= 0
             if not np.any(sel):
                 continue
-            prof = e.profiles(x[sel])
+            xs = e.u_of_x(x[sel]) if e.heartline > 0 else x[sel]
+            prof = e.profiles(xs)
             for acc, (v, d1, d2) in zip(out, prof):
                 acc[0][sel] += v
                 m = inside[sel]
@@ -380,28 +764,26 @@ class _Layout:
                 acc[2][sel] += d2
         return out
 
+    def _heartline_parts(self, s):
+        """(element, station mask, u) for stations inside heartline elements."""
+        for e, s0 in zip(self.elements, self.s0[:-1]):
+            if e.heartline > 0:
+                m = (s >= s0) & (s <= s0 + e.length)
+                if np.any(m):
+                    yield e, m, e.u_of_x(s[m] - s0)
+
     def frame_and_rate(self, s):
-        (psi, dpsi, ddpsi), (th, dth, ddth), (phi, dphi, ddphi) = self.angles(s)
-        cps, sps = np.cos(psi), np.sin(psi)
-        cth, sth = np.cos(th), np.sin(th)
-        cph, sph = np.cos(phi), np.sin(phi)
-        Rz = _stack33(cps, -sps, 0 * cps, sps, cps, 0 * cps, 0 * cps, 0 * cps, 1 + 0 * cps)
-        Ry = _stack33(cth, 0 * cth, -sth, 0 * cth, 1 + 0 * cth, 0 * cth, sth, 0 * cth, cth)
-        Rx = _stack33(1 + 0 * cph, 0 * cph, 0 * cph, 0 * cph, cph, -sph, 0 * cph, sph, cph)
-        R = Rz @ Ry @ Rx
-        wt = dpsi * sth + dphi
-        wb = -dth * cph + dpsi * cth * sph
-        wn = dth * sph + dpsi * cth * cph
-        dwt = ddpsi * sth + dpsi * cth * dth + ddphi
-        dwb = (-ddth * cph + dth * sph * dphi + ddpsi * cth * sph
-               - dpsi * sth * dth * sph + dpsi * cth * cph * dphi)
-        dwn = (ddth * sph + dth * cph * dphi + ddpsi * cth * cph
-               - dpsi * sth * dth * cph - dpsi * cth * sph * dphi)
-        return R, np.stack([wt, wb, wn], 1), np.stack([dwt, dwb, dwn], 1)
+        R, w, w1 = _frame_from_angles(self.angles(s))
+        for e, m, u in self._heartline_parts(s):
+            R[m], w[m], w1[m] = e.centerline_state(u)
+        return R, w, w1
 
     def tangent(self, s):
         (psi, _, _), (th, _, _), _ = self.angles(s)
-        return np.stack([np.cos(psi) * np.cos(th), np.sin(psi) * np.cos(th), np.sin(th)], 1)
+        t = np.stack([np.cos(psi) * np.cos(th), np.sin(psi) * np.cos(th), np.sin(th)], 1)
+        for e, m, u in self._heartline_parts(s):
+            t[m] = e.centerline_state(u, with_rate_derivative=False)[0][:, :, 0]
+        return t
 
 
 def _stack33(*c):
@@ -484,7 +866,8 @@ def build_track(elements, *, gauge, rail_offset, rail_radius, start=None, closed
     for e, s0 in zip(els, layout.s0[:-1]):
         if e.kind == "loop":
             (_, th, ph) = [a[0][0] for a in layout.angles(np.array([s0]))]
-            if abs(math.remainder(th, 2 * math.pi)) > 1e-9 or abs(ph) > 1e-9:
+            if (abs(math.remainder(th, 2 * math.pi)) > 1e-9
+                    or abs(math.remainder(ph, 2 * math.pi)) > 1e-9):
                 raise InputError("a loop must start level and unbanked (pitch and roll 0); "
                                  "put a vertical curve before it", source=source,
                                  where=e.where)

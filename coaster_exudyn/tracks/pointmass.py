@@ -68,7 +68,7 @@ def _energy_profile(s, z, drives, v0, g0):
     return e
 
 
-def point_mass_ride(track, v0=1.0, *, step=0.25, use_drives=True, g0=G0):
+def point_mass_ride(track, v0=1.0, *, step=0.25, use_drives=True, g0=G0, heartline=0.0):
     """Ride a frictionless point mass once along ``track`` from s = 0.
 
     Parameters
@@ -83,26 +83,49 @@ def point_mass_ride(track, v0=1.0, *, step=0.25, use_drives=True, g0=G0):
         pure energy conservation from s = 0.
     g0 : float
         Gravity [m/s^2].
+    heartline : float
+        Height of the point above the centerline along n [m] (the rider's
+        heartline; 0 is the centerline). The point H(s) = r(s) + h n(s) moves
+        with the track frame: its speed is |dH/dt| = v_s |H'(s)| with
+        H' = t + h n', and its energy 1/2 |dH/dt|^2 + g0 z_H is conserved
+        between drives (the drive rules act on that speed); the felt force is
+        a - g with a = v_s^2 H'' + d(v_s^2/2)/ds H'.
 
     Returns
     -------
     PointMassRide
         ``s`` [m], ``v`` [m/s], ``g_normal``, ``g_lateral``,
-        ``g_tangential`` [g]. Where the mass has stopped v = 0.
+        ``g_tangential`` [g] in the track frame at s. ``v`` is the point's
+        own speed (at the heartline when ``heartline > 0``). Where the mass
+        has stopped v = 0.
     """
     if not (np.isfinite(v0) and v0 >= 0):
         raise InputError(f"v0 = {v0!r}; expected a finite speed >= 0 [m/s]", where="v0")
     if not 0 < step <= 10:
         raise InputError(f"step = {step!r}; expected 0 < step <= 10 m", where="step")
+    if not (np.isfinite(heartline) and 0.0 <= heartline <= 5.0):
+        raise InputError(f"heartline = {heartline!r}; expected 0 <= heartline <= 5 m",
+                         where="heartline")
     n = max(3, int(np.ceil(track.length / step)) + 1)
     s = np.linspace(0.0, track.length, n)
     r, R = track.position_and_frame(s)
     kappa_vec = track.position(s, der=2)
     drives = sorted(track.drives, key=lambda d: d.s_start) if use_drives else []
+    d1, d2 = R[:, :, 0], kappa_vec
+    if heartline:
+        # H' = t + h n', H'' = t' + h n''; n' = R (w_b, -w_t, 0) and
+        # n'' = R (w x (w_b, -w_t, 0) + (w_b', -w_t', 0)) in track axes
+        w, w1 = track.angular_rate(s), track.angular_rate(s, der=1)
+        m = np.stack([w[:, 1], -w[:, 0], 0 * w[:, 0]], 1)
+        m1 = np.cross(w, m) + np.stack([w1[:, 1], -w1[:, 0], 0 * w[:, 0]], 1)
+        d1 = d1 + heartline * np.einsum("nij,nj->ni", R, m)
+        d2 = d2 + heartline * np.einsum("nij,nj->ni", R, m1)
+        r = r + heartline * R[:, :, 2]
     e = _energy_profile(s, r[:, 2], drives, float(v0), g0)
     v = np.sqrt(2.0 * e)
-    dedx = np.gradient(e, s)
-    a = 2.0 * e[:, None] * kappa_vec + dedx[:, None] * R[:, :, 0]
+    es = e / np.sum(d1 * d1, axis=1)       # v_s^2 / 2 with v_s = ds/dt
+    dedx = np.gradient(es, s)
+    a = 2.0 * es[:, None] * d2 + dedx[:, None] * d1
     f = a + np.array([0.0, 0.0, g0])
     fl = np.einsum("nji,nj->ni", R, f) / g0
     return PointMassRide(s, v, fl[:, 2], fl[:, 1], fl[:, 0])
