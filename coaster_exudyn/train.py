@@ -46,6 +46,9 @@ def _frozen(a) -> np.ndarray:
 # ----------------------------------------------------------------------------
 # validation helpers (the edge: everything is checked once here)
 
+#: How the front axle's bogies may be held (``[front_axle] bogie_mount``).
+BOGIE_MOUNTS = ("pitch_joint", "rigid")
+
 class _Reader:
     """Reads one TOML table, remembering the key path for error messages."""
 
@@ -317,13 +320,21 @@ class FrontAxle:
     rear_hitch : ndarray (3,)
         Spherical joint to car 1 in front-axle axes [m].
     kingpins : ndarray (2, 3)
-        Bogie frame origins (left, right) in front-axle axes [m]; rigid.
+        Bogie frame origins (left, right) in front-axle axes [m].
+    bogie_mount : str
+        How the two bogies are held (``[front_axle] bogie_mount``):
+        ``"pitch_joint"`` (default): the left bogie on a pitch joint, the right
+        one rigid, so the bogies follow a rail twist (a rolling track's two
+        rail tangents differ in pitch by gauge x roll rate); ``"rigid"``: both
+        rigid to the axle, the paper's model, which lifts a running wheel on a
+        twisted rail (see :class:`coaster_exudyn.real.builder.RealOptions`).
     """
     mass: float
     com: np.ndarray
     inertia: np.ndarray
     rear_hitch: np.ndarray
     kingpins: np.ndarray
+    bogie_mount: str = "pitch_joint"
 
 
 @dataclass(frozen=True, eq=False)
@@ -521,7 +532,9 @@ class Train:
                                com=fr.array("com", (3,), -5.0, 5.0),
                                inertia=fr.inertia("inertia"),
                                rear_hitch=fr.array("rear_hitch", (3,), -5.0, 5.0),
-                               kingpins=fr.array("kingpins", (2, 3), -5.0, 5.0))
+                               kingpins=fr.array("kingpins", (2, 3), -5.0, 5.0),
+                               bogie_mount=fr.string("bogie_mount", BOGIE_MOUNTS,
+                                                     default="pitch_joint"))
         _check_kingpins(front_axle.kingpins, bogie_types, rail, source, "front_axle.kingpins")
         fr.done()
 

@@ -3,11 +3,14 @@
 Solves the ideal kinematics, integrates s_z(t), computes the rigid-train
 g-loads per car and writes ``ideal_ride.npz``, ``summary.json`` and
 ``ideal_ride.png`` into DIR. A stall or rollback is reported (message,
-``stalled`` in summary.json, figure title) and the exit status is 1.
+``stalled`` in summary.json, figure title, and a warning on stderr that says
+where and why, e.g. "no drive section: the train stops at s = 95.0 m on a
+rising slope") and the exit status is 1.
 """
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -49,6 +52,10 @@ def _run(args) -> int:
     (out / "summary.json").write_text(json.dumps(summary, indent=2, default=str))
     fig = plot_ideal_ride(ride, (t, acc), out / "ideal_ride.png")
     print(f"{train.name} on {track.name}: {ride.message}")
+    if ride.stalled and ride.stall_s is not None:
+        from ..tracks.pointmass import stall_reason
+        s_w = float(track.wrap(ride.stall_s)) if track.closed else float(ride.stall_s)
+        print(f"warning: {stall_reason(track, s_w)}", file=sys.stderr)
     print(f"v_max = {ride.v.max():.2f} m/s; g-loads x/y/z min "
           f"{np.round(acc.min(axis=(0, 1)), 2).tolist()} max {np.round(acc.max(axis=(0, 1)), 2).tolist()} g")
     print(f"wrote {out / 'ideal_ride.npz'}, {out / 'summary.json'}, {fig}")

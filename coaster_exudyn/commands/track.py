@@ -1,13 +1,19 @@
-"""``coaster-exudyn track PATH --out DIR``: load a track, print facts, write figures."""
+"""``coaster-exudyn track PATH --out DIR``: load a track, print facts, write figures.
+
+``--export-nl2 FILE`` also writes the track as a NoLimits 2 "Export Track
+Spline" CSV (``--nl2-step`` node spacing). A point-mass ride that stops
+before the end is reported with where and why (a warning on stderr).
+"""
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 
 def _run(args) -> int:
     from ..plotting.track_plots import write_track_figures
     from ..tracks import Track
-    from ..tracks.pointmass import point_mass_ride, ride_peaks
+    from ..tracks.pointmass import point_mass_ride, ride_peaks, ride_stall, stall_reason
 
     track = Track.from_file(args.path)
     print(track)
@@ -15,20 +21,33 @@ def _run(args) -> int:
     print(f"height {z.min():.2f} .. {z.max():.2f} m, drives: "
           + (", ".join(f"{d.kind} {d.name} [{d.s_start:.1f}, {d.s_end:.1f}] m"
                        for d in track.drives) or "none"))
-    for key, (val, s) in ride_peaks(point_mass_ride(track, v0=args.v0)).items():
+    ride = point_mass_ride(track, v0=args.v0)
+    s_stop = ride_stall(ride, track)
+    if s_stop is not None:
+        print(f"warning: point-mass ride from s = 0 at {args.v0:g} m/s: "
+              f"{stall_reason(track, s_stop)}; the g-loads beyond are gravity only",
+              file=sys.stderr)
+    for key, (val, s) in ride_peaks(ride).items():
         print(f"point mass {key}: {val:.3f} at s = {s:.1f} m")
     for p in write_track_figures(track, Path(args.out), v0=args.v0):
         print(f"wrote {p}")
+    if args.export_nl2:
+        print(f"wrote {track.to_nl2_csv(args.export_nl2, step=args.nl2_step)}")
     return 0
 
 
 def add_parser(subparsers):
     p = subparsers.add_parser("track", help="check a track file and plot it",
                               description="Load a track (.csv NoLimits 2 spline or .toml "
-                              "element build), print its facts and point-mass g-load peaks, "
-                              "and write figures.")
+                              "element build or NL2 wrapper), print its facts and point-mass "
+                              "g-load peaks, warn where the point-mass ride stalls, and write "
+                              "figures (and, on request, a NoLimits 2 CSV).")
     p.add_argument("path", help="track file (.csv or .toml)")
     p.add_argument("--out", default="out/track", help="directory for the figures")
     p.add_argument("--v0", type=float, default=1.0, help="point-mass start speed [m/s]")
+    p.add_argument("--export-nl2", metavar="FILE", default=None,
+                   help="also write the track as a NoLimits 2 'Export Track Spline' CSV")
+    p.add_argument("--nl2-step", type=float, default=0.5,
+                   help="node spacing of the NL2 export [m] (default 0.5)")
     p.set_defaults(func=_run)
     return p

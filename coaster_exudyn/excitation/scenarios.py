@@ -20,7 +20,7 @@ relative to the scenario file)::
     [ride]        # ideal ride: s_start [m], v_start [m/s], laps | t_end [s] | s_end [m]
     [window]      # real run: t_start + duration [s]  or  s_from + s_to [m]
     [contact]     # cases = ["normal", "tangential"]  or  tangential = true
-    [model]       # front_axle_bogie_pitch = true | false (RealOptions, default false)
+    [model]       # front_axle_bogie_pitch = true | false (RealOptions; default: the train file's bogie_mount)
     [solver]      # step, output_step [s], settle
     [excitation]  # kind = "soft" | "hard" | "external"
     [[excitation.impulses]]        # hard: body, s_position, duration, force | torque, name
@@ -106,8 +106,9 @@ class Scenario:
         ``t_start``/``duration`` [s] or ``s_from``/``s_to`` [m].
     cases : tuple of str
         Contact cases, each ``"normal"`` or ``"tangential"``.
-    front_axle_bogie_pitch : bool
-        :class:`coaster_exudyn.real.builder.RealOptions` switch of the same name.
+    front_axle_bogie_pitch : bool or None
+        :class:`coaster_exudyn.real.builder.RealOptions` switch of the same
+        name; None (not in the file) leaves it to the train file.
     step, output_step : float
         [s].
     settle : bool
@@ -137,7 +138,7 @@ class Scenario:
     defects: tuple = ()
     analysis: dict = field(default_factory=dict)
     source: str = ""
-    front_axle_bogie_pitch: bool = False
+    front_axle_bogie_pitch: bool | None = None
 
     @classmethod
     def from_file(cls, path) -> "Scenario":
@@ -212,8 +213,9 @@ class Scenario:
             cases = tuple(cases)
         else:
             cases = ("tangential",) if _bool(c, "tangential", src, "contact", True) else ("normal",)
-        front_axle_bogie_pitch = _bool(data.get("model", {}), "front_axle_bogie_pitch", src,
-                                       "model", False)
+        m = data.get("model", {})
+        front_axle_bogie_pitch = (None if "front_axle_bogie_pitch" not in m else
+                                  _bool(m, "front_axle_bogie_pitch", src, "model", False))
         # solver
         s = data.get("solver", {})
         step = _number(s, "step", src, "solver", 1e-3, positive=True)

@@ -6,10 +6,11 @@ with every node, object, marker and sensor number by name.
 
 Topology (paper Fig. 1):
 
-- the front axle (zero-car) and its two bogies as one rigid body (the bogies
-  are rigid to it, as in the paper), or, with
-  ``RealOptions(front_axle_bogie_pitch=True)``, with its left bogie on a
-  pitch joint;
+- the front axle (zero-car) with its left bogie on a pitch joint and its
+  right bogie rigid to it (the train file's ``[front_axle] bogie_mount =
+  "pitch_joint"``, the default), or, with ``bogie_mount = "rigid"`` or
+  ``RealOptions(front_axle_bogie_pitch=False)``, with both bogies rigid to it
+  as in the paper;
 - each car a rigid body hanging on the body ahead by a spherical joint;
 - each car bogie a rigid body on a kingpin: an ``ObjectJointGeneric`` that
   locks the translations and the relative rotation about the bogie's x axis,
@@ -84,9 +85,11 @@ class RealOptions:
         convergence study of the real towards the ideal system; the side and
         upstop preload forces k delta_0 are kept (delta_0 divided by it).
     gravity : gravity vector [m/s^2].
-    front_axle_bogie_pitch : False (the paper and the default): the front
-        axle's two bogies are rigid to it. True: the left one sits on a pitch
-        joint (revolute about its y axis), so the two bogies can pitch
+    front_axle_bogie_pitch : None (default): as the train file says
+        (``[front_axle] bogie_mount``, ``"pitch_joint"`` unless it says
+        ``"rigid"``); an explicit bool overrides it. False: the paper's
+        model, the front axle's two bogies rigid to it. True: the left one
+        sits on a pitch joint (revolute about its y axis), so the two bogies can pitch
         relative to each other where the track twists: the two rails'
         tangents then differ in pitch by gauge x roll rate (0.14 rad at
         7 deg/m), which a rigid four-wheel front axle can only take up by
@@ -99,7 +102,7 @@ class RealOptions:
     v_eps: float = 0.1
     contact_stiffness_scale: float = 1.0
     gravity: tuple = (0.0, 0.0, -G0)
-    front_axle_bogie_pitch: bool = False
+    front_axle_bogie_pitch: bool | None = None
 
     def __post_init__(self):
         # a bad value here would otherwise surface as nan forces mid-run
@@ -115,6 +118,17 @@ class RealOptions:
         if g is None or g.shape != (3,) or not np.all(np.isfinite(g)):
             raise InputError(f"must be 3 finite numbers [m/s^2], got {self.gravity!r}",
                              where="RealOptions.gravity")
+
+
+def front_axle_pitch_joint(train, options) -> bool:
+    """True if the front axle's left bogie sits on a pitch joint in this model.
+
+    ``options.front_axle_bogie_pitch`` when it is a bool, else the train
+    file's ``[front_axle] bogie_mount``.
+    """
+    if options.front_axle_bogie_pitch is not None:
+        return bool(options.front_axle_bogie_pitch)
+    return train.front_axle.bogie_mount == "pitch_joint"
 
 
 @dataclass
@@ -231,7 +245,7 @@ def build_real_system(mbs, track, train, init: InitialState, drive_s, options: R
                                   graphicsDataList=_track_graphics(track) if graphics else []))
     # with the pitch option the left front bogie is a body of its own on a
     # pitch joint; the right one stays rigid to the axle and holds its pitch
-    pitch_fa = bool(options.front_axle_bogie_pitch)
+    pitch_fa = front_axle_pitch_joint(train, options)
     m_fa, c_fa, J_fa = front_axle_inertia(train, ("right",) if pitch_fa else ("left", "right"))
     fa_body, fa_node = _rigid(mbs, m_fa, c_fa, J_fa, init.front_axle, g, "front_axle", graphics)
     masses = {"front_axle": m_fa}

@@ -29,7 +29,8 @@ from .. import G0, __version__
 from ..contact import kernel as K
 from ..errors import InputError, SimulationError
 from . import _state
-from .builder import BodyState, InitialState, RealOptions, build_real_system
+from .builder import (BodyState, InitialState, RealOptions, build_real_system,
+                      front_axle_pitch_joint)
 from .results import RideResult
 
 DEFAULT_STEP = 1e-3
@@ -535,7 +536,9 @@ def simulate(track, train, *, ride=None, t_start=0.0, duration=None, tangential=
     kin = solve_kinematics(track, train, np.array([s0]))
     init = initial_state(track, train, kin, 0, float(ride_v(t_start)), float(ride_a(t_start)))
     opts = options or RealOptions()
-    opts = RealOptions(**{**asdict(opts), "tangential": bool(tangential)})
+    # the front-axle mount resolved from the train file, so the metadata says what was built
+    opts = RealOptions(**{**asdict(opts), "tangential": bool(tangential),
+                          "front_axle_bogie_pitch": front_axle_pitch_joint(train, opts)})
     SC = exu.SystemContainer()
     mbs = SC.AddSystem()
     handles = build_real_system(mbs, track, train, init, drive_s=spline.shifted(t_start),

@@ -201,6 +201,65 @@ def _rate_ramp5(x, L, Lt):
     return g, G, dg
 
 
+class _BankShape:
+    """Turn-rate ramp shape for auto banking: g(y) = tan(phi_c P(y)) / tan(phi_c).
+
+    P is the C2 smootherstep. On a level curve at constant speed the bank
+    that zeroes the lateral g is atan(v^2 kappa / g0) = phi_c P(y): the roll
+    itself ramps as a smootherstep, so its rate and its acceleration stay
+    as small as the transition allows (a curvature ramp of the same shape
+    as the roll would put the roll's change where the curvature is small,
+    atan being steepest there). The integral G(y) = int_0^y g is tabulated
+    (6-point Gauss on 2000 intervals) and interpolated by cubic Hermite
+    with g as its derivative.
+    """
+
+    def __init__(self, phi_c):
+        self.phi_c = phi_c
+        self.k = math.tan(phi_c)
+        n = 2000
+        yt = np.linspace(0.0, 1.0, n + 1)
+        xi, wi = np.polynomial.legendre.leggauss(6)
+        yg = (yt[:-1, None] + (xi + 1) / (2 * n)).ravel()
+        seg = self.g(yg).reshape(n, 6) @ wi / (2 * n)
+        self._y, self._G = yt, np.concatenate([[0.0], np.cumsum(seg)])
+        self._gt = self.g(yt)
+        self.integral = float(self._G[-1])
+
+    def g(self, y):
+        P = 10 * y**3 - 15 * y**4 + 6 * y**5
+        return np.tan(self.phi_c * P) / self.k
+
+    def dg(self, y):
+        P = 10 * y**3 - 15 * y**4 + 6 * y**5
+        dP = 30 * y**2 - 60 * y**3 + 30 * y**4
+        return self.phi_c * dP / np.cos(self.phi_c * P) ** 2 / self.k
+
+    def G(self, y):
+        yt, Gt, gt = self._y, self._G, self._gt
+        i = np.clip(np.searchsorted(yt, y, side="right") - 1, 0, len(yt) - 2)
+        hy = yt[1] - yt[0]
+        t = (y - yt[i]) / hy
+        return (Gt[i] * (2 * t**3 - 3 * t**2 + 1) + gt[i] * hy * (t**3 - 2 * t**2 + t)
+                + Gt[i + 1] * (-2 * t**3 + 3 * t**2) + gt[i + 1] * hy * (t**3 - t**2))
+
+
+def _shape_ramp(x, L, Lt, shape):
+    """Rate shape g, integral G and g' on [0, L] with the ramps of ``shape``."""
+    x = np.clip(x, 0.0, L)
+    I = shape.integral
+    g = np.ones_like(x)
+    G = Lt * I + (x - Lt)
+    dg = np.zeros_like(x)
+    a = x < Lt
+    y = x[a] / Lt
+    g[a], G[a], dg[a] = shape.g(y), Lt * shape.G(y), shape.dg(y) / Lt
+    e = x > L - Lt
+    y = (L - x[e]) / Lt
+    g[e], G[e], dg[e] = shape.g(y), (L - 2 * Lt + 2 * Lt * I) - Lt * shape.G(y), -shape.dg(y) / Lt
+    return g, G, dg
+
+
 def _hold_ramp(x, L, Lt):
     """Angle shape P (0 -> 1 -> 0) with P', P'' on [0, L] (C2 ramps)."""
     x = np.clip(x, 0.0, L)
@@ -257,8 +316,10 @@ class _Element:
             rate = p["rate"]
             return zero, zero, (rate * G, rate * g, rate * dg)
         if k in ("curve", "vertical", "helix"):
-            ramp = _rate_ramp5 if p.get("auto") else _rate_ramp
-            g, G, dg = ramp(x, L, p["transition"])
+            if p.get("auto"):
+                g, G, dg = _shape_ramp(x, L, p["transition"], p["shape"])
+            else:
+                g, G, dg = _rate_ramp(x, L, p["transition"])
             rate = p["rate"]
             turn = (rate * G, rate * g, rate * dg)
             if k == "vertical":
@@ -550,9 +611,15 @@ def _parse_element(el, i, source, gauge):
     hold_roll = -math.copysign(bank, rate) if (bank and not auto) else 0.0
     params = {"rate": rate, "transition": Lt, "hold_roll": hold_roll, "hold_pitch": hold_pitch}
     heartline = 0.0
+    length = turn_len + Lt
     if auto:
         params["auto"] = True
         params["design_speed"] = _num(el, "design_speed", where, source, positive=True)
+        # the steady bank of the core sets the shape of the curvature ramps
+        kap_h = abs(rate) * math.cos(hold_pitch)
+        phi_c = max(math.atan(params["design_speed"] ** 2 * kap_h / G0), 1e-3)
+        params["shape"] = _BankShape(phi_c)
+        length = turn_len + 2 * Lt * (1.0 - params["shape"].integral)
         params["max_roll_rate_deg"] = _num(el, "max_roll_rate_deg", where, source,
                                            positive=True, default=DEFAULT_MAX_ROLL_RATE_DEG)
         heartline = _heartline(el, where, source, DEFAULT_HEARTLINE)
@@ -562,7 +629,7 @@ def _parse_element(el, i, source, gauge):
         if key in el and not auto:
             raise InputError(f"{key} is used with bank = \"auto\" only", source=source,
                              where=f"{where}.{key}")
-    return _Element(kind, name, turn_len + Lt, params, where, source, heartline=heartline)
+    return _Element(kind, name, length, params, where, source, heartline=heartline)
 
 
 def _bank(el, where, source):
@@ -943,10 +1010,84 @@ def _resolve_drives(drives, track, source):
     return out
 
 
+_NL2_TOP_KEYS = {"name", "nl2", "gauge", "rail_offset", "rail_radius", "closed", "close", "step",
+                 "drive", "region"}
+_REGION_KEYS = {"name", "s_start", "s_end"}
+
+
+def _nl2_track_from_toml(path, data, overrides):
+    """A TOML file that wraps a NoLimits 2 export: ``nl2 = "layout.csv"``.
+
+    Keys: ``nl2`` (the CSV, relative to the TOML file), rails (``gauge``,
+    ``rail_offset``, ``rail_radius``), ``closed`` (default: detected),
+    ``close = "straight"`` (close an open export with a straight), ``step``
+    [m] (knot spacing, default 0.1), ``[[region]]`` tables (``name``,
+    ``s_start``, ``s_end`` [m]) naming stretches of the layout as elements
+    do (drives, scenarios and windows take the names), and ``[[drive]]``
+    tables as in element builds (by ``s_start``/``s_end`` or a region name
+    in ``element``).
+    """
+    from .nl2 import track_from_nl2_csv
+    for key in data:
+        if key not in _NL2_TOP_KEYS:
+            raise InputError(f"unknown key {key!r} in a track file that wraps an NL2 export; "
+                             f"allowed: {', '.join(sorted(_NL2_TOP_KEYS))}", source=path,
+                             where=key)
+    csv = data["nl2"]
+    if not isinstance(csv, str) or not csv:
+        raise InputError(f"nl2 = {csv!r}; expected the CSV file name (relative to this file)",
+                         source=path, where="nl2")
+    csv_path = (path.parent / csv)
+    if not csv_path.is_file():
+        raise InputError(f"nl2 = {csv!r}: no such file {csv_path}", source=path, where="nl2")
+    closed = data.get("closed")
+    if closed is not None and not isinstance(closed, bool):
+        raise InputError(f"closed = {closed!r}; expected true or false", source=path,
+                         where="closed")
+    step = data.get("step", 0.1)
+    if isinstance(step, bool) or not isinstance(step, (int, float)) or not 0.01 <= step <= 1.0:
+        raise InputError(f"step = {step!r}; expected 0.01 <= step <= 1 m", source=path,
+                         where="step")
+    rails = {k: data[k] for k in ("gauge", "rail_offset", "rail_radius") if k in data}
+    rails.update(overrides)
+    track = track_from_nl2_csv(csv_path, closed=closed, step=step,
+                               name=data.get("name", path.stem), close=data.get("close"),
+                               **rails)
+    track.source = str(path)
+    regions = {}
+    for i, reg in enumerate(data.get("region", [])):
+        where = f"region[{i}]"
+        if not isinstance(reg, dict):
+            raise InputError(f"expected a table, got {reg!r}", source=path, where=where)
+        for key in reg:
+            if key not in _REGION_KEYS:
+                raise InputError(f"unknown key {key!r}; allowed: {', '.join(sorted(_REGION_KEYS))}",
+                                 source=path, where=f"{where}.{key}")
+        if "name" not in reg or not isinstance(reg["name"], str):
+            raise InputError("missing name (a string)", source=path, where=f"{where}.name")
+        a = _num(reg, "s_start", where, source=path, nonneg=True)
+        b = _num(reg, "s_end", where, source=path, positive=True)
+        if not a < b <= track.length + 1e-9:
+            raise InputError(f"[{a}, {b}] m; expected s_start < s_end <= the track length "
+                             f"{track.length:.6g} m", source=path, where=f"{where}.s_end")
+        if reg["name"] in regions:
+            raise InputError(f"region {reg['name']!r} named twice", source=path,
+                             where=f"{where}.name")
+        regions[reg["name"]] = (a, b)
+    track.element_extents = regions
+    track.drives = _resolve_drives(data.get("drive", []), track, path)
+    track.__post_init__()
+    return track
+
+
 def track_from_toml(path, **overrides):
-    """Read a TOML element build (``[[elements]]``, ``[[drive]]``, ``start``)."""
+    """Read a TOML track: an element build (``[[elements]]``, ``[[drive]]``,
+    ``start``) or a wrapped NoLimits 2 export (``nl2 = "file.csv"``, see
+    :func:`_nl2_track_from_toml`)."""
     path = Path(path)
     data = read_toml(path, "track file")
+    if "nl2" in data:
+        return _nl2_track_from_toml(path, data, overrides)
     for key in data:
         if key not in _TOP_KEYS:
             raise InputError(f"unknown key {key!r}; allowed: {', '.join(sorted(_TOP_KEYS))}",

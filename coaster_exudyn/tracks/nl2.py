@@ -1,6 +1,6 @@
-"""NoLimits 2 "Export Track Spline" CSV reader.
+"""NoLimits 2 "Export Track Spline" CSV reader and writer.
 
-Format (REFERENCE.md section 5; /work/shared/data/tracks/SOURCES.md): one
+Format (the CSV that NoLimits 2's "Export Track Spline" writes): one
 header row with the quoted names "No.", "PosX", "PosY", "PosZ", "FrontX",
 "FrontY", "FrontZ", "LeftX", "LeftY", "LeftZ", "UpX", "UpY", "UpZ"; comma or
 tab separated; positions [m] of densely sampled spline nodes (about 0.5 m)
@@ -55,6 +55,9 @@ MIN_SPACING = 1e-3
 FRAME_TOL = 1e-3
 KINK_DEG = 45.0
 CLOSE_TOL = 1.5
+#: Largest angle [deg] between the gap and the end Front vectors (and between
+#: the end Up vectors) for ``close = "straight"``.
+CLOSE_STRAIGHT_DEG = 2.0
 
 #: NL2 (X left, Y up, Z forward) -> world (x forward, y left, z up).
 NL2_TO_WORLD = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
@@ -152,12 +155,97 @@ def _check(P, F, Lf, U, rows, source):
                          f"{KINK_DEG} deg", source=source, where=f"row {rows[j]}")
 
 
-def track_from_nl2_csv(path, *, closed=None, step=0.1, name=None, drives=(), **rail_kw):
-    """Build a :class:`Track` from a NoLimits 2 spline CSV (see module docstring)."""
+def write_nl2_csv(track, path, step=0.5):
+    """Write ``track`` as a NoLimits 2 "Export Track Spline" CSV.
+
+    Tab-separated, quoted header (:data:`COLUMNS`), one node every about
+    ``step`` [m] of centerline (a closed track without repeating its first
+    node), positions of the centerline and the unit Front, Left, Up vectors
+    of the track frame (t, b, n), all in NL2 axes (X left, Y up, Z forward):
+    nl2 = NL2_TO_WORLD^T world. Up = Front x Left holds because t = b x n.
+    Numbers with 9 decimals (NL2 itself writes 6; the reader takes both).
+
+    Parameters
+    ----------
+    track : Track
+    path : str or Path
+        Output file.
+    step : float
+        Node spacing [m], 0.01 <= step <= 5 (NL2 exports use about 0.5 m).
+
+    Returns
+    -------
+    Path
+        The file written.
+    """
+    if not (isinstance(step, (int, float)) and 0.01 <= step <= 5.0):
+        raise InputError(f"step = {step!r}; expected 0.01 <= step <= 5 m", where="step")
+    path = Path(path)
+    s = track.stations(step)
+    r, R = track.position_and_frame(s)
+    to_nl2 = NL2_TO_WORLD.T
+    cols = [r @ to_nl2.T] + [R[:, :, j] @ to_nl2.T for j in range(3)]
+    lines = ["\t".join(f'"{c}"' for c in COLUMNS)]
+    for i in range(len(s)):
+        vals = np.concatenate([c[i] for c in cols])
+        lines.append("\t".join([str(i + 1)] + [f"{v:.9f}" for v in vals]))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return path
+
+
+def _closing_straight(P, F, Lf, U, rows, source, spacing):
+    """Nodes of a straight from the last node to the first (``close = "straight"``)."""
+    gap = P[0] - P[-1]
+    dist = float(np.linalg.norm(gap))
+    if dist < MIN_SPACING:
+        return P, F, Lf, U, rows
+    d = gap / dist
+    for name, f in (("last", F[-1]), ("first", F[0])):
+        ang = math.degrees(math.acos(max(-1.0, min(1.0, float(f @ d)))))
+        if ang > CLOSE_STRAIGHT_DEG:
+            raise InputError(f"close = \"straight\": the {name} node's Front is {ang:.2f} deg off "
+                             f"the {dist:.3f} m gap between the last and the first node (a "
+                             f"straight needs <= {CLOSE_STRAIGHT_DEG} deg); close the layout in "
+                             "NoLimits 2 or leave it open", source=source, where="close")
+    ang = math.degrees(math.acos(max(-1.0, min(1.0, float(U[-1] @ U[0])))))
+    if ang > CLOSE_STRAIGHT_DEG:
+        raise InputError(f"close = \"straight\": the roll differs by {ang:.2f} deg between the "
+                         f"last and the first node (a straight keeps the roll; <= "
+                         f"{CLOSE_STRAIGHT_DEG} deg)", source=source, where="close")
+    n = max(1, int(round(dist / spacing)))
+    x = (np.arange(1, n) / n)[:, None]
+    add_P = P[-1] + x * gap
+    add_U = U[-1] + x * (U[0] - U[-1])
+    add_F = np.broadcast_to(d, add_P.shape)
+    add_U = add_U - np.sum(add_U * add_F, 1, keepdims=True) * add_F
+    add_U /= np.linalg.norm(add_U, axis=1, keepdims=True)
+    add_L = np.cross(add_U, add_F)
+    add_rows = np.full(len(add_P), -1)
+    return (np.vstack([P, add_P]), np.vstack([F, add_F]), np.vstack([Lf, add_L]),
+            np.vstack([U, add_U]), np.concatenate([rows, add_rows]))
+
+
+def track_from_nl2_csv(path, *, closed=None, step=0.1, name=None, drives=(), close=None,
+                       **rail_kw):
+    """Build a :class:`Track` from a NoLimits 2 spline CSV (see module docstring).
+
+    ``close = "straight"`` closes an open export with a straight from its last
+    node to its first (both Front vectors and the roll must agree with the gap
+    within ``CLOSE_STRAIGHT_DEG``), then reads it as a circuit.
+    """
     path = Path(path)
     tab = read_nl2_table(path)
     P, F, Lf, U = (_vec(tab, k) for k in ("Pos", "Front", "Left", "Up"))
     rows = tab["_row"]
+    if close is not None:
+        if close != "straight":
+            raise InputError(f"close = {close!r}; expected \"straight\"", source=path,
+                             where="close")
+        if len(P) >= 4:
+            sp = float(np.median(np.linalg.norm(np.diff(P, axis=0), axis=1)))
+            P, F, Lf, U, rows = _closing_straight(P, F, Lf, U, rows, path, sp)
+        closed = True
     if len(P) >= 2 and np.linalg.norm(P[-1] - P[0]) < MIN_SPACING:
         P, F, Lf, U, rows = P[:-1], F[:-1], Lf[:-1], U[:-1], rows[:-1]   # repeated first node
         if closed is None:

@@ -141,3 +141,51 @@ def ride_peaks(ride, track=None):
         i = int(fn(arr))
         out[key] = (float(arr[i]), float(ride.s[i]))
     return out
+
+
+def ride_stall(ride, track):
+    """Where a point-mass ride stops for good, or None if it reaches the end.
+
+    Returns the first station [m] from which the speed stays 0 to the end of
+    the track (a speed-0 station drive at the very end is an intended stop
+    and is not reported).
+    """
+    moving = ride.v > 0.0
+    if moving[-1] or not moving.any():
+        return None if moving[-1] else float(ride.s[0])
+    i = int(np.nonzero(moving)[0][-1]) + 1
+    s = float(ride.s[min(i, len(ride.s) - 1)])
+    for d in track.drives:
+        if d.speed == 0.0 and d.contains(s) and d.s_end >= track.length - 1e-6:
+            return None
+    return s
+
+
+def stall_reason(track, s_stop, look_ahead=20.0):
+    """Why a ride stops at ``s_stop`` [m]: a sentence for warnings.
+
+    Names the drive section the train stops in, or says there is none and
+    whether the track rises there (the height gained over the next
+    ``look_ahead`` metres).
+    """
+    s_stop = float(s_stop)
+    inside = [d for d in track.drives if d.contains(s_stop)]
+    if inside:
+        d = inside[0]
+        return (f"the train stops at s = {s_stop:.1f} m inside the {d.kind} section "
+                f"{d.name!r} [{d.s_start:.1f}, {d.s_end:.1f}] m (speed {d.speed:g} m/s, "
+                f"force {d.force:g} N)")
+    end = min(s_stop + look_ahead, track.length) if not track.closed else s_stop + look_ahead
+    z0 = float(track.elevation(track.wrap(s_stop)))
+    s_ahead = np.linspace(s_stop, end, 41)
+    z = track.elevation(track.wrap(s_ahead))
+    rise = float(z.max() - z0)
+    slope = ("on a rising slope" if float(track.position(track.wrap(s_stop), der=1)[2]) > 1e-3
+             else "short of a rise" if rise > 0.05 else "on level or falling track")
+    what = ("no drive section" if not track.drives else
+            "no drive section here (drives: " + ", ".join(
+                f"{d.kind} {d.name!r} [{d.s_start:.0f}, {d.s_end:.0f}] m" for d in track.drives)
+            + ")")
+    return (f"{what}: the train stops at s = {s_stop:.1f} m {slope} (the track climbs "
+            f"{rise:.2f} m over the next {end - s_stop:.0f} m, from z = {z0:.2f} m); "
+            "add a lift or launch section, or start faster")

@@ -337,6 +337,16 @@ class Track:
         from .nl2 import track_from_nl2_csv
         return track_from_nl2_csv(path, closed=closed, step=step, **rail_kw)
 
+    def to_nl2_csv(self, path, step=0.5):
+        """Write the track as a NoLimits 2 "Export Track Spline" CSV.
+
+        Nodes every about ``step`` [m]; tab-separated, quoted header,
+        Pos/Front/Left/Up in NL2 axes (Y up), see :func:`.nl2.write_nl2_csv`.
+        :meth:`from_nl2_csv` reads it back. Returns the path written.
+        """
+        from .nl2 import write_nl2_csv
+        return write_nl2_csv(self, path, step)
+
     @classmethod
     def from_elements(cls, elements, *, gauge=DEFAULT_RAILS["gauge"],
                       rail_offset=DEFAULT_RAILS["rail_offset"],
