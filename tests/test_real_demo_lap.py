@@ -1,6 +1,6 @@
 """The real system over the dynamic part of the demo track (GitHub issue 4).
 
-From the first drop to the end of the helix (s_z 142 -> 715 m, ~30 s of
+From the first drop to the end of the helix (s_z 142 -> 733 m, ~30 s of
 ride at 15-28 m/s, normal contact only, the left front-axle bogie on its
 pitch joint, see tests/test_real_twist.py): no wheel leaves its rail except
 where the ideal (rigid-train) g-loads say it must.
@@ -23,7 +23,7 @@ from coaster_exudyn.real.simulate import simulate
 from coaster_exudyn.tracks import Track
 from coaster_exudyn.train import Train
 
-S_FROM, S_TO = 142.0, 715.0   # [m] start of the drop .. end of the helix
+S_FROM, S_TO = 142.0, 733.0   # [m] start of the drop .. end of the helix (733.6 m)
 
 
 @pytest.fixture(scope="module")
