@@ -195,7 +195,10 @@ def test_auto_bank_helix_climbing():
           "design_speed": 18.0, "transition": 20.0, "name": "helix"}
     tr = Track.from_elements([{"type": "straight", "length": 20.0}, el,
                               {"type": "straight", "length": 20.0}])
-    ride = point_mass_ride(tr, v0=18.0, heartline=1.2, step=0.1)
+    # 0.05 m stations: the ride differentiates v^2 numerically, and at the
+    # end of the entry ramp (turn rate tan-shaped, see elements._BankShape)
+    # 0.1 m stations leave 0.015 g of differencing error (measured)
+    ride = point_mass_ride(tr, v0=18.0, heartline=1.2, step=0.05)
     a, b = tr.element_extents["helix"]
     inside = (ride.s > a) & (ride.s < b)
     assert ride.v[inside].min() < 17.0          # it climbs: speed varies
@@ -218,8 +221,9 @@ def test_auto_bank_roll_rate_limit():
     ({"bank": "yes"}, "bank"),
     ({"bank_deg": 30.0}, "bank_deg"),
     ({"design_speed": -1.0}, "design_speed"),
-    # 80 deg of bank rolled in over 20 m: faster than the default 10 deg/m
-    ({"design_speed": 40.0}, "transition"),
+    # 80 deg of bank rolled in over 10 m (smootherstep: 1.875 x 80 / 10 =
+    # 15 deg/m at most): faster than the default 10 deg/m
+    ({"design_speed": 40.0, "transition": 10.0}, "transition"),
     ({"max_roll_rate_deg": 0.0}, "max_roll_rate_deg"),
     ({"heartline": -1.0}, "heartline"),
 ])
