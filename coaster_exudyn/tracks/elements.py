@@ -76,9 +76,17 @@ with the same position, frame and rate.
 ``max_roll_rate_deg`` [deg/m] (default 10): the roll at each point is the one
 that makes a frictionless point mass at the heartline, at the design speed
 (and the speed that energy gives it as the heartline climbs), feel no
-lateral g; the turn rate then ramps with the C2 smootherstep so the roll is
-C2. A roll rate above ``max_roll_rate_deg`` is an error that names the
-transition length that would meet it. This is heartline banking as in
+lateral g. The turn rate ramps in and out with the shape
+tan(phi_c P(y)) / tan(phi_c) (P the C2 smootherstep, phi_c the core's
+steady bank, see ``_BankShape``), so that on a level turn at the design
+speed the roll itself follows a smootherstep: the least roll rate and roll
+acceleration the transition allows (ramping the curvature instead puts the
+roll where the curvature is small, atan being steepest there: a 26 m/s
+helix of radius 22 m with 15 m transitions rolled at up to 13 deg/m with a
+smootherstep curvature ramp, 8.7 deg/m with this shape, measured as w_t). Such an element is
+longer than radius x angle + transition by 2 transition (1/2 - I), I the
+shape's integral. A roll rate above ``max_roll_rate_deg`` is an error that
+names the transition length that would meet it. This is heartline banking as in
 coaster design practice (the rider's heart, not the rails, follows the
 designed path; e.g. Pendrill, "Rollercoaster loop shapes", Physics
 Education 40, 2005, on designing for the felt force).
@@ -470,10 +478,8 @@ def _auto_bank(e, a0):
     U = e.span
     n = max(2000, int(math.ceil(U / 0.02)))
     u = np.linspace(0.0, U, n + 1)
-    saved, p["auto_roll"] = p.get("auto_roll"), None
-    hold_roll, p["hold_roll"] = p["hold_roll"], 0.0
+    p["auto_roll"] = None            # heading and pitch alone: the heartline path
     (psi, dpsi, _), (th, dth, _), _ = e.profiles(u)
-    p["hold_roll"] = hold_roll
     psi, th = psi + a0[0], th + a0[1]
     cps, sps, cth, sth = np.cos(psi), np.sin(psi), np.cos(th), np.sin(th)
     kap = (dpsi[:, None] * np.stack([-sps * cth, cps * cth, 0 * cps], 1)
@@ -507,7 +513,6 @@ def _auto_bank(e, a0):
                          where=f"{e.where}.transition")
     p["auto_roll"] = spl
     p["max_roll_rate"] = float(rate)
-    del saved
 
 
 def _num(el, key, where, source, *, positive=False, nonneg=False, default=None):
