@@ -92,7 +92,7 @@ def test_cli_exports_and_warns_on_stall(element_track, tmp_path, capsys):
 
 def _rising_layout(tmp_path):
     p = tmp_path / "rise.toml"
-    p.write_text('[[elements]]\ntype = "straight"\nlength = 10.0\n'
+    p.write_text('[[elements]]\ntype = "straight"\nlength = 20.0\n'
                  '[[elements]]\ntype = "valley"\nradius = 20.0\nangle_deg = 20.0\n'
                  '[[elements]]\ntype = "straight"\nlength = 30.0\n')
     return p
@@ -100,7 +100,7 @@ def _rising_layout(tmp_path):
 
 def test_ideal_cli_warns_on_stall(tmp_path, capsys):
     rc = cli.main(["ideal", str(_rising_layout(tmp_path)), "--out", str(tmp_path / "ideal"),
-                   "--s-start", "8", "--v-start", "2"])
+                   "--s-start", "15", "--v-start", "2"])
     assert rc == 1    # stalled
     err = capsys.readouterr().err
     assert "warning: no drive section" in err and "rising slope" in err
@@ -233,7 +233,7 @@ def write_analytic_roll_csv(path, spacing=0.4):
     c(u) = (u, H sin phi, H (1 - cos phi)), up n = (0, -sin phi, cos phi),
     tangent (1, H phi' cos phi, H phi' sin phi)/q (world axes), 40 m of
     straight before and after, converted to NL2 axes."""
-    u = np.arange(-40.0, U_ROLL + 40.0 + 1e-9, spacing)
+    u = np.linspace(-40.0, U_ROLL + 40.0, int(round((U_ROLL + 80.0) / spacing)) + 1)
     phi, dphi = _phi(u)
     c = np.stack([u, H * np.sin(phi), H * (1 - np.cos(phi))], 1)
     t = np.stack([np.ones_like(u), H * dphi * np.cos(phi), H * dphi * np.sin(phi)], 1)

@@ -290,9 +290,9 @@ def _bodies(train, handles):
 
     The ideal body order is that of ``KinematicsSolution.names``: 3 c for
     car c (0: front axle), 3 c + 1 + side for its bogies. With the front
-    axle's bogies rigid to it (the default) the front-axle body is the
-    combination, CM from :func:`front_axle_inertia`; with
-    ``RealOptions.front_axle_bogie_pitch`` they are bodies of their own.
+    axle's bogies rigid to it (``bogie_mount = "rigid"``) the front-axle body
+    is the combination, CM from :func:`front_axle_inertia`; with the pitch
+    joint (the train files' default) they are bodies of their own.
     """
     front_bogies = list(getattr(handles, "front_bogie_bodies", None) or [])
     fa_com = train.front_axle.com if front_bogies else front_axle_inertia(train)[1]

@@ -1053,6 +1053,9 @@ def _nl2_track_from_toml(path, data, overrides):
     if isinstance(step, bool) or not isinstance(step, (int, float)) or not 0.01 <= step <= 1.0:
         raise InputError(f"step = {step!r}; expected 0.01 <= step <= 1 m", source=path,
                          where="step")
+    if data.get("close", "straight") != "straight":
+        raise InputError(f"close = {data['close']!r}; expected \"straight\" (or leave it out)",
+                         source=path, where="close")
     rails = {k: data[k] for k in ("gauge", "rail_offset", "rail_radius") if k in data}
     rails.update(overrides)
     track = track_from_nl2_csv(csv_path, closed=closed, step=step,
