@@ -320,7 +320,9 @@ class Track:
     # ---------------------------------------------------------- constructors
     @classmethod
     def from_file(cls, path, **kw):
-        """Load a track file: ``.csv`` NoLimits 2 spline, ``.toml`` elements."""
+        """Load a track file: ``.csv`` NoLimits 2 spline, ``.toml`` elements or a
+        ``.toml`` that wraps an NL2 export (``nl2 = "layout.csv"`` with drives,
+        named regions and closure, see :func:`.elements.track_from_toml`)."""
         p = Path(path)
         suffix = p.suffix.lower()
         if suffix == ".csv":
