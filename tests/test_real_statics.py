@@ -11,7 +11,7 @@ import pytest
 
 from coaster_exudyn import G0
 from coaster_exudyn.contact import kernel as K
-from coaster_exudyn.real.builder import front_axle_inertia
+from coaster_exudyn.real.builder import RealOptions, front_axle_inertia
 from coaster_exudyn.real.simulate import simulate
 
 from conftest import constant_speed_ride
@@ -22,8 +22,12 @@ DURATION = 1.0   # [s]; the slowest start oscillation (car pitch, ~8 Hz, ~7 % da
 
 @pytest.fixture(scope="module")
 def standing(straight, train):
+    # the paper's rigid front axle: the mirror-symmetric model that the
+    # symmetry checks below assume (the train file's default pitch joint sits
+    # on the left bogie only, which breaks left/right symmetry by ~2e-5)
     r = simulate(straight, train, ride=constant_speed_ride(20.0, 0.0), duration=DURATION,
-                 tangential=False, progress=False)
+                 tangential=False, progress=False,
+                 options=RealOptions(front_axle_bogie_pitch=False))
     # average over the last 0.1 s (about one period of the residual pitch oscillation)
     late = r.t >= DURATION - 0.1
     return r, r.wheel_diag[late].mean(axis=0), late
