@@ -17,8 +17,15 @@ from scipy import linalg
 
 from coaster_exudyn import G0
 from coaster_exudyn.analysis.stability import modal_damping
+from coaster_exudyn.real.builder import RealOptions
 from coaster_exudyn.real.linearize import (constraint_nullspace, exudyn_linearization,
                                            linearize_at)
+
+# The mode counts and frequencies below are those of the paper's rigid front
+# axle (mirror-symmetric); with the train files' default pitch joint on the
+# left bogie the moving state has one rigid mode fewer (measured 63 of 64:
+# one more upstop spin held after settling)
+RIGID_FRONT_AXLE = RealOptions(front_axle_bogie_pitch=False)
 
 
 def _project(M, D, K, C, K_g):
@@ -92,7 +99,8 @@ def test_pendulum_needs_the_geometric_stiffness():
 
 @pytest.fixture(scope="module")
 def standing(straight, train):
-    return linearize_at(straight, train, 20.0, 0.0, tangential=False)
+    return linearize_at(straight, train, 20.0, 0.0, tangential=False,
+                        options=RIGID_FRONT_AXLE)
 
 
 def test_train_at_rest_is_passive(standing):
@@ -166,7 +174,8 @@ def test_moving_state_has_creep_damping_inversely_proportional_to_speed(straight
     """
     d = {}
     for v in (10.0, 20.0):
-        lin = linearize_at(straight, train, 20.0, v, tangential=True, geometric_stiffness=False)
+        lin = linearize_at(straight, train, 20.0, v, tangential=True, geometric_stiffness=False,
+                           options=RIGID_FRONT_AXLE)
         sp = lin.coordinates["spin"]
         running = np.nonzero(train.wheel_table().type_code == 0)[0]
         d[v] = np.diag(lin.D_full)[sp[running]]
