@@ -287,4 +287,4 @@ def test_analytic_roll_csv_rides(tmp_path, train):
     late = r.t > 0.3
     err = np.abs(butterworth_lowpass(r.car_acc, 5.0, fs, axis=0)
                  - butterworth_lowpass(r.car_acc_ideal, 5.0, fs, axis=0))[late]
-    assert err.max() < 0.1
+    assert err.max() < 0.05

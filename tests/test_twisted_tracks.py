@@ -94,9 +94,9 @@ def test_no_failure_and_wheels_on_their_rails(case):
     assert not r.partial and r.t[-1] == pytest.approx(DURATION, abs=1e-6)
     gap = -r.wheel_diag[:, :, K.D_DELTA]
     # a wheel may stand off by its clearance (upstops ~1.7 mm, plus their
-    # share of a rail twist across the bogie's wheelbase); 5 mm is well
-    # below the 20 mm derailment limit and far below what a rigid front
-    # axle needs on this twist (it lifts a running wheel by > 15 mm)
+    # share of a rail twist across the bogie's wheelbase): measured 3.5-4.3 mm
+    # (an upstop); 5 mm is well below the 20 mm derailment limit and far
+    # below what a rigid front axle needs on this twist (> 15 mm)
     assert gap.max() < 5e-3
 
 
@@ -104,10 +104,10 @@ def test_energy_balance(case):
     _, _, _, r = case
     # normal contact: only the contact damping dissipates
     e = r.kinetic + r.potential + r.elastic - r.drive_work + r.dissipated
-    # 1e-4 of the kinetic energy, as for the banked circle of
+    # 1e-4 of the kinetic energy (55-100 J), as for the banked circle of
     # tests/test_real_energy.py (the drive force swings in curves and its power
-    # is integrated at the output samples); a missing term (the wheels' spin
-    # energy ~4 kJ, or the dissipation, kJ in 2 s) is far larger
+    # is integrated at the output samples): measured 0.5-2 J; a missing term
+    # (the wheels' spin energy ~4 kJ, or the damping loss) is far larger
     assert np.abs(e - e[0]).max() < 1e-4 * r.kinetic.mean()
 
 
@@ -118,8 +118,8 @@ def test_lowpassed_gloads_follow_the_rigid_train(case):
     ideal = butterworth_lowpass(r.car_acc_ideal, 5.0, fs, axis=0)
     late = r.t > 0.3     # after the start transient (tests/test_real_start.py)
     err = np.abs(real - ideal)[late]
-    # 0.1 g: the real layout of issue 15 stayed within 0.03 g rms of the rigid
-    # train on its untwisted part; here the twist excites the bogies and the
-    # cars' suspension in roll, which the rigid train has not (measured values
-    # in the report); a car that loses a wheel or a frame error is > 0.5 g
-    assert err.max() < 0.1
+    # 0.05 g: measured at most 0.011 g (0.002-0.003 g rms) on both tracks and
+    # trains; the 5 Hz low pass leaves the contact vibration (12-16 Hz) out, so
+    # what remains is the train's compliance on the twist. 0.05 g is half the
+    # real-against-rigid bound of tests/test_real_long_train.py
+    assert err.max() < 0.05
