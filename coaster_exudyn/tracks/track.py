@@ -320,7 +320,9 @@ class Track:
     # ---------------------------------------------------------- constructors
     @classmethod
     def from_file(cls, path, **kw):
-        """Load a track file: ``.csv`` NoLimits 2 spline, ``.toml`` elements."""
+        """Load a track file: ``.csv`` NoLimits 2 spline, ``.toml`` elements or a
+        ``.toml`` that wraps an NL2 export (``nl2 = "layout.csv"`` with drives,
+        named regions and closure, see :func:`.elements.track_from_toml`)."""
         p = Path(path)
         suffix = p.suffix.lower()
         if suffix == ".csv":
@@ -336,6 +338,16 @@ class Track:
         """Read a NoLimits 2 "Export Track Spline" CSV (see :mod:`.nl2`)."""
         from .nl2 import track_from_nl2_csv
         return track_from_nl2_csv(path, closed=closed, step=step, **rail_kw)
+
+    def to_nl2_csv(self, path, step=0.5):
+        """Write the track as a NoLimits 2 "Export Track Spline" CSV.
+
+        Nodes every about ``step`` [m]; tab-separated, quoted header,
+        Pos/Front/Left/Up in NL2 axes (Y up), see :func:`.nl2.write_nl2_csv`.
+        :meth:`from_nl2_csv` reads it back. Returns the path written.
+        """
+        from .nl2 import write_nl2_csv
+        return write_nl2_csv(self, path, step)
 
     @classmethod
     def from_elements(cls, elements, *, gauge=DEFAULT_RAILS["gauge"],
