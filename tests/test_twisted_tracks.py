@@ -8,16 +8,13 @@ where the twist is sustained. Checked: no failure, the energy balance, no
 wheel further from its rail than its clearance, and the 5 Hz low-passed car
 g-loads against the rigid (ideal) train's.
 
-With normal contact these hold. With creep, Exudyn's Newton iteration stalls
-a few metres into the heartline roll's core (relative residual ~1.3e-3 for 25
-iterations at every step size down to 1.6e-5 s) although every recorded
-force and creepage is smooth (creepages <= 1 %); the same happens at 4 deg/m,
-with v_eps = 0.5 m/s and without rolling resistance, and lowering the side or
-the running wheels' friction only delays it by ~3 m. That points at a kink
-of the tangential law that the kernel's central-difference Jacobian cannot
-follow (e.g. the s_yC switch of Polach's spin correction), not at the bogie
-geometry; ``test_creep_in_the_sustained_roll`` pins it (strict xfail) until
-the contact kernel is reworked.
+With normal and tangential contact (creep, spin, rolling resistance) these
+hold. Before the kernel projected each wheel axis exactly on its rail (issue
+10), Exudyn's Newton iteration stalled with creep a few metres into the
+heartline roll's core (relative residual ~1.3e-3 for 25 iterations at every
+step down to 1.6e-5 s, the issue 15 failure on a real layout); the paper's
+first-order wheel stations s_b +- b t_b^T t_R are least consistent where the
+rails twist.
 """
 from __future__ import annotations
 
@@ -26,7 +23,6 @@ import pytest
 
 from coaster_exudyn.analysis.filters import butterworth_lowpass
 from coaster_exudyn.contact import kernel as K
-from coaster_exudyn.errors import SimulationError
 from coaster_exudyn.real.simulate import simulate
 from coaster_exudyn.tracks import Track
 
@@ -61,13 +57,6 @@ def _run(track, train, tangential=False, duration=DURATION):
                     duration=duration, tangential=tangential, progress=False)
 
 
-@pytest.mark.xfail(strict=True, raises=SimulationError,
-                   reason="Newton stalls with creep in a sustained roll (module docstring)")
-def test_creep_in_the_sustained_roll(train):
-    track = _roll_track(train)
-    _run(track, train, tangential=True)
-
-
 CASES = [("heartline_roll", "train"), ("heartline_roll", "long_train"),
          ("corkscrew", "train"), ("corkscrew", "long_train")]
 
@@ -77,7 +66,7 @@ def case(request):
     kind, train_name = request.param
     train = request.getfixturevalue(train_name)
     track = (_roll_track if kind == "heartline_roll" else _corkscrew_track)(train)
-    return kind, train, track, _run(track, train)
+    return kind, train, track, _run(track, train, tangential=True)
 
 
 def test_the_window_is_twisted(case):
@@ -94,7 +83,7 @@ def test_no_failure_and_wheels_on_their_rails(case):
     assert not r.partial and r.t[-1] == pytest.approx(DURATION, abs=1e-6)
     gap = -r.wheel_diag[:, :, K.D_DELTA]
     # a wheel may stand off by its clearance (upstops ~1.7 mm, plus their
-    # share of a rail twist across the bogie's wheelbase): measured 3.5-4.3 mm
+    # share of a rail twist across the bogie's wheelbase): measured 3.5-4.4 mm
     # (an upstop); 5 mm is well below the 20 mm derailment limit and far
     # below what a rigid front axle needs on this twist (> 15 mm)
     assert gap.max() < 5e-3
@@ -102,12 +91,14 @@ def test_no_failure_and_wheels_on_their_rails(case):
 
 def test_energy_balance(case):
     _, _, _, r = case
-    # normal contact: only the contact damping dissipates
+    # damping, creep and rolling resistance dissipate; dissipated never decreases
+    assert np.diff(r.dissipated).min() > -1e-2
     e = r.kinetic + r.potential + r.elastic - r.drive_work + r.dissipated
     # 1e-4 of the kinetic energy (55-100 J), as for the banked circle of
     # tests/test_real_energy.py (the drive force swings in curves and its power
-    # is integrated at the output samples): measured 0.5-2 J; a missing term
-    # (the wheels' spin energy ~4 kJ, or the damping loss) is far larger
+    # is integrated at the output samples): measured 4.9-8.9 J with creep
+    # (25-52 kJ dissipated); a missing term (the wheels' spin energy ~4 kJ,
+    # or a dissipation channel) is far larger
     assert np.abs(e - e[0]).max() < 1e-4 * r.kinetic.mean()
 
 
@@ -118,7 +109,7 @@ def test_lowpassed_gloads_follow_the_rigid_train(case):
     ideal = butterworth_lowpass(r.car_acc_ideal, 5.0, fs, axis=0)
     late = r.t > 0.3     # after the start transient (tests/test_real_start.py)
     err = np.abs(real - ideal)[late]
-    # 0.05 g: measured at most 0.011 g (0.002-0.003 g rms) on both tracks and
+    # 0.05 g: measured at most 0.009 g with creep on both tracks and
     # trains; the 5 Hz low pass leaves the contact vibration (12-16 Hz) out, so
     # what remains is the train's compliance on the twist. 0.05 g is half the
     # real-against-rigid bound of tests/test_real_long_train.py
