@@ -265,9 +265,8 @@ def test_analytic_roll_csv_matches_the_element(tmp_path):
 
 
 def test_analytic_roll_csv_rides(tmp_path, train):
-    """The NL2 heartline roll ridden by the default train at 17 m/s (normal
-    contact: with creep Newton stalls in the sustained roll, see
-    tests/test_twisted_tracks.py)."""
+    """The NL2 heartline roll ridden by the default train at 17 m/s with
+    creep, as the element-built roll of tests/test_twisted_tracks.py."""
     from coaster_exudyn.analysis.filters import butterworth_lowpass
     from coaster_exudyn.contact import kernel as K
     from coaster_exudyn.real.simulate import simulate
@@ -277,7 +276,7 @@ def test_analytic_roll_csv_rides(tmp_path, train):
     track = Track.from_nl2_csv(write_analytic_roll_csv(tmp_path / "roll.csv"), **rail_kw(train))
     s0 = 40.0 - 6.0
     r = simulate(track, train, ride=constant_speed_ride(s0, 17.0, t_end=10.0), duration=2.0,
-                 tangential=False, progress=False)
+                 tangential=True, progress=False)
     assert not r.partial
     # the same bounds as tests/test_twisted_tracks.py, for the same reasons
     assert (-r.wheel_diag[:, :, K.D_DELTA]).max() < 5e-3
