@@ -289,7 +289,10 @@ def test_band_rms_of_sines_and_band_edges():
 def _check(signal_z, fs=200.0):
     from coaster_exudyn.analysis.envelope import (AccelerationLimits, DirectionLimit,
                                                   check_acceleration_envelope)
-    lim = AccelerationLimits(directions=(DirectionLimit("z_plus", (1.0, math.inf), (3.0, 2.0)),),
+    # a step from 3 g (up to 1 s) to 2 g (beyond 1.01 s): limits are linear
+    # between their points (coaster_exudyn/data/acceleration_limits.toml)
+    lim = AccelerationLimits(directions=(DirectionLimit("z_plus", (0.2, 1.0, 1.01, 90.0),
+                                                        (3.0, 3.0, 2.0, 2.0)),),
                              min_duration_s=0.2, min_sample_rate_hz=150.0)
     t = np.arange(len(signal_z)) / fs
     acc = np.zeros((len(t), 1, 3))
