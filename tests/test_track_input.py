@@ -8,7 +8,8 @@ from coaster_exudyn.errors import InputError
 from coaster_exudyn.tracks import DriveSection, Track
 from coaster_exudyn.tracks.nl2 import COLUMNS
 
-RECORDING = Path("/work/shared/data/tracks/nl2_telemetry_ride_recording.csv")
+# a public-domain NoLimits 2 telemetry recording (tests/data/SOURCES.md)
+RECORDING = Path(__file__).resolve().parent / "data" / "nl2_telemetry_ride_recording.csv"
 HEADER = ",".join(f'"{c}"' for c in COLUMNS)
 
 
@@ -33,7 +34,6 @@ def test_good_straight_csv_reads(tmp_path):
     np.testing.assert_allclose(tr.position(1.0), [1.0, 0.0, 2.0], atol=1e-9)
 
 
-@pytest.mark.skipif(not RECORDING.exists(), reason="shared recording not present")
 def test_telemetry_recording_is_not_a_spline():
     with pytest.raises(InputError, match="missing columns") as exc:
         Track.from_nl2_csv(RECORDING)

@@ -23,7 +23,8 @@ t' = w_n b - w_b n, b' = -w_n t + w_t n, n' = w_b t - w_t b.
 The track model follows Pombo and Ambrosio, "Modelling tracks for roller
 coaster dynamics", Int. J. Vehicle Design 45(4), 2007 (arc-length
 parametrized centerline with a moving frame and rails offset in it) and
-section 2.1 of the project paper (seed/000_af422b8b54461735.txt).
+section 2.1 of Zamora Agusti and Kecskemethy, "Self-excitability of roller coaster
+trains along spatial trajectories".
 """
 from __future__ import annotations
 
