@@ -1,0 +1,74 @@
+"""``coaster-exudyn decay-map CONFIG.toml --out DIR``: the perturbation-decay map.
+
+Runs :func:`coaster_exudyn.perturbation.run_decay_map` (pulses laterally,
+vertically and in yaw at stations along a ride section, with and without
+creep, baseline subtracted, decay fitted per car), writes the CSVs
+(``decay_map.csv``, ``decay_regions.csv``, ``decay_flagged.csv``), the
+summary ``decay_summary.txt`` and the figure ``decay_map.png`` into DIR,
+and prints the summary. Exit 1 when any run failed (listed), 2 on bad input.
+"""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+
+def run(config_path, out, *, workers=None, progress=True, overrides=None) -> int:
+    """Run the map of a config file (``overrides`` replace its values)."""
+    from ..perturbation import DecayMapConfig, _model_files, run_decay_map
+    from ..plotting.decay_plots import plot_decay_map
+
+    config = DecayMapConfig.from_file(config_path, **(overrides or {}))
+    dm = run_decay_map(config, workers=workers, progress=progress)
+    out = Path(out)
+    files = dm.to_csv(out)
+    lines = dm.summary_lines()
+    if dm.failures:
+        lines += ["failed runs:"] + [f"  {f}" for f in dm.failures]
+    summary = out / "decay_summary.txt"
+    summary.write_text("\n".join(lines) + "\n")
+    track, _ = _model_files(str(config.track), str(config.train))
+    fig = plot_decay_map(dm, out / "decay_map.png",
+                         elements=getattr(track, "element_extents", None))
+    for line in lines:
+        print(line)
+    print(f"{dm.metadata['n_runs']} runs in {dm.metadata['wall_s']:.0f} s wall; wrote "
+          f"{', '.join(str(p) for p in [*files, summary, fig])}")
+    if dm.failures:
+        print(f"decay-map: {len(dm.failures)} run(s) failed:", file=sys.stderr)
+        for f in dm.failures:
+            print(f"  {f}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def _run(args) -> int:
+    overrides = {"track": args.track, "train": args.train, "s_from": args.s_from,
+                 "s_to": args.s_to, "spacing": args.spacing}
+    if args.stability:
+        overrides["stability"] = True
+    return run(args.config, args.out, workers=args.workers, progress=not args.quiet,
+               overrides=overrides)
+
+
+def add_parser(subparsers):
+    p = subparsers.add_parser(
+        "decay-map", help="perturbation-decay map: pulses along the ride, decay per car",
+        description="Hard-excitation decay map (paper sec. 2.3 b): at stations along a ride "
+                    "section, a short pulse laterally, vertically and in yaw, minus the run "
+                    "without it; envelope rate, frequency and damping ratio per car, with and "
+                    "without creep, and the creep energy into the relative motion per region.")
+    p.add_argument("config", help="decay-map TOML (see scripts/decay_map.toml)")
+    p.add_argument("--out", default="out/decay_map", help="output directory")
+    p.add_argument("--workers", type=int, default=None,
+                   help="worker processes (default: os.cpu_count())")
+    p.add_argument("--track", type=Path, default=None, help="override the config's track file")
+    p.add_argument("--train", type=Path, default=None, help="override the config's train file")
+    p.add_argument("--s-from", type=float, default=None, help="first station [m]")
+    p.add_argument("--s-to", type=float, default=None, help="last station [m]")
+    p.add_argument("--spacing", type=float, default=None, help="station spacing [m]")
+    p.add_argument("--stability", action="store_true",
+                   help="also compute the frozen-configuration stability map (slow)")
+    p.add_argument("--quiet", action="store_true", help="no progress line")
+    p.set_defaults(func=_run)
+    return p

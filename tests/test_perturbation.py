@@ -1,0 +1,109 @@
+"""Perturbation-decay map (coaster_exudyn.perturbation): input checks, the
+creep-power definition and a tiny parallel map."""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from coaster_exudyn.errors import InputError
+from coaster_exudyn.perturbation import (DecayMapConfig, check_stations, element_at,
+                                         relative_creep_power, run_decay_map)
+
+from conftest import ROOT, constant_speed_ride
+
+TRACK_TOML = """
+name = "straight_and_curve"
+gauge = 1.1
+rail_offset = 0.0
+rail_radius = 0.0254
+[[elements]]
+type = "straight"
+name = "approach"
+length = 40.0
+[[elements]]
+type = "curve"
+name = "bend"
+radius = 40.0
+angle_deg = 60.0
+bank_deg = 20.0
+transition = 10.0
+"""
+
+
+def config(tmp_path, **kw):
+    track = tmp_path / "track.toml"
+    track.write_text(TRACK_TOML)
+    base = dict(track=track, train=ROOT / "models" / "default.toml", s_from=20.0, s_to=40.0,
+                spacing=20.0)
+    base.update(kw)
+    return DecayMapConfig(**base)
+
+
+def test_stations_and_bad_input(tmp_path):
+    cfg = config(tmp_path)
+    np.testing.assert_allclose(cfg.stations, [20.0, 40.0])
+    with pytest.raises(InputError, match="directions"):
+        config(tmp_path, directions=("roll",))
+    with pytest.raises(InputError, match="cases"):
+        config(tmp_path, cases=("dry",))
+    with pytest.raises(InputError, match=r"post.*allowed post >= 0\.57"):
+        config(tmp_path, post=0.5, f_min=2.0)      # fit window 0.43 s < 1 / f_min
+    with pytest.raises(InputError, match="body"):
+        config(tmp_path, body="car0")
+    with pytest.raises(InputError, match="s_to"):
+        config(tmp_path, s_from=50.0, s_to=40.0)
+
+
+def test_station_off_the_track_or_ride_names_the_key_and_range(tmp_path):
+    from coaster_exudyn.tracks import Track
+    cfg = config(tmp_path, s_from=20.0, s_to=120.0)
+    track = Track.from_file(cfg.track)         # 40 + 40 * pi / 3 + 10 = 91.9 m
+    ride = constant_speed_ride(0.0, 10.0, t_end=9.0)
+    with pytest.raises(InputError, match=r"stations\.s_to.*allowed \[0, 91\.88"):
+        check_stations(cfg, track, ride)
+    cfg = config(tmp_path, s_from=1.0, s_to=41.0)
+    # pre = 0.3 s at 10 m/s: the first station must be >= 3 m into the ride
+    with pytest.raises(InputError, match=r"stations\.s_from.*allowed \[3, "):
+        check_stations(cfg, track, ride)
+
+
+def test_config_file_errors_name_the_dotted_key(tmp_path):
+    cfg = tmp_path / "map.toml"
+    cfg.write_text('track = "t.toml"\ntrain = "m.toml"\n[stations]\ns_from = 1.0\n'
+                   's_to = 2.0\nspacing = -3.0\n')
+    with pytest.raises(InputError, match=r"map\.toml: stations\.spacing"):
+        DecayMapConfig.from_file(cfg)
+    cfg.write_text('track = "t.toml"\ntrain = "m.toml"\n[stations]\ns_from = 1.0\ns_to = 2.0\n'
+                   '[impulse]\nmass = 3\n')
+    with pytest.raises(InputError, match=r"impulse\.mass"):
+        DecayMapConfig.from_file(cfg)
+
+
+def test_shipped_config_loads():
+    cfg = DecayMapConfig.from_file(ROOT / "scripts" / "decay_map.toml")
+    assert cfg.track.resolve() == (ROOT / "tracks" / "demo.toml").resolve()
+    assert len(cfg.stations) > 1 and set(cfg.cases) == {"normal", "tangential"}
+
+
+def test_relative_creep_power_is_the_product_of_the_differences():
+    # two wheels, three samples; columns F_x, F_y, V s_x, V s_y
+    rng = np.random.default_rng(3)
+    base = {"t": np.arange(3.0), "creep": rng.standard_normal((3, 2, 4))}
+    d = rng.standard_normal((3, 2, 4))
+    pert = {"t": base["t"], "creep": base["creep"] + d}
+    p = relative_creep_power(pert, base)
+    np.testing.assert_allclose(p, d[..., 0] * d[..., 2] + d[..., 1] * d[..., 3], rtol=1e-12)
+    # a perturbation force that opposes the perturbation slip takes energy out
+    d2 = d.copy()
+    d2[..., 0], d2[..., 1] = -2.0 * d[..., 2], -2.0 * d[..., 3]
+    assert np.all(relative_creep_power({"t": base["t"], "creep": base["creep"] + d2}, base) <= 0)
+
+
+def test_element_at_names_the_region(tmp_path):
+    from coaster_exudyn.tracks import Track
+    track = Track.from_file(config(tmp_path).track)
+    names = element_at(track, [0.0, 39.9, 40.1, track.length])
+    assert list(names) == ["approach", "approach", "bend", "bend"]
