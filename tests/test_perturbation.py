@@ -22,7 +22,7 @@ rail_radius = 0.0254
 [[elements]]
 type = "straight"
 name = "approach"
-length = 40.0
+length = 60.0
 [[elements]]
 type = "curve"
 name = "bend"
@@ -59,10 +59,10 @@ def test_stations_and_bad_input(tmp_path):
 
 def test_station_off_the_track_or_ride_names_the_key_and_range(tmp_path):
     from coaster_exudyn.tracks import Track
-    cfg = config(tmp_path, s_from=20.0, s_to=120.0)
-    track = Track.from_file(cfg.track)         # 40 + 40 * pi / 3 + 10 = 91.9 m
+    cfg = config(tmp_path, s_from=20.0, s_to=140.0)
+    track = Track.from_file(cfg.track)         # 60 + 40 * pi / 3 + 10 = 111.9 m
     ride = constant_speed_ride(0.0, 10.0, t_end=9.0)
-    with pytest.raises(InputError, match=r"stations\.s_to.*allowed \[0, 91\.88"):
+    with pytest.raises(InputError, match=r"stations\.s_to.*allowed \[0, 111\.88"):
         check_stations(cfg, track, ride)
     cfg = config(tmp_path, s_from=1.0, s_to=41.0)
     # pre = 0.3 s at 10 m/s: the first station must be >= 3 m into the ride
@@ -105,5 +105,43 @@ def test_relative_creep_power_is_the_product_of_the_differences():
 def test_element_at_names_the_region(tmp_path):
     from coaster_exudyn.tracks import Track
     track = Track.from_file(config(tmp_path).track)
-    names = element_at(track, [0.0, 39.9, 40.1, track.length])
+    names = element_at(track, [0.0, 59.9, 60.1, track.length])
     assert list(names) == ["approach", "approach", "bend", "bend"]
+
+
+def test_cli_reports_bad_config_with_exit_code_2(tmp_path, capsys):
+    from coaster_exudyn.cli import main
+    cfg = tmp_path / "map.toml"
+    cfg.write_text('track = "t.toml"\ntrain = "m.toml"\n[stations]\ns_from = 1.0\ns_to = 2.0\n'
+                   '[run]\ncases = ["wet"]\n')
+    assert main(["decay-map", str(cfg), "--out", str(tmp_path / "out"), "--quiet"]) == 2
+    assert "run.cases" in capsys.readouterr().err
+
+
+def test_tiny_map_in_two_worker_processes(tmp_path):
+    """Two stations on a straight, lateral pulse, normal contact, 2 workers."""
+    from coaster_exudyn.plotting.decay_plots import plot_decay_map
+    cfg = config(tmp_path, directions=("lateral",), cases=("normal",), pre=0.05, post=0.6,
+                 f_min=2.0)
+    ride = constant_speed_ride(0.0, 10.0, t_end=10.0)
+    dm = run_decay_map(cfg, workers=2, progress=False, ride=ride)
+    assert not dm.failures
+    assert len(dm.rows) == 2 * 3                       # 2 stations x 3 cars
+    for r in dm.rows:
+        assert r["element"] == "approach"
+        # normal contact on a straight: elastic contact plus its damping only,
+        # a passive system, so the pulse response must decay (a growing fit
+        # would mean the baseline did not cancel or the fit is wrong); the
+        # contact damping of the model gives zeta of order 0.05-0.3 for the
+        # car modes, far from 0 and from 1
+        assert r["sigma"] < 0 and 0.0 < r["zeta"] < 1.0
+        assert r["rms"] > 0 and r["creep_energy"] == 0.0   # no creep forces, no creep power
+    car1 = [r for r in dm.rows if r["car"] == 1]
+    # the same straight at the same speed: the two stations give the same
+    # free response (only the start position differs); 5 % allows for the
+    # Newton tolerance differences of two independent runs
+    assert car1[0]["zeta"] == pytest.approx(car1[1]["zeta"], rel=0.05)
+    files = dm.to_csv(tmp_path / "out")
+    assert [f.name for f in files] == ["decay_map.csv", "decay_regions.csv", "decay_flagged.csv"]
+    assert len((tmp_path / "out" / "decay_map.csv").read_text().splitlines()) == 1 + 6
+    assert plot_decay_map(dm, tmp_path / "out" / "decay_map.png").stat().st_size > 0
