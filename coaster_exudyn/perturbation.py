@@ -64,11 +64,12 @@ builds track, train and model itself (track and train once per process).
 from __future__ import annotations
 
 import csv
+import json
 import math
 import os
 import sys
 import time
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, field
 from functools import lru_cache
 from pathlib import Path
 
@@ -468,8 +469,9 @@ class DecayMap:
         return np.array([r[key] for r in sel])
 
     def to_csv(self, directory) -> list:
-        """Write decay_map.csv, decay_regions.csv, decay_flagged.csv (and
-        decay_stability.csv when a frozen-configuration map is held).
+        """Write decay_map.csv, decay_regions.csv, decay_flagged.csv,
+        decay_meta.json (config, versions, wall times, failures) and
+        decay_stability.csv when a frozen-configuration map is held.
 
         Returns
         -------
@@ -494,6 +496,10 @@ class DecayMap:
                 for r in rows:
                     w.writerow({k: _fmt(r.get(k, "")) for k in keys})
             files.append(path)
+        path = d / "decay_meta.json"
+        path.write_text(json.dumps({**self.metadata, "failures": list(self.failures)}, indent=2,
+                                   default=str))
+        files.append(path)
         if self.stability is not None:
             path = d / "decay_stability.csv"
             names = list(self.stability)
@@ -662,8 +668,12 @@ def analyse(config, track, tasks, results, stability=None, metadata=None) -> Dec
         e_wheel = np.sum(p_rel[after], axis=0) * dt                # rectangle rule [J]
         element = element_at(track, task.station)[0]
         for c in range(da.shape[1]):
-            fit = fit_decay(t, da[:, c, _AXIS[task.direction]], t_from=t_fit, window=window,
-                            f_min=config.f_min, where="fit")
+            try:
+                fit = fit_decay(t, da[:, c, _AXIS[task.direction]], t_from=t_fit,
+                                window=window, f_min=config.f_min, where="fit")
+            except InputError as exc:   # e.g. a run cut short: one failed fit, not all
+                failures.append(f"{_label(task)}, car {c + 1}: fit: {exc}")
+                continue
             rows.append({"s": task.station, "element": element, "direction": task.direction,
                          "car": c + 1, "case": task.case, "sigma": fit.sigma,
                          "frequency": fit.frequency, "zeta": fit.zeta, "growing": fit.growing,

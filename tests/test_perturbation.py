@@ -2,8 +2,6 @@
 creep-power definition and a tiny parallel map."""
 from __future__ import annotations
 
-import math
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -142,6 +140,7 @@ def test_tiny_map_in_two_worker_processes(tmp_path):
     # Newton tolerance differences of two independent runs
     assert car1[0]["zeta"] == pytest.approx(car1[1]["zeta"], rel=0.05)
     files = dm.to_csv(tmp_path / "out")
-    assert [f.name for f in files] == ["decay_map.csv", "decay_regions.csv", "decay_flagged.csv"]
+    assert [f.name for f in files] == ["decay_map.csv", "decay_regions.csv", "decay_flagged.csv",
+                                      "decay_meta.json"]
     assert len((tmp_path / "out" / "decay_map.csv").read_text().splitlines()) == 1 + 6
     assert plot_decay_map(dm, tmp_path / "out" / "decay_map.png").stat().st_size > 0
