@@ -2,7 +2,6 @@
 creep-power definition and a tiny parallel map."""
 from __future__ import annotations
 
-
 import numpy as np
 import pytest
 
