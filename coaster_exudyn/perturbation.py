@@ -69,7 +69,7 @@ import math
 import os
 import sys
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from functools import lru_cache
 from pathlib import Path
 
@@ -416,6 +416,16 @@ def element_at(track, s) -> np.ndarray:
     return out
 
 
+def _resampled(run: dict, t) -> dict:
+    """A run's time series linearly interpolated onto the times ``t`` [s]."""
+    def interp(a):
+        flat = a.reshape(len(run["t"]), -1)
+        return np.stack([np.interp(t, run["t"], col) for col in flat.T], axis=1).reshape(
+            (len(t),) + a.shape[1:])
+    return {**run, "t": t, "car_acc": interp(run["car_acc"]), "creep": interp(run["creep"]),
+            "wheel_s": interp(run["wheel_s"])}
+
+
 def relative_creep_power(pert: dict, base: dict) -> np.ndarray:
     """P_rel [W] per sample and wheel: (F - F_0) . (v_k - v_k0), module docstring.
 
@@ -657,9 +667,13 @@ def analyse(config, track, tasks, results, stability=None, metadata=None) -> Dec
         b = base[(task.station, task.case)]
         if res["partial"] or b["partial"]:
             continue
-        n = min(len(res["t"]), len(b["t"]))
-        t = res["t"][:n]
-        da = res["car_acc"][:n] - b["car_acc"][:n]
+        # the recorder's samples follow the solver's steps (a step reduced after
+        # a Newton failure moves them off the grid): both runs onto one grid
+        t_end = min(float(res["t"][-1]), float(b["t"][-1]))
+        t = np.arange(0.0, t_end + 1e-9, config.output_step)
+        res, b = _resampled(res, t), _resampled(b, t)
+        da = res["car_acc"] - b["car_acc"]
+        n = len(t)
         t_fit = res["t_pulse"] + config.pulse_duration + config.fit_delay
         window = min(config.post - config.pulse_duration - config.fit_delay, float(t[-1]) - t_fit)
         p_rel = relative_creep_power(res, b)                       # (n, n_wheels)
@@ -725,7 +739,8 @@ def _stability_from_csv(path, cases):
     return out
 
 
-def run_decay_map(config: DecayMapConfig, *, workers=None, progress=True, ride=None) -> DecayMap:
+def run_decay_map(config: DecayMapConfig, *, workers=None, progress=True, ride=None,
+                  raw_path=None) -> DecayMap:
     """Build the ideal ride, run every station's runs in parallel, fit, collect.
 
     Parameters
@@ -738,6 +753,9 @@ def run_decay_map(config: DecayMapConfig, *, workers=None, progress=True, ride=N
     ride : object with arrays ``t``, ``s_z``, ``v``, ``a``, optional
         The ideal ride; default ``simulate_ride`` with the config's ride
         settings.
+    raw_path : path, optional
+        Pickle the tasks (without the ride) and the raw run results there
+        before the analysis (re-analyse with :func:`analyse`).
 
     Raises
     ------
@@ -755,6 +773,11 @@ def run_decay_map(config: DecayMapConfig, *, workers=None, progress=True, ride=N
     check_stations(config, track, ride)
     tasks = make_tasks(config, ride)
     results = execute(tasks, workers=workers, progress=progress)
+    if raw_path is not None:   # the runs are the expensive part: keep them for re-analysis
+        import pickle
+        Path(raw_path).parent.mkdir(parents=True, exist_ok=True)
+        with open(raw_path, "wb") as fh:
+            pickle.dump({"tasks": [replace(t, ride=None) for t in tasks], "results": results}, fh)
     stability = None
     if config.stability_csv is not None:
         stability = _stability_from_csv(config.stability_csv, config.cases)

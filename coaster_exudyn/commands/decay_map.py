@@ -19,8 +19,8 @@ def run(config_path, out, *, workers=None, progress=True, overrides=None) -> int
     from ..plotting.decay_plots import plot_decay_map
 
     config = DecayMapConfig.from_file(config_path, **(overrides or {}))
-    dm = run_decay_map(config, workers=workers, progress=progress)
     out = Path(out)
+    dm = run_decay_map(config, workers=workers, progress=progress, raw_path=out / "raw_runs.pkl")
     files = dm.to_csv(out)
     lines = dm.summary_lines()
     if dm.failures:
