@@ -143,3 +143,49 @@ def test_tiny_map_in_two_worker_processes(tmp_path):
                                       "decay_meta.json"]
     assert len((tmp_path / "out" / "decay_map.csv").read_text().splitlines()) == 1 + 6
     assert plot_decay_map(dm, tmp_path / "out" / "decay_map.png").stat().st_size > 0
+
+
+def test_analysis_recovers_a_known_response_on_uneven_samples(tmp_path):
+    """analyse() on synthetic runs: the perturbed run is the baseline plus a
+    damped sine in car 2's lateral acceleration, sampled on a grid with one
+    reduced solver step (off-grid samples), as the recorder writes them."""
+    from coaster_exudyn.perturbation import analyse, make_tasks
+    from coaster_exudyn.tracks import Track
+    cfg = config(tmp_path, s_from=20.0, s_to=20.0, directions=("lateral",), cases=("tangential",))
+    track = Track.from_file(cfg.track)
+    tasks = make_tasks(cfg, constant_speed_ride(0.0, 10.0, t_end=10.0))
+    assert [t.direction for t in tasks] == [None, "lateral"]
+    t = np.arange(0.0, cfg.pre + cfg.post + 1e-9, cfg.output_step)
+    t_uneven = np.sort(np.concatenate([t, [0.5001, 0.5003]]))
+    n_w = 4
+
+    def run(tt, extra):
+        acc = np.zeros((len(tt), 3, 3))
+        acc[:, :, 2] = 1.0 + 0.01 * np.sin(3.0 * tt)[:, None]      # the forced ride, cancels
+        acc[:, 1, 1] += extra(tt)
+        creep = np.zeros((len(tt), n_w, 4))
+        creep[:, :, 0] = np.sin(5.0 * tt)[:, None]                  # baseline creep, cancels
+        return {"t": tt, "car_acc": acc, "creep": creep, "wheel_s": 20.0 + 10.0 * tt[:, None]
+                + np.zeros((1, n_w)), "wheel_car": np.array([0, 1, 2, 3]), "t_pulse": cfg.pre,
+                "partial": False, "message": ""}
+
+    zeta, f_n = 0.08, 11.0
+    wn = 2 * np.pi * f_n
+
+    def pulse(tt):
+        tau = np.clip(tt - cfg.pre, 0.0, None)
+        wd = wn * np.sqrt(1 - zeta ** 2)
+        return np.where(tt > cfg.pre, np.exp(-zeta * wn * tau) * np.sin(wd * tau), 0.0)
+
+    base = run(t, lambda tt: 0.0 * tt)
+    pert = run(t_uneven, pulse)
+    dm = analyse(cfg, track, tasks, [base, pert])
+    car2 = [r for r in dm.rows if r["car"] == 2][0]
+    # linear interpolation of the uneven samples onto the 2 ms grid moves the
+    # two samples near 0.5 s by < 1e-3 of the amplitude: the fit keeps 0.5 %
+    assert car2["zeta"] == pytest.approx(zeta, rel=5e-3)
+    assert car2["frequency"] == pytest.approx(f_n * np.sqrt(1 - zeta ** 2), rel=1e-3)
+    assert car2["element"] == "approach" and not car2["growing"]
+    # identical creep arrays: no creep power into the relative motion
+    assert all(r["creep_energy"] == 0.0 for r in dm.rows)
+    assert [r["element"] for r in dm.regions] == ["approach"]

@@ -4,7 +4,8 @@ Runs :func:`coaster_exudyn.perturbation.run_decay_map` (pulses laterally,
 vertically and in yaw at stations along a ride section, with and without
 creep, baseline subtracted, decay fitted per car), writes the CSVs
 (``decay_map.csv``, ``decay_regions.csv``, ``decay_flagged.csv``), the
-summary ``decay_summary.txt`` and the figure ``decay_map.png`` into DIR,
+summary ``decay_summary.txt``, the figure ``decay_map.png`` and the raw runs
+``raw_runs.pkl`` (for re-analysis) into DIR,
 and prints the summary. Exit 1 when any run failed (listed), 2 on bad input.
 """
 from __future__ import annotations
