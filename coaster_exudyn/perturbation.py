@@ -121,6 +121,9 @@ class DecayMapConfig:
     f_min : float
         Lowest frequency sought by the fit [Hz]; the fit window
         ``post - pulse_duration - fit_delay`` must be at least ``1 / f_min``.
+    f_max : float
+        Highest frequency sought [Hz]: the dominant mode is the most
+        energetic one with f_min <= f <= f_max (see ``fit_decay``).
     front_axle_bogie_pitch : bool
         RealOptions: the front axle's left bogie on a pitch joint.
     step, output_step : float
@@ -151,6 +154,7 @@ class DecayMapConfig:
     post: float = 1.5
     fit_delay: float = 0.05
     f_min: float = 2.0
+    f_max: float = 40.0
     front_axle_bogie_pitch: bool = True
     step: float = 1e-3
     output_step: float = 2e-3
@@ -180,6 +184,7 @@ class DecayMapConfig:
 
         for key, hi in (("spacing", 1e4), ("force", 1e6), ("torque", 1e6),
                         ("pulse_duration", 1.0), ("post", 60.0), ("f_min", 1e3),
+                        ("f_max", 1e4),
                         ("step", 0.01), ("output_step", 0.1), ("ride_laps", 100.0)):
             positive(key, hi)
         for key in ("pre", "fit_delay", "ride_s_start", "ride_v_start"):
@@ -200,6 +205,9 @@ class DecayMapConfig:
         if self.output_step < self.step:
             raise InputError(f"output_step = {self.output_step} s must be >= step = {self.step} s",
                              source=src, where="output_step")
+        if self.f_max <= self.f_min:
+            raise InputError(f"f_max = {self.f_max} Hz must be > f_min = {self.f_min} Hz",
+                             source=src, where="f_max")
         window = self.post - self.pulse_duration - self.fit_delay
         if window < 1.0 / self.f_min:
             raise InputError(f"the fit window post - pulse_duration - fit_delay = {window:.4g} s "
@@ -232,7 +240,7 @@ class DecayMapConfig:
         tables = {"stations": {"s_from", "s_to", "spacing"},
                   "impulse": {"body", "directions", "force", "torque", "duration"},
                   "run": {"cases", "pre", "post", "step", "output_step"},
-                  "fit": {"delay", "f_min"},
+                  "fit": {"delay", "f_min", "f_max"},
                   "model": {"front_axle_bogie_pitch"},
                   "ride": {"s_start", "v_start", "laps"},
                   "stability": {"enabled", "csv"}}
@@ -263,6 +271,7 @@ class DecayMapConfig:
                  ("run", "cases"): "cases", ("run", "pre"): "pre", ("run", "post"): "post",
                  ("run", "step"): "step", ("run", "output_step"): "output_step",
                  ("fit", "delay"): "fit_delay", ("fit", "f_min"): "f_min",
+                 ("fit", "f_max"): "f_max",
                  ("model", "front_axle_bogie_pitch"): "front_axle_bogie_pitch",
                  ("ride", "s_start"): "ride_s_start", ("ride", "v_start"): "ride_v_start",
                  ("ride", "laps"): "ride_laps", ("stability", "enabled"): "stability",
@@ -684,7 +693,8 @@ def analyse(config, track, tasks, results, stability=None, metadata=None) -> Dec
         for c in range(da.shape[1]):
             try:
                 fit = fit_decay(t, da[:, c, _AXIS[task.direction]], t_from=t_fit,
-                                window=window, f_min=config.f_min, where="fit")
+                                window=window, f_min=config.f_min, f_max=config.f_max,
+                                where="fit")
             except InputError as exc:   # e.g. a run cut short: one failed fit, not all
                 failures.append(f"{_label(task)}, car {c + 1}: fit: {exc}")
                 continue

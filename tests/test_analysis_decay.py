@@ -50,6 +50,23 @@ def test_pencil_picks_the_dominant_of_two_modes_and_survives_noise():
     assert fit.frequency == pytest.approx(wd / (2 * math.pi), rel=1e-3)
 
 
+def test_band_selects_the_mode_of_interest():
+    # a stronger, faster-decaying 28 Hz mode beside a 10 Hz one: without a
+    # band the energy picks 28 Hz, with f_max = 20 Hz the 10 Hz mode
+    t = np.arange(0.0, 1.2, 2e-3)
+    x10, s10, wd10 = damped(t, 0.08, 10.0)
+    x28, s28, wd28 = damped(t, 0.05, 28.0)
+    x = x10 + 3.0 * x28
+    assert fit_decay(t, x, f_min=2.0).frequency == pytest.approx(wd28 / (2 * math.pi), rel=1e-6)
+    fit = fit_decay(t, x, f_min=2.0, f_max=20.0)
+    # noise-free sum of exponentials: exact to rounding (see above)
+    assert fit.zeta == pytest.approx(0.08, rel=1e-6)
+    assert fit.frequency == pytest.approx(wd10 / (2 * math.pi), rel=1e-6)
+    assert math.isnan(fit_decay(t, x, f_min=2.0, f_max=5.0).sigma)   # nothing in the band
+    with pytest.raises(InputError, match="decay.f_max"):
+        fit_decay(t, x, f_min=2.0, f_max=1.0)
+
+
 def test_envelope_cross_check_on_one_mode():
     t = np.arange(0.0, 1.5, 2e-3)
     x, sigma, wd = damped(t, 0.05, 12.0)

@@ -123,7 +123,7 @@ def damping_ratio(sigma, omega):
     return float(z) if z.ndim == 0 else z
 
 
-def _window(t, x, t_from, window, f_min, where):
+def _window(t, x, t_from, window, f_min, where, f_max=math.inf):
     t = np.asarray(t, float)
     x = np.asarray(x, float)
     if t.ndim != 1 or x.shape != t.shape or len(t) < 8:
@@ -134,6 +134,8 @@ def _window(t, x, t_from, window, f_min, where):
         raise InputError("t must be uniformly sampled and increasing", where=f"{where}.t")
     if not (math.isfinite(f_min) and f_min > 0):
         raise InputError(f"must be a finite number > 0 [Hz], got {f_min!r}", where=f"{where}.f_min")
+    if not f_max > f_min:
+        raise InputError(f"must be > f_min = {f_min} Hz, got {f_max!r}", where=f"{where}.f_max")
     t_from = float(t[0]) if t_from is None else float(t_from)
     span = float(t[-1]) - t_from
     window = span if window is None else float(window)
@@ -155,8 +157,8 @@ def _no_signal(t_from, window, method):
     return DecayFit(math.nan, math.nan, math.nan, 0.0, 0.0, 0.0, t_from, window, method)
 
 
-def fit_decay(t, x, *, t_from=None, window=None, f_min=1.0, max_order=24, rel_tol=1e-3,
-              max_samples=600, where="decay") -> DecayFit:
+def fit_decay(t, x, *, t_from=None, window=None, f_min=1.0, f_max=math.inf, max_order=24,
+              rel_tol=1e-3, max_samples=600, where="decay") -> DecayFit:
     """Dominant mode of a free response by the matrix-pencil method.
 
     Parameters
@@ -173,6 +175,15 @@ def fit_decay(t, x, *, t_from=None, window=None, f_min=1.0, max_order=24, rel_to
         Allowed ``[1 / f_min, t[-1] - t_from]``.
     f_min : float
         Lowest frequency of interest [Hz]; sets the shortest window.
+    f_max : float
+        Highest frequency of interest [Hz]. The dominant mode is chosen
+        among the poles with f_min <= f <= f_max only: a response of a
+        train holds several modes of similar energy, and without a band
+        the choice jumps between them from one run to the next (measured
+        on the demo track: lateral fits alternating between ~10 Hz car
+        modes and ~28 Hz modes, with the odd real pole or one near the
+        Nyquist frequency); the band makes the map follow one family.
+        Default: no upper limit.
     max_order : int
         Most modes (poles) kept from the SVD; a real oscillation takes two.
     rel_tol : float
@@ -187,14 +198,15 @@ def fit_decay(t, x, *, t_from=None, window=None, f_min=1.0, max_order=24, rel_to
     Returns
     -------
     DecayFit
-        nan rate and frequency when x is identically zero in the window.
+        nan rate and frequency when x is identically zero in the window or
+        no pole lies in the band.
 
     Raises
     ------
     InputError
         Bad arrays, or a window outside ``[1 / f_min, t[-1] - t_from]``.
     """
-    tw, xw, dt, t_from, window = _window(t, x, t_from, window, f_min, where)
+    tw, xw, dt, t_from, window = _window(t, x, t_from, window, f_min, where, f_max)
     rms = float(np.sqrt(np.mean(xw ** 2)))
     if rms == 0.0:
         return _no_signal(t_from, window, "pencil")
@@ -216,9 +228,12 @@ def fit_decay(t, x, *, t_from=None, window=None, f_min=1.0, max_order=24, rel_to
     energy = np.sum(np.abs(vander * b[None, :]) ** 2, axis=0)
     # a real oscillation is a conjugate pair: take the pair's members together
     # (the one with omega >= 0 represents it, its energy counted twice)
-    keep = s.imag >= -1e-9 / h
+    f = np.abs(s.imag) / (2 * math.pi)
+    keep = (s.imag >= -1e-9 / h) & (f >= f_min * (1 - 1e-9)) & (f <= f_max)
     pair_energy = np.where(np.abs(s.imag) > 1e-9 / h, 2.0 * energy, energy)
     idx = np.flatnonzero(keep)
+    if not len(idx):
+        return DecayFit(math.nan, math.nan, math.nan, 0.0, 0.0, rms, t_from, window, "pencil")
     k = int(idx[np.argmax(pair_energy[idx])])
     sigma, omega = float(s[k].real), float(abs(s[k].imag))
     amp = float(abs(b[k]) * (2.0 if omega > 1e-9 / h else 1.0) * rms)
