@@ -84,9 +84,10 @@ _BODY_AXIS = {"lateral": 1, "vertical": 2, "yaw": 2}  # body axis of force / tor
 
 CREEP_LOWERS_ZETA = 0.1
 """Relative drop of zeta (tangential against normal, same station, car and
-direction) above which creep is said to lower the damping [-]: the fit of
-one run scatters by a few per cent between neighbouring stations (measured
-on the demo track), a tenth is a real change."""
+direction) above which creep is said to lower the damping [-]. A threshold,
+not a significance test: on the demo track (s = 150-300 m) the vertical
+car-mode zeta of one car varies by 10-40 % between stations 30 m apart, so
+a single flagged station is a hint and a run of flagged stations a finding."""
 
 
 @dataclass(frozen=True)
