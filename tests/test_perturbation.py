@@ -1,0 +1,191 @@
+"""Perturbation-decay map (coaster_exudyn.perturbation): input checks, the
+creep-power definition and a tiny parallel map."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from coaster_exudyn.errors import InputError
+from coaster_exudyn.perturbation import (DecayMapConfig, check_stations, element_at,
+                                         relative_creep_power, run_decay_map)
+
+from conftest import ROOT, constant_speed_ride
+
+TRACK_TOML = """
+name = "straight_and_curve"
+gauge = 1.1
+rail_offset = 0.0
+rail_radius = 0.0254
+[[elements]]
+type = "straight"
+name = "approach"
+length = 60.0
+[[elements]]
+type = "curve"
+name = "bend"
+radius = 40.0
+angle_deg = 60.0
+bank_deg = 20.0
+transition = 10.0
+"""
+
+
+def config(tmp_path, **kw):
+    track = tmp_path / "track.toml"
+    track.write_text(TRACK_TOML)
+    base = dict(track=track, train=ROOT / "models" / "default.toml", s_from=20.0, s_to=40.0,
+                spacing=20.0)
+    base.update(kw)
+    return DecayMapConfig(**base)
+
+
+def test_stations_and_bad_input(tmp_path):
+    cfg = config(tmp_path)
+    np.testing.assert_allclose(cfg.stations, [20.0, 40.0])
+    with pytest.raises(InputError, match="directions"):
+        config(tmp_path, directions=("roll",))
+    with pytest.raises(InputError, match="cases"):
+        config(tmp_path, cases=("dry",))
+    with pytest.raises(InputError, match=r"post.*allowed post >= 0\.57"):
+        config(tmp_path, post=0.5, f_min=2.0)      # fit window 0.43 s < 1 / f_min
+    with pytest.raises(InputError, match="body"):
+        config(tmp_path, body="car0")
+    with pytest.raises(InputError, match="s_to"):
+        config(tmp_path, s_from=50.0, s_to=40.0)
+
+
+def test_station_off_the_track_or_ride_names_the_key_and_range(tmp_path):
+    from coaster_exudyn.tracks import Track
+    cfg = config(tmp_path, s_from=20.0, s_to=140.0)
+    track = Track.from_file(cfg.track)         # 60 + 40 * pi / 3 + 10 = 111.9 m
+    ride = constant_speed_ride(0.0, 10.0, t_end=9.0)
+    with pytest.raises(InputError, match=r"stations\.s_to.*allowed \[0, 111\.88"):
+        check_stations(cfg, track, ride)
+    cfg = config(tmp_path, s_from=1.0, s_to=41.0)
+    # pre = 0.3 s at 10 m/s: the first station must be >= 3 m into the ride
+    with pytest.raises(InputError, match=r"stations\.s_from.*allowed \[3, "):
+        check_stations(cfg, track, ride)
+
+
+def test_config_file_errors_name_the_dotted_key(tmp_path):
+    cfg = tmp_path / "map.toml"
+    cfg.write_text('track = "t.toml"\ntrain = "m.toml"\n[stations]\ns_from = 1.0\n'
+                   's_to = 2.0\nspacing = -3.0\n')
+    with pytest.raises(InputError, match=r"map\.toml: stations\.spacing"):
+        DecayMapConfig.from_file(cfg)
+    cfg.write_text('track = "t.toml"\ntrain = "m.toml"\n[stations]\ns_from = 1.0\ns_to = 2.0\n'
+                   '[impulse]\nmass = 3\n')
+    with pytest.raises(InputError, match=r"impulse\.mass"):
+        DecayMapConfig.from_file(cfg)
+
+
+def test_shipped_config_loads():
+    cfg = DecayMapConfig.from_file(ROOT / "scripts" / "decay_map.toml")
+    assert cfg.track.resolve() == (ROOT / "tracks" / "demo.toml").resolve()
+    assert len(cfg.stations) > 1 and set(cfg.cases) == {"normal", "tangential"}
+
+
+def test_relative_creep_power_is_the_product_of_the_differences():
+    # two wheels, three samples; columns F_x, F_y, V s_x, V s_y
+    rng = np.random.default_rng(3)
+    base = {"t": np.arange(3.0), "creep": rng.standard_normal((3, 2, 4))}
+    d = rng.standard_normal((3, 2, 4))
+    pert = {"t": base["t"], "creep": base["creep"] + d}
+    p = relative_creep_power(pert, base)
+    np.testing.assert_allclose(p, d[..., 0] * d[..., 2] + d[..., 1] * d[..., 3], rtol=1e-12)
+    # a perturbation force that opposes the perturbation slip takes energy out
+    d2 = d.copy()
+    d2[..., 0], d2[..., 1] = -2.0 * d[..., 2], -2.0 * d[..., 3]
+    assert np.all(relative_creep_power({"t": base["t"], "creep": base["creep"] + d2}, base) <= 0)
+
+
+def test_element_at_names_the_region(tmp_path):
+    from coaster_exudyn.tracks import Track
+    track = Track.from_file(config(tmp_path).track)
+    names = element_at(track, [0.0, 59.9, 60.1, track.length])
+    assert list(names) == ["approach", "approach", "bend", "bend"]
+
+
+def test_cli_reports_bad_config_with_exit_code_2(tmp_path, capsys):
+    from coaster_exudyn.cli import main
+    cfg = tmp_path / "map.toml"
+    cfg.write_text('track = "t.toml"\ntrain = "m.toml"\n[stations]\ns_from = 1.0\ns_to = 2.0\n'
+                   '[run]\ncases = ["wet"]\n')
+    assert main(["decay-map", str(cfg), "--out", str(tmp_path / "out"), "--quiet"]) == 2
+    assert "run.cases" in capsys.readouterr().err
+
+
+def test_tiny_map_in_two_worker_processes(tmp_path):
+    """Two stations on a straight, lateral pulse, normal contact, 2 workers."""
+    from coaster_exudyn.plotting.decay_plots import plot_decay_map
+    cfg = config(tmp_path, directions=("lateral",), cases=("normal",), pre=0.05, post=0.6,
+                 f_min=2.0)
+    ride = constant_speed_ride(0.0, 10.0, t_end=10.0)
+    dm = run_decay_map(cfg, workers=2, progress=False, ride=ride)
+    assert not dm.failures
+    assert len(dm.rows) == 2 * 3                       # 2 stations x 3 cars
+    for r in dm.rows:
+        assert r["element"] == "approach"
+        # normal contact on a straight: elastic contact plus its damping only,
+        # a passive system, so the pulse response must decay (a growing fit
+        # would mean the baseline did not cancel or the fit is wrong); the
+        # contact damping of the model gives zeta of order 0.05-0.3 for the
+        # car modes, far from 0 and from 1
+        assert r["sigma"] < 0 and 0.0 < r["zeta"] < 1.0
+        assert r["rms"] > 0 and r["creep_energy"] == 0.0   # no creep forces, no creep power
+    car1 = [r for r in dm.rows if r["car"] == 1]
+    # the same straight at the same speed: the two stations give the same
+    # free response (only the start position differs); 5 % allows for the
+    # Newton tolerance differences of two independent runs
+    assert car1[0]["zeta"] == pytest.approx(car1[1]["zeta"], rel=0.05)
+    files = dm.to_csv(tmp_path / "out")
+    assert [f.name for f in files] == ["decay_map.csv", "decay_regions.csv", "decay_flagged.csv",
+                                      "decay_meta.json"]
+    assert len((tmp_path / "out" / "decay_map.csv").read_text().splitlines()) == 1 + 6
+    assert plot_decay_map(dm, tmp_path / "out" / "decay_map.png").stat().st_size > 0
+
+
+def test_analysis_recovers_a_known_response_on_uneven_samples(tmp_path):
+    """analyse() on synthetic runs: the perturbed run is the baseline plus a
+    damped sine in car 2's lateral acceleration, sampled on a grid with one
+    reduced solver step (off-grid samples), as the recorder writes them."""
+    from coaster_exudyn.perturbation import analyse, make_tasks
+    from coaster_exudyn.tracks import Track
+    cfg = config(tmp_path, s_from=20.0, s_to=20.0, directions=("lateral",), cases=("tangential",))
+    track = Track.from_file(cfg.track)
+    tasks = make_tasks(cfg, constant_speed_ride(0.0, 10.0, t_end=10.0))
+    assert [t.direction for t in tasks] == [None, "lateral"]
+    t = np.arange(0.0, cfg.pre + cfg.post + 1e-9, cfg.output_step)
+    t_uneven = np.sort(np.concatenate([t, [0.5001, 0.5003]]))
+    n_w = 4
+
+    def run(tt, extra):
+        acc = np.zeros((len(tt), 3, 3))
+        acc[:, :, 2] = 1.0 + 0.01 * np.sin(3.0 * tt)[:, None]      # the forced ride, cancels
+        acc[:, 1, 1] += extra(tt)
+        creep = np.zeros((len(tt), n_w, 4))
+        creep[:, :, 0] = np.sin(5.0 * tt)[:, None]                  # baseline creep, cancels
+        return {"t": tt, "car_acc": acc, "creep": creep, "wheel_s": 20.0 + 10.0 * tt[:, None]
+                + np.zeros((1, n_w)), "wheel_car": np.array([0, 1, 2, 3]), "t_pulse": cfg.pre,
+                "partial": False, "message": ""}
+
+    zeta, f_n = 0.08, 11.0
+    wn = 2 * np.pi * f_n
+
+    def pulse(tt):
+        tau = np.clip(tt - cfg.pre, 0.0, None)
+        wd = wn * np.sqrt(1 - zeta ** 2)
+        return np.where(tt > cfg.pre, np.exp(-zeta * wn * tau) * np.sin(wd * tau), 0.0)
+
+    base = run(t, lambda tt: 0.0 * tt)
+    pert = run(t_uneven, pulse)
+    dm = analyse(cfg, track, tasks, [base, pert])
+    car2 = [r for r in dm.rows if r["car"] == 2][0]
+    # linear interpolation of the uneven samples onto the 2 ms grid moves the
+    # two samples near 0.5 s by < 1e-3 of the amplitude: the fit keeps 0.5 %
+    assert car2["zeta"] == pytest.approx(zeta, rel=5e-3)
+    assert car2["frequency"] == pytest.approx(f_n * np.sqrt(1 - zeta ** 2), rel=1e-3)
+    assert car2["element"] == "approach" and not car2["growing"]
+    # identical creep arrays: no creep power into the relative motion
+    assert all(r["creep_energy"] == 0.0 for r in dm.rows)
+    assert [r["element"] for r in dm.regions] == ["approach"]
