@@ -360,6 +360,7 @@ class _Recorder:
         self.stop_message = ""
         self.open_length = open_track_length
         self.labels = train.wheel_labels
+        self.track = None        # set by simulate(): names the element in messages
         self.callback = callback
 
     def _energies(self, q_all, qt_all):
@@ -451,7 +452,9 @@ class _Recorder:
     def _wheel_message(self, t, s, w, what):
         car, side, wtype, pos = self.labels[w]
         body = "front axle" if car == 0 else f"car {car}"
-        return f"t = {t:.4f} s, s_z = {s:.3f} m: {body}, {side} bogie, {pos} {wtype} wheel {what}"
+        where = _element_phrase(self.track, s) if self.track is not None else ""
+        return (f"t = {t:.4f} s, s_z = {s:.3f} m{where}: {body}, {side} bogie, {pos} {wtype} "
+                f"wheel {what}")
 
     def result(self, ride_v, ride_a, t_start, track, train, metadata, partial, message):
         r = self.rows
@@ -479,6 +482,44 @@ class _Recorder:
         return attach_seat_loads(result, track, train, ride_a(t_start + t) if n else np.zeros(0),
                                  np.array(r.get("car_omega", [])).reshape(shape),
                                  np.array(r.get("car_alpha", [])).reshape(shape))
+
+
+def _element_name(track, s):
+    """Name of the track element at station s, or "" (no element names)."""
+    extents = getattr(track, "element_extents", None) or {}
+    if track.closed:
+        s = float(track.wrap(s))
+    for name, (a, b) in extents.items():
+        if a <= s < b:
+            return name
+    return ""
+
+
+def _element_phrase(track, s):
+    name = _element_name(track, s)
+    return f", element {name!r}" if name else ""
+
+
+def _failure_diagnosis(rec, diag_now):
+    """What diverged: the wheel whose contact state moved most between the
+    last accepted output and the solver's last contact evaluation (the
+    failing Newton iterate), with its penetration and force in both."""
+    if not rec.rows["diag"]:
+        return "no step was accepted"
+    last = rec.rows["diag"][-1]
+    now = np.asarray(diag_now)
+    jump = np.abs(now[:, K.D_DELTA] - last[:, K.D_DELTA])
+    if not np.all(np.isfinite(jump)):
+        w = int(np.argmin(np.isfinite(jump)))
+        what = "a non-finite contact state"
+    else:
+        w = int(np.argmax(jump))
+        what = f"its penetration jumped by {jump[w] * 1e3:.3f} mm"
+    car, side, wtype, pos = rec.labels[w]
+    body = "front axle" if car == 0 else f"car {car}"
+    return (f"largest contact change: {body}, {side} bogie, {pos} {wtype} wheel: {what} "
+            f"(delta {last[w, K.D_DELTA] * 1e3:.3f} -> {now[w, K.D_DELTA] * 1e3:.3f} mm, "
+            f"F_N {last[w, K.D_FN]:.0f} -> {now[w, K.D_FN]:.0f} N)")
 
 
 def _abs(path):
@@ -575,6 +616,7 @@ def simulate(track, train, *, ride=None, t_start=0.0, duration=None, tangential=
         sol_file = out / "solution.txt"
     rec = _Recorder(mbs, handles, train, spline, t_start, output_step, progress, duration,
                     None if track.closed else float(track.length), callback)
+    rec.track = track
     mbs.SetPostStepUserFunction(rec)
     ss = _solver_settings(step, duration, output_step, sol_file)
     if own_accelerations:
@@ -595,8 +637,14 @@ def simulate(track, train, *, ride=None, t_start=0.0, duration=None, tangential=
     except Exception as exc:  # Exudyn raises SolverError/RuntimeError on Newton failure
         t_fail = rec.rows["t"][-1] if rec.rows["t"] else 0.0
         partial = True
-        message = (f"solver failed after t = {t_fail:.4f} s "
-                   f"(s_z = {float(spline(t_start + t_fail)):.3f} m): {exc}")
+        s_fail = float(spline(t_start + t_fail))
+        try:   # the diagnosis must never cost the partial result
+            where = _element_phrase(track, s_fail)
+            why = "; " + _failure_diagnosis(rec, handles.contact.diag)
+        except Exception as diag_exc:  # pragma: no cover - defensive
+            where, why = "", f"; (no diagnosis: {diag_exc})"
+        message = f"solver failed after t = {t_fail:.4f} s (s_z = {s_fail:.3f} m{where}): {exc}{why}"
+        metadata["failure"] = dict(t=t_fail, s_z=s_fail, element=where[11:-1] if where else "")
     if rec.stop_message:
         partial, message = True, rec.stop_message
     metadata["wall_time_s"] = time.perf_counter() - wall0
