@@ -252,9 +252,13 @@ def test_paper_highpass_method_equals_vibration_psd():
 @pytest.fixture(scope="module")
 def steady_straight_run(straight, train):
     from conftest import constant_speed_ride
+    from coaster_exudyn.real.builder import RealOptions
     from coaster_exudyn.real.simulate import simulate
+    # the rigid front axle: mirror-symmetric (the default pitch joint sits on
+    # the left front bogie only, which leaves 0.8 mg of lateral a_rel)
     return simulate(straight, train, ride=constant_speed_ride(20.0, 10.0), duration=0.4,
-                    tangential=True, progress=False)
+                    tangential=True, progress=False,
+                    options=RealOptions(front_axle_bogie_pitch=False))
 
 
 def test_a_rel_of_a_steady_run_on_a_straight_is_zero(steady_straight_run):
