@@ -1,6 +1,9 @@
-"""The real system over the dynamic part of the demo track (GitHub issue 4).
+"""The real system over the dynamic part of a demo circuit (GitHub issue 4).
 
-From the first drop to the end of the helix (s_z 142 -> 733 m, ~30 s of
+On the first demo circuit (tracks/demo_strong_excitation.toml, whose
+turnaround bank rolls in faster than its curvature, so that rigid-train
+statics itself lifts running wheels there), from the first drop to the end
+of the helix (s_z 142 -> 715 m, ~30 s of
 ride at 15-28 m/s, normal contact only, the left front-axle bogie on its
 pitch joint, see tests/test_real_twist.py): no wheel leaves its rail except
 where the ideal (rigid-train) g-loads say it must.
@@ -13,6 +16,8 @@ and the upstops take over; where it is positive they should stay on.
 """
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -23,14 +28,17 @@ from coaster_exudyn.real.simulate import simulate
 from coaster_exudyn.tracks import Track
 from coaster_exudyn.train import Train
 
-S_FROM, S_TO = 142.0, 733.0   # [m] start of the drop .. end of the helix (733.6 m)
+S_FROM, S_TO = 142.0, 715.0   # [m] start of the drop .. end of the helix
+ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture(scope="module")
 def lap():
-    track = Track.from_file("tracks/demo.toml")
-    train = Train.from_file("models/default.toml")
-    ride = simulate_ride(track, train, s_start=0.0, v_start=1.0, laps=1.0)
+    track = Track.from_file(ROOT / "tracks" / "demo_strong_excitation.toml")
+    train = Train.from_file(ROOT / "models" / "default.toml")
+    # up to the helix end only: with the guide-wheel squeeze in its losses the
+    # ideal train stalls at s = 891 m on this circuit, in its last tight curves
+    ride = simulate_ride(track, train, s_start=0.0, v_start=1.0, s_end=S_TO + 20.0)
     t0, t1 = np.interp([S_FROM, S_TO], ride.s_z, ride.t)
     r = simulate(track, train, ride=ride, t_start=float(t0), duration=float(t1 - t0),
                  tangential=False, progress=False, options=RealOptions(front_axle_bogie_pitch=True))

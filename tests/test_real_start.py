@@ -9,6 +9,8 @@ the real g-loads must then start on the rigid train's.
 """
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -21,8 +23,8 @@ from coaster_exudyn.train import Train
 
 @pytest.fixture(scope="module")
 def start():
-    track = Track.from_file("tracks/demo.toml")
-    train = Train.from_file("models/default.toml")
+    track = Track.from_file(Path(__file__).resolve().parents[1] / "tracks" / "demo.toml")
+    train = Train.from_file(Path(__file__).resolve().parents[1] / "models" / "default.toml")
     ride = simulate_ride(track, train, s_start=0.0, v_start=1.0, laps=1.0)
     t0 = float(np.interp(150.0, ride.s_z, ride.t))
     return simulate(track, train, ride=ride, t_start=t0, duration=0.3, tangential=False,

@@ -3,6 +3,7 @@ poses read from it are Exudyn's, and the viewer is set up on the train."""
 from __future__ import annotations
 
 import json
+from pathlib import Path
 from types import SimpleNamespace
 
 import exudyn as exu
@@ -29,8 +30,8 @@ def saved(tmp_path_factory):
     tests/test_animation.py, which imports this fixture)."""
     if "dir" not in _SAVED:
         out = tmp_path_factory.mktemp("run")
-        track = Track.from_file("tracks/demo.toml")
-        train = Train.from_file("models/default.toml")
+        track = Track.from_file(Path(__file__).resolve().parents[1] / "tracks" / "demo.toml")
+        train = Train.from_file(Path(__file__).resolve().parents[1] / "models" / "default.toml")
         t = np.linspace(0.0, 5.0, 501)
         ride = SimpleNamespace(t=t, s_z=150.0 + 10.0 * t)
         simulate(track, train, ride=ride, duration=0.1, tangential=False, progress=False,
