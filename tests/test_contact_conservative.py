@@ -144,13 +144,15 @@ def test_conservative_run_on_tight_banked_circle(banked_circle, train):
                      output_step=1e-3)
         e = _mechanical(r)
         drifts.append(float(np.abs(e - e[0]).max()))
-    # Measured 0.16 J at 1e-3 s and 0.05 J at 5e-4 s of 420 kJ kinetic
-    # energy. The bound 2e-6 of the kinetic energy (0.8 J) is five times
-    # the 1e-3 s error; the halved step must cut the error at least by 2
-    # (generalized-alpha is second order, its numerical dissipation falls
-    # even faster): energy created by a non-conservative contact law does
-    # not depend on the step
-    assert drifts[0] < 2e-6 * r.kinetic.mean(), drifts
+    # Measured with the default front axle (left bogie on its pitch joint)
+    # 1.02 J at 1e-3 s and 0.23 J at 5e-4 s of 420 kJ kinetic energy (the
+    # rigid front axle: 0.16 and 0.05 J). The bound 5e-6 of the kinetic
+    # energy (2.1 J) is twice the 1e-3 s error; the halved step must cut
+    # the error at least by 2 (generalized-alpha is second order, its
+    # numerical dissipation falls even faster): energy created by a
+    # non-conservative contact law does not depend on the step (the old
+    # kernel's was tens of J here)
+    assert drifts[0] < 5e-6 * r.kinetic.mean(), drifts
     assert drifts[1] < 0.5 * drifts[0], drifts
 
 

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from coaster_exudyn.contact import kernel as K
-from coaster_exudyn.ideal.dynamics import tabulate
+from coaster_exudyn.ideal.dynamics import GROUP_COLUMNS, tabulate
 from coaster_exudyn.ideal.guidance import side_wheel_squeeze, squeeze_side_load
 from coaster_exudyn.ideal.kinematics import solve_kinematics
 from coaster_exudyn.real.simulate import simulate
@@ -79,7 +79,7 @@ def test_ideal_ride_counts_the_squeeze_load(train):
     for c in range(train.n_cars):
         # the load table column of car c (group c + 1, column 5) is the
         # squeeze load; the spline reproduces its knots to rounding
-        np.testing.assert_allclose(row[:, 6 * (c + 1) + 5], expected[:, c], rtol=1e-9)
+        np.testing.assert_allclose(row[:, GROUP_COLUMNS * (c + 1) + 5], expected[:, c], rtol=1e-9)
     assert expected[:, 0].min() > 10e3      # ~14 kN on R 15 m: a real load
 
 

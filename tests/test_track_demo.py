@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from coaster_exudyn.ideal import rigid_train_gloads
-from coaster_exudyn.ideal.dynamics import tabulate
+from coaster_exudyn.ideal.dynamics import GROUP_COLUMNS, tabulate
 
 #: Elements where the file intends |lateral| > 0.5 g or vertical g <= 0.
 LATERAL_EXCEPTIONS = ("heartline_roll",)
@@ -54,7 +54,8 @@ def test_running_wheels_keep_load(demo_track, train, demo_ride):
     tab = tabulate(demo_track, train)
     s = np.mod(demo_ride.s_z, demo_track.length)
     cols = tab.loads(s)
-    load_z = np.stack([cols[:, 5 * g] * demo_ride.v**2 + cols[:, 5 * g + 1]
+    n = GROUP_COLUMNS
+    load_z = np.stack([cols[:, n * g] * demo_ride.v**2 + cols[:, n * g + 1]
                        for g in range(tab.n_groups)], 1)          # [N] per group
     ok = _outside(demo_track, s, AIRTIME, 12.0)
     # > 0: the running wheels, not the upstops, carry every group (front axle

@@ -63,7 +63,8 @@ AIR_DENSITY = 1.2
 _LOAD_EPS = 1.0          # [N] smoothing of |load|
 _SPEED_EPS = 0.01        # [m/s] smoothing of sign(v) in rolling resistance
 _SECTION_RAMP = 0.5      # [m] width of the ramp in/out of a drive section
-_GROUP_COLS = 6          # load-table columns per group (RideTables.loads)
+GROUP_COLUMNS = 6
+"""Columns per group (front axle, cars) of the load table ``RideTables.loads``."""
 
 
 def _ramp(x):
@@ -115,7 +116,7 @@ def _generalized_forces(row, s, v, ng, length, closed, c_run, c_side, c_up, prel
     if use_rr or use_drag:
         sg = np.tanh(v / 0.01)     # _SPEED_EPS
         for g in range(ng):
-            o = 4 + _GROUP_COLS * g
+            o = 4 + GROUP_COLUMNS * g
             ratio = row[o + 4]
             if use_rr:
                 lz = row[o] * v * v + row[o + 1]
@@ -135,7 +136,7 @@ def _generalized_forces(row, s, v, ng, length, closed, c_run, c_side, c_up, prel
         for k in range(nsec):
             share = 0.0
             for j in range(nbod):
-                x = s if j == 0 else s + row[4 + _GROUP_COLS * ng + j - 1]
+                x = s if j == 0 else s + row[4 + GROUP_COLUMNS * ng + j - 1]
                 if closed:
                     x = x % length
                 share += (_ramp1((x - starts[k]) / ramp_len + 0.5)
