@@ -536,26 +536,39 @@ def nominal_seat_stations(train, s_z, seat_x=None):
 
 
 # ----------------------------------------------------------------- the rules
-def _duration_rule(seat, i, t, x, lim: DirectionLimit, L: AssessmentLimits, where):
+def worst_duration_margin(t, x, lim: DirectionLimit, level_step_g: float,
+                          min_duration_s: float):
+    """The duration rule's worst event of one direction, or None.
+
+    The trace is sliced at levels ``level_step_g`` apart (in the direction's
+    sign); each event above a level lasting at least ``min_duration_s`` is
+    held against the limit at its duration. Returns (margin [g], level [g],
+    allowed [g], start [s], duration [s]) of the smallest margin
+    |allowed| - |level|, negative when the limit is exceeded.
+    """
     sign = lim.sign
     peak = float(np.max(sign * x))
-    step = L.level_step_g
-    n_levels = int(math.floor(peak / step + 1e-9))
+    n_levels = int(math.floor(peak / level_step_g + 1e-9))
     worst = None
     for j in range(1, n_levels + 1):
-        level = sign * j * step
+        level = sign * j * level_step_g
         for ts, te, _, _ in events(t, x, level, sign):
             T = te - ts
-            if T < L.min_duration_s - 1e-9:
+            if T < min_duration_s - 1e-9:
                 continue
             allowed = float(lim.allowed(min(T, MAX_DURATION_S)))
             margin = abs(allowed) - abs(level)
             if worst is None or margin < worst[0]:
                 worst = (margin, level, allowed, ts, T)
+    return worst
+
+
+def _duration_rule(seat, i, t, x, lim: DirectionLimit, L: AssessmentLimits, where):
+    worst = worst_duration_margin(t, x, lim, L.level_step_g, L.min_duration_s)
     rule = f"duration.{lim.direction}"
     if worst is None:
         return Finding(seat, rule, True, math.nan, "g", detail=f"no event of >= "
-                       f"{L.min_duration_s:g} s beyond {sign * step:+.1f} g")
+                       f"{L.min_duration_s:g} s beyond {lim.sign * L.level_step_g:+.1f} g")
     margin, level, allowed, ts, T = worst
     s, el = where(i, ts)
     return Finding(seat, rule, margin >= -1e-9, margin, "g", level, allowed, ts, s, el,

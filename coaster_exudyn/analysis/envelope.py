@@ -32,7 +32,8 @@ from pathlib import Path
 import numpy as np
 
 from coaster_exudyn.analysis.assessment import (AssessmentLimits, DirectionLimit,  # noqa: F401
-                                                MAX_DURATION_S, default_limits_path, events)
+                                                MAX_DURATION_S, default_limits_path, events,
+                                                worst_duration_margin)
 from coaster_exudyn.analysis.filters import assessment_lowpass
 from coaster_exudyn.errors import InputError
 
@@ -148,23 +149,11 @@ def _longest_allowed(lim: DirectionLimit, level: float) -> float:
 
 
 def _check_direction(t, x, lim: DirectionLimit, limits, car):
-    sign = lim.sign
-    peak = float(x[np.argmax(sign * x)])
-    step = limits.level_step_g
-    worst = None
-    for j in range(1, int(math.floor(sign * peak / step + 1e-9)) + 1):
-        level = sign * j * step
-        for ts, te, _, _ in events(t, x, level, sign):
-            T = te - ts
-            if T < limits.min_duration_s - 1e-9:
-                continue
-            allowed = float(lim.allowed(min(T, MAX_DURATION_S)))
-            margin = abs(allowed) - abs(level)
-            if margin < -1e-9 and (worst is None or margin < worst[0]):
-                worst = (margin, allowed, T, ts, level)
-    if worst is None:
+    peak = float(x[np.argmax(lim.sign * x)])
+    worst = worst_duration_margin(t, x, lim, limits.level_step_g, limits.min_duration_s)
+    if worst is None or worst[0] >= -1e-9:
         return EnvelopeRow(car, lim.direction, True, peak)
-    _, allowed, T, ts, level = worst
+    _, level, allowed, ts, T = worst
     return EnvelopeRow(car, lim.direction, False, peak, allowed, T,
                        _longest_allowed(lim, level), ts)
 
