@@ -26,13 +26,22 @@ from pathlib import Path
 
 import numpy as np
 
+from .contact import normal, polach, rolling_resistance
+from .contact.hertz import POISSON_RATIO_RANGE, YOUNGS_MODULUS_RANGE
+from .contact.normal import WHEEL_TYPE_CODES
+from .contact.polach import PolachParameters
 from .errors import InputError, read_toml
+from .schema import Range, Reader, check_number
 
-WHEEL_TYPE_CODES = {"running": 0, "side": 1, "upstop": 2}
-"""Type codes of :meth:`Train.wheel_table` (0 running, 1 side, 2 upstop)."""
 SIDES = ("left", "right")
 CHECK_TRACK_TOLERANCE = 1e-3
-"""[m] allowed mismatch of gauge, rail radius and rail offset in check_track."""
+"""[m] allowed mismatch of gauge and rail offset in check_track."""
+RAIL_RADIUS_TOLERANCE = 1e-6
+"""[m] allowed mismatch of the rail radius in check_track: the wheel centres
+sit at R_w + R_R of the train file while the contact kernel measures the
+penetration against the track's R_R, so any difference is a false
+penetration of every wheel (1 mm is half the running wheels' static
+deflection)."""
 _GEOMETRY_TOLERANCE = 1e-6
 """[m] wheel-to-rail and kingpin/rail-point consistency in the model file."""
 
@@ -49,103 +58,31 @@ def _frozen(a) -> np.ndarray:
 #: How the front axle's bogies may be held (``[front_axle] bogie_mount``).
 BOGIE_MOUNTS = ("pitch_joint", "rigid")
 
-class _Reader:
-    """Reads one TOML table, remembering the key path for error messages."""
+def _rng(lo=-math.inf, hi=math.inf, lo_open=False, unit=""):
+    return Range(lo, hi, lo_open=lo_open, unit=unit)
 
-    def __init__(self, table, where: str, source):
-        if not isinstance(table, dict):
-            raise InputError("expected a table", source=source, where=where)
-        self.table = table
-        self.where = where
-        self.source = source
-        self.used: set[str] = set()
 
-    def _path(self, key):
-        return f"{self.where}.{key}" if self.where else key
+class _Reader(Reader):
+    """:class:`coaster_exudyn.schema.Reader` with the train file's compound
+    values (inertia tensors, unit vectors)."""
 
-    def _raw(self, key, default):
-        self.used.add(key)
-        if key not in self.table:
-            if default is not None:
-                return default
-            raise InputError("missing key", source=self.source, where=self._path(key))
-        return self.table[key]
-
-    def number(self, key, lo=-math.inf, hi=math.inf, default=None,
-               lo_open=False) -> float:
-        value = self._raw(key, default)
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise InputError(f"expected a number, got {value!r}", source=self.source,
-                             where=self._path(key))
-        value = float(value)
-        low_ok = value > lo if lo_open else value >= lo
-        if not (low_ok and value <= hi and math.isfinite(value)):
-            bracket = "(" if lo_open else "["
-            raise InputError(f"value {value!r} out of range {bracket}{lo}, {hi}]",
-                             source=self.source, where=self._path(key))
-        return value
-
-    def integer(self, key, lo, hi, default=None) -> int:
-        value = self._raw(key, default)
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise InputError(f"expected an integer, got {value!r}", source=self.source,
-                             where=self._path(key))
-        if not lo <= value <= hi:
-            raise InputError(f"value {value} out of range [{lo}, {hi}]",
-                             source=self.source, where=self._path(key))
-        return value
-
-    def string(self, key, choices=None, default=None) -> str:
-        value = self._raw(key, default)
-        if not isinstance(value, str):
-            raise InputError(f"expected a string, got {value!r}", source=self.source,
-                             where=self._path(key))
-        if choices is not None and value not in choices:
-            raise InputError(f"{value!r} is not one of {sorted(choices)}",
-                             source=self.source, where=self._path(key))
-        return value
-
-    def array(self, key, shape, lo=-math.inf, hi=math.inf) -> np.ndarray:
-        value = self._raw(key, None)
-        try:
-            a = np.array(value, dtype=float)
-        except (TypeError, ValueError):
-            a = None
-        if a is None or a.shape != shape:
-            raise InputError(f"expected an array of shape {shape}, got {value!r}",
-                             source=self.source, where=self._path(key))
-        if not np.all(np.isfinite(a)) or np.any(a < lo) or np.any(a > hi):
-            raise InputError(f"values {value!r} out of range [{lo}, {hi}]",
-                             source=self.source, where=self._path(key))
-        return _frozen(a)
+    def sub(self, key) -> "_Reader":
+        return _Reader(self.raw(key), self.path(key), self.source)
 
     def inertia(self, key) -> np.ndarray:
-        J = self.array(key, (3, 3), lo=-1e6, hi=1e6)
+        J = self.array(key, (3, 3), _rng(-1e6, 1e6, unit="[kg m^2]"))
         eig = np.linalg.eigvalsh(0.5 * (J + J.T)) if np.allclose(J, J.T) else None
         if eig is None or eig.min() <= 0.0 or eig.max() > eig.sum() - eig.max() + 1e-9 * eig.sum():
-            raise InputError("inertia tensor must be symmetric positive definite and "
-                             "satisfy the triangle inequality of principal moments",
-                             source=self.source, where=self._path(key))
+            raise self.error("inertia tensor must be symmetric positive definite and "
+                             "satisfy the triangle inequality of principal moments", key)
         return J
 
     def unit_vector(self, key) -> np.ndarray:
-        a = self.array(key, (3,), lo=-1.0, hi=1.0)
+        a = self.array(key, (3,), _rng(-1.0, 1.0, unit="[-]"))
         if abs(np.linalg.norm(a) - 1.0) > 1e-9:
-            raise InputError(f"expected a unit vector, |{a.tolist()}| = {np.linalg.norm(a):.6g}",
-                             source=self.source, where=self._path(key))
+            raise self.error(f"expected a unit vector, |{a.tolist()}| = {np.linalg.norm(a):.6g}",
+                             key)
         return a
-
-    def sub(self, key) -> "_Reader":
-        self.used.add(key)
-        if key not in self.table:
-            raise InputError("missing table", source=self.source, where=self._path(key))
-        return _Reader(self.table[key], self._path(key), self.source)
-
-    def done(self):
-        unknown = sorted(set(self.table) - self.used)
-        if unknown:
-            raise InputError(f"unknown key {unknown[0]!r}; allowed keys: {sorted(self.used)}",
-                             source=self.source, where=self._path(unknown[0]))
 
 
 # ----------------------------------------------------------------------------
@@ -186,9 +123,25 @@ class Materials:
     rail_poisson_ratio: float
 
 
+#: Ranges of a wheel type's body values (the contact-law values have theirs
+#: in contact.normal, contact.rolling_resistance and contact.polach).
+WHEEL_RANGES = {
+    "radius": Range(0.02, 0.5, lo_open=True, unit="[m]"),
+    "width": Range(0.005, 0.5, unit="[m]"),
+    "mass": Range(0.0, 100.0, lo_open=True, unit="[kg]"),
+    "polar_inertia": Range(0.0, 10.0, lo_open=True, unit="[kg m^2]"),
+    "transverse_inertia": Range(0.0, 10.0, lo_open=True, unit="[kg m^2]"),
+}
+
+
 @dataclass(frozen=True, eq=False)
 class WheelType:
     """A wheel type with its normal contact law and tangential parameters.
+
+    Construction validates every value (also ``dataclasses.replace``): the
+    ranges of :data:`WHEEL_RANGES`, :data:`coaster_exudyn.contact.normal.RANGES`
+    and :data:`coaster_exudyn.contact.rolling_resistance.RANGES`; the
+    Polach set validates itself.
 
     Attributes
     ----------
@@ -205,8 +158,9 @@ class WheelType:
     transverse_inertia : float
         Moment of inertia about a diameter through the centre [kg m^2].
     law : str
-        "power" (eq. 1 of the paper, F = k d^n + c d^(n-1) d_dot) or
-        "kelvin_voigt" (eq. 2, F = k (d + delta_0) + c d_dot).
+        "power" (eq. 1 of the paper, F = k d^n + c d^(n-1) d_dot; running
+        wheels) or "kelvin_voigt" (eq. 2, F = k (d + delta_0) + c d_dot; side
+        and upstop wheels).
     k : float
         Stiffness [N/m^n] (eq. 1) or [N/m] (eq. 2).
     c : float
@@ -215,13 +169,11 @@ class WheelType:
         n of eq. (1) [-]; 1 for eq. (2).
     delta_0 : float
         Initial compression (preload) of eq. (2) [m]; 0 for eq. (1).
-    rolling_offset : float
-        Offset e of the normal force along the heading (rolling resistance) [m].
     rolling_resistance : float
-        Rolling resistance coefficient per unit wheel load used by the ideal
-        ride [-].
-    mu0, A, B, kA, kS : float
-        Polach parameters: mu0 [-], A = mu_inf/mu0 [-], B [s/m], kA, kS [-].
+        Rolling resistance coefficient c_rr = e / R_w per unit wheel load [-]
+        (the ideal ride's); the real system's offset is :attr:`rolling_offset`.
+    polach : PolachParameters
+        Tangential law (mu0, A, B, kA, kS).
     """
     name: str
     radius: float
@@ -234,18 +186,66 @@ class WheelType:
     c: float
     exponent: float
     delta_0: float
-    rolling_offset: float
     rolling_resistance: float
-    mu0: float
-    A: float
-    B: float
-    kA: float
-    kS: float
+    polach: PolachParameters
+
+    def __post_init__(self):
+        where = f"wheel_types.{self.name}"
+        if self.name not in WHEEL_TYPE_CODES:
+            raise InputError(f"{self.name!r} is not one of {list(WHEEL_TYPE_CODES)}", where=where)
+        for key, rng in WHEEL_RANGES.items():
+            check_number(getattr(self, key), rng, where=f"{where}.{key}")
+        normal.check_law(self.name, self.law, self.k, self.c, self.exponent, self.delta_0,
+                         where=where)
+        check_number(self.rolling_resistance, rolling_resistance.RANGES["rolling_resistance"],
+                     where=f"{where}.rolling_resistance")
+        if not isinstance(self.polach, PolachParameters):
+            raise InputError(f"expected PolachParameters, got {self.polach!r}",
+                             where=f"{where}.polach")
+
+    @property
+    def rolling_offset(self) -> float:
+        """Offset e = c_rr R_w of the normal force along the heading [m] (real system)."""
+        return rolling_resistance.offset_from_coefficient(self.rolling_resistance, self.radius)
 
     @property
     def code(self) -> int:
-        """Type code 0 running, 1 side, 2 upstop."""
+        """Type code 0 running, 1 side, 2 upstop (:data:`~coaster_exudyn.contact.normal.WHEEL_TYPE_CODES`)."""
         return WHEEL_TYPE_CODES[self.name]
+
+
+def _read_wheel_type(w: "_Reader", name: str) -> WheelType:
+    """``[wheel_types.<name>]``: body values, normal law, c_rr or e, Polach set.
+
+    Rolling resistance: exactly one of ``rolling_resistance`` (c_rr [-]) and
+    ``rolling_offset`` (e [m]); the other follows from the radius. Polach:
+    the five keys mu0, A, B, kA, kS, or ``polach = "<reference set>"``
+    (:data:`coaster_exudyn.contact.polach.REFERENCE_SETS`) with any of the
+    five keys given beside it replacing the set's value.
+    """
+    values = {key: w.number(key, rng) for key, rng in WHEEL_RANGES.items()}
+    law = w.string("law", set(normal.LAW_OF_TYPE.values()))
+    for key, rng in normal.RANGES.items():
+        values[key] = w.number(key, rng)
+    given = [k for k in ("rolling_resistance", "rolling_offset") if w.has(k)]
+    if len(given) != 1:
+        raise w.error(("give only one of rolling_resistance (c_rr [-]) and rolling_offset "
+                       "(e [m]): the other follows from the radius, e = c_rr R_w")
+                      if given else "missing key: give rolling_resistance (c_rr [-]) or "
+                      "rolling_offset (e [m])",
+                      given[1] if len(given) > 1 else "rolling_resistance")
+    rr_key = given[0]
+    rr = w.number(rr_key, rolling_resistance.RANGES[rr_key])
+    c_rr = rr if rr_key == "rolling_resistance" else \
+        rolling_resistance.coefficient_from_offset(rr, values["radius"])
+    base = w.string("polach", set(polach.REFERENCE_SETS)) if w.has("polach") else None
+    mapping = {k: w.raw(k) for k in polach.RANGES if w.has(k)}
+    params = PolachParameters.from_mapping(mapping, source=w.source, where=w.where, base=base)
+    w.done()
+    try:
+        return WheelType(name=name, law=law, rolling_resistance=c_rr, polach=params, **values)
+    except InputError as exc:   # cross-field checks (law of the type, eq. 2 linear): name the file
+        raise InputError(exc.detail, source=w.source, where=exc.where) from None
 
 
 @dataclass(frozen=True, eq=False)
@@ -517,60 +517,31 @@ class Train:
         tr.done()
 
         rr = top.sub("rail")
-        rail = RailSpec(gauge=rr.number("gauge", 0.3, 3.0),
-                        rail_radius=rr.number("rail_radius", 0.01, 0.2),
-                        rail_offset=rr.number("rail_offset", -2.0, 2.0))
+        rail = RailSpec(gauge=rr.number("gauge", _rng(0.3, 3.0, unit="[m]")),
+                        rail_radius=rr.number("rail_radius", _rng(0.01, 0.2, unit="[m]")),
+                        rail_offset=rr.number("rail_offset", _rng(-2.0, 2.0, unit="[m]")))
         rr.done()
 
         mr = top.sub("materials")
         materials = Materials(
-            tread_youngs_modulus=mr.number("tread_youngs_modulus", 1e5, 1e12),
-            tread_poisson_ratio=mr.number("tread_poisson_ratio", 0.0, 0.5),
-            rail_youngs_modulus=mr.number("rail_youngs_modulus", 1e5, 1e12),
-            rail_poisson_ratio=mr.number("rail_poisson_ratio", 0.0, 0.5))
+            tread_youngs_modulus=mr.number("tread_youngs_modulus", YOUNGS_MODULUS_RANGE),
+            tread_poisson_ratio=mr.number("tread_poisson_ratio", POISSON_RATIO_RANGE),
+            rail_youngs_modulus=mr.number("rail_youngs_modulus", YOUNGS_MODULUS_RANGE),
+            rail_poisson_ratio=mr.number("rail_poisson_ratio", POISSON_RATIO_RANGE))
         mr.done()
 
         wt = top.sub("wheel_types")
-        wheel_types = {}
-        for wname in WHEEL_TYPE_CODES:
-            w = wt.sub(wname)
-            law = w.string("law", {"power", "kelvin_voigt"})
-            wheel_types[wname] = WheelType(
-                name=wname,
-                radius=w.number("radius", 0.02, 0.5, lo_open=True),
-                width=w.number("width", 0.005, 0.5),
-                mass=w.number("mass", 0.0, 100.0, lo_open=True),
-                polar_inertia=w.number("polar_inertia", 0.0, 10.0, lo_open=True),
-                transverse_inertia=w.number("transverse_inertia", 0.0, 10.0, lo_open=True),
-                law=law,
-                k=w.number("k", 0.0, 1e12, lo_open=True),
-                c=w.number("c", 0.0, 1e9),
-                exponent=w.number("exponent", 1.0, 3.0),
-                delta_0=w.number("delta_0", 0.0, 0.05),
-                rolling_offset=w.number("rolling_offset", 0.0, 0.05),
-                rolling_resistance=w.number("rolling_resistance", 0.0, 0.1),
-                mu0=w.number("mu0", 0.0, 2.0, lo_open=True),
-                A=w.number("A", 0.0, 1.0),
-                B=w.number("B", 0.0, 100.0),
-                kA=w.number("kA", 0.0, 1.0, lo_open=True),
-                kS=w.number("kS", 0.0, 1.0, lo_open=True))
-            if law == "kelvin_voigt" and wheel_types[wname].exponent != 1.0:
-                raise InputError("eq. (2) is linear: exponent must be 1.0",
-                                 source=source, where=f"wheel_types.{wname}.exponent")
-            if wheel_types[wname].kS > wheel_types[wname].kA:
-                raise InputError("Polach requires kS <= kA",
-                                 source=source, where=f"wheel_types.{wname}.kS")
-            w.done()
+        wheel_types = {wname: _read_wheel_type(wt.sub(wname), wname) for wname in WHEEL_TYPE_CODES}
         wt.done()
 
         bt = top.sub("bogie_types")
         bogie_types = {}
         for side in SIDES:
             b = bt.sub(side)
-            half_wb = b.number("half_wheelbase", 0.05, 1.0)
-            rail_point = b.array("rail_point", (3,), -2.0, 2.0)
+            half_wb = b.number("half_wheelbase", _rng(0.05, 1.0, unit="[m]"))
+            rail_point = b.array("rail_point", (3,), _rng(-2.0, 2.0, unit="[m]"))
             wheels = []
-            raw_wheels = b._raw("wheels", None)
+            raw_wheels = b.raw("wheels")
             if not isinstance(raw_wheels, list) or len(raw_wheels) != 6:
                 raise InputError("expected a list of 6 wheels (running, side, upstop; "
                                  "front and rear)", source=source,
@@ -579,7 +550,7 @@ class Train:
                 wr = _Reader(raw, f"bogie_types.{side}.wheels[{i}]", source)
                 wheel = Wheel(type=wr.string("type", set(WHEEL_TYPE_CODES)),
                               position=wr.string("position", {"front", "rear"}),
-                              center=wr.array("center", (3,), -2.0, 2.0),
+                              center=wr.array("center", (3,), _rng(-2.0, 2.0, unit="[m]")),
                               axis=wr.unit_vector("axis"))
                 wr.done()
                 _check_wheel(wheel, wheel_types[wheel.type], half_wb, rail_point,
@@ -592,33 +563,33 @@ class Train:
                                  source=source, where=f"bogie_types.{side}.wheels")
             bogie_types[side] = BogieType(
                 name=side, half_wheelbase=half_wb, rail_point=rail_point,
-                mass=b.number("mass", 0.0, 1e4, lo_open=True),
-                com=b.array("com", (3,), -2.0, 2.0),
+                mass=b.number("mass", _rng(0.0, 1e4, lo_open=True, unit="[kg]")),
+                com=b.array("com", (3,), _rng(-2.0, 2.0, unit="[m]")),
                 inertia=b.inertia("inertia"), wheels=tuple(wheels))
             b.done()
         bt.done()
 
         fr = top.sub("front_axle")
-        front_axle = FrontAxle(mass=fr.number("mass", 0.0, 1e5, lo_open=True),
-                               com=fr.array("com", (3,), -5.0, 5.0),
+        front_axle = FrontAxle(mass=fr.number("mass", _rng(0.0, 1e5, lo_open=True, unit="[kg]")),
+                               com=fr.array("com", (3,), _rng(-5.0, 5.0, unit="[m]")),
                                inertia=fr.inertia("inertia"),
-                               rear_hitch=fr.array("rear_hitch", (3,), -5.0, 5.0),
-                               kingpins=fr.array("kingpins", (2, 3), -5.0, 5.0),
+                               rear_hitch=fr.array("rear_hitch", (3,), _rng(-5.0, 5.0, unit="[m]")),
+                               kingpins=fr.array("kingpins", (2, 3), _rng(-5.0, 5.0, unit="[m]")),
                                bogie_mount=fr.string("bogie_mount", BOGIE_MOUNTS,
                                                      default="pitch_joint"))
         _check_kingpins(front_axle.kingpins, bogie_types, rail, source, "front_axle.kingpins")
         fr.done()
 
         cr = top.sub("car")
-        car = CarType(chassis_mass=cr.number("chassis_mass", 0.0, 1e5, lo_open=True),
+        car = CarType(chassis_mass=cr.number("chassis_mass", _rng(0.0, 1e5, lo_open=True, unit="[kg]")),
                       rider_count=cr.integer("rider_count", 0, 40),
-                      rider_mass=cr.number("rider_mass", 0.0, 300.0),
-                      com=cr.array("com", (3,), -10.0, 10.0),
+                      rider_mass=cr.number("rider_mass", _rng(0.0, 300.0, unit="[kg]")),
+                      com=cr.array("com", (3,), _rng(-10.0, 10.0, unit="[m]")),
                       inertia=cr.inertia("inertia"),
-                      front_hitch=cr.array("front_hitch", (3,), -10.0, 10.0),
-                      rear_hitch=cr.array("rear_hitch", (3,), -10.0, 10.0),
-                      kingpins=cr.array("kingpins", (2, 3), -10.0, 10.0),
-                      drag_area=cr.number("drag_area", 0.0, 20.0),
+                      front_hitch=cr.array("front_hitch", (3,), _rng(-10.0, 10.0, unit="[m]")),
+                      rear_hitch=cr.array("rear_hitch", (3,), _rng(-10.0, 10.0, unit="[m]")),
+                      kingpins=cr.array("kingpins", (2, 3), _rng(-10.0, 10.0, unit="[m]")),
+                      drag_area=cr.number("drag_area", _rng(0.0, 20.0, unit="[m^2]")),
                       seats=_read_seats(cr, source) if "seats" in cr.table else None)
         if car.seats is not None and car.rider_count not in (0, car.seats.n_seats):
             raise InputError(f"{car.seats.n_seats} seats in [car.seats] but rider_count = "
@@ -730,22 +701,31 @@ class Train:
             delta_0=col(lambda b, c, s, w, t, bt: t.delta_0),
             rolling_offset=col(lambda b, c, s, w, t, bt: t.rolling_offset),
             rolling_resistance=col(lambda b, c, s, w, t, bt: t.rolling_resistance),
-            mu0=col(lambda b, c, s, w, t, bt: t.mu0), A=col(lambda b, c, s, w, t, bt: t.A),
-            B=col(lambda b, c, s, w, t, bt: t.B), kA=col(lambda b, c, s, w, t, bt: t.kA),
-            kS=col(lambda b, c, s, w, t, bt: t.kS),
+            mu0=col(lambda b, c, s, w, t, bt: t.polach.mu0),
+            A=col(lambda b, c, s, w, t, bt: t.polach.A),
+            B=col(lambda b, c, s, w, t, bt: t.polach.B),
+            kA=col(lambda b, c, s, w, t, bt: t.polach.kA),
+            kS=col(lambda b, c, s, w, t, bt: t.polach.kS),
             mass=col(lambda b, c, s, w, t, bt: t.mass),
             polar_inertia=col(lambda b, c, s, w, t, bt: t.polar_inertia))
 
     def check_track(self, track) -> None:
-        """Raise InputError unless gauge, rail radius and rail offset of ``track``
-        match the model's nominal rail within 1 mm (CHECK_TRACK_TOLERANCE)."""
+        """Raise InputError unless the track's rails are the ones the train is
+        built for: gauge and rail offset within 1 mm (CHECK_TRACK_TOLERANCE),
+        the rail radius equal within 1e-6 m (RAIL_RADIUS_TOLERANCE).
+
+        The train file's ``[rail]`` table and the track file give the same
+        rail; the track's value is what the contact kernel uses, the train's
+        where the wheel centres sit (R_w + R_R from the rail axis)."""
         for key in ("gauge", "rail_radius", "rail_offset"):
             mine = getattr(self.rail, key)
             theirs = float(getattr(track, key))
-            if abs(mine - theirs) > CHECK_TRACK_TOLERANCE:
+            tol = RAIL_RADIUS_TOLERANCE if key == "rail_radius" else CHECK_TRACK_TOLERANCE
+            if abs(mine - theirs) > tol:
+                where_track = getattr(track, "source", None) or getattr(track, "name", "the track")
                 raise InputError(
-                    f"train is built for {key} = {mine} m but the track has {theirs} m "
-                    f"(allowed difference {CHECK_TRACK_TOLERANCE} m)",
+                    f"train is built for {key} = {mine} m but the track ({where_track}, key "
+                    f"{key}) has {theirs} m (allowed difference {tol:g} m)",
                     source=self.source, where=f"rail.{key}")
 
 
@@ -758,16 +738,16 @@ def _read_seats(car_reader, source) -> Seats:
     sr = car_reader.sub("seats")
 
     def vector(key, lo, hi):
-        raw = sr._raw(key, None)
+        raw = sr.raw(key)
         n = len(raw) if isinstance(raw, list) and raw else 1
-        return sr.array(key, (n,), lo, hi)
+        return sr.array(key, (n,), _rng(lo, hi, unit="[m]"))
 
     rows_x = vector("rows_x", -10.0, 10.0)
     if np.any(np.diff(rows_x) >= 0.0):
         raise InputError(f"rows_x must be front row first (strictly decreasing x), got "
                          f"{rows_x.tolist()}", source=source, where=f"{sr.where}.rows_x")
     seats_y = vector("seats_y", -5.0, 5.0)
-    names = sr._raw("seat_names", None)
+    names = sr.raw("seat_names")
     if (not isinstance(names, list) or len(names) != len(seats_y)
             or not all(isinstance(n, str) and n.isidentifier() for n in names)
             or len(set(names)) != len(names)):
@@ -775,12 +755,12 @@ def _read_seats(car_reader, source) -> Seats:
                          f"entry of seats_y, got {names!r}", source=source,
                          where=f"{sr.where}.seat_names")
     seats = Seats(rows_x=rows_x, seats_y=seats_y, seat_names=tuple(names),
-                  heart_z=sr.number("heart_z", -10.0, 10.0),
-                  head_height=sr.number("head_height", 0.0, 1.5),
-                  recline=math.radians(sr.number("recline_deg", -MAX_RECLINE_DEG,
-                                                 MAX_RECLINE_DEG, default=0.0)),
-                  box_min=sr.array("box_min", (3,), -10.0, 10.0),
-                  box_max=sr.array("box_max", (3,), -10.0, 10.0))
+                  heart_z=sr.number("heart_z", _rng(-10.0, 10.0, unit="[m]")),
+                  head_height=sr.number("head_height", _rng(0.0, 1.5, unit="[m]")),
+                  recline=math.radians(sr.number("recline_deg", _rng(-MAX_RECLINE_DEG, MAX_RECLINE_DEG,
+                                                          unit="[deg]"), default=0.0)),
+                  box_min=sr.array("box_min", (3,), _rng(-10.0, 10.0, unit="[m]")),
+                  box_max=sr.array("box_max", (3,), _rng(-10.0, 10.0, unit="[m]")))
     if np.any(seats.box_max <= seats.box_min):
         raise InputError(f"box_max {seats.box_max.tolist()} must exceed box_min "
                          f"{seats.box_min.tolist()} in x, y and z", source=source,

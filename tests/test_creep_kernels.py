@@ -17,7 +17,7 @@ from coaster_exudyn.contact.kalker import (KALKER_C11, KALKER_C22, KALKER_C23, K
                                            KALKER_U, kalker_coefficients,
                                            kalker_coefficients_array)
 from coaster_exudyn.contact.rolling_resistance import (
-    DEFAULT_ROLLING_RESISTANCE_COEFFICIENT, offset_from_coefficient,
+    C_RR_COASTER101_MID, offset_from_coefficient,
     rolling_resistance_torque, rolling_resistance_torques)
 from coaster_exudyn.contact import kernel as K
 from coaster_exudyn.errors import InputError
@@ -263,12 +263,12 @@ def test_standstill_creep_force_is_bounded_damper():
 
 
 def test_rolling_resistance_torque():
-    e = offset_from_coefficient(DEFAULT_ROLLING_RESISTANCE_COEFFICIENT, 0.1)
+    e = offset_from_coefficient(C_RR_COASTER101_MID, 0.1)
     assert e == pytest.approx(1.35e-3)
     F_N = 3000.0
     # Full value above 0.3 m/s: tanh(100) = 1 to rounding.
     M = rolling_resistance_torque(F_N, e, 10.0, 0.1)
-    assert M == pytest.approx(-DEFAULT_ROLLING_RESISTANCE_COEFFICIENT * 0.1 * F_N, rel=1e-12)
+    assert M == pytest.approx(-C_RR_COASTER101_MID * 0.1 * F_N, rel=1e-12)
     assert M / 0.1 / F_N == pytest.approx(-0.0135)   # force ratio e / R_w within 0.009..0.018
     assert rolling_resistance_torque(F_N, e, 0.0, 0.1) == 0.0
     assert rolling_resistance_torque(F_N, e, -10.0, 0.1) == -M

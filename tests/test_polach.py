@@ -250,5 +250,32 @@ def test_parameters_validated_with_key_named():
     assert err.value.where == "running_wheel.polach.kb"
     with pytest.raises(InputError, match="kA"):
         PolachParameters.from_mapping({"kA": 1.5}, source="models/x.toml")
-    p = PolachParameters.from_mapping({"mu0": 0.5})
+    p = PolachParameters.from_mapping({"mu0": 0.5}, base="pu_on_steel_basic")
     assert p.kernel_args() == (0.5,) + POLACH_PU_ON_STEEL.kernel_args()[1:]
+
+
+def test_no_silent_default_set():
+    """Issue 11: a missing key is an error naming it and its range unless the
+    caller names a base set on purpose (the old reader filled it silently
+    from the PU set, mu0 = 0.4, A = 1)."""
+    with pytest.raises(InputError) as err:
+        PolachParameters.from_mapping({"mu0": 0.5, "A": 0.4, "B": 0.6, "kA": 1.0},
+                                      source="models/x.toml", where="wheel_types.side.polach")
+    assert err.value.where == "wheel_types.side.polach.kS"
+    assert "(0, 1] [-]" in str(err.value)
+    with pytest.raises(InputError, match="steel_dry"):
+        PolachParameters.from_mapping({}, base="steel_dri")
+
+
+def test_replace_validates():
+    """dataclasses.replace goes through validation (kS <= kA)."""
+    import dataclasses
+    with pytest.raises(InputError, match="kS <= kA"):
+        dataclasses.replace(POLACH_STEEL_DRY, kA=0.3)
+
+
+def test_range_message_names_bounds_and_unit():
+    with pytest.raises(InputError) as err:
+        PolachParameters(mu0=0.4, A=0.0, B=0.1, kA=1.0, kS=0.4)
+    assert err.value.where == "polach.A"
+    assert "out of range (0, 1] [-]" in str(err.value)

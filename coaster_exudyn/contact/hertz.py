@@ -26,8 +26,10 @@ Inside compiled code the approximation of Hamrock & Brewe (1983) is used:
 which is exact for the circle (R_w = R_R). Measured against the exact
 solution here (tests/test_creep_kernels.py): each semi-axis within 3 %
 and the product a b (which sets the creep stiffness) within 2 % for
-1 <= R_big/R_small <= 100; at the default running wheel (ratio 1.57) the
-major axis is 1.2 % short and a b 1.0 % small.
+1 <= R_big/R_small <= 100; at the running wheel of models/default.toml
+(R_w = 0.105 m on R_R = 0.0254 m, ratio 4.13) the major axis is 2.5 % short,
+the minor one 0.9 % long and a b 1.6 % small (hertz_semi_axes against
+hertz_semi_axes_exact at Q = 2.7 kN with the file's tread constants).
 
 Elastic constants: E* = 1 / ((1 - nu1^2)/E1 + (1 - nu2^2)/E2) (Johnson 1985,
 section 4.2); Kalker's combined shear modulus
@@ -70,8 +72,15 @@ import numpy as np
 from numba import njit
 
 from coaster_exudyn.errors import InputError
+from coaster_exudyn.schema import Range, check_number
 
 _Q_HB = math.pi / 2.0 - 1.0
+
+
+#: Allowed Young's modulus [Pa] of a contact body (soft elastomer to steel).
+YOUNGS_MODULUS_RANGE = Range(1e5, 1e12, unit="[Pa]")
+#: Allowed Poisson's ratio [-] (0.5 excluded to keep the material compressible).
+POISSON_RATIO_RANGE = Range(0.0, 0.5, hi_open=True, unit="[-]")
 
 
 @dataclass(frozen=True)
@@ -81,10 +90,9 @@ class ElasticMaterial:
     Attributes
     ----------
     E : float
-        Young's modulus [Pa], > 0.
+        Young's modulus [Pa], in :data:`YOUNGS_MODULUS_RANGE`.
     nu : float
-        Poisson's ratio [-], 0 <= nu < 0.5 (0.5 makes E* fine but is
-        excluded to keep the material compressible).
+        Poisson's ratio [-], 0 <= nu < 0.5 (:data:`POISSON_RATIO_RANGE`).
     name : str
         Label for reports.
     """
@@ -94,12 +102,9 @@ class ElasticMaterial:
     name: str = ""
 
     def __post_init__(self):
-        if not (self.E > 0.0 and math.isfinite(self.E)):
-            raise InputError(f"Young's modulus must be > 0 Pa, got {self.E!r}",
-                             where=f"{self.name or 'material'}.E")
-        if not (0.0 <= self.nu < 0.5):
-            raise InputError(f"Poisson's ratio must be in [0, 0.5), got {self.nu!r}",
-                             where=f"{self.name or 'material'}.nu")
+        where = self.name or "material"
+        check_number(self.E, YOUNGS_MODULUS_RANGE, where=f"{where}.E")
+        check_number(self.nu, POISSON_RATIO_RANGE, where=f"{where}.nu")
 
     @property
     def G(self) -> float:
@@ -107,36 +112,19 @@ class ElasticMaterial:
         return self.E / (2.0 * (1.0 + self.nu))
 
 
-#: Polyurethane tread, 93-95 Shore A. Gent's (1958) hardness relation
+#: A reference polyurethane tread of 95 Shore A (not what a model uses: the
+#: train file gives its own tread constants). Gent, A. N. (1958), "On the
+#: relation between indentation hardness and Young's modulus", Trans.
+#: Institution of the Rubber Industry 34, 46-57:
 #: E = 0.0981 (56 + 7.62336 S) / (0.137505 (254 - 2.54 S)) MPa gives
 #: E = 21 MPa at 90 A and 44 MPa at 95 A; 40 MPa is taken for the hard
 #: treads used on coaster running wheels. Elastomers are nearly
 #: incompressible: nu = 0.48.
 POLYURETHANE_TREAD = ElasticMaterial(E=40.0e6, nu=0.48, name="polyurethane_tread")
 
-#: Structural steel rail tube.
+#: Structural steel (rail tube): E = 210 GPa, nu = 0.30, the usual handbook
+#: values (e.g. Johnson 1985, "Contact mechanics").
 STEEL = ElasticMaterial(E=210.0e9, nu=0.30, name="steel")
-
-
-@dataclass(frozen=True)
-class RunningWheelGeometry:
-    """Default running wheel and rail of a coaster bogie.
-
-    Attributes
-    ----------
-    wheel_radius : float
-        Tread radius R_w [m]; 0.1 m (wheel diameters about 200 mm, Simonis
-        and Schindler 2018, J. Sens. Sens. Syst. 7, 469-479).
-    rail_radius : float
-        Rail tube radius R_R [m]; 0.0635 m, a 127 mm (5 in) tube, an
-        assumed typical size; set it from the track data.
-    """
-
-    wheel_radius: float = 0.1
-    rail_radius: float = 0.0635
-
-
-RUNNING_WHEEL = RunningWheelGeometry()
 
 
 @njit(cache=True, error_model="numpy")

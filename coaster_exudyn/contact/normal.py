@@ -31,6 +31,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from coaster_exudyn.errors import InputError
+from coaster_exudyn.schema import Range, check_number
+
 RUNNING = 0
 """Wheel type code of running wheels (eq. 1)."""
 SIDE = 1
@@ -39,6 +42,45 @@ UPSTOP = 2
 """Wheel type code of upstop wheels (eq. 2)."""
 
 WHEEL_TYPE_NAMES = ("running", "side", "upstop")
+"""Wheel type names in code order: ``WHEEL_TYPE_NAMES[RUNNING] == "running"``."""
+WHEEL_TYPE_CODES = {name: code for code, name in enumerate(WHEEL_TYPE_NAMES)}
+"""Name -> code (0 running, 1 side, 2 upstop), the one table of the codes
+used by the train's wheel table and the contact kernel."""
+
+LAW_OF_TYPE = {"running": "power", "side": "kelvin_voigt", "upstop": "kelvin_voigt"}
+"""The law :func:`normal_force` applies to each wheel type: eq. (1)
+("power") for running wheels, eq. (2) ("kelvin_voigt") for the others."""
+
+#: Allowed parameter values of eqs. (1) and (2) (the train file reader uses them).
+RANGES = {
+    "k": Range(0.0, 1e12, lo_open=True, unit="[N/m^n]"),
+    "c": Range(0.0, 1e9, unit="[N s/m^n]"),
+    "exponent": Range(1.0, 3.0, unit="[-]"),
+    "delta_0": Range(0.0, 0.05, unit="[m]"),
+}
+
+
+def check_law(wheel_type: str, law: str, k, c, exponent, delta_0, source=None,
+              where: str = "wheel_type") -> None:
+    """Validate one wheel type's normal-law parameters against :data:`RANGES`.
+
+    ``law`` must be the one the kernel applies to ``wheel_type``
+    (:data:`LAW_OF_TYPE`), eq. (2) needs exponent 1, and eq. (1) has no
+    preload (delta_0 = 0), so that no value in a file is silently ignored.
+    """
+    for key, value in (("k", k), ("c", c), ("exponent", exponent), ("delta_0", delta_0)):
+        check_number(value, RANGES[key], source, f"{where}.{key}")
+    expected = LAW_OF_TYPE[wheel_type]
+    if law != expected:
+        raise InputError(f"{law!r}: {wheel_type} wheels follow {expected!r} "
+                         f"({'eq. (1)' if expected == 'power' else 'eq. (2)'})",
+                         source, f"{where}.law")
+    if law == "kelvin_voigt" and exponent != 1.0:
+        raise InputError(f"value {exponent!r} out of range [1, 1] [-]: eq. (2) is linear",
+                         source, f"{where}.exponent")
+    if law == "power" and delta_0 != 0.0:
+        raise InputError(f"value {delta_0!r} out of range [0, 0] [m]: eq. (1) has no preload",
+                         source, f"{where}.delta_0")
 
 
 @njit(cache=True, error_model="numpy")

@@ -133,21 +133,37 @@ import numpy as np
 from numba import njit
 
 from coaster_exudyn.errors import InputError
+from coaster_exudyn.schema import Range, check_keys, check_number
+
+
+#: Allowed values of each parameter (the one statement of them: the train
+#: file reader and :class:`PolachParameters` both use it). kS <= kA in addition.
+RANGES = {
+    "mu0": Range(0.0, 2.0, lo_open=True, unit="[-]"),
+    "A": Range(0.0, 1.0, lo_open=True, unit="[-]"),
+    "B": Range(0.0, 100.0, unit="[s/m]"),
+    "kA": Range(0.0, 1.0, lo_open=True, unit="[-]"),
+    "kS": Range(0.0, 1.0, lo_open=True, unit="[-] and kS <= kA"),
+}
 
 
 @dataclass(frozen=True)
 class PolachParameters:
     """Friction and creep-stiffness parameters of Polach's extended method.
 
+    Construction validates every value against :data:`RANGES` (also through
+    ``dataclasses.replace``).
+
     Attributes
     ----------
     mu0 : float
-        Maximum (static) friction coefficient [-], > 0.
+        Maximum (static) friction coefficient [-], 0 < mu0 <= 2.
     A : float
         Ratio mu_inf / mu0 of the friction at infinite slip velocity to mu0
         [-], 0 < A <= 1 (A = 1: constant friction).
     B : float
-        Exponential decrease rate of friction with slip velocity [s/m], >= 0.
+        Exponential decrease rate of friction with slip velocity [s/m],
+        0 <= B <= 100.
     kA : float
         Reduction factor of the initial creep stiffness in the area of
         adhesion [-], kS <= kA <= 1.
@@ -165,42 +181,45 @@ class PolachParameters:
         self._check(None, "polach")
 
     def _check(self, source, where):
-        vals = {f.name: getattr(self, f.name) for f in fields(self)}
-        for key, val in vals.items():
-            if not isinstance(val, (int, float)) or not math.isfinite(val):
-                raise InputError(f"must be a finite number, got {val!r}", source, f"{where}.{key}")
-        if not self.mu0 > 0.0:
-            raise InputError(f"must be > 0, got {self.mu0}", source, f"{where}.mu0")
-        if not 0.0 < self.A <= 1.0:
-            raise InputError(f"must be in (0, 1], got {self.A}", source, f"{where}.A")
-        if not self.B >= 0.0:
-            raise InputError(f"must be >= 0 s/m, got {self.B}", source, f"{where}.B")
-        if not 0.0 < self.kA <= 1.0:
-            raise InputError(f"must be in (0, 1], got {self.kA}", source, f"{where}.kA")
-        if not 0.0 < self.kS <= self.kA:
-            raise InputError(f"must be in (0, kA = {self.kA}], got {self.kS}", source, f"{where}.kS")
+        for f in fields(self):
+            object.__setattr__(self, f.name, check_number(getattr(self, f.name), RANGES[f.name],
+                                                          source, f"{where}.{f.name}"))
+        if self.kS > self.kA:
+            raise InputError(f"value {self.kS!r} out of range (0, kA = {self.kA:g}] [-]: "
+                             "Polach requires kS <= kA", source, f"{where}.kS")
 
     @classmethod
     def from_mapping(cls, data: Mapping, source=None, where: str = "polach",
-                     defaults: "PolachParameters | None" = None) -> "PolachParameters":
+                     base: "PolachParameters | str | None" = None) -> "PolachParameters":
         """Build from a mapping (a TOML table), naming file and key on error.
 
-        Missing keys are taken from ``defaults`` (default
-        :data:`POLACH_PU_ON_STEEL`); unknown keys are an error.
+        Parameters
+        ----------
+        data : mapping
+            Keys mu0, A, B, kA, kS; unknown keys are an error.
+        source, where : for messages (file and dotted key of the table).
+        base : PolachParameters or str, optional
+            A set (or the name of one in :data:`REFERENCE_SETS`) whose values
+            fill the keys ``data`` leaves out. Without it every key is required:
+            there is no silent default.
         """
-        base = POLACH_PU_ON_STEEL if defaults is None else defaults
+        if isinstance(base, str):
+            base = reference_set(base, source, where)
         names = [f.name for f in fields(cls)]
-        unknown = sorted(set(data) - set(names))
-        if unknown:
-            raise InputError(f"unknown key {unknown[0]!r}; allowed: {', '.join(names)}",
-                             source, f"{where}.{unknown[0]}")
-        kwargs = {n: data.get(n, getattr(base, n)) for n in names}
-        for n, v in kwargs.items():
-            if isinstance(v, bool) or not isinstance(v, (int, float)):
-                raise InputError(f"must be a number, got {v!r}", source, f"{where}.{n}")
+        check_keys(data, names, source, where)
+        kwargs = {n: check_number(data[n], RANGES[n], source, f"{where}.{n}")
+                  for n in names if n in data}
+        for n in names:
+            if n in kwargs:
+                continue
+            if base is not None:
+                kwargs[n] = getattr(base, n)
+            else:
+                raise InputError(f"missing key (a number in {RANGES[n]}, or name a reference "
+                                 f"set: one of {sorted(REFERENCE_SETS)})", source, f"{where}.{n}")
         obj = cls.__new__(cls)
         for n in names:
-            object.__setattr__(obj, n, float(kwargs[n]))
+            object.__setattr__(obj, n, kwargs[n])
         obj._check(source, where)
         return obj
 
@@ -209,21 +228,41 @@ class PolachParameters:
         return (float(self.mu0), float(self.A), float(self.B), float(self.kA), float(self.kS))
 
 
-#: Dry steel wheel on steel rail, Polach (2005), Table 1 (measured
-#: locomotive creep curves): A, B, kA, kS as reported there; mu0 = 0.55.
+#: Dry steel wheel on steel rail: Polach, O. (2005), "Creep forces in
+#: simulations of traction vehicles running on adhesion limit", Wear 258,
+#: 992-1000, Table 1 (measured locomotive creep curves): A, B, kA, kS as
+#: reported there; mu0 = 0.55.
 POLACH_STEEL_DRY = PolachParameters(mu0=0.55, A=0.40, B=0.60, kA=1.00, kS=0.40)
 
-#: Wet steel on steel, Polach (2005), Table 1; mu0 = 0.30.
+#: Wet steel on steel, Polach (2005), "Creep forces in simulations of
+#: traction vehicles running on adhesion limit", Table 1; mu0 = 0.30.
 POLACH_STEEL_WET = PolachParameters(mu0=0.30, A=0.40, B=0.20, kA=0.30, kS=0.10)
 
-#: Default for a polyurethane running-wheel tread on a dry steel tube.
-#: mu0 = 0.4: handbook sliding friction of hard polyurethane on dry steel is
-#: 0.3 to 0.5; no measured value for coaster tyres is published. No creep
-#: curve of PU on steel is published either, so neither falling friction
-#: (A = 1, B = 0) nor a reduced initial slope (kA = kS = 1) is assumed: the
-#: law is Polach's basic version, Kalker's linear theory saturating at
-#: Q mu0. The steel sets above serve for sensitivity studies.
+#: Polach's basic law for a polyurethane tread on a dry steel tube, a set a
+#: model file may select (``polach = "pu_on_steel_basic"``); the shipped
+#: models do not (they give their own values). mu0 = 0.4: handbook sliding
+#: friction of hard polyurethane on dry steel is 0.3 to 0.5; no measured
+#: value for coaster tyres is published. No creep curve of PU on steel is
+#: published either, so neither falling friction (A = 1, B = 0) nor a reduced
+#: initial slope (kA = kS = 1) is assumed: Polach, O. (1999), "A fast
+#: wheel-rail forces calculation computer code", Vehicle System Dynamics 33
+#: (suppl.), 728-739, i.e. Kalker's linear theory saturating at Q mu0.
 POLACH_PU_ON_STEEL = PolachParameters(mu0=0.40, A=1.0, B=0.0, kA=1.0, kS=1.0)
+
+#: Named parameter sets a model file may select by name (``polach = "steel_dry"``).
+REFERENCE_SETS = {
+    "steel_dry": POLACH_STEEL_DRY,
+    "steel_wet": POLACH_STEEL_WET,
+    "pu_on_steel_basic": POLACH_PU_ON_STEEL,
+}
+
+
+def reference_set(name: str, source=None, where: str = "polach") -> PolachParameters:
+    """The named set of :data:`REFERENCE_SETS`; an unknown name is an InputError."""
+    if name not in REFERENCE_SETS:
+        raise InputError(f"{name!r} is not a Polach reference set; one of "
+                         f"{sorted(REFERENCE_SETS)}", source, where)
+    return REFERENCE_SETS[name]
 
 
 @njit(cache=True, error_model="numpy")

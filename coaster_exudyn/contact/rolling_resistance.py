@@ -13,8 +13,15 @@ equivalent resisting force at the contact is e F_N / R_w, so the rolling
 resistance coefficient is c_rr = e / R_w.
 
 Coaster101 ("Wheel design") reports rolling resistance of polyurethane
-coaster wheels of 0.009 to 0.018 of the wheel load; the default is the middle
-of that band, c_rr = 0.0135, i.e. e = 1.35 mm for R_w = 0.1 m.
+coaster wheels of 0.009 to 0.018 of the wheel load; the middle of that band,
+c_rr = 0.0135 (e = 1.35 mm for R_w = 0.1 m), is kept here as a named
+reference value (:data:`C_RR_COASTER101_MID`), not as a default: a train
+file gives its own coefficient.
+
+One quantity, two forms: a wheel type gives either c_rr or e, and the other
+follows from R_w (:func:`offset_from_coefficient`,
+:func:`coefficient_from_offset`). The ideal ride uses c_rr, the real
+system's contact kernel e.
 
 Direction smoothing: the offset must follow the rolling direction, which
 reverses when a train rolls back (lift failure, shuttle coasters). The sign
@@ -37,9 +44,17 @@ import math
 import numpy as np
 from numba import njit
 
+from coaster_exudyn.schema import Range
+
 #: Rolling resistance coefficient c_rr = F_rr / F_N [-], middle of
-#: 0.009-0.018 (Coaster101, "Wheel design").
-DEFAULT_ROLLING_RESISTANCE_COEFFICIENT = 0.0135
+#: 0.009-0.018 (Coaster101, "Wheel design"): a reference value, no default.
+C_RR_COASTER101_MID = 0.0135
+
+#: Allowed values of the two forms (the train file reader uses them).
+RANGES = {
+    "rolling_resistance": Range(0.0, 0.1, unit="[-] (c_rr = e / R_w)"),
+    "rolling_offset": Range(0.0, 0.05, unit="[m] (e = c_rr R_w)"),
+}
 
 #: Smoothing speed of the rolling direction [m/s].
 DEFAULT_V_EPS = 0.1
@@ -48,6 +63,11 @@ DEFAULT_V_EPS = 0.1
 def offset_from_coefficient(c_rr: float, wheel_radius: float) -> float:
     """Offset e = c_rr R_w [m] giving rolling resistance c_rr [-] at radius R_w [m]."""
     return c_rr * wheel_radius
+
+
+def coefficient_from_offset(e: float, wheel_radius: float) -> float:
+    """Coefficient c_rr = e / R_w [-] of the offset e [m] at radius R_w [m]."""
+    return e / wheel_radius
 
 
 @njit(cache=True, error_model="numpy")
