@@ -24,8 +24,8 @@ import numpy as np
 
 from .errors import InputError
 
-_MISSING = object()
-"""Marker of "no default": the key is required."""
+REQUIRED = object()
+"""Default marker of :class:`Reader` accessors: the key is required (no default)."""
 
 
 @dataclass(frozen=True)
@@ -144,23 +144,23 @@ class Reader:
         self.used.add(key)
         return key in self.table
 
-    def raw(self, key, default=_MISSING):
+    def raw(self, key, default=REQUIRED):
         """The value of ``key`` unchecked; a missing required key is an error."""
         self.used.add(key)
         if key not in self.table:
-            if default is _MISSING:
+            if default is REQUIRED:
                 raise self.error("missing key", key)
             return default
         return self.table[key]
 
-    def number(self, key, rng: Range = ANY, default=_MISSING) -> float:
+    def number(self, key, rng: Range = ANY, default=REQUIRED) -> float:
         """A finite float in ``rng``; ``default`` (unchecked, may be None) when absent."""
-        if key not in self.table and default is not _MISSING:
+        if key not in self.table and default is not REQUIRED:
             self.used.add(key)
             return default if default is None else float(default)
         return check_number(self.raw(key), rng, self.source, self.path(key))
 
-    def integer(self, key, lo: int, hi: int, default=_MISSING) -> int:
+    def integer(self, key, lo: int, hi: int, default=REQUIRED) -> int:
         """An int in [lo, hi]."""
         value = self.raw(key, default)
         if isinstance(value, bool) or not isinstance(value, int):
@@ -169,14 +169,14 @@ class Reader:
             raise self.error(f"value {value} out of range [{lo}, {hi}]", key)
         return value
 
-    def boolean(self, key, default=_MISSING) -> bool:
+    def boolean(self, key, default=REQUIRED) -> bool:
         """true or false."""
         value = self.raw(key, default)
         if not isinstance(value, bool):
             raise self.error(f"expected true or false, got {value!r}", key)
         return value
 
-    def string(self, key, choices=None, default=_MISSING) -> str:
+    def string(self, key, choices=None, default=REQUIRED) -> str:
         """A string, one of ``choices`` when given."""
         value = self.raw(key, default)
         if not isinstance(value, str):

@@ -132,15 +132,17 @@ def test_good_toml(tmp_path):
 
 
 @pytest.mark.parametrize("text, where, match", [
-    (GOOD.replace("radius = 20.0", "radius = -20.0"), "elements[1].radius", "> 0"),
-    (GOOD.replace("length = 10.0", "length = 0.0"), "elements[0].length", "> 0"),
+    (GOOD.replace("radius = 20.0", "radius = -20.0"), "elements[1].radius",
+     r"out of range \(0, inf\) \[m\]"),
+    (GOOD.replace("length = 10.0", "length = 0.0"), "elements[0].length",
+     r"out of range \(0, inf\) \[m\]"),
     (GOOD.replace('type = "curve"', 'type = "zero_g_stall"'), "elements[1].type",
      "unknown element"),
     (GOOD.replace("bank_deg = 30.0", "banking = 30.0"), "elements[1].banking", "unknown key"),
     (GOOD.replace("transition = 8.0", "transition = 80.0"), "elements[1].transition",
      "longer than the turn"),
     (GOOD.replace("angle_deg = 90.0", 'angle_deg = "ninety"'), "elements[1].angle_deg",
-     "finite number"),
+     "expected a number"),
     ("colour = 'red'\n" + GOOD, "colour", "unknown key"),
     (GOOD.replace("radius = 20.0\n", ""), "elements[1].radius", "missing key"),
 ])

@@ -60,6 +60,7 @@ import numpy as np
 from scipy.ndimage import minimum_filter1d
 from scipy.signal import savgol_filter
 
+from coaster_exudyn import schema
 from coaster_exudyn.analysis.filters import assessment_lowpass
 from coaster_exudyn.errors import InputError, read_toml
 
@@ -122,23 +123,13 @@ class _Section:
     """Reads one table of the limits file; errors name file and dotted key."""
 
     def __init__(self, data, where, source, allowed):
-        if not isinstance(data, dict):
-            raise InputError("expected a table", source=source, where=where)
-        unknown = set(data) - set(allowed)
-        if unknown:
-            key = sorted(unknown)[0]
-            raise InputError(f"unknown key; expected one of {sorted(allowed)}", source=source,
-                             where=f"{where}.{key}")
+        schema.check_keys(data, allowed, source, where)
         self.data, self.where, self.source = data, where, source
 
-    def number(self, key, default, lo, hi, lo_open=True):
-        value = self.data.get(key, default)
-        ok = (isinstance(value, (int, float)) and not isinstance(value, bool)
-              and math.isfinite(value) and (value > lo if lo_open else value >= lo) and value <= hi)
-        if not ok:
-            raise InputError(f"must be a number in {'(' if lo_open else '['}{lo:g}, {hi:g}], "
-                             f"got {value!r}", source=self.source, where=f"{self.where}.{key}")
-        return float(value)
+    def number(self, key, default, lo, hi, lo_open=True, unit=""):
+        return schema.check_number(self.data.get(key, default),
+                                   schema.Range(lo, hi, lo_open=lo_open, unit=unit),
+                                   self.source, f"{self.where}.{key}")
 
     def text(self, key):
         value = self.data.get(key, "")
@@ -218,27 +209,19 @@ class AssessmentLimits:
     def from_dict(cls, data: dict, source=None) -> "AssessmentLimits":
         """Validate a parsed table (same layout as the TOML file)."""
         src = "" if source is None else str(source)
-        unknown = set(data) - _SECTIONS
-        if unknown:
-            raise InputError(f"unknown section; expected some of {sorted(_SECTIONS)}",
-                             source=src, where=sorted(unknown)[0])
+        schema.check_keys(data, _SECTIONS, src)
         a = _Section(data.get("assessment", {}), "assessment", src,
                      {"lowpass_hz", "lowpass_order", "zero_phase", "min_sample_rate_hz",
                       "min_duration_s", "level_step_g"})
-        order = a.data.get("lowpass_order", 4)
-        if not (isinstance(order, int) and not isinstance(order, bool) and 1 <= order <= 10):
-            raise InputError(f"must be an integer in [1, 10], got {order!r}", source=src,
-                             where="assessment.lowpass_order")
-        zero_phase = a.data.get("zero_phase", False)
-        if not isinstance(zero_phase, bool):
-            raise InputError(f"must be true or false, got {zero_phase!r}", source=src,
-                             where="assessment.zero_phase")
+        ar = schema.Reader(a.data, "assessment", src)
+        order = ar.integer("lowpass_order", 1, 10, default=4)
+        zero_phase = ar.boolean("zero_phase", default=False)
         settings = dict(
-            lowpass_hz=a.number("lowpass_hz", 5.0, 0.0, 1e3),
+            lowpass_hz=a.number("lowpass_hz", 5.0, 0.0, 1e3, unit="[Hz]"),
             lowpass_order=order, zero_phase=zero_phase,
-            min_sample_rate_hz=a.number("min_sample_rate_hz", 150.0, 0.0, 1e6),
-            min_duration_s=a.number("min_duration_s", 0.2, 0.0, 10.0),
-            level_step_g=a.number("level_step_g", 0.1, 0.0, 1.0))
+            min_sample_rate_hz=a.number("min_sample_rate_hz", 150.0, 0.0, 1e6, unit="[Hz]"),
+            min_duration_s=a.number("min_duration_s", 0.2, 0.0, 10.0, unit="[s]"),
+            level_step_g=a.number("level_step_g", 0.1, 0.0, 1.0, unit="[g]"))
         dirs = _read_directions(data.get("limits", {}), src)
         sources = {d.direction: d.source for d in dirs}
 
@@ -264,20 +247,20 @@ class AssessmentLimits:
         sources["restraint_area"] = rs.text("source")
         h = _Section(data.get("head", {}), "head", src, {"limit_g", "source"})
         sources["head_sideways"] = h.text("source")
-        head_limit = h.number("limit_g", 1.0, 0.0, 20.0) if "limit_g" in h.data else None
+        head_limit = h.number("limit_g", 1.0, 0.0, 20.0, unit="[g]") if "limit_g" in h.data else None
         settings.update(
             combined_pairs=tuple(tuple(p) for p in pairs),
             reversal_axes=r.axes("axes", ["x", "y"]),
-            reversal_window_s=r.number("window_s", 0.2, 0.0, 5.0),
-            reversal_fraction=r.number("fraction", 0.5, 0.0, 1.0),
-            airtime_min_s=e.number("min_airtime_s", 0.2, 0.0, 10.0),
-            airtime_to_g=e.number("to_g", 2.0, 0.0, 10.0),
-            airtime_min_rise_s=e.number("min_rise_s", 0.133, 0.0, 5.0),
-            onset_window_s=o.number("window_s", 0.1, 0.0, 5.0),
-            onset_limit_g_per_s=o.number("limit_g_per_s", 10.0, 0.0, 1e3),
-            onset_advice_g_per_s=o.number("advice_g_per_s", 5.0, 0.0, 1e3),
-            restraint_lowpass_hz=rs.number("lowpass_hz", 1.0, 0.0, 100.0),
-            restraint_tolerance_g=rs.number("tolerance_g", 0.05, 0.0, 1.0, lo_open=False),
+            reversal_window_s=r.number("window_s", 0.2, 0.0, 5.0, unit="[s]"),
+            reversal_fraction=r.number("fraction", 0.5, 0.0, 1.0, unit="[-]"),
+            airtime_min_s=e.number("min_airtime_s", 0.2, 0.0, 10.0, unit="[s]"),
+            airtime_to_g=e.number("to_g", 2.0, 0.0, 10.0, unit="[g]"),
+            airtime_min_rise_s=e.number("min_rise_s", 0.133, 0.0, 5.0, unit="[s]"),
+            onset_window_s=o.number("window_s", 0.1, 0.0, 5.0, unit="[s]"),
+            onset_limit_g_per_s=o.number("limit_g_per_s", 10.0, 0.0, 1e3, unit="[g/s]"),
+            onset_advice_g_per_s=o.number("advice_g_per_s", 5.0, 0.0, 1e3, unit="[g/s]"),
+            restraint_lowpass_hz=rs.number("lowpass_hz", 1.0, 0.0, 100.0, unit="[Hz]"),
+            restraint_tolerance_g=rs.number("tolerance_g", 0.05, 0.0, 1.0, lo_open=False, unit="[g]"),
             restraint_areas=_read_areas(rs.data.get("areas", []), src),
             head_limit_g=head_limit)
         return cls(directions=tuple(dirs), sources=sources, source=src, **settings)

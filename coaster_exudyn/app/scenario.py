@@ -48,8 +48,10 @@ from pathlib import Path
 import numpy as np
 
 from coaster_exudyn.app.control import RunProgress, StopRequest, log
+from coaster_exudyn import schema
 from coaster_exudyn.app.inputs import load_track, load_train, resolve_position
 from coaster_exudyn.errors import InputError, SimulationError, read_toml
+from coaster_exudyn.schema import Range
 from coaster_exudyn.excitation.impulse import Impulse
 from coaster_exudyn.real.builder import RealOptions
 
@@ -84,33 +86,37 @@ _SPECTRUM = {"kind", "amplitude", "wavelength_min_m", "wavelength_max_m", "omega
 _DEFECT = {"rail", "kind", "position_m", "length_m", "size_m"}
 
 
+#: Allowed values of the scenario file's numbers, by dotted key (units in brackets).
+RANGES = {
+    "ride.v_start": Range(0.0, math.inf, unit="[m/s]"),
+    "ride.laps": Range(0.0, math.inf, lo_open=True, unit="[-]"),
+    "ride.t_end": Range(0.0, math.inf, lo_open=True, unit="[s]"),
+    "ride.s_end": Range(0.0, math.inf, lo_open=True, unit="[m]"),
+    "window.t_start": Range(0.0, math.inf, unit="[s]"),
+    "window.duration": Range(0.0, math.inf, lo_open=True, unit="[s]"),
+    "solver.step": Range(0.0, math.inf, lo_open=True, unit="[s]"),
+    "solver.output_step": Range(0.0, math.inf, lo_open=True, unit="[s]"),
+    "analysis.overlap": Range(0.0, 1.0, hi_open=True, unit="[-]"),
+    "analysis.cutoff_hz": Range(0.0, math.inf, lo_open=True, unit="[Hz]"),
+    "analysis.window_s": Range(0.0, math.inf, lo_open=True, unit="[s]"),
+    "excitation.irregularity.ds": Range(0.0, math.inf, lo_open=True, unit="[m]"),
+}
+
+
 def _check_keys(data, allowed, source, where):
-    if not isinstance(data, dict):
-        raise InputError(f"must be a table, got {type(data).__name__}", source=source, where=where)
-    for key in data:
-        if key not in allowed:
-            raise InputError(f"unknown key (expected one of {sorted(allowed)})", source=source,
-                             where=f"{where}.{key}" if where else key)
+    schema.check_keys(data, allowed, source, where)
 
 
-def _number(data, key, source, where, default=None, positive=False, minimum=None):
-    v = data.get(key, default)
-    if v is None:
-        return None
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-        raise InputError(f"must be a finite number, got {v!r}", source=source, where=f"{where}.{key}")
-    if positive and v <= 0:
-        raise InputError(f"must be > 0, got {v!r}", source=source, where=f"{where}.{key}")
-    if minimum is not None and v < minimum:
-        raise InputError(f"must be >= {minimum}, got {v!r}", source=source, where=f"{where}.{key}")
-    return float(v)
+def _number(data, key, source, where, default=None):
+    """The number at ``where.key`` checked against :data:`RANGES` (schema reader)."""
+    path = schema.join(where, key)
+    if key not in data:
+        return None if default is None else float(default)
+    return schema.check_number(data[key], RANGES[path], source, path)
 
 
 def _bool(data, key, source, where, default):
-    v = data.get(key, default)
-    if not isinstance(v, bool):
-        raise InputError(f"must be true or false, got {v!r}", source=source, where=f"{where}.{key}")
-    return v
+    return schema.Reader(data, where, source).boolean(key, default)
 
 
 @dataclass(frozen=True)
@@ -225,13 +231,13 @@ class Scenario:
         # ideal ride
         r = data.get("ride", {})
         ride = dict(s_start=station(r, "s_start", "ride", 0.0),
-                    v_start=_number(r, "v_start", src, "ride", 1.0, minimum=0.0), on_stall="flag")
+                    v_start=_number(r, "v_start", src, "ride", 1.0), on_stall="flag")
         stops = [k for k in ("laps", "t_end", "s_end") if k in r]
         if len(stops) > 1:
             raise InputError(f"give at most one of laps, t_end, s_end, got {stops}", source=src,
                              where=f"ride.{stops[1]}")
         for k in stops:
-            ride[k] = _number(r, k, src, "ride", positive=True)
+            ride[k] = _number(r, k, src, "ride")
         for k in ("drives", "drag", "rolling_resistance"):
             if k in r:
                 ride[k] = _bool(r, k, src, "ride", True)
@@ -244,7 +250,7 @@ class Scenario:
             raise InputError("give s_to or duration, not both", source=src, where="window.duration")
         if by_s:
             window = dict(s_from=station(w, "s_from", "window"), s_to=station(w, "s_to", "window"),
-                          duration=_number(w, "duration", src, "window", positive=True))
+                          duration=_number(w, "duration", src, "window"))
             if window["s_from"] is None:
                 raise InputError("missing (the start station of the window)", source=src,
                                  where="window.s_from")
@@ -252,8 +258,8 @@ class Scenario:
                 raise InputError(f"need s_from < s_to, got {window['s_from']:.3f} m and "
                                  f"{window['s_to']:.3f} m", source=src, where="window.s_to")
         else:
-            window = dict(t_start=_number(w, "t_start", src, "window", 0.0, minimum=0.0),
-                          duration=_number(w, "duration", src, "window", positive=True))
+            window = dict(t_start=_number(w, "t_start", src, "window", 0.0),
+                          duration=_number(w, "duration", src, "window"))
         # contact cases
         c = data.get("contact", {})
         if "cases" in c and "tangential" in c:
@@ -272,8 +278,8 @@ class Scenario:
                                   _bool(m, "front_axle_bogie_pitch", src, "model", False))
         # solver
         s = data.get("solver", {})
-        step = _number(s, "step", src, "solver", 1e-3, positive=True)
-        output_step = _number(s, "output_step", src, "solver", 2e-3, positive=True)
+        step = _number(s, "step", src, "solver", 1e-3)
+        output_step = _number(s, "output_step", src, "solver", 2e-3)
         if output_step < step:
             raise InputError(f"output_step {output_step} must be >= step {step}", source=src,
                              where="solver.output_step")
@@ -322,14 +328,12 @@ class Scenario:
         if isinstance(order, bool) or not isinstance(order, int) or not 1 <= order <= 10:
             raise InputError(f"must be an integer in [1, 10], got {order!r}", source=src,
                              where="analysis.order")
-        overlap = _number(a, "overlap", src, "analysis", 0.5, minimum=0.0)
-        if overlap >= 1.0:
-            raise InputError(f"must be in [0, 1), got {overlap}", source=src, where="analysis.overlap")
+        overlap = _number(a, "overlap", src, "analysis", 0.5)
         from coaster_exudyn.app.metrics import DEFAULT_BANDS_HZ, check_bands
         bands = check_bands(a.get("bands_hz", [list(b) for b in DEFAULT_BANDS_HZ]), src,
                             "analysis.bands_hz")
-        analysis = dict(cutoff_hz=_number(a, "cutoff_hz", src, "analysis", 0.5, positive=True),
-                        order=order, window_s=_number(a, "window_s", src, "analysis", 1.0, positive=True),
+        analysis = dict(cutoff_hz=_number(a, "cutoff_hz", src, "analysis", 0.5),
+                        order=order, window_s=_number(a, "window_s", src, "analysis", 1.0),
                         overlap=overlap, figures=tuple(figures),
                         comfort=_bool(a, "comfort", src, "analysis", True),
                         envelope=_bool(a, "envelope", src, "analysis", True), bands_hz=bands)
@@ -378,7 +382,7 @@ def _irregularity(data, src):
     seed = data.get("seed", 0)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise InputError(f"must be an integer >= 0, got {seed!r}", source=src, where=f"{where}.seed")
-    out = dict(seed=seed, ds=_number(data, "ds", src, where, 0.05, positive=True))
+    out = dict(seed=seed, ds=_number(data, "ds", src, where, 0.05))
     for key in ("vertical", "lateral"):
         if key not in data:
             raise InputError("missing spectrum table", source=src, where=f"{where}.{key}")

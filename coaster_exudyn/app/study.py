@@ -36,7 +36,7 @@ import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from coaster_exudyn import __version__
+from coaster_exudyn import __version__, schema
 from coaster_exudyn.app.inputs import POSITION_KEYS
 from coaster_exudyn.errors import InputError, read_toml
 
@@ -153,10 +153,7 @@ class Study:
         """Read a study file (structure only; :meth:`resolve` checks the values)."""
         path = Path(path)
         data = read_toml(path, "study file")
-        for k in data:
-            if k not in _TOP:
-                raise InputError(f"unknown key (expected one of {sorted(_TOP)})", source=path,
-                                 where=k)
+        schema.check_keys(data, _TOP, path)
         if not isinstance(data.get("scenario"), str):
             raise InputError("missing or not a path string", source=path, where="scenario")
         sp = Path(data["scenario"])

@@ -110,6 +110,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError, read_toml
+from ..schema import REQUIRED, Range, Reader
 from .drives import DRIVE_KINDS, DriveSection
 from .pointmass import G0
 from .track import Knots, Track, check_rails
@@ -515,20 +516,22 @@ def _auto_bank(e, a0):
     p["max_roll_rate"] = float(rate)
 
 
-def _num(el, key, where, source, *, positive=False, nonneg=False, default=None):
-    if key not in el:
-        if default is not None:
-            return float(default)
-        raise InputError(f"missing key {key!r}", source=source, where=where)
-    val = el[key]
-    if isinstance(val, bool) or not isinstance(val, (int, float)) or not math.isfinite(val):
-        raise InputError(f"{key} = {val!r}; expected a finite number", source=source,
-                         where=f"{where}.{key}")
-    if positive and not val > 0:
-        raise InputError(f"{key} = {val!r}; expected > 0", source=source, where=f"{where}.{key}")
-    if nonneg and not val >= 0:
-        raise InputError(f"{key} = {val!r}; expected >= 0", source=source, where=f"{where}.{key}")
-    return float(val)
+#: Units of the numbers of track files, for the schema reader's messages.
+_UNITS = {"length": "[m]", "radius": "[m]", "offset": "[m]", "turns": "[-]", "pitch": "[m]",
+          "angle_deg": "[deg]", "transition": "[m]", "design_speed": "[m/s]",
+          "max_roll_rate_deg": "[deg/m]", "bank_deg": "[deg]", "heartline": "[m]",
+          "roll_deg": "[deg]", "s_start": "[m]", "s_end": "[m]", "speed": "[m/s]",
+          "force": "[N]", "yaw_deg": "[deg]", "pitch_deg": "[deg]"}
+
+
+def _num(el, key, where, source, rng: str = "any", *, default=None):
+    """The number ``el[key]`` through the schema reader; ``rng`` is "any",
+    "positive" (> 0) or "nonneg" (>= 0), with the key's unit."""
+    lo_open = rng == "positive"
+    lo = -math.inf if rng == "any" else 0.0
+    return Reader(el, where, source).number(
+        key, Range(lo, math.inf, lo_open=lo_open, unit=_UNITS.get(key, "")),
+        default=REQUIRED if default is None else default)
 
 
 def _parse_element(el, i, source, gauge):
@@ -551,11 +554,11 @@ def _parse_element(el, i, source, gauge):
                              where=f"{where}.{key}")
     name = str(el.get("name", f"{kind}{i}"))
     if kind == "straight":
-        length = _num(el, "length", where, source, positive=True)
+        length = _num(el, "length", where, source, "positive")
         return _Element(kind, name, length, {}, where, source)
     if kind in ("heartline_roll", "corkscrew"):
         return _parse_roll(el, kind, name, where, source)
-    radius = _num(el, "radius", where, source, positive=True)
+    radius = _num(el, "radius", where, source, "positive")
     if kind == "loop":
         shape = el.get("shape", "clothoid")
         if shape not in ("clothoid", "circle"):
@@ -599,7 +602,7 @@ def _parse_element(el, i, source, gauge):
         total, rate, bank, hold_pitch = abs(ang), math.copysign(1.0 / radius, ang), 0.0, 0.0
         kind = "vertical"
     turn_len = total / abs(rate)
-    Lt = _num(el, "transition", where, source, nonneg=True,
+    Lt = _num(el, "transition", where, source, "nonneg",
               default=min(DEFAULT_TRANSITION, turn_len))
     if Lt > turn_len * (1 + 1e-12):
         raise InputError(f"transition = {Lt} m is longer than the turn itself "
@@ -619,14 +622,14 @@ def _parse_element(el, i, source, gauge):
     length = turn_len + Lt
     if auto:
         params["auto"] = True
-        params["design_speed"] = _num(el, "design_speed", where, source, positive=True)
+        params["design_speed"] = _num(el, "design_speed", where, source, "positive")
         # the steady bank of the core sets the shape of the curvature ramps
         kap_h = abs(rate) * math.cos(hold_pitch)
         phi_c = max(math.atan(params["design_speed"] ** 2 * kap_h / G0), 1e-3)
         params["shape"] = _BankShape(phi_c)
         length = turn_len + 2 * Lt * (1.0 - params["shape"].integral)
         params["max_roll_rate_deg"] = _num(el, "max_roll_rate_deg", where, source,
-                                           positive=True, default=DEFAULT_MAX_ROLL_RATE_DEG)
+                                           "positive", default=DEFAULT_MAX_ROLL_RATE_DEG)
         heartline = _heartline(el, where, source, DEFAULT_HEARTLINE)
     elif "heartline" in el:
         heartline = _heartline(el, where, source, 0.0)
@@ -651,7 +654,7 @@ def _bank(el, where, source):
 
 
 def _heartline(el, where, source, default):
-    h = _num(el, "heartline", where, source, nonneg=True, default=default)
+    h = _num(el, "heartline", where, source, "nonneg", default=default)
     if h > MAX_HEARTLINE:
         raise InputError(f"heartline = {h} m; expected 0 <= heartline <= {MAX_HEARTLINE} m",
                          source=source, where=f"{where}.heartline")
@@ -670,7 +673,7 @@ def _parse_roll(el, kind, name, where, source):
         h = _heartline(el, where, source, DEFAULT_HEARTLINE)
         rate_key = "roll_rate_deg"
     else:
-        h = _num(el, "radius", where, source, positive=True)
+        h = _num(el, "radius", where, source, "positive")
         if not MIN_CORKSCREW_RADIUS <= h <= MAX_CORKSCREW_RADIUS:
             raise InputError(f"radius = {h} m; expected {MIN_CORKSCREW_RADIUS} <= radius <= "
                              f"{MAX_CORKSCREW_RADIUS} m", source=source, where=f"{where}.radius")
@@ -681,19 +684,19 @@ def _parse_roll(el, kind, name, where, source):
                          f"({'deg/m' if rate_key == 'roll_rate_deg' else 'm per turn'})",
                          source=source, where=f"{where}.{given[-1] if given else 'length'}")
     if "length" in el:
-        U = _num(el, "length", where, source, positive=True)
-        Lt = _num(el, "transition", where, source, positive=True, default=0.2 * U)
+        U = _num(el, "length", where, source, "positive")
+        Lt = _num(el, "transition", where, source, "positive", default=0.2 * U)
         if not Lt <= U / 2:
             raise InputError(f"transition = {Lt} m; expected 0 < transition <= length / 2 = "
                              f"{U / 2:.6g} m", source=source, where=f"{where}.transition")
         rate = abs(roll) / (U - Lt)
     else:
         if rate_key == "roll_rate_deg":
-            rate = math.radians(_num(el, rate_key, where, source, positive=True))
+            rate = math.radians(_num(el, rate_key, where, source, "positive"))
         else:
-            rate = 2 * math.pi / _num(el, rate_key, where, source, positive=True)
+            rate = 2 * math.pi / _num(el, rate_key, where, source, "positive")
         core = abs(roll) / rate
-        Lt = _num(el, "transition", where, source, positive=True, default=0.25 * core)
+        Lt = _num(el, "transition", where, source, "positive", default=0.25 * core)
         if not Lt <= core:
             raise InputError(f"transition = {Lt} m; expected 0 < transition <= the roll's "
                              f"constant-rate length {core:.6g} m", source=source,
@@ -1003,10 +1006,10 @@ def _resolve_drives(drives, track, source):
             s_start = min(ext[nm][0] for nm in names)
             s_end = max(ext[nm][1] for nm in names)
         else:
-            s_start = _num(d, "s_start", where, source, nonneg=True)
-            s_end = _num(d, "s_end", where, source, positive=True)
-        speed = _num(d, "speed", where, source, nonneg=True)
-        force = _num(d, "force", where, source, positive=True)
+            s_start = _num(d, "s_start", where, source, "nonneg")
+            s_end = _num(d, "s_end", where, source, "positive")
+        speed = _num(d, "speed", where, source, "nonneg")
+        force = _num(d, "force", where, source, "positive")
         name = str(d.get("name", f"{kind}{i}"))
         try:
             out.append(DriveSection(kind, s_start, s_end, speed, force, name))
@@ -1073,8 +1076,8 @@ def _nl2_track_from_toml(path, data, overrides):
                                  source=path, where=f"{where}.{key}")
         if "name" not in reg or not isinstance(reg["name"], str):
             raise InputError("missing name (a string)", source=path, where=f"{where}.name")
-        a = _num(reg, "s_start", where, source=path, nonneg=True)
-        b = _num(reg, "s_end", where, source=path, positive=True)
+        a = _num(reg, "s_start", where, path, "nonneg")
+        b = _num(reg, "s_end", where, path, "positive")
         if not a < b <= track.length + 1e-9:
             raise InputError(f"[{a}, {b}] m; expected s_start < s_end <= the track length "
                              f"{track.length:.6g} m", source=path, where=f"{where}.s_end")
