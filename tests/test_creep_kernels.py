@@ -305,6 +305,32 @@ def test_creep_curves_script_writes_png(tmp_path):
     assert png.stat().st_size > 10_000 and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+def test_creep_curves_reads_the_train_file(tmp_path):
+    """Issue 11: the script draws the train file's wheel (its tread constants,
+    rail radius and Polach set), not module constants; --train selects the file."""
+    import importlib.util
+    from pathlib import Path
+    from coaster_exudyn.train import Train
+    root = Path(__file__).resolve().parents[1]
+    spec = importlib.util.spec_from_file_location("creep_curves", root / "scripts" / "creep_curves.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    text = (root / "models" / "default.toml").read_text()
+    variant = tmp_path / "stiff.toml"
+    variant.write_text(text.replace("tread_youngs_modulus = 45.0e6", "tread_youngs_modulus = 90.0e6"))
+    train = Train.from_file(variant)
+    Q = 2500.0
+    a, b, G, *_ = mod.wheel_contact(train, Q)
+    E_star, G_ref, _ = combined_elastic_constants(90.0e6, 0.45, 210.0e9, 0.30)
+    # the same compiled function on the file's numbers: identical floats
+    assert (a, b) == hertz_semi_axes(Q, 0.105, 0.0254, E_star) and G == G_ref
+    # two running wheels per bogie share the weight; only rounding differs
+    assert mod.mean_static_load(train) == pytest.approx(
+        train.total_mass * 9.80665 / (2 * train.n_bogies), rel=1e-12)
+    assert mod.main(["--out", str(tmp_path), "--train", str(variant)]) == 0
+    assert (tmp_path / "creep_curves.png").exists()
+
+
 def test_bench_creep_runs_small(tmp_path):
     import importlib.util
     from pathlib import Path

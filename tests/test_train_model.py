@@ -99,3 +99,134 @@ def test_train_pickles_for_worker_processes():
     clone = pickle.loads(pickle.dumps(train))
     assert clone.total_mass == train.total_mass
     np.testing.assert_array_equal(clone.wheel_table().center, train.wheel_table().center)
+
+
+# -- issue 11: the model file is the only source of a model's parameters ------
+
+def _contact_arrays(train, track):
+    """The contact kernel's tables for ``train`` (one host per bogie: the layout
+    does not matter for the per-wheel law columns checked here)."""
+    from coaster_exudyn.real.contact_model import build_contact_arrays
+    nb = train.n_bogies
+    return build_contact_arrays(
+        track, train, host_of_bogie=np.arange(nb), host_offsets=6 * np.arange(nb),
+        bogie_pose_in_host=[(np.zeros(3), np.eye(3))] * nb,
+        spin_index=-np.ones(len(train.wheel_table()), np.int64), s_b0=np.full(nb, 20.0))
+
+
+@pytest.mark.parametrize("model", sorted(p.stem for p in MODELS.glob("*.toml")))
+def test_kernel_contact_constants_are_the_train_files(model):
+    """Every law value the contact kernel sees comes from the model file: no
+    module constant (hertz's 40 MPa / 0.48 tread, 0.0635 m rail; polach's
+    mu0 = 0.4, A = 1) reaches it, and e = c_rr R_w (one rolling resistance)."""
+    import tomllib
+
+    from coaster_exudyn.contact import kernel as K
+    from coaster_exudyn.contact.hertz import combined_elastic_constants
+    from coaster_exudyn.contact.polach import REFERENCE_SETS
+    from coaster_exudyn.tracks import Track
+
+    path = MODELS / f"{model}.toml"
+    raw = tomllib.loads(path.read_text())
+    train = Train.from_file(path)
+    rail = raw["rail"]
+    track = Track.straight(100.0, gauge=rail["gauge"], rail_radius=rail["rail_radius"],
+                           rail_offset=rail["rail_offset"])
+    ca = _contact_arrays(train, track)
+    mat = raw["materials"]
+    e_star, g, nu = combined_elastic_constants(mat["tread_youngs_modulus"], mat["tread_poisson_ratio"],
+                                               mat["rail_youngs_modulus"], mat["rail_poisson_ratio"])
+    # exact: the same floats through the same code, no other source may enter
+    assert ca.opt[K.OPT_RAIL_RADIUS] == rail["rail_radius"]
+    np.testing.assert_array_equal(ca.wf[:, K.WF_ESTAR], e_star)
+    np.testing.assert_array_equal(ca.wf[:, K.WF_G], g)
+    for w, (_, _, kind, _) in enumerate(train.wheel_labels):
+        table = raw["wheel_types"][kind]
+        base = REFERENCE_SETS[table["polach"]] if "polach" in table else None
+        for key, col in (("mu0", K.WF_MU0), ("A", K.WF_A), ("B", K.WF_B), ("kA", K.WF_KA),
+                         ("kS", K.WF_KS)):
+            assert ca.wf[w, col] == table.get(key, getattr(base, key, None)), (kind, key)
+        assert ca.wf[w, K.WF_K] == table["k"] and ca.wf[w, K.WF_C] == table["c"]
+        assert ca.wf[w, K.WF_ERR] == table["rolling_resistance"] * table["radius"]
+
+
+def test_rail_radius_checked_equal_with_file_and_key():
+    """The kernel measures penetration against the track's rail radius, the
+    train file places its wheels with its own: 0.5 mm apart was accepted
+    before (1 mm tolerance), a false 0.5 mm penetration of every wheel."""
+    train = Train.from_file(MODELS / "default.toml")
+    from coaster_exudyn.tracks import Track
+    track = Track.straight(10.0, gauge=train.rail.gauge, rail_radius=train.rail.rail_radius + 5e-4,
+                           rail_offset=train.rail.rail_offset)
+    with pytest.raises(InputError) as err:
+        train.check_track(track)
+    assert err.value.where == "rail.rail_radius"
+    assert err.value.source.endswith("default.toml") and "rail_radius" in err.value.detail
+
+
+def test_both_rolling_resistance_forms_is_an_error(tmp_path):
+    path = _write_variant(tmp_path, "rolling_resistance = 0.012 ",
+                          "rolling_offset = 0.0013\nrolling_resistance = 0.012 ")
+    with pytest.raises(InputError) as err:
+        Train.from_file(path)
+    # the error sits at the second form and names both
+    assert err.value.where == "wheel_types.running.rolling_offset"
+    assert "only one of rolling_resistance (c_rr [-]) and rolling_offset (e [m])" in str(err.value)
+
+
+def test_rolling_offset_alone_gives_the_coefficient(tmp_path):
+    path = _write_variant(tmp_path, "rolling_resistance = 0.012 ", "rolling_offset = 0.0013 ")
+    wt = Train.from_file(path).wheel_types["running"]
+    # c_rr = e / R_w and back: two roundings of a double
+    assert wt.rolling_resistance == pytest.approx(0.0013 / 0.105, rel=1e-15)
+    assert wt.rolling_offset == pytest.approx(0.0013, rel=1e-15)
+
+
+def test_polach_A_zero_rejected_from_the_train_file_with_range(tmp_path):
+    """The train file accepted A = 0 while PolachParameters rejected it."""
+    path = _write_variant(tmp_path, "mu0 = 0.6                     # [-] replaces",
+                          "A = 0.0\nmu0 = 0.6  # replaces")
+    with pytest.raises(InputError) as err:
+        Train.from_file(path)
+    assert err.value.where == "wheel_types.running.A"
+    assert "out of range (0, 1] [-]" in str(err.value)
+
+
+def test_polach_reference_set_by_name(tmp_path):
+    from coaster_exudyn.contact.polach import POLACH_STEEL_DRY
+    path = _write_variant(tmp_path, "mu0 = 0.6                     # [-] replaces", "#")
+    assert Train.from_file(path).wheel_types["running"].polach == POLACH_STEEL_DRY
+    path = _write_variant(tmp_path, 'polach = "steel_dry"          #', 'polach = "steel_dri" #')
+    with pytest.raises(InputError, match="steel_wet") as err:
+        Train.from_file(path)
+    assert err.value.where == "wheel_types.running.polach"
+
+
+def test_unknown_wheel_type_key_names_file_and_dotted_key(tmp_path):
+    path = _write_variant(tmp_path, "mu0 = 0.6                     # [-] replaces",
+                          "mu_0 = 0.6  # replaces")
+    with pytest.raises(InputError) as err:
+        Train.from_file(path)
+    assert err.value.source == str(path) and err.value.where == "wheel_types.running.mu_0"
+
+
+def test_replace_on_wheel_types_is_validated():
+    """Overrides by dataclasses.replace (tests, scripts) go through validation."""
+    import dataclasses
+    wt = Train.from_file(MODELS / "default.toml").wheel_types
+    with pytest.raises(InputError, match="kS <= kA"):
+        dataclasses.replace(wt["side"], polach=dataclasses.replace(wt["side"].polach, kA=0.2))
+    with pytest.raises(InputError) as err:
+        dataclasses.replace(wt["running"], k=-1.0)
+    assert err.value.where == "wheel_types.running.k"
+    with pytest.raises(InputError) as err:
+        dataclasses.replace(wt["running"], law="kelvin_voigt")   # the kernel would still use eq. (1)
+    assert err.value.where == "wheel_types.running.law"
+
+
+def test_wheel_type_codes_are_the_kernels():
+    from coaster_exudyn.contact import normal
+    table = Train.from_file(MODELS / "default.toml").wheel_table()
+    kinds = [kind for _, _, kind, _ in Train.from_file(MODELS / "default.toml").wheel_labels]
+    codes = {"running": normal.RUNNING, "side": normal.SIDE, "upstop": normal.UPSTOP}
+    assert table.type_code.tolist() == [codes[k] for k in kinds]
