@@ -151,3 +151,19 @@ def test_cars_feel_one_g_up(standing):
     # 2e-3 g: the residual of the start transient after 0.9 s (measured
     # 1.8e-4 g; up to ~1e-2 g at t = 0); a gravity sign or frame error is >= 1 g
     assert dev < 2e-3, dev
+
+
+def test_upstops_stand_clear_at_rest(standing, train):
+    """models/default.toml's comment (issue 11: it called delta_0 a preload):
+    the running wheels' static deflection, 1.5 mm (front axle) to 2.0 mm
+    (cars), exceeds the upstops' delta_0 = 1 mm, so every upstop stands
+    0.5-1.0 mm clear of the rail and carries no load."""
+    _, d, _ = standing
+    wt = train.wheel_table()
+    up = wt.type_code == UPSTOP
+    run = wt.type_code == RUNNING
+    assert np.all(d[up, K.D_FN] == 0.0)
+    # the numbers the comment states, to their rounding (0.05 mm)
+    assert 1.45e-3 < d[run, K.D_DELTA].min() and d[run, K.D_DELTA].max() < 2.05e-3
+    clearance = -(d[up, K.D_DELTA] + wt.delta_0[up])
+    assert 0.45e-3 < clearance.min() and clearance.max() < 1.05e-3

@@ -202,12 +202,12 @@ def test_sigint_stops_a_run_with_a_partial_result(tmp_path):
 
 @pytest.mark.parametrize("axes, where, words", [
     ('"train.wheel_types.*.mu0" = [0.3, 3.0]', "axes.train.wheel_types.*.mu0",
-     ["case 1", "out of range", "2.0"]),
+     ["case 1", "out of range (0, 2] [-]"]),
     ('"train.wheel_types.running.kA" = [1.0, 0.2]', "axes.train.wheel_types.running.kA",
      ["case 1", "kS"]),
     ('"train.wheel_types.running.mu00" = [0.3]', "axes.train.wheel_types.running.mu00",
      ["case 0", "mu00"]),
-    ('"ride.v_start" = [5.0, -1.0]', "axes.ride.v_start", ["case 1", ">= 0.0"]),
+    ('"ride.v_start" = [5.0, -1.0]', "axes.ride.v_start", ["case 1", "out of range [0, inf) [m/s]"]),
     ('"ride.s_start" = ["runway + 20.0", "loop"]', "axes.ride.s_start", ["case 1", "known: runway"]),
     ('"solver.steps" = [0.001]', "axes.solver.steps", ["case 0", "unknown key"]),
     ('"ride.v_start" = 5.0', "axes.ride.v_start", ["non-empty list"]),

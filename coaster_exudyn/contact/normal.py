@@ -56,7 +56,8 @@ RANGES = {
     "k": Range(0.0, 1e12, lo_open=True, unit="[N/m^n]"),
     "c": Range(0.0, 1e9, unit="[N s/m^n]"),
     "exponent": Range(1.0, 3.0, unit="[-]"),
-    "delta_0": Range(0.0, 0.05, unit="[m]"),
+    # eq. (2): > 0 a preload, < 0 a clearance (the wheel touches after -delta_0)
+    "delta_0": Range(-0.05, 0.05, unit="[m]"),
 }
 
 
