@@ -46,12 +46,6 @@ _GEOMETRY_TOLERANCE = 1e-6
 """[m] wheel-to-rail and kingpin/rail-point consistency in the model file."""
 
 
-def _frozen(a) -> np.ndarray:
-    a = np.array(a, dtype=float)
-    a.setflags(write=False)
-    return a
-
-
 # ----------------------------------------------------------------------------
 # validation helpers (the edge: everything is checked once here)
 
