@@ -155,15 +155,19 @@ def test_cars_feel_one_g_up(standing):
 
 def test_upstops_stand_clear_at_rest(standing, train):
     """models/default.toml's comment (issue 11: it called delta_0 a preload):
-    the running wheels' static deflection, 1.5 mm (front axle) to 2.0 mm
-    (cars), exceeds the upstops' delta_0 = 1 mm, so every upstop stands
-    0.5-1.0 mm clear of the rail and carries no load."""
+    the running wheels' static deflection exceeds the upstops' delta_0 = 1 mm,
+    so with the rigid front axle every upstop stands clear and carries no
+    load: 0.6-1.0 mm under the cars, 0.14 mm under the front axle's lightly
+    loaded front wheels."""
     _, d, _ = standing
     wt = train.wheel_table()
     up = wt.type_code == UPSTOP
     run = wt.type_code == RUNNING
     assert np.all(d[up, K.D_FN] == 0.0)
+    cars = wt.car > 0
     # the numbers the comment states, to their rounding (0.05 mm)
-    assert 1.45e-3 < d[run, K.D_DELTA].min() and d[run, K.D_DELTA].max() < 2.05e-3
+    delta = d[run & cars, K.D_DELTA]
+    assert 1.55e-3 < delta.min() and delta.max() < 2.05e-3
     clearance = -(d[up, K.D_DELTA] + wt.delta_0[up])
-    assert 0.45e-3 < clearance.min() and clearance.max() < 1.05e-3
+    assert 0.55e-3 < clearance[cars[up]].min() and clearance[cars[up]].max() < 1.05e-3
+    assert 0.1e-3 < clearance[~cars[up]].min() < 0.2e-3
