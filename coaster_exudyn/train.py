@@ -8,9 +8,14 @@ bogie with independent kingpins (yaw and pitch free). Each bogie has six
 wheels: running, side (guide) and upstop, front (x = +b) and rear (x = -b).
 
 All parameters are frozen dataclasses in SI units; arrays are read-only.
-The file is validated once here: an unknown key, a missing key or a value
-out of range raises :class:`~coaster_exudyn.errors.InputError` naming the
-file, the key and the allowed range.
+The file is validated once here, through :mod:`coaster_exudyn.schema`: an
+unknown key, a missing key or a value out of range raises
+:class:`~coaster_exudyn.errors.InputError` naming the file, the dotted key
+and the allowed range with its unit. The file is the only source of the
+model's parameters; the contact laws' ranges belong to their modules
+(``contact.normal.RANGES``, ``contact.rolling_resistance.RANGES``,
+``contact.polach.RANGES``) and a wheel type names a Polach reference set
+only on purpose (``polach = "steel_dry"``).
 
 Indexing used by every consumer (kernels, ideal and real system):
 
