@@ -85,18 +85,15 @@ def relative_vibration(t, real, ideal, bands=BANDS_HZ, segment_s=PSD_SEGMENT_S):
     band_rms : ndarray (n, 3, n_bands) [g]: sqrt of the PSD integrated over
         each band (Parseval), bands above Nyquist are nan.
     """
-    from .analysis.psd import resample_uniform
+    from .analysis.signals import band_rms, resample_uniform
     tu, d = resample_uniform(t, np.asarray(real, float) - np.asarray(ideal, float))
     fs = 1.0 / float(np.median(np.diff(tu)))
     nper = int(min(len(tu), round(segment_s * fs)))
     f, p = signal.welch(np.moveaxis(d, 0, -1), fs=fs, nperseg=nper, detrend="constant", axis=-1)
-    df = f[1] - f[0]
     rms = np.full(p.shape[:2] + (len(bands),), np.nan)
     for k, (lo, hi) in enumerate(bands):
-        if lo >= f[-1]:
-            continue
-        m = (f >= lo) & (f < hi)
-        rms[:, :, k] = np.sqrt(np.sum(p[:, :, m], axis=-1) * df)
+        if lo < f[-1]:
+            rms[:, :, k] = band_rms(f, p, [(lo, hi)])[0]
     return f, p, rms
 
 

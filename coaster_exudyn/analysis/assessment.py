@@ -807,7 +807,7 @@ def assess_seats(t, acc, names, limits: AssessmentLimits | None = None, *, stati
         Sample rate below the table's ``assessment.min_sample_rate_hz`` or too
         low for a filter cutoff, bad shapes; names the file and key.
     """
-    from coaster_exudyn.analysis.psd import resample_uniform
+    from coaster_exudyn.analysis.signals import resample_uniform
     L = AssessmentLimits.from_file() if limits is None else limits
     acc = np.asarray(acc, dtype=float)
     if acc.ndim != 3 or acc.shape[2] != 3 or acc.shape[1] != len(names):

@@ -247,7 +247,7 @@ def comfort_values(t, acc_g, axis_factors=AXIS_FACTORS) -> ComfortResult:
     ----------
     t : array_like, shape (nt,)
         Sample times [s]; non-uniform grids are linearly resampled
-        (:func:`coaster_exudyn.analysis.psd.resample_uniform`).
+        (:func:`coaster_exudyn.analysis.signals.resample_uniform`).
     acc_g : array_like, shape (nt, n_cars, 3)
         g-loads in car axes x, y, z [g]; converted to [m/s^2] with g0.
         Wd weights x and y, Wk weights z.
@@ -258,7 +258,8 @@ def comfort_values(t, acc_g, axis_factors=AXIS_FACTORS) -> ComfortResult:
     -------
     ComfortResult
     """
-    from coaster_exudyn.analysis.psd import car_axes_array, resample_uniform
+    from coaster_exudyn.analysis.psd import car_axes_array
+    from coaster_exudyn.analysis.signals import resample_uniform
     acc_g = car_axes_array(acc_g, "acc_g")
     tu, au = resample_uniform(t, acc_g)
     fs = 1.0 / np.median(np.diff(tu))

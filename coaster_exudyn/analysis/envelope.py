@@ -183,7 +183,8 @@ def check_acceleration_envelope(t, acc, limits: AccelerationLimits | None = None
     InputError
         Sample rate below the table's ``min_sample_rate_hz``, bad shapes.
     """
-    from coaster_exudyn.analysis.psd import car_axes_array, resample_uniform
+    from coaster_exudyn.analysis.psd import car_axes_array
+    from coaster_exudyn.analysis.signals import resample_uniform
     limits = AccelerationLimits.from_file() if limits is None else limits
     acc = car_axes_array(acc)
     tu, au = resample_uniform(t, acc)

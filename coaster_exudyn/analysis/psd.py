@@ -27,7 +27,10 @@ below 5 Hz. :mod:`coaster_exudyn.analysis.vibration` analyses
 a_rel = car_acc - car_acc_ideal instead and keeps this method as
 ``method="paper_highpass"``. Figures of a :class:`VibrationPSD` are drawn by
 :mod:`coaster_exudyn.plotting.vibration_plots` (analysis never imports
-plotting).
+plotting). The grid and spectrogram helpers live in
+:mod:`coaster_exudyn.analysis.signals`; ``is_uniform``, ``resample_uniform``
+and ``spectrogram_psd`` are imported here for the callers that know them
+from this module.
 """
 from __future__ import annotations
 
@@ -37,17 +40,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from scipy import signal
-
 from coaster_exudyn.analysis.filters import butterworth_highpass
+from coaster_exudyn.analysis.signals import (UNIFORM_RTOL, is_uniform,  # noqa: F401
+                                             resample_uniform, spectrogram_psd)
 from coaster_exudyn.errors import InputError
 
 AXES = ("x", "y", "z")
 """Car axes in the order of the last dimension of the g-load arrays."""
-
-UNIFORM_RTOL = 1e-6
-"""Relative spread of time steps below which a grid counts as uniform [-]."""
-
 
 def car_axes_array(acc, name: str = "acc") -> np.ndarray:
     """``acc`` as a float array of shape (nt, n_cars, 3) (car axes x, y, z),
@@ -57,115 +56,6 @@ def car_axes_array(acc, name: str = "acc") -> np.ndarray:
         raise InputError(f"{name} must have shape (nt, n_cars, 3), got {acc.shape}",
                          where=name)
     return acc
-
-
-def is_uniform(t) -> bool:
-    """True when the steps of ``t`` [s] agree to :data:`UNIFORM_RTOL`."""
-    dt = np.diff(np.asarray(t, dtype=float))
-    if dt.size == 0:
-        return True
-    med = np.median(dt)
-    return bool(med > 0 and np.max(np.abs(dt - med)) <= UNIFORM_RTOL * med)
-
-
-def resample_uniform(t, x, fs_hz: float | None = None):
-    """Resample a series on a non-uniform time grid to a uniform one.
-
-    Linear interpolation between the given samples (``numpy.interp`` along
-    axis 0). Linear interpolation is a mild low pass (sinc^2 response of the
-    local step), so sample finely enough - at least several samples per
-    period of the highest frequency of interest. A grid that is already
-    uniform (see :func:`is_uniform`) is returned unchanged.
-
-    Parameters
-    ----------
-    t : array_like, shape (nt,)
-        Strictly increasing sample times [s].
-    x : array_like, shape (nt, ...)
-        Samples (any unit).
-    fs_hz : float, optional
-        Sample rate of the new grid [Hz]; default 1 / median step.
-
-    Returns
-    -------
-    t_uniform : numpy.ndarray, shape (nu,)
-        Uniform times from t[0] [s].
-    x_uniform : numpy.ndarray, shape (nu, ...)
-        Interpolated samples.
-    """
-    t = np.asarray(t, dtype=float)
-    x = np.asarray(x, dtype=float)
-    if t.ndim != 1 or t.size < 2 or x.shape[0] != t.size:
-        raise InputError(f"t must be 1-D with >= 2 samples matching x along "
-                         f"axis 0; got t {t.shape}, x {x.shape}", where="t")
-    dt = np.diff(t)
-    if np.any(dt <= 0):
-        raise InputError("t must be strictly increasing", where="t")
-    if fs_hz is None and is_uniform(t):
-        return t, x
-    step = np.median(dt) if fs_hz is None else 1.0 / fs_hz
-    n = int(np.floor((t[-1] - t[0]) / step * (1 + 1e-12))) + 1
-    tu = t[0] + step * np.arange(n)
-    flat = x.reshape(t.size, -1)
-    xu = np.column_stack([np.interp(tu, t, flat[:, j])
-                          for j in range(flat.shape[1])])
-    return tu, xu.reshape((n,) + x.shape[1:])
-
-
-def spectrogram_psd(x, fs_hz: float, window: str = "hann",
-                    window_s: float = 1.0, overlap: float = 0.5,
-                    axis: int = 0):
-    """One-sided short-time PSD with density scaling.
-
-    Parameters
-    ----------
-    x : array_like
-        Uniformly sampled signal, e.g. g-load [g].
-    fs_hz : float
-        Sample rate [Hz].
-    window : str, optional
-        Window name understood by ``scipy.signal.get_window`` ("hann",
-        "hamming", "blackman", "boxcar", ...).
-    window_s : float, optional
-        Segment (window) length [s]; the frequency resolution is 1/window_s.
-    overlap : float, optional
-        Overlap fraction of consecutive segments, in [0, 1).
-    axis : int, optional
-        Time axis of ``x``.
-
-    Returns
-    -------
-    frequencies : numpy.ndarray, shape (nf,)
-        [Hz], 0 .. fs/2.
-    times : numpy.ndarray, shape (nt,)
-        Segment centres, measured from the first sample [s].
-    psd : numpy.ndarray
-        Shape of ``x`` with the time axis replaced by (nf, nt) as the last
-        two axes; [unit(x)^2/Hz], e.g. [g^2/Hz]. Each segment's mean is
-        removed before the FFT.
-    """
-    x = np.asarray(x, dtype=float)
-    nperseg = int(round(window_s * fs_hz))
-    if nperseg < 4:
-        raise InputError(f"window of {window_s!r} s at {fs_hz:g} Hz has "
-                         f"{nperseg} samples; need >= 4", where="window_s")
-    if not 0.0 <= overlap < 1.0:
-        raise InputError(f"overlap must be a fraction in [0, 1), got "
-                         f"{overlap!r}", where="overlap")
-    if x.shape[axis] < nperseg:
-        raise InputError(f"signal has {x.shape[axis]} samples, fewer than one "
-                         f"window of {nperseg}", where="window_s")
-    noverlap = min(int(round(overlap * nperseg)), nperseg - 1)
-    try:
-        win = signal.get_window(window, nperseg)
-    except ValueError as exc:
-        raise InputError(f"unknown window {window!r}: {exc}",
-                         where="window") from exc
-    f, tt, p = signal.spectrogram(x, fs=fs_hz, window=win, nperseg=nperseg,
-                                  noverlap=noverlap, detrend="constant",
-                                  return_onesided=True, scaling="density",
-                                  mode="psd", axis=axis)
-    return f, tt, p
 
 
 def max_psd_vs_time(psd) -> np.ndarray:

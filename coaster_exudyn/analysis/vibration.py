@@ -26,6 +26,11 @@ What :func:`relative_vibration` computes from the signal:
 - the same band RMS per named track element, each car assigned to the
   element under its own station.
 
+The generic pieces (Welch estimate, degrees of freedom, chi-square bounds,
+band masks, band RMS, DCT band signals) are in
+:mod:`coaster_exudyn.analysis.signals`; this module applies them to the
+g-loads of a ride.
+
 Conventions
 -----------
 Bands are half-open, [lo, hi): a bin at exactly 5 Hz belongs to "5-20 Hz",
@@ -86,13 +91,15 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from scipy import fft as sfft
-from scipy import signal, stats
 
 from coaster_exudyn.analysis.filters import butterworth_highpass
-from coaster_exudyn.analysis.psd import (AXES, car_axes_array, is_uniform,
-                                         max_psd_vs_frequency, max_psd_vs_time,
-                                         resample_uniform, spectrogram_psd)
+from coaster_exudyn.analysis.psd import (AXES, car_axes_array, max_psd_vs_frequency,
+                                         max_psd_vs_time)
+from coaster_exudyn.analysis.signals import (EDGE_TOL, band_mask,  # noqa: F401
+                                             band_mean_square, band_rms, chi2_bounds,
+                                             dct_band_signals, is_uniform,
+                                             overlap_correlation, resample_uniform,
+                                             spectrogram_psd, welch_dof, welch_psd)
 from coaster_exudyn.errors import InputError
 
 DEFAULT_BANDS = (("0.5-5 Hz", 0.5, 5.0), ("5-20 Hz", 5.0, 20.0),
@@ -193,153 +200,7 @@ def check_bands_resolvable(bands, fs_hz: float, df_hz: float) -> None:
                              "longer window", where=f"bands.{name}")
 
 
-EDGE_TOL = 1e-6
-"""Band edges are compared with the bins after moving them down by this
-fraction of the bin spacing: a bin meant to sit on an edge lies a few ulp
-either side of it when fs comes from 1/median(dt) (4.9999999999 Hz for
-5 Hz), and must still fall into the band above."""
-
-
-def band_mask(frequencies, lo: float, hi: float) -> np.ndarray:
-    """Bins of the half-open band [lo, hi) [Hz] on a uniform grid (a bin
-    within :data:`EDGE_TOL` bin spacings of an edge counts as on it)."""
-    f = np.asarray(frequencies, dtype=float)
-    tol = EDGE_TOL * (f[1] - f[0]) if f.size > 1 else 0.0
-    return (f >= lo - tol) & (f < hi - tol)
-
-
-def band_mean_square(frequencies, psd, lo: float, hi: float) -> np.ndarray:
-    """Mean square in [lo, hi) from a one-sided density PSD (last axis is
-    frequency, uniform spacing): ``sum(P_k) df`` over the band's bins.
-
-    Parameters
-    ----------
-    frequencies : array_like, shape (nf,)
-        Uniformly spaced bins [Hz].
-    psd : array_like, shape (..., nf)
-        One-sided PSD [unit^2/Hz].
-
-    Returns
-    -------
-    numpy.ndarray, shape (...)
-        [unit^2].
-    """
-    f = np.asarray(frequencies, dtype=float)
-    df = f[1] - f[0]
-    return np.sum(np.asarray(psd)[..., band_mask(f, lo, hi)], axis=-1) * df
-
-
-# ----------------------------------------------------------------- Welch
-def overlap_correlation(window, nperseg: int, noverlap: int) -> np.ndarray:
-    """rho_j = sum_n w_n w_{n+jD} / sum_n w_n^2 for j = 1, 2, ... while the
-    shifted windows still overlap (D = nperseg - noverlap) [-]."""
-    w = signal.get_window(window, nperseg) if isinstance(window, str) else np.asarray(window)
-    step = nperseg - noverlap
-    e = np.dot(w, w)
-    return np.array([np.dot(w[:nperseg - j * step], w[j * step:]) / e
-                     for j in range(1, (nperseg - 1) // step + 1)])
-
-
-def welch_dof(window, nperseg: int, noverlap: int, n_segments: int) -> float:
-    """Equivalent degrees of freedom of a Welch PSD estimate (Welch 1967,
-    sec. 6.17 of Percival and Walden 1993), for the bins between DC and
-    Nyquist.
-
-    nu = 2 K / (1 + 2 sum_{j=1}^{K-1} (1 - j/K) rho_j^2), rho_j from
-    :func:`overlap_correlation`; Hann at 50 %: about 1.89 K.
-    """
-    k = int(n_segments)
-    rho = overlap_correlation(window, nperseg, noverlap)[:max(k - 1, 0)]
-    j = np.arange(1, rho.size + 1)
-    return float(2 * k / (1.0 + 2.0 * np.sum((1.0 - j / k) * rho**2)))
-
-
-def chi2_bounds(psd, dof, confidence: float = 0.9):
-    """Two-sided chi-square confidence bounds of a PSD estimate (Bendat and
-    Piersol 2010, ch. 8).
-
-    Parameters
-    ----------
-    psd : array_like
-        Estimates S_hat [unit^2/Hz].
-    dof : float or array_like
-        Equivalent degrees of freedom, broadcast against ``psd``.
-    confidence : float
-        1 - alpha, in (0, 1).
-
-    Returns
-    -------
-    lower, upper : numpy.ndarray
-        nu S_hat / chi2_{nu; 1-alpha/2} and nu S_hat / chi2_{nu; alpha/2}.
-    """
-    if not 0.0 < confidence < 1.0:
-        raise InputError(f"confidence = {confidence!r}; allowed (0, 1)",
-                         where="confidence")
-    alpha = 1.0 - confidence
-    psd = np.asarray(psd, dtype=float)
-    dof = np.asarray(dof, dtype=float)
-    lower = dof * psd / stats.chi2.ppf(1.0 - alpha / 2, dof)
-    upper = dof * psd / stats.chi2.ppf(alpha / 2, dof)
-    return lower, upper
-
-
-def welch_psd(x, fs_hz: float, window: str = "hann", window_s: float = 1.0,
-              overlap: float = 0.5, axis: int = 0):
-    """One-sided Welch PSD (density scaling, segment mean removed).
-
-    Returns
-    -------
-    frequencies : numpy.ndarray, shape (nf,)
-        [Hz].
-    psd : numpy.ndarray
-        ``x``'s shape with the time axis replaced by frequency as the last
-        axis [unit^2/Hz].
-    dof : numpy.ndarray, shape (nf,)
-        Equivalent degrees of freedom per bin (:func:`welch_dof`; half at DC
-        and Nyquist).
-    n_segments : int
-    """
-    x = np.asarray(x, dtype=float)
-    nperseg = int(round(window_s * fs_hz))
-    noverlap = min(int(round(overlap * nperseg)), nperseg - 1)
-    f, p = signal.welch(x, fs=fs_hz, window=window, nperseg=nperseg,
-                        noverlap=noverlap, detrend="constant", return_onesided=True,
-                        scaling="density", axis=axis, average="mean")
-    if axis not in (-1, x.ndim - 1):
-        p = np.moveaxis(p, axis, -1)
-    n_seg = (x.shape[axis] - noverlap) // (nperseg - noverlap)
-    nu = welch_dof(window, nperseg, noverlap, n_seg)
-    dof = np.full(f.size, nu)
-    dof[0] = nu / 2
-    if nperseg % 2 == 0:
-        dof[-1] = nu / 2
-    return f, p, dof, n_seg
-
-
 # ---------------------------------------------------- per-element bands
-def dct_band_signals(x, fs_hz: float, bands, axis: int = 0) -> np.ndarray:
-    """Split a uniformly sampled signal into half-open bands by an
-    orthonormal DCT-II (basis k at k fs / (2N) Hz).
-
-    Returns
-    -------
-    numpy.ndarray, shape (n_bands,) + x.shape
-        Band signals [unit(x)]; for bands that tile [0, fs/2] they add up to
-        ``x`` and their squares sum to x's energy (orthogonality).
-    """
-    x = np.asarray(x, dtype=float)
-    n = x.shape[axis]
-    c = sfft.dct(x, type=2, norm="ortho", axis=axis)
-    f = np.arange(n) * fs_hz / (2.0 * n)
-    shape = [1] * x.ndim
-    shape[axis] = n
-    out = np.empty((len(bands),) + x.shape)
-    for i, (_, lo, hi) in enumerate(bands):
-        m = band_mask(f, lo, hi).reshape(shape)
-        out[i] = sfft.idct(c * m, type=2, norm="ortho", axis=axis)
-    return out
-
-
 def element_of_station(stations, extents: dict) -> np.ndarray:
     """Index into ``list(extents)`` of the element containing each station
     ([s0, s1) half-open), -1 outside every element."""
@@ -706,7 +567,7 @@ def relative_vibration(t, acc, *, stations=None, element_extents=None,
     f, tt, p = spectrogram_psd(moved, fs, window, window_s, overlap, axis=-1)
     wf, wp, dof, n_seg = welch_psd(moved, fs, window, window_s, overlap, axis=-1)
     lower, upper = chi2_bounds(wp, dof, confidence)
-    brms = np.sqrt(np.stack([band_mean_square(wf, wp, lo, hi) for _, lo, hi in bands]))
+    brms = band_rms(wf, wp, [(lo, hi) for _, lo, hi in bands])
     # Parseval: the whole Welch PSD integrates to the Hann-weighted mean square
     # of the segments; for a stationary signal that is the variance
     total = np.sum(wp, axis=-1) * (wf[1] - wf[0])

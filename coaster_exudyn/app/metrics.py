@@ -26,6 +26,7 @@ import math
 
 import numpy as np
 
+from coaster_exudyn.analysis import signals
 from coaster_exudyn.errors import InputError
 
 DEFAULT_BANDS_HZ = ((0.5, 5.0), (5.0, 20.0), (20.0, 80.0))
@@ -55,11 +56,14 @@ def check_bands(bands, source=None, where="bands_hz") -> tuple:
 def band_rms(t, x, bands_hz) -> np.ndarray:
     """RMS of a signal in frequency bands [lo, hi) by Parseval's theorem.
 
-    The one-sided power of the DFT bins whose frequency f satisfies
-    lo <= f < hi is summed: a bin on a common edge belongs to the upper band
-    only, so adjacent bands add up (in power) to the band they tile, and the
-    power of all bins is the mean square of ``x``. A sine of amplitude A on a
-    bin inside a band gives A / sqrt(2) there and 0 elsewhere.
+    The periodogram of the whole record (no window, mean kept:
+    :func:`coaster_exudyn.analysis.signals.periodogram_psd`) integrated over
+    each band with the package's one band rule
+    (:func:`coaster_exudyn.analysis.signals.band_rms`): a bin on a common
+    edge belongs to the upper band only, so adjacent bands add up (in power)
+    to the band they tile, and all bins together give the mean square of
+    ``x``. A sine of amplitude A on a bin inside a band gives A / sqrt(2)
+    there and 0 elsewhere.
 
     Parameters
     ----------
@@ -75,24 +79,17 @@ def band_rms(t, x, bands_hz) -> np.ndarray:
     numpy.ndarray, shape (n_bands, ...)
         Band RMS in the unit of ``x``.
     """
-    from coaster_exudyn.analysis.psd import resample_uniform
     t = np.asarray(t, float)
     x = np.asarray(x, float)
     if t.ndim != 1 or len(t) < 4 or x.shape[0] != len(t):
         raise InputError(f"need at least 4 samples with t (nt,) and x (nt, ...), got "
                          f"{t.shape} and {x.shape}", where="band_rms")
-    tu, xu = resample_uniform(t, x)
+    tu, xu = signals.resample_uniform(t, x)
     n = len(tu)
     dt = (tu[-1] - tu[0]) / (n - 1)
-    spec = np.fft.rfft(xu, axis=0)
-    power = np.abs(spec) ** 2 / n ** 2
-    power[1:(n + 1) // 2] *= 2.0        # the conjugate bins (not DC, not Nyquist)
-    f = np.fft.rfftfreq(n, dt)
-    out = []
-    for lo, hi in check_bands(bands_hz):
-        sel = (f >= lo) & (f < hi)
-        out.append(np.sqrt(power[sel].sum(axis=0)))
-    return np.array(out)
+    f, psd = signals.periodogram_psd(xu, 1.0 / dt, axis=0)
+    rms = signals.band_rms(f, psd, check_bands(bands_hz))    # (n_bands, ..., )
+    return rms
 
 
 def envelope_margin(check) -> float:
