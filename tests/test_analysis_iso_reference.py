@@ -3,9 +3,10 @@
 ISO 8041 specifies each weighting's value at its reference frequency; for Wd
 (and the other whole-body weightings) that is 100 rad/s (15.915 Hz), where
 the published value is 0.1261 (as listed, e.g., in ZETLAB's documentation
-of its ISO 8041 filters). The filter parameters of REFERENCE.md section 4
-(f1 0.4, f2 100, f3 = f4 2 Hz, Q4 0.63 for Wd; f3 = f4 12.5 Hz, Q4 0.63,
-f5 2.37, f6 3.35 Hz, Q5 = Q6 0.91 for Wk) are those of ISO 8041's Table
+of its ISO 8041 filters). The filter parameters of ISO 2631-1:1997,
+"Mechanical vibration and shock - Evaluation of human exposure to whole-body
+vibration", Annex A, Table A.2 (f1 0.4, f2 100, f3 = f4 2 Hz, Q4 0.63
+for Wd; f3 = f4 12.5 Hz, Q4 0.63, f5 2.37, f6 3.35 Hz, Q5 = Q6 0.91 for Wk) are those of ISO 8041's Table
 (reproduced in the Larson Davis HVM200 manual, Table 3.1); the value at the
 reference frequency checks the whole transfer function built from them.
 """
