@@ -135,22 +135,24 @@ def test_bad_arguments():
 
 def test_compiled_drive_laws_match_documented_laws():
     """The ODE's compiled force kernel applies drive_force with the in-section share."""
-    from coaster_exudyn.ideal.dynamics import _KIND_CODES, _generalized_forces, drive_force
+    from coaster_exudyn.ideal import ride_laws
+    from coaster_exudyn.ideal.dynamics import (_KIND_CODES, GROUP_COLUMNS, _generalized_forces,
+                                               drive_force)
 
     kinds = ["lift", "launch", "brake", "station"]
     speeds = np.array([3.5, 20.0, 8.0, 1.0])
     fmax = np.array([8e4, 2e5, 8e4, 1e4])
     codes = np.array([_KIND_CODES[k] for k in kinds])
     ng = 3                                   # front axle + 2 cars, all inside
-    row = np.zeros(4 + 5 * ng + (ng - 1))
-    row[4 + 5 * ng:] = [-2.0, -4.0]          # car offsets s_c - s_z [m]
+    row = np.zeros(4 + GROUP_COLUMNS * ng + (ng - 1))
+    row[4 + GROUP_COLUMNS * ng:] = [-2.0, -4.0]   # car offsets s_c - s_z [m]
     for v in np.linspace(-1.0, 25.0, 131):
         for k in range(4):
             sel = slice(k, k + 1)
             q_drive, q_diss = _generalized_forces(
                 row, 50.0, v, ng, 1000.0, True, 0.0, 0.0, 0.0, 0.0, 0.0, np.zeros(ng),
                 False, False, np.array([10.0]), np.array([90.0]), speeds[sel], fmax[sel],
-                codes[sel], 0.2, 0.5)
+                codes[sel], 0.2, 0.5, ride_laws.SPEED_EPS, ride_laws.LOAD_EPS)
             expected = drive_force(kinds[k], speeds[k], fmax[k], v, 0.2)
             # same closed-form law in two implementations: rounding only
             assert q_drive == pytest.approx(float(expected), rel=1e-12, abs=1e-9)

@@ -20,7 +20,8 @@ exact s-derivatives (M' and V' from the kinematics): the ODE uses the
 derivative of the same spline, so T + V is conserved to the ODE tolerance
 when Q_nc = 0. Closed tracks are periodic.
 
-Non-conservative generalized forces Q_nc:
+Non-conservative generalized forces Q_nc (the laws, one per function with
+their constants, are in :mod:`coaster_exudyn.ideal.ride_laws`):
 
 - aerodynamic drag, per car -1/2 rho (c_d A) |v_c| v_c, v_c = |dC_c| v;
 - rolling resistance (documented simplification of per-wheel loads): each
@@ -33,7 +34,8 @@ Non-conservative generalized forces Q_nc:
   (:mod:`coaster_exudyn.ideal.guidance`: 4 k max(delta_0 + delta_sq/2, 0)
   per car; 2.8 mm of squeeze, ~14 kN of guide-wheel load on R 15 m).
   Force = sum over types of (coefficient of that wheel type) * load,
-  opposing the motion (|x| and sign(v) smoothed over 1 N and 0.01 m/s);
+  opposing the motion (|x| and sign(v) smoothed over ``ride_laws.LOAD_EPS``
+  = 1 N and ``ride_laws.SPEED_EPS`` = 0.01 m/s);
 - drive sections of the track (lift, launch, brake, station), regularized
   over a speed band dv (default 0.2 m/s) with the C1 ramp
   r(x) = 3x^2 - 2x^3 on [0, 1] (0 below, 1 above):
@@ -41,8 +43,8 @@ Non-conservative generalized forces Q_nc:
     brake:        F = -F_max r((v - v_d)/dv)  (only when faster)
     station:      F = F_max sign(x) r(|x|), x = (v_d - v)/dv (both ways);
   a drive acts with the share of the train inside its section (front axle
-  and cars count equally, each in by a C1 ramp over 0.5 m at the section
-  ends), so the full force needs the whole train in the section.
+  and cars count equally, each in by a C1 ramp over ``ride_laws.SECTION_RAMP``
+  = 0.5 m at the section ends), so the full force needs the whole train in the section.
 """
 from __future__ import annotations
 
@@ -55,80 +57,40 @@ from scipy.interpolate import BPoly, CubicHermiteSpline, CubicSpline
 
 from .. import G0
 from ..errors import InputError, SimulationError
+from . import ride_laws as laws
 from .guidance import side_wheel_squeeze, squeeze_side_load
 from .kinematics import body_mass_properties, solve_kinematics
+from .ride_laws import AIR_DENSITY, DRIVE_SPEED_BAND, drive_force  # noqa: F401
 
-AIR_DENSITY = 1.2
-"""Default air density [kg/m^3] (about 20 C at sea level)."""
-_LOAD_EPS = 1.0          # [N] smoothing of |load|
-_SPEED_EPS = 0.01        # [m/s] smoothing of sign(v) in rolling resistance
-_SECTION_RAMP = 0.5      # [m] width of the ramp in/out of a drive section
+_KIND_CODES = laws.DRIVE_KIND_CODES
+
 GROUP_COLUMNS = 6
 """Columns per group (front axle, cars) of the load table ``RideTables.loads``."""
-
-
-def _ramp(x):
-    """C1 ramp: 0 for x <= 0, 3x^2 - 2x^3 on (0, 1), 1 for x >= 1."""
-    x = np.minimum(np.maximum(x, 0.0), 1.0)
-    return x * x * (3.0 - 2.0 * x)
-
-
-def drive_force(kind, speed, force, v, dv):
-    """Regularized drive law [N] (module docstring), vectorized over sections.
-
-    kind : str or array of str ("lift", "launch", "brake", "station");
-    speed : drive speed [m/s]; force : largest force [N]; v : train speed
-    [m/s]; dv : regularization band [m/s].
-    """
-    kind = np.asarray(kind)
-    x = (np.asarray(speed, dtype=float) - v) / dv
-    pushing = (kind == "lift") | (kind == "launch")
-    braking = kind == "brake"
-    holding = kind == "station"
-    if not np.all(pushing | braking | holding):
-        raise InputError(f"unknown drive kind in {kind.tolist()!r}", where="drive.kind")
-    law = np.where(pushing, _ramp(x), 0.0)
-    law = np.where(braking, -_ramp(-x), law)
-    law = np.where(holding, np.sign(x) * _ramp(np.abs(x)), law)
-    return np.asarray(force, dtype=float) * law
-
-
-_KIND_CODES = {"lift": 0, "launch": 0, "brake": 1, "station": 2}
-
-
-@njit(cache=True)
-def _ramp1(x):
-    if x <= 0.0:
-        return 0.0
-    if x >= 1.0:
-        return 1.0
-    return x * x * (3.0 - 2.0 * x)
 
 
 @njit(cache=True)
 def _generalized_forces(row, s, v, ng, length, closed, c_run, c_side, c_up, preload,
                         rho_half, cd_areas, use_rr, use_drag, starts, ends, speeds, fmax,
-                        codes, dv, ramp_len):
-    """(Q_drive, Q_dissipative) [N] at station s, speed v: the same laws as
-    :func:`drive_force` and the module docstring, compiled for the ODE hot path.
-    ``row`` is the stacked table row [M, V, M', V', 6 per group, car offsets]."""
+                        codes, dv, ramp_len, speed_eps, load_eps):
+    """(Q_drive, Q_dissipative) [N] at station s, speed v: the laws of
+    :mod:`coaster_exudyn.ideal.ride_laws` summed over the groups and drive
+    sections, compiled for the ODE hot path. ``row`` is the stacked table row
+    [M, V, M', V', 6 per group, car offsets]; ``speed_eps``, ``load_eps``,
+    ``ramp_len`` the smoothing constants of those laws [m/s, N, m]."""
     q_diss = 0.0
     if use_rr or use_drag:
-        sg = np.tanh(v / 0.01)     # _SPEED_EPS
+        sg = laws.smooth_sign(v, speed_eps)
         for g in range(ng):
             o = 4 + GROUP_COLUMNS * g
             ratio = row[o + 4]
             if use_rr:
                 lz = row[o] * v * v + row[o + 1]
                 ly = row[o + 2] * v * v + row[o + 3]
-                az = np.sqrt(lz * lz + 1.0)        # _LOAD_EPS = 1 N
-                ay = np.sqrt(ly * ly + 1.0)
-                f = (0.5 * (c_run + c_up) * az + 0.5 * (c_run - c_up) * lz
-                     + c_side * (ay + row[o + 5]) + preload)
+                f = laws.group_rolling_resistance(lz, ly, row[o + 5], c_run, c_side, c_up,
+                                                  preload, load_eps)
                 q_diss += sg * f * ratio
             if use_drag:
-                vc = ratio * v
-                q_diss += rho_half * cd_areas[g] * ratio * vc * abs(vc)
+                q_diss += laws.aerodynamic_drag(rho_half, cd_areas[g], ratio, v)
     q_drive = 0.0
     nsec = starts.shape[0]
     if nsec > 0:
@@ -139,17 +101,10 @@ def _generalized_forces(row, s, v, ng, length, closed, c_run, c_side, c_up, prel
                 x = s if j == 0 else s + row[4 + GROUP_COLUMNS * ng + j - 1]
                 if closed:
                     x = x % length
-                share += (_ramp1((x - starts[k]) / ramp_len + 0.5)
-                          * _ramp1((ends[k] - x) / ramp_len + 0.5))
+                share += laws.section_presence(x, starts[k], ends[k], ramp_len)
             if share == 0.0:
                 continue
-            y = (speeds[k] - v) / dv
-            if codes[k] == 0:
-                law = _ramp1(y)
-            elif codes[k] == 1:
-                law = -_ramp1(-y)
-            else:
-                law = _ramp1(y) if y >= 0.0 else -_ramp1(-y)
+            law = laws.drive_law(codes[k], (speeds[k] - v) / dv)
             q_drive += share / nbod * fmax[k] * law
     return q_drive, q_diss
 
@@ -344,7 +299,7 @@ class IdealRide:
 # ---------------------------------------------------------------- simulation
 def simulate_ride(track, train, *, s_start=0.0, v_start=0.0, t_end=None, s_end=None,
                   laps=None, drives=True, drag=True, rolling_resistance=True,
-                  air_density=AIR_DENSITY, drive_speed_band=0.2, grid_step=0.25,
+                  air_density=AIR_DENSITY, drive_speed_band=DRIVE_SPEED_BAND, grid_step=0.25,
                   dt_out=0.01, rtol=1e-11, atol=1e-10, max_step=0.1, on_stall="raise",
                   tables=None) -> IdealRide:
     """Integrate the one-DOF ride of the ideal train.
@@ -430,7 +385,8 @@ def simulate_ride(track, train, *, s_start=0.0, v_start=0.0, t_end=None, s_end=N
         return _generalized_forces(row, s, v, ng, L, bool(track.closed), c_run, c_side, c_up,
                                    preload, 0.5 * air_density, cd_areas, bool(rolling_resistance),
                                    bool(drag), starts, ends, speeds, fmax, codes,
-                                   float(drive_speed_band), _SECTION_RAMP)
+                                   float(drive_speed_band), laws.SECTION_RAMP,
+                                   laws.SPEED_EPS, laws.LOAD_EPS)
 
     def state(s, v):
         """Acceleration a [m/s^2], Q_drive, Q_diss [N] and M [kg] at (s, v)."""
