@@ -5,7 +5,7 @@ A study varies keys of the files a scenario uses (``wheel_types.running.mu0``
 of the train file, ``elements.3.radius`` of a track file). Each case is built
 from the file's table with its overrides applied and read by the normal
 validating reader (:meth:`coaster_exudyn.train.Train._from_dict`,
-:func:`coaster_exudyn.tracks.elements.build_track`), never by changing a
+:meth:`coaster_exudyn.tracks.Track.from_elements`), never by changing a
 built object, so a value out of range is the reader's error and worker
 processes can rebuild the case from (file path, overrides) alone.
 """
@@ -119,8 +119,9 @@ def load_track(path, overrides: dict | None = None):
 
 
 def _track_from_data(data, path):
-    """The reading of :func:`coaster_exudyn.tracks.elements.track_from_toml`
+    """The reading of :func:`coaster_exudyn.tracks.elements.read_track_toml`
     on an already parsed (and overridden) table."""
+    from coaster_exudyn.tracks import Track
     from coaster_exudyn.tracks import elements as el
     for key in data:
         if key not in el._TOP_KEYS:
@@ -131,12 +132,13 @@ def _track_from_data(data, path):
     if not isinstance(data.get("closed", False), bool):
         raise InputError(f"closed = {data['closed']!r}; expected true or false", source=path,
                          where="closed")
-    return el.build_track(data["elements"], source=path, gauge=data.get("gauge", 1.1),
-                          rail_offset=data.get("rail_offset", 0.0),
-                          rail_radius=data.get("rail_radius", 0.0254), start=data.get("start"),
-                          closed=data.get("closed", False), name=data.get("name", path.stem),
-                          drives=data.get("drive", []), close_with=data.get("close_with", []),
-                          step=data.get("step", 0.05))
+    return Track.from_elements(data["elements"], source=path, gauge=data.get("gauge", 1.1),
+                               rail_offset=data.get("rail_offset", 0.0),
+                               rail_radius=data.get("rail_radius", 0.0254),
+                               start=data.get("start"), closed=data.get("closed", False),
+                               name=data.get("name", path.stem), drives=data.get("drive", []),
+                               close_with=data.get("close_with", []),
+                               step=data.get("step", 0.05))
 
 
 # -- positions by element name ----------------------------------------------

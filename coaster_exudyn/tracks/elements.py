@@ -109,10 +109,10 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import G0
 from ..errors import InputError, read_toml
 from .drives import DRIVE_KINDS, DriveSection
-from .pointmass import G0
-from .track import Knots, Track, check_rails
+from .knots import Knots, check_rails
 
 _COMMON = {"type", "name"}
 _KEYS = {
@@ -921,9 +921,21 @@ def _close(layout, r0, close_with, source):
         layout.__init__(layout.elements, layout.start_angles)
 
 
-def build_track(elements, *, gauge, rail_offset, rail_radius, start=None, closed=False,
+def build_knots(elements, *, gauge, rail_offset, rail_radius, start=None, closed=False,
                 name="", drives=(), close_with=(), step=0.05, source=None):
-    """Build a :class:`Track` from element tables (dicts); see the module docstring."""
+    """Knots and metadata of a track from element tables (dicts); see the
+    module docstring.
+
+    Returns
+    -------
+    knots : Knots
+    meta : dict
+        The other arguments of :class:`~coaster_exudyn.tracks.track.Track`:
+        ``gauge``, ``rail_offset``, ``rail_radius`` [m], ``name``,
+        ``drives`` (resolved DriveSections), ``source``, ``element_extents``
+        (element name -> (s_start, s_end) [m]). ``Track.from_elements`` and
+        ``Track.from_file`` construct the track from them.
+    """
     check_rails(gauge, rail_offset, rail_radius, source)
     if not isinstance(step, (int, float)) or not 0.001 <= step <= 1.0:
         raise InputError(f"step = {step!r}; expected 0.001 <= step <= 1 m", source=source,
@@ -960,14 +972,13 @@ def build_track(elements, *, gauge, rail_offset, rail_radius, start=None, closed
         k = {key: v[:-1] for key, v in k.items()}
     knots = Knots(h=h, closed=bool(closed), **{key: k[key] for key in
                                               ("r", "r1", "r2", "n", "n1", "w", "w1")})
-    track = Track(knots, gauge=float(gauge), rail_offset=float(rail_offset),
-                  rail_radius=float(rail_radius), name=str(name),
-                  drives=[], source=None if source is None else str(source))
-    track.element_extents = {e.name: (float(s0), float(s0 + e.length))
-                             for e, s0 in zip(els, layout.s0[:-1])}
-    track.drives = _resolve_drives(drives, track, source)
-    track.__post_init__()
-    return track
+    extents = {e.name: (float(s0), float(s0 + e.length))
+               for e, s0 in zip(els, layout.s0[:-1])}
+    return knots, dict(gauge=float(gauge), rail_offset=float(rail_offset),
+                       rail_radius=float(rail_radius), name=str(name),
+                       drives=_resolve_drives(drives, extents, source),
+                       source=None if source is None else str(source),
+                       element_extents=extents)
 
 
 # ---------------------------------------------------------------------- TOML
@@ -976,7 +987,9 @@ _TOP_KEYS = {"name", "gauge", "rail_offset", "rail_radius", "closed", "close_wit
 _DRIVE_KEYS = {"kind", "name", "s_start", "s_end", "element", "speed", "force"}
 
 
-def _resolve_drives(drives, track, source):
+def _resolve_drives(drives, extents, source):
+    """DriveSections from ``[[drive]]`` tables (by stations or by the names in
+    ``extents``, element name -> (s_start, s_end) [m])."""
     out = []
     for i, d in enumerate(drives):
         if isinstance(d, DriveSection):
@@ -995,7 +1008,7 @@ def _resolve_drives(drives, track, source):
                              source=source, where=f"{where}.kind")
         if "element" in d:
             names = d["element"] if isinstance(d["element"], list) else [d["element"]]
-            ext = getattr(track, "element_extents", {})
+            ext = extents
             for nm in names:
                 if nm not in ext:
                     raise InputError(f"element = {nm!r} is not an element name; known: "
@@ -1020,7 +1033,7 @@ _NL2_TOP_KEYS = {"name", "nl2", "gauge", "rail_offset", "rail_radius", "closed",
 _REGION_KEYS = {"name", "s_start", "s_end"}
 
 
-def _nl2_track_from_toml(path, data, overrides):
+def _nl2_knots_from_toml(path, data, overrides):
     """A TOML file that wraps a NoLimits 2 export: ``nl2 = "layout.csv"``.
 
     Keys: ``nl2`` (the CSV, relative to the TOML file), rails (``gauge``,
@@ -1032,7 +1045,7 @@ def _nl2_track_from_toml(path, data, overrides):
     tables as in element builds (by ``s_start``/``s_end`` or a region name
     in ``element``).
     """
-    from .nl2 import track_from_nl2_csv
+    from .nl2 import knots_from_nl2_csv
     for key in data:
         if key not in _NL2_TOP_KEYS:
             raise InputError(f"unknown key {key!r} in a track file that wraps an NL2 export; "
@@ -1058,10 +1071,10 @@ def _nl2_track_from_toml(path, data, overrides):
                          source=path, where="close")
     rails = {k: data[k] for k in ("gauge", "rail_offset", "rail_radius") if k in data}
     rails.update(overrides)
-    track = track_from_nl2_csv(csv_path, closed=closed, step=step,
-                               name=data.get("name", path.stem), close=data.get("close"),
-                               **rails)
-    track.source = str(path)
+    knots, meta = knots_from_nl2_csv(csv_path, closed=closed, step=step,
+                                     name=data.get("name", path.stem), close=data.get("close"),
+                                     **rails)
+    length = knots.h * knots.n_intervals
     regions = {}
     for i, reg in enumerate(data.get("region", [])):
         where = f"region[{i}]"
@@ -1075,27 +1088,27 @@ def _nl2_track_from_toml(path, data, overrides):
             raise InputError("missing name (a string)", source=path, where=f"{where}.name")
         a = _num(reg, "s_start", where, source=path, nonneg=True)
         b = _num(reg, "s_end", where, source=path, positive=True)
-        if not a < b <= track.length + 1e-9:
+        if not a < b <= length + 1e-9:
             raise InputError(f"[{a}, {b}] m; expected s_start < s_end <= the track length "
-                             f"{track.length:.6g} m", source=path, where=f"{where}.s_end")
+                             f"{length:.6g} m", source=path, where=f"{where}.s_end")
         if reg["name"] in regions:
             raise InputError(f"region {reg['name']!r} named twice", source=path,
                              where=f"{where}.name")
         regions[reg["name"]] = (a, b)
-    track.element_extents = regions
-    track.drives = _resolve_drives(data.get("drive", []), track, path)
-    track.__post_init__()
-    return track
+    meta.update(source=str(path), element_extents=regions,
+                drives=_resolve_drives(data.get("drive", []), regions, path))
+    return knots, meta
 
 
-def track_from_toml(path, **overrides):
-    """Read a TOML track: an element build (``[[elements]]``, ``[[drive]]``,
-    ``start``) or a wrapped NoLimits 2 export (``nl2 = "file.csv"``, see
-    :func:`_nl2_track_from_toml`)."""
+def read_track_toml(path, **overrides):
+    """Knots and metadata (see :func:`build_knots`) of a TOML track: an
+    element build (``[[elements]]``, ``[[drive]]``, ``start``) or a wrapped
+    NoLimits 2 export (``nl2 = "file.csv"``, see :func:`_nl2_knots_from_toml`).
+    ``Track.from_file`` constructs the track."""
     path = Path(path)
     data = read_toml(path, "track file")
     if "nl2" in data:
-        return _nl2_track_from_toml(path, data, overrides)
+        return _nl2_knots_from_toml(path, data, overrides)
     for key in data:
         if key not in _TOP_KEYS:
             raise InputError(f"unknown key {key!r}; allowed: {', '.join(sorted(_TOP_KEYS))}",
@@ -1111,4 +1124,4 @@ def track_from_toml(path, **overrides):
         raise InputError(f"closed = {kw['closed']!r}; expected true or false", source=path,
                          where="closed")
     kw.update(overrides)
-    return build_track(data["elements"], source=path, **kw)
+    return build_knots(data["elements"], source=path, **kw)

@@ -47,7 +47,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline, make_interp_spline
 
 from ..errors import InputError
-from .track import DEFAULT_RAILS, Knots, Track
+from .knots import DEFAULT_RAILS, Knots
 
 COLUMNS = ("No.", "PosX", "PosY", "PosZ", "FrontX", "FrontY", "FrontZ",
            "LeftX", "LeftY", "LeftZ", "UpX", "UpY", "UpZ")
@@ -226,9 +226,17 @@ def _closing_straight(P, F, Lf, U, rows, source, spacing):
             np.vstack([U, add_U]), np.concatenate([rows, add_rows]))
 
 
-def track_from_nl2_csv(path, *, closed=None, step=0.1, name=None, drives=(), close=None,
+def knots_from_nl2_csv(path, *, closed=None, step=0.1, name=None, drives=(), close=None,
                        **rail_kw):
-    """Build a :class:`Track` from a NoLimits 2 spline CSV (see module docstring).
+    """Knots and metadata of a track from a NoLimits 2 spline CSV (see module
+    docstring); ``Track.from_nl2_csv`` constructs the track.
+
+    Returns
+    -------
+    knots : Knots
+    meta : dict
+        ``name``, ``drives``, ``source`` and the rail geometry (``gauge``,
+        ``rail_offset``, ``rail_radius`` [m], defaults ``DEFAULT_RAILS``).
 
     ``close = "straight"`` closes an open export with a straight from its last
     node to its first (both Front vectors and the roll must agree with the gap
@@ -317,4 +325,4 @@ def track_from_nl2_csv(path, *, closed=None, step=0.1, name=None, drives=(), clo
     w1 = wsp(sk, 1)
     knots = Knots(h=h, r=spl(uk), r1=t, r2=r2, n=n, n1=n1, w=w, w1=w1, closed=bool(closed))
     rails = {**DEFAULT_RAILS, **rail_kw}
-    return Track(knots, name=name or path.stem, drives=list(drives), source=str(path), **rails)
+    return knots, dict(name=name or path.stem, drives=list(drives), source=str(path), **rails)

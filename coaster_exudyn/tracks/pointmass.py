@@ -26,9 +26,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .. import G0
 from ..errors import InputError
-
-G0 = 9.80665
 
 
 class PointMassRide(NamedTuple):

@@ -34,46 +34,9 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from . import _hermite
-from .drives import DriveSection
-
-#: Default rail geometry: 1.1 m gauge, rail axis on the centerline plane,
-#: 2 inch (0.0254 m radius) tube rails, typical of steel coasters.
-DEFAULT_RAILS = dict(gauge=1.1, rail_offset=0.0, rail_radius=0.0254)
-
-
-@dataclass(frozen=True)
-class Knots:
-    """Uniform knot data of a track (plain arrays, the kernel layer).
-
-    Arrays have one row per knot; closed tracks have ``N`` knots with knot
-    ``N`` identified with knot 0, open tracks ``N + 1`` knots.
-    """
-
-    h: float
-    r: np.ndarray
-    r1: np.ndarray
-    r2: np.ndarray
-    n: np.ndarray
-    n1: np.ndarray
-    w: np.ndarray
-    w1: np.ndarray
-    closed: bool
-
-    @property
-    def n_intervals(self) -> int:
-        return len(self.r) if self.closed else len(self.r) - 1
-
-    def __post_init__(self):
-        # Per-interval monomial coefficients: one gather + Horner per call.
-        c = _hermite.interval_coefficients
-        object.__setattr__(self, "pos_coef", c("quintic", self.h, self.r, self.r1, self.r2,
-                                                closed=self.closed))
-        object.__setattr__(self, "up_coef", c("cubic", self.h, self.n, self.n1,
-                                               closed=self.closed))
-        object.__setattr__(self, "w_coef", c("cubic", self.h, self.w, self.w1,
-                                              closed=self.closed))
-
+from . import elements as _elements
+from . import nl2 as _nl2
+from .knots import DEFAULT_RAILS, Knots, check_rails  # noqa: F401
 
 def _as_stations(s):
     arr = np.asarray(s, dtype=float)
@@ -111,6 +74,11 @@ class Track:
         Radius of the tube rails [m].
     name : str
     drives : list of DriveSection
+    source : str or None
+        The file the track was read from.
+    element_extents : dict of str to (float, float)
+        Element (or NL2 region) name -> (s_start, s_end) [m]; empty for a
+        track without named stretches.
     """
 
     knots: Knots
@@ -120,10 +88,12 @@ class Track:
     name: str = ""
     drives: list = field(default_factory=list)
     source: str | None = None
+    element_extents: dict = field(default_factory=dict)
 
     def __post_init__(self):
         check_rails(self.gauge, self.rail_offset, self.rail_radius, self.source)
         self.drives = list(self.drives)
+        self.element_extents = dict(self.element_extents)
         for d in self.drives:
             if d.s_start < 0 or d.s_end > self.length + 1e-9:
                 raise InputError(f"drive section [{d.s_start}, {d.s_end}] m outside the "
@@ -323,22 +293,22 @@ class Track:
     def from_file(cls, path, **kw):
         """Load a track file: ``.csv`` NoLimits 2 spline, ``.toml`` elements or a
         ``.toml`` that wraps an NL2 export (``nl2 = "layout.csv"`` with drives,
-        named regions and closure, see :func:`.elements.track_from_toml`)."""
+        named regions and closure, see :func:`.elements.read_track_toml`)."""
         p = Path(path)
         suffix = p.suffix.lower()
         if suffix == ".csv":
             return cls.from_nl2_csv(p, **kw)
         if suffix == ".toml":
-            from .elements import track_from_toml
-            return track_from_toml(p, **kw)
+            knots, meta = _elements.read_track_toml(p, **kw)
+            return cls(knots, **meta)
         raise InputError(f"unknown track file type {p.suffix!r}; expected .csv "
                          "(NoLimits 2 spline export) or .toml (element build)", source=p)
 
     @classmethod
     def from_nl2_csv(cls, path, *, closed=None, step=0.1, **rail_kw):
         """Read a NoLimits 2 "Export Track Spline" CSV (see :mod:`.nl2`)."""
-        from .nl2 import track_from_nl2_csv
-        return track_from_nl2_csv(path, closed=closed, step=step, **rail_kw)
+        knots, meta = _nl2.knots_from_nl2_csv(path, closed=closed, step=step, **rail_kw)
+        return cls(knots, **meta)
 
     def to_nl2_csv(self, path, step=0.5):
         """Write the track as a NoLimits 2 "Export Track Spline" CSV.
@@ -347,8 +317,7 @@ class Track:
         Pos/Front/Left/Up in NL2 axes (Y up), see :func:`.nl2.write_nl2_csv`.
         :meth:`from_nl2_csv` reads it back. Returns the path written.
         """
-        from .nl2 import write_nl2_csv
-        return write_nl2_csv(self, path, step)
+        return _nl2.write_nl2_csv(self, path, step)
 
     @classmethod
     def from_elements(cls, elements, *, gauge=DEFAULT_RAILS["gauge"],
@@ -356,12 +325,12 @@ class Track:
                       rail_radius=DEFAULT_RAILS["rail_radius"], start=None,
                       closed=False, name="", drives=(), close_with=(), step=0.05,
                       source=None):
-        """Build a track from elements (see :mod:`.elements`)."""
-        from .elements import build_track
-        return build_track(elements, gauge=gauge, rail_offset=rail_offset,
-                           rail_radius=rail_radius, start=start, closed=closed,
-                           name=name, drives=drives, close_with=close_with, step=step,
-                           source=source)
+        """Build a track from element tables (see :mod:`.elements`)."""
+        knots, meta = _elements.build_knots(
+            elements, gauge=gauge, rail_offset=rail_offset, rail_radius=rail_radius,
+            start=start, closed=closed, name=name, drives=drives, close_with=close_with,
+            step=step, source=source)
+        return cls(knots, **meta)
 
     @classmethod
     def straight(cls, length, **rail_kw):
@@ -418,17 +387,3 @@ class Track:
                {"type": "loop", "radius": radius, "offset": off, "shape": shape},
                {"type": "straight", "length": exit}]
         return cls.from_elements(els, name="loop", **rail_kw)
-
-
-def check_rails(gauge, rail_offset, rail_radius, source=None):
-    """Validate rail geometry values (raises InputError naming the key)."""
-    for key, val, ok, expect in (
-            ("gauge", gauge, lambda v: 0 < v < 5, "0 < gauge < 5 m"),
-            ("rail_offset", rail_offset, lambda v: abs(v) < 5, "|rail_offset| < 5 m"),
-            ("rail_radius", rail_radius, lambda v: 0 < v < 0.5, "0 < rail_radius < 0.5 m")):
-        try:
-            good = np.isfinite(val) and ok(val)
-        except TypeError:
-            good = False
-        if not good:
-            raise InputError(f"{key} = {val!r}; expected {expect}", source=source, where=key)
