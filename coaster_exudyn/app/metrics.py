@@ -124,8 +124,7 @@ def envelope_margin(check) -> float:
     return worst if math.isfinite(worst) else math.nan
 
 
-def case_metrics(result, envelope=None, comfort=None, psd=None,
-                 bands_hz=DEFAULT_BANDS_HZ) -> dict:
+def case_metrics(result, envelope=None, comfort=None, bands_hz=DEFAULT_BANDS_HZ) -> dict:
     """The metrics row of one run (see the module docstring for the keys).
 
     Parameters
@@ -133,8 +132,6 @@ def case_metrics(result, envelope=None, comfort=None, psd=None,
     result : RideResult
     envelope : EnvelopeCheck, optional
     comfort : ComfortResult, optional
-    psd : VibrationPSD, optional
-        Unused for now (the band RMS is computed from the time series).
     bands_hz : sequence of (lo, hi)
 
     Returns

@@ -752,7 +752,7 @@ def _run_case(scenario, case, track, train, ride, deviation, t_start, duration, 
         except InputError as exc:
             outcome.errors.append(f"envelope: {exc}")
     try:
-        outcome.metrics = case_metrics(res, envelope=chk, comfort=cv, psd=psd,
+        outcome.metrics = case_metrics(res, envelope=chk, comfort=cv,
                                        bands_hz=an["bands_hz"])
     except InputError as exc:
         outcome.errors.append(f"metrics: {exc}")

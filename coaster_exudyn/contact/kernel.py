@@ -71,6 +71,7 @@ import math
 import numpy as np
 from numba import njit
 
+from .. import vec3
 from .normal import RUNNING, normal_force
 from .creepage import creepages
 from .hertz import hertz_semi_axes
@@ -153,53 +154,10 @@ OPT_NCOLS = 3
 # the stack, so a wheel evaluation allocates nothing (small arrays cost
 # ~0.1 us each and dominated the kernel's time).
 
-@njit(cache=True, error_model="numpy", inline="always")
-def _cross(a, b):
-    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _dot(a, b):
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _add(a, b):
-    return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _sub(a, b):
-    return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _scale(a, k):
-    return (a[0] * k, a[1] * k, a[2] * k)
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _mv(R, v):
-    """R v for a row-major 9-tuple R."""
-    return (R[0] * v[0] + R[1] * v[1] + R[2] * v[2],
-            R[3] * v[0] + R[4] * v[1] + R[5] * v[2],
-            R[6] * v[0] + R[7] * v[1] + R[8] * v[2])
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _mm(A, B):
-    """A B for row-major 9-tuples."""
-    return (A[0] * B[0] + A[1] * B[3] + A[2] * B[6], A[0] * B[1] + A[1] * B[4] + A[2] * B[7],
-            A[0] * B[2] + A[1] * B[5] + A[2] * B[8],
-            A[3] * B[0] + A[4] * B[3] + A[5] * B[6], A[3] * B[1] + A[4] * B[4] + A[5] * B[7],
-            A[3] * B[2] + A[4] * B[5] + A[5] * B[8],
-            A[6] * B[0] + A[7] * B[3] + A[8] * B[6], A[6] * B[1] + A[7] * B[4] + A[8] * B[7],
-            A[6] * B[2] + A[7] * B[5] + A[8] * B[8])
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _row3(a, i):
-    return (a[i], a[i + 1], a[i + 2])
+# the helpers themselves are in coaster_exudyn.vec3 (one home for the
+# package's compiled and numpy 3-vector algebra)
+_add, _cross, _dot, _mm, _mv = vec3.add, vec3.cross, vec3.dot, vec3.mm, vec3.mv
+_row3, _scale, _sub = vec3.row3, vec3.scale, vec3.sub
 
 
 @njit(cache=True, error_model="numpy")

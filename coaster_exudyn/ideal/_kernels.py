@@ -18,14 +18,11 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from .. import vec3
 from ..tracks._compiled import cubic, frame_at, locate, quintic
 
 
-@njit(cache=True, error_model="numpy", inline="always")
-def _cross(a, b, out):
-    out[0] = a[1] * b[2] - a[2] * b[1]
-    out[1] = a[2] * b[0] - a[0] * b[2]
-    out[2] = a[0] * b[1] - a[1] * b[0]
+_cross = vec3.cross_into
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -356,12 +353,27 @@ ST_BOGIE_STATION = 32
 ST_KINGPIN = 128
 """Status bit (left; << 1 right): bogie yaw or pitch beyond ``max_kingpin``."""
 
+GEO_FA_KINGPIN = 0
+"""Row of the front axle's left kingpin in ``geo`` (+1: right) [m, front-axle axes]."""
+GEO_FA_REAR_HITCH = 2
+"""Row of the front axle's rear hitch [m, front-axle axes]."""
+GEO_FA_COM = 3
+"""Row of the front axle's centre of mass [m, front-axle axes]."""
+GEO_FA_BOGIE_COM = 4
+"""Row of the front axle's left bogie's centre of mass (+1: right) [m, bogie axes]."""
+GEO_CAR_FRONT_HITCH = 6
+"""Row of a car's front hitch [m, car axes]."""
+GEO_CAR_KINGPIN = 7
+"""Row of a car's left kingpin (+1: right) [m, car axes]."""
+GEO_CAR_COM = 9
+"""Row of a car's centre of mass [m, car axes]."""
+GEO_CAR_BOGIE_COM = 10
+"""Row of a car's left bogie's centre of mass (+1: right) [m, bogie axes]."""
+GEO_CAR_REAR_HITCH = 12
+"""Row of a car's rear hitch [m, car axes]."""
 GEO_ROWS = 13
-"""Rows of the ``geo`` array of :func:`solve_stations` (all in body axes [m]):
-0, 1 front-axle kingpins (left, right); 2 front-axle rear hitch; 3, 4, 5
-centres of mass of front axle, its left and right bogie; 6 car front hitch;
-7, 8 car kingpins; 9, 10, 11 centres of mass of car, left and right bogie;
-12 car rear hitch."""
+"""Rows of the ``geo`` array of :func:`solve_stations` (all in body axes [m]),
+named by the ``GEO_*`` constants above."""
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -466,7 +478,7 @@ def solve_stations(n0, n1, ct, s_z, geo, spacing, max_step, lo, hi, check_start,
     s8, s9, s10, s11, s12 = (np.empty(3), np.empty(3), np.empty(3), np.empty(3),
                              np.empty(3))
     for a in range(3):
-        h[a] = geo[6, a]
+        h[a] = geo[GEO_CAR_FRONT_HITCH, a]
     solved_prev = 0                       # cars solved at station n - 1
     for n in range(n0, n1):
         residual[n] = 0.0
@@ -496,19 +508,19 @@ def solve_stations(n0, n1, ct, s_z, geo, spacing, max_step, lo, hi, check_start,
         _put3(P, dP, ddP, n, 0, p, dp, ddp)
         for si in range(2):
             for a in range(3):
-                loc[a] = geo[si, a]
+                loc[a] = geo[GEO_FA_KINGPIN + si, a]
             _point_at(p, dp, ddp, Fn, om, al, loc, x, wx, c1, c2, op, odp, oddp)
             _put3(P, dP, ddP, n, 1 + si, op, odp, oddp)
             for a in range(3):
-                loc[a] = geo[4 + si, a]
+                loc[a] = geo[GEO_FA_BOGIE_COM + si, a]
             _point_at(op, odp, oddp, Fn, om, al, loc, x, wx, c1, c2, q, dq, ddq)
             _put3(C, dC, ddC, n, 1 + si, q, dq, ddq)
         for a in range(3):
-            loc[a] = geo[3, a]
+            loc[a] = geo[GEO_FA_COM, a]
         _point_at(p, dp, ddp, Fn, om, al, loc, x, wx, c1, c2, q, dq, ddq)
         _put3(C, dC, ddC, n, 0, q, dq, ddq)
         for a in range(3):
-            loc[a] = geo[2, a]
+            loc[a] = geo[GEO_FA_REAR_HITCH, a]
         _point_at(p, dp, ddp, Fn, om, al, loc, x, wx, c1, c2, H, dH, ddH)
         s_ahead = s_z[n]
         chord = 0.0
@@ -617,7 +629,7 @@ def solve_stations(n0, n1, ct, s_z, geo, spacing, max_step, lo, hi, check_start,
             for si in range(2):
                 kb = ic + 1 + si
                 for a in range(3):
-                    loc[a] = geo[7 + si, a]
+                    loc[a] = geo[GEO_CAR_KINGPIN + si, a]
                 acc = 0.0
                 for a in range(3):
                     acc += r1[a] * (Rc[a, 0] * loc[0] + Rc[a, 1] * loc[1] + Rc[a, 2] * loc[2])
@@ -644,16 +656,16 @@ def solve_stations(n0, n1, ct, s_z, geo, spacing, max_step, lo, hi, check_start,
                 _put3(P, dP, ddP, n, kb, op, odp, oddp)
                 _put_rotation(Rb, Om, dOm, n, kb, Rk, omb, alb)
                 for a in range(3):
-                    loc[a] = geo[10 + si, a]
+                    loc[a] = geo[GEO_CAR_BOGIE_COM + si, a]
                 _point_at(op, odp, oddp, Rk, omb, alb, loc, x, wx, c1, c2, q, dq, ddq)
                 _put3(C, dC, ddC, n, kb, q, dq, ddq)
             # centre of mass of the car; its rear hitch for the car behind
             for a in range(3):
-                loc[a] = geo[9, a]
+                loc[a] = geo[GEO_CAR_COM, a]
             _point_at(p, dp, ddp, Rc, om, al, loc, x, wx, c1, c2, q, dq, ddq)
             _put3(C, dC, ddC, n, ic, q, dq, ddq)
             for a in range(3):
-                loc[a] = geo[12, a]
+                loc[a] = geo[GEO_CAR_REAR_HITCH, a]
             _point_at(p, dp, ddp, Rc, om, al, loc, x, wx, c1, c2, H, dH, ddH)
             if st:
                 status[n, c] |= st

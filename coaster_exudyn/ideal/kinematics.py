@@ -280,11 +280,19 @@ def _geometry(train):
     """The ``geo`` rows of :func:`._kernels.solve_stations` (see ``GEO_ROWS``)."""
     _, com, _ = body_mass_properties(train)
     fa, car = train.front_axle, train.car
-    rows = [fa.kingpins[0], fa.kingpins[1], fa.rear_hitch, com[0], com[1], com[2],
-            car.front_hitch, car.kingpins[0], car.kingpins[1], com[3], com[4], com[5],
-            car.rear_hitch]
-    geo = np.ascontiguousarray(np.array(rows, dtype=float))
-    assert geo.shape == (_kernels.GEO_ROWS, 3)
+    K = _kernels
+    geo = np.full((K.GEO_ROWS, 3), np.nan)
+    for si in range(2):
+        geo[K.GEO_FA_KINGPIN + si] = fa.kingpins[si]
+        geo[K.GEO_FA_BOGIE_COM + si] = com[1 + si]
+        geo[K.GEO_CAR_KINGPIN + si] = car.kingpins[si]
+        geo[K.GEO_CAR_BOGIE_COM + si] = com[4 + si]
+    geo[K.GEO_FA_REAR_HITCH] = fa.rear_hitch
+    geo[K.GEO_FA_COM] = com[0]
+    geo[K.GEO_CAR_FRONT_HITCH] = car.front_hitch
+    geo[K.GEO_CAR_COM] = com[3]
+    geo[K.GEO_CAR_REAR_HITCH] = car.rear_hitch
+    assert np.all(np.isfinite(geo)), "a GEO_* row left unset"
     # straight-track spacing of car 1 (behind the front axle) and car 2
     h_f = np.linalg.norm(car.front_hitch)
     spacing = np.array([np.linalg.norm(fa.rear_hitch) + h_f, np.linalg.norm(car.rear_hitch) + h_f])

@@ -112,6 +112,7 @@ import numpy as np
 from .. import G0
 from ..errors import InputError, read_toml
 from .drives import DRIVE_KINDS, DriveSection
+from . import quadrature as quad
 from .knots import Knots, check_rails
 
 _COMMON = {"type", "name"}
@@ -227,9 +228,9 @@ class _BankShape:
         self.k = math.tan(phi_c)
         n = 2000
         yt = np.linspace(0.0, 1.0, n + 1)
-        xi, wi = np.polynomial.legendre.leggauss(6)
+        xi, wi = quad.gauss_legendre()
         yg = (yt[:-1, None] + (xi + 1) / (2 * n)).ravel()
-        seg = self.g(yg).reshape(n, 6) @ wi / (2 * n)
+        seg = self.g(yg).reshape(n, xi.size) @ wi / (2 * n)
         self._y, self._G = yt, np.concatenate([[0.0], np.cumsum(seg)])
         self._gt = self.g(yt)
         self.integral = float(self._G[-1])
@@ -438,9 +439,9 @@ def _heartline_table(e):
     U, h = e.span, e.heartline
     n_int = max(400, int(math.ceil(U / 0.02)))
     ut = np.linspace(0.0, U, n_int + 1)
-    xi, wi = np.polynomial.legendre.leggauss(6)
+    _, wi = quad.gauss_legendre()
     hu = U / n_int
-    ug = (ut[:-1, None] + hu * (xi + 1) / 2).ravel()
+    ug = quad.points_in(ut[:-1], hu).ravel()
     _, w, _ = e._heartline_frame(e._a0, np.concatenate([ug, ut]))
     A = 1.0 - h * w[:, 1]
     if np.min(A) < 0.05:
@@ -450,7 +451,7 @@ def _heartline_table(e):
                          "near its crest; expected a heartline height below about 0.95 times "
                          "the crest radius", source=e.source, where=f"{e.where}.heartline")
     q = np.sqrt(A * A + (h * w[:, 0]) ** 2)
-    qg, qt = q[:len(ug)].reshape(n_int, 6), q[len(ug):]
+    qg, qt = q[:len(ug)].reshape(n_int, wi.size), q[len(ug):]
     seg = qg @ wi * hu / 2
     e._u_tab = ut
     e._q_tab = qt
@@ -531,7 +532,7 @@ def _num(el, key, where, source, *, positive=False, nonneg=False, default=None):
     return float(val)
 
 
-def _parse_element(el, i, source, gauge):
+def _parse_element(el, i, source):
     where = f"elements[{i}]"
     if not isinstance(el, dict):
         raise InputError(f"expected a table with a 'type' key, got {el!r}", source=source,
@@ -712,11 +713,10 @@ def _solve_loop_offset(e, source):
     target = e.params["offset"]
     if target == 0.0:
         return
-    ng = 6
-    xi, wi = np.polynomial.legendre.leggauss(ng)
+    _, wi = quad.gauss_legendre()
     n_int = 2000
     edges = np.linspace(0.0, e.length, n_int + 1)
-    xs = (edges[:-1, None] + (edges[1:] - edges[:-1])[:, None] * (xi + 1) / 2).ravel()
+    xs = quad.points_in(edges[:-1], edges[1:] - edges[:-1]).ravel()
     ws = np.tile(wi, n_int) * (e.length / n_int) / 2
 
     def lateral(a):
@@ -862,14 +862,14 @@ def _stack33(*c):
     return np.stack([np.stack(c[0:3], -1), np.stack(c[3:6], -1), np.stack(c[6:9], -1)], -2)
 
 
-def _knots(layout, r0, step, closed):
+def _knots(layout, r0, step):
     L = layout.length
     N = max(4, int(math.ceil(L / step)))
     h = L / N
     sk = np.arange(N + 1) * h
-    xi, wi = np.polynomial.legendre.leggauss(6)
-    sg = (sk[:-1, None] + h * (xi + 1) / 2).ravel()
-    tg = layout.tangent(sg).reshape(N, 6, 3)
+    _, wi = quad.gauss_legendre()
+    sg = quad.points_in(sk[:-1], h).ravel()
+    tg = layout.tangent(sg).reshape(N, wi.size, 3)
     incr = np.einsum("g,ngk->nk", wi * h / 2, tg)
     r = r0 + np.concatenate([np.zeros((1, 3)), np.cumsum(incr, axis=0)])
     R, w, w1 = layout.frame_and_rate(sk)
@@ -880,7 +880,7 @@ def _knots(layout, r0, step, closed):
     return h, dict(r=r, r1=t, r2=r2, n=n, n1=n1, w=w, w1=w1, R=R)
 
 
-def _close(layout, r0, close_with, source):
+def _close(layout, close_with, source):
     """Adjust lengths of the ``close_with`` straights so the end meets the start."""
     names = {e.name: i for i, e in enumerate(layout.elements)}
     idx = []
@@ -893,12 +893,11 @@ def _close(layout, r0, close_with, source):
             raise InputError(f"close_with[{j}] = {c!r} is a {layout.elements[i].kind!r}; expected "
                              "a straight", source=source, where=f"close_with[{j}]")
         idx.append(i)
-    ng = 6
-    xi, wi = np.polynomial.legendre.leggauss(ng)
+    _, wi = quad.gauss_legendre()
     for _ in range(2):  # the second pass only confirms (problem is linear)
         n_int = max(200, int(layout.length / 0.25))
         edges = np.linspace(0.0, layout.length, n_int + 1)
-        sg = (edges[:-1, None] + (edges[1:] - edges[:-1])[:, None] * (xi + 1) / 2).ravel()
+        sg = quad.points_in(edges[:-1], edges[1:] - edges[:-1]).ravel()
         wg = np.tile(wi, n_int) * (layout.length / n_int) / 2
         gap = np.sum(wg[:, None] * layout.tangent(sg), axis=0)
         dirs = np.array([layout.tangent(np.array([layout.s0[i] + layout.elements[i].length / 2]))[0]
@@ -944,7 +943,7 @@ def build_knots(elements, *, gauge, rail_offset, rail_radius, start=None, closed
     if not elements:
         raise InputError("no elements; expected at least one", source=source, where="elements")
     r0, start_angles = _parse_start(start, source)
-    els = [_parse_element(el, i, source, gauge) for i, el in enumerate(elements)]
+    els = [_parse_element(el, i, source) for i, el in enumerate(elements)]
     layout = _Layout(els, start_angles)
     # a loop is built for a level, unbanked start (its lateral offset is solved so)
     for e, s0 in zip(els, layout.s0[:-1]):
@@ -956,8 +955,8 @@ def build_knots(elements, *, gauge, rail_offset, rail_radius, start=None, closed
                                  "put a vertical curve before it", source=source,
                                  where=e.where)
     if closed and close_with:
-        _close(layout, r0, close_with, source)
-    h, k = _knots(layout, r0, step, closed)
+        _close(layout, close_with, source)
+    h, k = _knots(layout, r0, step)
     if closed:
         gap = np.linalg.norm(k["r"][-1] - k["r"][0])
         dR = np.max(np.abs(k["R"][-1] - k["R"][0]))

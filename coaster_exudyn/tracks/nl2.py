@@ -47,6 +47,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline, make_interp_spline
 
 from ..errors import InputError
+from . import quadrature as quad
 from .knots import DEFAULT_RAILS, Knots
 
 COLUMNS = ("No.", "PosX", "PosY", "PosZ", "FrontX", "FrontY", "FrontZ",
@@ -278,9 +279,9 @@ def knots_from_nl2_csv(path, *, closed=None, step=0.1, name=None, drives=(), clo
         raise InputError(f"cannot fit a spline through the nodes: {exc}", source=path) from None
     ups = CubicSpline(u, U, bc_type="periodic" if closed else "not-a-knot")
     d1, d2 = spl.derivative(1), spl.derivative(2)
-    xi, wi = np.polynomial.legendre.leggauss(6)
+    _, wi = quad.gauss_legendre()
     du = np.diff(u)
-    ug = (u[:-1, None] + du[:, None] * (xi + 1) / 2)
+    ug = quad.points_in(u[:-1], du)
     seg = np.sum(np.linalg.norm(d1(ug.ravel()), axis=1).reshape(ug.shape) * wi, 1) * du / 2
     s_nodes = np.concatenate([[0.0], np.cumsum(seg)])
     L = float(s_nodes[-1])
@@ -292,7 +293,7 @@ def knots_from_nl2_csv(path, *, closed=None, step=0.1, name=None, drives=(), clo
     for _ in range(8):
         j = np.clip(np.searchsorted(u, uk, side="right") - 1, 0, len(u) - 2)
         ua = u[j]
-        xg = ua[:, None] + (uk - ua)[:, None] * (xi + 1) / 2
+        xg = quad.points_in(ua, uk - ua)
         part = np.sum(np.linalg.norm(d1(xg.ravel()), axis=1).reshape(xg.shape) * wi, 1)
         s_of_u = s_nodes[j] + part * (uk - ua) / 2
         speed = np.linalg.norm(d1(uk), axis=1)

@@ -130,7 +130,7 @@ def point_mass_ride(track, v0=1.0, *, step=0.25, use_drives=True, g0=G0, heartli
     return PointMassRide(s, v, fl[:, 2], fl[:, 1], fl[:, 0])
 
 
-def ride_peaks(ride, track=None):
+def ride_peaks(ride):
     """Extreme g-loads and speed with their stations: dict name -> (value, s)."""
     out = {}
     for key, arr, fn in (("max g_normal", ride.g_normal, np.argmax),

@@ -33,7 +33,9 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import vec3
 from ..errors import InputError
+from . import _hermite
 from . import elements as _elements
 from . import nl2 as _nl2
 from .knots import DEFAULT_RAILS, Knots, check_rails  # noqa: F401
@@ -44,8 +46,7 @@ def _as_stations(s):
     return np.atleast_1d(arr).ravel(), scalar
 
 
-def _unit(v):
-    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+_unit = vec3.unit
 
 
 @dataclass(eq=False)
@@ -156,7 +157,7 @@ class Track:
         u = sw / k.h
         i0 = np.minimum(np.floor(u).astype(np.int64), k.n_intervals - 1)
         x = u - i0
-        return i0, None, x, scalar
+        return i0, x, scalar
 
     @staticmethod
     def _out(a, scalar):
@@ -171,11 +172,11 @@ class Track:
         """
         if der not in (0, 1, 2, 3):
             raise InputError(f"der = {der!r}; expected 0, 1, 2 or 3", where="position(der)")
-        i0, i1, x, scalar = self._locate(s)
+        i0, x, scalar = self._locate(s)
         k = self.knots
         return self._out(_hermite.evaluate(k.pos_coef, i0, x, k.h, der), scalar)
 
-    def _frame_parts(self, i0, i1, x):
+    def _frame_parts(self, i0, x):
         k = self.knots
         t = _unit(_hermite.evaluate(k.pos_coef, i0, x, k.h, 1))
         up = _hermite.evaluate(k.up_coef, i0, x, k.h, 0)
@@ -185,16 +186,16 @@ class Track:
 
     def frame(self, s):
         """Track frame R(s) = [t b n] as columns, (N, 3, 3) or (3, 3)."""
-        i0, i1, x, scalar = self._locate(s)
-        t, b, n = self._frame_parts(i0, i1, x)
+        i0, x, scalar = self._locate(s)
+        t, b, n = self._frame_parts(i0, x)
         return self._out(np.stack([t, b, n], axis=-1), scalar)
 
     def position_and_frame(self, s):
         """Both r_CL(s) (N, 3) and R(s) (N, 3, 3) with one knot lookup."""
-        i0, i1, x, scalar = self._locate(s)
+        i0, x, scalar = self._locate(s)
         k = self.knots
         r = _hermite.evaluate(k.pos_coef, i0, x, k.h, 0)
-        R = np.stack(self._frame_parts(i0, i1, x), axis=-1)
+        R = np.stack(self._frame_parts(i0, x), axis=-1)
         return self._out(r, scalar), self._out(R, scalar)
 
     def angular_rate(self, s, der=0):
@@ -204,7 +205,7 @@ class Track:
         """
         if der not in (0, 1):
             raise InputError(f"der = {der!r}; expected 0 or 1", where="angular_rate(der)")
-        i0, i1, x, scalar = self._locate(s)
+        i0, x, scalar = self._locate(s)
         k = self.knots
         return self._out(_hermite.evaluate(k.w_coef, i0, x, k.h, der), scalar)
 
@@ -220,11 +221,11 @@ class Track:
                              where="rail_axis(side)")
         if der not in (0, 1, 2):
             raise InputError(f"der = {der!r}; expected 0, 1 or 2", where="rail_axis(der)")
-        i0, i1, x, scalar = self._locate(s)
+        i0, x, scalar = self._locate(s)
         k = self.knots
         half = 0.5 * self.gauge if side == "left" else -0.5 * self.gauge
         e = np.array([0.0, half, self.rail_offset])   # offset in track axes
-        R = np.stack(self._frame_parts(i0, i1, x), axis=-1)
+        R = np.stack(self._frame_parts(i0, x), axis=-1)
         rd = _hermite.evaluate(k.pos_coef, i0, x, k.h, der)
         if der == 0:
             local = np.broadcast_to(e, rd.shape)
@@ -240,7 +241,7 @@ class Track:
 
     def curvature(self, s):
         """Frenet curvature kappa = |r' x r''| / |r'|^3 [1/m]."""
-        i0, i1, x, scalar = self._locate(s)
+        i0, x, scalar = self._locate(s)
         k = self.knots
         d1 = _hermite.evaluate(k.pos_coef, i0, x, k.h, 1)
         d2 = _hermite.evaluate(k.pos_coef, i0, x, k.h, 2)
@@ -249,7 +250,7 @@ class Track:
 
     def torsion(self, s):
         """Frenet torsion tau = (r' x r'') . r''' / |r' x r''|^2 [1/m] (0 where straight)."""
-        i0, i1, x, scalar = self._locate(s)
+        i0, x, scalar = self._locate(s)
         k = self.knots
         d = [_hermite.evaluate(k.pos_coef, i0, x, k.h, j) for j in (1, 2, 3)]
         c = np.cross(d[0], d[1])
