@@ -237,14 +237,9 @@ class _Scene:
         self.rails = np.stack([np.asarray(track.rail_axis(s_eval, side), float)
                                for side in ("left", "right")])
         self.tie_every = max(int(round(TIE_STEP / 0.25)), 1)
-        self.elements = sorted(getattr(track, "element_extents", {}).items(), key=lambda kv: kv[1][0])
 
     def _element_at(self, s):
-        s = float(self.run.track.wrap(s)) if self.run.track.closed else float(s)
-        for name, (a, b) in self.elements:
-            if a <= s < b:
-                return name
-        return ""
+        return self.run.track.element_at(s)
 
     def _track_segments(self, s_front):
         sel = np.nonzero((self.s_line >= s_front - RAIL_BEHIND) & (self.s_line <= s_front + RAIL_AHEAD))[0]

@@ -283,6 +283,16 @@ class Track:
         r = self.position(np.atleast_1d(s))
         return r[0, 2] if np.ndim(s) == 0 else r[:, 2]
 
+    def element_at(self, s) -> str:
+        """Name of the element (or NL2 region) containing station ``s`` [m],
+        [s_start, s_end) half-open, wrapped on a closed track; of overlapping
+        regions the one that starts first; "" outside every one."""
+        s = float(self.wrap(s)) if self.closed else float(s)
+        for name, (a, b) in sorted(self.element_extents.items(), key=lambda kv: kv[1][0]):
+            if a <= s < b:
+                return name
+        return ""
+
     def stations(self, step=0.5):
         """Uniform stations over the track with spacing about ``step`` [m]."""
         n = max(2, int(np.ceil(self.length / step)))
