@@ -65,7 +65,7 @@ class CompiledTrack(NamedTuple):
 
 
 def compiled_track(knots) -> CompiledTrack:
-    """The :class:`CompiledTrack` of a :class:`~coaster_exudyn.tracks.track.Knots`."""
+    """The :class:`CompiledTrack` of a :class:`~coaster_exudyn.tracks.knots.Knots`."""
     h = float(knots.h)
     n = int(knots.n_intervals)
     length = h * n                      # Track.length
