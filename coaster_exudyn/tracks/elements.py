@@ -109,11 +109,12 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import G0
 from ..errors import InputError, read_toml
 from ..schema import REQUIRED, Range, Reader
 from .drives import DRIVE_KINDS, DriveSection
-from .pointmass import G0
-from .track import Knots, Track, check_rails
+from . import quadrature as quad
+from .knots import Knots, check_rails
 
 _COMMON = {"type", "name"}
 _KEYS = {
@@ -228,9 +229,9 @@ class _BankShape:
         self.k = math.tan(phi_c)
         n = 2000
         yt = np.linspace(0.0, 1.0, n + 1)
-        xi, wi = np.polynomial.legendre.leggauss(6)
+        xi, wi = quad.gauss_legendre()
         yg = (yt[:-1, None] + (xi + 1) / (2 * n)).ravel()
-        seg = self.g(yg).reshape(n, 6) @ wi / (2 * n)
+        seg = self.g(yg).reshape(n, xi.size) @ wi / (2 * n)
         self._y, self._G = yt, np.concatenate([[0.0], np.cumsum(seg)])
         self._gt = self.g(yt)
         self.integral = float(self._G[-1])
@@ -439,9 +440,9 @@ def _heartline_table(e):
     U, h = e.span, e.heartline
     n_int = max(400, int(math.ceil(U / 0.02)))
     ut = np.linspace(0.0, U, n_int + 1)
-    xi, wi = np.polynomial.legendre.leggauss(6)
+    _, wi = quad.gauss_legendre()
     hu = U / n_int
-    ug = (ut[:-1, None] + hu * (xi + 1) / 2).ravel()
+    ug = quad.points_in(ut[:-1], hu).ravel()
     _, w, _ = e._heartline_frame(e._a0, np.concatenate([ug, ut]))
     A = 1.0 - h * w[:, 1]
     if np.min(A) < 0.05:
@@ -451,7 +452,7 @@ def _heartline_table(e):
                          "near its crest; expected a heartline height below about 0.95 times "
                          "the crest radius", source=e.source, where=f"{e.where}.heartline")
     q = np.sqrt(A * A + (h * w[:, 0]) ** 2)
-    qg, qt = q[:len(ug)].reshape(n_int, 6), q[len(ug):]
+    qg, qt = q[:len(ug)].reshape(n_int, wi.size), q[len(ug):]
     seg = qg @ wi * hu / 2
     e._u_tab = ut
     e._q_tab = qt
@@ -534,7 +535,7 @@ def _num(el, key, where, source, rng: str = "any", *, default=None):
         default=REQUIRED if default is None else default)
 
 
-def _parse_element(el, i, source, gauge):
+def _parse_element(el, i, source):
     where = f"elements[{i}]"
     if not isinstance(el, dict):
         raise InputError(f"expected a table with a 'type' key, got {el!r}", source=source,
@@ -715,11 +716,10 @@ def _solve_loop_offset(e, source):
     target = e.params["offset"]
     if target == 0.0:
         return
-    ng = 6
-    xi, wi = np.polynomial.legendre.leggauss(ng)
+    _, wi = quad.gauss_legendre()
     n_int = 2000
     edges = np.linspace(0.0, e.length, n_int + 1)
-    xs = (edges[:-1, None] + (edges[1:] - edges[:-1])[:, None] * (xi + 1) / 2).ravel()
+    xs = quad.points_in(edges[:-1], edges[1:] - edges[:-1]).ravel()
     ws = np.tile(wi, n_int) * (e.length / n_int) / 2
 
     def lateral(a):
@@ -865,14 +865,14 @@ def _stack33(*c):
     return np.stack([np.stack(c[0:3], -1), np.stack(c[3:6], -1), np.stack(c[6:9], -1)], -2)
 
 
-def _knots(layout, r0, step, closed):
+def _knots(layout, r0, step):
     L = layout.length
     N = max(4, int(math.ceil(L / step)))
     h = L / N
     sk = np.arange(N + 1) * h
-    xi, wi = np.polynomial.legendre.leggauss(6)
-    sg = (sk[:-1, None] + h * (xi + 1) / 2).ravel()
-    tg = layout.tangent(sg).reshape(N, 6, 3)
+    _, wi = quad.gauss_legendre()
+    sg = quad.points_in(sk[:-1], h).ravel()
+    tg = layout.tangent(sg).reshape(N, wi.size, 3)
     incr = np.einsum("g,ngk->nk", wi * h / 2, tg)
     r = r0 + np.concatenate([np.zeros((1, 3)), np.cumsum(incr, axis=0)])
     R, w, w1 = layout.frame_and_rate(sk)
@@ -883,7 +883,7 @@ def _knots(layout, r0, step, closed):
     return h, dict(r=r, r1=t, r2=r2, n=n, n1=n1, w=w, w1=w1, R=R)
 
 
-def _close(layout, r0, close_with, source):
+def _close(layout, close_with, source):
     """Adjust lengths of the ``close_with`` straights so the end meets the start."""
     names = {e.name: i for i, e in enumerate(layout.elements)}
     idx = []
@@ -896,12 +896,11 @@ def _close(layout, r0, close_with, source):
             raise InputError(f"close_with[{j}] = {c!r} is a {layout.elements[i].kind!r}; expected "
                              "a straight", source=source, where=f"close_with[{j}]")
         idx.append(i)
-    ng = 6
-    xi, wi = np.polynomial.legendre.leggauss(ng)
+    _, wi = quad.gauss_legendre()
     for _ in range(2):  # the second pass only confirms (problem is linear)
         n_int = max(200, int(layout.length / 0.25))
         edges = np.linspace(0.0, layout.length, n_int + 1)
-        sg = (edges[:-1, None] + (edges[1:] - edges[:-1])[:, None] * (xi + 1) / 2).ravel()
+        sg = quad.points_in(edges[:-1], edges[1:] - edges[:-1]).ravel()
         wg = np.tile(wi, n_int) * (layout.length / n_int) / 2
         gap = np.sum(wg[:, None] * layout.tangent(sg), axis=0)
         dirs = np.array([layout.tangent(np.array([layout.s0[i] + layout.elements[i].length / 2]))[0]
@@ -924,9 +923,21 @@ def _close(layout, r0, close_with, source):
         layout.__init__(layout.elements, layout.start_angles)
 
 
-def build_track(elements, *, gauge, rail_offset, rail_radius, start=None, closed=False,
+def build_knots(elements, *, gauge, rail_offset, rail_radius, start=None, closed=False,
                 name="", drives=(), close_with=(), step=0.05, source=None):
-    """Build a :class:`Track` from element tables (dicts); see the module docstring."""
+    """Knots and metadata of a track from element tables (dicts); see the
+    module docstring.
+
+    Returns
+    -------
+    knots : Knots
+    meta : dict
+        The other arguments of :class:`~coaster_exudyn.tracks.track.Track`:
+        ``gauge``, ``rail_offset``, ``rail_radius`` [m], ``name``,
+        ``drives`` (resolved DriveSections), ``source``, ``element_extents``
+        (element name -> (s_start, s_end) [m]). ``Track.from_elements`` and
+        ``Track.from_file`` construct the track from them.
+    """
     check_rails(gauge, rail_offset, rail_radius, source)
     if not isinstance(step, (int, float)) or not 0.001 <= step <= 1.0:
         raise InputError(f"step = {step!r}; expected 0.001 <= step <= 1 m", source=source,
@@ -935,7 +946,7 @@ def build_track(elements, *, gauge, rail_offset, rail_radius, start=None, closed
     if not elements:
         raise InputError("no elements; expected at least one", source=source, where="elements")
     r0, start_angles = _parse_start(start, source)
-    els = [_parse_element(el, i, source, gauge) for i, el in enumerate(elements)]
+    els = [_parse_element(el, i, source) for i, el in enumerate(elements)]
     layout = _Layout(els, start_angles)
     # a loop is built for a level, unbanked start (its lateral offset is solved so)
     for e, s0 in zip(els, layout.s0[:-1]):
@@ -947,8 +958,8 @@ def build_track(elements, *, gauge, rail_offset, rail_radius, start=None, closed
                                  "put a vertical curve before it", source=source,
                                  where=e.where)
     if closed and close_with:
-        _close(layout, r0, close_with, source)
-    h, k = _knots(layout, r0, step, closed)
+        _close(layout, close_with, source)
+    h, k = _knots(layout, r0, step)
     if closed:
         gap = np.linalg.norm(k["r"][-1] - k["r"][0])
         dR = np.max(np.abs(k["R"][-1] - k["R"][0]))
@@ -963,14 +974,13 @@ def build_track(elements, *, gauge, rail_offset, rail_radius, start=None, closed
         k = {key: v[:-1] for key, v in k.items()}
     knots = Knots(h=h, closed=bool(closed), **{key: k[key] for key in
                                               ("r", "r1", "r2", "n", "n1", "w", "w1")})
-    track = Track(knots, gauge=float(gauge), rail_offset=float(rail_offset),
-                  rail_radius=float(rail_radius), name=str(name),
-                  drives=[], source=None if source is None else str(source))
-    track.element_extents = {e.name: (float(s0), float(s0 + e.length))
-                             for e, s0 in zip(els, layout.s0[:-1])}
-    track.drives = _resolve_drives(drives, track, source)
-    track.__post_init__()
-    return track
+    extents = {e.name: (float(s0), float(s0 + e.length))
+               for e, s0 in zip(els, layout.s0[:-1])}
+    return knots, dict(gauge=float(gauge), rail_offset=float(rail_offset),
+                       rail_radius=float(rail_radius), name=str(name),
+                       drives=_resolve_drives(drives, extents, source),
+                       source=None if source is None else str(source),
+                       element_extents=extents)
 
 
 # ---------------------------------------------------------------------- TOML
@@ -979,7 +989,9 @@ _TOP_KEYS = {"name", "gauge", "rail_offset", "rail_radius", "closed", "close_wit
 _DRIVE_KEYS = {"kind", "name", "s_start", "s_end", "element", "speed", "force"}
 
 
-def _resolve_drives(drives, track, source):
+def _resolve_drives(drives, extents, source):
+    """DriveSections from ``[[drive]]`` tables (by stations or by the names in
+    ``extents``, element name -> (s_start, s_end) [m])."""
     out = []
     for i, d in enumerate(drives):
         if isinstance(d, DriveSection):
@@ -998,7 +1010,7 @@ def _resolve_drives(drives, track, source):
                              source=source, where=f"{where}.kind")
         if "element" in d:
             names = d["element"] if isinstance(d["element"], list) else [d["element"]]
-            ext = getattr(track, "element_extents", {})
+            ext = extents
             for nm in names:
                 if nm not in ext:
                     raise InputError(f"element = {nm!r} is not an element name; known: "
@@ -1023,7 +1035,7 @@ _NL2_TOP_KEYS = {"name", "nl2", "gauge", "rail_offset", "rail_radius", "closed",
 _REGION_KEYS = {"name", "s_start", "s_end"}
 
 
-def _nl2_track_from_toml(path, data, overrides):
+def _nl2_knots_from_toml(path, data, overrides):
     """A TOML file that wraps a NoLimits 2 export: ``nl2 = "layout.csv"``.
 
     Keys: ``nl2`` (the CSV, relative to the TOML file), rails (``gauge``,
@@ -1035,7 +1047,7 @@ def _nl2_track_from_toml(path, data, overrides):
     tables as in element builds (by ``s_start``/``s_end`` or a region name
     in ``element``).
     """
-    from .nl2 import track_from_nl2_csv
+    from .nl2 import knots_from_nl2_csv
     for key in data:
         if key not in _NL2_TOP_KEYS:
             raise InputError(f"unknown key {key!r} in a track file that wraps an NL2 export; "
@@ -1061,10 +1073,10 @@ def _nl2_track_from_toml(path, data, overrides):
                          source=path, where="close")
     rails = {k: data[k] for k in ("gauge", "rail_offset", "rail_radius") if k in data}
     rails.update(overrides)
-    track = track_from_nl2_csv(csv_path, closed=closed, step=step,
-                               name=data.get("name", path.stem), close=data.get("close"),
-                               **rails)
-    track.source = str(path)
+    knots, meta = knots_from_nl2_csv(csv_path, closed=closed, step=step,
+                                     name=data.get("name", path.stem), close=data.get("close"),
+                                     **rails)
+    length = knots.h * knots.n_intervals
     regions = {}
     for i, reg in enumerate(data.get("region", [])):
         where = f"region[{i}]"
@@ -1078,27 +1090,27 @@ def _nl2_track_from_toml(path, data, overrides):
             raise InputError("missing name (a string)", source=path, where=f"{where}.name")
         a = _num(reg, "s_start", where, path, "nonneg")
         b = _num(reg, "s_end", where, path, "positive")
-        if not a < b <= track.length + 1e-9:
+        if not a < b <= length + 1e-9:
             raise InputError(f"[{a}, {b}] m; expected s_start < s_end <= the track length "
-                             f"{track.length:.6g} m", source=path, where=f"{where}.s_end")
+                             f"{length:.6g} m", source=path, where=f"{where}.s_end")
         if reg["name"] in regions:
             raise InputError(f"region {reg['name']!r} named twice", source=path,
                              where=f"{where}.name")
         regions[reg["name"]] = (a, b)
-    track.element_extents = regions
-    track.drives = _resolve_drives(data.get("drive", []), track, path)
-    track.__post_init__()
-    return track
+    meta.update(source=str(path), element_extents=regions,
+                drives=_resolve_drives(data.get("drive", []), regions, path))
+    return knots, meta
 
 
-def track_from_toml(path, **overrides):
-    """Read a TOML track: an element build (``[[elements]]``, ``[[drive]]``,
-    ``start``) or a wrapped NoLimits 2 export (``nl2 = "file.csv"``, see
-    :func:`_nl2_track_from_toml`)."""
+def read_track_toml(path, **overrides):
+    """Knots and metadata (see :func:`build_knots`) of a TOML track: an
+    element build (``[[elements]]``, ``[[drive]]``, ``start``) or a wrapped
+    NoLimits 2 export (``nl2 = "file.csv"``, see :func:`_nl2_knots_from_toml`).
+    ``Track.from_file`` constructs the track."""
     path = Path(path)
     data = read_toml(path, "track file")
     if "nl2" in data:
-        return _nl2_track_from_toml(path, data, overrides)
+        return _nl2_knots_from_toml(path, data, overrides)
     for key in data:
         if key not in _TOP_KEYS:
             raise InputError(f"unknown key {key!r}; allowed: {', '.join(sorted(_TOP_KEYS))}",
@@ -1114,4 +1126,4 @@ def track_from_toml(path, **overrides):
         raise InputError(f"closed = {kw['closed']!r}; expected true or false", source=path,
                          where="closed")
     kw.update(overrides)
-    return build_track(data["elements"], source=path, **kw)
+    return build_knots(data["elements"], source=path, **kw)

@@ -47,7 +47,8 @@ import numpy as np
 from scipy.interpolate import CubicSpline, make_interp_spline
 
 from ..errors import InputError
-from .track import DEFAULT_RAILS, Knots, Track
+from . import quadrature as quad
+from .knots import DEFAULT_RAILS, Knots
 
 COLUMNS = ("No.", "PosX", "PosY", "PosZ", "FrontX", "FrontY", "FrontZ",
            "LeftX", "LeftY", "LeftZ", "UpX", "UpY", "UpZ")
@@ -226,9 +227,17 @@ def _closing_straight(P, F, Lf, U, rows, source, spacing):
             np.vstack([U, add_U]), np.concatenate([rows, add_rows]))
 
 
-def track_from_nl2_csv(path, *, closed=None, step=0.1, name=None, drives=(), close=None,
+def knots_from_nl2_csv(path, *, closed=None, step=0.1, name=None, drives=(), close=None,
                        **rail_kw):
-    """Build a :class:`Track` from a NoLimits 2 spline CSV (see module docstring).
+    """Knots and metadata of a track from a NoLimits 2 spline CSV (see module
+    docstring); ``Track.from_nl2_csv`` constructs the track.
+
+    Returns
+    -------
+    knots : Knots
+    meta : dict
+        ``name``, ``drives``, ``source`` and the rail geometry (``gauge``,
+        ``rail_offset``, ``rail_radius`` [m], defaults ``DEFAULT_RAILS``).
 
     ``close = "straight"`` closes an open export with a straight from its last
     node to its first (both Front vectors and the roll must agree with the gap
@@ -270,9 +279,9 @@ def track_from_nl2_csv(path, *, closed=None, step=0.1, name=None, drives=(), clo
         raise InputError(f"cannot fit a spline through the nodes: {exc}", source=path) from None
     ups = CubicSpline(u, U, bc_type="periodic" if closed else "not-a-knot")
     d1, d2 = spl.derivative(1), spl.derivative(2)
-    xi, wi = np.polynomial.legendre.leggauss(6)
+    _, wi = quad.gauss_legendre()
     du = np.diff(u)
-    ug = (u[:-1, None] + du[:, None] * (xi + 1) / 2)
+    ug = quad.points_in(u[:-1], du)
     seg = np.sum(np.linalg.norm(d1(ug.ravel()), axis=1).reshape(ug.shape) * wi, 1) * du / 2
     s_nodes = np.concatenate([[0.0], np.cumsum(seg)])
     L = float(s_nodes[-1])
@@ -284,7 +293,7 @@ def track_from_nl2_csv(path, *, closed=None, step=0.1, name=None, drives=(), clo
     for _ in range(8):
         j = np.clip(np.searchsorted(u, uk, side="right") - 1, 0, len(u) - 2)
         ua = u[j]
-        xg = ua[:, None] + (uk - ua)[:, None] * (xi + 1) / 2
+        xg = quad.points_in(ua, uk - ua)
         part = np.sum(np.linalg.norm(d1(xg.ravel()), axis=1).reshape(xg.shape) * wi, 1)
         s_of_u = s_nodes[j] + part * (uk - ua) / 2
         speed = np.linalg.norm(d1(uk), axis=1)
@@ -317,4 +326,4 @@ def track_from_nl2_csv(path, *, closed=None, step=0.1, name=None, drives=(), clo
     w1 = wsp(sk, 1)
     knots = Knots(h=h, r=spl(uk), r1=t, r2=r2, n=n, n1=n1, w=w, w1=w1, closed=bool(closed))
     rails = {**DEFAULT_RAILS, **rail_kw}
-    return Track(knots, name=name or path.stem, drives=list(drives), source=str(path), **rails)
+    return knots, dict(name=name or path.stem, drives=list(drives), source=str(path), **rails)

@@ -33,47 +33,12 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import vec3
 from ..errors import InputError
 from . import _hermite
-from .drives import DriveSection
-
-#: Default rail geometry: 1.1 m gauge, rail axis on the centerline plane,
-#: 2 inch (0.0254 m radius) tube rails, typical of steel coasters.
-DEFAULT_RAILS = dict(gauge=1.1, rail_offset=0.0, rail_radius=0.0254)
-
-
-@dataclass(frozen=True)
-class Knots:
-    """Uniform knot data of a track (plain arrays, the kernel layer).
-
-    Arrays have one row per knot; closed tracks have ``N`` knots with knot
-    ``N`` identified with knot 0, open tracks ``N + 1`` knots.
-    """
-
-    h: float
-    r: np.ndarray
-    r1: np.ndarray
-    r2: np.ndarray
-    n: np.ndarray
-    n1: np.ndarray
-    w: np.ndarray
-    w1: np.ndarray
-    closed: bool
-
-    @property
-    def n_intervals(self) -> int:
-        return len(self.r) if self.closed else len(self.r) - 1
-
-    def __post_init__(self):
-        # Per-interval monomial coefficients: one gather + Horner per call.
-        c = _hermite.interval_coefficients
-        object.__setattr__(self, "pos_coef", c("quintic", self.h, self.r, self.r1, self.r2,
-                                                closed=self.closed))
-        object.__setattr__(self, "up_coef", c("cubic", self.h, self.n, self.n1,
-                                               closed=self.closed))
-        object.__setattr__(self, "w_coef", c("cubic", self.h, self.w, self.w1,
-                                              closed=self.closed))
-
+from . import elements as _elements
+from . import nl2 as _nl2
+from .knots import DEFAULT_RAILS, Knots, check_rails  # noqa: F401
 
 def _as_stations(s):
     arr = np.asarray(s, dtype=float)
@@ -81,8 +46,7 @@ def _as_stations(s):
     return np.atleast_1d(arr).ravel(), scalar
 
 
-def _unit(v):
-    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+_unit = vec3.unit
 
 
 @dataclass(eq=False)
@@ -111,6 +75,11 @@ class Track:
         Radius of the tube rails [m].
     name : str
     drives : list of DriveSection
+    source : str or None
+        The file the track was read from.
+    element_extents : dict of str to (float, float)
+        Element (or NL2 region) name -> (s_start, s_end) [m]; empty for a
+        track without named stretches.
     """
 
     knots: Knots
@@ -120,10 +89,12 @@ class Track:
     name: str = ""
     drives: list = field(default_factory=list)
     source: str | None = None
+    element_extents: dict = field(default_factory=dict)
 
     def __post_init__(self):
         check_rails(self.gauge, self.rail_offset, self.rail_radius, self.source)
         self.drives = list(self.drives)
+        self.element_extents = dict(self.element_extents)
         for d in self.drives:
             if d.s_start < 0 or d.s_end > self.length + 1e-9:
                 raise InputError(f"drive section [{d.s_start}, {d.s_end}] m outside the "
@@ -186,7 +157,7 @@ class Track:
         u = sw / k.h
         i0 = np.minimum(np.floor(u).astype(np.int64), k.n_intervals - 1)
         x = u - i0
-        return i0, None, x, scalar
+        return i0, x, scalar
 
     @staticmethod
     def _out(a, scalar):
@@ -201,11 +172,11 @@ class Track:
         """
         if der not in (0, 1, 2, 3):
             raise InputError(f"der = {der!r}; expected 0, 1, 2 or 3", where="position(der)")
-        i0, i1, x, scalar = self._locate(s)
+        i0, x, scalar = self._locate(s)
         k = self.knots
         return self._out(_hermite.evaluate(k.pos_coef, i0, x, k.h, der), scalar)
 
-    def _frame_parts(self, i0, i1, x):
+    def _frame_parts(self, i0, x):
         k = self.knots
         t = _unit(_hermite.evaluate(k.pos_coef, i0, x, k.h, 1))
         up = _hermite.evaluate(k.up_coef, i0, x, k.h, 0)
@@ -215,16 +186,16 @@ class Track:
 
     def frame(self, s):
         """Track frame R(s) = [t b n] as columns, (N, 3, 3) or (3, 3)."""
-        i0, i1, x, scalar = self._locate(s)
-        t, b, n = self._frame_parts(i0, i1, x)
+        i0, x, scalar = self._locate(s)
+        t, b, n = self._frame_parts(i0, x)
         return self._out(np.stack([t, b, n], axis=-1), scalar)
 
     def position_and_frame(self, s):
         """Both r_CL(s) (N, 3) and R(s) (N, 3, 3) with one knot lookup."""
-        i0, i1, x, scalar = self._locate(s)
+        i0, x, scalar = self._locate(s)
         k = self.knots
         r = _hermite.evaluate(k.pos_coef, i0, x, k.h, 0)
-        R = np.stack(self._frame_parts(i0, i1, x), axis=-1)
+        R = np.stack(self._frame_parts(i0, x), axis=-1)
         return self._out(r, scalar), self._out(R, scalar)
 
     def angular_rate(self, s, der=0):
@@ -234,7 +205,7 @@ class Track:
         """
         if der not in (0, 1):
             raise InputError(f"der = {der!r}; expected 0 or 1", where="angular_rate(der)")
-        i0, i1, x, scalar = self._locate(s)
+        i0, x, scalar = self._locate(s)
         k = self.knots
         return self._out(_hermite.evaluate(k.w_coef, i0, x, k.h, der), scalar)
 
@@ -250,11 +221,11 @@ class Track:
                              where="rail_axis(side)")
         if der not in (0, 1, 2):
             raise InputError(f"der = {der!r}; expected 0, 1 or 2", where="rail_axis(der)")
-        i0, i1, x, scalar = self._locate(s)
+        i0, x, scalar = self._locate(s)
         k = self.knots
         half = 0.5 * self.gauge if side == "left" else -0.5 * self.gauge
         e = np.array([0.0, half, self.rail_offset])   # offset in track axes
-        R = np.stack(self._frame_parts(i0, i1, x), axis=-1)
+        R = np.stack(self._frame_parts(i0, x), axis=-1)
         rd = _hermite.evaluate(k.pos_coef, i0, x, k.h, der)
         if der == 0:
             local = np.broadcast_to(e, rd.shape)
@@ -270,7 +241,7 @@ class Track:
 
     def curvature(self, s):
         """Frenet curvature kappa = |r' x r''| / |r'|^3 [1/m]."""
-        i0, i1, x, scalar = self._locate(s)
+        i0, x, scalar = self._locate(s)
         k = self.knots
         d1 = _hermite.evaluate(k.pos_coef, i0, x, k.h, 1)
         d2 = _hermite.evaluate(k.pos_coef, i0, x, k.h, 2)
@@ -279,7 +250,7 @@ class Track:
 
     def torsion(self, s):
         """Frenet torsion tau = (r' x r'') . r''' / |r' x r''|^2 [1/m] (0 where straight)."""
-        i0, i1, x, scalar = self._locate(s)
+        i0, x, scalar = self._locate(s)
         k = self.knots
         d = [_hermite.evaluate(k.pos_coef, i0, x, k.h, j) for j in (1, 2, 3)]
         c = np.cross(d[0], d[1])
@@ -312,6 +283,16 @@ class Track:
         r = self.position(np.atleast_1d(s))
         return r[0, 2] if np.ndim(s) == 0 else r[:, 2]
 
+    def element_at(self, s) -> str:
+        """Name of the element (or NL2 region) containing station ``s`` [m],
+        [s_start, s_end) half-open, wrapped on a closed track; of overlapping
+        regions the one that starts first; "" outside every one."""
+        s = float(self.wrap(s)) if self.closed else float(s)
+        for name, (a, b) in sorted(self.element_extents.items(), key=lambda kv: kv[1][0]):
+            if a <= s < b:
+                return name
+        return ""
+
     def stations(self, step=0.5):
         """Uniform stations over the track with spacing about ``step`` [m]."""
         n = max(2, int(np.ceil(self.length / step)))
@@ -323,22 +304,22 @@ class Track:
     def from_file(cls, path, **kw):
         """Load a track file: ``.csv`` NoLimits 2 spline, ``.toml`` elements or a
         ``.toml`` that wraps an NL2 export (``nl2 = "layout.csv"`` with drives,
-        named regions and closure, see :func:`.elements.track_from_toml`)."""
+        named regions and closure, see :func:`.elements.read_track_toml`)."""
         p = Path(path)
         suffix = p.suffix.lower()
         if suffix == ".csv":
             return cls.from_nl2_csv(p, **kw)
         if suffix == ".toml":
-            from .elements import track_from_toml
-            return track_from_toml(p, **kw)
+            knots, meta = _elements.read_track_toml(p, **kw)
+            return cls(knots, **meta)
         raise InputError(f"unknown track file type {p.suffix!r}; expected .csv "
                          "(NoLimits 2 spline export) or .toml (element build)", source=p)
 
     @classmethod
     def from_nl2_csv(cls, path, *, closed=None, step=0.1, **rail_kw):
         """Read a NoLimits 2 "Export Track Spline" CSV (see :mod:`.nl2`)."""
-        from .nl2 import track_from_nl2_csv
-        return track_from_nl2_csv(path, closed=closed, step=step, **rail_kw)
+        knots, meta = _nl2.knots_from_nl2_csv(path, closed=closed, step=step, **rail_kw)
+        return cls(knots, **meta)
 
     def to_nl2_csv(self, path, step=0.5):
         """Write the track as a NoLimits 2 "Export Track Spline" CSV.
@@ -347,8 +328,7 @@ class Track:
         Pos/Front/Left/Up in NL2 axes (Y up), see :func:`.nl2.write_nl2_csv`.
         :meth:`from_nl2_csv` reads it back. Returns the path written.
         """
-        from .nl2 import write_nl2_csv
-        return write_nl2_csv(self, path, step)
+        return _nl2.write_nl2_csv(self, path, step)
 
     @classmethod
     def from_elements(cls, elements, *, gauge=DEFAULT_RAILS["gauge"],
@@ -356,12 +336,12 @@ class Track:
                       rail_radius=DEFAULT_RAILS["rail_radius"], start=None,
                       closed=False, name="", drives=(), close_with=(), step=0.05,
                       source=None):
-        """Build a track from elements (see :mod:`.elements`)."""
-        from .elements import build_track
-        return build_track(elements, gauge=gauge, rail_offset=rail_offset,
-                           rail_radius=rail_radius, start=start, closed=closed,
-                           name=name, drives=drives, close_with=close_with, step=step,
-                           source=source)
+        """Build a track from element tables (see :mod:`.elements`)."""
+        knots, meta = _elements.build_knots(
+            elements, gauge=gauge, rail_offset=rail_offset, rail_radius=rail_radius,
+            start=start, closed=closed, name=name, drives=drives, close_with=close_with,
+            step=step, source=source)
+        return cls(knots, **meta)
 
     @classmethod
     def straight(cls, length, **rail_kw):
@@ -418,17 +398,3 @@ class Track:
                {"type": "loop", "radius": radius, "offset": off, "shape": shape},
                {"type": "straight", "length": exit}]
         return cls.from_elements(els, name="loop", **rail_kw)
-
-
-def check_rails(gauge, rail_offset, rail_radius, source=None):
-    """Validate rail geometry values (raises InputError naming the key)."""
-    for key, val, ok, expect in (
-            ("gauge", gauge, lambda v: 0 < v < 5, "0 < gauge < 5 m"),
-            ("rail_offset", rail_offset, lambda v: abs(v) < 5, "|rail_offset| < 5 m"),
-            ("rail_radius", rail_radius, lambda v: 0 < v < 0.5, "0 < rail_radius < 0.5 m")):
-        try:
-            good = np.isfinite(val) and ok(val)
-        except TypeError:
-            good = False
-        if not good:
-            raise InputError(f"{key} = {val!r}; expected {expect}", source=source, where=key)
