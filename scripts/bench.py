@@ -1,8 +1,11 @@
 """Run every ``scripts/bench_*.py`` and write their results as JSON.
 
-Usage: ``python scripts/bench.py --out out/bench``. Each bench module has
-``main(out_dir) -> dict``; results are ratios measured in this one run
-(the machine is shared and noisy, so only ratios within a run mean much).
+Usage: ``python scripts/bench.py --out out/bench [--only real]``. Each
+bench module has ``main(out_dir) -> dict``; results are ratios measured in
+this one run (the machine is shared and noisy, so only ratios within a run
+mean much). Everything printed is also written to ``bench.txt``, the
+results to ``bench.json``; a failing bench makes the exit status 1 after
+the others ran. No timing is asserted.
 """
 from __future__ import annotations
 
@@ -25,27 +28,39 @@ def main(argv=None) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     failed = 0
     summary = {}
+    log = open(args.out / "bench.txt", "w")
+
+    def say(text):
+        print(text, flush=True)
+        log.write(text + "\n")
+        log.flush()
+
     for path in sorted(HERE.glob("bench_*.py")):
         if args.only and args.only not in path.stem:
             continue
-        spec = importlib.util.spec_from_file_location(path.stem, path)
-        module = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(module)
-        print(f"== {path.stem}", flush=True)
+        say(f"== {path.stem}")
         t0 = time.perf_counter()
         try:
+            spec = importlib.util.spec_from_file_location(path.stem, path)
+            module = importlib.util.module_from_spec(spec)
+            spec.loader.exec_module(module)
             result = module.main(args.out)
         except Exception:  # a failing bench must not hide the others
-            traceback.print_exc()
+            say(traceback.format_exc())
             failed += 1
             continue
         result = dict(result or {})
         result["wall_time_s"] = time.perf_counter() - t0
         summary[path.stem] = result
         for key, value in result.items():
-            print(f"   {key}: {value}")
+            if isinstance(value, dict):
+                for k2, v2 in value.items():
+                    say(f"   {key}.{k2}: {v2}")
+            else:
+                say(f"   {key}: {value}")
     (args.out / "bench.json").write_text(json.dumps(summary, indent=2, default=str))
-    print(f"wrote {args.out / 'bench.json'}")
+    say(f"wrote {args.out / 'bench.json'} and {args.out / 'bench.txt'}")
+    log.close()
     return 1 if failed else 0
 
 

@@ -1,37 +1,62 @@
-"""A full lap of the demo track with the real system: the long run of ``make bench``.
+"""The demo lap's sections with the real system: per-section real-time factors.
 
-``main(out_dir) -> dict``. The default train, normal and tangential contact,
-the left front-axle bogie on its pitch joint, driven along the ideal lap
-(full losses) from t = 0.5 s to 0.5 s before its end (~219 s of ride,
-station to station). Reports the end-to-end real-time factor of
-``simulate()``, the largest wheel gap and where, the largest deviation of
-the chassis g-loads from the rigid train's, and the energy balance
-T + V + E_el + D - W_drive over the lap. The result is saved under
-``out_dir/lap`` (replay: ``coaster-exudyn replay out/bench/lap``).
+``main(out_dir, full=False) -> dict``. The default train, creep and rolling
+resistance on, driven along the ideal lap (full losses). A full lap is
+~250 s of ride, several minutes of wall time even at the goal's RTF of 3,
+too long for ``make bench``; so by default this runs a *sample*: a
+``WINDOW`` s window from the middle of each section of the lap (station,
+lift, drop, turnaround, loop, helix, heartline roll, brake run; the demo
+track's elements, see ``benchlib.SECTIONS``) with ``simulate()`` end to end
+and reports per section:
+
+- ``rtf_end_to_end``: simulated s per wall s of ``simulate()`` (building,
+  settling, stepping, result), what one short study case costs;
+- ``rtf_stepping``: the stepping alone (first to last output time, with the
+  recorder), what the section costs inside a long run such as a full lap;
+- ``contact_calls_per_step`` and the speed range of the window.
+
+``python scripts/bench_lap.py --full [out_dir]`` runs the whole lap instead
+(station to station, 0.5 s from either end) and also reports the largest
+wheel gap and the energy balance; its result is saved under ``out_dir/lap``.
 """
 from __future__ import annotations
 
+import json
+import sys
 from pathlib import Path
 
 import numpy as np
 
-from coaster_exudyn.contact import kernel as K
-from coaster_exudyn.ideal.dynamics import simulate_ride
-from coaster_exudyn.real.builder import RealOptions
-from coaster_exudyn.real.simulate import simulate
-from coaster_exudyn.tracks import Track
-from coaster_exudyn.train import Train
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import benchlib  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[1]
+WINDOW = 1.5   # [s] of ride per section sample
 
 
-def main(out_dir="out/bench") -> dict:
-    track = Track.from_file(ROOT / "tracks" / "demo.toml")
-    train = Train.from_file(ROOT / "models" / "default.toml")
-    ride = simulate_ride(track, train, s_start=0.0, v_start=1.0, laps=1.0)
-    r = simulate(track, train, ride=ride, t_start=0.5, duration=float(ride.t[-1]) - 1.0,
-                 tangential=True, progress=True, out_dir=Path(out_dir) / "lap",
-                 options=RealOptions(front_axle_bogie_pitch=True))
+def _sample(out):
+    res = {"window_s": WINDOW, "sections": {}}
+    for name in benchlib.SECTIONS:
+        t0, extent = benchlib.section_start(name)
+        _r, m = benchlib.run_window(t0, WINDOW, tangential=True)
+        m.update(t_start=t0, element_extent_m=extent)
+        res["sections"][name] = m
+        print(f"   {name:15s} v {m['speed_range'][0]:5.1f}-{m['speed_range'][1]:5.1f} m/s  "
+              f"RTF end to end {m['rtf_end_to_end']:5.2f}  stepping {m['rtf_stepping']:5.2f}  "
+              f"contact calls/step {m['contact_calls_per_step']:5.2f}", flush=True)
+    sec = res["sections"].values()
+    res["min_rtf_stepping"] = min(m["rtf_stepping"] for m in sec)
+    res["min_rtf_end_to_end"] = min(m["rtf_end_to_end"] for m in sec)
+    return res
+
+
+def _full(out):
+    from coaster_exudyn.contact import kernel as K
+    from coaster_exudyn.real.builder import RealOptions
+    from coaster_exudyn.real.simulate import simulate
+    ride = benchlib.ride()
+    r = simulate(benchlib.track(), benchlib.train(), ride=ride, t_start=0.5,
+                 duration=float(ride.t[-1]) - 1.0, tangential=True, progress=True,
+                 out_dir=out / "lap", options=RealOptions(front_axle_bogie_pitch=True))
     gap = -r.wheel_diag[:, :, K.D_DELTA]
     i, w = np.unravel_index(np.argmax(gap), gap.shape)
     return dict(ride_s=float(r.t[-1]), s_end=float(r.s_z[-1]),
@@ -41,3 +66,17 @@ def main(out_dir="out/bench") -> dict:
                 max_gload_deviation_g=float(np.abs(r.car_acc - r.car_acc_ideal).max()),
                 energy_balance_J=float(np.ptp(r.total_energy())),
                 kinetic_max_J=float(r.kinetic.max()))
+
+
+def main(out_dir="out/bench", full=False) -> dict:
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    res = _full(out) if full else _sample(out)
+    (out / ("bench_lap_full.json" if full else "bench_lap.json")).write_text(json.dumps(res, indent=2))
+    return res
+
+
+if __name__ == "__main__":
+    args = [a for a in sys.argv[1:] if a != "--full"]
+    result = main(args[0] if args else "out/bench", full="--full" in sys.argv[1:])
+    print(json.dumps(result, indent=2))

@@ -1,30 +1,34 @@
 """Real-time factor of the real system, and its cost against built-in springs.
 
-``main(out_dir) -> dict``. The default train on a 2 s section of the demo
-track from s_z = 150 m on the first drop (the start time is read off the
-ideal ride with full losses; speed ~17 -> 24 m/s):
+``main(out_dir) -> dict``. The default (3 cars) and the long (6 cars) train
+on a 2 s window of the demo lap from s_z = 150 m on the first drop (the
+start time is read off the ideal ride with full losses; speed ~17 -> 27
+m/s). Per train (``_3`` / ``_6`` suffix):
 
-- ``rtf_normal``, ``rtf_tangential``: real-time factor (simulated s per wall
-  s) of the solver run alone (``mbs.SolveDynamic``, default step 1e-3,
+- ``rtf_solver_normal``, ``rtf_solver_creep``: real-time factor (simulated
+  s per wall s) of the solver run alone (``mbs.SolveDynamic``, default step,
   settled start, no recorder) with normal contact only and with creep and
-  rolling resistance; ``tangential_cost_ratio`` = rtf_normal / rtf_tangential.
-- ``rtf_springs``: the same topology (the same rigid bodies, spherical and
+  rolling resistance, best of ``REPEAT`` runs interleaved with the floor's.
+- ``rtf_floor``: the same topology (the same rigid bodies, spherical and
   kingpin joints, wheel rolling coordinates and drive constraint, same solver
   settings) with our contact object's user functions removed and, instead,
-  one Exudyn ``ObjectConnectorCartesianSpringDamper`` per bogie (8) from the
+  one Exudyn ``ObjectConnectorCartesianSpringDamper`` per bogie from the
   bogie origin to a ground marker at its start position (k = 4e6 N/m, about
   two running wheels' tangent stiffness, c = 2e4 N s/m). The springs cannot
   follow a moving train, so that run holds the drive at its start position
-  and starts at rest: it measures the cost of the multibody core with
-  built-in C++ forces, not a ride. ``contact_cost_ratio`` = rtf_springs /
-  rtf_normal says how much our all-wheel contact (one numba call per RHS
-  plus Python user-function overhead and its dense Jacobian) costs on top.
-- ``rtf_simulate_*``: end-to-end real-time factor of ``simulate()`` (ideal
-  start, settling, recording at 500 Hz) for the two contact cases.
+  and starts at rest: it measures the multibody core with built-in C++
+  forces, not a ride. ``ratio_ours_over_floor`` = rtf_floor / rtf_solver_creep
+  (the goal of issue 13 is <= 1.2), also in CPU time (``*_cpu``), which the
+  other jobs of a shared machine move less.
+- ``newton_per_step_*``, ``jacobians_*``: Exudyn's Newton iterations per step
+  and Jacobian evaluations of those runs.
 - ``contact_calls_per_step``, ``contact_us_per_call``,
   ``contact_share_of_solver_wall``: how often the solver calls the contact
   forces (all wheels, one call), what a call costs from Python, and their
-  share of the solver's wall time (tangential case, separate run).
+  share of the solver's wall time (creep runs).
+- ``rtf_simulate_normal``, ``rtf_simulate_creep``: end-to-end real-time
+  factor of ``simulate()`` (ideal start, settling, recording at 500 Hz);
+  ``cost_6_over_3`` = rtf_simulate_creep_3 / rtf_simulate_creep_6.
 
 Only ratios within one run mean much on a shared machine.
 """
@@ -39,18 +43,17 @@ import exudyn as exu
 import exudyn.itemInterface as eii
 import numpy as np
 
-from coaster_exudyn.ideal.dynamics import simulate_ride
-from coaster_exudyn.ideal.kinematics import solve_kinematics
-from coaster_exudyn.real.builder import RealOptions, build_real_system
-from coaster_exudyn.real.simulate import (DEFAULT_STEP, _RideSpline, _solver_settings, initial_state,
-                                          settle_static, simulate)
-from coaster_exudyn.tracks import Track
-from coaster_exudyn.train import Train
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import benchlib  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[1]
+from coaster_exudyn.ideal.kinematics import solve_kinematics  # noqa: E402
+from coaster_exudyn.real.builder import RealOptions, build_real_system  # noqa: E402
+from coaster_exudyn.real.simulate import (DEFAULT_STEP, _RideSpline, _solver_settings,  # noqa: E402
+                                          initial_state, settle_static)
+
 S_START = 150.0   # [m] on the first drop (the start time is read off the ideal ride)
-T_START = 0.0     # [s] set by main() from S_START
 DURATION = 2.0    # [s]
+REPEAT = 2        # solver-only runs per case, interleaved; the best counts
 K_SPRING = 4.0e6  # [N/m]
 C_SPRING = 2.0e4  # [N s/m]
 
@@ -67,15 +70,15 @@ class _Constant:
         return float(self.coefs[3, 0])
 
 
-def _build(track, train, ride, tangential, springs=False):
+def _build(track, train, ride, t_start, tangential, springs=False):
     spline = _RideSpline(np.asarray(ride.t, float), np.asarray(ride.s_z, float))
-    s0 = float(spline(T_START))
-    v0 = 0.0 if springs else float(spline(T_START, 1))
+    s0 = float(spline(t_start))
+    v0 = 0.0 if springs else float(spline(t_start, 1))
     kin = solve_kinematics(track, train, np.array([s0]))
-    init = initial_state(track, train, kin, 0, v0, 0.0 if springs else float(spline(T_START, 2)))
+    init = initial_state(track, train, kin, 0, v0, 0.0 if springs else float(spline(t_start, 2)))
     SC = exu.SystemContainer()
     mbs = SC.AddSystem()
-    drive = _Constant(s0) if springs else spline.shifted(T_START)
+    drive = _Constant(s0) if springs else spline.shifted(t_start)
     h = build_real_system(mbs, track, train, init, drive_s=drive, options=RealOptions(tangential=tangential))
     if springs:
         mbs.SetObjectParameter(h.contact_object, "forceUserFunction", 0)
@@ -95,71 +98,53 @@ def _build(track, train, ride, tangential, springs=False):
     return SC, mbs
 
 
-def _rtf(mbs):
-    ss = _solver_settings(DEFAULT_STEP, DURATION, 2e-3, None)
-    t0 = time.perf_counter()
-    mbs.SolveDynamic(ss, showHints=False)
-    return DURATION / (time.perf_counter() - t0)
-
-
-def _contact_share(track, train, ride):
-    """Contact force calls per solver step and their share of the solver's wall
-    time (tangential case), in a separate run so the timers do not touch the
-    real-time factors above."""
-    from coaster_exudyn.real.contact_model import ContactArrays
-
-    forces = ContactArrays.forces
-    tally = {"calls": 0, "time": 0.0}
-
-    def timed(self, q, qt):
-        t0 = time.perf_counter()
-        f = forces(self, q, qt)
-        tally["time"] += time.perf_counter() - t0
-        tally["calls"] += 1
-        return f
-
-    SC, mbs = _build(track, train, ride, True)
-    ContactArrays.forces = timed
-    try:
-        t0 = time.perf_counter()
-        _rtf(mbs)
-        wall = time.perf_counter() - t0
-    finally:
-        ContactArrays.forces = forces
-    steps = DURATION / DEFAULT_STEP
-    return {"contact_calls_per_step": tally["calls"] / steps,
-            "contact_us_per_call": 1e6 * tally["time"] / max(tally["calls"], 1),
-            "contact_share_of_solver_wall": tally["time"] / wall}
+def _solver_only(track, train, ride, t_start, case):
+    """One solver-only run: dict of wall/CPU time, Newton statistics and contact calls."""
+    SC, mbs = _build(track, train, ride, t_start, tangential=(case == "creep"), springs=(case == "floor"))
+    with benchlib.ContactCounter() as cc:
+        res = benchlib.solve_timed(mbs, _solver_settings(DEFAULT_STEP, DURATION, 2e-3, None))
+    res.update(calls=cc.forces, call_s=cc.seconds)
+    return res
 
 
 def main(out_dir="out/bench") -> dict:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    train = Train.from_file(ROOT / "models" / "default.toml")
-    track = Track.from_file(ROOT / "tracks" / "demo.toml")
-    ride = simulate_ride(track, train, s_start=0.0, v_start=1.0, laps=1.0, on_stall="flag")
-    global T_START
-    T_START = float(np.interp(S_START, ride.s_z, ride.t))   # module state, read by _build
-    res = {}
-    for name, tangential, springs in (("normal", False, False), ("tangential", True, False),
-                                      ("springs", False, True)):
-        SC, mbs = _build(track, train, ride, tangential, springs)
-        res[f"rtf_{name}"] = _rtf(mbs)
-    res.update(_contact_share(track, train, ride))
-    res["tangential_cost_ratio"] = res["rtf_normal"] / res["rtf_tangential"]
-    res["contact_cost_ratio"] = res["rtf_springs"] / res["rtf_normal"]
-    for name, tangential in (("normal", False), ("tangential", True)):
-        r = simulate(track, train, ride=ride, t_start=T_START, duration=DURATION, tangential=tangential,
-                     progress=False)
-        res[f"rtf_simulate_{name}"] = float(r.metadata["real_time_factor"])
-        res[f"speed_range_{name}"] = [float(r.v.min()), float(r.v.max())]
-    res.update(s_start=S_START, t_start=T_START, duration=DURATION, step=DEFAULT_STEP,
-               n_wheels=len(train.wheel_table()))
+    track = benchlib.track()
+    res = {"s_start": S_START, "duration": DURATION, "step": DEFAULT_STEP}
+    for model in ("default", "long"):
+        train, ride = benchlib.train(model), benchlib.ride(model)
+        t_start = benchlib.time_at(S_START, model)
+        n = train.n_cars
+        best = {}
+        for _ in range(REPEAT):        # interleaved: each case sees the same load
+            for case in ("normal", "creep", "floor"):
+                r = _solver_only(track, train, ride, t_start, case)
+                if case not in best or r["wall_s"] < best[case]["wall_s"]:
+                    best[case] = r
+                best[case]["cpu_best_s"] = min(best[case].get("cpu_best_s", np.inf), r["cpu_s"])
+        for case in ("normal", "creep", "floor"):
+            key = "floor" if case == "floor" else f"solver_{case}"
+            res[f"rtf_{key}_{n}"] = DURATION / best[case]["wall_s"]
+            res[f"rtf_{key}_cpu_{n}"] = DURATION / best[case]["cpu_best_s"]
+            res[f"newton_per_step_{case}_{n}"] = best[case]["newton_per_step"]
+            res[f"jacobians_{case}_{n}"] = best[case]["jacobians"]
+        res[f"ratio_ours_over_floor_{n}"] = res[f"rtf_floor_{n}"] / res[f"rtf_solver_creep_{n}"]
+        res[f"ratio_ours_over_floor_cpu_{n}"] = res[f"rtf_floor_cpu_{n}"] / res[f"rtf_solver_creep_cpu_{n}"]
+        cr = best["creep"]
+        res[f"contact_calls_per_step_{n}"] = cr["calls"] / cr["steps"]
+        res[f"contact_us_per_call_{n}"] = 1e6 * cr["call_s"] / max(cr["calls"], 1)
+        res[f"contact_share_of_solver_wall_{n}"] = cr["call_s"] / cr["wall_s"]
+        for tangential, name in ((False, "normal"), (True, "creep")):
+            r, m = benchlib.run_window(t_start, DURATION, model=model, tangential=tangential)
+            res[f"rtf_simulate_{name}_{n}"] = m["rtf_end_to_end"]
+            res[f"rtf_stepping_{name}_{n}"] = m["rtf_stepping"]
+            res[f"speed_range_{n}"] = m["speed_range"]
+    res["cost_6_over_3"] = res["rtf_simulate_creep_3"] / res["rtf_simulate_creep_6"]
     (out / "bench_real.json").write_text(json.dumps(res, indent=2))
     return res
 
 
 if __name__ == "__main__":
-    out = sys.argv[1] if len(sys.argv) > 1 else "out/bench"
-    for k, v in main(out).items():
-        print(f"{k:24s} {v}")
+    for k, v in main(sys.argv[1] if len(sys.argv) > 1 else "out/bench").items():
+        print(f"{k:36s} {v}")

@@ -1,0 +1,134 @@
+"""Shared pieces of the real-system benchmarks (``scripts/bench_*.py``).
+
+Not a bench itself (``scripts/bench.py`` runs ``bench_*.py`` only). Holds
+the demo track, the two train models and the demo's ideal lap, computed
+once per process (the lap's ideal ride costs ~15-30 s), a solver-only
+runner with Newton statistics and contact-call counts, and the windows of
+the lap's sections.
+"""
+from __future__ import annotations
+
+import time
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+
+SECTIONS = {
+    # lap section -> track element of tracks/demo.toml whose middle starts the window
+    "station": "station",
+    "lift": "lift",
+    "drop": "drop",
+    "turnaround": "turnaround",
+    "loop": "loop",
+    "helix": "helix",
+    "heartline_roll": "heartline_roll",
+    "brakes": "brake_run",
+}
+"""The lap's sections as the issue names them, by the demo track's element names."""
+
+
+@lru_cache(maxsize=None)
+def track():
+    from coaster_exudyn.tracks import Track
+    return Track.from_file(ROOT / "tracks" / "demo.toml")
+
+
+@lru_cache(maxsize=None)
+def train(model="default"):
+    from coaster_exudyn.train import Train
+    return Train.from_file(ROOT / "models" / f"{model}.toml")
+
+
+@lru_cache(maxsize=None)
+def ride(model="default"):
+    """The ideal lap of the demo track from the station at 1 m/s (full losses)."""
+    from coaster_exudyn.ideal.dynamics import simulate_ride
+    return simulate_ride(track(), train(model), s_start=0.0, v_start=1.0, laps=1.0, on_stall="flag")
+
+
+def time_at(s, model="default"):
+    """Ride time [s] at which the ideal ride reaches station s [m]."""
+    r = ride(model)
+    return float(np.interp(s, r.s_z, r.t))
+
+
+def section_start(name, model="default"):
+    """Ride time [s] at the middle of a lap section's element, and the element's extent [m]."""
+    a, b = track().element_extents[SECTIONS[name]]
+    return time_at(0.5 * (a + b), model), (float(a), float(b))
+
+
+class ContactCounter:
+    """Counts the contact-force calls of all wheels (and the Jacobian calls)
+    by wrapping ``ContactArrays.forces``/``jacobian`` while active; the
+    wrapper costs ~1 us against ~50 us a call."""
+
+    def __init__(self):
+        self.forces = 0
+        self.jacobians = 0
+        self.seconds = 0.0
+
+    def __enter__(self):
+        from coaster_exudyn.real.contact_model import ContactArrays
+        self._cls = ContactArrays
+        self._f, self._j = ContactArrays.forces, ContactArrays.jacobian
+        counter, f0, j0 = self, self._f, self._j
+
+        def forces(ca, q, qt):
+            t0 = time.perf_counter()
+            out = f0(ca, q, qt)
+            counter.seconds += time.perf_counter() - t0
+            counter.forces += 1
+            return out
+
+        def jacobian(ca, *args):
+            counter.jacobians += 1
+            return j0(ca, *args)
+
+        ContactArrays.forces, ContactArrays.jacobian = forces, jacobian
+        return self
+
+    def __exit__(self, *exc):
+        self._cls.forces, self._cls.jacobian = self._f, self._j
+        return False
+
+
+def solve_timed(mbs, settings):
+    """``mbs.SolveDynamic`` with wall and process CPU time and Exudyn's
+    Newton statistics: dict(wall_s, cpu_s, steps, newton_per_step, jacobians)."""
+    w0, c0 = time.perf_counter(), time.process_time()
+    mbs.SolveDynamic(settings, showHints=False)
+    wall, cpu = time.perf_counter() - w0, time.process_time() - c0
+    it = mbs.sys["dynamicSolver"].it
+    steps = max(int(it.currentStepIndex), 1)
+    return dict(wall_s=wall, cpu_s=cpu, steps=steps,
+                newton_per_step=float(it.newtonStepsCount) / steps,
+                jacobians=int(it.newtonJacobiCount))
+
+
+def run_window(t_start, duration, *, model="default", tangential=True, **kwargs):
+    """``simulate()`` on a window of the demo lap; returns the result, the
+    end-to-end RTF, the RTF of the stepping alone (from the first to the
+    last output time: without building, settling and the result's
+    post-processing) and the contact calls per step while stepping (the
+    solver's and the recorder's)."""
+    from coaster_exudyn.real.simulate import DEFAULT_STEP, simulate
+    marks = []
+    cc = ContactCounter()
+
+    def callback(t, _duration, _s):
+        marks.append((t, time.perf_counter(), cc.forces))
+        return True
+
+    with cc:
+        r = simulate(track(), train(model), ride=ride(model), t_start=t_start, duration=duration,
+                     tangential=tangential, progress=False, callback=callback, **kwargs)
+    (t0, w0, n0), (t1, w1, n1) = marks[0], marks[-1]
+    step = kwargs.get("step", DEFAULT_STEP)
+    return r, dict(rtf_end_to_end=float(r.metadata["real_time_factor"]),
+                   rtf_stepping=(t1 - t0) / max(w1 - w0, 1e-9),
+                   contact_calls_per_step=(n1 - n0) * step / max(t1 - t0, 1e-9),
+                   speed_range=[float(r.v.min()), float(r.v.max())])
