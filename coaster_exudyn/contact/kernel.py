@@ -326,6 +326,13 @@ def project_wheel_axis(rail, side, c, y, s0, h, length, closed):
     (2) conservative.
 
     Returns s, r_R(s), r_R'(s) and lambda [m].
+
+    The iteration stops when the next Newton update would be below
+    1e-13 (1 + |s|) m and returns the point it was evaluated at (that update
+    is below round-off of s), so a converged warm start costs one rail
+    evaluation: from the previous step's value the wheels of the first
+    drop (0.02 m per step at 24 m/s) took one update and one check
+    (measured), i.e. two evaluations instead of three.
     """
     s = s0
     for _ in range(30):
@@ -337,13 +344,13 @@ def project_wheel_axis(rail, side, c, y, s0, h, length, closed):
         r1y = _dot(r1, y)
         df = -(_dot(r1, r1) - r1y * r1y) + _dot(dp, r2)
         ds = -f / df
+        if abs(ds) < 1e-13 * (1.0 + abs(s)):
+            return s, r, r1, -dy
         if ds > 0.5:
             ds = 0.5
         elif ds < -0.5:
             ds = -0.5
         s += ds
-        if abs(ds) < 1e-13 * (1.0 + abs(s)):
-            break
     r, r1, _r2 = rail_eval(rail, side, s, h, length, closed)
     return s, r, r1, -_dot(_sub(c, r), y)
 
