@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import json
+import os
 import sys
 import time
 import traceback
@@ -38,7 +39,8 @@ def main(argv=None) -> int:
     for path in sorted(HERE.glob("bench_*.py")):
         if args.only and args.only not in path.stem:
             continue
-        say(f"== {path.stem}")
+        # the machine's load says how much the wall-clock numbers below mean
+        say(f"== {path.stem}   (load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores)")
         t0 = time.perf_counter()
         try:
             spec = importlib.util.spec_from_file_location(path.stem, path)
@@ -51,6 +53,7 @@ def main(argv=None) -> int:
             continue
         result = dict(result or {})
         result["wall_time_s"] = time.perf_counter() - t0
+        result["load_average_after"] = os.getloadavg()[0]
         summary[path.stem] = result
         for key, value in result.items():
             if isinstance(value, dict):
