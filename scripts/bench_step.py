@@ -21,7 +21,8 @@ def main(out_dir="out/bench") -> dict:
     spec.loader.exec_module(study)
     res = study.main(["--out", str(Path(out_dir) / "step_study"), "--quiet"])
     out = {"reference_step": res["reference_step"], "chosen_step": res["chosen_step"],
-           "chosen_meets_goals": res["chosen_meets_goals"]}
+           "chosen_meets_goals": res["chosen_meets_goals"],
+           "largest_step_meeting_goals": res["largest_step_meeting_goals"]}
     for r in res["rows"]:
         key = f"{r['step']:g}_{r['tolerance']}"
         out[f"max_dg_{key}"] = r["max_dg"]

@@ -14,8 +14,9 @@ runs every step with tolerances ``TIGHT`` times smaller: the differences
 then fall with the step and show its order. The step error of step h is
 estimated from the difference d(h) to the reference step h_r by Richardson
 extrapolation for second order, e(h) = d(h) h^2 / (h^2 - h_r^2). Then the
-default step runs once more with the default tolerances: its difference to
-the tight reference is what a default run's error is (step and Newton).
+default step and the candidate ``DEFAULT_TOLERANCE_STEPS`` run once more
+with the default tolerances: their differences to the tight reference are
+what a run's error is with those settings (step and Newton).
 The wheel-force error is relative to the largest running-wheel normal force
 of the reference window.
 
@@ -43,6 +44,7 @@ from coaster_exudyn.train import Train
 
 ROOT = Path(__file__).resolve().parents[1]
 STEPS = (2e-3, 1e-3, 5e-4, 2.5e-4)
+DEFAULT_TOLERANCE_STEPS = (2e-3, 1e-3)   # candidate steps, run with the default tolerances
 T_SKIP = 0.2   # [s] start transient excluded from the comparison
 TIGHT = 100.0  # factor by which the study tightens both Newton tolerances
 GOAL_G = 0.002     # [g] max g-load error of the chosen step (issue 13)
@@ -92,9 +94,11 @@ def main(argv=None) -> dict:
             t0 = time.perf_counter()
             runs[h] = sim.simulate(track, train, step=h, **kw)
             walls[h] = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    default = sim.simulate(track, train, step=sim.DEFAULT_STEP, **kw)
-    wall_default = time.perf_counter() - t0
+    defaults, walls_default = {}, {}
+    for h in sorted(set(DEFAULT_TOLERANCE_STEPS) | {sim.DEFAULT_STEP}, reverse=True):
+        t0 = time.perf_counter()
+        defaults[h] = sim.simulate(track, train, step=h, **kw)
+        walls_default[h] = time.perf_counter() - t0
     ref = runs[STEPS[-1]]
     sel = ref.t >= T_SKIP
     run = train.wheel_table().type_code == 0
@@ -109,24 +113,28 @@ def main(argv=None) -> dict:
         rows.append(d)
     for a, b in zip(rows[:-1], rows[1:]):   # observed order from successive differences
         b["order_g"] = math.log((a["max_dg"] - 0.0) / max(b["max_dg"], 1e-300)) / math.log(2.0)
-    d = _differences(default, ref, sel, run)
-    d.update(step=sim.DEFAULT_STEP, tolerance="default", est_error_g=d["max_dg"],
-             est_error_FN_rel=d["max_dFN_rel"], wall_s=wall_default,
-             real_time_factor=float(default.metadata["real_time_factor"]))
-    rows.append(d)
+    for h, r in defaults.items():
+        d = _differences(r, ref, sel, run)
+        d.update(step=h, tolerance="default", est_error_g=d["max_dg"],
+                 est_error_FN_rel=d["max_dFN_rel"], wall_s=walls_default[h],
+                 real_time_factor=float(r.metadata["real_time_factor"]))
+        rows.append(d)
     fields = ["step", "tolerance", "max_dg", "max_dg_x", "max_dg_y", "max_dg_z", "max_dFN",
               "max_dFN_rel", "est_error_g", "est_error_FN_rel", "order_g", "wall_s", "real_time_factor"]
     with open(args.out / "step_study.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=fields)
         w.writeheader()
         w.writerows(rows)
-    chosen = rows[-1]
+    chosen = next(r for r in rows if r["tolerance"] == "default" and r["step"] == sim.DEFAULT_STEP)
+    meets = [r["step"] for r in rows if r["tolerance"] == "default"
+             and r["max_dg"] <= GOAL_G and r["max_dFN_rel"] <= GOAL_FN]
     result = dict(t_start=t_start, duration=args.duration, tangential=not args.normal_only,
                   reference_step=hr, tight_factor=TIGHT, t_skip=T_SKIP,
                   s_range=[float(ref.s_z[0]), float(ref.s_z[-1])],
                   v_range=[float(ref.v.min()), float(ref.v.max())], rows=rows,
                   chosen_step=sim.DEFAULT_STEP,
-                  chosen_meets_goals=bool(chosen["max_dg"] <= GOAL_G and chosen["max_dFN_rel"] <= GOAL_FN))
+                  chosen_meets_goals=bool(chosen["max_dg"] <= GOAL_G and chosen["max_dFN_rel"] <= GOAL_FN),
+                  largest_step_meeting_goals=max(meets) if meets else None)
     (args.out / "step_study.json").write_text(json.dumps(result, indent=2))
     if not args.quiet:
         print(f"window t = {t_start:.3f} + {args.duration} s, s_z {ref.s_z[0]:.1f}-{ref.s_z[-1]:.1f} m, "
