@@ -36,15 +36,24 @@ def track():
     return Track.from_file(ROOT / "tracks" / "demo.toml")
 
 
-@lru_cache(maxsize=None)
 def train(model="default"):
+    """models/<model>.toml (one object per model and process)."""
+    return _train(str(model))
+
+
+@lru_cache(maxsize=None)
+def _train(model):
     from coaster_exudyn.train import Train
     return Train.from_file(ROOT / "models" / f"{model}.toml")
 
 
-@lru_cache(maxsize=None)
 def ride(model="default"):
     """The ideal lap of the demo track from the station at 1 m/s (full losses)."""
+    return _ride(str(model))
+
+
+@lru_cache(maxsize=None)
+def _ride(model):
     from coaster_exudyn.ideal.dynamics import simulate_ride
     return simulate_ride(track(), train(model), s_start=0.0, v_start=1.0, laps=1.0, on_stall="flag")
 
