@@ -1,0 +1,81 @@
+"""Markdown tables of the README's performance section from one ``make bench`` run.
+
+Usage: ``python scripts/benchtable.py [out/bench/bench.json]``; prints the
+tables (end to end and solver only, lap sections, step study, goals of
+issue 13) to stdout. Reads only the JSON that ``scripts/bench.py`` wrote.
+"""
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+
+def _f(x, nd=3):
+    return "n/a" if x is None else f"{x:.{nd}f}"
+
+
+def tables(b: dict) -> str:
+    r, lap, st = b["bench_real"], b["bench_lap"], b["bench_step"]
+    out = ["| run | 3 cars | 6 cars |", "| --- | --- | --- |"]
+
+    def row(label, key, cpu=None):
+        cells = []
+        for n in (3, 6):
+            cell = _f(r[f"{key}_{n}"])
+            if cpu:
+                cell += f" (CPU {_f(r[f'{cpu}_{n}'])})"
+            cells.append(cell)
+        out.append(f"| {label} | {cells[0]} | {cells[1]} |")
+
+    row("`simulate()` end to end, normal contact", "rtf_simulate_normal")
+    row("`simulate()` end to end, creep + rolling resistance", "rtf_simulate_creep")
+    row("solver only, normal contact", "rtf_solver_normal", "rtf_solver_normal_cpu")
+    row("solver only, creep", "rtf_solver_creep", "rtf_solver_creep_cpu")
+    row("floor: built-in spring-dampers, same topology", "rtf_floor", "rtf_floor_cpu")
+    row("ours / floor (creep)", "ratio_ours_over_floor", "ratio_ours_over_floor_cpu")
+    row("Newton iterations per step, creep", "newton_per_step_creep")
+    row("Newton iterations per step, floor", "newton_per_step_floor")
+    row("contact calls per step, creep", "contact_calls_per_step")
+    row("share of solver wall time in contact calls", "contact_share_of_solver_wall")
+    out += ["", "| section | speed [m/s] | RTF stepping | RTF end to end | contact calls per step |",
+            "| --- | --- | --- | --- | --- |"]
+    for name, m in lap["sections"].items():
+        v0, v1 = m["speed_range"]
+        out.append(f"| {name} | {v0:.1f}-{v1:.1f} | {m['rtf_stepping']:.2f} | {m['rtf_end_to_end']:.2f} "
+                   f"| {m['contact_calls_per_step']:.1f} |")
+    out += ["", "| step [s] | Newton tolerances | max g-load difference [g] | Richardson estimate [g] "
+            "| observed order | max wheel-force difference / max wheel force |",
+            "| --- | --- | --- | --- | --- | --- |"]
+    keys = [k[len("max_dg_"):] for k in st if k.startswith("max_dg_")]
+    for key in sorted(keys, key=lambda k: (k.split("_")[1] != "tight", -float(k.split("_")[0]))):
+        step, tol = key.split("_")
+        order = st.get(f"order_g_{key}")
+        out.append(f"| {step} | {tol} | {st[f'max_dg_{key}']:.5f} | {st[f'est_error_g_{key}']:.5f} "
+                   f"| {'' if order is None else f'{order:.2f}'} | {st[f'max_dFN_rel_{key}']:.1e} |")
+    solver_6_3 = r["rtf_solver_creep_3"] / r["rtf_solver_creep_6"]
+    goals = [
+        ("end to end with creep >= 4 (3 cars)", r["rtf_simulate_creep_3"], r["rtf_simulate_creep_3"] >= 4),
+        ("end to end with creep >= 2 (6 cars)", r["rtf_simulate_creep_6"], r["rtf_simulate_creep_6"] >= 2),
+        ("cost 6 / 3 cars <= 2.1 (end to end; solver only)",
+         f"{r['cost_6_over_3']:.2f}; {solver_6_3:.2f}", r["cost_6_over_3"] <= 2.1),
+        ("lap sections: none below 2 (sample, stepping)", lap["min_rtf_stepping"], lap["min_rtf_stepping"] >= 2),
+        ("ours / floor <= 1.2 (3 cars)", r["ratio_ours_over_floor_3"], r["ratio_ours_over_floor_3"] <= 1.2),
+        ("ours / floor <= 1.2 (6 cars)", r["ratio_ours_over_floor_6"], r["ratio_ours_over_floor_6"] <= 1.2),
+        ("default step <= 0.002 g and <= 1 % wheel force", st["chosen_step"], st["chosen_meets_goals"]),
+    ]
+    out += ["", "| goal of issue 13 | measured | met |", "| --- | --- | --- |"]
+    for label, value, ok in goals:
+        value = _f(value) if isinstance(value, float) else value
+        out.append(f"| {label} | {value} | {'yes' if ok else 'no'} |")
+    loads = [v.get("load_average_after") for v in b.values() if isinstance(v, dict)]
+    loads = [x for x in loads if x is not None]
+    if loads:
+        out += ["", f"Load average after the benches: {min(loads):.1f}-{max(loads):.1f} on 2 cores; "
+                f"`make bench` wall time {sum(v['wall_time_s'] for v in b.values()) / 60:.1f} min."]
+    return "\n".join(out)
+
+
+if __name__ == "__main__":
+    path = Path(sys.argv[1]) if len(sys.argv) > 1 else Path("out/bench/bench.json")
+    print(tables(json.loads(path.read_text())))
