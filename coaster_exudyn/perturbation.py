@@ -394,9 +394,9 @@ def run_task(task: RunTask) -> dict:
     partial, message = False, ""
     try:
         r = simulate(track, train, ride=task.ride, t_start=task.t_start, duration=task.duration,
-                     tangential=(task.case == "tangential"), step=task.step,
-                     output_step=task.output_step, progress=False, impulses=impulses,
-                     options=RealOptions(front_axle_bogie_pitch=task.front_axle_bogie_pitch))
+                     step=task.step, output_step=task.output_step, progress=False, impulses=impulses,
+                     options=RealOptions(tangential=(task.case == "tangential"),
+                                         front_axle_bogie_pitch=task.front_axle_bogie_pitch))
     except SimulationError as exc:
         r = exc.partial_result
         partial, message = True, str(exc)
@@ -798,8 +798,9 @@ def run_decay_map(config: DecayMapConfig, *, workers=None, progress=True, ride=N
         stability = {"s": config.stations}
         for case in config.cases:
             _, zeta, freq = stability_along_track(
-                track, train, ride, config.stations, tangential=(case == "tangential"),
-                options=RealOptions(front_axle_bogie_pitch=config.front_axle_bogie_pitch))
+                track, train, ride, config.stations,
+                options=RealOptions(tangential=(case == "tangential"),
+                                    front_axle_bogie_pitch=config.front_axle_bogie_pitch))
             stability[f"{case}_least_zeta"] = zeta
             stability[f"{case}_freq_hz"] = freq
     from . import __version__

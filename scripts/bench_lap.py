@@ -30,8 +30,8 @@ def main(out_dir="out/bench") -> dict:
     train = Train.from_file(ROOT / "models" / "default.toml")
     ride = simulate_ride(track, train, s_start=0.0, v_start=1.0, laps=1.0)
     r = simulate(track, train, ride=ride, t_start=0.5, duration=float(ride.t[-1]) - 1.0,
-                 tangential=True, progress=True, out_dir=Path(out_dir) / "lap",
-                 options=RealOptions(front_axle_bogie_pitch=True))
+                 progress=True, out_dir=Path(out_dir) / "lap",
+                 options=RealOptions(tangential=True, front_axle_bogie_pitch=True))
     gap = -r.wheel_diag[:, :, K.D_DELTA]
     i, w = np.unravel_index(np.argmax(gap), gap.shape)
     return dict(ride_s=float(r.t[-1]), s_end=float(r.s_z[-1]),

@@ -35,15 +35,14 @@ import sys
 import time
 from pathlib import Path
 
-import exudyn as exu
 import exudyn.itemInterface as eii
 import numpy as np
 
 from coaster_exudyn.ideal.dynamics import simulate_ride
 from coaster_exudyn.ideal.kinematics import solve_kinematics
-from coaster_exudyn.real.builder import RealOptions, build_real_system
-from coaster_exudyn.real.simulate import (DEFAULT_STEP, _RideSpline, _solver_settings, initial_state,
-                                          settle_static, simulate)
+from coaster_exudyn.real.builder import RealOptions
+from coaster_exudyn.real.run import RealRun, _RideSpline, initial_state
+from coaster_exudyn.real.simulate import DEFAULT_STEP, _solver_settings, simulate
 from coaster_exudyn.tracks import Track
 from coaster_exudyn.train import Train
 
@@ -68,16 +67,20 @@ class _Constant:
 
 
 def _build(track, train, ride, tangential, springs=False):
-    spline = _RideSpline(np.asarray(ride.t, float), np.asarray(ride.s_z, float))
-    s0 = float(spline(T_START))
-    v0 = 0.0 if springs else float(spline(T_START, 1))
-    kin = solve_kinematics(track, train, np.array([s0]))
-    init = initial_state(track, train, kin, 0, v0, 0.0 if springs else float(spline(T_START, 2)))
-    SC = exu.SystemContainer()
-    mbs = SC.AddSystem()
-    drive = _Constant(s0) if springs else spline.shifted(T_START)
-    h = build_real_system(mbs, track, train, init, drive_s=drive, options=RealOptions(tangential=tangential))
+    """The run's build and settle phases (RealRun), as simulate() does them;
+    the springs variant built at rest with the drive held at its start."""
+    opts = RealOptions(tangential=tangential)
     if springs:
+        spline = _RideSpline(np.asarray(ride.t, float), np.asarray(ride.s_z, float))
+        s0 = float(spline(T_START))
+        kin = solve_kinematics(track, train, np.array([s0]))
+        init = initial_state(track, train, kin, 0, 0.0, 0.0)
+        run = RealRun(track, train, init, _Constant(s0), s0, opts)
+    else:
+        run = RealRun.along_ride(track, train, ride, T_START, opts)
+
+    def add_springs(run):
+        h, mbs = run.handles, run.mbs
         mbs.SetObjectParameter(h.contact_object, "forceUserFunction", 0)
         mbs.SetObjectParameter(h.contact_object, "jacobianUserFunction", 0)
         hosts = [(h.front_axle_body, init.front_axle, np.asarray(kp, float)) for kp in train.front_axle.kingpins]
@@ -89,10 +92,11 @@ def _build(track, train, ride, tangential, springs=False):
             mg = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=h.ground, localPosition=list(map(float, world))))
             mbs.AddObject(eii.ObjectConnectorCartesianSpringDamper(
                 markerNumbers=[mg, mb], stiffness=[K_SPRING] * 3, damping=[C_SPRING] * 3))
-    mbs.Assemble()
+
+    run.build(before_assemble=add_springs if springs else None)
     if not springs:
-        settle_static(mbs, h, s0)
-    return SC, mbs
+        run.settle()
+    return run.SC, run.mbs
 
 
 def _rtf(mbs):
@@ -149,8 +153,8 @@ def main(out_dir="out/bench") -> dict:
     res["tangential_cost_ratio"] = res["rtf_normal"] / res["rtf_tangential"]
     res["contact_cost_ratio"] = res["rtf_springs"] / res["rtf_normal"]
     for name, tangential in (("normal", False), ("tangential", True)):
-        r = simulate(track, train, ride=ride, t_start=T_START, duration=DURATION, tangential=tangential,
-                     progress=False)
+        r = simulate(track, train, ride=ride, t_start=T_START, duration=DURATION,
+                     options=RealOptions(tangential=tangential), progress=False)
         res[f"rtf_simulate_{name}"] = float(r.metadata["real_time_factor"])
         res[f"speed_range_{name}"] = [float(r.v.min()), float(r.v.max())]
     res.update(s_start=S_START, t_start=T_START, duration=DURATION, step=DEFAULT_STEP,

@@ -23,6 +23,7 @@ import numpy as np
 from coaster_exudyn.contact import kernel as K
 from coaster_exudyn.ideal.dynamics import simulate_ride
 from coaster_exudyn.real.simulate import simulate
+from coaster_exudyn.real.builder import RealOptions
 from coaster_exudyn.tracks import Track
 from coaster_exudyn.train import Train
 
@@ -47,7 +48,8 @@ def main(argv=None) -> dict:
     for h in STEPS:
         t0 = time.perf_counter()
         runs[h] = simulate(track, train, ride=ride, t_start=args.t_start, duration=args.duration,
-                           tangential=not args.normal_only, step=h, output_step=2e-3, progress=False)
+                           options=RealOptions(tangential=not args.normal_only), step=h,
+                           output_step=2e-3, progress=False)
         walls[h] = time.perf_counter() - t0
     ref = runs[STEPS[-1]]
     sel = ref.t >= T_SKIP

@@ -256,9 +256,8 @@ def steady_straight_run(straight, train):
     from coaster_exudyn.real.simulate import simulate
     # the rigid front axle: mirror-symmetric (the default pitch joint sits on
     # the left front bogie only, which leaves 0.8 mg of lateral a_rel)
-    return simulate(straight, train, ride=constant_speed_ride(20.0, 10.0), duration=0.4,
-                    tangential=True, progress=False,
-                    options=RealOptions(front_axle_bogie_pitch=False))
+    return simulate(straight, train, ride=constant_speed_ride(20.0, 10.0), duration=0.4, progress=False,
+                    options=RealOptions(tangential=True, front_axle_bogie_pitch=False))
 
 
 def test_a_rel_of_a_steady_run_on_a_straight_is_zero(steady_straight_run):

@@ -140,7 +140,7 @@ def test_conservative_run_on_tight_banked_circle(banked_circle, train):
     drifts = []
     for step in (1e-3, 5e-4):
         r = simulate(banked_circle, undamped(train), ride=constant_speed_ride(S0, v),
-                     duration=1.0, tangential=False, progress=False, step=step,
+                     duration=1.0, options=RealOptions(tangential=False), progress=False, step=step,
                      output_step=1e-3)
         e = _mechanical(r)
         drifts.append(float(np.abs(e - e[0]).max()))
@@ -160,7 +160,7 @@ def test_conservative_run_on_tight_banked_circle(banked_circle, train):
 def test_dissipation_never_decreases_and_creep_never_feeds(banked_circle, train, tangential):
     v = CIRCLES["banked_R20"][2]
     r = simulate(banked_circle, train, ride=constant_speed_ride(S0, v), duration=0.6,
-                 tangential=tangential, progress=False)
+                 options=RealOptions(tangential=tangential), progress=False)
     # Normal contact only, the dissipation is the contact damping alone,
     # small on a steady circle: a contact that creates energy shows as a
     # decrease (the old kernel: -40 J over the demo window). -1e-2 J per
@@ -206,6 +206,6 @@ def test_dissipation_never_decreases_under_excitation(banked_circle, train, kind
     v = CIRCLES["banked_R20"][2]
     kw = dict(impulses=_impulses()) if kind == "hard" else dict(deviation=_irregular(banked_circle))
     r = simulate(banked_circle, train, ride=constant_speed_ride(S0, v), duration=0.6,
-                 tangential=True, progress=False, **kw)
+                 options=RealOptions(tangential=True), progress=False, **kw)
     assert np.diff(r.dissipated).min() > -1e-2
     assert r.wheel_diag[:, :, K.D_PCREEP].max() <= 0.0

@@ -16,6 +16,7 @@ from coaster_exudyn.ideal.dynamics import GROUP_COLUMNS, tabulate
 from coaster_exudyn.ideal.guidance import side_wheel_squeeze, squeeze_side_load
 from coaster_exudyn.ideal.kinematics import solve_kinematics
 from coaster_exudyn.real.simulate import simulate
+from coaster_exudyn.real.builder import RealOptions
 from coaster_exudyn.tracks import Track
 
 from conftest import constant_speed_ride, rail_kw
@@ -49,7 +50,7 @@ def test_real_guide_wheels_carry_the_squeeze_standing_on_a_circle(train):
     radius = 15.0
     track = Track.circle(radius, bank=0.0, **rail_kw(train))
     r = simulate(track, train, ride=constant_speed_ride(30.0, 0.0), duration=0.3,
-                 tangential=False, progress=False)
+                 options=RealOptions(tangential=False), progress=False)
     kin = solve_kinematics(track, train, np.array([30.0]))
     sq = side_wheel_squeeze(track, train, kin)[0]
     side = train.wheel_types["side"]

@@ -270,13 +270,14 @@ def test_analytic_roll_csv_rides(tmp_path, train):
     from coaster_exudyn.analysis.filters import butterworth_lowpass
     from coaster_exudyn.contact import kernel as K
     from coaster_exudyn.real.simulate import simulate
+    from coaster_exudyn.real.builder import RealOptions
 
     from conftest import constant_speed_ride, rail_kw
 
     track = Track.from_nl2_csv(write_analytic_roll_csv(tmp_path / "roll.csv"), **rail_kw(train))
     s0 = 40.0 - 6.0
     r = simulate(track, train, ride=constant_speed_ride(s0, 17.0, t_end=10.0), duration=2.0,
-                 tangential=True, progress=False)
+                 options=RealOptions(tangential=True), progress=False)
     assert not r.partial
     # the same bounds as tests/test_twisted_tracks.py, for the same reasons
     assert (-r.wheel_diag[:, :, K.D_DELTA]).max() < 5e-3

@@ -55,7 +55,8 @@ def _running_deflection(r, train, last=0.1):
 @pytest.fixture(scope="module")
 def standing_errors(straight, train):
     return [_running_deflection(simulate(straight, stiffer(train, s), ride=constant_speed_ride(20.0, 0.0),
-                                         duration=0.1, tangential=False, progress=False), train)
+                                         duration=0.1, progress=False,
+                                         options=RealOptions(tangential=False)), train)
             for s in SCALES]
 
 
@@ -65,7 +66,8 @@ def curve_errors(train):
     # not depend on the contact stiffness; x100 needs a 4x smaller step
     circle = Track.circle(100.0, bank=0.1, **rail_kw(train))
     return [_running_deflection(simulate(circle, stiffer(train, s), ride=constant_speed_ride(20.0, 10.0),
-                                         duration=0.3, tangential=False, progress=False,
+                                         duration=0.3, progress=False,
+                                         options=RealOptions(tangential=False),
                                          step=2.5e-4 if s >= 100 else 1e-3), train)
             for s in SCALES]
 
@@ -98,8 +100,8 @@ def test_curve_error_falls_like_k_to_minus_two_thirds(curve_errors):
 
 def test_contact_stiffness_scale_option_converges(straight, train, standing_errors):
     errs = [_running_deflection(simulate(straight, train, ride=constant_speed_ride(20.0, 0.0), duration=0.1,
-                                         tangential=False, progress=False,
-                                         options=RealOptions(contact_stiffness_scale=s)), train)
+                                         progress=False, options=RealOptions(
+                                             tangential=False, contact_stiffness_scale=s)), train)
             for s in SCALES]
     # the option must give what scaling the train gives (within 1 %: the same model)
     np.testing.assert_allclose(errs, standing_errors, rtol=1e-2)
@@ -112,8 +114,8 @@ T_SETTLE = 0.2    # [s] the start transient is excluded from the comparison
 
 def _step_pair(demo_track, train, demo_ride, pitch):
     return [simulate(demo_track, train, ride=demo_ride, t_start=T_DROP, duration=WINDOW,
-                     tangential=True, step=h, progress=False,
-                     options=RealOptions(front_axle_bogie_pitch=pitch)) for h in (1e-3, 5e-4)]
+                     step=h, progress=False,
+                     options=RealOptions(tangential=True, front_axle_bogie_pitch=pitch)) for h in (1e-3, 5e-4)]
 
 
 @pytest.fixture(scope="module")

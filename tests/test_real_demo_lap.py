@@ -40,8 +40,8 @@ def lap():
     # ideal train stalls at s = 891 m on this circuit, in its last tight curves
     ride = simulate_ride(track, train, s_start=0.0, v_start=1.0, s_end=S_TO + 20.0)
     t0, t1 = np.interp([S_FROM, S_TO], ride.s_z, ride.t)
-    r = simulate(track, train, ride=ride, t_start=float(t0), duration=float(t1 - t0),
-                 tangential=False, progress=False, options=RealOptions(front_axle_bogie_pitch=True))
+    r = simulate(track, train, ride=ride, t_start=float(t0), duration=float(t1 - t0), progress=False,
+                 options=RealOptions(tangential=False, front_axle_bogie_pitch=True))
     return train, r
 
 

@@ -21,6 +21,7 @@ import pytest
 
 from coaster_exudyn.contact import kernel as K
 from coaster_exudyn.real.simulate import simulate
+from coaster_exudyn.real.builder import RealOptions
 from coaster_exudyn.tracks import Track
 
 from conftest import constant_speed_ride, rail_kw, undamped
@@ -31,7 +32,7 @@ DURATION = 1.0    # [s]
 
 def _run(track, train, tangential, output_step=2e-3):
     return simulate(track, train, ride=constant_speed_ride(20.0, V), duration=DURATION,
-                    tangential=tangential, progress=False, output_step=output_step)
+                    options=RealOptions(tangential=tangential), progress=False, output_step=output_step)
 
 
 def _drift(e, sel=slice(None)):

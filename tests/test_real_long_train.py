@@ -16,8 +16,8 @@ from conftest import ROOT, constant_speed_ride, rail_kw
 def test_long_train_stands_on_its_wheels(long_train):
     train = long_train
     track = Track.straight(60.0, **rail_kw(train))
-    r = simulate(track, train, ride=constant_speed_ride(40.0, 0.0), duration=0.3, tangential=False,
-                 progress=False, options=RealOptions(front_axle_bogie_pitch=True))
+    r = simulate(track, train, ride=constant_speed_ride(40.0, 0.0), duration=0.3,
+                 progress=False, options=RealOptions(tangential=False, front_axle_bogie_pitch=True))
     wt = train.wheel_table()
     assert len(wt) == 84 == r.wheel_normal_force.shape[1]
     F = r.wheel_normal_force[-25:].mean(axis=0)
@@ -37,8 +37,8 @@ def test_long_train_runs_the_drop_on_the_rigid_train(long_train):
     # for ~0.1 s, a real effect of the upstop clearance, not of the start.)
     t0 = float(np.interp(175.0, ride.s_z, ride.t))
     # 0.7 s: up to the turnaround, whose bank ramp excites the cars for real
-    r = simulate(track, long_train, ride=ride, t_start=t0, duration=0.7, tangential=True,
-                 progress=False, options=RealOptions(front_axle_bogie_pitch=True))
+    r = simulate(track, long_train, ride=ride, t_start=t0, duration=0.7,
+                 progress=False, options=RealOptions(tangential=True, front_axle_bogie_pitch=True))
     # through the pull-out every car follows the rigid train within 0.1 g
     # (measured 0.06 g, the last car entering the pull-out's curvature ramp;
     # before the start velocities were made consistent with the settled

@@ -24,8 +24,9 @@ def run(tmp_path_factory):
     # the drop's pull-out into the turnaround bank ramp: pitch and roll rates
     t0 = float(np.interp(175.0, ride.s_z, ride.t))
     out = tmp_path_factory.mktemp("seats") / "run"
-    r = simulate(track, train, ride=ride, t_start=t0, duration=0.4, tangential=False,
-                 progress=False, out_dir=out, options=RealOptions(front_axle_bogie_pitch=True))
+    r = simulate(track, train, ride=ride, t_start=t0, duration=0.4,
+                 progress=False, out_dir=out,
+                 options=RealOptions(tangential=False, front_axle_bogie_pitch=True))
     return r, train, out
 
 

@@ -27,8 +27,8 @@ def start():
     train = Train.from_file(Path(__file__).resolve().parents[1] / "models" / "default.toml")
     ride = simulate_ride(track, train, s_start=0.0, v_start=1.0, laps=1.0)
     t0 = float(np.interp(150.0, ride.s_z, ride.t))
-    return simulate(track, train, ride=ride, t_start=t0, duration=0.3, tangential=False,
-                    progress=False, options=RealOptions(front_axle_bogie_pitch=True))
+    return simulate(track, train, ride=ride, t_start=t0, duration=0.3,
+                    progress=False, options=RealOptions(tangential=False, front_axle_bogie_pitch=True))
 
 
 def test_start_transient_is_small(start):

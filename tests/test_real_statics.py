@@ -25,9 +25,8 @@ def standing(straight, train):
     # the paper's rigid front axle: the mirror-symmetric model that the
     # symmetry checks below assume (the train file's default pitch joint sits
     # on the left bogie only, which breaks left/right symmetry by ~2e-5)
-    r = simulate(straight, train, ride=constant_speed_ride(20.0, 0.0), duration=DURATION,
-                 tangential=False, progress=False,
-                 options=RealOptions(front_axle_bogie_pitch=False))
+    r = simulate(straight, train, ride=constant_speed_ride(20.0, 0.0), duration=DURATION, progress=False,
+                 options=RealOptions(tangential=False, front_axle_bogie_pitch=False))
     # average over the last 0.1 s (about one period of the residual pitch oscillation)
     late = r.t >= DURATION - 0.1
     return r, r.wheel_diag[late].mean(axis=0), late

@@ -75,8 +75,8 @@ def test_rigid_front_axle_lifts_a_running_wheel(setup, tmp_path):
     rigid = Train.from_file(_train_with_mount(tmp_path, "rigid"))
     out = tmp_path / "run"
     with pytest.raises(SimulationError) as info:
-        simulate(track, rigid, ride=ride, duration=DURATION, tangential=False, progress=False,
-                 out_dir=out)
+        simulate(track, rigid, ride=ride, duration=DURATION, progress=False,
+                 options=RealOptions(tangential=False), out_dir=out)
     msg = str(info.value)
     # the message names the body and wheel; the partial result is kept
     assert "front axle" in msg and "running wheel left its rail" in msg
@@ -94,7 +94,8 @@ def test_rigid_front_axle_lifts_a_running_wheel(setup, tmp_path):
 def test_default_front_axle_follows_the_twist(setup):
     track, train, ride = setup
     # no options: the train file's pitch joint
-    r = simulate(track, train, ride=ride, duration=DURATION, tangential=False, progress=False)
+    r = simulate(track, train, ride=ride, duration=DURATION, progress=False,
+                 options=RealOptions(tangential=False))
     assert r.metadata["options"]["front_axle_bogie_pitch"] is True
     gap = -r.wheel_diag[:, :, K.D_DELTA]
     # every wheel stays within 3 mm of its rail: measured 2.3 mm, the upstop

@@ -34,8 +34,8 @@ def saved(tmp_path_factory):
         train = Train.from_file(Path(__file__).resolve().parents[1] / "models" / "default.toml")
         t = np.linspace(0.0, 5.0, 501)
         ride = SimpleNamespace(t=t, s_z=150.0 + 10.0 * t)
-        simulate(track, train, ride=ride, duration=0.1, tangential=False, progress=False,
-                 out_dir=out, options=RealOptions(front_axle_bogie_pitch=True))
+        simulate(track, train, ride=ride, duration=0.1, progress=False,
+                 out_dir=out, options=RealOptions(tangential=False, front_axle_bogie_pitch=True))
         _SAVED["dir"] = out
     return _SAVED["dir"]
 

@@ -121,13 +121,14 @@ def test_impulse_validation():
 
 def test_impulse_acts_when_the_car_reaches_its_position(train):
     from coaster_exudyn.real.simulate import simulate
+    from coaster_exudyn.real.builder import RealOptions
     track = Track.straight(200.0, gauge=train.rail.gauge, rail_radius=train.rail.rail_radius,
                            rail_offset=train.rail.rail_offset)
     t = np.linspace(0.0, 3.0, 301)
     ride = SimpleNamespace(t=t, s_z=20.0 + 10.0 * t, v=np.full_like(t, 10.0), a=np.zeros_like(t))
     # s_z = 25 m at t = 0.5 s; 5 kN lateral for 0.05 s on car 1
     imp = Impulse("car1", 25.0, 0.05, force=(0.0, 5000.0, 0.0), name="push")
-    res = simulate(track, train, ride=ride, t_start=0.0, duration=0.8, tangential=False,
+    res = simulate(track, train, ride=ride, t_start=0.0, duration=0.8, options=RealOptions(tangential=False),
                    impulses=(imp,), progress=False)
     y = res.car_acc[:, 0, 1]
     # on a straight level track the lateral g-load of the settled train is

@@ -24,6 +24,7 @@ import pytest
 from coaster_exudyn.analysis.filters import butterworth_lowpass
 from coaster_exudyn.contact import kernel as K
 from coaster_exudyn.real.simulate import simulate
+from coaster_exudyn.real.builder import RealOptions
 from coaster_exudyn.tracks import Track
 
 from conftest import constant_speed_ride, rail_kw
@@ -54,7 +55,7 @@ def _corkscrew_track(train):
 def _run(track, train, tangential=False, duration=DURATION):
     s0 = track.element_extents["twist"][0] - LEAD
     return simulate(track, train, ride=constant_speed_ride(s0, V, t_end=10.0),
-                    duration=duration, tangential=tangential, progress=False)
+                    duration=duration, options=RealOptions(tangential=tangential), progress=False)
 
 
 CASES = [("heartline_roll", "train"), ("heartline_roll", "long_train"),

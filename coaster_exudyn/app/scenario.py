@@ -705,10 +705,11 @@ def _run_case(scenario, case, track, train, ride, deviation, t_start, duration, 
     bar = RunProgress(f"{scenario.name} [{case}]", stop=stop, quiet=quiet)
     try:
         res = simulate(track, train, ride=ride, t_start=t_start, duration=duration,
-                       tangential=(case == "tangential"), step=scenario.step,
+                       step=scenario.step,
                        output_step=scenario.output_step, out_dir=case_dir, progress=False,
                        settle=scenario.settle, deviation=deviation, impulses=scenario.impulses,
-                       options=RealOptions(front_axle_bogie_pitch=scenario.front_axle_bogie_pitch),
+                       options=RealOptions(tangential=(case == "tangential"),
+                                           front_axle_bogie_pitch=scenario.front_axle_bogie_pitch),
                        callback=bar)
     except SimulationError as exc:
         res = exc.partial_result
@@ -717,6 +718,8 @@ def _run_case(scenario, case, track, train, ride, deviation, t_start, duration, 
         log(quiet, f"  {case}: {exc}")
     finally:
         bar.close()
+    if res is not None and res.metadata.get("ideal_gloads_error"):   # NaN comparison: not ok
+        outcome.errors.append(f"rigid-train g-loads: {res.metadata['ideal_gloads_error']}")
     files = [case_dir / f for f in ("arrays.npz", "metadata.json", "solution.txt")
              if (case_dir / f).is_file()]
     if outcome.status == "interrupted":

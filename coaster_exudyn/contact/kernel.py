@@ -202,6 +202,11 @@ def _row3(a, i):
     return (a[i], a[i + 1], a[i + 2])
 
 
+# public names of the 3-tuple algebra for the other compiled modules
+# (coaster_exudyn.real._state)
+cross3, dot3, add3, matvec3, row3 = _cross, _dot, _add, _mv, _row3
+
+
 @njit(cache=True, error_model="numpy")
 def ep_rotation(p0, p1, p2, p3):
     """Rotation matrix (row-major 9-tuple) of Euler parameters, unnormalized as
@@ -456,15 +461,16 @@ def _wheel(w, q, qt, qref, host_off, bi, bf, wi, wf, rail, rail_h, length, close
 
 
 @njit(cache=True, error_model="numpy")
-def drive_point(t, breaks, coefs, frozen_s, centerline, h, length, closed):
+def drive_point(t, breaks, coefs, frozen, frozen_s, centerline, h, length, closed):
     """The drive's target: s_z(t) and the centerline point and tangent there.
 
     s_z(t) is a piecewise cubic (scipy ``CubicSpline`` layout: ``coefs[k, i]``
-    multiplies (t - breaks[i])^(3 - k)), clamped to its time range; a
-    ``frozen_s`` >= -1e300 replaces it (the drive held still while settling).
+    multiplies (t - breaks[i])^(3 - k)), clamped to its time range; with
+    ``frozen`` True the station ``frozen_s`` replaces it (the drive held
+    still, :meth:`coaster_exudyn.real.drive.Drive.freeze`).
     ``centerline`` is a (1, N, 9) table like the rail tables.
     """
-    if frozen_s > -1e300:
+    if frozen:
         sz = frozen_s
     else:
         tc = min(max(t, breaks[0]), breaks[-1])

@@ -142,9 +142,9 @@ class Impulse:
     def add_to(self, mbs, handles, ride_spline, t_start, track_length=None) -> int:
         """Add one Exudyn load (with a Python user function) for this pulse.
 
-        The load is zero while the system is being settled (the drive's
-        ``frozen_s`` is set), so a pulse early in the run cannot fire during
-        the static pre-set.
+        The load is zero while the drive is frozen (``handles.drive.frozen``:
+        the system is being settled), so a pulse early in the run cannot fire
+        during the static pre-set.
 
         Returns
         -------
@@ -160,10 +160,10 @@ class Impulse:
         peak = np.asarray(self.force if self.force is not None else self.torque, float)
         peak_list = peak.tolist()
         zero = [0.0, 0.0, 0.0]
-        state = handles.drive_state
+        drive = handles.drive
 
         def pulse(mbs_, t, load):
-            if state.get("frozen_s") is not None or not (t_imp <= t < t_imp + T):
+            if drive.frozen or not (t_imp <= t < t_imp + T):
                 return zero
             f = math.sin(math.pi * (t - t_imp) / T)
             return [f * peak_list[0], f * peak_list[1], f * peak_list[2]]

@@ -12,7 +12,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ..contact.kernel import _add, _cross, _dot, _mv, _row3, _scale, ep_G, ep_rotation
+from ..contact.kernel import add3 as _add, cross3 as _cross, dot3 as _dot, ep_G, ep_rotation
+from ..contact.kernel import matvec3 as _mv, row3 as _row3
 
 
 @njit(cache=True, error_model="numpy")

@@ -7,17 +7,19 @@ studies the time response. As an indicator to set beside the regions of
 high PSD (its Figs. 4, 5), :func:`linearize_at` freezes the train at one
 station and linearizes it there:
 
-1. the real system (:func:`~coaster_exudyn.real.builder.build_real_system`)
-   is built at the ideal configuration of s_z with the ideal velocities for
-   speed v (:func:`~coaster_exudyn.real.simulate.initial_state`);
+1. the real system is built at the ideal configuration of s_z with the ideal
+   velocities for speed v (:meth:`~coaster_exudyn.real.run.RealRun.at_station`,
+   :meth:`~coaster_exudyn.real.run.RealRun.build`: the same phases as
+   ``simulate``);
 2. optionally (``settle=True``) every wheel deflection is set to its
-   quasi-static value by :func:`~coaster_exudyn.real.simulate.settle_static`;
+   quasi-static value by :meth:`~coaster_exudyn.real.run.RealRun.settle`;
    with ``loads="dalembert"`` (default) each body's gravity load is replaced
    for the settling by m (g - a_cm), a_cm the acceleration of its centre of
    mass in the ideal motion at (s_z, v, a), so the wheels carry the loads of
    the moving train (crest unloading, valley and curve loading), not those
    of the train at rest; the velocities are then reset to the ideal ones;
-3. the drive is frozen at s_z (``drive_state["frozen_s"]``): its constraint
+3. the drive is frozen at s_z (:meth:`~coaster_exudyn.real.run.RealRun.hold`,
+   :meth:`~coaster_exudyn.real.drive.Drive.freeze`): its constraint
    t_CL(s_z)^T (x_fa - r_CL(s_z)) = 0 no longer depends on time;
 4. Exudyn's :func:`exudyn.solver.ComputeLinearizedSystem` gives the ODE2
    mass matrix M, stiffness K = -df/dq and damping D = -df/dq_t at the
@@ -81,7 +83,7 @@ References
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field, replace
 
 import exudyn as exu
 import numpy as np
@@ -90,8 +92,9 @@ from scipy import linalg
 from .. import G0
 from ..analysis.stability import RIGID_TOL, ModalDamping, first_order_matrix, modal_damping
 from ..errors import InputError
-from .builder import RealOptions, build_real_system, front_axle_inertia
-from .simulate import initial_state, settle_static
+from .builder import RealOptions, front_axle_inertia
+from .loads import LOADS
+from .run import RealRun
 
 NULLSPACE_RTOL = 1e-10
 """Singular values of C_q below this fraction of the largest one count as
@@ -320,7 +323,7 @@ def _coordinates(mbs, train, handles):
     return coords
 
 
-def linearize_at(track, train, s_z, v, a=0.0, tangential=True, options: RealOptions | None = None, *,
+def linearize_at(track, train, s_z, v, a=0.0, tangential=None, options: RealOptions | None = None, *,
                  settle=True, loads="dalembert", geometric_stiffness=True, kin=None) -> LinearizedSystem:
     """Linearize the real system frozen at station s_z moving at speed v.
 
@@ -334,11 +337,12 @@ def linearize_at(track, train, s_z, v, a=0.0, tangential=True, options: RealOpti
         the wheels the rolling-without-slip spin rates.
     a : float
         Acceleration d2s_z/dt2 [m/s^2] (for the d'Alembert loads).
-    tangential : bool
+    tangential : bool, optional
         Creep forces and rolling resistance in the linearization (the
-        settling itself is always normal-contact only, as in ``simulate``).
+        settling itself is always normal-contact only, as in ``simulate``);
+        None: ``options.tangential`` (default True).
     options : RealOptions, optional
-        ``tangential`` is overridden by the argument.
+        Its ``tangential`` is overridden by the argument when that is given.
     settle : bool
         Relax the wheel deflections to their quasi-static values first;
         without it the ideal configuration (zero deflections) is used.
@@ -353,25 +357,20 @@ def linearize_at(track, train, s_z, v, a=0.0, tangential=True, options: RealOpti
     -------
     LinearizedSystem
     """
-    from ..ideal.kinematics import solve_kinematics
-    if loads not in ("dalembert", "gravity"):
+    if loads not in LOADS:
         raise InputError(f"loads must be 'dalembert' or 'gravity', got {loads!r}", where="loads")
     wall0 = time.perf_counter()
-    s_z = float(track.wrap(s_z)) if track.closed else float(s_z)
-    if kin is None:
-        kin = solve_kinematics(track, train, np.array([s_z]))
-    init = initial_state(track, train, kin, 0, float(v), float(a))
     opts = options or RealOptions()
-    opts = RealOptions(**{**asdict(opts), "tangential": bool(tangential)})
-    SC = exu.SystemContainer()
-    mbs = SC.AddSystem()
-    handles = build_real_system(mbs, track, train, init, drive_s=lambda t: s_z, options=opts)
-    mbs.Assemble()
+    if tangential is not None:
+        opts = replace(opts, tangential=bool(tangential))
+    tangential = opts.tangential
+    run = RealRun.at_station(track, train, s_z, v, a, opts, kin=kin).build()
     if settle:
         # the loads set the settled state (and through it K and D); the
-        # gravity loads of options.gravity are restored afterwards
-        settle_static(mbs, handles, s_z, inertial=(loads == "dalembert"), gravity=opts.gravity)
-    handles.drive_state["frozen_s"] = s_z
+        # gravity loads of options.gravity are in force again afterwards
+        run.settle(loads)
+    run.hold()
+    s_z, mbs, handles = run.hold_s, run.mbs, run.handles
     M, K, D, C, K_g = exudyn_linearization(mbs, geometric_stiffness=geometric_stiffness)
     N = constraint_nullspace(C)
     lin = LinearizedSystem(
@@ -402,7 +401,7 @@ def _ride_at(ride, s):
     return np.interp(s, s_r, v_r), np.interp(s, s_r, a_r)
 
 
-def stability_along_track(track, train, ride, s_stations, tangential=True, *, options=None,
+def stability_along_track(track, train, ride, s_stations, tangential=None, *, options=None,
                           rigid_tol=RIGID_TOL, details=None, **linearize_kw):
     """Least damping ratio and its frequency at stations along the ride.
 
@@ -413,8 +412,9 @@ def stability_along_track(track, train, ride, s_stations, tangential=True, *, op
         The ideal ride; v and a at each station from its first passage.
     s_stations : array_like
         Front-axle stations [m].
-    tangential : bool
-        Creep forces on (the paper's second case) or normal contact only.
+    tangential : bool, optional
+        Creep forces on (the paper's second case) or normal contact only;
+        None: ``options.tangential``.
     options : RealOptions, optional
     rigid_tol : float
         Zero-eigenvalue threshold of :func:`modal_damping`.

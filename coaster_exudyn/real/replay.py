@@ -35,7 +35,7 @@ import numpy as np
 
 from ..contact import kernel as K
 from ..errors import InputError
-from .builder import RealOptions, build_real_system
+from .builder import RealOptions
 
 VIEWER_ZOOM = 4.0
 """Exudyn's zoom of the replay viewer at its start: with 4 the followed car
@@ -113,10 +113,9 @@ def load_saved_run(result_dir, graphics=True) -> SavedRun:
         Missing files, or a solution file whose coordinates do not match
         the rebuilt model (naming both counts).
     """
-    from ..ideal.kinematics import solve_kinematics
     from ..tracks import Track
     from ..train import Train
-    from .simulate import initial_state
+    from .run import RealRun
 
     d = Path(result_dir)
     meta_path, sol_path = d / "metadata.json", d / "solution.txt"
@@ -134,13 +133,10 @@ def load_saved_run(result_dir, graphics=True) -> SavedRun:
     options = RealOptions(**{k: (tuple(v) if k == "gravity" else v)
                              for k, v in meta["options"].items()})
     s0 = float(meta["s_start"])
-    kin = solve_kinematics(track, train, np.array([s0]))
-    init = initial_state(track, train, kin, 0, 0.0)
-    SC = exu.SystemContainer()
-    mbs = SC.AddSystem()
-    handles = build_real_system(mbs, track, train, init, drive_s=lambda t: s0, options=options,
-                                graphics=graphics)
-    mbs.Assemble()
+    # the run's build phase at the start station, at rest (the solution file
+    # supplies every later state)
+    run = RealRun.at_station(track, train, s0, 0.0, options=options, graphics=graphics).build()
+    SC, mbs, handles = run.SC, run.mbs, run.handles
     from exudyn.utilities import LoadSolutionFile
     try:
         sol = LoadSolutionFile(str(sol_path), verbose=False)

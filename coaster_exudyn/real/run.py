@@ -1,0 +1,452 @@
+"""A real-system run in explicit phases: build -> settle -> start -> integrate -> result.
+
+:class:`RealRun` is what :func:`~coaster_exudyn.real.simulate.simulate`,
+:func:`~coaster_exudyn.real.linearize.linearize_at` and the benchmarks share:
+
+1. **build** (:meth:`RealRun.build`): the Exudyn model at the ideal
+   configuration with the ideal velocities (:func:`initial_state`), bodies,
+   joints, wheels and contact, the drive
+   (:func:`~coaster_exudyn.real.builder.build_real_system`), the impulses;
+   assembled.
+2. **settle** (:meth:`RealRun.settle`, optional): every wheel deflection
+   pre-set to its quasi-static value by dynamic relaxation with the drive
+   frozen (:func:`settle_static`), under the d'Alembert loads of the moving
+   train or under gravity alone (:mod:`coaster_exudyn.real.loads`).
+3. **start** (:meth:`RealRun.start`): initial velocities made consistent with
+   every velocity constraint (:func:`project_velocities`) and initial
+   accelerations from the ideal motion (:func:`set_initial_accelerations`),
+   so the run starts without a transient (tests/test_real_start.py). A
+   frozen-configuration linearization holds the drive instead
+   (:meth:`RealRun.hold`).
+4. **integrate** (:meth:`RealRun.integrate`): generalized-alpha with the
+   recorder; a Newton failure, a derailment or an interruption ends it with a
+   partial record and a message.
+5. **result** (:meth:`RealRun.result`): the :class:`~coaster_exudyn.real.results.RideResult`.
+
+Each phase checks that the ones before it ran (``RuntimeError`` otherwise).
+"""
+from __future__ import annotations
+
+import platform
+import time
+from dataclasses import asdict
+from pathlib import Path
+
+import exudyn as exu
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from .. import __version__
+from ..contact import kernel as K
+from ..errors import InputError
+from . import loads as _loads
+from .bodies import BodyState, InitialState
+from .builder import RealOptions, build_real_system, front_axle_pitch_joint
+
+SETTLE_TIME = 0.6
+"""Duration [s] of the settling run; the slowest contact mode (car bounce on
+its running wheels, ~10 Hz, with generalized-alpha at spectral radius 0)
+has decayed below 1 % of its start amplitude by then."""
+SETTLE_STEP = 2e-3
+"""Time step [s] of the settling run."""
+
+
+class _RideSpline:
+    """C2 interpolant of the ideal ride s_z(t) with its derivatives."""
+
+    def __init__(self, t, s):
+        self._cs = CubicSpline(np.asarray(t, float), np.asarray(s, float))
+        self.t0, self.t1 = float(t[0]), float(t[-1])
+
+    def __call__(self, t, der=0):
+        return self._cs(np.clip(t, self.t0, self.t1), der)
+
+    def shifted(self, t_start):
+        """s_z(t_start + t) as a piecewise cubic for the compiled drive."""
+        return _ShiftedCubic(self, t_start)
+
+
+class _ShiftedCubic:
+    """``breaks``/``coefs`` of s_z(t_start + t) (CubicSpline layout)."""
+
+    def __init__(self, ride, t_start):
+        self._ride, self._t_start = ride, float(t_start)
+        self.breaks = ride._cs.x - self._t_start
+        self.coefs = ride._cs.c
+
+    def __call__(self, t):
+        return float(self._ride(self._t_start + t))
+
+
+def initial_state(track, train, kin, index, v, a=0.0) -> InitialState:
+    """InitialState from an ideal KinematicsSolution station."""
+    bs = kin.body_states(index, v, a)
+
+    def st(i):
+        return BodyState(bs.position[i].copy(), bs.rotation[i].copy(), bs.velocity[i].copy(),
+                         bs.angular_velocity[i].copy(), bs.acceleration[i].copy(),
+                         bs.angular_acceleration[i].copy())
+
+    cars = [st(3 * c) for c in range(1, train.n_cars + 1)]
+    bogies = [[st(3 * c + 1), st(3 * c + 2)] for c in range(1, train.n_cars + 1)]
+    s0 = float(kin.s_z[index])
+    s_rail = [s0, s0]
+    for c in range(train.n_cars):
+        s_rail += [float(kin.s_star[index, c, 0]), float(kin.s_star[index, c, 1])]
+    if track.closed:
+        s_rail = [track.wrap(x) for x in s_rail]
+    return InitialState(s_z=s0, v=float(v), front_axle=st(0), cars=cars, bogies=bogies,
+                        s_rail=np.array(s_rail, float))
+
+
+def _ep_G(p):
+    """G(p) (3, 4) with omega = G(p) p_t for Euler parameters (world frame),
+    the kernel's :func:`~coaster_exudyn.contact.kernel.ep_G` as an array."""
+    return np.array(K.ep_G(float(p[0]), float(p[1]), float(p[2]), float(p[3]))).reshape(3, 4)
+
+
+# ---------------------------------------------------------------- phases as functions
+
+def settle_static(mbs, handles, s0, settle_time=SETTLE_TIME, step=SETTLE_STEP, loads="dalembert"):
+    """Pre-set every wheel's deflection to its quasi-static value at s0.
+
+    A static solve is singular here (the rolling coordinates have no
+    stiffness), so the statics are found by dynamic relaxation: the train
+    held by the frozen drive at s0 [m], started at rest, integrated with
+    maximal numerical damping until the contact forces balance the loads.
+    With ``loads="dalembert"`` (and ideal accelerations in the handles' body
+    states) each body's load is m (g - a_cm) of the ideal motion while
+    settling (:func:`~coaster_exudyn.real.loads.dalembert_vectors`), with
+    ``"gravity"`` m g; gravity (``handles.gravity``, the model's
+    ``RealOptions.gravity``) is in force again afterwards. The relaxed
+    configuration becomes the initial one; the velocities are restored to
+    those of the ideal system (:func:`transported_velocities`).
+    """
+    from .simulate import _implicit_settings
+    if loads not in _loads.LOADS:
+        raise InputError(f"must be one of {_loads.LOADS}, got {loads!r}", where="loads")
+    sd = mbs.systemData
+    init = exu.ConfigurationType.Initial
+    v0 = np.array(sd.GetODE2Coordinates_t(configuration=init))
+    # creep forces at standstill hold no load in statics and make the
+    # relaxation stiff: normal contact only while settling
+    opt = handles.contact.opt
+    tangential = opt[K.OPT_TANGENTIAL]
+    opt[K.OPT_TANGENTIAL] = 0.0
+    sd.SetODE2Coordinates_t(np.zeros_like(v0), configuration=init)
+    ss = _implicit_settings(step, settle_time, spectral_radius=0.0)
+    vectors = None if loads == "gravity" else _loads.load_vectors(handles, loads)
+    try:
+        with handles.drive.held(s0), _loads.applied_loads(mbs, handles, vectors):
+            mbs.SolveDynamic(ss)
+    finally:
+        opt[K.OPT_TANGENTIAL] = tangential
+    current = exu.ConfigurationType.Current
+    q0 = np.array(sd.GetODE2Coordinates(configuration=init))
+    q1 = np.array(sd.GetODE2Coordinates(configuration=current))
+    sd.SetODE2Coordinates(q1, configuration=init)
+    sd.SetAECoordinates(np.array(sd.GetAECoordinates(configuration=current)), configuration=init)
+    sd.SetODE2Coordinates_t(transported_velocities(mbs, handles, q0, q1, v0), configuration=init)
+
+
+def transported_velocities(mbs, handles, q0, q1, v0):
+    """Velocities of the settled configuration moving with the ideal motion.
+
+    The ideal velocities belong to the ideal configuration. Imposed on the
+    settled one (every body shifted by its deflection u, up to ~7 mm under
+    5 g), they violate the velocity level of the joints and the drive by
+    omega x u (0.01 m/s at 1 rad/s of pitch rate in a pull-out), which the
+    integrator takes up as an impulse: a start spike growing like 1/step.
+    Here each body keeps its ideal angular velocity omega and gets
+    v = v_ideal + omega x u, i.e. the deflected train is carried along
+    rigidly by the ideal motion; Euler-parameter rates follow from the
+    settled parameters, p_t = G(p)^T omega / 4.
+    """
+    qt = v0.copy()
+    for node in handles.body_nodes:
+        o = mbs.GetNodeODE2Index(node)
+        ref = np.asarray(mbs.GetNodeParameter(node, "referenceCoordinates"), float)
+        p_ideal = ref[3:7] + q0[o + 3:o + 7]
+        omega = _ep_G(p_ideal) @ v0[o + 3:o + 7]
+        u = q1[o:o + 3] - q0[o:o + 3]
+        qt[o:o + 3] = v0[o:o + 3] + np.cross(omega, u)
+        p = ref[3:7] + q1[o + 3:o + 7]
+        qt[o + 3:o + 7] = _ep_G(p).T @ omega / 4.0
+    return qt
+
+
+def project_velocities(mbs, handles):
+    """Make the initial velocities satisfy every velocity constraint exactly.
+
+    The transported velocities (:func:`transported_velocities`) still leave
+    (omega_A - omega_B) x u at each joint between bodies A and B whose ideal
+    angular velocities differ (a bogie pitching against its car in a
+    curvature transition), again an impulse at the start. The smallest
+    correction dq_t with C_q (q_t - dq_t) + C_t = 0 is
+    dq_t = C_q^T (C_q C_q^T)^-1 (C_q q_t + C_t), with C_q from Exudyn's
+    linearization and C_t nonzero only for the rheonomic drive constraint
+    (by a forward difference in time). Returns the largest |dq_t|.
+    """
+    sd = mbs.systemData
+    init = exu.ConfigurationType.Initial
+    ss = exu.SimulationSettings()
+    ss.solution.file.write = False
+    ss.solution.sensors.active = False
+    ss.staticSolver.verboseMode = 0
+    out = mbs.ComputeLinearizedSystem(ss, projectIntoConstraintNullspace=False,
+                                      returnConstraintJacobian=True)
+    C = np.array(out[3], float).T
+    if C.size == 0:
+        return 0.0
+    qt = np.array(sd.GetODE2Coordinates_t(configuration=init))
+    q = np.array(sd.GetODE2Coordinates(configuration=init))
+    node = handles.front_axle_node
+    o = mbs.GetNodeODE2Index(node)
+    x = np.asarray(mbs.GetNodeParameter(node, "referenceCoordinates"), float)[:3] + q[o:o + 3]
+    eps = 1e-6
+
+    def drive_c(t):
+        _s, r, tt = handles.drive.point(t)
+        return float(np.dot(tt, x - np.asarray(r)))
+
+    Ct = np.zeros(C.shape[0])
+    ae = int(sd.GetObjectLTGAE(handles.drive_object)[0])
+    Ct[ae] = (drive_c(eps) - drive_c(0.0)) / eps
+    residual = C @ qt + Ct
+    dq = C.T @ np.linalg.lstsq(C @ C.T, residual, rcond=None)[0]
+    sd.SetODE2Coordinates_t(qt - dq, configuration=init)
+    return float(np.abs(dq).max())
+
+
+def set_initial_accelerations(mbs, handles):
+    """Initial accelerations of the rigid bodies from the ideal motion.
+
+    Exudyn's start of generalized-alpha computes initial accelerations from
+    the equations of motion, which does not see the drive's prescribed
+    acceleration (its rheonomic constraint is given on position level only):
+    the run then starts with the settled state's zero longitudinal
+    acceleration and catches up over ~50 ms (0.8 g on the first drop). Here
+    q_tt is set from the ideal body accelerations instead: translation from
+    the origin's acceleration, Euler parameters from
+    p_tt = G^T alpha / 4 - |p_t|^2 p (G G^T = 4 I, G p = 0, p^T p = 1).
+    Rolling coordinates start with zero spin acceleration. Returns False
+    (nothing set) if a body has no ideal acceleration.
+    """
+    sd = mbs.systemData
+    init = exu.ConfigurationType.Initial
+    qtt = np.array(sd.GetODE2Coordinates_tt(configuration=init))
+    qt = np.array(sd.GetODE2Coordinates_t(configuration=init))
+    q = np.array(sd.GetODE2Coordinates(configuration=init))
+    for node, st in zip(handles.body_nodes, handles.body_states):
+        if st.acceleration is None or st.alpha is None:
+            return False
+        o = mbs.GetNodeODE2Index(node)
+        ref = np.asarray(mbs.GetNodeParameter(node, "referenceCoordinates"), float)
+        p = ref[3:7] + q[o + 3:o + 7]
+        pt = qt[o + 3:o + 7]
+        qtt[o:o + 3] = st.acceleration
+        qtt[o + 3:o + 7] = _ep_G(p).T @ st.alpha / 4.0 - (pt @ pt) * p
+    sd.SetODE2Coordinates_tt(qtt, configuration=init)
+    return True
+
+
+def _abs(path):
+    """Absolute path of a data file (for replay from another directory)."""
+    return str(Path(path).resolve()) if path else None
+
+
+# ---------------------------------------------------------------- the run object
+
+class RealRun:
+    """One run of the real system, phase by phase (module doc).
+
+    Parameters
+    ----------
+    track, train : Track, Train
+    init : InitialState
+        Ideal configuration and velocities at the start.
+    drive_s : callable or piecewise cubic
+        Prescribed station s_z(t) [m] of the front axle on the run's clock
+        (:class:`~coaster_exudyn.real.drive.Drive`).
+    hold_s : float
+        Station [m] the drive is frozen at while settling (and for
+        :meth:`hold`).
+    options : RealOptions, optional
+        The front-axle mount is resolved from the train file, so
+        ``self.options`` says what was built.
+    deviation : callable, optional
+        Rail deviations, see ``rail_tables``.
+    impulses : sequence of excitation.Impulse
+        Need ``ride`` (and ``t_start``) to place them.
+    ride : _RideSpline, optional
+        The ideal ride s_z(t) on its own clock; the run's t = 0 is its t_start.
+    t_start : float
+        Start of the run on the ride's clock [s].
+
+    Use :meth:`along_ride` or :meth:`at_station` to make one.
+    """
+
+    PHASES = ("new", "built", "settled", "started", "integrated")
+
+    def __init__(self, track, train, init: InitialState, drive_s, hold_s, options: RealOptions | None = None,
+                 *, deviation=None, impulses=(), ride=None, t_start=0.0, graphics=False):
+        opts = options or RealOptions()
+        self.options = RealOptions(**{**asdict(opts), "front_axle_bogie_pitch": front_axle_pitch_joint(train, opts)})
+        self.track, self.train, self.init, self.drive_s = track, train, init, drive_s
+        self.hold_s = float(hold_s)
+        self.deviation, self.impulses = deviation, tuple(impulses)
+        self.ride, self.t_start = ride, float(t_start)
+        self.graphics = graphics
+        self.phase = "new"
+        self.SC = self.mbs = self.handles = None
+        self.settled_loads = None        # "dalembert" / "gravity" once settled
+        self.velocity_correction = 0.0
+        self.own_accelerations = False
+        self.recorder = None
+        self.partial, self.message = False, ""
+        self.metadata = {}
+        self.wall0 = time.perf_counter()
+
+    # ------------------------------------------------------------ constructors
+    @classmethod
+    def along_ride(cls, track, train, ride, t_start=0.0, options=None, *, deviation=None, impulses=()):
+        """A run driven along the ideal ride from ``t_start`` [s] on its clock.
+
+        ``ride``: a :class:`_RideSpline` or an object with arrays ``t``, ``s_z``.
+        """
+        from ..ideal.kinematics import solve_kinematics
+        spline = ride if isinstance(ride, _RideSpline) else _RideSpline(np.asarray(ride.t, float),
+                                                                         np.asarray(ride.s_z, float))
+        s0 = float(spline(t_start))
+        if track.closed:
+            s0 = float(track.wrap(s0))
+        kin = solve_kinematics(track, train, np.array([s0]))
+        init = initial_state(track, train, kin, 0, float(spline(t_start, 1)), float(spline(t_start, 2)))
+        run = cls(track, train, init, spline.shifted(t_start), float(spline(t_start)), options,
+                  deviation=deviation, impulses=impulses, ride=spline, t_start=t_start)
+        run.s_start = s0
+        return run
+
+    @classmethod
+    def at_station(cls, track, train, s_z, v, a=0.0, options=None, *, kin=None, deviation=None,
+                   graphics=False):
+        """A run at station ``s_z`` [m] with the ideal velocities for speed
+        ``v`` [m/s] and acceleration ``a`` [m/s^2]; the drive holds s_z
+        (a linearization, a replay's model with ``graphics``)."""
+        from ..ideal.kinematics import solve_kinematics
+        s_z = float(track.wrap(s_z)) if track.closed else float(s_z)
+        if kin is None:
+            kin = solve_kinematics(track, train, np.array([s_z]))
+        init = initial_state(track, train, kin, 0, float(v), float(a))
+        run = cls(track, train, init, lambda t: s_z, s_z, options, deviation=deviation, graphics=graphics)
+        run.s_start = s_z
+        return run
+
+    # ------------------------------------------------------------ phases
+    def _require(self, *phases):
+        if self.phase not in phases:
+            raise RuntimeError(f"RealRun is {self.phase!r}; this phase needs one of {phases}")
+
+    def build(self, before_assemble=None):
+        """Build the model (and the impulses) and assemble it.
+
+        ``before_assemble(run)`` is called with the items added, before
+        ``Assemble`` (a benchmark's extra springs).
+        """
+        self._require("new")
+        self.SC = exu.SystemContainer()
+        self.mbs = self.SC.AddSystem()
+        self.handles = build_real_system(self.mbs, self.track, self.train, self.init, drive_s=self.drive_s,
+                                         options=self.options, deviation=self.deviation,
+                                         graphics=self.graphics)
+        if self.impulses and self.ride is None:
+            raise InputError("impulses need a ride to place them", where="impulses")
+        for imp in self.impulses:
+            imp.add_to(self.mbs, self.handles, self.ride, self.t_start)
+        if before_assemble is not None:
+            before_assemble(self)
+        self.mbs.Assemble()
+        self.phase = "built"
+        return self
+
+    def settle(self, loads="dalembert", settle_time=SETTLE_TIME, step=SETTLE_STEP):
+        """Relax the wheel deflections under ``loads`` ("dalembert" or "gravity")."""
+        self._require("built")
+        settle_static(self.mbs, self.handles, self.hold_s, settle_time, step, loads=loads)
+        self.settled_loads = loads
+        self.phase = "settled"
+        return self
+
+    def start(self):
+        """Consistent initial velocities and the ideal initial accelerations."""
+        self._require("built", "settled")
+        self.velocity_correction = project_velocities(self.mbs, self.handles)
+        self.own_accelerations = set_initial_accelerations(self.mbs, self.handles)
+        self.phase = "started"
+        return self
+
+    def hold(self):
+        """Freeze the drive at ``hold_s`` (a frozen-configuration linearization)."""
+        self._require("built", "settled")
+        self.handles.drive.freeze(self.hold_s)
+        return self
+
+    def integrate(self, duration, step, output_step, *, out_dir=None, progress=False, callback=None):
+        """Integrate ``duration`` [s] with the recorder; keeps ``partial`` and
+        ``message`` (Newton failure, derailment, interruption) instead of raising."""
+        from .simulate import _element_phrase, _failure_diagnosis, _Recorder, _solver_settings
+        self._require("started")
+        mbs, handles, track, train = self.mbs, self.handles, self.track, self.train
+        spline, t_start = self.ride, self.t_start
+        out = Path(out_dir) if out_dir is not None else None
+        sol_file = None
+        if out is not None:
+            out.mkdir(parents=True, exist_ok=True)
+            sol_file = out / "solution.txt"
+        rec = _Recorder(mbs, handles, train, spline, t_start, output_step, progress, duration,
+                        None if track.closed else float(track.length), callback)
+        rec.track = track
+        self.recorder = rec
+        mbs.SetPostStepUserFunction(rec)
+        ss = _solver_settings(step, duration, output_step, sol_file)
+        if self.own_accelerations:
+            ss.timeIntegration.generalizedAlpha.computeInitialAccelerations = False
+        metadata = dict(
+            coaster_exudyn=__version__, exudyn=exu.__version__, python=platform.python_version(),
+            numpy=np.__version__, track=getattr(track, "name", ""), track_length=float(track.length),
+            track_source=_abs(getattr(track, "source", None)),
+            train=train.name, train_source=_abs(train.source), n_cars=train.n_cars, t_start=t_start,
+            duration=duration, step=step, output_step=output_step, options=asdict(self.options),
+            settle=self.settled_loads is not None, s_start=self.s_start, n_wheels=handles.contact.n_wheels,
+            initial_velocity_correction=self.velocity_correction)
+        partial, message = False, ""
+        try:
+            mbs.SolveDynamic(ss, showHints=False)
+        except KeyboardInterrupt:
+            partial, message = True, "interrupted by the user"
+        except Exception as exc:  # Exudyn raises SolverError/RuntimeError on Newton failure
+            t_fail = rec.rows["t"][-1] if rec.rows["t"] else 0.0
+            partial = True
+            s_fail = float(spline(t_start + t_fail))
+            try:   # the diagnosis must never cost the partial result
+                where = _element_phrase(track, s_fail)
+                why = "; " + _failure_diagnosis(rec, handles.contact.diag)
+            except Exception as diag_exc:  # pragma: no cover - defensive
+                where, why = "", f"; (no diagnosis: {diag_exc})"
+            message = f"solver failed after t = {t_fail:.4f} s (s_z = {s_fail:.3f} m{where}): {exc}{why}"
+            metadata["failure"] = dict(t=t_fail, s_z=s_fail, element=where[11:-1] if where else "")
+        if rec.stop_message:
+            partial, message = True, rec.stop_message
+        metadata["wall_time_s"] = time.perf_counter() - self.wall0
+        metadata["real_time_factor"] = (rec.rows["t"][-1] if rec.rows["t"] else 0.0) / max(
+            metadata["wall_time_s"], 1e-9)
+        self.metadata, self.partial, self.message = metadata, partial, message
+        self.phase = "integrated"
+        return self
+
+    def result(self):
+        """The :class:`~coaster_exudyn.real.results.RideResult` (also a partial one)."""
+        self._require("integrated")
+        spline = self.ride
+        return self.recorder.result(lambda tt: spline(tt, 1), lambda tt: spline(tt, 2), self.t_start,
+                                    self.track, self.train, self.metadata, self.partial, self.message)
