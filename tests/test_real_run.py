@@ -82,3 +82,21 @@ def test_settle_keeps_a_non_standard_gravity(straight, train):
     # the damping forces of that residual motion; standard gravity instead
     # would be 96 % off, so 2 % separates the two with room
     assert lift == pytest.approx(weight, rel=0.02)
+
+
+def test_failed_ideal_comparison_is_flagged(straight, train, monkeypatch):
+    """A failure of the rigid-train comparison keeps the real results but is
+    not silent: NaN in car_acc_ideal, the reason in the metadata (which makes
+    a scenario case fail, app/scenario.py) and a RuntimeWarning."""
+    from coaster_exudyn.real import simulate as sim
+
+    def broken(*args, **kw):
+        raise ValueError("no kinematics here")
+
+    monkeypatch.setattr(sim, "ideal_car_gloads", broken)
+    with pytest.warns(RuntimeWarning, match="no kinematics here"):
+        r = sim.simulate(straight, train, ride=constant_speed_ride(20.0, 0.0), duration=0.01,
+                         settle=False, progress=False, options=RealOptions(tangential=False))
+    assert len(r.t) > 0 and np.all(np.isfinite(r.car_acc))
+    assert np.all(np.isnan(r.car_acc_ideal))
+    assert "no kinematics here" in r.metadata["ideal_gloads_error"]
