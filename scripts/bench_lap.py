@@ -55,8 +55,8 @@ def _full(out):
     from coaster_exudyn.real.simulate import simulate
     ride = benchlib.ride()
     r = simulate(benchlib.track(), benchlib.train(), ride=ride, t_start=0.5,
-                 duration=float(ride.t[-1]) - 1.0, tangential=True, progress=True,
-                 out_dir=out / "lap", options=RealOptions(front_axle_bogie_pitch=True))
+                 duration=float(ride.t[-1]) - 1.0, progress=True,
+                 out_dir=out / "lap", options=RealOptions(tangential=True, front_axle_bogie_pitch=True))
     gap = -r.wheel_diag[:, :, K.D_DELTA]
     i, w = np.unravel_index(np.argmax(gap), gap.shape)
     return dict(ride_s=float(r.t[-1]), s_end=float(r.s_z[-1]),

@@ -39,7 +39,6 @@ import sys
 import time
 from pathlib import Path
 
-import exudyn as exu
 import exudyn.itemInterface as eii
 import numpy as np
 
@@ -47,9 +46,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import benchlib  # noqa: E402
 
 from coaster_exudyn.ideal.kinematics import solve_kinematics  # noqa: E402
-from coaster_exudyn.real.builder import RealOptions, build_real_system  # noqa: E402
-from coaster_exudyn.real.simulate import (DEFAULT_STEP, _RideSpline, _solver_settings,  # noqa: E402
-                                          initial_state, settle_static)
+from coaster_exudyn.real.builder import RealOptions  # noqa: E402
+from coaster_exudyn.real.run import RealRun, _RideSpline, initial_state  # noqa: E402
+from coaster_exudyn.real.simulate import DEFAULT_STEP, _solver_settings  # noqa: E402
 
 S_START = 150.0   # [m] on the first drop (the start time is read off the ideal ride)
 DURATION = 2.0    # [s]
@@ -71,16 +70,20 @@ class _Constant:
 
 
 def _build(track, train, ride, t_start, tangential, springs=False):
-    spline = _RideSpline(np.asarray(ride.t, float), np.asarray(ride.s_z, float))
-    s0 = float(spline(t_start))
-    v0 = 0.0 if springs else float(spline(t_start, 1))
-    kin = solve_kinematics(track, train, np.array([s0]))
-    init = initial_state(track, train, kin, 0, v0, 0.0 if springs else float(spline(t_start, 2)))
-    SC = exu.SystemContainer()
-    mbs = SC.AddSystem()
-    drive = _Constant(s0) if springs else spline.shifted(t_start)
-    h = build_real_system(mbs, track, train, init, drive_s=drive, options=RealOptions(tangential=tangential))
+    """The run's build and settle phases (RealRun), as simulate() does them;
+    the springs variant built at rest with the drive held at its start."""
+    opts = RealOptions(tangential=tangential)
     if springs:
+        spline = _RideSpline(np.asarray(ride.t, float), np.asarray(ride.s_z, float))
+        s0 = float(spline(t_start))
+        kin = solve_kinematics(track, train, np.array([s0]))
+        init = initial_state(track, train, kin, 0, 0.0, 0.0)
+        run = RealRun(track, train, init, _Constant(s0), s0, opts)
+    else:
+        run = RealRun.along_ride(track, train, ride, t_start, opts)
+
+    def add_springs(run):
+        h, mbs = run.handles, run.mbs
         mbs.SetObjectParameter(h.contact_object, "forceUserFunction", 0)
         mbs.SetObjectParameter(h.contact_object, "jacobianUserFunction", 0)
         hosts = [(h.front_axle_body, init.front_axle, np.asarray(kp, float)) for kp in train.front_axle.kingpins]
@@ -92,10 +95,11 @@ def _build(track, train, ride, t_start, tangential, springs=False):
             mg = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=h.ground, localPosition=list(map(float, world))))
             mbs.AddObject(eii.ObjectConnectorCartesianSpringDamper(
                 markerNumbers=[mg, mb], stiffness=[K_SPRING] * 3, damping=[C_SPRING] * 3))
-    mbs.Assemble()
+
+    run.build(before_assemble=add_springs if springs else None)
     if not springs:
-        settle_static(mbs, h, s0)
-    return SC, mbs
+        run.settle()
+    return run.SC, run.mbs
 
 
 def _solver_only(track, train, ride, t_start, case):

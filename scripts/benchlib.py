@@ -8,6 +8,8 @@ the lap's sections.
 """
 from __future__ import annotations
 
+from dataclasses import asdict
+
 import time
 from functools import lru_cache
 from pathlib import Path
@@ -132,9 +134,12 @@ def run_window(t_start, duration, *, model="default", tangential=True, **kwargs)
         marks.append((t, time.perf_counter(), cc.forces))
         return True
 
+    from coaster_exudyn.real.builder import RealOptions
+    opts = kwargs.pop("options", None) or RealOptions()
+    opts = RealOptions(**{**asdict(opts), "tangential": tangential})
     with cc:
         r = simulate(track(), train(model), ride=ride(model), t_start=t_start, duration=duration,
-                     tangential=tangential, progress=False, callback=callback, **kwargs)
+                     options=opts, progress=False, callback=callback, **kwargs)
     (t0, w0, n0), (t1, w1, n1) = marks[0], marks[-1]
     step = kwargs.get("step", DEFAULT_STEP)
     return r, dict(rtf_end_to_end=float(r.metadata["real_time_factor"]),

@@ -39,6 +39,7 @@ import numpy as np
 from coaster_exudyn.contact import kernel as K
 from coaster_exudyn.ideal.dynamics import simulate_ride
 from coaster_exudyn.real import simulate as sim
+from coaster_exudyn.real.builder import RealOptions
 from coaster_exudyn.tracks import Track
 from coaster_exudyn.train import Train
 
@@ -86,7 +87,8 @@ def main(argv=None) -> dict:
     track = Track.from_file(ROOT / "tracks" / "demo.toml")
     ride = simulate_ride(track, train, s_start=0.0, v_start=1.0, laps=1.0, on_stall="flag")
     t_start = float(np.interp(args.s_from, ride.s_z, ride.t))
-    kw = dict(ride=ride, t_start=t_start, duration=args.duration, tangential=not args.normal_only,
+    kw = dict(ride=ride, t_start=t_start, duration=args.duration,
+              options=RealOptions(tangential=not args.normal_only),
               output_step=2e-3, progress=False)
     runs, walls = {}, {}
     with newton_tolerances(TIGHT):
