@@ -1,7 +1,8 @@
 """Run every ``scripts/bench_*.py`` and write their results as JSON.
 
-Usage: ``python scripts/bench.py --out out/bench``. Each bench module has
-``main(out_dir) -> dict``; results are ratios measured in this one run
+Usage: ``python scripts/bench.py --out out/bench [--only NAME] [--quick]``.
+Each bench module has ``main(out_dir, quick=False) -> dict`` (``quick``: its
+smallest sizes, what the tests run); results are ratios measured in this one run
 (the machine is shared and noisy, so only ratios within a run mean much).
 """
 from __future__ import annotations
@@ -21,6 +22,8 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--out", default="out/bench", type=Path)
     parser.add_argument("--only", default=None, help="substring of bench module names")
+    parser.add_argument("--quick", action="store_true",
+                        help="each bench at its smallest sizes (a smoke test, not a measurement)")
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     failed = 0
@@ -34,7 +37,7 @@ def main(argv=None) -> int:
         print(f"== {path.stem}", flush=True)
         t0 = time.perf_counter()
         try:
-            result = module.main(args.out)
+            result = module.main(args.out, quick=True) if args.quick else module.main(args.out)
         except Exception:  # a failing bench must not hide the others
             traceback.print_exc()
             failed += 1

@@ -10,7 +10,6 @@ normal law. Only the ratios within one run mean much on a shared machine.
 from __future__ import annotations
 
 import json
-import sys
 import time
 from pathlib import Path
 
@@ -64,7 +63,9 @@ def _best_time(fn, args, repeat=3):
     return best
 
 
-def main(out_dir, n_states: int = 1_000_000) -> dict:
+def main(out_dir, n_states: int = 1_000_000, quick: bool = False) -> dict:
+    if quick:
+        n_states = min(n_states, 1000)
     rng = np.random.default_rng(5)
     Q = rng.uniform(500.0, 8000.0, n_states)
     sx = rng.normal(0.0, 0.01, n_states)
@@ -93,5 +94,16 @@ def main(out_dir, n_states: int = 1_000_000) -> dict:
     return result
 
 
+def _parse_args(argv=None):
+    """``[out_dir] [--quick]``: --quick selects the smallest sizes (a smoke
+    test of the script, not a measurement)."""
+    import argparse
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("out", nargs="?", default="out/bench", help="output directory")
+    p.add_argument("--quick", action="store_true", help="smallest sizes (smoke test)")
+    return p.parse_args(argv)
+
+
 if __name__ == "__main__":
-    print(main(sys.argv[1] if len(sys.argv) > 1 else "out/bench"))
+    a = _parse_args()
+    print(main(a.out, quick=a.quick))

@@ -22,7 +22,6 @@ same measurements on one thread.
 from __future__ import annotations
 
 import json
-import sys
 import time
 from pathlib import Path
 
@@ -50,7 +49,10 @@ def _rounds(frame, kin, rounds):
     return np.array(wf), np.array(wk), np.array(cf), np.array(ck)
 
 
-def main(out_dir, rounds=5) -> dict:
+def main(out_dir, rounds=5, quick=False) -> dict:
+    global N_STATIONS
+    if quick:
+        N_STATIONS, rounds = 1000, 1
     import numba
 
     from coaster_exudyn.ideal import solve_kinematics
@@ -90,7 +92,18 @@ def main(out_dir, rounds=5) -> dict:
     return result
 
 
+def _parse_args(argv=None):
+    """``[out_dir] [--quick]``: --quick selects the smallest sizes (a smoke
+    test of the script, not a measurement)."""
+    import argparse
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("out", nargs="?", default="out/bench", help="output directory")
+    p.add_argument("--quick", action="store_true", help="smallest sizes (smoke test)")
+    return p.parse_args(argv)
+
+
 if __name__ == "__main__":
-    res = main(sys.argv[1] if len(sys.argv) > 1 else "out/bench")
+    a = _parse_args()
+    res = main(a.out, quick=a.quick)
     for k, v in res.items():
-        print(f"{k}: {v}")
+        print(f"{k:32s} {v}")

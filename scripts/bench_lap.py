@@ -25,12 +25,15 @@ from coaster_exudyn.train import Train
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def main(out_dir="out/bench") -> dict:
+def main(out_dir="out/bench", quick=False) -> dict:
+    # quick: the ideal ride up to the first drop and 0.2 s of real ride there
     track = Track.from_file(ROOT / "tracks" / "demo.toml")
     train = Train.from_file(ROOT / "models" / "default.toml")
-    ride = simulate_ride(track, train, s_start=0.0, v_start=1.0, laps=1.0)
-    r = simulate(track, train, ride=ride, t_start=0.5, duration=float(ride.t[-1]) - 1.0,
-                 tangential=True, progress=True, out_dir=Path(out_dir) / "lap",
+    ride = simulate_ride(track, train, s_start=0.0, v_start=1.0,
+                         **(dict(s_end=160.0) if quick else dict(laps=1.0)))
+    t0, dur = (float(ride.t[-1]) - 0.3, 0.2) if quick else (0.5, float(ride.t[-1]) - 1.0)
+    r = simulate(track, train, ride=ride, t_start=t0, duration=dur,
+                 tangential=True, progress=not quick, out_dir=Path(out_dir) / "lap",
                  options=RealOptions(front_axle_bogie_pitch=True))
     gap = -r.wheel_diag[:, :, K.D_DELTA]
     i, w = np.unravel_index(np.argmax(gap), gap.shape)
@@ -41,3 +44,18 @@ def main(out_dir="out/bench") -> dict:
                 max_gload_deviation_g=float(np.abs(r.car_acc - r.car_acc_ideal).max()),
                 energy_balance_J=float(np.ptp(r.total_energy())),
                 kinetic_max_J=float(r.kinetic.max()))
+
+
+def _parse_args(argv=None):
+    """``[out_dir] [--quick]``: --quick selects the smallest sizes (a smoke
+    test of the script, not a measurement)."""
+    import argparse
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("out", nargs="?", default="out/bench", help="output directory")
+    p.add_argument("--quick", action="store_true", help="smallest sizes (smoke test)")
+    return p.parse_args(argv)
+
+
+if __name__ == "__main__":
+    a = _parse_args()
+    print(main(a.out, quick=a.quick))

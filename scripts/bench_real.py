@@ -31,7 +31,6 @@ Only ratios within one run mean much on a shared machine.
 from __future__ import annotations
 
 import json
-import sys
 import time
 from pathlib import Path
 
@@ -132,12 +131,16 @@ def _contact_share(track, train, ride):
             "contact_share_of_solver_wall": tally["time"] / wall}
 
 
-def main(out_dir="out/bench") -> dict:
+def main(out_dir="out/bench", quick=False) -> dict:
+    global DURATION
+    if quick:   # the ideal ride up to just past the start, 50 ms runs
+        DURATION = 0.05
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     train = Train.from_file(ROOT / "models" / "default.toml")
     track = Track.from_file(ROOT / "tracks" / "demo.toml")
-    ride = simulate_ride(track, train, s_start=0.0, v_start=1.0, laps=1.0, on_stall="flag")
+    ride = simulate_ride(track, train, s_start=0.0, v_start=1.0, on_stall="flag",
+                         **(dict(s_end=S_START + 20.0) if quick else dict(laps=1.0)))
     global T_START
     T_START = float(np.interp(S_START, ride.s_z, ride.t))   # module state, read by _build
     res = {}
@@ -159,7 +162,17 @@ def main(out_dir="out/bench") -> dict:
     return res
 
 
+def _parse_args(argv=None):
+    """``[out_dir] [--quick]``: --quick selects the smallest sizes (a smoke
+    test of the script, not a measurement)."""
+    import argparse
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("out", nargs="?", default="out/bench", help="output directory")
+    p.add_argument("--quick", action="store_true", help="smallest sizes (smoke test)")
+    return p.parse_args(argv)
+
+
 if __name__ == "__main__":
-    out = sys.argv[1] if len(sys.argv) > 1 else "out/bench"
-    for k, v in main(out).items():
+    a = _parse_args()
+    for k, v in main(a.out, quick=a.quick).items():
         print(f"{k:24s} {v}")

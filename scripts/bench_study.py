@@ -12,7 +12,6 @@ next ones 4 s, in a serial run on the shared machine here), so with the 0.3 s wi
 from __future__ import annotations
 
 import shutil
-import sys
 import time
 from pathlib import Path
 
@@ -56,14 +55,19 @@ scenario = "bench.toml"
 """
 
 
-def main(out_dir) -> dict:
+def main(out_dir, quick=False) -> dict:
     from coaster_exudyn.app.execution import run_study
     d = Path(out_dir) / "bench_study"
     shutil.rmtree(d, ignore_errors=True)
     d.mkdir(parents=True)
     (d / "runway.toml").write_text(TRACK)
-    (d / "bench.toml").write_text(SCENARIO.format(train=ROOT / "models" / "default.toml"))
-    (d / "study.toml").write_text(STUDY)
+    scenario = SCENARIO.format(train=ROOT / "models" / "default.toml")
+    study = STUDY
+    if quick:   # 2 cases of 0.05 s: one per worker
+        scenario = scenario.replace("duration = 1.0", "duration = 0.05")
+        study = study.replace("\"ride.v_start\" = [8.0, 10.0]\n", "")
+    (d / "bench.toml").write_text(scenario)
+    (d / "study.toml").write_text(study)
     times = {}
     for label, workers in (("serial", 1), ("pool2", 2)):
         t0 = time.perf_counter()
@@ -76,6 +80,16 @@ def main(out_dir) -> dict:
                 two_workers_over_serial=round(times["pool2"] / times["serial"], 3))
 
 
+def _parse_args(argv=None):
+    """``[out_dir] [--quick]``: --quick selects the smallest sizes (a smoke
+    test of the script, not a measurement)."""
+    import argparse
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("out", nargs="?", default="out/bench", help="output directory")
+    p.add_argument("--quick", action="store_true", help="smallest sizes (smoke test)")
+    return p.parse_args(argv)
+
+
 if __name__ == "__main__":
-    out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path("out/bench")
-    print(main(out))
+    a = _parse_args()
+    print(main(Path(a.out), quick=a.quick))

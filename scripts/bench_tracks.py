@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import json
-import sys
 import time
 from pathlib import Path
 
@@ -11,13 +10,14 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def main(out_dir="out/bench") -> dict:
+def main(out_dir="out/bench", quick=False) -> dict:
+    n, rounds = (1000, 1) if quick else (100_000, 5)
     from coaster_exudyn.tracks import Track
     track = Track.from_file(ROOT / "tracks" / "demo.toml")
-    s = np.random.default_rng(0).uniform(0.0, track.length, 100_000)
+    s = np.random.default_rng(0).uniform(0.0, track.length, n)
     track.position_and_frame(s[:10])
     best = np.inf
-    for _ in range(5):
+    for _ in range(rounds):
         t0 = time.perf_counter()
         track.position_and_frame(s)
         best = min(best, time.perf_counter() - t0)
@@ -29,5 +29,16 @@ def main(out_dir="out/bench") -> dict:
     return result
 
 
+def _parse_args(argv=None):
+    """``[out_dir] [--quick]``: --quick selects the smallest sizes (a smoke
+    test of the script, not a measurement)."""
+    import argparse
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("out", nargs="?", default="out/bench", help="output directory")
+    p.add_argument("--quick", action="store_true", help="smallest sizes (smoke test)")
+    return p.parse_args(argv)
+
+
 if __name__ == "__main__":
-    print(main(*sys.argv[1:2]))
+    a = _parse_args()
+    print(main(a.out, quick=a.quick))

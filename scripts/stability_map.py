@@ -1,6 +1,6 @@
 """Frozen-configuration stability map along the track (GitHub issue 6, part 5).
 
-Usage: ``python scripts/stability_map.py --out out/stability [--n 12]``.
+Usage: ``python scripts/stability_map.py --out out/stability [--n 12] [--quick]``.
 
 The ideal ride of the train (one lap, as in ``scripts/scenarios/demo.toml``: drag and
 drives, no rolling resistance) gives the speed and acceleration at each of
@@ -50,7 +50,12 @@ def main(argv=None) -> int:
     p.add_argument("--rigid-front-axle", action="store_true",
                    help="both front-axle bogies rigid to it (the paper's model); default: the "
                         "left one on a pitch joint, as in the demo and scenarios")
+    p.add_argument("--quick", action="store_true",
+                   help="smoke test: 2 stations on the first drop (150, 160 m), normal contact, "
+                        "the ideal ride up to there only")
     args = p.parse_args(argv)
+    if args.quick:
+        args.s_from, args.s_to, args.n, args.cases = 150.0, 160.0, 2, "normal"
     from coaster_exudyn.errors import CoasterError
     from coaster_exudyn.ideal.dynamics import simulate_ride
     from coaster_exudyn.plotting.vibration_plots import plot_stability_map
@@ -69,7 +74,8 @@ def main(argv=None) -> int:
         track = Track.from_file(args.track)
         train = Train.from_file(args.train)
         t0 = time.perf_counter()
-        ride = simulate_ride(track, train, s_start=0.0, v_start=1.0, laps=1.0, on_stall="flag")
+        ride = simulate_ride(track, train, s_start=0.0, v_start=1.0, on_stall="flag",
+                             **(dict(s_end=args.s_to + 20.0) if args.quick else dict(laps=1.0)))
         print(f"ideal ride: {time.perf_counter() - t0:.1f} s wall", flush=True)
         s = np.linspace(args.s_from, args.s_to, args.n)
         v, a = _ride_at(ride, s)

@@ -8,7 +8,7 @@ difference of the car g-loads (all cars, all axes, after the first 0.2 s) to
 the finest step, and the same for the running-wheel normal forces.
 
 Usage: ``python scripts/step_study.py [--out out/step_study] [--s-from 150]
-[--duration 1.5]``; writes ``step_study.csv`` and ``step_study.json`` there.
+[--duration 1.5] [--quick]``; writes ``step_study.csv`` and ``step_study.json`` there.
 """
 from __future__ import annotations
 
@@ -37,11 +37,17 @@ def main(argv=None) -> dict:
     p.add_argument("--s-from", type=float, default=150.0, help="start station [m]")
     p.add_argument("--duration", type=float, default=1.5)
     p.add_argument("--normal-only", action="store_true", help="tangential contact off")
+    p.add_argument("--quick", action="store_true",
+                   help="smoke test: steps 2e-3 and 1e-3 over 0.25 s, ideal ride to the window only")
     args = p.parse_args(argv)
+    global STEPS
+    if args.quick:
+        STEPS, args.duration = STEPS[:2], min(args.duration, T_SKIP + 0.05)
     args.out.mkdir(parents=True, exist_ok=True)
     train = Train.from_file(ROOT / "models" / "default.toml")
     track = Track.from_file(ROOT / "tracks" / "demo.toml")
-    ride = simulate_ride(track, train, s_start=0.0, v_start=1.0, laps=1.0, on_stall="flag")
+    ride = simulate_ride(track, train, s_start=0.0, v_start=1.0, on_stall="flag",
+                         **(dict(s_end=args.s_from + 20.0) if args.quick else dict(laps=1.0)))
     args.t_start = float(np.interp(args.s_from, ride.s_z, ride.t))
     runs, walls = {}, {}
     for h in STEPS:

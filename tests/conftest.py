@@ -1,4 +1,10 @@
-"""Shared fixtures: the two trains, tracks, rides."""
+"""Shared fixtures and the registry of shipped data files.
+
+Paths are built from ``ROOT`` (the repository, found from this file), never
+from the working directory. The registry lists are globs, not hand lists:
+a model, track, scenario, study or script added to the repository is tested
+without editing a test.
+"""
 from __future__ import annotations
 
 import dataclasses
@@ -12,6 +18,19 @@ from coaster_exudyn.train import Train
 from coaster_exudyn.tracks import Track
 
 ROOT = Path(__file__).resolve().parents[1]
+
+# -- the registry: every shipped data file, discovered ----------------------------
+MODEL_FILES = sorted((ROOT / "models").glob("*.toml"))
+TRACK_FILES = sorted((ROOT / "tracks").glob("*.toml"))
+SCENARIO_FILES = sorted((ROOT / "scripts" / "scenarios").glob("*.toml"))
+STUDY_FILES = sorted((ROOT / "scripts" / "studies").glob("*.toml"))
+DECAY_MAP_FILES = sorted((ROOT / "scripts").glob("decay_map*.toml"))
+SCRIPT_FILES = sorted((ROOT / "scripts").glob("*.py"))
+
+
+def file_id(path):
+    """Test id of a registry file: its name without suffix."""
+    return Path(path).stem
 
 
 def constant_speed_ride(s0, v, t_end=20.0, n=2001):

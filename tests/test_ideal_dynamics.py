@@ -1,6 +1,5 @@
 """Ideal one-DOF ride dynamics: invariants, point-mass limit, drives, stalls."""
 import tomllib
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,7 +11,8 @@ from coaster_exudyn.ideal.dynamics import tabulate
 from coaster_exudyn.tracks import Track
 from coaster_exudyn.train import Train
 
-ROOT = Path(__file__).resolve().parents[1]
+from conftest import ROOT
+
 
 
 @pytest.fixture(scope="module")

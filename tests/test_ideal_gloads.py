@@ -1,5 +1,4 @@
 """Rigid-train g-loads, the ride figure and the ``ideal`` command."""
-from pathlib import Path
 
 import numpy as np
 
@@ -8,7 +7,8 @@ from coaster_exudyn.ideal import rigid_train_gloads, simulate_ride, solve_kinema
 from coaster_exudyn.plotting.ride_plots import plot_ideal_ride
 from coaster_exudyn.tracks import Track
 
-ROOT = Path(__file__).resolve().parents[1]
+from conftest import ROOT
+
 
 
 def highest_point(track):

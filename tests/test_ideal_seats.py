@@ -1,6 +1,5 @@
 """Per-seat felt loads of the ideal train: CM seat, steady banked curve by hand."""
 import tomllib
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -11,7 +10,8 @@ from coaster_exudyn.ideal.gloads import seat_felt_gloads
 from coaster_exudyn.tracks import Track
 from coaster_exudyn.train import Train
 
-ROOT = Path(__file__).resolve().parents[1]
+from conftest import ROOT
+
 
 
 def _coast(track, train, s0, v0, t_end):

@@ -16,8 +16,6 @@ and the upstops take over; where it is positive they should stay on.
 """
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
@@ -28,8 +26,9 @@ from coaster_exudyn.real.simulate import simulate
 from coaster_exudyn.tracks import Track
 from coaster_exudyn.train import Train
 
+from conftest import ROOT
+
 S_FROM, S_TO = 142.0, 715.0   # [m] start of the drop .. end of the helix
-ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture(scope="module")

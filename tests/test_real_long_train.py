@@ -2,35 +2,21 @@
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
-from coaster_exudyn import G0
 from coaster_exudyn.contact import kernel as K
 from coaster_exudyn.real.builder import RealOptions
 from coaster_exudyn.real.simulate import simulate
-from coaster_exudyn.tracks import Track
 
-from conftest import ROOT, constant_speed_ride, rail_kw
-
-
-def test_long_train_stands_on_its_wheels(long_train):
-    train = long_train
-    track = Track.straight(60.0, **rail_kw(train))
-    r = simulate(track, train, ride=constant_speed_ride(40.0, 0.0), duration=0.3, tangential=False,
-                 progress=False, options=RealOptions(front_axle_bogie_pitch=True))
-    wt = train.wheel_table()
-    assert len(wt) == 84 == r.wheel_normal_force.shape[1]
-    F = r.wheel_normal_force[-25:].mean(axis=0)
-    vertical = F[wt.type_code == 0].sum() - F[wt.type_code == 2].sum()
-    # the same 0.5 % as the default train's statics test: a missing body
-    # (a 87 kg bogie of a 5.9 t train) would be 1.5 %
-    assert vertical == pytest.approx(train.total_mass * G0, rel=5e-3)
+# its statics, energy balance, repeatability and a short creep run:
+# tests/test_registry.py, which runs the same set on every models/*.toml
 
 
-def test_long_train_runs_the_drop_on_the_rigid_train(long_train):
+def test_long_train_runs_the_drop_on_the_rigid_train(long_train, demo_track):
     from coaster_exudyn.ideal.dynamics import simulate_ride
-    track = Track.from_file(ROOT / "tracks" / "demo.toml")
-    ride = simulate_ride(track, long_train, s_start=0.0, v_start=1.0, laps=1.0)
+    track = demo_track
+    # the ideal ride up to just past the real window only (the ODE runs forward
+    # from the station: its first 200 m do not depend on where it stops)
+    ride = simulate_ride(track, long_train, s_start=0.0, v_start=1.0, s_end=230.0)
     # the front axle at s_z = 175 m: all six cars in the drop's pull-out.
     # (From 150 m the rear cars start in the crest's airtime, -0.12 g, riding
     # on their soft upstops: they leave the rigid train's x-load by 0.6 g

@@ -1,26 +1,18 @@
 """Per-seat loads of the real train: recorded car rotation, seat arrays, save/load."""
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
-from coaster_exudyn.ideal.dynamics import simulate_ride
 from coaster_exudyn.real.builder import RealOptions
 from coaster_exudyn.real.results import RideResult
 from coaster_exudyn.real.simulate import simulate
-from coaster_exudyn.tracks import Track
-from coaster_exudyn.train import Train
-
-ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture(scope="module")
-def run(tmp_path_factory):
-    track = Track.from_file(ROOT / "tracks" / "demo.toml")
-    train = Train.from_file(ROOT / "models" / "default.toml")
-    ride = simulate_ride(track, train, s_start=0.0, v_start=1.0, laps=1.0)
+def run(tmp_path_factory, demo_track, train, demo_ride):
+    # the session's ideal lap of the demo track (conftest), not a second one
+    track, ride = demo_track, demo_ride
     # the drop's pull-out into the turnaround bank ramp: pitch and roll rates
     t0 = float(np.interp(175.0, ride.s_z, ride.t))
     out = tmp_path_factory.mktemp("seats") / "run"

@@ -9,23 +9,17 @@ the real g-loads must then start on the rigid train's.
 """
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
-from coaster_exudyn.ideal.dynamics import simulate_ride
 from coaster_exudyn.real.builder import RealOptions
 from coaster_exudyn.real.simulate import simulate
-from coaster_exudyn.tracks import Track
-from coaster_exudyn.train import Train
 
 
 @pytest.fixture(scope="module")
-def start():
-    track = Track.from_file(Path(__file__).resolve().parents[1] / "tracks" / "demo.toml")
-    train = Train.from_file(Path(__file__).resolve().parents[1] / "models" / "default.toml")
-    ride = simulate_ride(track, train, s_start=0.0, v_start=1.0, laps=1.0)
+def start(demo_track, train, demo_ride):
+    # the session's ideal lap of the demo track (conftest), not a second one
+    track, ride = demo_track, demo_ride
     t0 = float(np.interp(150.0, ride.s_z, ride.t))
     return simulate(track, train, ride=ride, t_start=t0, duration=0.3, tangential=False,
                     progress=False, options=RealOptions(front_axle_bogie_pitch=True))

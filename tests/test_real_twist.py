@@ -12,7 +12,6 @@ so that dynamics cannot be blamed.
 """
 from __future__ import annotations
 
-from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
@@ -26,7 +25,8 @@ from coaster_exudyn.real.simulate import DERAIL_LIMIT, simulate
 from coaster_exudyn.tracks import Track
 from coaster_exudyn.train import Train
 
-ROOT = Path(__file__).resolve().parents[1]
+from conftest import ROOT
+
 V, DURATION = 5.0, 2.6   # [m/s], [s]: 13 m of track
 
 

@@ -3,7 +3,6 @@ poses read from it are Exudyn's, and the viewer is set up on the train."""
 from __future__ import annotations
 
 import json
-from pathlib import Path
 from types import SimpleNamespace
 
 import exudyn as exu
@@ -18,20 +17,18 @@ from coaster_exudyn.real.replay import (configure_viewer, load_saved_run, rebuil
                                         rotation_from_euler_parameters, train_poses)
 from coaster_exudyn.real.results import RideResult
 from coaster_exudyn.real.simulate import simulate
-from coaster_exudyn.tracks import Track
-from coaster_exudyn.train import Train
+
 
 _SAVED = {}
 
 
 @pytest.fixture(scope="module")
-def saved(tmp_path_factory):
+def saved(tmp_path_factory, demo_track, train):
     """A 0.1 s run saved to disk, made once per session (also used by
     tests/test_animation.py, which imports this fixture)."""
     if "dir" not in _SAVED:
         out = tmp_path_factory.mktemp("run")
-        track = Track.from_file(Path(__file__).resolve().parents[1] / "tracks" / "demo.toml")
-        train = Train.from_file(Path(__file__).resolve().parents[1] / "models" / "default.toml")
+        track = demo_track
         t = np.linspace(0.0, 5.0, 501)
         ride = SimpleNamespace(t=t, s_z=150.0 + 10.0 * t)
         simulate(track, train, ride=ride, duration=0.1, tangential=False, progress=False,

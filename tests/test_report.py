@@ -13,7 +13,8 @@ from coaster_exudyn.ideal import seat_gloads, simulate_ride
 from coaster_exudyn.real.results import RideResult
 from coaster_exudyn.report import relative_vibration, write_report
 
-ROOT = Path(__file__).resolve().parents[1]
+from conftest import ROOT
+
 CASE_FIGURES = {"track", "ride", "seat_traces", "seat_envelopes", "restraint", "vibration_psd"}
 CASE_TABLES = {"rules", "restraint", "band_rms", "comfort"}
 

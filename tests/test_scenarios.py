@@ -1,7 +1,6 @@
 """Scenario layer: file validation, impulses, rail deviations, run_scenario."""
 from __future__ import annotations
 
-from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
@@ -15,7 +14,8 @@ from coaster_exudyn.app.scenario import Scenario, ScenarioResult, run_scenario
 from coaster_exudyn.tracks import Track
 from coaster_exudyn.train import Train
 
-ROOT = Path(__file__).resolve().parents[1]
+from conftest import ROOT
+
 TRAIN = ROOT / "models" / "default.toml"
 DEMO = ROOT / "tracks" / "demo.toml"
 
@@ -93,19 +93,7 @@ def test_bad_impulse_names_its_index_and_field(tmp_path):
     assert err.value.where == "excitation.impulses[0].body"
 
 
-@pytest.mark.parametrize("path", sorted((ROOT / "scripts" / "scenarios").glob("*.toml")),
-                         ids=lambda p: p.stem)
-def test_shipped_scenarios_load(path):
-    s = Scenario.from_file(path)
-    assert s.name == path.stem and s.cases
-
-
-@pytest.mark.parametrize("path", sorted((ROOT / "scripts" / "studies").glob("*.toml")),
-                         ids=lambda p: p.stem)
-def test_shipped_studies_resolve(path, tmp_path):
-    from coaster_exudyn.app.study import Study
-    specs = Study.from_file(path).resolve(tmp_path)
-    assert specs and len({s.key for s in specs}) == len(specs)
+# the shipped scenario and study files: tests/test_registry.py
 
 
 def test_impulse_validation():

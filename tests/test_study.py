@@ -21,7 +21,8 @@ from coaster_exudyn.app.scenario import ScenarioResult
 from coaster_exudyn.app.study import Study
 from coaster_exudyn.errors import InputError
 
-ROOT = Path(__file__).resolve().parents[1]
+from conftest import ROOT
+
 TRAIN = ROOT / "models" / "default.toml"
 
 TRACK_TEXT = """name = "runway"

@@ -7,7 +7,6 @@ ulp of 1e2 is 1.4e-14) and leaves room for a different summation order (the
 rail-axis ``einsum``), while any wrong coefficient, knot or wrap would show
 at 1e-4 or more.
 """
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -18,7 +17,8 @@ from coaster_exudyn.tracks._compiled import (CompiledTrack, compiled_angular_rat
                                              compiled_frame, compiled_point,
                                              compiled_position, compiled_rail_axis)
 
-ROOT = Path(__file__).resolve().parents[1]
+from conftest import ROOT
+
 TOL = 1e-12   # rounding of the same operations, see the module docstring
 
 

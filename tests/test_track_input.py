@@ -8,6 +8,8 @@ from coaster_exudyn.errors import InputError
 from coaster_exudyn.tracks import DriveSection, Track
 from coaster_exudyn.tracks.nl2 import COLUMNS
 
+from conftest import ROOT
+
 # a public-domain NoLimits 2 telemetry recording (tests/data/SOURCES.md)
 RECORDING = Path(__file__).resolve().parent / "data" / "nl2_telemetry_ride_recording.csv"
 HEADER = ",".join(f'"{c}"' for c in COLUMNS)
@@ -205,7 +207,7 @@ def test_rail_keywords_validated():
 
 def test_cli_track_command(tmp_path, capsys):
     from coaster_exudyn.cli import main
-    assert main(["track", str(Path(__file__).resolve().parents[1] / "tracks" / "demo.toml"),
+    assert main(["track", str(ROOT / "tracks" / "demo.toml"),
                  "--out", str(tmp_path)]) == 0
     assert len(list(tmp_path.glob("*.png"))) == 4
     assert main(["track", str(RECORDING), "--out", str(tmp_path)]) == 2

@@ -1,6 +1,5 @@
 """Track geometry against analytic curves, invariants and the NL2 round trip."""
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -9,7 +8,8 @@ from coaster_exudyn.tracks import Track
 from coaster_exudyn.tracks.nl2 import COLUMNS, NL2_TO_WORLD
 from coaster_exudyn.tracks.pointmass import point_mass_ride
 
-ROOT = Path(__file__).resolve().parents[1]
+from conftest import ROOT
+
 
 
 def _all_tracks():

@@ -1,5 +1,4 @@
 """Train model files: loading, validation errors, derived arrays."""
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -7,14 +6,20 @@ import pytest
 from coaster_exudyn.errors import InputError
 from coaster_exudyn.train import Train
 
-MODELS = Path(__file__).resolve().parents[1] / "models"
+from conftest import MODEL_FILES, ROOT, file_id
+
+MODELS = ROOT / "models"
 
 
-@pytest.mark.parametrize("name, n_cars", [("default", 3), ("long", 6)])
-def test_registered_models_load(name, n_cars):
-    train = Train.from_file(MODELS / f"{name}.toml")
-    assert train.name == name
-    assert train.n_cars == n_cars
+@pytest.mark.parametrize("path", MODEL_FILES, ids=file_id)
+def test_registered_models_load(path):
+    import tomllib
+    train = Train.from_file(path)
+    # name and car count as the file states them (each file is its own registry entry)
+    declared = tomllib.loads(path.read_text())["train"]
+    assert train.name == declared["name"] == path.stem
+    n_cars = train.n_cars
+    assert n_cars == declared["n_cars"]
     assert len(train.wheel_table()) == 6 * train.n_bogies
     assert len(train.wheel_labels) == 6 * train.n_bogies
     assert len(train.body_names()) == 3 * (n_cars + 1)

@@ -1,6 +1,5 @@
 """Seats in the train file: layout, names, and errors naming file and key."""
 import tomllib
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -8,7 +7,9 @@ import pytest
 from coaster_exudyn.errors import InputError
 from coaster_exudyn.train import Train
 
-MODELS = Path(__file__).resolve().parents[1] / "models"
+from conftest import ROOT
+
+MODELS = ROOT / "models"
 
 
 def _data():

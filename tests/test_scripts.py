@@ -1,0 +1,146 @@
+"""Every script in scripts/ runs headless with its shortest arguments.
+
+The scripts are discovered by a glob (``conftest.SCRIPT_FILES``); each needs
+an entry in ``SHORT`` below, so a new script without a short run fails
+``test_every_script_has_a_short_run``. The scripts run in this process
+(``main`` loaded from the file, output under ``tmp_path``, matplotlib's Agg
+backend); one runs as a subprocess to check the command-line entry point.
+
+These are smoke tests of the scripts' plumbing (arguments, inputs, files
+written), not measurements: the benchmarks' numbers at ``--quick`` sizes
+mean nothing. The physics the scripts report is checked by the library's
+own tests.
+"""
+from __future__ import annotations
+
+import importlib.util
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+from conftest import ROOT, SCRIPT_FILES, file_id
+
+
+def _load(path):
+    spec = importlib.util.spec_from_file_location(f"script_{path.stem}", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def _is_png(p):
+    return p.stat().st_size > 10_000 and p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+# -- the short run of each script and what it must leave behind ----------------------
+
+def _bench(mod, out):
+    """A bench module: ``main(out_dir, quick=True)`` returns its dict of numbers."""
+    res = mod.main(out, quick=True)
+    assert isinstance(res, dict) and res
+    return res
+
+
+def _bench_creep(mod, out):
+    res = _bench(mod, out)
+    assert res["polach_over_normal_cost"] > 0.0 and (out / "bench_creep.json").exists()
+
+
+def _bench_ideal(mod, out):
+    res = _bench(mod, out)
+    # the kinematics it times is the real one: the loop closes to round-off
+    assert res["max_residual"] < 1e-6 and (out / "bench_ideal.json").exists()
+
+
+def _bench_lap(mod, out):
+    res = _bench(mod, out)
+    # 0.2 s on the first drop: a real run, saved for replay
+    assert res["ride_s"] == pytest.approx(0.2, abs=2e-3) and res["max_wheel_gap_mm"] < 20.0
+    assert (out / "lap" / "metadata.json").exists()
+
+
+def _bench_real(mod, out):
+    res = _bench(mod, out)
+    for k in ("rtf_normal", "rtf_tangential", "rtf_springs", "rtf_simulate_tangential"):
+        assert res[k] > 0.0, k
+    assert (out / "bench_real.json").exists()
+
+
+def _bench_study(mod, out):
+    res = _bench(mod, out)
+    assert res["serial_s"] > 0.0 and res["two_workers_s"] > 0.0
+    # both runs wrote their table: the study really ran on each backend
+    for label in ("serial", "pool2"):
+        assert (out / "bench_study" / label / "results.csv").exists(), label
+
+
+def _bench_tracks(mod, out):
+    res = _bench(mod, out)
+    assert res["stations"] == 1000 and (out / "bench_tracks.json").exists()
+
+
+def _bench_driver(mod, out):
+    # the driver with one cheap bench: it loads the modules by glob and
+    # passes --quick on
+    assert mod.main(["--out", str(out), "--only", "tracks", "--quick"]) == 0
+    summary = json.loads((out / "bench.json").read_text())
+    assert list(summary) == ["bench_tracks"] and summary["bench_tracks"]["stations"] == 1000
+
+
+def _creep_curves(mod, out):
+    assert mod.main(["--out", str(out)]) == 0
+    assert _is_png(out / "creep_curves.png")
+
+
+def _stability_map(mod, out):
+    assert mod.main(["--quick", "--out", str(out)]) == 0
+    assert _is_png(out / "stability_map.png")
+    lines = (out / "stability_map.csv").read_text().splitlines()
+    assert lines[0].startswith("s_m,") and len(lines) == 1 + 2
+
+
+def _step_study(mod, out):
+    res = mod.main(["--quick", "--out", str(out)])
+    # the coarse step against the reference step: one row each
+    assert [r["step"] for r in res["rows"]] == [2e-3, 1e-3]
+    assert (out / "step_study.csv").exists() and (out / "step_study.json").exists()
+
+
+SHORT = {
+    "bench": _bench_driver,
+    "bench_creep": _bench_creep,
+    "bench_ideal": _bench_ideal,
+    "bench_lap": _bench_lap,
+    "bench_real": _bench_real,
+    "bench_study": _bench_study,
+    "bench_tracks": _bench_tracks,
+    "creep_curves": _creep_curves,
+    "stability_map": _stability_map,
+    "step_study": _step_study,
+}
+
+
+def test_every_script_has_a_short_run():
+    assert {p.stem for p in SCRIPT_FILES} == set(SHORT)
+
+
+@pytest.mark.parametrize("path", SCRIPT_FILES, ids=file_id)
+def test_script_runs_headless_with_short_arguments(path, tmp_path, monkeypatch):
+    if path.stem not in SHORT:
+        pytest.fail(f"{path.name} has no short run in tests/test_scripts.py")
+    monkeypatch.setenv("MPLBACKEND", "Agg")
+    out = tmp_path / "out"
+    SHORT[path.stem](_load(path), out)
+
+
+def test_script_command_line_entry_point(tmp_path):
+    # the __main__ block of a bench (argument parsing, output directory)
+    env = dict(os.environ, PYTHONPATH=str(ROOT), MPLBACKEND="Agg")
+    proc = subprocess.run([sys.executable, str(ROOT / "scripts" / "bench_tracks.py"),
+                           str(tmp_path), "--quick"], env=env, capture_output=True, text=True,
+                          timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads((tmp_path / "bench_tracks.json").read_text())["stations"] == 1000
