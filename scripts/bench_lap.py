@@ -26,12 +26,12 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def main(out_dir="out/bench", quick=False) -> dict:
-    # quick: the ideal ride up to the first drop and 0.2 s of real ride there
+    # quick: 0.2 s of real ride on the first drop (from s_z = 150 m)
     track = Track.from_file(ROOT / "tracks" / "demo.toml")
     train = Train.from_file(ROOT / "models" / "default.toml")
-    ride = simulate_ride(track, train, s_start=0.0, v_start=1.0,
-                         **(dict(s_end=160.0) if quick else dict(laps=1.0)))
-    t0, dur = (float(ride.t[-1]) - 0.3, 0.2) if quick else (0.5, float(ride.t[-1]) - 1.0)
+    ride = simulate_ride(track, train, s_start=0.0, v_start=1.0, laps=1.0)
+    t0, dur = ((float(np.interp(150.0, ride.s_z, ride.t)), 0.2) if quick else
+               (0.5, float(ride.t[-1]) - 1.0))
     r = simulate(track, train, ride=ride, t_start=t0, duration=dur,
                  tangential=True, progress=not quick, out_dir=Path(out_dir) / "lap",
                  options=RealOptions(front_axle_bogie_pitch=True))

@@ -133,14 +133,13 @@ def _contact_share(track, train, ride):
 
 def main(out_dir="out/bench", quick=False) -> dict:
     global DURATION
-    if quick:   # the ideal ride up to just past the start, 50 ms runs
+    if quick:   # 50 ms runs
         DURATION = 0.05
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     train = Train.from_file(ROOT / "models" / "default.toml")
     track = Track.from_file(ROOT / "tracks" / "demo.toml")
-    ride = simulate_ride(track, train, s_start=0.0, v_start=1.0, on_stall="flag",
-                         **(dict(s_end=S_START + 20.0) if quick else dict(laps=1.0)))
+    ride = simulate_ride(track, train, s_start=0.0, v_start=1.0, laps=1.0, on_stall="flag")
     global T_START
     T_START = float(np.interp(S_START, ride.s_z, ride.t))   # module state, read by _build
     res = {}

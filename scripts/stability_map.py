@@ -51,8 +51,7 @@ def main(argv=None) -> int:
                    help="both front-axle bogies rigid to it (the paper's model); default: the "
                         "left one on a pitch joint, as in the demo and scenarios")
     p.add_argument("--quick", action="store_true",
-                   help="smoke test: 2 stations on the first drop (150, 160 m), normal contact, "
-                        "the ideal ride up to there only")
+                   help="smoke test: 2 stations on the first drop (150, 160 m), normal contact")
     args = p.parse_args(argv)
     if args.quick:
         args.s_from, args.s_to, args.n, args.cases = 150.0, 160.0, 2, "normal"
@@ -74,8 +73,7 @@ def main(argv=None) -> int:
         track = Track.from_file(args.track)
         train = Train.from_file(args.train)
         t0 = time.perf_counter()
-        ride = simulate_ride(track, train, s_start=0.0, v_start=1.0, on_stall="flag",
-                             **(dict(s_end=args.s_to + 20.0) if args.quick else dict(laps=1.0)))
+        ride = simulate_ride(track, train, s_start=0.0, v_start=1.0, laps=1.0, on_stall="flag")
         print(f"ideal ride: {time.perf_counter() - t0:.1f} s wall", flush=True)
         s = np.linspace(args.s_from, args.s_to, args.n)
         v, a = _ride_at(ride, s)

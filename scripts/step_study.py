@@ -38,7 +38,7 @@ def main(argv=None) -> dict:
     p.add_argument("--duration", type=float, default=1.5)
     p.add_argument("--normal-only", action="store_true", help="tangential contact off")
     p.add_argument("--quick", action="store_true",
-                   help="smoke test: steps 2e-3 and 1e-3 over 0.25 s, ideal ride to the window only")
+                   help="smoke test: steps 2e-3 and 1e-3 over 0.25 s")
     args = p.parse_args(argv)
     global STEPS
     if args.quick:
@@ -46,8 +46,7 @@ def main(argv=None) -> dict:
     args.out.mkdir(parents=True, exist_ok=True)
     train = Train.from_file(ROOT / "models" / "default.toml")
     track = Track.from_file(ROOT / "tracks" / "demo.toml")
-    ride = simulate_ride(track, train, s_start=0.0, v_start=1.0, on_stall="flag",
-                         **(dict(s_end=args.s_from + 20.0) if args.quick else dict(laps=1.0)))
+    ride = simulate_ride(track, train, s_start=0.0, v_start=1.0, laps=1.0, on_stall="flag")
     args.t_start = float(np.interp(args.s_from, ride.s_z, ride.t))
     runs, walls = {}, {}
     for h in STEPS:

@@ -4,7 +4,15 @@ The scripts are discovered by a glob (``conftest.SCRIPT_FILES``); each needs
 an entry in ``SHORT`` below, so a new script without a short run fails
 ``test_every_script_has_a_short_run``. The scripts run in this process
 (``main`` loaded from the file, output under ``tmp_path``, matplotlib's Agg
-backend); one runs as a subprocess to check the command-line entry point.
+backend); ``bench_tracks.py`` runs as a subprocess, to check a command-line
+entry point too.
+
+Four scripts start from the ideal lap of the default train on the demo
+track (``simulate_ride(..., s_start=0, v_start=1, laps=1)``), which costs
+more than the rest of their short run. The ``shared_ride`` fixture hands
+them the session's ride of exactly these arguments (``conftest.demo_ride``;
+the ride is deterministic, so it is the result they would compute); any
+other call goes to the real function.
 
 These are smoke tests of the scripts' plumbing (arguments, inputs, files
 written), not measurements: the benchmarks' numbers at ``--quick`` sizes
@@ -19,6 +27,7 @@ import os
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from conftest import ROOT, SCRIPT_FILES, file_id
@@ -36,6 +45,27 @@ def _is_png(p):
 
 
 # -- the short run of each script and what it must leave behind ----------------------
+
+@pytest.fixture
+def shared_ride(monkeypatch, demo_track, train, demo_ride):
+    from coaster_exudyn.ideal import dynamics
+    real = dynamics.simulate_ride
+    probe = np.linspace(0.0, demo_track.length, 101)
+    served = []
+
+    def simulate_ride(track, tr, **kw):
+        kw = dict(kw)
+        kw.pop("on_stall", None)     # the session's ride did not stall: the same either way
+        same = (kw == dict(s_start=0.0, v_start=1.0, laps=1.0) and not demo_ride.stalled
+                and tr.name == train.name and tr.total_mass == train.total_mass
+                and track.length == demo_track.length
+                and np.array_equal(track.position(probe), demo_track.position(probe)))
+        served.append(same)
+        return demo_ride if same else real(track, tr, **kw)
+
+    monkeypatch.setattr(dynamics, "simulate_ride", simulate_ride)
+    return served
+
 
 def _bench(mod, out):
     """A bench module: ``main(out_dir, quick=True)`` returns its dict of numbers."""
@@ -77,17 +107,21 @@ def _bench_study(mod, out):
         assert (out / "bench_study" / label / "results.csv").exists(), label
 
 
-def _bench_tracks(mod, out):
-    res = _bench(mod, out)
-    assert res["stations"] == 1000 and (out / "bench_tracks.json").exists()
+def _bench_tracks(path, out):
+    # as a command (its __main__ block: argument parsing, output directory)
+    env = dict(os.environ, PYTHONPATH=str(ROOT), MPLBACKEND="Agg")
+    proc = subprocess.run([sys.executable, str(path), str(out), "--quick"], env=env,
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads((out / "bench_tracks.json").read_text())["stations"] == 1000
 
 
 def _bench_driver(mod, out):
     # the driver with one cheap bench: it loads the modules by glob and
     # passes --quick on
-    assert mod.main(["--out", str(out), "--only", "tracks", "--quick"]) == 0
+    assert mod.main(["--out", str(out), "--only", "creep", "--quick"]) == 0
     summary = json.loads((out / "bench.json").read_text())
-    assert list(summary) == ["bench_tracks"] and summary["bench_tracks"]["stations"] == 1000
+    assert list(summary) == ["bench_creep"] and summary["bench_creep"]["n_states"] == 1000
 
 
 def _creep_curves(mod, out):
@@ -127,20 +161,21 @@ def test_every_script_has_a_short_run():
     assert {p.stem for p in SCRIPT_FILES} == set(SHORT)
 
 
+SUBPROCESS = {"bench_tracks"}                     # run as a command, not loaded
+USES_THE_LAP = {"bench_lap", "bench_real", "stability_map", "step_study"}
+
+
 @pytest.mark.parametrize("path", SCRIPT_FILES, ids=file_id)
-def test_script_runs_headless_with_short_arguments(path, tmp_path, monkeypatch):
+def test_script_runs_headless_with_short_arguments(path, tmp_path, monkeypatch, request):
     if path.stem not in SHORT:
         pytest.fail(f"{path.name} has no short run in tests/test_scripts.py")
     monkeypatch.setenv("MPLBACKEND", "Agg")
     out = tmp_path / "out"
+    if path.stem in SUBPROCESS:
+        SHORT[path.stem](path, out)
+        return
+    served = request.getfixturevalue("shared_ride") if path.stem in USES_THE_LAP else None
     SHORT[path.stem](_load(path), out)
-
-
-def test_script_command_line_entry_point(tmp_path):
-    # the __main__ block of a bench (argument parsing, output directory)
-    env = dict(os.environ, PYTHONPATH=str(ROOT), MPLBACKEND="Agg")
-    proc = subprocess.run([sys.executable, str(ROOT / "scripts" / "bench_tracks.py"),
-                           str(tmp_path), "--quick"], env=env, capture_output=True, text=True,
-                          timeout=600)
-    assert proc.returncode == 0, proc.stderr
-    assert json.loads((tmp_path / "bench_tracks.json").read_text())["stations"] == 1000
+    if served is not None:
+        # premise of the sharing: the script asked for exactly the session's lap
+        assert served and all(served), served
