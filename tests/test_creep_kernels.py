@@ -290,7 +290,31 @@ def test_offset_torque_is_about_minus_wheel_axis():
     M_vec = np.cross(e * h, F_N * n)
     assert M_vec.dot(y_w) == pytest.approx(rolling_resistance_torque(F_N, e, 50.0, 0.1), rel=1e-12)
 
-# the scripts creep_curves.py and bench_creep.py run in tests/test_scripts.py
+# ---------------------------------------------------------------- scripts
+
+
+def test_creep_curves_script_writes_png(tmp_path):
+    import importlib.util
+    from pathlib import Path
+    path = Path(__file__).resolve().parents[1] / "scripts" / "creep_curves.py"
+    spec = importlib.util.spec_from_file_location("creep_curves", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    assert mod.main(["--out", str(tmp_path)]) == 0
+    png = tmp_path / "creep_curves.png"
+    assert png.stat().st_size > 10_000 and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_bench_creep_runs_small(tmp_path):
+    import importlib.util
+    from pathlib import Path
+    path = Path(__file__).resolve().parents[1] / "scripts" / "bench_creep.py"
+    spec = importlib.util.spec_from_file_location("bench_creep", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    result = mod.main(tmp_path, n_states=1000)
+    assert result["polach_over_normal_cost"] > 0.0
+    assert (tmp_path / "bench_creep.json").exists()
 
 
 def test_diagnostics_names_are_the_kernel_columns():
