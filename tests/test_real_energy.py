@@ -95,11 +95,10 @@ def test_conservative_banked_circle(conservative_circle):
     assert drift < 1e-4 * r.kinetic.mean(), drift
 
 
-def test_conservative_banked_circle_default_output(circle, train):
-    r = _run(circle, undamped(train), tangential=False)
-    # same bound as above; guards the per-step work integration: sampled at
-    # the 2 ms output rate the alternating start drive force aliased to 1.6 kJ
-    assert _drift(_mechanical(r)) < 1e-4 * r.kinetic.mean()
+# the same banked circle at the default 2 ms output (the guard of the per-step
+# work integration: sampled at the output rate, the alternating start drive
+# force aliased to 1.6 kJ) runs for every train in tests/test_registry.py
+# (test_train_energy_balance_on_a_conservative_curve, same bound)
 
 
 def test_damped_creep_balance(full_straight):

@@ -203,7 +203,10 @@ def test_train_energy_balance_on_a_conservative_curve(model, conservative):
     # circle in test_real_energy.py (measured 3.7 J of 190 kJ over 0.3 s,
     # generalized-alpha dissipation and the trapezoidal drive work); a
     # missing energy term (wheel spin: kJ) or a force without its potential
-    # is far larger
+    # is far larger. At the default 2 ms output this also guards the
+    # per-step integration of the drive work: sampled at the output rate,
+    # the drive force that alternates from step to step over the first
+    # ~50 ms on a curve aliased to 1.6 kJ
     assert drift < 1e-4 * r.kinetic.mean(), drift
     # premise: the train moves (T >= m v^2 / 2 of its translation; 5 % for
     # the inner cars' slightly lower speed on the curve)
