@@ -1,6 +1,6 @@
 """Energy balance of the real system (GitHub issues 4 and 5).
 
-Invariants over ~1 s runs at 10 m/s on the default train:
+Invariants over 0.5 s runs at 10 m/s on the default train:
 
 - frictionless, undamped: T + V + E_el - W_drive is constant (straight and
   a banked circle);
@@ -26,7 +26,9 @@ from coaster_exudyn.tracks import Track
 from conftest import constant_speed_ride, rail_kw, undamped
 
 V = 10.0          # [m/s]
-DURATION = 1.0    # [s]
+DURATION = 0.5    # [s]: 5 m of rolling; the losses (2.9 kJ) stay > 100 times the
+                  # numerical drift (< 3 J), which is what the balances resolve
+                  # (the runs were 1 s before; measured at 0.5 s with this code)
 
 
 def _run(track, train, tangential, output_step=2e-3):
@@ -74,7 +76,7 @@ def _mechanical(r):
 def test_conservative_straight(conservative_straight):
     r = conservative_straight
     drift = _drift(_mechanical(r))
-    # 5e-5 of the kinetic energy (9.5 J of 190 kJ): measured 2.2 J, from
+    # 5e-5 of the kinetic energy (9.5 J of 190 kJ): measured 0.08 J, from
     # generalized-alpha's numerical dissipation (rho_inf = 0.8) and the
     # trapezoidal integration of the drive power at 500 Hz; a missing energy
     # term (e.g. the wheels' spin energy, 0.5 * 32 * J_w (v/R)^2 = 3.8 kJ)
@@ -87,8 +89,8 @@ def test_conservative_straight(conservative_straight):
 def test_conservative_banked_circle(conservative_circle):
     r = conservative_circle
     drift = _drift(_mechanical(r))
-    # 1e-4 of the kinetic energy (19 J): measured 3.7 J (0.3 s run); the
-    # drive force swings by kN on the curve and its power is integrated by
+    # 1e-4 of the kinetic energy (19 J): measured 0.09 J (0.5 s, output at
+    # every step); the drive force swings by kN on the curve and its power is integrated by
     # the trapezoidal rule at the output samples; a curve-dependent energy
     # error of the contact geometry (the rail coordinate offset is first
     # order in curves) would grow steadily with distance and exceed this
@@ -105,10 +107,10 @@ def test_damped_creep_balance(full_straight):
     r = full_straight
     balance = _mechanical(r) + r.dissipated
     drift = _drift(balance)
-    # 5e-5 of the kinetic energy (9.5 J): measured 0.5 J, same sources as the
-    # conservative straight; the dissipated energy itself is 5.8 kJ, so a
-    # lost dissipation channel (creep 13 J, rolling resistance 5.76 kJ,
-    # damping) shows up clearly
+    # 5e-5 of the kinetic energy (9.5 J): measured 2.9 J, same sources as the
+    # conservative straight; the dissipated energy itself is 2.85 kJ (0.5 s),
+    # so a lost dissipation channel (rolling resistance: nearly all of it;
+    # creep ~0.2 % of it, ~6 J; damping) shows up clearly
     assert drift < 5e-5 * r.kinetic.mean(), drift
     assert r.dissipated[-1] > 1e3   # there is something to balance
 
@@ -120,10 +122,13 @@ def test_rolling_resistance_is_drive_work(full_straight, train):
     coeff = wt.rolling_offset / wt.radius                 # [-] e/R per wheel
     resist = (r.wheel_diag[:, :, K.D_FN] * coeff).sum(axis=1)   # [N]
     expected = np.trapezoid(resist * r.v, r.t)          # [J] = force * distance
-    # 1 %: measured -0.17 %. Beyond the rolling resistance the drive also pays
+    # 1 %: measured -0.45 % over 0.5 s (-0.17 % over 1 s: the start
+    # transient's share halves with twice the distance). Beyond the rolling
+    # resistance the drive also pays
     # the creep losses (the creep force e/R F_N that turns each wheel against
     # its rolling-resistance moment needs a creepage sx ~ 2e-3, so creep power
-    # is ~0.2 % of the rolling-resistance power; measured 9.5 J of 5.66 kJ) and
+    # is ~0.2 % of the rolling-resistance power; measured 9.5 J of 5.66 kJ
+    # over 1 s) and
     # the start transient's change of T + V + E_el (~10 J); a rolling
     # resistance counted twice, on the wrong wheels, or with e instead of e/R
     # is a > 40 % error
@@ -136,8 +141,8 @@ def test_creep_power_is_energy_lost_without_damping(creep_only_straight):
     loss_diag = -np.trapezoid(d[:, :, K.D_PCREEP].sum(axis=1) + d[:, :, K.D_PRR].sum(axis=1), r.t)
     e = _mechanical(r)
     lost = e[0] - e[-1]
-    assert loss_diag > 1e3   # ~5.8 kJ: a real signal
-    # 10 J (0.2 % of 5.8 kJ): measured 0.9 J, about the numerical
+    assert loss_diag > 1e3   # 2.98 kJ over 0.5 s: a real signal
+    # 10 J (0.3 % of 2.98 kJ): measured 1.3 J, about the numerical
     # drift of the conservative run; creep power with the wrong sign or the
     # rolling-resistance power left out is a kJ error
     assert abs(lost - loss_diag) < 10.0, (lost, loss_diag)

@@ -200,8 +200,8 @@ def test_train_energy_balance_on_a_conservative_curve(model, conservative):
     e = r.kinetic + r.potential + r.elastic - r.drive_work
     drift = np.abs(e - e[0]).max()
     # 1e-4 of the kinetic energy: the bound of the default train's banked
-    # circle in test_real_energy.py (measured 3.7 J of 190 kJ over 0.3 s,
-    # generalized-alpha dissipation and the trapezoidal drive work); a
+    # circle in test_real_energy.py (measured there 0.09 J of 190 kJ over
+    # 0.5 s: generalized-alpha dissipation and the trapezoidal drive work); a
     # missing energy term (wheel spin: kJ) or a force without its potential
     # is far larger. At the default 2 ms output this also guards the
     # per-step integration of the drive work: sampled at the output rate,
