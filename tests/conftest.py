@@ -8,6 +8,7 @@ without editing a test.
 from __future__ import annotations
 
 import dataclasses
+import functools
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -31,6 +32,13 @@ SCRIPT_FILES = sorted((ROOT / "scripts").glob("*.py"))
 def file_id(path):
     """Test id of a registry file: its name without suffix."""
     return Path(path).stem
+
+
+@functools.lru_cache(maxsize=None)
+def track_from_file(path):
+    """``Track.from_file`` once per session and file (a Track is not changed
+    after it is built; the demo tracks take seconds to build)."""
+    return Track.from_file(Path(path))
 
 
 def constant_speed_ride(s0, v, t_end=20.0, n=2001):
@@ -67,7 +75,7 @@ def straight(train):
 
 @pytest.fixture(scope="session")
 def demo_track():
-    return Track.from_file(ROOT / "tracks" / "demo.toml")
+    return track_from_file(ROOT / "tracks" / "demo.toml")
 
 
 @pytest.fixture(scope="session")

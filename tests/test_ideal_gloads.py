@@ -7,7 +7,7 @@ from coaster_exudyn.ideal import rigid_train_gloads, simulate_ride, solve_kinema
 from coaster_exudyn.plotting.ride_plots import plot_ideal_ride
 from coaster_exudyn.tracks import Track
 
-from conftest import ROOT
+from conftest import ROOT, track_from_file
 
 
 
@@ -45,7 +45,7 @@ def test_flat_circle_lateral_load_is_centripetal(train):
 
 
 def test_interpolated_kinematics_matches_exact(train):
-    track = Track.from_file(ROOT / "tracks" / "demo.toml")
+    track = track_from_file(ROOT / "tracks" / "demo.toml")
     ride = simulate_ride(track, train, s_start=highest_point(track), v_start=4.0, t_end=12.0,
                          drives=False, drag=False, rolling_resistance=False)
     grid = np.linspace(0.0, track.length, int(track.length / 0.25) + 1)
@@ -61,7 +61,7 @@ def test_interpolated_kinematics_matches_exact(train):
 
 
 def test_plot_and_cli_write_files(tmp_path, train):
-    track = Track.from_file(ROOT / "tracks" / "demo.toml")
+    track = track_from_file(ROOT / "tracks" / "demo.toml")
     ride = simulate_ride(track, train, s_start=highest_point(track), v_start=4.0, t_end=4.0,
                          drives=False, drag=False, rolling_resistance=False)
     path = plot_ideal_ride(ride, rigid_train_gloads((track, train), ride), tmp_path / "r.png")

@@ -10,7 +10,7 @@ from coaster_exudyn.ideal.gloads import seat_felt_gloads
 from coaster_exudyn.tracks import Track
 from coaster_exudyn.train import Train
 
-from conftest import ROOT
+from conftest import ROOT, track_from_file
 
 
 
@@ -31,7 +31,7 @@ def _train_with_seat_at_cm():
 
 def test_seat_at_cm_reproduces_chassis_loads():
     train = _train_with_seat_at_cm()
-    track = Track.from_file(ROOT / "tracks" / "demo.toml")
+    track = track_from_file(ROOT / "tracks" / "demo.toml")
     ride = simulate_ride(track, train, s_start=150.0, v_start=10.0, t_end=6.0)
     t, car = rigid_train_gloads((track, train), ride)
     seats = seat_gloads((track, train), ride)
@@ -86,7 +86,7 @@ def test_seat_formula_terms():
 
 
 def test_head_sideways_is_roll_acceleration_times_head_height(train):
-    track = Track.from_file(ROOT / "tracks" / "demo.toml")
+    track = track_from_file(ROOT / "tracks" / "demo.toml")
     ride = simulate_ride(track, train, s_start=150.0, v_start=10.0, t_end=3.0)
     seats = seat_gloads((track, train), ride)
     h = train.car.seats.head_height

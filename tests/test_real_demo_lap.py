@@ -32,16 +32,15 @@ from coaster_exudyn.contact import kernel as K
 from coaster_exudyn.ideal.dynamics import simulate_ride
 from coaster_exudyn.real.builder import RealOptions
 from coaster_exudyn.real.simulate import simulate
-from coaster_exudyn.tracks import Track
 
-from conftest import ROOT
+from conftest import ROOT, track_from_file
 
 S_FROM, S_TO = 185.0, 315.0   # [m] the drop's pull-out .. past the turnaround
 
 
 @pytest.fixture(scope="module")
 def lap(train):
-    track = Track.from_file(ROOT / "tracks" / "demo_strong_excitation.toml")
+    track = track_from_file(ROOT / "tracks" / "demo_strong_excitation.toml")
     # up to just past the window only (with the guide-wheel squeeze in its
     # losses the ideal train stalls at s = 891 m on this circuit anyway)
     ride = simulate_ride(track, train, s_start=0.0, v_start=1.0, s_end=S_TO + 20.0)

@@ -22,10 +22,9 @@ from coaster_exudyn.errors import InputError, SimulationError
 from coaster_exudyn.real.builder import RealOptions, front_axle_pitch_joint
 from coaster_exudyn.real.results import RideResult
 from coaster_exudyn.real.simulate import DERAIL_LIMIT, simulate
-from coaster_exudyn.tracks import Track
 from coaster_exudyn.train import Train
 
-from conftest import ROOT
+from conftest import ROOT, track_from_file
 
 V, DURATION = 5.0, 2.6   # [m/s], [s]: 13 m of track
 
@@ -40,7 +39,7 @@ def _train_with_mount(tmp_path, mount):
 
 @pytest.fixture(scope="module")
 def setup():
-    track = Track.from_file(ROOT / "tracks" / "demo_strong_excitation.toml")
+    track = track_from_file(ROOT / "tracks" / "demo_strong_excitation.toml")
     train = Train.from_file(ROOT / "models" / "default.toml")
     # from 3.5 m before the turnaround (its bank ramp) to 9.5 m into it
     s0 = track.element_extents["turnaround"][0] - 3.5

@@ -28,7 +28,8 @@ from coaster_exudyn.tracks import Track
 from coaster_exudyn.train import Train
 
 from conftest import (DECAY_MAP_FILES, MODEL_FILES, ROOT, SCENARIO_FILES, STUDY_FILES,
-                      TRACK_FILES, constant_speed_ride, file_id, rail_kw, undamped)
+                      TRACK_FILES, constant_speed_ride, file_id, rail_kw, track_from_file,
+                      undamped)
 
 
 def test_the_registry_is_not_empty():
@@ -44,7 +45,7 @@ def test_the_registry_is_not_empty():
 
 @pytest.fixture(scope="module", params=TRACK_FILES, ids=file_id)
 def track_file(request):
-    return request.param, Track.from_file(request.param)
+    return request.param, track_from_file(request.param)
 
 
 def _stations(track, n=20001):
@@ -126,7 +127,7 @@ def test_study_file_validates_and_resolves(path, tmp_path):
 def test_decay_map_file_validates_and_resolves(path):
     from coaster_exudyn.perturbation import DecayMapConfig
     cfg = DecayMapConfig.from_file(path)
-    track = Track.from_file(cfg.track)
+    track = track_from_file(cfg.track.resolve())
     Train.from_file(cfg.train)
     st = np.asarray(cfg.stations)
     assert len(st) >= 1 and set(cfg.cases) <= {"normal", "tangential"}

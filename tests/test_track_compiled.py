@@ -17,13 +17,13 @@ from coaster_exudyn.tracks._compiled import (CompiledTrack, compiled_angular_rat
                                              compiled_frame, compiled_point,
                                              compiled_position, compiled_rail_axis)
 
-from conftest import ROOT
+from conftest import ROOT, track_from_file
 
 TOL = 1e-12   # rounding of the same operations, see the module docstring
 
 
 def _demo():
-    return Track.from_file(ROOT / "tracks" / "demo.toml")
+    return track_from_file(ROOT / "tracks" / "demo.toml")
 
 
 TRACKS = {

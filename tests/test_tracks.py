@@ -8,7 +8,7 @@ from coaster_exudyn.tracks import Track
 from coaster_exudyn.tracks.nl2 import COLUMNS, NL2_TO_WORLD
 from coaster_exudyn.tracks.pointmass import point_mass_ride
 
-from conftest import ROOT
+from conftest import ROOT, track_from_file
 
 
 
@@ -18,7 +18,7 @@ def _all_tracks():
         "circle": Track.circle(20.0, bank=0.4),
         "helix": Track.helix(10.0, 4.0, 2.0),
         "loop": Track.loop(10.0, shape="clothoid"),
-        "demo": Track.from_file(ROOT / "tracks" / "demo.toml"),
+        "demo": track_from_file(ROOT / "tracks" / "demo.toml"),
     }
 
 
