@@ -1,7 +1,8 @@
 """Run every ``scripts/bench_*.py`` and write their results as JSON.
 
-Usage: ``python scripts/bench.py --out out/bench [--only real]``. Each
-bench module has ``main(out_dir) -> dict``; results are ratios measured in
+Usage: ``python scripts/bench.py --out out/bench [--only real] [--quick]``.
+Each bench module has ``main(out_dir, quick=False) -> dict`` (``quick``: its
+smallest sizes, what the tests run); results are ratios measured in
 this one run (the machine is shared and noisy, so only ratios within a run
 mean much). Everything printed is also written to ``bench.txt``, the
 results to ``bench.json``; a failing bench makes the exit status 1 after
@@ -25,6 +26,8 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--out", default="out/bench", type=Path)
     parser.add_argument("--only", default=None, help="substring of bench module names")
+    parser.add_argument("--quick", action="store_true",
+                        help="each bench at its smallest sizes (a smoke test, not a measurement)")
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     failed = 0
@@ -46,7 +49,7 @@ def main(argv=None) -> int:
             spec = importlib.util.spec_from_file_location(path.stem, path)
             module = importlib.util.module_from_spec(spec)
             spec.loader.exec_module(module)
-            result = module.main(args.out)
+            result = module.main(args.out, quick=True) if args.quick else module.main(args.out)
         except Exception:  # a failing bench must not hide the others
             say(traceback.format_exc())
             failed += 1
@@ -63,6 +66,12 @@ def main(argv=None) -> int:
                 say(f"   {key}: {value}")
     (args.out / "bench.json").write_text(json.dumps(summary, indent=2, default=str))
     say(f"wrote {args.out / 'bench.json'} and {args.out / 'bench.txt'}")
+    if not args.quick and {"bench_real", "bench_lap", "bench_step"} <= set(summary):
+        # the README's performance tables, from this run's numbers only
+        sys.path.insert(0, str(HERE))
+        import _benchtable
+        (args.out / "bench_tables.md").write_text(_benchtable.tables(summary) + "\n")
+        say(f"wrote {args.out / 'bench_tables.md'}")
     log.close()
     return 1 if failed else 0
 

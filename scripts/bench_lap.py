@@ -6,7 +6,7 @@ resistance on, driven along the ideal lap (full losses). A full lap is
 too long for ``make bench``; so by default this runs a *sample*: a
 ``WINDOW`` s window from the middle of each section of the lap (station,
 lift, drop, turnaround, loop, helix, heartline roll, brake run; the demo
-track's elements, see ``benchlib.SECTIONS``) with ``simulate()`` end to end
+track's elements, see ``_benchlib.SECTIONS``) with ``simulate()`` end to end
 and reports per section:
 
 - ``rtf_end_to_end``: simulated s per wall s of ``simulate()`` (building,
@@ -28,16 +28,18 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-import benchlib  # noqa: E402
+import _benchlib  # noqa: E402
 
 WINDOW = 1.5   # [s] of ride per section sample
 
 
-def _sample(out):
-    res = {"window_s": WINDOW, "sections": {}}
-    for name in benchlib.SECTIONS:
-        t0, extent = benchlib.section_start(name)
-        _r, m = benchlib.run_window(t0, WINDOW, tangential=True)
+def _sample(out, quick=False):
+    # quick: 0.2 s of the drop only (a smoke test of the script, not a measurement)
+    window = 0.2 if quick else WINDOW
+    res = {"window_s": window, "sections": {}}
+    for name in (("drop",) if quick else _benchlib.SECTIONS):
+        t0, extent = _benchlib.section_start(name)
+        _r, m = _benchlib.run_window(t0, window, tangential=True)
         m.update(t_start=t0, element_extent_m=extent)
         res["sections"][name] = m
         print(f"   {name:15s} v {m['speed_range'][0]:5.1f}-{m['speed_range'][1]:5.1f} m/s  "
@@ -53,8 +55,8 @@ def _full(out):
     from coaster_exudyn.contact import kernel as K
     from coaster_exudyn.real.builder import RealOptions
     from coaster_exudyn.real.simulate import simulate
-    ride = benchlib.ride()
-    r = simulate(benchlib.track(), benchlib.train(), ride=ride, t_start=0.5,
+    ride = _benchlib.ride()
+    r = simulate(_benchlib.track(), _benchlib.train(), ride=ride, t_start=0.5,
                  duration=float(ride.t[-1]) - 1.0, progress=True,
                  out_dir=out / "lap", options=RealOptions(tangential=True, front_axle_bogie_pitch=True))
     gap = -r.wheel_diag[:, :, K.D_DELTA]
@@ -68,15 +70,25 @@ def _full(out):
                 kinetic_max_J=float(r.kinetic.max()))
 
 
-def main(out_dir="out/bench", full=False) -> dict:
+def main(out_dir="out/bench", full=False, quick=False) -> dict:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    res = _full(out) if full else _sample(out)
+    res = _full(out) if full else _sample(out, quick)
     (out / ("bench_lap_full.json" if full else "bench_lap.json")).write_text(json.dumps(res, indent=2))
     return res
 
 
+def _parse_args(argv=None):
+    """``[out_dir] [--full] [--quick]``: --full runs the whole lap, --quick
+    selects the smallest sizes (a smoke test of the script, not a measurement)."""
+    import argparse
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("out", nargs="?", default="out/bench", help="output directory")
+    p.add_argument("--full", action="store_true", help="the whole lap (long)")
+    p.add_argument("--quick", action="store_true", help="smallest sizes (smoke test)")
+    return p.parse_args(argv)
+
+
 if __name__ == "__main__":
-    args = [a for a in sys.argv[1:] if a != "--full"]
-    result = main(args[0] if args else "out/bench", full="--full" in sys.argv[1:])
-    print(json.dumps(result, indent=2))
+    a = _parse_args()
+    print(json.dumps(main(a.out, full=a.full, quick=a.quick), indent=2))

@@ -35,7 +35,6 @@ Only ratios within one run mean much on a shared machine.
 from __future__ import annotations
 
 import json
-import sys
 import time
 from pathlib import Path
 
@@ -43,7 +42,7 @@ import exudyn.itemInterface as eii
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-import benchlib  # noqa: E402
+import _benchlib  # noqa: E402
 
 from coaster_exudyn.ideal.kinematics import solve_kinematics  # noqa: E402
 from coaster_exudyn.real.builder import RealOptions  # noqa: E402
@@ -105,20 +104,23 @@ def _build(track, train, ride, t_start, tangential, springs=False):
 def _solver_only(track, train, ride, t_start, case):
     """One solver-only run: dict of wall/CPU time, Newton statistics and contact calls."""
     SC, mbs = _build(track, train, ride, t_start, tangential=(case == "creep"), springs=(case == "floor"))
-    with benchlib.ContactCounter() as cc:
-        res = benchlib.solve_timed(mbs, _solver_settings(DEFAULT_STEP, DURATION, 2e-3, None))
+    with _benchlib.ContactCounter() as cc:
+        res = _benchlib.solve_timed(mbs, _solver_settings(DEFAULT_STEP, DURATION, 2e-3, None))
     res.update(calls=cc.forces, call_s=cc.seconds)
     return res
 
 
-def main(out_dir="out/bench") -> dict:
+def main(out_dir="out/bench", quick=False) -> dict:
+    global DURATION
+    if quick:   # 50 ms runs
+        DURATION = 0.05
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    track = benchlib.track()
+    track = _benchlib.track()
     res = {"s_start": S_START, "duration": DURATION, "step": DEFAULT_STEP}
-    for model in ("default", "long"):
-        train, ride = benchlib.train(model), benchlib.ride(model)
-        t_start = benchlib.time_at(S_START, model)
+    for model in (("default",) if quick else ("default", "long")):   # quick: 3 cars only
+        train, ride = _benchlib.train(model), _benchlib.ride(model)
+        t_start = _benchlib.time_at(S_START, model)
         n = train.n_cars
         best = {}
         for _ in range(REPEAT):        # interleaved: each case sees the same load
@@ -140,15 +142,27 @@ def main(out_dir="out/bench") -> dict:
         res[f"contact_us_per_call_{n}"] = 1e6 * cr["call_s"] / max(cr["calls"], 1)
         res[f"contact_share_of_solver_wall_{n}"] = cr["call_s"] / cr["wall_s"]
         for tangential, name in ((False, "normal"), (True, "creep")):
-            r, m = benchlib.run_window(t_start, DURATION, model=model, tangential=tangential)
+            r, m = _benchlib.run_window(t_start, DURATION, model=model, tangential=tangential)
             res[f"rtf_simulate_{name}_{n}"] = m["rtf_end_to_end"]
             res[f"rtf_stepping_{name}_{n}"] = m["rtf_stepping"]
             res[f"speed_range_{n}"] = m["speed_range"]
-    res["cost_6_over_3"] = res["rtf_simulate_creep_3"] / res["rtf_simulate_creep_6"]
+    if not quick:
+        res["cost_6_over_3"] = res["rtf_simulate_creep_3"] / res["rtf_simulate_creep_6"]
     (out / "bench_real.json").write_text(json.dumps(res, indent=2))
     return res
 
 
+def _parse_args(argv=None):
+    """``[out_dir] [--quick]``: --quick selects the smallest sizes (a smoke
+    test of the script, not a measurement)."""
+    import argparse
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("out", nargs="?", default="out/bench", help="output directory")
+    p.add_argument("--quick", action="store_true", help="smallest sizes (smoke test)")
+    return p.parse_args(argv)
+
+
 if __name__ == "__main__":
-    for k, v in main(sys.argv[1] if len(sys.argv) > 1 else "out/bench").items():
+    a = _parse_args()
+    for k, v in main(a.out, quick=a.quick).items():
         print(f"{k:36s} {v}")

@@ -1,6 +1,6 @@
 """The step study as part of ``make bench``: errors per step with the error floor removed.
 
-``main(out_dir) -> dict`` runs ``scripts/step_study.py`` (tight Newton
+``main(out_dir, quick=False) -> dict`` runs ``scripts/step_study.py`` (tight Newton
 tolerances for the steps, then the default step with the default ones, a
 1 s window on the first drop) and returns per step the largest g-load and
 wheel-force differences to the 2.5e-4 s reference, their Richardson
@@ -15,11 +15,11 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 
 
-def main(out_dir="out/bench") -> dict:
+def main(out_dir="out/bench", quick=False) -> dict:
     spec = importlib.util.spec_from_file_location("step_study", HERE / "step_study.py")
     study = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(study)
-    res = study.main(["--out", str(Path(out_dir) / "step_study"), "--quiet"])
+    res = study.main(["--out", str(Path(out_dir) / "step_study"), "--quiet"] + (["--quick"] if quick else []))
     out = {"reference_step": res["reference_step"], "chosen_step": res["chosen_step"],
            "chosen_meets_goals": res["chosen_meets_goals"],
            "largest_step_meeting_goals": res["largest_step_meeting_goals"]}

@@ -1,6 +1,6 @@
 """Frozen-configuration stability map along the track (GitHub issue 6, part 5).
 
-Usage: ``python scripts/stability_map.py --out out/stability [--n 12]``.
+Usage: ``python scripts/stability_map.py --out out/stability [--n 12] [--quick]``.
 
 The ideal ride of the train (one lap, as in ``scripts/scenarios/demo.toml``: drag and
 drives, no rolling resistance) gives the speed and acceleration at each of
@@ -50,7 +50,11 @@ def main(argv=None) -> int:
     p.add_argument("--rigid-front-axle", action="store_true",
                    help="both front-axle bogies rigid to it (the paper's model); default: the "
                         "left one on a pitch joint, as in the demo and scenarios")
+    p.add_argument("--quick", action="store_true",
+                   help="smoke test: 2 stations on the first drop (150, 160 m), normal contact")
     args = p.parse_args(argv)
+    if args.quick:
+        args.s_from, args.s_to, args.n, args.cases = 150.0, 160.0, 2, "normal"
     from coaster_exudyn.errors import CoasterError
     from coaster_exudyn.ideal.dynamics import simulate_ride
     from coaster_exudyn.plotting.vibration_plots import plot_stability_map

@@ -21,7 +21,7 @@ The wheel-force error is relative to the largest running-wheel normal force
 of the reference window.
 
 Usage: ``python scripts/step_study.py [--out out/step_study] [--s-from 150]
-[--duration 1.0]``; writes ``step_study.csv`` and ``step_study.json`` there.
+[--duration 1.0] [--quick]``; writes ``step_study.csv`` and ``step_study.json`` there.
 ``main(argv)`` returns the result dict (``scripts/bench_step.py`` uses it).
 """
 from __future__ import annotations
@@ -81,7 +81,12 @@ def main(argv=None) -> dict:
     p.add_argument("--duration", type=float, default=1.0, help="window [s]")
     p.add_argument("--normal-only", action="store_true", help="tangential contact off")
     p.add_argument("--quiet", action="store_true", help="no table on stdout")
+    p.add_argument("--quick", action="store_true",
+                   help="smoke test: steps 2e-3 and 1e-3 over 0.25 s")
     args = p.parse_args(argv)
+    global STEPS
+    if args.quick:
+        STEPS, args.duration = STEPS[:2], min(args.duration, T_SKIP + 0.05)
     args.out.mkdir(parents=True, exist_ok=True)
     train = Train.from_file(ROOT / "models" / "default.toml")
     track = Track.from_file(ROOT / "tracks" / "demo.toml")

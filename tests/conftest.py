@@ -1,7 +1,14 @@
-"""Shared fixtures: the two trains, tracks, rides."""
+"""Shared fixtures and the registry of shipped data files.
+
+Paths are built from ``ROOT`` (the repository, found from this file), never
+from the working directory. The registry lists are globs, not hand lists:
+a model, track, scenario, study or script added to the repository is tested
+without editing a test.
+"""
 from __future__ import annotations
 
 import dataclasses
+import functools
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -12,6 +19,28 @@ from coaster_exudyn.train import Train
 from coaster_exudyn.tracks import Track
 
 ROOT = Path(__file__).resolve().parents[1]
+
+# -- the registry: every shipped data file, discovered ----------------------------
+MODEL_FILES = sorted((ROOT / "models").glob("*.toml"))
+TRACK_FILES = sorted((ROOT / "tracks").glob("*.toml"))
+SCENARIO_FILES = sorted((ROOT / "scripts" / "scenarios").glob("*.toml"))
+STUDY_FILES = sorted((ROOT / "scripts" / "studies").glob("*.toml"))
+DECAY_MAP_FILES = sorted((ROOT / "scripts").glob("decay_map*.toml"))
+# scripts; a leading underscore marks a helper module of the scripts (the
+# benches' shared code), which runs through the scripts that import it
+SCRIPT_FILES = sorted(p for p in (ROOT / "scripts").glob("*.py") if not p.name.startswith("_"))
+
+
+def file_id(path):
+    """Test id of a registry file: its name without suffix."""
+    return Path(path).stem
+
+
+@functools.lru_cache(maxsize=None)
+def track_from_file(path):
+    """``Track.from_file`` once per session and file (a Track is not changed
+    after it is built; the demo tracks take seconds to build)."""
+    return Track.from_file(Path(path))
 
 
 def constant_speed_ride(s0, v, t_end=20.0, n=2001):
@@ -48,7 +77,7 @@ def straight(train):
 
 @pytest.fixture(scope="session")
 def demo_track():
-    return Track.from_file(ROOT / "tracks" / "demo.toml")
+    return track_from_file(ROOT / "tracks" / "demo.toml")
 
 
 @pytest.fixture(scope="session")

@@ -1,6 +1,6 @@
 """Markdown tables of the README's performance section from one ``make bench`` run.
 
-Usage: ``python scripts/benchtable.py [out/bench/bench.json]``; prints the
+Usage: ``python scripts/_benchtable.py [out/bench/bench.json]``; prints the
 tables (end to end and solver only, lap sections, step study, goals of
 issue 13) to stdout. Reads only the JSON that ``scripts/bench.py`` wrote.
 """

@@ -1,0 +1,193 @@
+"""Every script in scripts/ runs headless with its shortest arguments.
+
+The scripts are discovered by a glob (``conftest.SCRIPT_FILES``); each needs
+an entry in ``SHORT`` below, so a new script without a short run fails
+``test_every_script_has_a_short_run``. The scripts run in this process
+(``main`` loaded from the file, output under ``tmp_path``, matplotlib's Agg
+backend); ``bench_tracks.py`` runs as a subprocess, to check a command-line
+entry point too.
+
+Four scripts start from the ideal lap of the default train on the demo
+track (``simulate_ride(..., s_start=0, v_start=1, laps=1)``), which costs
+more than the rest of their short run. The ``shared_ride`` fixture hands
+them the session's ride of exactly these arguments (``conftest.demo_ride``;
+the ride is deterministic, so it is the result they would compute); any
+other call goes to the real function.
+
+These are smoke tests of the scripts' plumbing (arguments, inputs, files
+written), not measurements: the benchmarks' numbers at ``--quick`` sizes
+mean nothing. The physics the scripts report is checked by the library's
+own tests.
+"""
+from __future__ import annotations
+
+import importlib.util
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from conftest import ROOT, SCRIPT_FILES, file_id
+
+
+def _load(path):
+    spec = importlib.util.spec_from_file_location(f"script_{path.stem}", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def _is_png(p):
+    return p.stat().st_size > 10_000 and p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+# -- the short run of each script and what it must leave behind ----------------------
+
+@pytest.fixture
+def shared_ride(monkeypatch, demo_track, train, demo_ride):
+    from coaster_exudyn.ideal import dynamics
+    real = dynamics.simulate_ride
+    probe = np.linspace(0.0, demo_track.length, 101)
+    served = []
+
+    def simulate_ride(track, tr, **kw):
+        kw = dict(kw)
+        kw.pop("on_stall", None)     # the session's ride did not stall: the same either way
+        same = (kw == dict(s_start=0.0, v_start=1.0, laps=1.0) and not demo_ride.stalled
+                and tr.name == train.name and tr.total_mass == train.total_mass
+                and track.length == demo_track.length
+                and np.array_equal(track.position(probe), demo_track.position(probe)))
+        served.append(same)
+        return demo_ride if same else real(track, tr, **kw)
+
+    monkeypatch.setattr(dynamics, "simulate_ride", simulate_ride)
+    return served
+
+
+def _bench(mod, out):
+    """A bench module: ``main(out_dir, quick=True)`` returns its dict of numbers."""
+    res = mod.main(out, quick=True)
+    assert isinstance(res, dict) and res
+    return res
+
+
+def _bench_creep(mod, out):
+    res = _bench(mod, out)
+    assert res["polach_over_normal_cost"] > 0.0 and (out / "bench_creep.json").exists()
+
+
+def _bench_ideal(mod, out):
+    res = _bench(mod, out)
+    # the kinematics it times is the real one: the loop closes to round-off
+    assert res["max_residual"] < 1e-6 and (out / "bench_ideal.json").exists()
+
+
+def _bench_lap(mod, out):
+    res = _bench(mod, out)
+    # 0.2 s of the drop section: a real run, timed by section
+    drop = res["sections"]["drop"]
+    assert list(res["sections"]) == ["drop"] and res["window_s"] == 0.2
+    assert drop["rtf_end_to_end"] > 0.0 and drop["contact_calls_per_step"] >= 2.0
+    assert (out / "bench_lap.json").exists()
+
+
+def _bench_real(mod, out):
+    res = _bench(mod, out)
+    for k in ("rtf_solver_normal_3", "rtf_solver_creep_3", "rtf_floor_3", "rtf_simulate_creep_3",
+              "ratio_ours_over_floor_3"):
+        assert res[k] > 0.0, k
+    # Exudyn's Newton takes at least one iteration a step, each a contact call
+    assert res["contact_calls_per_step_3"] >= 1.0
+    assert (out / "bench_real.json").exists()
+
+
+def _bench_study(mod, out):
+    res = _bench(mod, out)
+    assert res["serial_s"] > 0.0 and res["two_workers_s"] > 0.0
+    # both runs wrote their table: the study really ran on each backend
+    for label in ("serial", "pool2"):
+        assert (out / "bench_study" / label / "results.csv").exists(), label
+
+
+def _bench_tracks(path, out):
+    # as a command (its __main__ block: argument parsing, output directory)
+    env = dict(os.environ, PYTHONPATH=str(ROOT), MPLBACKEND="Agg")
+    proc = subprocess.run([sys.executable, str(path), str(out), "--quick"], env=env,
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads((out / "bench_tracks.json").read_text())["stations"] == 1000
+
+
+def _bench_driver(mod, out):
+    # the driver with one cheap bench: it loads the modules by glob and
+    # passes --quick on
+    assert mod.main(["--out", str(out), "--only", "creep", "--quick"]) == 0
+    summary = json.loads((out / "bench.json").read_text())
+    assert list(summary) == ["bench_creep"] and summary["bench_creep"]["n_states"] == 1000
+
+
+def _creep_curves(mod, out):
+    assert mod.main(["--out", str(out)]) == 0
+    assert _is_png(out / "creep_curves.png")
+
+
+def _stability_map(mod, out):
+    assert mod.main(["--quick", "--out", str(out)]) == 0
+    assert _is_png(out / "stability_map.png")
+    lines = (out / "stability_map.csv").read_text().splitlines()
+    assert lines[0].startswith("s_m,") and len(lines) == 1 + 2
+
+
+def _step_study(mod, out):
+    res = mod.main(["--quick", "--out", str(out)])
+    # the coarse step against the reference step: one row each
+    assert [r["step"] for r in res["rows"]] == [2e-3, 1e-3]
+    assert (out / "step_study.csv").exists() and (out / "step_study.json").exists()
+
+
+def _bench_step(mod, out):
+    res = _bench(mod, out)
+    assert res["reference_step"] == 1e-3 and "max_dg_0.002_tight" in res
+    assert (out / "step_study" / "step_study.json").exists()
+
+
+SHORT = {
+    "bench": _bench_driver,
+    "bench_step": _bench_step,
+    "bench_creep": _bench_creep,
+    "bench_ideal": _bench_ideal,
+    "bench_lap": _bench_lap,
+    "bench_real": _bench_real,
+    "bench_study": _bench_study,
+    "bench_tracks": _bench_tracks,
+    "creep_curves": _creep_curves,
+    "stability_map": _stability_map,
+    "step_study": _step_study,
+}
+
+
+def test_every_script_has_a_short_run():
+    assert {p.stem for p in SCRIPT_FILES} == set(SHORT)
+
+
+SUBPROCESS = {"bench_tracks"}                     # run as a command, not loaded
+USES_THE_LAP = {"bench_lap", "bench_real", "bench_step", "stability_map", "step_study"}
+
+
+@pytest.mark.parametrize("path", SCRIPT_FILES, ids=file_id)
+def test_script_runs_headless_with_short_arguments(path, tmp_path, monkeypatch, request):
+    if path.stem not in SHORT:
+        pytest.fail(f"{path.name} has no short run in tests/test_scripts.py")
+    monkeypatch.setenv("MPLBACKEND", "Agg")
+    out = tmp_path / "out"
+    if path.stem in SUBPROCESS:
+        SHORT[path.stem](path, out)
+        return
+    served = request.getfixturevalue("shared_ride") if path.stem in USES_THE_LAP else None
+    SHORT[path.stem](_load(path), out)
+    if served is not None:
+        # premise of the sharing: the script asked for exactly the session's lap
+        assert served and all(served), served
