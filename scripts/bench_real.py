@@ -35,6 +35,7 @@ Only ratios within one run mean much on a shared machine.
 from __future__ import annotations
 
 import json
+import sys
 import time
 from pathlib import Path
 

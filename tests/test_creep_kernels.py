@@ -293,16 +293,7 @@ def test_offset_torque_is_about_minus_wheel_axis():
 # ---------------------------------------------------------------- scripts
 
 
-def test_creep_curves_script_writes_png(tmp_path):
-    import importlib.util
-    from pathlib import Path
-    path = Path(__file__).resolve().parents[1] / "scripts" / "creep_curves.py"
-    spec = importlib.util.spec_from_file_location("creep_curves", path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    assert mod.main(["--out", str(tmp_path)]) == 0
-    png = tmp_path / "creep_curves.png"
-    assert png.stat().st_size > 10_000 and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+# (the scripts' plain short runs: tests/test_scripts.py)
 
 
 def test_creep_curves_reads_the_train_file(tmp_path):
@@ -311,7 +302,7 @@ def test_creep_curves_reads_the_train_file(tmp_path):
     import importlib.util
     from pathlib import Path
     from coaster_exudyn.train import Train
-    root = Path(__file__).resolve().parents[1]
+    from conftest import ROOT as root
     spec = importlib.util.spec_from_file_location("creep_curves", root / "scripts" / "creep_curves.py")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
@@ -329,18 +320,6 @@ def test_creep_curves_reads_the_train_file(tmp_path):
         train.total_mass * 9.80665 / (2 * train.n_bogies), rel=1e-12)
     assert mod.main(["--out", str(tmp_path), "--train", str(variant)]) == 0
     assert (tmp_path / "creep_curves.png").exists()
-
-
-def test_bench_creep_runs_small(tmp_path):
-    import importlib.util
-    from pathlib import Path
-    path = Path(__file__).resolve().parents[1] / "scripts" / "bench_creep.py"
-    spec = importlib.util.spec_from_file_location("bench_creep", path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    result = mod.main(tmp_path, n_states=1000)
-    assert result["polach_over_normal_cost"] > 0.0
-    assert (tmp_path / "bench_creep.json").exists()
 
 
 def test_diagnostics_names_are_the_kernel_columns():

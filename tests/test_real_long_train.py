@@ -23,8 +23,8 @@ def test_long_train_runs_the_drop_on_the_rigid_train(long_train, demo_track):
     # for ~0.1 s, a real effect of the upstop clearance, not of the start.)
     t0 = float(np.interp(175.0, ride.s_z, ride.t))
     # 0.7 s: up to the turnaround, whose bank ramp excites the cars for real
-    r = simulate(track, long_train, ride=ride, t_start=t0, duration=0.7, tangential=True,
-                 progress=False, options=RealOptions(front_axle_bogie_pitch=True))
+    r = simulate(track, long_train, ride=ride, t_start=t0, duration=0.7,
+                 progress=False, options=RealOptions(tangential=True, front_axle_bogie_pitch=True))
     # through the pull-out every car follows the rigid train within 0.1 g
     # (measured 0.06 g, the last car entering the pull-out's curvature ramp;
     # before the start velocities were made consistent with the settled

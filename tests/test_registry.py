@@ -23,6 +23,7 @@ import numpy as np
 import pytest
 
 from coaster_exudyn import G0
+from coaster_exudyn.real.builder import RealOptions
 from coaster_exudyn.real.simulate import simulate
 from coaster_exudyn.tracks import Track
 from coaster_exudyn.train import Train
@@ -167,18 +168,18 @@ def _labels_sign(r):
 def standing(model):
     track = Track.straight(60.0, **rail_kw(model))
     return simulate(track, model, ride=constant_speed_ride(40.0, 0.0), duration=STAND,
-                    tangential=False, progress=False)
+                    options=RealOptions(tangential=False), progress=False)
 
 
 @pytest.fixture(scope="module")
 def conservative(model, curve):
     return simulate(curve, undamped(model), ride=constant_speed_ride(40.0, V), duration=MOVE,
-                    tangential=False, progress=False)
+                    options=RealOptions(tangential=False), progress=False)
 
 
 def _creep_run(model, curve):
     return simulate(curve, model, ride=constant_speed_ride(40.0, V), duration=REPEAT,
-                    tangential=True, progress=False)
+                    options=RealOptions(tangential=True), progress=False)
 
 
 @pytest.fixture(scope="module")

@@ -143,8 +143,10 @@ def _stability_map(mod, out):
 
 def _step_study(mod, out):
     res = mod.main(["--quick", "--out", str(out)])
-    # the coarse step against the reference step: one row each
-    assert [r["step"] for r in res["rows"]] == [2e-3, 1e-3]
+    # tight tolerances: the coarse step against the reference step (1e-3 s);
+    # then the candidate steps with the default tolerances
+    assert [(r["step"], r["tolerance"]) for r in res["rows"]] == [
+        (2e-3, "tight"), (2e-3, "default"), (1e-3, "default")]
     assert (out / "step_study.csv").exists() and (out / "step_study.json").exists()
 
 
@@ -187,6 +189,8 @@ def test_script_runs_headless_with_short_arguments(path, tmp_path, monkeypatch, 
         SHORT[path.stem](path, out)
         return
     served = request.getfixturevalue("shared_ride") if path.stem in USES_THE_LAP else None
+    # a fresh copy of the benches' helper module (it caches the ride it computed)
+    monkeypatch.delitem(sys.modules, "_benchlib", raising=False)
     SHORT[path.stem](_load(path), out)
     if served is not None:
         # premise of the sharing: the script asked for exactly the session's lap

@@ -144,7 +144,7 @@ def test_roll_parameters_equivalent():
     ({"type": "heartline_roll", "length": 5.0}, "length", "at most 30"),
     ({"type": "corkscrew", "radius": 50.0, "length": 60.0}, "radius", "<= 30"),
     ({"type": "corkscrew", "length": 60.0}, "radius", "missing"),
-    ({"type": "corkscrew", "radius": 9.0, "pitch": -3.0}, "pitch", "> 0"),
+    ({"type": "corkscrew", "radius": 9.0, "pitch": -3.0}, "pitch", "(0, inf) [m]"),
     ({"type": "corkscrew", "radius": 9.0, "length": 60.0, "bank": "auto"}, "bank",
      "unknown key"),
 ])
