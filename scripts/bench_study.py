@@ -1,13 +1,16 @@
 """Benchmark: a 4-case study on 2 worker processes against the same in one process.
 
-``main(out_dir)`` writes a small study (a 1 s window with creep on a
-straight track, the 2 x 2 grid mu0 x v_start of tests/test_study.py) and
-runs it twice from scratch: serially in this process and on a 2-process
-pool. The ratio of the wall times is the study's parallel efficiency on two
-cores (the goal is <= 0.55). Each worker process pays its own imports and
-numba cache loads once (the first 0.3 s case of a process took 17 s, the
-next ones 4 s, in a serial run on the shared machine here), so with the 0.3 s windows of the tests the pool was slower than one process
-(ratio 1.8, on a machine shared by ~10 busy processes).
+``main(out_dir)`` writes a small study (creep on a straight track, the
+2 x 2 grid mu0 x v_start of tests/test_study.py) and runs it twice from
+scratch: serially in this process and on a 2-process pool. The ratio of the
+wall times is the study's parallel efficiency on two cores (the goal of
+issue 12 is <= 0.55; 0.5 is perfect). It is measured for two case sizes,
+a 1 s window (``*_1s``) and a 4 s window (``*_4s``): a study pays a fixed
+cost (worker start, each worker's first numba cache loads, the table at the
+end) that a short case cannot hide. A fork server that had imported the
+package before forking the workers was tried and did not change the pool's
+wall time (10.7 s against 9.9 s with spawn, one run each on the quiet
+machine), so the workers are spawned.
 """
 from __future__ import annotations
 
@@ -63,21 +66,26 @@ def main(out_dir, quick=False) -> dict:
     (d / "runway.toml").write_text(TRACK)
     scenario = SCENARIO.format(train=ROOT / "models" / "default.toml")
     study = STUDY
+    scenario = scenario.replace("duration = 1.0", "duration = 0.05")   # the window, set below
     if quick:   # 2 cases of 0.05 s: one per worker
-        scenario = scenario.replace("duration = 1.0", "duration = 0.05")
         study = study.replace("\"ride.v_start\" = [8.0, 10.0]\n", "")
-    (d / "bench.toml").write_text(scenario)
     (d / "study.toml").write_text(study)
-    times = {}
-    for label, workers in (("serial", 1), ("pool2", 2)):
-        t0 = time.perf_counter()
-        result, code = run_study(d / "study.toml", d / label, workers=workers, quiet=True,
-                                 plots=False)
-        times[label] = time.perf_counter() - t0
-        if code != 0:
-            raise RuntimeError(f"{label}: {result.failed}")
-    return dict(serial_s=round(times["serial"], 2), two_workers_s=round(times["pool2"], 2),
-                two_workers_over_serial=round(times["pool2"] / times["serial"], 3))
+    res = {}
+    for window in ((0.05,) if quick else (1.0, 4.0)):
+        tag = "" if quick else f"_{window:g}s"
+        (d / "bench.toml").write_text(scenario.replace("duration = 0.05", f"duration = {window}"))
+        times = {}
+        for label, workers in (("serial", 1), ("pool2", 2)):
+            t0 = time.perf_counter()
+            result, code = run_study(d / "study.toml", d / f"{label}{tag}", workers=workers,
+                                     quiet=True, plots=False)
+            times[label] = time.perf_counter() - t0
+            if code != 0:
+                raise RuntimeError(f"{label}: {result.failed}")
+        res.update({f"serial_s{tag}": round(times["serial"], 2),
+                    f"two_workers_s{tag}": round(times["pool2"], 2),
+                    f"two_workers_over_serial{tag}": round(times["pool2"] / times["serial"], 3)})
+    return res
 
 
 def _parse_args(argv=None):
