@@ -76,6 +76,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import InputError, read_toml
+from .schema import Range, check_keys, check_number
 
 DIRECTIONS = ("lateral", "vertical", "yaw")
 CASES = ("normal", "tangential")
@@ -175,25 +176,20 @@ class DecayMapConfig:
         object.__setattr__(self, "directions", tuple(self.directions))
         object.__setattr__(self, "cases", tuple(self.cases))
 
-        def positive(key, hi=math.inf, lo_open=True):
-            v = getattr(self, key)
-            ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) \
-                and (v > 0 if lo_open else v >= 0) and v <= hi
-            if not ok:
-                raise InputError(f"must be a number in {'(' if lo_open else '['}0, {hi:g}], "
-                                 f"got {v!r}", source=src, where=key)
-
+        units = {"spacing": "[m]", "force": "[N]", "torque": "[N m]", "pulse_duration": "[s]",
+                 "post": "[s]", "pre": "[s]", "f_min": "[Hz]", "f_max": "[Hz]", "step": "[s]",
+                 "output_step": "[s]", "fit_delay": "[s]", "ride_laps": "[-]",
+                 "ride_s_start": "[m]", "ride_v_start": "[m/s]", "s_from": "[m]", "s_to": "[m]"}
         for key, hi in (("spacing", 1e4), ("force", 1e6), ("torque", 1e6),
                         ("pulse_duration", 1.0), ("post", 60.0), ("f_min", 1e3),
                         ("f_max", 1e4),
                         ("step", 0.01), ("output_step", 0.1), ("ride_laps", 100.0)):
-            positive(key, hi)
+            check_number(getattr(self, key), Range(0.0, hi, lo_open=True, unit=units[key]),
+                         src, key)
         for key in ("pre", "fit_delay", "ride_s_start", "ride_v_start"):
-            positive(key, 1e5, lo_open=False)
+            check_number(getattr(self, key), Range(0.0, 1e5, unit=units[key]), src, key)
         for key in ("s_from", "s_to"):
-            v = getattr(self, key)
-            if not (isinstance(v, (int, float)) and math.isfinite(v)):
-                raise InputError(f"must be a finite number [m], got {v!r}", source=src, where=key)
+            check_number(getattr(self, key), Range(-math.inf, math.inf, unit=units[key]), src, key)
         if self.s_to < self.s_from:
             raise InputError(f"s_to = {self.s_to} m must be >= s_from = {self.s_from} m",
                              source=src, where="s_to")
@@ -246,18 +242,9 @@ class DecayMapConfig:
                   "ride": {"s_start", "v_start", "laps"},
                   "stability": {"enabled", "csv"}}
         top = {"name", "description", "track", "train", *tables}
-        for key in data:
-            if key not in top:
-                raise InputError(f"unknown key (expected one of {sorted(top)})", source=path,
-                                 where=key)
+        check_keys(data, top, path)
         for t, keys in tables.items():
-            tab = data.get(t, {})
-            if not isinstance(tab, dict):
-                raise InputError("must be a table", source=path, where=t)
-            for key in tab:
-                if key not in keys:
-                    raise InputError(f"unknown key (expected one of {sorted(keys)})",
-                                     source=path, where=f"{t}.{key}")
+            check_keys(data.get(t, {}), keys, path, t)
         for key in ("track", "train"):
             if key not in data:
                 raise InputError("missing key", source=path, where=key)

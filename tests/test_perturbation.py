@@ -71,7 +71,8 @@ def test_config_file_errors_name_the_dotted_key(tmp_path):
     cfg = tmp_path / "map.toml"
     cfg.write_text('track = "t.toml"\ntrain = "m.toml"\n[stations]\ns_from = 1.0\n'
                    's_to = 2.0\nspacing = -3.0\n')
-    with pytest.raises(InputError, match=r"map\.toml: stations\.spacing"):
+    # the schema reader's message: the allowed range with its unit
+    with pytest.raises(InputError, match=r"map\.toml: stations\.spacing: .*\(0, 10000\] \[m\]"):
         DecayMapConfig.from_file(cfg)
     cfg.write_text('track = "t.toml"\ntrain = "m.toml"\n[stations]\ns_from = 1.0\ns_to = 2.0\n'
                    '[impulse]\nmass = 3\n')

@@ -32,7 +32,7 @@ from coaster_exudyn.tracks import Track
 from conftest import constant_speed_ride, rail_kw
 
 SCALES = (1.0, 10.0, 100.0)
-RUNNING = 0
+from coaster_exudyn.contact.normal import RUNNING  # noqa: E402  (wheel-type code)
 
 
 def stiffer(train, s):

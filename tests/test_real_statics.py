@@ -16,7 +16,7 @@ from coaster_exudyn.real.simulate import simulate
 
 from conftest import constant_speed_ride
 
-RUNNING, SIDE, UPSTOP = 0, 1, 2
+from coaster_exudyn.contact.normal import RUNNING, SIDE, UPSTOP  # noqa: E402  (wheel-type codes)
 DURATION = 1.0   # [s]; the slowest start oscillation (car pitch, ~8 Hz, ~7 % damped) has decayed by then
 
 

@@ -87,7 +87,7 @@ V_reg (sx, sy) is -V_reg F (sx^2 + sy^2) / s_C <= 0. Polach's spin force
 F_yS follows psi, not sy: when sy and psi have opposite signs (a wheel
 skidding sideways while it spins the other way) F_yS sy < 0 and the
 resultant can do positive work on the slip (measured +1.4 W at
-sy = 1e-3, psi = -0.5 1/m for the default running wheel). Kalker's full
+sy = 1e-3, psi = -0.5 1/m for a running wheel with mu0 = 0.4, A = 1). Kalker's full
 theory pairs the spin force with a spin moment M_z whose power
 -M_z omega_n restores the balance; the paper, like this package, applies
 no spin moment. So that the creep power of every wheel is <= 0 (the
