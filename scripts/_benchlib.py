@@ -146,3 +146,16 @@ def run_window(t_start, duration, *, model="default", tangential=True, **kwargs)
                    rtf_stepping=(t1 - t0) / max(w1 - w0, 1e-9),
                    contact_calls_per_step=(n1 - n0) * step / max(t1 - t0, 1e-9),
                    speed_range=[float(r.v.min()), float(r.v.max())])
+
+
+def parse_bench_args(doc, argv=None, full=False):
+    """The command line of a bench script: ``[out_dir] [--quick]`` (and
+    ``--full`` where the bench has a long form); --quick selects the smallest
+    sizes (a smoke test of the script, not a measurement)."""
+    import argparse
+    p = argparse.ArgumentParser(description=doc.splitlines()[0])
+    p.add_argument("out", nargs="?", default="out/bench", help="output directory")
+    p.add_argument("--quick", action="store_true", help="smallest sizes (smoke test)")
+    if full:
+        p.add_argument("--full", action="store_true", help="the long form (see the docstring)")
+    return p.parse_args(argv)

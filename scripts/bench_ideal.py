@@ -92,18 +92,11 @@ def main(out_dir, rounds=5, quick=False) -> dict:
     return result
 
 
-def _parse_args(argv=None):
-    """``[out_dir] [--quick]``: --quick selects the smallest sizes (a smoke
-    test of the script, not a measurement)."""
-    import argparse
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("out", nargs="?", default="out/bench", help="output directory")
-    p.add_argument("--quick", action="store_true", help="smallest sizes (smoke test)")
-    return p.parse_args(argv)
-
-
 if __name__ == "__main__":
-    a = _parse_args()
+    import sys
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    import _benchlib
+    a = _benchlib.parse_bench_args(__doc__)
     res = main(a.out, quick=a.quick)
     for k, v in res.items():
         print(f"{k:32s} {v}")

@@ -78,17 +78,6 @@ def main(out_dir="out/bench", full=False, quick=False) -> dict:
     return res
 
 
-def _parse_args(argv=None):
-    """``[out_dir] [--full] [--quick]``: --full runs the whole lap, --quick
-    selects the smallest sizes (a smoke test of the script, not a measurement)."""
-    import argparse
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("out", nargs="?", default="out/bench", help="output directory")
-    p.add_argument("--full", action="store_true", help="the whole lap (long)")
-    p.add_argument("--quick", action="store_true", help="smallest sizes (smoke test)")
-    return p.parse_args(argv)
-
-
 if __name__ == "__main__":
-    a = _parse_args()
+    a = _benchlib.parse_bench_args(__doc__, full=True)
     print(json.dumps(main(a.out, full=a.full, quick=a.quick), indent=2))

@@ -153,17 +153,7 @@ def main(out_dir="out/bench", quick=False) -> dict:
     return res
 
 
-def _parse_args(argv=None):
-    """``[out_dir] [--quick]``: --quick selects the smallest sizes (a smoke
-    test of the script, not a measurement)."""
-    import argparse
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("out", nargs="?", default="out/bench", help="output directory")
-    p.add_argument("--quick", action="store_true", help="smallest sizes (smoke test)")
-    return p.parse_args(argv)
-
-
 if __name__ == "__main__":
-    a = _parse_args()
+    a = _benchlib.parse_bench_args(__doc__)
     for k, v in main(a.out, quick=a.quick).items():
         print(f"{k:36s} {v}")
