@@ -399,18 +399,9 @@ def run_task(task: RunTask) -> dict:
 
 
 def element_at(track, s) -> np.ndarray:
-    """Name of the track element at each station (``""`` where none is known)."""
-    s = np.atleast_1d(np.asarray(s, float))
-    ext = getattr(track, "element_extents", None) or {}
-    if track.closed:
-        s = np.mod(s, track.length)
-    out = np.full(s.shape, "", dtype=object)
-    for name, (a, b) in ext.items():
-        out[(s >= a) & (s < b)] = name
-    if ext:   # the end point of an open track belongs to the last element
-        last = max(ext.items(), key=lambda kv: kv[1][1])
-        out[np.isclose(s, last[1][1])] = last[0]
-    return out
+    """Name of the track element at each station (``""`` where none is known;
+    :meth:`Track.element_names`)."""
+    return track.element_names(s)
 
 
 def _resampled(run: dict, t) -> dict:

@@ -46,6 +46,21 @@ def test_element_at_is_half_open_and_wraps():
     assert demo.element_at(s0 + demo.length) == demo.element_at(s0)   # closed: wraps
 
 
+def test_element_index_one_rule_for_overlaps_ends_and_wrapping():
+    from coaster_exudyn.tracks.track import element_index
+    # NoLimits 2 regions may overlap: "late" starts inside "early"
+    ext = {"late": (5.0, 20.0), "early": (0.0, 10.0), "tail": (20.0, 30.0)}
+    s = [-1.0, 0.0, 7.0, 10.0, 20.0, 30.0, 30.0 + 1e-12, 31.0]
+    # 7 m lies in both: the one that starts first; 30 m is the end of the
+    # last element (an open track's end point) and belongs to it
+    assert element_index(s, ext).tolist() == [-1, 1, 1, 0, 2, 2, 2, -1]
+    # a closed track of length 30 m: 31 m is 1 m on the next lap
+    assert element_index([31.0, 30.0], ext, length=30.0).tolist() == [1, 1]
+    tr = Track.from_elements(ELS)
+    names = tr.element_names([0.0, tr.length, tr.length + 1.0])
+    assert names[0] == "a" and names[1] == list(tr.element_extents)[-1] and names[2] == ""
+
+
 def test_gauss_legendre_is_exact_to_degree_11():
     # 6 points integrate x^11 exactly; the tolerance is rounding of ~10 terms
     x = quadrature.points_in(np.array([0.0, 1.0]), np.array([1.0, 2.0]))

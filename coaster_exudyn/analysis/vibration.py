@@ -101,6 +101,7 @@ from coaster_exudyn.analysis.signals import (EDGE_TOL, band_mask,  # noqa: F401
                                              overlap_correlation, resample_uniform,
                                              spectrogram_psd, welch_dof, welch_psd)
 from coaster_exudyn.errors import InputError
+from coaster_exudyn.tracks.track import element_index
 
 DEFAULT_BANDS = (("0.5-5 Hz", 0.5, 5.0), ("5-20 Hz", 5.0, 20.0),
                  ("20-80 Hz", 20.0, 80.0))
@@ -203,12 +204,10 @@ def check_bands_resolvable(bands, fs_hz: float, df_hz: float) -> None:
 # ---------------------------------------------------- per-element bands
 def element_of_station(stations, extents: dict) -> np.ndarray:
     """Index into ``list(extents)`` of the element containing each station
-    ([s0, s1) half-open), -1 outside every element."""
-    s = np.asarray(stations, dtype=float)
-    idx = np.full(s.shape, -1, dtype=int)
-    for i, (s0, s1) in enumerate(extents.values()):
-        idx[(s >= s0) & (s < s1) & (idx < 0)] = i
-    return idx
+    (the rule of :func:`coaster_exudyn.tracks.track.element_index`: [s0, s1)
+    half-open, overlaps to the element that starts first), -1 outside every
+    element. Stations are not wrapped here (:func:`car_stations` wraps them)."""
+    return element_index(stations, extents)
 
 
 def element_band_rms(band_signals, element_index, n_elements: int):

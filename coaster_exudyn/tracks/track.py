@@ -49,6 +49,47 @@ def _as_stations(s):
 _unit = vec3.unit
 
 
+END_TOL = 1e-9
+"""[m] A station this close to the end of the element that ends last belongs
+to it (the end point of an open track, reached up to round-off)."""
+
+
+def element_index(stations, extents: dict, length=None) -> np.ndarray:
+    """Index into ``list(extents)`` of the element containing each station.
+
+    The one rule of the package for "where is this station": elements are
+    half-open [s_start, s_end); where they overlap (NoLimits 2 regions) the
+    one that starts first wins (equal starts: the one listed first); the end
+    point of the element that ends last belongs to it (within
+    :data:`END_TOL`); -1 outside every element.
+
+    Parameters
+    ----------
+    stations : float or array_like
+        Stations s [m].
+    extents : mapping of str to (float, float)
+        Element name -> (s_start, s_end) [m], as ``Track.element_extents``.
+    length : float, optional
+        A closed track's length [m]: stations are wrapped into [0, length).
+
+    Returns
+    -------
+    numpy.ndarray of int, the shape of ``stations``
+    """
+    s = np.asarray(stations, dtype=float)
+    if length is not None:
+        s = np.mod(s, float(length))
+    idx = np.full(s.shape, -1, dtype=np.int64)
+    spans = [(float(a), float(b)) for a, b in extents.values()]
+    for i in sorted(range(len(spans)), key=lambda j: (spans[j][0], j)):
+        a, b = spans[i]
+        idx[(idx < 0) & (s >= a) & (s < b)] = i
+    if spans:
+        last = max(range(len(spans)), key=lambda j: spans[j][1])
+        idx[(idx < 0) & (np.abs(s - spans[last][1]) <= END_TOL)] = last
+    return idx
+
+
 @dataclass(eq=False)
 class Track:
     """A track: arc-length centerline r_CL(s), frame R(s) = [t b n], rails.
@@ -284,14 +325,18 @@ class Track:
         return r[0, 2] if np.ndim(s) == 0 else r[:, 2]
 
     def element_at(self, s) -> str:
-        """Name of the element (or NL2 region) containing station ``s`` [m],
-        [s_start, s_end) half-open, wrapped on a closed track; of overlapping
-        regions the one that starts first; "" outside every one."""
-        s = float(self.wrap(s)) if self.closed else float(s)
-        for name, (a, b) in sorted(self.element_extents.items(), key=lambda kv: kv[1][0]):
-            if a <= s < b:
-                return name
-        return ""
+        """Name of the element (or NL2 region) containing station ``s`` [m]
+        by the rule of :func:`element_index`; "" outside every one."""
+        i = int(element_index(float(s), self.element_extents,
+                              self.length if self.closed else None))
+        return list(self.element_extents)[i] if i >= 0 else ""
+
+    def element_names(self, s) -> np.ndarray:
+        """:meth:`element_at` for an array of stations [m] (object array of str)."""
+        idx = element_index(np.atleast_1d(np.asarray(s, float)), self.element_extents,
+                            self.length if self.closed else None)
+        names = np.array(list(self.element_extents) + [""], dtype=object)
+        return names[idx]
 
     def stations(self, step=0.5):
         """Uniform stations over the track with spacing about ``step`` [m]."""
