@@ -25,7 +25,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from scipy import signal
 
 from .errors import InputError
 
@@ -85,11 +84,11 @@ def relative_vibration(t, real, ideal, bands=BANDS_HZ, segment_s=PSD_SEGMENT_S):
     band_rms : ndarray (n, 3, n_bands) [g]: sqrt of the PSD integrated over
         each band (Parseval), bands above Nyquist are nan.
     """
-    from .analysis.signals import band_rms, resample_uniform
+    from .analysis.signals import band_rms, resample_uniform, welch_psd
     tu, d = resample_uniform(t, np.asarray(real, float) - np.asarray(ideal, float))
     fs = 1.0 / float(np.median(np.diff(tu)))
-    nper = int(min(len(tu), round(segment_s * fs)))
-    f, p = signal.welch(np.moveaxis(d, 0, -1), fs=fs, nperseg=nper, detrend="constant", axis=-1)
+    # one segment when the record is shorter than segment_s
+    f, p, _, _ = welch_psd(d, fs, window_s=min(segment_s, len(tu) / fs), overlap=0.5, axis=0)
     rms = np.full(p.shape[:2] + (len(bands),), np.nan)
     for k, (lo, hi) in enumerate(bands):
         if lo < f[-1]:
