@@ -9,9 +9,10 @@
    (:func:`~coaster_exudyn.real.builder.build_real_system`), the impulses;
    assembled.
 2. **settle** (:meth:`RealRun.settle`, optional): every wheel deflection
-   pre-set to its quasi-static value by dynamic relaxation with the drive
-   frozen (:func:`settle_static`), under the d'Alembert loads of the moving
-   train or under gravity alone (:mod:`coaster_exudyn.real.loads`).
+   pre-set to its quasi-static value with the drive frozen
+   (:func:`settle_static`), under the d'Alembert loads of the moving train
+   or under gravity alone (:mod:`coaster_exudyn.real.loads`): by a static
+   solve (default) or by the dynamic relaxation it replaced.
 3. **start** (:meth:`RealRun.start`): initial velocities made consistent with
    every velocity constraint (:func:`project_velocities`) and initial
    accelerations from the ideal motion (:func:`set_initial_accelerations`),
@@ -29,6 +30,8 @@ from __future__ import annotations
 
 import platform
 import time
+import warnings
+from contextlib import contextmanager
 from dataclasses import asdict
 from pathlib import Path
 
@@ -38,17 +41,48 @@ from scipy.interpolate import CubicSpline
 
 from .. import __version__
 from ..contact import kernel as K
-from ..errors import InputError
+from ..errors import InputError, SimulationError
 from . import loads as _loads
 from .bodies import BodyState, InitialState
 from .builder import RealOptions, build_real_system, front_axle_pitch_joint
 
+SETTLE_METHODS = ("static", "relax")
+"""How :func:`settle_static` finds the statics: ``"static"`` (default),
+Exudyn's static solver with the rolling coordinates held; ``"relax"``, the
+dynamic relaxation (``SETTLE_TIME`` at ``SETTLE_STEP``) it replaced, kept
+for comparison and as the fallback."""
 SETTLE_TIME = 0.6
-"""Duration [s] of the settling run; the slowest contact mode (car bounce on
-its running wheels, ~10 Hz, with generalized-alpha at spectral radius 0)
-has decayed below 1 % of its start amplitude by then."""
+"""Duration [s] of the dynamic relaxation (``method="relax"``). It does not
+reach the statics: measured against the static solve (default train, normal
+contact, generalized-alpha at spectral radius 0) the largest coordinate
+difference is 1.5e-4 m and the largest wheel-force difference 159 N of
+3.0 kN after 0.6 s on a level straight (0.12 mm / 118 N on a banked 40 m
+circle at 10 m/s, 0.06-0.14 mm / 25-120 N at the demo's drop, loop and
+airtime hill), 9e-7 m / 2.4 N after 1.2 s and 2.4e-8 m / 0.01 N after
+2.4 s: the relaxation converges to the static solution, slowly (the car
+bounce on its running wheels, ~10 Hz, decays by ~1e-2 per 0.6 s)."""
 SETTLE_STEP = 2e-3
-"""Time step [s] of the settling run."""
+"""Time step [s] of the dynamic relaxation."""
+SPIN_HOLD_STIFFNESS = 1.0
+"""Stiffness [N m/rad] that holds each wheel's rolling coordinate during the
+static solve. With normal contact only nothing else acts on a rolling
+coordinate (inertia only), so the static Jacobian is singular without it;
+its residual is zero, so the coordinate stays where it is (at its start
+value, as in the relaxation, which zeroes every rate) and the value of the
+stiffness does not enter the solution, only the Jacobian's conditioning
+(1 against ~1e6 N/m of the contacts)."""
+STATIC_PLANS = ((2, 1e3), (8, 1e3))
+"""(load steps, ``stabilizerODE2term`` [1/s^2]) of the static solve, tried in
+order. From the ideal configuration (running wheels at zero deflection and
+zero tangent stiffness, n = 1.5, the side wheels' 0.1 mm preload lost in
+the first Newton step of a curve) a single full-load Newton diverged at
+19 of 59 stations of the demo lap (every 20 m, default train: all curves,
+the helix and the heartline roll). Two load steps with Exudyn's
+mass-proportional stabilizer (scaled by 1 - load factor^2, zero at the last
+step, so it shapes the path and not the solution) and its adaptive step
+solved all 59 (long train: 57 of 59, the two others start from an ideal
+configuration with 0.3 m wheel penetration, where the relaxation fails as
+well); the second plan only runs if the first fails."""
 
 
 class _RideSpline:
@@ -107,46 +141,190 @@ def _ep_G(p):
 
 # ---------------------------------------------------------------- phases as functions
 
-def settle_static(mbs, handles, s0, settle_time=SETTLE_TIME, step=SETTLE_STEP, loads="dalembert"):
+def settle_static(mbs, handles, s0, settle_time=SETTLE_TIME, step=SETTLE_STEP, loads="dalembert",
+                  method="static", where=""):
     """Pre-set every wheel's deflection to its quasi-static value at s0.
 
-    A static solve is singular here (the rolling coordinates have no
-    stiffness), so the statics are found by dynamic relaxation: the train
-    held by the frozen drive at s0 [m], started at rest, integrated with
-    maximal numerical damping until the contact forces balance the loads.
-    With ``loads="dalembert"`` (and ideal accelerations in the handles' body
-    states) each body's load is m (g - a_cm) of the ideal motion while
-    settling (:func:`~coaster_exudyn.real.loads.dalembert_vectors`), with
+    The train is held by the frozen drive at s0 [m] with normal contact only
+    (creep forces hold no load at standstill). With ``loads="dalembert"``
+    (and ideal accelerations in the handles' body states) each body's load
+    is m (g - a_cm) of the ideal motion while settling
+    (:func:`~coaster_exudyn.real.loads.dalembert_vectors`), with
     ``"gravity"`` m g; gravity (``handles.gravity``, the model's
-    ``RealOptions.gravity``) is in force again afterwards. The relaxed
-    configuration becomes the initial one; the velocities are restored to
-    those of the ideal system (:func:`transported_velocities`).
+    ``RealOptions.gravity``) is in force again afterwards.
+
+    ``method="static"`` (default) solves the statics with Exudyn's static
+    solver (:func:`_solve_statics`); ``"relax"`` integrates from rest with
+    maximal numerical damping for ``settle_time`` [s] at ``step`` [s]
+    (:func:`_relax`), which ends short of the statics (``SETTLE_TIME``'s
+    doc). If the static solve does not converge the relaxation is used
+    instead, with a ``RuntimeWarning`` naming ``where`` (station, element,
+    train file); if that fails too, :class:`~coaster_exudyn.errors.SimulationError`.
+    The settled configuration becomes the initial one; the velocities are
+    restored to those of the ideal system (:func:`transported_velocities`).
+
+    Returns
+    -------
+    str
+        The method that settled the train: ``"static"``, ``"relax"`` or
+        ``"relax (static failed)"``.
     """
-    from .simulate import _implicit_settings
     if loads not in _loads.LOADS:
         raise InputError(f"must be one of {_loads.LOADS}, got {loads!r}", where="loads")
+    if method not in SETTLE_METHODS:
+        raise InputError(f"must be one of {SETTLE_METHODS}, got {method!r}", where="method")
     sd = mbs.systemData
     init = exu.ConfigurationType.Initial
     v0 = np.array(sd.GetODE2Coordinates_t(configuration=init))
+    q0 = np.array(sd.GetODE2Coordinates(configuration=init))
+    sw0 = handles.contact.s_w.copy()
     # creep forces at standstill hold no load in statics and make the
     # relaxation stiff: normal contact only while settling
     opt = handles.contact.opt
     tangential = opt[K.OPT_TANGENTIAL]
     opt[K.OPT_TANGENTIAL] = 0.0
     sd.SetODE2Coordinates_t(np.zeros_like(v0), configuration=init)
-    ss = _implicit_settings(step, settle_time, spectral_radius=0.0)
     vectors = None if loads == "gravity" else _loads.load_vectors(handles, loads)
+    used = method
     try:
         with handles.drive.held(s0), _loads.applied_loads(mbs, handles, vectors):
-            mbs.SolveDynamic(ss)
+            if method == "static":
+                error = _solve_statics(mbs, handles)
+                if error is not None:
+                    used = "relax (static failed)"
+                    sd.SetODE2Coordinates(q0, configuration=init)
+                    handles.contact.s_w[:] = sw0
+                    warnings.warn(f"settle at {where or f's_z = {s0:.3f} m'}: the static solve did not "
+                                  f"converge ({error}); settled by dynamic relaxation "
+                                  f"({settle_time} s) instead", RuntimeWarning, stacklevel=3)
+            if used != "static":
+                try:
+                    _relax(mbs, settle_time, step)
+                except Exception as exc:   # Exudyn raises SolverError/InternalError
+                    raise SimulationError(
+                        f"settle at {where or f's_z = {s0:.3f} m'} failed: "
+                        + (f"the static solve did not converge ({error}), " if used != "relax" else "")
+                        + f"the dynamic relaxation failed ({exc}); "
+                        + _ideal_penetration(mbs, handles, q0, sw0)) from exc
     finally:
         opt[K.OPT_TANGENTIAL] = tangential
     current = exu.ConfigurationType.Current
-    q0 = np.array(sd.GetODE2Coordinates(configuration=init))
     q1 = np.array(sd.GetODE2Coordinates(configuration=current))
     sd.SetODE2Coordinates(q1, configuration=init)
-    sd.SetAECoordinates(np.array(sd.GetAECoordinates(configuration=current)), configuration=init)
+    lam = np.array(sd.GetAECoordinates(configuration=current))
+    if used == "static":
+        # the static solver's Lagrange multipliers have the opposite sign of
+        # the dynamic solver's (measured: -lambda_static equals the multipliers
+        # after 2.4 s of relaxation to 2e-5 of the largest); they are the
+        # first Newton iterate of the run
+        lam = -lam
+    sd.SetAECoordinates(lam, configuration=init)
     sd.SetODE2Coordinates_t(transported_velocities(mbs, handles, q0, q1, v0), configuration=init)
+    return used
+
+
+def _relax(mbs, settle_time, step):
+    """The dynamic relaxation: from rest, generalized-alpha at spectral radius 0."""
+    from .simulate import _implicit_settings
+    mbs.SolveDynamic(_implicit_settings(step, settle_time, spectral_radius=0.0))
+
+
+def _static_settings(load_steps, stabilizer):
+    """Exudyn's static solver: full Newton (EigenSparse), ``load_steps``
+    load steps with the mass-proportional stabilizer, adaptive step."""
+    ss = exu.SimulationSettings()
+    ss.solution.file.write = False
+    ss.solution.sensors.active = False
+    ss.show.statistics = False
+    st = ss.staticSolver
+    st.verboseMode = 0
+    st.numberOfLoadSteps = int(load_steps)
+    st.stabilizerODE2term = float(stabilizer)
+    st.adaptiveStep = True
+    ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
+    return ss
+
+
+def _user_function(mbs, obj, name):
+    """The Python function behind an object's user-function parameter."""
+    value = mbs.GetObjectParameter(obj, name)
+    return value["function"] if isinstance(value, dict) else value
+
+
+@contextmanager
+def _spin_held_contact(mbs, handles):
+    """The contact object's user functions for the static solve, restored after.
+
+    Two changes: each rolling coordinate gets the stiffness
+    :data:`SPIN_HOLD_STIFFNESS` (force and Jacobian), and each call starts
+    the wheels' rail projections from their warm starts at the start of the
+    settle. Exudyn's adaptive step retries a load step from its last
+    converged coordinates, but the projections' warm starts (the kernel's
+    state) would keep the diverged iterate's: measured at one station of the
+    demo lap, the retry then started from a residual 1e5 times larger and
+    failed. Reset per call, the forces are a function of q alone.
+    """
+    obj, contact = handles.contact_object, handles.contact
+    spin = np.asarray(contact.wi[:, K.WI_SPIN], np.int64)
+    spin = spin[spin >= 0]
+    k = SPIN_HOLD_STIFFNESS
+    sw0 = contact.s_w.copy()
+    f_orig = _user_function(mbs, obj, "forceUserFunction")
+    j_orig = _user_function(mbs, obj, "jacobianUserFunction")
+
+    def force(mbs_, t, item, q, q_t):
+        contact.s_w[:] = sw0
+        f = np.array(f_orig(mbs_, t, item, q, q_t), float)
+        f[spin] -= k * np.asarray(q, float)[spin]
+        return f
+
+    def jacobian(mbs_, t, item, q, q_t, f_q, f_qt):
+        contact.s_w[:] = sw0
+        J = np.array(j_orig(mbs_, t, item, q, q_t, f_q, f_qt), float)
+        J[spin, spin] += f_q * k        # Exudyn's -f_q df/dq of f = -k q
+        return J
+
+    mbs.SetObjectParameter(obj, "forceUserFunction", force)
+    mbs.SetObjectParameter(obj, "jacobianUserFunction", jacobian)
+    try:
+        yield
+    finally:
+        mbs.SetObjectParameter(obj, "forceUserFunction", f_orig)
+        mbs.SetObjectParameter(obj, "jacobianUserFunction", j_orig)
+
+
+def _solve_statics(mbs, handles, plans=None):
+    """Static equilibrium under the applied loads, the rolling coordinates
+    held (:func:`_spin_held_contact`), :data:`STATIC_PLANS` in order from
+    the initial configuration. None on success (the solution in the current
+    configuration), else the last solver error as a string."""
+    sd = mbs.systemData
+    init = exu.ConfigurationType.Initial
+    q0 = np.array(sd.GetODE2Coordinates(configuration=init))
+    sw0 = handles.contact.s_w.copy()
+    error = "no plan"
+    with _spin_held_contact(mbs, handles):
+        for load_steps, stabilizer in (STATIC_PLANS if plans is None else plans):
+            sd.SetODE2Coordinates(q0, configuration=init)
+            handles.contact.s_w[:] = sw0
+            try:
+                mbs.SolveStatic(_static_settings(load_steps, stabilizer), showHints=False)
+                return None
+            except Exception as exc:   # Exudyn raises SolverError on Newton failure
+                error = f"{load_steps} load steps: {exc}"
+    return error
+
+
+def _ideal_penetration(mbs, handles, q0, sw0):
+    """The largest wheel penetration [mm] of the configuration q0 (a failed
+    settle's start), as a phrase for the error message."""
+    ltg = np.asarray(mbs.systemData.GetObjectLTGODE2(handles.contact_object), int)
+    contact = handles.contact
+    contact.s_w[:] = sw0
+    contact.forces(q0[ltg], np.zeros(len(ltg)))
+    delta = contact.diag[:, K.D_DELTA]
+    w = int(np.nanargmax(np.abs(delta)))
+    return f"largest wheel penetration of the start configuration {1e3 * delta[w]:.1f} mm (wheel {w})"
 
 
 def transported_velocities(mbs, handles, q0, q1, v0):
@@ -300,6 +478,7 @@ class RealRun:
         self.phase = "new"
         self.SC = self.mbs = self.handles = None
         self.settled_loads = None        # "dalembert" / "gravity" once settled
+        self.settle_method = None        # what settled it (settle_static's return)
         self.velocity_correction = 0.0
         self.own_accelerations = False
         self.recorder = None
@@ -369,10 +548,17 @@ class RealRun:
         self.phase = "built"
         return self
 
-    def settle(self, loads="dalembert", settle_time=SETTLE_TIME, step=SETTLE_STEP):
-        """Relax the wheel deflections under ``loads`` ("dalembert" or "gravity")."""
+    def settle(self, loads="dalembert", settle_time=SETTLE_TIME, step=SETTLE_STEP, method="static"):
+        """Settle the wheel deflections under ``loads`` ("dalembert" or
+        "gravity") by ``method`` (:data:`SETTLE_METHODS`, :func:`settle_static`);
+        ``settle_time`` and ``step`` [s] are the relaxation's."""
+        from .simulate import _element_phrase
         self._require("built")
-        settle_static(self.mbs, self.handles, self.hold_s, settle_time, step, loads=loads)
+        src = getattr(self.train, "source", None)
+        where = (f"s_z = {self.hold_s:.3f} m{_element_phrase(self.track, self.hold_s)}, "
+                 f"train {src or self.train.name}")
+        self.settle_method = settle_static(self.mbs, self.handles, self.hold_s, settle_time, step,
+                                           loads=loads, method=method, where=where)
         self.settled_loads = loads
         self.phase = "settled"
         return self
@@ -417,7 +603,8 @@ class RealRun:
             track_source=_abs(getattr(track, "source", None)),
             train=train.name, train_source=_abs(train.source), n_cars=train.n_cars, t_start=t_start,
             duration=duration, step=step, output_step=output_step, options=asdict(self.options),
-            settle=self.settled_loads is not None, s_start=self.s_start, n_wheels=handles.contact.n_wheels,
+            settle=self.settled_loads is not None, settle_method=self.settle_method,
+            s_start=self.s_start, n_wheels=handles.contact.n_wheels,
             initial_velocity_correction=self.velocity_correction)
         partial, message = False, ""
         try:
