@@ -1,17 +1,42 @@
 """The real-system run in explicit phases (issue 11): RealRun's phase order,
-the drive's frozen state, and the settle's gravity (that of the options, not
-standard gravity). That loads="gravity" and "dalembert" settle different
-states is tests/test_linearize.py::test_gravity_and_dalembert_settling_differ_on_a_curve."""
+the drive's frozen state, and the settle: its gravity (that of the options,
+not standard gravity), the static solve against the dynamic relaxation it
+replaced (issue 13), the statics' known answer and the failure path. That
+loads="gravity" and "dalembert" settle different states is
+tests/test_linearize.py::test_gravity_and_dalembert_settling_differ_on_a_curve."""
 from __future__ import annotations
 
+import exudyn as exu
 import numpy as np
 import pytest
 
+from coaster_exudyn.contact import kernel as K
+from coaster_exudyn.errors import SimulationError
+from coaster_exudyn.real import run as run_mod
 from coaster_exudyn.real.builder import RealOptions
 from coaster_exudyn.real.drive import Drive
 from coaster_exudyn.real.run import RealRun, _RideSpline
+from coaster_exudyn.tracks import Track
 
-from conftest import constant_speed_ride
+from conftest import constant_speed_ride, rail_kw
+
+INIT = exu.ConfigurationType.Initial
+
+
+def _settled(run):
+    """Initial q, q_t, AE coordinates and the wheels' normal forces [N]
+    (evaluated at q_t = 0: the statics' part) of a settled run."""
+    mbs, h = run.mbs, run.handles
+    sd = mbs.systemData
+    q = np.array(sd.GetODE2Coordinates(configuration=INIT))
+    qt = np.array(sd.GetODE2Coordinates_t(configuration=INIT))
+    lam = np.array(sd.GetAECoordinates(configuration=INIT))
+    ltg = np.asarray(sd.GetObjectLTGODE2(h.contact_object), int)
+    f = h.contact.forces(q[ltg], np.zeros(len(ltg)))
+    n_host = len(h.hosts)
+    lift = f[:7 * n_host].reshape(n_host, 7)[:, :3].sum(axis=0)
+    return dict(q=q, qt=qt, lam=lam, fn=h.contact.diag[:, K.D_FN].copy(), lift=lift,
+                spin=q[ltg[-h.contact.n_wheels:]])
 
 
 def test_phases_run_in_order(straight, train):
@@ -51,37 +76,132 @@ def test_drive_freeze_and_release(straight):
         assert d.point(1.0)[0] == pytest.approx(30.0, abs=1e-9)
 
 
-@pytest.mark.slow
-def test_settle_keeps_a_non_standard_gravity(straight, train):
-    """Issue 11's second half of the bug: the settle restored standard gravity
-    whatever ``RealOptions.gravity`` said.
-
-    With g = 5 m/s^2 the train settled at rest on a level straight must
-    (a) carry its weight m_total g on the contact forces (the drive acts
-    along the track, the joints are internal: nothing else holds it up), and
-    (b) still have every body's gravity load at (0, 0, -5) afterwards. With
-    standard gravity swapped in, (a) would be off by 96 % and (b) fails.
-    """
-    g = 5.0
+@pytest.mark.parametrize("g", [9.81, 5.0])
+def test_settled_train_carries_its_weight(straight, train, g):
+    """Known answer: the train settled at rest on a level straight carries
+    m_total g on its contact forces (the drive acts along the track, the
+    joints are internal: nothing else holds it up), and every body's gravity
+    load is that of the options afterwards (issue 11: the settle restored
+    standard gravity, which makes g = 5 m/s^2 96 % off and (b) fail)."""
     run = RealRun.at_station(straight, train, 20.0, 0.0, options=RealOptions(gravity=(0.0, 0.0, -g)))
     run.build().settle("dalembert")
+    assert run.settle_method == "static"
     mbs, h = run.mbs, run.handles
     for ln in h.gravity_loads:
         np.testing.assert_array_equal(mbs.GetLoadParameter(ln, "loadVector"), [0.0, 0.0, -g])
-    import exudyn as exu
-    sd = mbs.systemData
-    init = exu.ConfigurationType.Initial
-    ltg = np.asarray(sd.GetObjectLTGODE2(h.contact_object), int)
-    q = np.asarray(sd.GetODE2Coordinates(configuration=init))[ltg]
-    f = h.contact.forces(q, np.zeros_like(q))
-    n_host = len(h.hosts)
-    lift = f[:7 * n_host].reshape(n_host, 7)[:, 2].sum()
+    st = _settled(run)
     weight = sum(m for m, _c, _J in h.body_props) * g
-    # measured 0.69 % short (18443 of 18570 N): the settle ends with < 1 %
-    # of its start amplitude left (SETTLE_TIME's doc) and q_t = 0 here drops
-    # the damping forces of that residual motion; standard gravity instead
-    # would be 96 % off, so 2 % separates the two with room
-    assert lift == pytest.approx(weight, rel=0.02)
+    # 1e-6: the static solve ends at Newton's relative tolerance 1e-8 of the
+    # start residual (~ the weight); measured 6e-13 (g = 9.81) and 6e-12
+    # (g = 5). The 0.6 s relaxation it
+    # replaced was 0.69 % short here (its residual motion; SETTLE_TIME's doc)
+    assert st["lift"][2] == pytest.approx(weight, rel=1e-6)
+    # no lateral or longitudinal contact force on a level straight at rest;
+    # 1e-6 of the weight as above (measured 2e-13)
+    assert np.abs(st["lift"][:2]).max() < 1e-6 * weight
+
+
+@pytest.mark.slow
+def test_static_settle_equals_the_converged_relaxation(train):
+    """The static solve finds the state the dynamic relaxation converges to.
+
+    A banked circle at 10 m/s (d'Alembert loads with a lateral part: side
+    wheels loaded on one side, unloaded on the other) settled by both.
+    The relaxation approaches the statics geometrically (SETTLE_TIME's doc:
+    1.1e-4 m / 118 N after 0.6 s here, 5.7e-6 m after 1.2 s, 2.8e-8 m /
+    0.04 N after 2.4 s), so after 2.4 s the two agree to 1e-6 m and 1 N; a
+    different equilibrium or a solve stopped early (the 0.6 s relaxation)
+    is far outside. The old 0.6 s result stays within the 2e-4 m / 200 N it
+    was measured off by, i.e. the change of a run's start is that large.
+    """
+    curve = Track.circle(40.0, bank=0.25, **rail_kw(train))
+    ride = constant_speed_ride(40.0, 10.0)
+
+    def settle(method, **kw):
+        return _settled(RealRun.along_ride(curve, train, ride).build().settle(method=method, **kw))
+
+    static = settle("static")
+    relaxed = settle("relax", settle_time=4 * run_mod.SETTLE_TIME)
+    old = settle("relax")
+    # premise: the curve loads the side wheels unevenly (some carry kN, some lift off)
+    assert static["fn"].max() > 2e3 and np.sum(static["fn"] == 0.0) > 0
+    assert np.abs(static["q"] - relaxed["q"]).max() < 1e-6
+    assert np.abs(static["fn"] - relaxed["fn"]).max() < 1.0
+    # the velocities follow from the settled q (transported_velocities):
+    # 1e-6 m of deflection times ~0.25 rad/s of yaw rate is < 1e-6 m/s
+    assert np.abs(static["qt"] - relaxed["qt"]).max() < 1e-6
+    # the constraint forces (the run's first Newton iterate, sign-corrected
+    # from the static solver's convention): 1e-3 of the largest, ~5 kN;
+    # with the static solver's sign they would be 2x off
+    assert np.abs(static["lam"] - relaxed["lam"]).max() < 1e-3 * np.abs(relaxed["lam"]).max()
+    # the rolling coordinates are held where they start in both
+    np.testing.assert_array_equal(static["spin"], 0.0)
+    assert np.abs(static["q"] - old["q"]).max() < 2e-4
+    assert np.abs(static["fn"] - old["fn"]).max() < 200.0
+
+
+def test_static_settle_leaves_the_contact_object_as_built(straight, train):
+    """The static solve swaps the contact object's user functions (rolling
+    coordinates held, warm starts reset) and must put the builder's back."""
+    run = RealRun.at_station(straight, train, 20.0, 0.0).build()
+    mbs, obj = run.mbs, run.handles.contact_object
+    before = [run_mod._user_function(mbs, obj, n) for n in ("forceUserFunction", "jacobianUserFunction")]
+    run.settle()
+    after = [run_mod._user_function(mbs, obj, n) for n in ("forceUserFunction", "jacobianUserFunction")]
+    assert all(a is b for a, b in zip(before, after))
+
+
+def _failing_static(monkeypatch):
+    """Static settings that cannot converge: one Newton iteration, no retry."""
+    real = run_mod._static_settings
+
+    def settings(load_steps, stabilizer):
+        ss = real(load_steps, stabilizer)
+        ss.staticSolver.newton.maxIterations = 1
+        ss.staticSolver.adaptiveStep = False
+        return ss
+
+    monkeypatch.setattr(run_mod, "_static_settings", settings)
+
+
+def test_failed_static_settle_falls_back_to_the_relaxation(straight, train, monkeypatch):
+    """A static solve that does not converge is not silent: a RuntimeWarning
+    names the station and the train file, the metadata says how the train
+    was settled, and the state is exactly the relaxation's (the fallback
+    starts from the restored start configuration and warm starts)."""
+    ride = constant_speed_ride(20.0, 0.0)
+    reference = _settled(RealRun.along_ride(straight, train, ride).build().settle(method="relax"))
+    _failing_static(monkeypatch)
+    run = RealRun.along_ride(straight, train, ride).build()
+    with pytest.warns(RuntimeWarning, match=r"s_z = 20\.000 m.*default\.toml.*dynamic relaxation"):
+        run.settle()
+    assert run.settle_method == "relax (static failed)"
+    fallback = _settled(run)
+    for key in ("q", "qt", "lam"):
+        np.testing.assert_array_equal(fallback[key], reference[key], err_msg=key)
+
+
+def test_failed_settle_names_where(straight, train, monkeypatch):
+    """Static solve and relaxation both failing: SimulationError naming the
+    station, the train file and the start's largest wheel penetration."""
+    _failing_static(monkeypatch)
+
+    def broken(*args):
+        raise RuntimeError("no relaxation here")
+
+    monkeypatch.setattr(run_mod, "_relax", broken)
+    run = RealRun.at_station(straight, train, 20.0, 0.0).build()
+    with pytest.warns(RuntimeWarning), pytest.raises(SimulationError) as info:
+        run.settle()
+    msg = str(info.value)
+    assert "s_z = 20.000 m" in msg and "default.toml" in msg
+    assert "no relaxation here" in msg and "largest wheel penetration" in msg
+
+
+def test_settle_method_is_checked(straight, train):
+    run = RealRun.at_station(straight, train, 20.0, 0.0).build()
+    with pytest.raises(ValueError, match="static"):
+        run.settle(method="dynamic")
 
 
 def test_failed_ideal_comparison_is_flagged(straight, train, monkeypatch):

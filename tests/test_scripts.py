@@ -104,6 +104,13 @@ def _bench_real(mod, out):
     assert (out / "bench_real.json").exists()
 
 
+def _bench_settle(mod, out):
+    res = _bench(mod, out)
+    for k in ("settle_s_static_3", "settle_s_relax_3", "rtf_simulate_static_3", "rtf_simulate_relax_3"):
+        assert res[k] > 0.0, k
+    assert (out / "bench_settle.json").exists()
+
+
 def _bench_study(mod, out):
     res = _bench(mod, out)
     assert res["serial_s"] > 0.0 and res["two_workers_s"] > 0.0
@@ -163,6 +170,7 @@ SHORT = {
     "bench_ideal": _bench_ideal,
     "bench_lap": _bench_lap,
     "bench_real": _bench_real,
+    "bench_settle": _bench_settle,
     "bench_study": _bench_study,
     "bench_tracks": _bench_tracks,
     "creep_curves": _creep_curves,
@@ -176,7 +184,7 @@ def test_every_script_has_a_short_run():
 
 
 SUBPROCESS = {"bench_tracks"}                     # run as a command, not loaded
-USES_THE_LAP = {"bench_lap", "bench_real", "bench_step", "stability_map", "step_study"}
+USES_THE_LAP = {"bench_lap", "bench_real", "bench_settle", "bench_step", "stability_map", "step_study"}
 
 
 @pytest.mark.parametrize("path", SCRIPT_FILES, ids=file_id)
