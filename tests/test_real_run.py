@@ -93,8 +93,8 @@ def test_settled_train_carries_its_weight(straight, train, g):
     weight = sum(m for m, _c, _J in h.body_props) * g
     # 1e-6: the static solve ends at Newton's relative tolerance 1e-8 of the
     # start residual (~ the weight); measured 6e-13 (g = 9.81) and 6e-12
-    # (g = 5). The 0.6 s relaxation it
-    # replaced was 0.69 % short here (its residual motion; SETTLE_TIME's doc)
+    # (g = 5). The 0.6 s relaxation it replaced was 0.69 % short here (its
+    # residual motion; SETTLE_TIME's doc)
     assert st["lift"][2] == pytest.approx(weight, rel=1e-6)
     # no lateral or longitudinal contact force on a level straight at rest;
     # 1e-6 of the weight as above (measured 2e-13)

@@ -2,7 +2,7 @@
 
 The ideal ride s_z(t) (paper sect. 2.1) drives the front axle; the real
 system starts from the ideal configuration at s_z(t_start) with the ideal
-velocities, each wheel's deflection pre-set by dynamic relaxation under the
+velocities, each wheel's deflection pre-set to its static value under the
 moving train's d'Alembert loads (:func:`settle_static`) and the initial
 accelerations taken from the ideal motion (:func:`set_initial_accelerations`),
 so that the start transient, the peak at t = 0 of the paper's Figure 4, is
