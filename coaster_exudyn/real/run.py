@@ -50,17 +50,23 @@ SETTLE_METHODS = ("static", "relax")
 """How :func:`settle_static` finds the statics: ``"static"`` (default),
 Exudyn's static solver with the rolling coordinates held; ``"relax"``, the
 dynamic relaxation (``SETTLE_TIME`` at ``SETTLE_STEP``) it replaced, kept
-for comparison and as the fallback."""
+for comparison and as the fallback. The static solve took 1/33 (3 cars) and
+1/37 (6 cars) of the relaxation's wall time at the demo's first drop
+(``scripts/bench_settle.py``, best of 3 interleaved, one process)."""
 SETTLE_TIME = 0.6
 """Duration [s] of the dynamic relaxation (``method="relax"``). It does not
 reach the statics: measured against the static solve (default train, normal
 contact, generalized-alpha at spectral radius 0) the largest coordinate
 difference is 1.5e-4 m and the largest wheel-force difference 159 N of
 3.0 kN after 0.6 s on a level straight (0.12 mm / 118 N on a banked 40 m
-circle at 10 m/s, 0.06-0.14 mm / 25-120 N at the demo's drop, loop and
-airtime hill), 9e-7 m / 2.4 N after 1.2 s and 2.4e-8 m / 0.01 N after
-2.4 s: the relaxation converges to the static solution, slowly (the car
-bounce on its running wheels, ~10 Hz, decays by ~1e-2 per 0.6 s)."""
+circle at 10 m/s, 0.02-0.14 mm / 25-120 N at the demo's drop, turnaround,
+loop, airtime hill and helix), 9e-7 m / 2.4 N after 1.2 s and 2.4e-8 m /
+0.02 N after 2.4 s: the relaxation converges to the static solution,
+slowly (the car bounce on its running wheels, ~10 Hz, decays by ~1e-2 per
+0.6 s). Slowest in the inverted heartline roll (s = 780 m), where the train
+hangs on its soft upstops: 2.7 mm / 1.6 kN after 0.6 s, 2e-5 m / 10 N
+after 2.4 s (long train: 2.6 mm / 1.7 kN; loop at s = 380 m: 0.9 mm /
+1.1 kN)."""
 SETTLE_STEP = 2e-3
 """Time step [s] of the dynamic relaxation."""
 SPIN_HOLD_STIFFNESS = 1.0
