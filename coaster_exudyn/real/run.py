@@ -59,14 +59,13 @@ reach the statics: measured against the static solve (default train, normal
 contact, generalized-alpha at spectral radius 0) the largest coordinate
 difference is 1.5e-4 m and the largest wheel-force difference 159 N of
 3.0 kN after 0.6 s on a level straight (0.12 mm / 118 N on a banked 40 m
-circle at 10 m/s, 0.02-0.14 mm / 25-120 N at the demo's drop, turnaround,
+circle at 10 m/s, 0.015-0.14 mm / 25-120 N at the demo's drop, turnaround,
 loop, airtime hill and helix), 9e-7 m / 2.4 N after 1.2 s and 2.4e-8 m /
-0.02 N after 2.4 s: the relaxation converges to the static solution,
-slowly (the car bounce on its running wheels, ~10 Hz, decays by ~1e-2 per
-0.6 s). Slowest in the inverted heartline roll (s = 780 m), where the train
+0.02 N after 2.4 s: the relaxation converges to the static solution, by
+a factor of ~100 per further 0.6 s. Slowest in the inverted heartline roll (s = 780 m), where the train
 hangs on its soft upstops: 2.7 mm / 1.6 kN after 0.6 s, 2e-5 m / 10 N
-after 2.4 s (long train: 2.6 mm / 1.7 kN; loop at s = 380 m: 0.9 mm /
-1.1 kN)."""
+after 2.4 s (long train: 2.6 mm / 1.7 kN there, and 0.9 mm / 1.1 kN in
+the loop at s = 380 m)."""
 SETTLE_STEP = 2e-3
 """Time step [s] of the dynamic relaxation."""
 SPIN_HOLD_STIFFNESS = 1.0
