@@ -19,6 +19,8 @@ Per train (``_3`` / ``_6`` suffix):
   either way (best of ``REPEAT_RUN``, interleaved);
   ``end_to_end_ratio`` = static / relax; ``settle_share_static``,
   ``settle_share_relax``: the settle's share of that run's wall time.
+- ``*_cpu*``: the same in process CPU time, which the other jobs of a
+  shared machine move less.
 
 Only ratios within one run mean much on a shared machine.
 """
@@ -58,12 +60,12 @@ def _settled_state(run):
 def _settle_once(model, t_start, method):
     run = RealRun.along_ride(_benchlib.track(), _benchlib.train(model), _benchlib.ride(model), t_start,
                              RealOptions()).build()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     run.settle(method=method)
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     if run.settle_method != method:
         raise RuntimeError(f"{model}: settled by {run.settle_method!r}, not {method!r}")
-    return (wall,) + _settled_state(run)
+    return (wall, cpu) + _settled_state(run)
 
 
 @contextmanager
@@ -95,30 +97,37 @@ def main(out_dir="out/bench", quick=False) -> dict:
     for model in (("default",) if quick else ("default", "long")):   # quick: 3 cars only
         n = _benchlib.train(model).n_cars
         t_start = _benchlib.time_at(S_START, model)
-        best, state = {}, {}
+        best, best_cpu, state = {}, {}, {}
         for _ in range(REPEAT):        # interleaved: each method sees the same load
             for method in SETTLE_METHODS:
-                wall, q, fn = _settle_once(model, t_start, method)
+                wall, cpu, q, fn = _settle_once(model, t_start, method)
                 best[method] = min(best.get(method, np.inf), wall)
+                best_cpu[method] = min(best_cpu.get(method, np.inf), cpu)
                 state[method] = (q, fn)
         for method in SETTLE_METHODS:
             res[f"settle_s_{method}_{n}"] = best[method]
+            res[f"settle_cpu_s_{method}_{n}"] = best_cpu[method]
         res[f"settle_ratio_relax_over_static_{n}"] = best["relax"] / best["static"]
+        res[f"settle_ratio_relax_over_static_cpu_{n}"] = best_cpu["relax"] / best_cpu["static"]
         res[f"settle_max_dq_m_{n}"] = float(np.abs(state["static"][0] - state["relax"][0]).max())
         res[f"settle_max_dfn_n_{n}"] = float(np.abs(state["static"][1] - state["relax"][1]).max())
-        rtf, share = {}, {}
+        rtf, share, cpu = {}, {}, {}
         for _ in range(REPEAT_RUN):
             for method in SETTLE_METHODS:
                 walls = []
+                c0 = time.process_time()
                 with _settle_method(method, walls):
                     r, m = _benchlib.run_window(t_start, DURATION, model=model, tangential=True)
+                cpu[method] = min(cpu.get(method, np.inf), time.process_time() - c0)
                 if m["rtf_end_to_end"] > rtf.get(method, 0.0):
                     rtf[method] = m["rtf_end_to_end"]
                     share[method] = walls[0] / r.metadata["wall_time_s"]
         for method in SETTLE_METHODS:
             res[f"rtf_simulate_{method}_{n}"] = rtf[method]
+            res[f"simulate_cpu_s_{method}_{n}"] = cpu[method]
             res[f"settle_share_{method}_{n}"] = share[method]
         res[f"end_to_end_ratio_{n}"] = rtf["static"] / rtf["relax"]
+        res[f"end_to_end_ratio_cpu_{n}"] = cpu["relax"] / cpu["static"]
     (out / "bench_settle.json").write_text(json.dumps(res, indent=2))
     return res
 
