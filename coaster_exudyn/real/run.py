@@ -62,10 +62,10 @@ difference is 1.5e-4 m and the largest wheel-force difference 159 N of
 circle at 10 m/s, 0.015-0.14 mm / 25-120 N at the demo's drop, turnaround,
 loop, airtime hill and helix), 9e-7 m / 2.4 N after 1.2 s and 2.4e-8 m /
 0.02 N after 2.4 s: the relaxation converges to the static solution, by
-a factor of ~100 per further 0.6 s. Slowest in the inverted heartline roll (s = 780 m), where the train
-hangs on its soft upstops: 2.7 mm / 1.6 kN after 0.6 s, 2e-5 m / 10 N
-after 2.4 s (long train: 2.6 mm / 1.7 kN there, and 0.9 mm / 1.1 kN in
-the loop at s = 380 m)."""
+a factor of ~100 per further 0.6 s. Slowest in the inverted heartline roll
+(s = 780 m), where the train hangs on its soft upstops: 2.7 mm / 1.6 kN
+after 0.6 s, 2e-5 m / 10 N after 2.4 s (long train: 2.6 mm / 1.7 kN
+there, and 0.9 mm / 1.1 kN in the loop at s = 380 m)."""
 SETTLE_STEP = 2e-3
 """Time step [s] of the dynamic relaxation."""
 SPIN_HOLD_STIFFNESS = 1.0
