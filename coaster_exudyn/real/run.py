@@ -50,9 +50,13 @@ SETTLE_METHODS = ("static", "relax")
 """How :func:`settle_static` finds the statics: ``"static"`` (default),
 Exudyn's static solver with the rolling coordinates held; ``"relax"``, the
 dynamic relaxation (``SETTLE_TIME`` at ``SETTLE_STEP``) it replaced, kept
-for comparison and as the fallback. The static solve took 1/33 (3 cars) and
-1/37 (6 cars) of the relaxation's wall time at the demo's first drop
-(``scripts/bench_settle.py``, best of 3 interleaved, one process)."""
+for comparison and as the fallback. At the demo's first drop the static
+solve took 1/22 to 1/33 (3 cars) and 1/33 to 1/45 (6 cars) of the
+relaxation's wall time (three runs of ``scripts/bench_settle.py`` and its
+equivalent, best of 3 interleaved in one process, on a shared machine;
+1/25 and 1/32 in CPU time). A 2 s ``simulate()`` with creep from there
+then cost 1/1.05 (3 cars) and 1/1.10 (6 cars) of its CPU time with the
+relaxation, whose share of that run's wall time was 8-11 % and 11-21 %."""
 SETTLE_TIME = 0.6
 """Duration [s] of the dynamic relaxation (``method="relax"``). It does not
 reach the statics: measured against the static solve (default train, normal
