@@ -55,7 +55,7 @@ solve took 1/22 to 1/33 (3 cars) and 1/33 to 1/45 (6 cars) of the
 relaxation's wall time (three runs of ``scripts/bench_settle.py`` and its
 equivalent, best of 3 interleaved in one process, on a shared machine;
 1/25 and 1/32 in CPU time). A 2 s ``simulate()`` with creep from there
-then cost 1/1.05 (3 cars) and 1/1.10 (6 cars) of its CPU time with the
+took 1.05 (3 cars) and 1.10 (6 cars) times less CPU time than with the
 relaxation, whose share of that run's wall time was 8-11 % and 11-21 %."""
 SETTLE_TIME = 0.6
 """Duration [s] of the dynamic relaxation (``method="relax"``). It does not
