@@ -1,20 +1,39 @@
-"""Benchmark: a 4-case study on 2 worker processes against the same in one process.
+"""Benchmark: a 4-case study on 2 worker processes against the same serially, and the machine's floor.
 
 ``main(out_dir)`` writes a small study (creep on a straight track, the
-2 x 2 grid mu0 x v_start of tests/test_study.py) and runs it twice from
-scratch: serially in this process and on a 2-process pool. The ratio of the
-wall times is the study's parallel efficiency on two cores (the goal of
-issue 12 is <= 0.55; 0.5 is perfect). It is measured for two case sizes,
-a 1 s window (``*_1s``) and a 4 s window (``*_4s``): a study pays a fixed
-cost (worker start, each worker's first numba cache loads, the table at the
-end) that a short case cannot hide. A fork server that had imported the
-package before forking the workers was tried and did not change the pool's
-wall time (10.7 s against 9.9 s with spawn, one run each on the quiet
-machine), so the workers are spawned.
+2 x 2 grid mu0 x v_start of tests/test_study.py) and runs it from scratch
+as a user does, each run a fresh ``python -m coaster_exudyn study`` process
+(interpreter start and imports included): serially (``--workers 1``) and on
+a 2-process pool (``--workers 2``). ``two_workers_over_serial`` is the
+ratio of the wall times (the goal of issue 12 is <= 0.55; 0.5 is perfect).
+It is measured for two case sizes, a 1 s window (``*_1s``, best of two
+runs each, serial and pool alternating) and a 4 s window (``*_4s``, one
+run each): a study pays a fixed cost (the main process's imports and case
+resolution, each worker's first numba cache loads, the table at the end)
+that a short case cannot hide.
+
+The hardware floor is measured in the same run: one warmed process runs a
+case (1 s window) alone, then two warmed processes run it at the same time
+(started together through a file barrier), best of three each.
+``floor_two_over_one`` is the concurrent case's wall time over the lone
+one's; no software beats ``floor_ratio = floor_two_over_one / 2`` for a
+study of equal cases on two workers, and ``ratio_over_floor`` (the ratio
+divided by ``floor_ratio``) is what software can still improve (1.0:
+nothing). ``load_average_before`` and ``load_average_after`` are the
+machine's 1-minute load average (other processes share the two cores).
+
+The pool run's ``DIR/timeline.json`` (see :mod:`coaster_exudyn.app.execution`)
+gives ``timeline_*``: the study resolved, the pool started, the first case
+started, the cases done, the table written [s from the study's start], and
+the idle time at the end, of the last pool run (the last case's end minus the other worker's).
 """
 from __future__ import annotations
 
+import json
+import os
 import shutil
+import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -42,7 +61,7 @@ s_start = "runway + 20.0"
 v_start = 10.0
 [window]
 t_start = 0.0
-duration = 1.0
+duration = {duration}
 [contact]
 tangential = true
 [analysis]
@@ -58,39 +77,124 @@ scenario = "bench.toml"
 """
 
 
-def main(out_dir, quick=False) -> dict:
-    from coaster_exudyn.app.execution import run_study
-    d = Path(out_dir) / "bench_study"
-    shutil.rmtree(d, ignore_errors=True)
-    d.mkdir(parents=True)
+def _env():
+    env = dict(os.environ, MPLBACKEND="Agg")
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (str(ROOT), env.get("PYTHONPATH", "")) if p)
+    return env
+
+
+def _write(d, window, quick=False):
+    d.mkdir(parents=True, exist_ok=True)
     (d / "runway.toml").write_text(TRACK)
-    scenario = SCENARIO.format(train=ROOT / "models" / "default.toml")
+    (d / "bench.toml").write_text(SCENARIO.format(train=ROOT / "models" / "default.toml",
+                                                  duration=window))
     study = STUDY
-    scenario = scenario.replace("duration = 1.0", "duration = 0.05")   # the window, set below
-    if quick:   # 2 cases of 0.05 s: one per worker
+    if quick:   # 2 cases: one per worker
         study = study.replace("\"ride.v_start\" = [8.0, 10.0]\n", "")
     (d / "study.toml").write_text(study)
-    res = {}
-    for window in ((0.05,) if quick else (1.0, 4.0)):
+
+
+def _run_cli(d, out, workers):
+    """Wall time [s] of one fresh ``coaster-exudyn study`` process."""
+    shutil.rmtree(out, ignore_errors=True)
+    t0 = time.perf_counter()
+    proc = subprocess.run([sys.executable, "-m", "coaster_exudyn", "study", str(d / "study.toml"),
+                           "--out", str(out), "--workers", str(workers), "--quiet",
+                           "--no-plots"], env=_env(), capture_output=True, text=True)
+    wall = time.perf_counter() - t0
+    if proc.returncode != 0:
+        raise RuntimeError(f"study on {workers} worker(s) failed: {proc.stderr[-2000:]}")
+    return wall
+
+
+def floor_worker(study_path, barrier, n, reps):
+    """One floor process: warm up on case 1 of the study, then ``reps`` times
+    wait until ``n`` processes are ready and time case 1; prints the times."""
+    import dataclasses
+    from coaster_exudyn.app.execution import run_case
+    from coaster_exudyn.app.study import Study
+    barrier = Path(barrier)
+    base = barrier / f"cases_{os.getpid()}"
+    spec = Study.from_file(study_path).resolve(base)[1]
+    run_case(dataclasses.replace(spec, directory=str(base / "warm")))
+    times = []
+    for r in range(reps):
+        (barrier / f"ready_{r}_{os.getpid()}").touch()
+        while len(list(barrier.glob(f"ready_{r}_*"))) < n:
+            time.sleep(0.005)
+        t0 = time.perf_counter()
+        rec = run_case(dataclasses.replace(spec, directory=str(base / f"timed{r}")))
+        times.append(time.perf_counter() - t0)
+        if rec["status"] != "done":
+            raise RuntimeError(f"floor case: {rec['error']}")
+    print(json.dumps(times))
+
+
+def _floor(d, n, reps):
+    """Per process, the case wall times of ``n`` processes running together."""
+    barrier = d / f"barrier_{n}"
+    shutil.rmtree(barrier, ignore_errors=True)
+    barrier.mkdir(parents=True)
+    code = (f"import sys; sys.path.insert(0, {str(Path(__file__).parent)!r}); import bench_study; "
+            f"bench_study.floor_worker({str(d / 'study.toml')!r}, {str(barrier)!r}, {n}, {reps})")
+    procs = [subprocess.Popen([sys.executable, "-c", code], env=_env(), stdout=subprocess.PIPE,
+                              stderr=subprocess.PIPE, text=True) for _ in range(n)]
+    out = []
+    for p in procs:
+        so, se = p.communicate()
+        if p.returncode != 0:
+            raise RuntimeError(f"floor process failed: {se[-2000:]}")
+        out.append(json.loads(so.strip().splitlines()[-1]))
+    return out
+
+
+def _timeline(out):
+    tl = json.loads((out / "timeline.json").read_text())
+    m, cases = tl["marks"], tl["cases"]
+    last = {}
+    for c in cases:                      # each worker's last case end
+        last[c["pid"]] = max(last.get(c["pid"], 0.0), c["end"])
+    ends = sorted(last.values())
+    return dict(resolved=m.get("resolved"), pool_started=m.get("pool_started"),
+                first_case=min(c["start"] for c in cases), cases_done=m.get("cases_done"),
+                table=m.get("table_written"),
+                idle_at_end=round(ends[-1] - ends[0], 3) if len(ends) > 1 else 0.0,
+                case_walls=[round(c["end"] - c["start"], 2) for c in cases])
+
+
+def main(out_dir, quick=False) -> dict:
+    d = Path(out_dir) / "bench_study"
+    shutil.rmtree(d, ignore_errors=True)
+    res = {"load_average_before": round(os.getloadavg()[0], 2)}
+    reps = 1 if quick else 3
+    # the floor: a lone case against two at once (warmed processes)
+    fd = d / "floor"
+    _write(fd, 0.05 if quick else 1.0, quick)
+    alone = min(_floor(fd, 1, reps)[0])
+    pair = min(max(ts) for ts in zip(*_floor(fd, 2, reps)))   # both done, per repetition
+    res.update(floor_one_s=round(alone, 3), floor_two_s=round(pair, 3),
+               floor_two_over_one=round(pair / alone, 3),
+               floor_ratio=round(pair / alone / 2, 3))
+    for window, runs in (((0.05, 1),) if quick else ((1.0, 2), (4.0, 1))):
         tag = "" if quick else f"_{window:g}s"
-        (d / "bench.toml").write_text(scenario.replace("duration = 0.05", f"duration = {window}"))
-        times = {}
-        for label, workers in (("serial", 1), ("pool2", 2)):
-            t0 = time.perf_counter()
-            result, code = run_study(d / "study.toml", d / f"{label}{tag}", workers=workers,
-                                     quiet=True, plots=False)
-            times[label] = time.perf_counter() - t0
-            if code != 0:
-                raise RuntimeError(f"{label}: {result.failed}")
-        res.update({f"serial_s{tag}": round(times["serial"], 2),
-                    f"two_workers_s{tag}": round(times["pool2"], 2),
-                    f"two_workers_over_serial{tag}": round(times["pool2"] / times["serial"], 3)})
+        wd = d / f"study{tag or '_quick'}"
+        _write(wd, window, quick)
+        times = {"serial": [], "pool2": []}
+        for _ in range(runs):
+            for label, workers in (("serial", 1), ("pool2", 2)):
+                times[label].append(_run_cli(wd, wd / label, workers))
+        serial, pool = min(times["serial"]), min(times["pool2"])
+        ratio = pool / serial
+        res.update({f"serial_s{tag}": round(serial, 2), f"two_workers_s{tag}": round(pool, 2),
+                    f"two_workers_over_serial{tag}": round(ratio, 3),
+                    f"ratio_over_floor{tag}": round(ratio / res["floor_ratio"], 3),
+                    f"timeline{tag}": _timeline(wd / "pool2")})
+    res["load_average_after"] = round(os.getloadavg()[0], 2)
     return res
 
 
 if __name__ == "__main__":
-    import sys
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     import _benchlib
     a = _benchlib.parse_bench_args(__doc__)
-    print(main(Path(a.out), quick=a.quick))
+    print(json.dumps(main(Path(a.out), quick=a.quick), indent=1))

@@ -114,6 +114,11 @@ def test_serial_study_runs_every_case_and_writes_the_table(serial, study_file):
     ds = xr.open_dataset(out / "results.nc", engine="scipy")
     assert ds.sizes["case"] == 4
     np.testing.assert_array_equal(ds["ride.v_start"].values, [8.0, 10.0, 8.0, 10.0])
+    # the table is written through the scipy store without a lock (to skip
+    # importing distributed): the file must be the one xarray itself writes
+    ref = out / "reference.nc"
+    result.to_dataset().to_netcdf(ref, engine="scipy")
+    assert (out / "results.nc").read_bytes() == ref.read_bytes()
     assert (out / "results.csv").read_text().count("\n") == 5
     # each case directory is a ScenarioResult with its RideResult
     key = result.rows[0]["key"]

@@ -9,6 +9,17 @@ it finished. A study started again runs only the cases that are missing,
 failed, interrupted or were killed while running. With ``--scheduler`` the
 workers must see DIR under the same path (a shared file system).
 
+On Linux the local pool forks its workers after every case has been
+resolved and the modules a case needs are imported (:func:`_preload`): a
+worker starts with the package, numpy, scipy, Exudyn, numba and the
+track's compiled functions already loaded instead of importing them again
+(about 2.5 s per worker when spawned, see ``scripts/bench_study.py``).
+Elsewhere (no safe ``fork``) the workers are spawned.
+
+``DIR/timeline.json`` records when the study started, was resolved, its
+workers were started, its cases ran (per case: worker pid, start, end) and
+its table was written (seconds from the start), for ``scripts/bench_study.py``.
+
 Ctrl-C (SIGINT) in the main process writes the stop file ``DIR/.stop``;
 running cases see it within :data:`coaster_exudyn.app.control.STOP_POLL_S`
 plus one output step, save what they have (``partial: true``) and return;
@@ -59,7 +70,8 @@ def run_case(spec, stop: StopRequest | None = None) -> dict:
     d = Path(spec.directory)
     d.mkdir(parents=True, exist_ok=True)
     record = dict(index=spec.index, key=spec.key, parameters=spec.parameters, axes=spec.axes,
-                  version=__version__, status="running", error="", cases={})
+                  version=__version__, status="running", error="", cases={},
+                  pid=os.getpid(), started_unix=time.time())
     _write_json(d / "case.json", record)
     if stop.requested:                       # a study stopped before this case began
         record.update(status="interrupted", error="interrupted before the start")
@@ -86,6 +98,7 @@ def run_case(spec, stop: StopRequest | None = None) -> dict:
         record["error"] = f"{type(exc).__name__}: {exc}"
         record["traceback"] = traceback.format_exc()
     record["wall_time_s"] = time.perf_counter() - wall0
+    record["finished_unix"] = time.time()
     _write_json(d / "case.json", record)
     return record
 
@@ -94,6 +107,62 @@ def _init_worker():
     """Pool worker: leave SIGINT to the main process (the stop file stops us)."""
     import signal
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+START_METHOD = None
+"""Start method of the local pool's workers: None picks ``fork`` on Linux
+(workers inherit the main process's imports) and ``spawn`` elsewhere."""
+
+
+def _start_method() -> str:
+    if START_METHOD is not None:
+        return START_METHOD
+    return "fork" if sys.platform.startswith("linux") else "spawn"
+
+
+def _preload() -> None:
+    """Import in this process what :func:`run_case` imports, so that forked
+    workers start with it (a spawned worker imports it itself)."""
+    import coaster_exudyn.analysis.comfort  # noqa: F401
+    import coaster_exudyn.analysis.envelope  # noqa: F401
+    import coaster_exudyn.analysis.psd  # noqa: F401
+    import coaster_exudyn.app.metrics  # noqa: F401
+    import coaster_exudyn.app.scenario  # noqa: F401
+    import coaster_exudyn.ideal.dynamics  # noqa: F401
+    import coaster_exudyn.plotting.real_plots  # noqa: F401
+    import coaster_exudyn.plotting.vibration_plots  # noqa: F401
+    import coaster_exudyn.real.simulate  # noqa: F401
+
+
+def _preload_table() -> None:
+    """Import what the study table needs (xarray), done by the main process
+    while the workers run instead of after them."""
+    import coaster_exudyn.app.results  # noqa: F401
+    import xarray  # noqa: F401
+    from xarray.backends import ScipyDataStore  # noqa: F401
+
+
+class _Timeline:
+    """Seconds from the study's start of its phases (``timeline.json``)."""
+
+    def __init__(self):
+        self.t0 = time.time()
+        self.marks = {}
+
+    def mark(self, name):
+        self.marks[name] = round(time.time() - self.t0, 3)
+
+    def write(self, path, specs, backend, workers):
+        cases = []
+        for s in specs:
+            rec = read_case(s.directory) or {}
+            if "started_unix" in rec and "finished_unix" in rec:
+                cases.append(dict(index=s.index, pid=rec.get("pid"),
+                                  start=round(rec["started_unix"] - self.t0, 3),
+                                  end=round(rec["finished_unix"] - self.t0, 3),
+                                  status=rec.get("status")))
+        _write_json(path, dict(backend=backend, workers=workers, main_pid=os.getpid(),
+                               marks=self.marks, cases=cases))
 
 
 class StudyProgress:
@@ -161,12 +230,13 @@ def run_study(study, out_dir, workers=None, dask=None, scheduler=None, quiet=Fal
         The collected table and the exit code: 0 all cases done, 1 some
         failed, 130 interrupted.
     """
-    from coaster_exudyn.app.results import collect
     from coaster_exudyn.app.study import Study
+    timeline = _Timeline()
     if not isinstance(study, Study):
         study = Study.from_file(study)
     out = Path(out_dir)
     specs = study.resolve(out)              # every case validated before any run
+    timeline.mark("resolved")
     out.mkdir(parents=True, exist_ok=True)
     stop_file = out / STOP_FILE
     stop_file.unlink(missing_ok=True)
@@ -180,10 +250,17 @@ def run_study(study, out_dir, workers=None, dask=None, scheduler=None, quiet=Fal
                else "this process" if workers == 1 else f"{workers} processes")
     log(quiet, f"study {study.name}: {len(specs)} cases, {len(specs) - len(todo)} already done, "
                f"{len(todo)} to run on {backend}")
-    progress = StudyProgress(len(specs), len(specs) - len(todo), quiet)
     stop = StopRequest()
+    pool = None
+    progress = None
     try:
         with stop.catch_sigint():
+            if todo and not (dask or scheduler) and workers > 1:
+                # before the progress bar (its thread) exists: forked workers
+                # must not inherit a thread's locks
+                pool = _start_pool(min(workers, len(todo)))
+                timeline.mark("pool_started")
+            progress = StudyProgress(len(specs), len(specs) - len(todo), quiet)
             if not todo:
                 pass
             elif dask or scheduler:
@@ -195,11 +272,22 @@ def run_study(study, out_dir, workers=None, dask=None, scheduler=None, quiet=Fal
                     progress.update(running=1)
                     progress.update(run_case(spec, stop), running=0)
             else:
-                _run_pool(todo, workers, stop, stop_file, progress)
+                _run_pool(pool, todo, stop, stop_file, progress)
     finally:
-        progress.close()
+        if pool is not None:
+            pool.shutdown(wait=True, cancel_futures=True)
+        if progress is not None:
+            progress.close()
         stop_file.unlink(missing_ok=True)
-    result = collect(study, specs, out, plots=plots)
+    timeline.mark("cases_done")
+    from coaster_exudyn.app.results import collect
+    result = collect(study, specs, out, plots=False)
+    timeline.mark("table_written")
+    if plots and result.rows:
+        from coaster_exudyn.plotting.study_plots import plot_metrics_vs_parameters
+        plot_metrics_vs_parameters(result, out / "plots")
+        timeline.mark("plots_written")
+    timeline.write(out / "timeline.json", specs, backend, workers)
     if stop.requested:
         code = EXIT_INTERRUPTED
     else:
@@ -207,26 +295,39 @@ def run_study(study, out_dir, workers=None, dask=None, scheduler=None, quiet=Fal
     return result, code
 
 
-def _run_pool(todo, workers, stop, stop_file, progress):
+def _start_pool(workers):
+    """A process pool of ``workers`` started now (forked after :func:`_preload`)."""
     import multiprocessing as mp
-    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-    ctx = mp.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=ctx,
-                             initializer=_init_worker) as ex:
-        pending = {ex.submit(run_case, spec): spec for spec in todo}
-        stopping = False
-        while pending:
-            done, _ = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
-            for f in done:
-                spec = pending.pop(f)
-                progress.update(_outcome(f, spec))
-            if stop.requested and not stopping:
-                stopping = True
-                write_stop_file(stop_file)
-                for f in list(pending):
-                    if f.cancel():
-                        pending.pop(f)
-            progress.update(running=sum(f.running() for f in pending))
+    from concurrent.futures import ProcessPoolExecutor
+    method = _start_method()
+    if method == "fork":
+        _preload()
+    ex = ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context(method),
+                             initializer=_init_worker)
+    if method == "fork":
+        # a forking pool starts all its workers at the first submit (the
+        # manager thread starts after them, so no thread is forked)
+        ex.submit(os.getpid)
+    return ex
+
+
+def _run_pool(ex, todo, stop, stop_file, progress):
+    from concurrent.futures import FIRST_COMPLETED, wait
+    pending = {ex.submit(run_case, spec): spec for spec in todo}
+    _preload_table()
+    stopping = False
+    while pending:
+        done, _ = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
+        for f in done:
+            spec = pending.pop(f)
+            progress.update(_outcome(f, spec))
+        if stop.requested and not stopping:
+            stopping = True
+            write_stop_file(stop_file)
+            for f in list(pending):
+                if f.cancel():
+                    pending.pop(f)
+        progress.update(running=sum(f.running() for f in pending))
 
 
 def _outcome(future, spec):

@@ -83,8 +83,20 @@ class StudyResult:
         return ds
 
     def to_netcdf(self, path) -> Path:
+        """Write :meth:`to_dataset` as netCDF3 (64-bit offsets) through scipy.
+
+        The same bytes as ``Dataset.to_netcdf(path, engine="scipy")``, but
+        written through the scipy store without a write lock (one writer):
+        the lock lookup imports ``distributed`` (about 1 s, measured with
+        ``python -X importtime``), a large part of a short study's table time.
+        """
+        from xarray.backends import ScipyDataStore
         path = Path(path)
-        self.to_dataset().to_netcdf(path, engine="scipy")
+        store = ScipyDataStore(str(path), mode="w", format="NETCDF3_64BIT", lock=False)
+        try:
+            self.to_dataset().dump_to_store(store)
+        finally:
+            store.close()
         return path
 
 
