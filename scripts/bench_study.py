@@ -22,6 +22,10 @@ divided by ``floor_ratio``) is what software can still improve (1.0:
 nothing). ``load_average_before`` and ``load_average_after`` are the
 machine's 1-minute load average (other processes share the two cores).
 
+``*_warm_1s``: the 1 s study run again inside the bench process after one
+case has run there, serially and on the pool; the ratio without the
+one-time start-up costs (what a long study approaches).
+
 The pool run's ``DIR/timeline.json`` (see :mod:`coaster_exudyn.app.execution`)
 gives ``timeline_*``: the study resolved, the pool started, the first case
 started, the cases done, the table written [s from the study's start], and
@@ -162,6 +166,31 @@ def _timeline(out):
                 case_walls=[round(c["end"] - c["start"], 2) for c in cases])
 
 
+def _warm(wd, floor_ratio):
+    """The same study in this process after one case has run here: serial,
+    then on the pool (whose forked workers inherit the loaded code), i.e.
+    without the one-time start-up costs (``*_warm_1s``)."""
+    import dataclasses
+    from coaster_exudyn.app.execution import run_case, run_study
+    from coaster_exudyn.app.study import Study
+    spec = Study.from_file(wd / "study.toml").resolve(wd / "warmup")[0]
+    run_case(dataclasses.replace(spec, directory=str(wd / "warmup" / "case")))
+    times = {}
+    for label, workers in (("serial", 1), ("pool2", 2)):
+        out = wd / f"{label}_warm"
+        shutil.rmtree(out, ignore_errors=True)
+        t0 = time.perf_counter()
+        result, code = run_study(wd / "study.toml", out, workers=workers, quiet=True, plots=False)
+        times[label] = time.perf_counter() - t0
+        if code != 0:
+            raise RuntimeError(f"{label} (warm): {result.failed}")
+    ratio = times["pool2"] / times["serial"]
+    return {"serial_s_warm_1s": round(times["serial"], 2),
+            "two_workers_s_warm_1s": round(times["pool2"], 2),
+            "two_workers_over_serial_warm_1s": round(ratio, 3),
+            "ratio_over_floor_warm_1s": round(ratio / floor_ratio, 3)}
+
+
 def main(out_dir, quick=False) -> dict:
     d = Path(out_dir) / "bench_study"
     shutil.rmtree(d, ignore_errors=True)
@@ -189,6 +218,8 @@ def main(out_dir, quick=False) -> dict:
                     f"two_workers_over_serial{tag}": round(ratio, 3),
                     f"ratio_over_floor{tag}": round(ratio / res["floor_ratio"], 3),
                     f"timeline{tag}": _timeline(wd / "pool2")})
+        if window == 1.0:
+            res.update(_warm(wd, res["floor_ratio"]))
     res["load_average_after"] = round(os.getloadavg()[0], 2)
     return res
 

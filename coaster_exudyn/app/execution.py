@@ -14,7 +14,10 @@ resolved and the modules a case needs are imported (:func:`_preload`): a
 worker starts with the package, numpy, scipy, Exudyn, numba and the
 track's compiled functions already loaded instead of importing them again
 (about 2.5 s per worker when spawned, see ``scripts/bench_study.py``).
-Elsewhere (no safe ``fork``) the workers are spawned.
+Forked workers run numba's parallel kernels on one thread (a threading
+layer started in the parent does not survive a fork; results do not depend
+on the number of threads). Elsewhere, or when this process runs other
+threads, the workers are spawned.
 
 ``DIR/timeline.json`` records when the study started, was resolved, its
 workers were started, its cases ran (per case: worker pid, start, end) and
@@ -103,21 +106,33 @@ def run_case(spec, stop: StopRequest | None = None) -> dict:
     return record
 
 
-def _init_worker():
-    """Pool worker: leave SIGINT to the main process (the stop file stops us)."""
+def _init_worker(numba_threads=1):
+    """Pool worker: leave SIGINT to the main process (the stop file stops us);
+    use ``numba_threads`` threads for numba's parallel kernels (the workers
+    share the cores; results do not depend on the number of threads)."""
     import signal
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    import numba
+    numba.set_num_threads(max(1, min(numba_threads, numba.config.NUMBA_NUM_THREADS)))
 
 
-START_METHOD = None
-"""Start method of the local pool's workers: None picks ``fork`` on Linux
-(workers inherit the main process's imports) and ``spawn`` elsewhere."""
+START_METHOD = os.environ.get("COASTER_EXUDYN_POOL_START") or None
+"""Start method of the local pool's workers (``fork``, ``spawn`` or
+``forkserver``; the environment variable ``COASTER_EXUDYN_POOL_START`` sets
+it): None picks ``fork`` on Linux (workers inherit the main process's
+imports) and ``spawn`` elsewhere (see :func:`_start_method`)."""
 
 
 def _start_method() -> str:
+    """``START_METHOD``, else ``fork`` on Linux when this process runs no
+    other thread (a thread holding a lock at the fork would leave it held in
+    the worker; e.g. after a Dask client in the same process), else ``spawn``."""
+    import threading
     if START_METHOD is not None:
         return START_METHOD
-    return "fork" if sys.platform.startswith("linux") else "spawn"
+    if sys.platform.startswith("linux") and threading.active_count() == 1:
+        return "fork"
+    return "spawn"
 
 
 def _preload() -> None:
@@ -302,8 +317,11 @@ def _start_pool(workers):
     method = _start_method()
     if method == "fork":
         _preload()
+    # forked workers keep numba to one thread: a parent's threading layer
+    # (workqueue) does not survive a fork
+    threads = 1 if method == "fork" else (os.cpu_count() or 1) // workers
     ex = ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context(method),
-                             initializer=_init_worker)
+                             initializer=_init_worker, initargs=(threads,))
     if method == "fork":
         # a forking pool starts all its workers at the first submit (the
         # manager thread starts after them, so no thread is forked)
