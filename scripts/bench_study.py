@@ -12,9 +12,10 @@ run each): a study pays a fixed cost (the main process's imports and case
 resolution, each worker's first numba cache loads, the table at the end)
 that a short case cannot hide.
 
-The hardware floor is measured in the same run: one warmed process runs a
-case (1 s window) alone, then two warmed processes run it at the same time
-(started together through a file barrier), best of three each.
+The hardware floor is measured in the same run: of two warmed processes,
+one runs a case (1 s window) alone while the other waits, then both run it
+at the same time (started together through a file barrier); three times,
+alternating, best of three each.
 ``floor_two_over_one`` is the concurrent case's wall time over the lone
 one's; no software beats ``floor_ratio = floor_two_over_one / 2`` for a
 study of equal cases on two workers, and ``ratio_over_floor`` (the ratio
@@ -111,45 +112,64 @@ def _run_cli(d, out, workers):
     return wall
 
 
-def floor_worker(study_path, barrier, n, reps):
-    """One floor process: warm up on case 1 of the study, then ``reps`` times
-    wait until ``n`` processes are ready and time case 1; prints the times."""
+def _wait_for(barrier, pattern, n):
+    while len(list(barrier.glob(pattern))) < n:
+        time.sleep(0.005)
+
+
+def floor_worker(study_path, barrier, rank, reps):
+    """One of the two floor processes: warm up on case 1 of the study, then
+    ``reps`` times: process 0 times the case alone (process 1 waits), then
+    both time it together (started through the files in ``barrier``).
+    Prints ``[[alone times], [together times]]`` (process 1: no alone times)."""
     import dataclasses
     from coaster_exudyn.app.execution import run_case
     from coaster_exudyn.app.study import Study
     barrier = Path(barrier)
-    base = barrier / f"cases_{os.getpid()}"
+    base = barrier / f"cases_{rank}"
     spec = Study.from_file(study_path).resolve(base)[1]
-    run_case(dataclasses.replace(spec, directory=str(base / "warm")))
-    times = []
-    for r in range(reps):
-        (barrier / f"ready_{r}_{os.getpid()}").touch()
-        while len(list(barrier.glob(f"ready_{r}_*"))) < n:
-            time.sleep(0.005)
+
+    def timed(name):
         t0 = time.perf_counter()
-        rec = run_case(dataclasses.replace(spec, directory=str(base / f"timed{r}")))
-        times.append(time.perf_counter() - t0)
+        rec = run_case(dataclasses.replace(spec, directory=str(base / name)))
         if rec["status"] != "done":
             raise RuntimeError(f"floor case: {rec['error']}")
-    print(json.dumps(times))
+        return time.perf_counter() - t0
+
+    run_case(dataclasses.replace(spec, directory=str(base / "warm")))
+    alone, together = [], []
+    for r in range(reps):
+        (barrier / f"ready_{r}_{rank}").touch()
+        _wait_for(barrier, f"ready_{r}_*", 2)
+        if rank == 0:
+            alone.append(timed(f"alone{r}"))
+            (barrier / f"alone_done_{r}").touch()
+        _wait_for(barrier, f"alone_done_{r}", 1)
+        (barrier / f"go_{r}_{rank}").touch()
+        _wait_for(barrier, f"go_{r}_*", 2)
+        together.append(timed(f"together{r}"))
+    print(json.dumps([alone, together]))
 
 
-def _floor(d, n, reps):
-    """Per process, the case wall times of ``n`` processes running together."""
-    barrier = d / f"barrier_{n}"
+def _floor(d, reps):
+    """The floor processes' times: (alone, [together of process 0, of 1])."""
+    barrier = d / "barrier"
     shutil.rmtree(barrier, ignore_errors=True)
     barrier.mkdir(parents=True)
-    code = (f"import sys; sys.path.insert(0, {str(Path(__file__).parent)!r}); import bench_study; "
-            f"bench_study.floor_worker({str(d / 'study.toml')!r}, {str(barrier)!r}, {n}, {reps})")
-    procs = [subprocess.Popen([sys.executable, "-c", code], env=_env(), stdout=subprocess.PIPE,
-                              stderr=subprocess.PIPE, text=True) for _ in range(n)]
+    procs = []
+    for rank in (0, 1):
+        code = (f"import sys; sys.path.insert(0, {str(Path(__file__).parent)!r}); "
+                f"import bench_study; bench_study.floor_worker("
+                f"{str(d / 'study.toml')!r}, {str(barrier)!r}, {rank}, {reps})")
+        procs.append(subprocess.Popen([sys.executable, "-c", code], env=_env(),
+                                      stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True))
     out = []
     for p in procs:
         so, se = p.communicate()
         if p.returncode != 0:
             raise RuntimeError(f"floor process failed: {se[-2000:]}")
         out.append(json.loads(so.strip().splitlines()[-1]))
-    return out
+    return out[0][0], [out[0][1], out[1][1]]
 
 
 def _timeline(out):
@@ -199,8 +219,9 @@ def main(out_dir, quick=False) -> dict:
     # the floor: a lone case against two at once (warmed processes)
     fd = d / "floor"
     _write(fd, 0.05 if quick else 1.0, quick)
-    alone = min(_floor(fd, 1, reps)[0])
-    pair = min(max(ts) for ts in zip(*_floor(fd, 2, reps)))   # both done, per repetition
+    alone_times, together = _floor(fd, reps)
+    alone = min(alone_times)
+    pair = min(max(ts) for ts in zip(*together))   # both done, per repetition
     res.update(floor_one_s=round(alone, 3), floor_two_s=round(pair, 3),
                floor_two_over_one=round(pair / alone, 3),
                floor_ratio=round(pair / alone / 2, 3))

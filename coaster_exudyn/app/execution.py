@@ -13,7 +13,9 @@ On Linux the local pool forks its workers after every case has been
 resolved and the modules a case needs are imported (:func:`_preload`): a
 worker starts with the package, numpy, scipy, Exudyn, numba and the
 track's compiled functions already loaded instead of importing them again
-(about 2.5 s per worker when spawned, see ``scripts/bench_study.py``).
+(a 2-worker pool had both workers ready with these imports 0.2 s after
+its start when forked, 29-34 s when spawned, the machine's load average
+at 8 on its 2 cores; see ``scripts/bench_study.py`` for whole studies).
 Forked workers run numba's parallel kernels on one thread (a threading
 layer started in the parent does not survive a fork; results do not depend
 on the number of threads). Elsewhere, or when this process runs other
