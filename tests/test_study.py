@@ -140,6 +140,12 @@ def test_pool_and_dask_give_bit_identical_cases(serial, study_file):
     result_d, code_d = run_study(study_file, out_d, workers=2, dask="local", quiet=True,
                                  plots=False)
     assert code_p == 0 and code_d == 0
+    # the pool's cases ran in two worker processes, forked on Linux (this
+    # process runs no other thread), so the comparison covers that path
+    tl = json.loads((out_p / "timeline.json").read_text())
+    assert len({c["pid"] for c in tl["cases"]} - {tl["main_pid"]}) == 2
+    if sys.platform.startswith("linux"):
+        assert tl["start_method"] == "fork"
     keys = [r["key"] for r in result_s.rows]
     assert keys == [r["key"] for r in result_p.rows] == [r["key"] for r in result_d.rows]
     for key in keys:

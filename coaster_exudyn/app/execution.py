@@ -169,7 +169,7 @@ class _Timeline:
     def mark(self, name):
         self.marks[name] = round(time.time() - self.t0, 3)
 
-    def write(self, path, specs, backend, workers):
+    def write(self, path, specs, backend, workers, start_method=""):
         cases = []
         for s in specs:
             rec = read_case(s.directory) or {}
@@ -178,8 +178,8 @@ class _Timeline:
                                   start=round(rec["started_unix"] - self.t0, 3),
                                   end=round(rec["finished_unix"] - self.t0, 3),
                                   status=rec.get("status")))
-        _write_json(path, dict(backend=backend, workers=workers, main_pid=os.getpid(),
-                               marks=self.marks, cases=cases))
+        _write_json(path, dict(backend=backend, workers=workers, start_method=start_method,
+                               main_pid=os.getpid(), marks=self.marks, cases=cases))
 
 
 class StudyProgress:
@@ -268,14 +268,14 @@ def run_study(study, out_dir, workers=None, dask=None, scheduler=None, quiet=Fal
     log(quiet, f"study {study.name}: {len(specs)} cases, {len(specs) - len(todo)} already done, "
                f"{len(todo)} to run on {backend}")
     stop = StopRequest()
-    pool = None
+    pool, start_method = None, ""
     progress = None
     try:
         with stop.catch_sigint():
             if todo and not (dask or scheduler) and workers > 1:
                 # before the progress bar (its thread) exists: forked workers
                 # must not inherit a thread's locks
-                pool = _start_pool(min(workers, len(todo)))
+                pool, start_method = _start_pool(min(workers, len(todo)))
                 timeline.mark("pool_started")
             progress = StudyProgress(len(specs), len(specs) - len(todo), quiet)
             if not todo:
@@ -304,7 +304,7 @@ def run_study(study, out_dir, workers=None, dask=None, scheduler=None, quiet=Fal
         from coaster_exudyn.plotting.study_plots import plot_metrics_vs_parameters
         plot_metrics_vs_parameters(result, out / "plots")
         timeline.mark("plots_written")
-    timeline.write(out / "timeline.json", specs, backend, workers)
+    timeline.write(out / "timeline.json", specs, backend, workers, start_method)
     if stop.requested:
         code = EXIT_INTERRUPTED
     else:
@@ -313,7 +313,8 @@ def run_study(study, out_dir, workers=None, dask=None, scheduler=None, quiet=Fal
 
 
 def _start_pool(workers):
-    """A process pool of ``workers`` started now (forked after :func:`_preload`)."""
+    """(A process pool of ``workers`` started now, its start method); forked
+    after :func:`_preload`."""
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor
     method = _start_method()
@@ -328,7 +329,7 @@ def _start_pool(workers):
         # a forking pool starts all its workers at the first submit (the
         # manager thread starts after them, so no thread is forked)
         ex.submit(os.getpid)
-    return ex
+    return ex, method
 
 
 def _run_pool(ex, todo, stop, stop_file, progress):
