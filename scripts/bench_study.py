@@ -23,9 +23,9 @@ divided by ``floor_ratio``) is what software can still improve (1.0:
 nothing). ``load_average_before`` and ``load_average_after`` are the
 machine's 1-minute load average (other processes share the two cores).
 
-``*_warm_1s``: the 1 s study run again inside the bench process after one
-case has run there, serially and on the pool; the ratio without the
-one-time start-up costs (what a long study approaches).
+``*_warm_1s``: the 1 s study run again in one process after one case has
+run there, serially and on the pool; the ratio without the one-time
+start-up costs (what a long study approaches).
 
 The pool run's ``DIR/timeline.json`` (see :mod:`coaster_exudyn.app.execution`)
 gives ``timeline_*``: the study resolved, the pool started, the first case
@@ -187,12 +187,31 @@ def _timeline(out):
 
 
 def _warm(wd, floor_ratio):
-    """The same study in this process after one case has run here: serial,
-    then on the pool (whose forked workers inherit the loaded code), i.e.
-    without the one-time start-up costs (``*_warm_1s``)."""
+    """The same study in one fresh process after one case has run there:
+    serially, then on the pool (whose forked workers inherit the loaded
+    code), i.e. without the one-time start-up costs (``*_warm_1s``). A fresh
+    process: this one may run threads (other benches), and then the pool
+    would spawn its workers."""
+    code = (f"import sys; sys.path.insert(0, {str(Path(__file__).parent)!r}); "
+            f"import bench_study; bench_study.warm_worker({str(wd)!r})")
+    proc = subprocess.run([sys.executable, "-c", code], env=_env(), capture_output=True,
+                          text=True)
+    if proc.returncode != 0:
+        raise RuntimeError(f"warm study failed: {proc.stderr[-2000:]}")
+    times = json.loads(proc.stdout.strip().splitlines()[-1])
+    ratio = times["pool2"] / times["serial"]
+    return {"serial_s_warm_1s": round(times["serial"], 2),
+            "two_workers_s_warm_1s": round(times["pool2"], 2),
+            "two_workers_over_serial_warm_1s": round(ratio, 3),
+            "ratio_over_floor_warm_1s": round(ratio / floor_ratio, 3)}
+
+
+def warm_worker(wd):
+    """See :func:`_warm`; prints the serial and pool wall times."""
     import dataclasses
     from coaster_exudyn.app.execution import run_case, run_study
     from coaster_exudyn.app.study import Study
+    wd = Path(wd)
     spec = Study.from_file(wd / "study.toml").resolve(wd / "warmup")[0]
     run_case(dataclasses.replace(spec, directory=str(wd / "warmup" / "case")))
     times = {}
@@ -204,11 +223,7 @@ def _warm(wd, floor_ratio):
         times[label] = time.perf_counter() - t0
         if code != 0:
             raise RuntimeError(f"{label} (warm): {result.failed}")
-    ratio = times["pool2"] / times["serial"]
-    return {"serial_s_warm_1s": round(times["serial"], 2),
-            "two_workers_s_warm_1s": round(times["pool2"], 2),
-            "two_workers_over_serial_warm_1s": round(ratio, 3),
-            "ratio_over_floor_warm_1s": round(ratio / floor_ratio, 3)}
+    print(json.dumps(times))
 
 
 def main(out_dir, quick=False) -> dict:
