@@ -242,7 +242,7 @@ def main(out_dir, quick=False) -> dict:
                floor_ratio=round(pair / alone / 2, 3))
     for window, runs in (((0.05, 1),) if quick else ((1.0, 2), (4.0, 1))):
         tag = "" if quick else f"_{window:g}s"
-        wd = d / f"study{tag or '_quick'}"
+        wd = d / f"study{tag}" if tag else d
         _write(wd, window, quick)
         times = {"serial": [], "pool2": []}
         for _ in range(runs):
