@@ -114,6 +114,11 @@ def test_serial_study_runs_every_case_and_writes_the_table(serial, study_file):
     ds = xr.open_dataset(out / "results.nc", engine="scipy")
     assert ds.sizes["case"] == 4
     np.testing.assert_array_equal(ds["ride.v_start"].values, [8.0, 10.0, 8.0, 10.0])
+    # the table is written through the scipy store without a lock (to skip
+    # importing distributed): the file must be the one xarray itself writes
+    ref = out / "reference.nc"
+    result.to_dataset().to_netcdf(ref, engine="scipy")
+    assert (out / "results.nc").read_bytes() == ref.read_bytes()
     assert (out / "results.csv").read_text().count("\n") == 5
     # each case directory is a ScenarioResult with its RideResult
     key = result.rows[0]["key"]
@@ -135,6 +140,12 @@ def test_pool_and_dask_give_bit_identical_cases(serial, study_file):
     result_d, code_d = run_study(study_file, out_d, workers=2, dask="local", quiet=True,
                                  plots=False)
     assert code_p == 0 and code_d == 0
+    # the pool's cases ran in two worker processes, forked on Linux (this
+    # process runs no other thread), so the comparison covers that path
+    tl = json.loads((out_p / "timeline.json").read_text())
+    assert len({c["pid"] for c in tl["cases"]} - {tl["main_pid"]}) == 2
+    if sys.platform.startswith("linux"):
+        assert tl["start_method"] == "fork"
     keys = [r["key"] for r in result_s.rows]
     assert keys == [r["key"] for r in result_p.rows] == [r["key"] for r in result_d.rows]
     for key in keys:
