@@ -264,7 +264,10 @@ def add_wheels_and_contact(mbs, track, train, init: InitialState, bodies: Bodies
     M = spin_mass_matrix(n_coords, spin_index, wt.polar_inertia)
 
     def contact_force(mbs_, t, item, q, q_t):
-        return contact.forces(q, q_t)
+        # a list back: pybind11 converts it to the C++ vector element by
+        # element, and from a numpy array every element would first become a
+        # numpy scalar (solver-only run with the list: 0.85 of the CPU time)
+        return contact.forces(q, q_t).tolist()
 
     def contact_jac(mbs_, t, item, q, q_t, f_q, f_qt):
         return contact.jacobian(q, q_t, f_q, f_qt)

@@ -8,6 +8,7 @@ tables.
 """
 from __future__ import annotations
 
+import struct
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -90,21 +91,67 @@ class ContactArrays:
 
     def __post_init__(self):
         self.diag = np.zeros((self.wi.shape[0], K.D_NCOLS))
+        # coordinates of the last force evaluation (the state ``diag`` and
+        # the warm starts ``s_w`` belong to), and of the last Jacobian's
+        self._q = self._qt = self._jq = self._jqt = None
+        self._pack = None
+        self._evaluated = False
 
     @property
     def n_wheels(self) -> int:
         return int(self.wi.shape[0])
 
+    def _load(self, buf, x):
+        """x into the float64 buffer ``buf`` (reallocated if the size differs).
+
+        Exudyn hands user functions Python lists; ``struct`` packs a list
+        of floats into the buffer bit for bit at a quarter of the cost of
+        ``np.asarray`` (measured: 104 floats 4.3 against 17.9 us, 200
+        floats 9.5 against 36 us, numpy 2 on this project's machine).
+        """
+        n = len(x)
+        if buf is None or buf.shape[0] != n:
+            buf = np.empty(n)
+        if isinstance(x, list):
+            if self._pack is None or self._pack.size != 8 * n:
+                self._pack = struct.Struct(f"{n}d")
+            self._pack.pack_into(buf, 0, *x)
+        else:
+            buf[:] = np.asarray(x, float)
+        return buf
+
     def forces(self, q, qt):
-        """Generalized forces for GenericODE2 displacement coordinates q, qt."""
-        return K.contact_forces(np.asarray(q, float), np.asarray(qt, float), self.qref,
-                                self.host_off, self.bi, self.bf, self.wi, self.wf, self.rail,
-                                self.rail_h, self.length, self.closed, self.opt, self.s_w,
-                                self.diag)
+        """Generalized forces for GenericODE2 displacement coordinates q, qt.
+
+        Keeps a copy of q and qt (see :meth:`evaluated_at`); ``diag`` and
+        the warm starts ``s_w`` then belong to that state.
+        """
+        self._evaluated = False
+        self._q = self._load(self._q, q)
+        self._qt = self._load(self._qt, qt)
+        f = K.contact_forces(self._q, self._qt, self.qref,
+                             self.host_off, self.bi, self.bf, self.wi, self.wf, self.rail,
+                             self.rail_h, self.length, self.closed, self.opt, self.s_w,
+                             self.diag)
+        self._evaluated = True
+        return f
+
+    def evaluated_at(self, q, qt) -> bool:
+        """True if the last :meth:`forces` call was at exactly (bit for bit)
+        these q, qt (float64 arrays): ``diag`` is then that state's, and a
+        new call would return the same values and leave ``s_w`` as it is
+        (the warm start is already the projection's converged point)."""
+        if not self._evaluated:
+            return False
+        q = np.ascontiguousarray(q, float)
+        qt = np.ascontiguousarray(qt, float)
+        return q.tobytes() == self._q.tobytes() and qt.tobytes() == self._qt.tobytes()
 
     def jacobian(self, q, qt, f_q, f_qt):
         """Exudyn user Jacobian -f_q df/dq - f_qt df/dqt (dense)."""
-        return K.contact_jacobian(np.asarray(q, float), np.asarray(qt, float), self.qref,
+        self._jq = self._load(self._jq, q)
+        self._jqt = self._load(self._jqt, qt)
+        return K.contact_jacobian(self._jq, self._jqt, self.qref,
                                   self.host_off, self.host_wheels_ptr, self.host_wheels,
                                   self.bi, self.bf, self.wi, self.wf, self.rail, self.rail_h,
                                   self.length, self.closed, self.opt, self.s_w, self.diag,

@@ -41,6 +41,8 @@ class Drive:
         self.drive_s = drive_s
         self._frozen = False
         self._frozen_s = 0.0
+        self._point_t = None        # time of the memoized point (None: none)
+        self._point = None
         self.object = None          # Exudyn object number once added
         self.fast = hasattr(drive_s, "breaks") and hasattr(drive_s, "coefs")
         if self.fast:
@@ -64,10 +66,12 @@ class Drive:
         """Hold the front axle at station ``s`` [m] (time no longer enters)."""
         self._frozen_s = float(s)
         self._frozen = True
+        self._point_t = None
 
     def release(self):
         """Follow the prescribed s_z(t) again."""
         self._frozen = False
+        self._point_t = None
 
     @contextmanager
     def held(self, s):
@@ -80,12 +84,25 @@ class Drive:
 
     # ------------------------------------------------------------ target
     def point(self, t):
-        """(s_z [m], r_CL (3,) [m], unit tangent t_CL (3,)) of the target at time t [s]."""
+        """(s_z [m], r_CL (3,) [m], unit tangent t_CL (3,)) of the target at time t [s].
+
+        The last point is memoized by its time (reset by :meth:`freeze` and
+        :meth:`release`): within a time step the solver evaluates the
+        constraint and its Jacobian at one time several times (both per
+        Newton iteration, 3-7 iterations), and the compiled call with its
+        nine arguments costs about 5 us from Python.
+        """
+        t = float(t)
+        if t == self._point_t:
+            return self._point
         if self.fast:
-            return K.drive_point(float(t), self._breaks, self._coefs, self._frozen, self._frozen_s,
-                                 self._cl, self._cl_h, self._length, self._closed)
-        s = self._frozen_s if self._frozen else float(self.drive_s(t))
-        return s, np.asarray(self.track.position(s), float), np.asarray(self.track.position(s, der=1), float)
+            p = K.drive_point(t, self._breaks, self._coefs, self._frozen, self._frozen_s,
+                              self._cl, self._cl_h, self._length, self._closed)
+        else:
+            s = self._frozen_s if self._frozen else float(self.drive_s(t))
+            p = s, np.asarray(self.track.position(s), float), np.asarray(self.track.position(s, der=1), float)
+        self._point_t, self._point = t, p
+        return p
 
     # ------------------------------------------------------------ Exudyn
     def add_to(self, mbs, front_axle_node) -> int:
@@ -94,6 +111,11 @@ class Drive:
         mg = mbs.AddMarker(eii.MarkerNodeCoordinates(nodeNumber=gnode))
         mf = mbs.AddMarker(eii.MarkerNodeCoordinates(nodeNumber=front_axle_node))
         point = self.point
+        n_node = len(mbs.GetNodeParameter(front_axle_node, "referenceCoordinates"))
+        # one Jacobian array, rewritten when the time changes: Exudyn copies
+        # what the user function returns, so handing back the same array is safe
+        jac = np.zeros((1, n_node))
+        jac_t = [None]
 
         def drive_constraint(mbs_, t, item, q, q_t, velocityLevel):
             _, r, tt = point(t)
@@ -102,10 +124,12 @@ class Drive:
             return [float(tt[0] * (q[0] - r[0]) + tt[1] * (q[1] - r[1]) + tt[2] * (q[2] - r[2]))]
 
         def drive_jac(mbs_, t, item, q, q_t, velocityLevel):
-            _, _, tt = point(t)
-            J = np.zeros((1, len(q)))
-            J[0, :3] = tt
-            return J
+            p = point(t)
+            if jac_t[0] is not p:
+                tt = p[2]
+                jac[0, 0], jac[0, 1], jac[0, 2] = tt[0], tt[1], tt[2]
+                jac_t[0] = p
+            return jac
 
         self.object = int(mbs.AddObject(eii.ObjectConnectorCoordinateVector(
             markerNumbers=[mg, mf], scalingMarker0=np.zeros((1, 1)),

@@ -110,6 +110,7 @@ class _Recorder:
         self.p_prev = (0.0, 0.0)
         self.work_contact = 0.0
         self.work_drive = 0.0
+        self.contact_calls = 0   # contact evaluations of its own (state not the solver's last)
         ltg = mbs.systemData.GetObjectLTGODE2(handles.contact_object)
         self.ltg = np.asarray(ltg, int)
         self.ae = int(mbs.systemData.GetObjectLTGAE(handles.drive_object)[0])
@@ -162,7 +163,12 @@ class _Recorder:
         q_all = np.asarray(sd.GetODE2Coordinates())
         qt_all = np.asarray(sd.GetODE2Coordinates_t())
         c = self.h.contact
-        c.forces(q_all[self.ltg], qt_all[self.ltg])
+        q_c, qt_c = q_all[self.ltg], qt_all[self.ltg]
+        # the solver's last contact evaluation is normally at the converged
+        # state: its diagnostics are reused if the state is bit for bit the same
+        if not c.evaluated_at(q_c, qt_c):
+            c.forces(q_c, qt_c)
+            self.contact_calls += 1
         p_contact = float(c.diag[:, K.D_POWER].sum())
         lam = -float(np.asarray(sd.GetAECoordinates())[self.ae])
         s, r_cl, tt = self.h.drive_point(t)
