@@ -169,9 +169,11 @@ def spin_mass_matrix(n_coords, spin_index, polar_inertia):
     Sparse because Exudyn recomputes the system mass matrix in every Newton
     residual (rigid bodies with Euler parameters have no constant mass
     matrix) and scans a dense object matrix entry by entry: with 104
-    coordinates (3 cars) that scan was 17-23 % of the solver's time, and
-    the whole solver-only run took 0.78 of the dense version's CPU time
-    (creep, 0.5 s, best of 3 interleaved). The triplets are in the order
+    coordinates (3 cars) that scan was 17-25 % of the solver's time
+    (Exudyn's solver timers), and a solver-only creep run (default train,
+    0.4-0.5 s from s = 150 m of the demo lap) took 0.67-0.78 of the dense
+    version's CPU time (two runs, variants interleaved, best of 3 and of 5).
+    The triplets are in the order
     the dense scan produced them (row major), so the mass matrix, and the
     results, are bitwise the same.
     """

@@ -90,7 +90,9 @@ class Drive:
         :meth:`release`): within a time step the solver evaluates the
         constraint and its Jacobian at one time several times (both per
         Newton iteration, 3-7 iterations), and the compiled call with its
-        nine arguments costs about 5 us from Python.
+        nine arguments costs about 5 us from Python. With the one reused
+        Jacobian array a solver-only creep run took 0.79-0.89 of the CPU
+        time of a fresh point and array per call (two interleaved runs).
         """
         t = float(t)
         if t == self._point_t:

@@ -14,6 +14,30 @@ here.
 Solver settings (generalized-alpha, EigenSparse, modified Newton with the
 kernel's Jacobian) and the default step come from the step-convergence
 study in ``scripts/step_study.py`` (its numbers are in the README).
+
+Exudyn's fast module (opt-in, not the default)
+----------------------------------------------
+Exudyn ships a second compiled module, ``exudynCPPfast``, built without its
+range checks and with AVX2. It is chosen when ``exudyn`` is first imported,
+by ``sys.exudynFast = True`` set before that import or by the environment
+variable ``EXUDYN_MODULE=fast`` (Exudyn's own switch; child processes such
+as a study's workers inherit it), e.g. ``EXUDYN_MODULE=fast coaster-exudyn
+run ...``. This package never sets it, because the fast module (Exudyn
+1.13.6 sources, ``ReleaseAssert.h``, ``ExceptionsTemplates.h``,
+``CSolver.h``):
+
+- drops every ``CHECKandTHROW`` check: a bad node, marker or coordinate
+  index or a user function returning the wrong size reads or writes out of
+  bounds (a crash or wrong numbers) instead of raising an error that names
+  the item;
+- drops the try/except around Python user functions and solver steps: an
+  exception in a user function (also a Ctrl-C delivered there) unwinds
+  through the solver without Exudyn's message or clean-up;
+- has no solver timers (``displayComputationTime``) or verbose output, and
+  its results are not bit for bit those of the default module (different
+  instructions): on a 0.5 s creep run of the default train from s = 150 m
+  of the demo lap it differed from the default module by at most 6e-7 g in
+  the car g-loads and 2e-6 N in the wheel normal forces.
 """
 from __future__ import annotations
 
