@@ -17,7 +17,11 @@ m/s). Per train (``_3`` / ``_6`` suffix):
   two running wheels' tangent stiffness, c = 2e4 N s/m). The springs cannot
   follow a moving train, so that run holds the drive at its start position
   and starts at rest: it measures the multibody core with built-in C++
-  forces, not a ride. ``ratio_ours_over_floor`` = rtf_floor / rtf_solver_creep
+  forces, not a ride. Both runs carry the contact object's mass matrix
+  (the wheels' spin inertias, sparse): while it was dense it cost the floor
+  as much as ours (its removal halved the floor's CPU time too), so
+  ratios measured before that change are not comparable with later ones.
+  ``ratio_ours_over_floor`` = rtf_floor / rtf_solver_creep
   (the goal of issue 13 is <= 1.2), also in CPU time (``*_cpu``), which the
   other jobs of a shared machine move less.
 - ``newton_per_step_*``, ``jacobians_*``: Exudyn's Newton iterations per step
