@@ -14,6 +14,30 @@ here.
 Solver settings (generalized-alpha, EigenSparse, modified Newton with the
 kernel's Jacobian) and the default step come from the step-convergence
 study in ``scripts/step_study.py`` (its numbers are in the README).
+
+Exudyn's fast module (opt-in, not the default)
+----------------------------------------------
+Exudyn ships a second compiled module, ``exudynCPPfast``, built without its
+range checks and with AVX2. It is chosen when ``exudyn`` is first imported,
+by ``sys.exudynFast = True`` set before that import or by the environment
+variable ``EXUDYN_MODULE=fast`` (Exudyn's own switch; child processes such
+as a study's workers inherit it), e.g. ``EXUDYN_MODULE=fast coaster-exudyn
+run ...``. This package never sets it, because the fast module (Exudyn
+1.13.6 sources, ``ReleaseAssert.h``, ``ExceptionsTemplates.h``,
+``CSolver.h``):
+
+- drops every ``CHECKandTHROW`` check: a bad node, marker or coordinate
+  index or a user function returning the wrong size reads or writes out of
+  bounds (a crash or wrong numbers) instead of raising an error that names
+  the item;
+- drops the try/except around Python user functions and solver steps: an
+  exception in a user function (also a Ctrl-C delivered there) unwinds
+  through the solver without Exudyn's message or clean-up;
+- has no solver timers (``displayComputationTime``) or verbose output, and
+  its results are not bit for bit those of the default module (different
+  instructions): on a 0.5 s creep run of the default train from s = 150 m
+  of the demo lap it differed from the default module by at most 6e-7 g in
+  the car g-loads and 2e-6 N in the wheel normal forces.
 """
 from __future__ import annotations
 
@@ -110,6 +134,7 @@ class _Recorder:
         self.p_prev = (0.0, 0.0)
         self.work_contact = 0.0
         self.work_drive = 0.0
+        self.contact_calls = 0   # contact evaluations of its own (state not the solver's last)
         ltg = mbs.systemData.GetObjectLTGODE2(handles.contact_object)
         self.ltg = np.asarray(ltg, int)
         self.ae = int(mbs.systemData.GetObjectLTGAE(handles.drive_object)[0])
@@ -162,7 +187,12 @@ class _Recorder:
         q_all = np.asarray(sd.GetODE2Coordinates())
         qt_all = np.asarray(sd.GetODE2Coordinates_t())
         c = self.h.contact
-        c.forces(q_all[self.ltg], qt_all[self.ltg])
+        q_c, qt_c = q_all[self.ltg], qt_all[self.ltg]
+        # the solver's last contact evaluation is normally at the converged
+        # state: its diagnostics are reused if the state is bit for bit the same
+        if not c.evaluated_at(q_c, qt_c):
+            c.forces(q_c, qt_c)
+            self.contact_calls += 1
         p_contact = float(c.diag[:, K.D_POWER].sum())
         lam = -float(np.asarray(sd.GetAECoordinates())[self.ae])
         s, r_cl, tt = self.h.drive_point(t)
