@@ -21,7 +21,7 @@ demo: $(VENV)/.installed
 	MPLBACKEND=Agg $(PY) -m coaster_exudyn run scripts/scenarios/demo.toml --out $(OUT)
 
 test: $(VENV)/.installed
-	MPLBACKEND=Agg $(PY) -m pytest
+	MPLBACKEND=Agg $(PY) -m pytest -n auto --dist loadfile
 
 bench: $(VENV)/.installed
 	MPLBACKEND=Agg $(PY) scripts/bench.py --out $(OUT)/bench
