@@ -1,28 +1,53 @@
-"""Step-convergence study of the real system on the first drop of the demo track.
+"""Step-convergence study of the real system on what the project reports.
 
-Runs ``simulate`` (creep and rolling resistance on) over a window of the
-ideal ride starting where it reaches s_z = 150 m (on the first drop, into
-its pull-out: the largest vertical load change of the demo track) with
-steps 2e-3, 1e-3, 5e-4 and the reference 2.5e-4 s, and reports per step the
-largest difference of the car g-loads (all cars, all axes, after the first
-0.2 s) and of the running-wheel normal forces to the reference.
+Runs ``simulate`` (creep and rolling resistance on) over windows of the
+ideal ride with steps 2e-3, 1.5e-3, 1e-3, 5e-4 and the reference 2.5e-4 s
+and reports per step and window the errors against the reference of:
+
+- the car g-loads: largest difference over all cars and axes (after the
+  first ``T_SKIP`` s, the start transient);
+- the running-wheel normal forces, relative to the largest of the
+  reference window, and the creep forces |(F_x, F_y)| of all wheels
+  relative to the largest creep force of the reference window;
+- the vibration, as the project reports it: a_rel = car_acc -
+  car_acc_ideal (:func:`coaster_exudyn.analysis.vibration.relative_acceleration`)
+  after ``T_SKIP``; per band of :data:`BANDS`, car and axis the relative
+  error of its band RMS (:func:`coaster_exudyn.app.metrics.band_rms`, the
+  studies' metric: periodogram of the whole analysed record) and of the
+  Welch band RMS, the frequency shift [Hz] and relative level error of the
+  Welch PSD peak in the band
+  (:func:`coaster_exudyn.analysis.vibration.relative_vibration`, 1 s Hann
+  segments, 50 % overlap, the README's settings; resolution 1 Hz).
+  A band enters only if the analysed record holds one period of its lower
+  edge (T >= 1 / lo: 2 s for 0.5-5 Hz); the relative errors of a band count
+  only the cars and axes whose reference band RMS is at least
+  ``REL_FLOOR`` of the band's largest (a component 100 times below the
+  band's level is not what the project reports; its absolute error is
+  in the table all the same).
 
 Error floor: with the solver's default Newton tolerances
-(``simulate.NEWTON_RELATIVE_TOLERANCE``/``ABSOLUTE``) the differences stay
-at ~6e-4 g for every step (the Newton error, not the step's), so the study
-runs every step with tolerances ``TIGHT`` times smaller: the differences
-then fall with the step and show its order. The step error of step h is
-estimated from the difference d(h) to the reference step h_r by Richardson
-extrapolation for second order, e(h) = d(h) h^2 / (h^2 - h_r^2). Then the
-default step and the candidate ``DEFAULT_TOLERANCE_STEPS`` run once more
-with the default tolerances: their differences to the tight reference are
-what a run's error is with those settings (step and Newton).
-The wheel-force error is relative to the largest running-wheel normal force
-of the reference window.
+(``simulate.NEWTON_RELATIVE_TOLERANCE``/``ABSOLUTE``) the differences are
+the Newton error, not the step's, so the study runs every step with
+tolerances ``TIGHT`` times smaller: the differences then fall with the
+step and show its order. The step error of step h is estimated from the
+difference d(h) to the reference step h_r by Richardson extrapolation for
+second order, e(h) = d(h) h^2 / (h^2 - h_r^2) (``est_*``). Then the
+candidate steps ``DEFAULT_TOLERANCE_STEPS`` and the default step run once
+more with the default tolerances: their differences to the tight reference
+are what a run's error is with those settings (step and Newton).
+
+Windows: ``--window SPEC`` (repeatable), SPEC = ``STATION[:DURATION]`` with
+STATION a front-axle station [m] or an element name of the track file with
+an optional offset (``turnaround+30``: 30 m after the element's start);
+without ``--window`` one window at ``--s-from`` for ``--duration``.
 
 Usage: ``python scripts/step_study.py [--out out/step_study] [--s-from 150]
-[--duration 1.0] [--quick]``; writes ``step_study.csv`` and ``step_study.json`` there.
-``main(argv)`` returns the result dict (``scripts/bench_step.py`` uses it).
+[--duration 1.0] [--window drop+7.4:3.2 --window turnaround+30:3.2]
+[--quick]``; writes ``step_study.csv`` (one row per window, step and
+tolerance), ``step_study_bands.csv`` (one row per window, step, tolerance,
+band, car and axis) and ``step_study.json`` there.
+``main(argv)`` returns the result dict of the first window, with all
+windows under ``"windows"`` (``scripts/bench_step.py`` uses it).
 """
 from __future__ import annotations
 
@@ -36,7 +61,11 @@ from pathlib import Path
 
 import numpy as np
 
+from coaster_exudyn.analysis.vibration import (DEFAULT_BANDS, relative_acceleration,
+                                               relative_vibration)
+from coaster_exudyn.app.metrics import band_rms
 from coaster_exudyn.contact import kernel as K
+from coaster_exudyn.errors import InputError
 from coaster_exudyn.ideal.dynamics import simulate_ride
 from coaster_exudyn.real import simulate as sim
 from coaster_exudyn.real.builder import RealOptions
@@ -44,12 +73,21 @@ from coaster_exudyn.tracks import Track
 from coaster_exudyn.train import Train
 
 ROOT = Path(__file__).resolve().parents[1]
-STEPS = (2e-3, 1e-3, 5e-4, 2.5e-4)
-DEFAULT_TOLERANCE_STEPS = (2e-3, 1e-3)   # candidate steps, run with the default tolerances
-T_SKIP = 0.2   # [s] start transient excluded from the comparison
+STEPS = (2e-3, 1.5e-3, 1e-3, 5e-4, 2.5e-4)   # the last is the reference
+QUICK_STEPS = (2e-3, 1e-3)
+DEFAULT_TOLERANCE_STEPS = (2e-3, 1.5e-3, 1e-3)   # candidate steps, run with the default tolerances
+QUICK_DEFAULT_TOLERANCE_STEPS = (2e-3, 1e-3)
+T_SKIP = 0.2   # [s] start transient excluded from every comparison
 TIGHT = 100.0  # factor by which the study tightens both Newton tolerances
 GOAL_G = 0.002     # [g] max g-load error of the chosen step (issue 13)
 GOAL_FN = 0.01     # [-] max wheel-force error relative to the largest wheel force
+GOAL_BAND = 0.05   # [-] max relative band-RMS error of the vibration (see main's report)
+REL_FLOOR = 0.1    # [-] band components below this share of the band's largest: abs error only
+BANDS = tuple(DEFAULT_BANDS) + (("80-100 Hz", 80.0, 100.0),)
+"""The project's bands (README, scenarios, studies) and the top of the
+spectrum the ISO weightings reach (not a project band)."""
+WELCH_WINDOW_S = 1.0   # [s] Welch segment of the README's vibration figures
+OUTPUT_STEP = 2e-3     # [s] the solver's default output step (500 Hz)
 
 
 @contextlib.contextmanager
@@ -63,15 +101,176 @@ def newton_tolerances(factor):
         sim.NEWTON_RELATIVE_TOLERANCE, sim.NEWTON_ABSOLUTE_TOLERANCE = rel, ab
 
 
-def _differences(r, ref, sel, run):
+def parse_window(spec: str, track, default_duration: float) -> tuple[str, float, float]:
+    """``STATION[:DURATION]`` -> (label, s_from [m], duration [s]); STATION a
+    number [m] or ``element[+offset]`` of ``track.element_extents``."""
+    station, _, dur = spec.partition(":")
+    duration = float(dur) if dur else default_duration
+    try:
+        return station, float(station), duration
+    except ValueError:
+        pass
+    name, _, off = station.partition("+")
+    extents = track.element_extents
+    if name not in extents:
+        raise InputError(f"--window {spec!r}: no element {name!r} in the track; allowed: "
+                         f"a station [m] or one of {', '.join(extents)} (with +offset [m])",
+                         where="window")
+    return station, float(extents[name][0]) + (float(off) if off else 0.0), duration
+
+
+def _usable_bands(t_len: float):
+    """Bands whose lower edge has one period in the analysed record (T >= 1/lo)."""
+    return tuple(b for b in BANDS if b[1] * t_len >= 1.0 - 1e-9)
+
+
+def _vibration(r, sel, bands):
+    """Band RMS (periodogram and Welch) and Welch PSD peaks of a_rel after T_SKIP."""
+    t = r.t[sel]
+    a = relative_acceleration(r)[sel]
+    rms = band_rms(t, a, [(lo, hi) for _, lo, hi in bands])          # (nb, n_cars, 3)
+    vib = relative_vibration(t, a, bands=bands, window_s=min(WELCH_WINDOW_S, t[-1] - t[0]))
+    f, p = vib.welch_frequencies, vib.welch_psd                         # (n_cars, 3, nf)
+    peak_f = np.empty_like(rms)
+    peak_p = np.empty_like(rms)
+    for b, (_, lo, hi) in enumerate(bands):
+        idx = np.flatnonzero((f >= lo) & (f < hi))
+        k = idx[np.argmax(p[..., idx], axis=-1)]
+        peak_f[b], peak_p[b] = f[k], np.take_along_axis(p, k[..., None], axis=-1)[..., 0]
+    return dict(rms=rms, welch_rms=vib.band_rms, peak_f=peak_f, peak_p=peak_p)
+
+
+def _rel(x, ref, floor):
+    """max |x - ref| / ref over the components with ref >= floor * max(ref)."""
+    keep = ref >= floor * ref.max()
+    return float((np.abs(x - ref)[keep] / ref[keep]).max())
+
+
+def _differences(r, ref, sel, run, bands, vref):
     n = min(len(r.t), len(ref.t))
     s = sel[:n]
     dg = np.abs(r.car_acc[:n][s] - ref.car_acc[:n][s])
     fn_ref = ref.wheel_diag[:n][s][:, run, K.D_FN]
     dfn = np.abs(r.wheel_diag[:n][s][:, run, K.D_FN] - fn_ref)
-    return dict(max_dg=float(dg.max()), max_dg_x=float(dg[..., 0].max()),
-                max_dg_y=float(dg[..., 1].max()), max_dg_z=float(dg[..., 2].max()),
-                max_dFN=float(dfn.max()), max_dFN_rel=float(dfn.max() / np.abs(fn_ref).max()))
+    ft = r.wheel_diag[:n][s][..., [K.D_FX, K.D_FY]]
+    ft_ref = ref.wheel_diag[:n][s][..., [K.D_FX, K.D_FY]]
+    dft = np.linalg.norm(ft - ft_ref, axis=-1)
+    ft_max = float(np.linalg.norm(ft_ref, axis=-1).max())
+    d = dict(max_dg=float(dg.max()), max_dg_x=float(dg[..., 0].max()),
+             max_dg_y=float(dg[..., 1].max()), max_dg_z=float(dg[..., 2].max()),
+             max_dFN=float(dfn.max()), max_dFN_rel=float(dfn.max() / np.abs(fn_ref).max()),
+             max_dFt=float(dft.max()), max_dFt_rel=float(dft.max() / ft_max) if ft_max > 0 else math.nan)
+    v = _vibration(r, sel, bands)
+    per = {}
+    for b, (name, _, _) in enumerate(bands):
+        ref_rms, ref_w = vref["rms"][b], vref["welch_rms"][b]
+        per[name] = dict(
+            rms_rel=_rel(v["rms"][b], ref_rms, REL_FLOOR),
+            rms_abs=float(np.abs(v["rms"][b] - ref_rms).max()),
+            welch_rms_rel=_rel(v["welch_rms"][b], ref_w, REL_FLOOR),
+            peak_df=float(np.abs(v["peak_f"][b] - vref["peak_f"][b]).max()),
+            peak_p_rel=_rel(v["peak_p"][b], vref["peak_p"][b], REL_FLOOR),
+            ref_rms_max=float(ref_rms.max()))
+    d["bands"] = per
+    d["max_band_rms_rel"] = max(x["rms_rel"] for x in per.values()) if per else math.nan
+    return d, v
+
+
+def run_window(track, train, ride, label, s_from, duration, steps, default_steps, tangential):
+    """All steps over one window: the rows and the per-component band table."""
+    t_start = float(np.interp(s_from, ride.s_z, ride.t))
+    kw = dict(ride=ride, t_start=t_start, duration=duration,
+              options=RealOptions(tangential=tangential), output_step=OUTPUT_STEP, progress=False)
+    runs, cpu = {}, {}
+    with newton_tolerances(TIGHT):
+        for h in steps:
+            c0 = time.process_time()
+            runs[h, "tight"] = sim.simulate(track, train, step=h, **kw)
+            cpu[h, "tight"] = time.process_time() - c0
+    for h in sorted(set(default_steps) | {sim.DEFAULT_STEP}, reverse=True):
+        c0 = time.process_time()
+        runs[h, "default"] = sim.simulate(track, train, step=h, **kw)
+        cpu[h, "default"] = time.process_time() - c0
+    hr = steps[-1]
+    ref = runs[hr, "tight"]
+    sel = ref.t >= ref.t[0] + T_SKIP
+    t_len = float(ref.t[sel][-1] - ref.t[sel][0])
+    bands = _usable_bands(t_len)
+    run = train.wheel_table().type_code == 0
+    vref = _vibration(ref, sel, bands) if bands else None
+    rows, comp = [], []
+    for (h, tol), r in runs.items():
+        if (h, tol) == (hr, "tight"):
+            continue
+        d, v = _differences(r, ref, sel, run, bands, vref)
+        rich = h * h / (h * h - hr * hr) if tol == "tight" else 1.0
+        d.update(window=label, step=h, tolerance=tol, est_error_g=d["max_dg"] * rich,
+                 est_error_FN_rel=d["max_dFN_rel"] * rich,
+                 est_band_rms_rel=d["max_band_rms_rel"] * rich, cpu_s=cpu[h, tol],
+                 real_time_factor=float(r.metadata["real_time_factor"]))
+        rows.append(d)
+        for b, (name, _, _) in enumerate(bands):
+            for c in range(v["rms"].shape[1]):
+                for j, ax in enumerate("xyz"):
+                    comp.append(dict(window=label, step=h, tolerance=tol, band=name, car=c + 1,
+                                     axis=ax, ref_rms_g=vref["rms"][b, c, j], rms_g=v["rms"][b, c, j],
+                                     ref_welch_rms_g=vref["welch_rms"][b, c, j],
+                                     welch_rms_g=v["welch_rms"][b, c, j],
+                                     ref_peak_hz=vref["peak_f"][b, c, j], peak_hz=v["peak_f"][b, c, j],
+                                     ref_peak_g2_per_hz=vref["peak_p"][b, c, j],
+                                     peak_g2_per_hz=v["peak_p"][b, c, j]))
+    tight = [r for r in rows if r["tolerance"] == "tight"]
+    for a, b in zip(tight[:-1], tight[1:]):   # observed order from successive differences
+        b["order_g"] = math.log(a["max_dg"] / max(b["max_dg"], 1e-300)) / math.log(a["step"] / b["step"])
+    ok = {r["step"]: _meets(r) for r in rows if r["tolerance"] == "default"}
+    chosen = next(r for r in rows if r["tolerance"] == "default" and r["step"] == sim.DEFAULT_STEP)
+    return dict(window=label, s_from=s_from, t_start=t_start, duration=duration, tangential=tangential,
+                reference_step=hr, tight_factor=TIGHT, t_skip=T_SKIP, analysed_s=t_len,
+                bands=[list(b) for b in bands],
+                bands_skipped=[b[0] for b in BANDS if b not in bands],
+                s_range=[float(ref.s_z[0]), float(ref.s_z[-1])],
+                v_range=[float(ref.v.min()), float(ref.v.max())], reference_cpu_s=cpu[hr, "tight"],
+                rows=rows, chosen_step=sim.DEFAULT_STEP,
+                chosen_meets_goals=bool(chosen["max_dg"] <= GOAL_G and chosen["max_dFN_rel"] <= GOAL_FN),
+                chosen_meets_vibration_goal=ok[sim.DEFAULT_STEP][1],
+                largest_step_meeting_goals=max((h for h, m in ok.items() if m[0]), default=None),
+                largest_step_meeting_all=max((h for h, m in ok.items() if m[0] and m[1]), default=None),
+                first_failing_band=_first_failing(rows)), comp
+
+
+def _meets(r):
+    """(g-load and wheel-force goals, band-RMS goal) of one row."""
+    gf = bool(r["max_dg"] <= GOAL_G and r["max_dFN_rel"] <= GOAL_FN)
+    bands = [x["rms_rel"] for x in r["bands"].values()]
+    return gf, bool(all(e <= GOAL_BAND for e in bands)) if bands else None
+
+
+def _first_failing(rows):
+    """Band whose RMS error first exceeds GOAL_BAND going up in step (default tolerances)."""
+    for r in sorted((r for r in rows if r["tolerance"] == "default"), key=lambda r: r["step"]):
+        worst = max(r["bands"].items(), key=lambda kv: kv[1]["rms_rel"], default=None)
+        if worst and worst[1]["rms_rel"] > GOAL_BAND:
+            return dict(step=r["step"], band=worst[0], rms_rel=worst[1]["rms_rel"])
+    return None
+
+
+def _print(res):
+    print(f"window {res['window']}: t = {res['t_start']:.3f} + {res['duration']} s, s_z "
+          f"{res['s_range'][0]:.1f}-{res['s_range'][1]:.1f} m, v {res['v_range'][0]:.1f}-"
+          f"{res['v_range'][1]:.1f} m/s; differences to step {res['reference_step']:g} s (Newton "
+          f"tolerances / {TIGHT:g}) over the {res['analysed_s']:.2f} s after {T_SKIP} s"
+          + (f"; bands skipped (record < 1/lo): {', '.join(res['bands_skipped'])}"
+             if res["bands_skipped"] else ""))
+    names = [b[0] for b in res["bands"]]
+    head = "".join(f" {n[:-3]:>9}" for n in names)
+    print(f"{'step [s]':>9} {'Newton':>7} {'max dg [g]':>10} {'est [g]':>8} {'order':>5} "
+          f"{'dFN rel':>7} {'dFt rel':>7} | band RMS rel. error{head} | peak df [Hz] / dP rel {'cpu [s]':>7}")
+    for r in res["rows"]:
+        order = f"{r['order_g']:5.2f}" if "order_g" in r else f"{'':5s}"
+        bands = "".join(f" {r['bands'][n]['rms_rel']:9.4f}" for n in names)
+        peaks = " ".join(f"{r['bands'][n]['peak_df']:.0f}/{r['bands'][n]['peak_p_rel']:.3f}" for n in names)
+        print(f"{r['step']:9.2e} {r['tolerance']:>7} {r['max_dg']:10.5f} {r['est_error_g']:8.5f} {order} "
+              f"{r['max_dFN_rel']:7.4f} {r['max_dFt_rel']:7.4f} | {'':18s}{bands} | {peaks} {r['cpu_s']:7.1f}")
 
 
 def main(argv=None) -> dict:
@@ -79,80 +278,51 @@ def main(argv=None) -> dict:
     p.add_argument("--out", type=Path, default=Path("out/step_study"))
     p.add_argument("--s-from", type=float, default=150.0, help="start station [m]")
     p.add_argument("--duration", type=float, default=1.0, help="window [s]")
+    p.add_argument("--window", action="append", default=None,
+                   help="STATION[:DURATION], STATION in m or element[+offset m] (repeatable)")
     p.add_argument("--normal-only", action="store_true", help="tangential contact off")
     p.add_argument("--quiet", action="store_true", help="no table on stdout")
     p.add_argument("--quick", action="store_true",
                    help="smoke test: steps 2e-3 and 1e-3 over 0.25 s")
     args = p.parse_args(argv)
-    global STEPS
+    steps, default_steps = STEPS, DEFAULT_TOLERANCE_STEPS
     if args.quick:
-        STEPS, args.duration = STEPS[:2], min(args.duration, T_SKIP + 0.05)
+        steps, default_steps = QUICK_STEPS, QUICK_DEFAULT_TOLERANCE_STEPS
     args.out.mkdir(parents=True, exist_ok=True)
     train = Train.from_file(ROOT / "models" / "default.toml")
     track = Track.from_file(ROOT / "tracks" / "demo.toml")
+    windows = [parse_window(w, track, args.duration) for w in (args.window or [])] or [
+        (f"{args.s_from:g}", args.s_from, args.duration)]
+    if args.quick:
+        windows = [(lab, s, min(d, T_SKIP + 0.05)) for lab, s, d in windows]
     ride = simulate_ride(track, train, s_start=0.0, v_start=1.0, laps=1.0, on_stall="flag")
-    t_start = float(np.interp(args.s_from, ride.s_z, ride.t))
-    kw = dict(ride=ride, t_start=t_start, duration=args.duration,
-              options=RealOptions(tangential=not args.normal_only),
-              output_step=2e-3, progress=False)
-    runs, walls = {}, {}
-    with newton_tolerances(TIGHT):
-        for h in STEPS:
-            t0 = time.perf_counter()
-            runs[h] = sim.simulate(track, train, step=h, **kw)
-            walls[h] = time.perf_counter() - t0
-    defaults, walls_default = {}, {}
-    for h in sorted(set(DEFAULT_TOLERANCE_STEPS) | {sim.DEFAULT_STEP}, reverse=True):
-        t0 = time.perf_counter()
-        defaults[h] = sim.simulate(track, train, step=h, **kw)
-        walls_default[h] = time.perf_counter() - t0
-    ref = runs[STEPS[-1]]
-    sel = ref.t >= T_SKIP
-    run = train.wheel_table().type_code == 0
-    hr = STEPS[-1]
-    rows = []
-    for h in STEPS[:-1]:
-        d = _differences(runs[h], ref, sel, run)
-        rich = h * h / (h * h - hr * hr)
-        d.update(step=h, tolerance="tight", est_error_g=d["max_dg"] * rich,
-                 est_error_FN_rel=d["max_dFN_rel"] * rich, wall_s=walls[h],
-                 real_time_factor=float(runs[h].metadata["real_time_factor"]))
-        rows.append(d)
-    for a, b in zip(rows[:-1], rows[1:]):   # observed order from successive differences
-        b["order_g"] = math.log((a["max_dg"] - 0.0) / max(b["max_dg"], 1e-300)) / math.log(2.0)
-    for h, r in defaults.items():
-        d = _differences(r, ref, sel, run)
-        d.update(step=h, tolerance="default", est_error_g=d["max_dg"],
-                 est_error_FN_rel=d["max_dFN_rel"], wall_s=walls_default[h],
-                 real_time_factor=float(r.metadata["real_time_factor"]))
-        rows.append(d)
-    fields = ["step", "tolerance", "max_dg", "max_dg_x", "max_dg_y", "max_dg_z", "max_dFN",
-              "max_dFN_rel", "est_error_g", "est_error_FN_rel", "order_g", "wall_s", "real_time_factor"]
+    results, comps = [], []
+    for label, s_from, duration in windows:
+        res, comp = run_window(track, train, ride, label, s_from, duration, steps, default_steps,
+                               not args.normal_only)
+        results.append(res)
+        comps += comp
+        if not args.quiet:
+            _print(res)
+    fields = ["window", "step", "tolerance", "max_dg", "max_dg_x", "max_dg_y", "max_dg_z", "max_dFN",
+              "max_dFN_rel", "max_dFt", "max_dFt_rel", "est_error_g", "est_error_FN_rel",
+              "max_band_rms_rel", "est_band_rms_rel", "order_g", "cpu_s", "real_time_factor"]
+    band_fields = [f"{n}_{k}" for n, _, _ in BANDS
+                   for k in ("rms_rel", "rms_abs", "welch_rms_rel", "peak_df", "peak_p_rel")]
     with open(args.out / "step_study.csv", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=fields)
+        w = csv.DictWriter(f, fieldnames=fields + band_fields, extrasaction="ignore")
         w.writeheader()
-        w.writerows(rows)
-    chosen = next(r for r in rows if r["tolerance"] == "default" and r["step"] == sim.DEFAULT_STEP)
-    meets = [r["step"] for r in rows if r["tolerance"] == "default"
-             and r["max_dg"] <= GOAL_G and r["max_dFN_rel"] <= GOAL_FN]
-    result = dict(t_start=t_start, duration=args.duration, tangential=not args.normal_only,
-                  reference_step=hr, tight_factor=TIGHT, t_skip=T_SKIP,
-                  s_range=[float(ref.s_z[0]), float(ref.s_z[-1])],
-                  v_range=[float(ref.v.min()), float(ref.v.max())], rows=rows,
-                  chosen_step=sim.DEFAULT_STEP,
-                  chosen_meets_goals=bool(chosen["max_dg"] <= GOAL_G and chosen["max_dFN_rel"] <= GOAL_FN),
-                  largest_step_meeting_goals=max(meets) if meets else None)
+        for res in results:
+            for r in res["rows"]:
+                flat = dict(r, **{f"{n}_{k}": x for n, b in r["bands"].items() for k, x in b.items()})
+                w.writerow(flat)
+    with open(args.out / "step_study_bands.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(comps[0]) if comps else ["window"])
+        w.writeheader()
+        w.writerows(comps)
+    result = dict(results[0], windows=results, goals=dict(g=GOAL_G, wheel_force_rel=GOAL_FN,
+                                                         band_rms_rel=GOAL_BAND, rel_floor=REL_FLOOR))
     (args.out / "step_study.json").write_text(json.dumps(result, indent=2))
-    if not args.quiet:
-        print(f"window t = {t_start:.3f} + {args.duration} s, s_z {ref.s_z[0]:.1f}-{ref.s_z[-1]:.1f} m, "
-              f"v {ref.v.min():.1f}-{ref.v.max():.1f} m/s; differences to step {hr:g} s (Newton "
-              f"tolerances / {TIGHT:g}) after {T_SKIP} s")
-        print(f"{'step [s]':>10} {'Newton':>8} {'max dg [g]':>11} {'est. err [g]':>12} {'order':>6} "
-              f"{'max dFN [N]':>12} {'dFN rel':>8} {'wall [s]':>9}")
-        for r in rows:
-            order = f"{r['order_g']:6.2f}" if "order_g" in r else f"{'':6s}"
-            print(f"{r['step']:10.2e} {r['tolerance']:>8} {r['max_dg']:11.5f} {r['est_error_g']:12.5f} "
-                  f"{order} {r['max_dFN']:12.1f} {r['max_dFN_rel']:8.4f} {r['wall_s']:9.1f}")
     return result
 
 
