@@ -58,9 +58,11 @@ import json
 import math
 import time
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 
+from coaster_exudyn.analysis.signals import band_mask
 from coaster_exudyn.analysis.vibration import (DEFAULT_BANDS, relative_acceleration,
                                                relative_vibration)
 from coaster_exudyn.app.metrics import band_rms
@@ -88,6 +90,7 @@ BANDS = tuple(DEFAULT_BANDS) + (("80-100 Hz", 80.0, 100.0),)
 spectrum the ISO weightings reach (not a project band)."""
 WELCH_WINDOW_S = 1.0   # [s] Welch segment of the README's vibration figures
 OUTPUT_STEP = 2e-3     # [s] the solver's default output step (500 Hz)
+PEAK_SEARCH_HZ = 3.0   # [Hz] a run's band peak is sought this close to the reference's
 
 
 @contextlib.contextmanager
@@ -124,8 +127,28 @@ def _usable_bands(t_len: float):
     return tuple(b for b in BANDS if b[1] * t_len >= 1.0 - 1e-9)
 
 
-def _vibration(r, sel, bands):
-    """Band RMS (periodogram and Welch) and Welch PSD peaks of a_rel after T_SKIP."""
+def _peak_frequency(f, p, k):
+    """Frequency of the PSD maximum at bin ``k`` refined by Gaussian
+    interpolation (a parabola through the log PSD of bins k-1, k, k+1;
+    Gasior and Gonzalez, "Improving FFT frequency measurement resolution by
+    parabolic and Gaussian spectrum interpolation", AIP Conf. Proc. 732,
+    2004) [Hz]; the bin's frequency at the ends of the grid."""
+    if k <= 0 or k >= len(f) - 1 or min(p[k - 1], p[k], p[k + 1]) <= 0:
+        return float(f[k])
+    lm, l0, lp = np.log(p[k - 1]), np.log(p[k]), np.log(p[k + 1])
+    den = lm - 2.0 * l0 + lp
+    return float(f[k] + (0.5 * (lm - lp) / den if den < 0 else 0.0) * (f[1] - f[0]))
+
+
+def _vibration(r, sel, bands, near=None):
+    """Band RMS (periodogram and Welch) and Welch PSD peaks of a_rel after T_SKIP.
+
+    The peak of each band, car and axis is the Welch PSD maximum in the band;
+    with ``near`` (the reference's result) the maximum within
+    ``PEAK_SEARCH_HZ`` of the reference's peak, so that a peak that moves is
+    followed and not exchanged for another of similar level elsewhere in
+    the band.
+    """
     t = r.t[sel]
     a = relative_acceleration(r)[sel]
     rms = band_rms(t, a, [(lo, hi) for _, lo, hi in bands])          # (nb, n_cars, 3)
@@ -134,9 +157,15 @@ def _vibration(r, sel, bands):
     peak_f = np.empty_like(rms)
     peak_p = np.empty_like(rms)
     for b, (_, lo, hi) in enumerate(bands):
-        idx = np.flatnonzero((f >= lo) & (f < hi))
-        k = idx[np.argmax(p[..., idx], axis=-1)]
-        peak_f[b], peak_p[b] = f[k], np.take_along_axis(p, k[..., None], axis=-1)[..., 0]
+        in_band = band_mask(f, lo, hi)
+        for c in range(rms.shape[1]):
+            for j in range(3):
+                m = in_band if near is None else in_band & (
+                    np.abs(f - near["peak_f"][b, c, j]) <= max(PEAK_SEARCH_HZ, f[1] - f[0]))
+                idx = np.flatnonzero(m if m.any() else in_band)
+                k = int(idx[np.argmax(p[c, j, idx])])
+                peak_f[b, c, j] = _peak_frequency(f, p[c, j], k)
+                peak_p[b, c, j] = p[c, j, k]
     return dict(rms=rms, welch_rms=vib.band_rms, peak_f=peak_f, peak_p=peak_p)
 
 
@@ -146,21 +175,29 @@ def _rel(x, ref, floor):
     return float((np.abs(x - ref)[keep] / ref[keep]).max())
 
 
-def _differences(r, ref, sel, run, bands, vref):
-    n = min(len(r.t), len(ref.t))
-    s = sel[:n]
-    dg = np.abs(r.car_acc[:n][s] - ref.car_acc[:n][s])
-    fn_ref = ref.wheel_diag[:n][s][:, run, K.D_FN]
-    dfn = np.abs(r.wheel_diag[:n][s][:, run, K.D_FN] - fn_ref)
-    ft = r.wheel_diag[:n][s][..., [K.D_FX, K.D_FY]]
-    ft_ref = ref.wheel_diag[:n][s][..., [K.D_FX, K.D_FY]]
+def _on_grid(ref, t):
+    """The reference's samples at the times ``t`` (its output step divides theirs)."""
+    dt = float(np.median(np.diff(ref.t)))
+    idx = np.clip(np.rint((t - ref.t[0]) / dt).astype(int), 0, len(ref.t) - 1)
+    return SimpleNamespace(t=ref.t[idx], car_acc=ref.car_acc[idx], car_acc_ideal=ref.car_acc_ideal[idx],
+                           wheel_diag=ref.wheel_diag[idx]), float(np.abs(ref.t[idx] - t).max())
+
+
+def _differences(r, ref, run, bands, vref):
+    """Errors of run ``r`` against ``ref`` (the reference at r's times) after T_SKIP."""
+    sel = r.t >= r.t[0] + T_SKIP
+    dg = np.abs(r.car_acc[sel] - ref.car_acc[sel])
+    fn_ref = ref.wheel_diag[sel][:, run, K.D_FN]
+    dfn = np.abs(r.wheel_diag[sel][:, run, K.D_FN] - fn_ref)
+    ft = r.wheel_diag[sel][..., [K.D_FX, K.D_FY]]
+    ft_ref = ref.wheel_diag[sel][..., [K.D_FX, K.D_FY]]
     dft = np.linalg.norm(ft - ft_ref, axis=-1)
     ft_max = float(np.linalg.norm(ft_ref, axis=-1).max())
     d = dict(max_dg=float(dg.max()), max_dg_x=float(dg[..., 0].max()),
              max_dg_y=float(dg[..., 1].max()), max_dg_z=float(dg[..., 2].max()),
              max_dFN=float(dfn.max()), max_dFN_rel=float(dfn.max() / np.abs(fn_ref).max()),
              max_dFt=float(dft.max()), max_dFt_rel=float(dft.max() / ft_max) if ft_max > 0 else math.nan)
-    v = _vibration(r, sel, bands)
+    v = _vibration(r, sel, bands, near=vref) if bands else None
     per = {}
     for b, (name, _, _) in enumerate(bands):
         ref_rms, ref_w = vref["rms"][b], vref["welch_rms"][b]
@@ -176,35 +213,64 @@ def _differences(r, ref, sel, run, bands, vref):
     return d, v
 
 
+def output_step(h: float) -> float:
+    """Output step of a run with step ``h`` [s]: ``OUTPUT_STEP`` when it is a
+    whole number of steps, else ``h`` (the recorder samples at the first step
+    at or after each output time: 1.5e-3 s steps on a 2e-3 s grid give a
+    jittered grid, off the reference's times by up to 1 ms)."""
+    k = OUTPUT_STEP / h
+    return OUTPUT_STEP if abs(k - round(k)) < 1e-9 else h
+
+
+def reference_output_step(steps) -> float:
+    """Coarsest output step of the reference whose grid holds every run's
+    output times: the greatest common divisor of their output steps [s]."""
+    us = [round(output_step(h) * 1e7) for h in steps[:-1]] or [round(OUTPUT_STEP * 1e7)]
+    g = math.gcd(*us) / 1e7
+    k = g / steps[-1]
+    if g < steps[-1] * (1 - 1e-9) or abs(k - round(k)) > 1e-9:
+        raise InputError(f"the reference step {steps[-1]:g} s does not divide the common output "
+                         f"step {g:g} s of the steps {steps[:-1]}", where="steps")
+    return g
+
+
 def run_window(track, train, ride, label, s_from, duration, steps, default_steps, tangential):
     """All steps over one window: the rows and the per-component band table."""
     t_start = float(np.interp(s_from, ride.s_z, ride.t))
     kw = dict(ride=ride, t_start=t_start, duration=duration,
-              options=RealOptions(tangential=tangential), output_step=OUTPUT_STEP, progress=False)
+              options=RealOptions(tangential=tangential), progress=False)
     runs, cpu = {}, {}
+    hr = steps[-1]
+    out_of = {h: output_step(h) for h in steps}
+    out_of[hr] = reference_output_step(steps)
     with newton_tolerances(TIGHT):
         for h in steps:
             c0 = time.process_time()
-            runs[h, "tight"] = sim.simulate(track, train, step=h, **kw)
+            runs[h, "tight"] = sim.simulate(track, train, step=h, output_step=out_of[h], **kw)
             cpu[h, "tight"] = time.process_time() - c0
     for h in sorted(set(default_steps) | {sim.DEFAULT_STEP}, reverse=True):
         c0 = time.process_time()
-        runs[h, "default"] = sim.simulate(track, train, step=h, **kw)
+        runs[h, "default"] = sim.simulate(track, train, step=h, output_step=output_step(h), **kw)
         cpu[h, "default"] = time.process_time() - c0
-    hr = steps[-1]
-    ref = runs[hr, "tight"]
-    sel = ref.t >= ref.t[0] + T_SKIP
-    t_len = float(ref.t[sel][-1] - ref.t[sel][0])
+    ref_full = runs[hr, "tight"]
+    on_grid = {}        # output step -> (reference on that grid, its vibration)
+    sel = ref_full.t >= ref_full.t[0] + T_SKIP
+    t_len = float(ref_full.t[sel][-1] - ref_full.t[sel][0])
     bands = _usable_bands(t_len)
     run = train.wheel_table().type_code == 0
-    vref = _vibration(ref, sel, bands) if bands else None
     rows, comp = [], []
     for (h, tol), r in runs.items():
         if (h, tol) == (hr, "tight"):
             continue
-        d, v = _differences(r, ref, sel, run, bands, vref)
+        ref, mismatch = _on_grid(ref_full, r.t)
+        key = round(float(np.median(np.diff(r.t))), 9)
+        if key not in on_grid:
+            on_grid[key] = _vibration(ref, ref.t >= ref.t[0] + T_SKIP, bands) if bands else None
+        vref = on_grid[key]
+        d, v = _differences(r, ref, run, bands, vref)
         rich = h * h / (h * h - hr * hr) if tol == "tight" else 1.0
-        d.update(window=label, step=h, tolerance=tol, est_error_g=d["max_dg"] * rich,
+        d.update(window=label, step=h, tolerance=tol, output_step=output_step(h),
+                 t_mismatch=mismatch, est_error_g=d["max_dg"] * rich,
                  est_error_FN_rel=d["max_dFN_rel"] * rich,
                  est_band_rms_rel=d["max_band_rms_rel"] * rich, cpu_s=cpu[h, tol],
                  real_time_factor=float(r.metadata["real_time_factor"]))
@@ -228,8 +294,9 @@ def run_window(track, train, ride, label, s_from, duration, steps, default_steps
                 reference_step=hr, tight_factor=TIGHT, t_skip=T_SKIP, analysed_s=t_len,
                 bands=[list(b) for b in bands],
                 bands_skipped=[b[0] for b in BANDS if b not in bands],
-                s_range=[float(ref.s_z[0]), float(ref.s_z[-1])],
-                v_range=[float(ref.v.min()), float(ref.v.max())], reference_cpu_s=cpu[hr, "tight"],
+                s_range=[float(ref_full.s_z[0]), float(ref_full.s_z[-1])],
+                v_range=[float(ref_full.v.min()), float(ref_full.v.max())],
+                reference_output_step=out_of[hr], reference_cpu_s=cpu[hr, "tight"],
                 rows=rows, chosen_step=sim.DEFAULT_STEP,
                 chosen_meets_goals=bool(chosen["max_dg"] <= GOAL_G and chosen["max_dFN_rel"] <= GOAL_FN),
                 chosen_meets_vibration_goal=ok[sim.DEFAULT_STEP][1],
@@ -268,7 +335,7 @@ def _print(res):
     for r in res["rows"]:
         order = f"{r['order_g']:5.2f}" if "order_g" in r else f"{'':5s}"
         bands = "".join(f" {r['bands'][n]['rms_rel']:9.4f}" for n in names)
-        peaks = " ".join(f"{r['bands'][n]['peak_df']:.0f}/{r['bands'][n]['peak_p_rel']:.3f}" for n in names)
+        peaks = " ".join(f"{r['bands'][n]['peak_df']:.1f}/{r['bands'][n]['peak_p_rel']:.3f}" for n in names)
         print(f"{r['step']:9.2e} {r['tolerance']:>7} {r['max_dg']:10.5f} {r['est_error_g']:8.5f} {order} "
               f"{r['max_dFN_rel']:7.4f} {r['max_dFt_rel']:7.4f} | {'':18s}{bands} | {peaks} {r['cpu_s']:7.1f}")
 
@@ -305,7 +372,7 @@ def main(argv=None) -> dict:
         if not args.quiet:
             _print(res)
     fields = ["window", "step", "tolerance", "max_dg", "max_dg_x", "max_dg_y", "max_dg_z", "max_dFN",
-              "max_dFN_rel", "max_dFt", "max_dFt_rel", "est_error_g", "est_error_FN_rel",
+              "max_dFN_rel", "max_dFt", "max_dFt_rel", "output_step", "t_mismatch", "est_error_g", "est_error_FN_rel",
               "max_band_rms_rel", "est_band_rms_rel", "order_g", "cpu_s", "real_time_factor"]
     band_fields = [f"{n}_{k}" for n, _, _ in BANDS
                    for k in ("rms_rel", "rms_abs", "welch_rms_rel", "peak_df", "peak_p_rel")]
