@@ -17,7 +17,9 @@ and reports per step and window the errors against the reference of:
   Welch band RMS, the frequency shift [Hz] and relative level error of the
   Welch PSD peak in the band
   (:func:`coaster_exudyn.analysis.vibration.relative_vibration`, 1 s Hann
-  segments, 50 % overlap, the README's settings; resolution 1 Hz).
+  segments, 50 % overlap, the README's settings; 1 Hz bins, the peak
+  Gaussian-interpolated between them and followed within
+  ``PEAK_SEARCH_HZ`` of the reference's peak).
   A band enters only if the analysed record holds one period of its lower
   edge (T >= 1 / lo: 2 s for 0.5-5 Hz); the relative errors of a band count
   only the cars and axes whose reference band RMS is at least
@@ -36,6 +38,14 @@ candidate steps ``DEFAULT_TOLERANCE_STEPS`` and the default step run once
 more with the default tolerances: their differences to the tight reference
 are what a run's error is with those settings (step and Newton).
 
+Sampling: every run is compared with the reference at the same times.
+A run's output step is ``OUTPUT_STEP`` (2e-3 s) when that is a whole
+number of its steps, else its step (1.5e-3 s: the recorder samples at the
+first step at or after each output time, which on a 2e-3 s grid is a
+jittered grid up to 1 ms off); the reference records on the common
+divisor of those output steps (5e-4 s) and is read at each run's times, so
+both spectra come from the same samples.
+
 Windows: ``--window SPEC`` (repeatable), SPEC = ``STATION[:DURATION]`` with
 STATION a front-axle station [m] or an element name of the track file with
 an optional offset (``turnaround+30``: 30 m after the element's start);
@@ -43,7 +53,7 @@ without ``--window`` one window at ``--s-from`` for ``--duration``.
 
 Usage: ``python scripts/step_study.py [--out out/step_study] [--s-from 150]
 [--duration 1.0] [--window drop+7.4:3.2 --window turnaround+30:3.2]
-[--quick]``; writes ``step_study.csv`` (one row per window, step and
+[--save-signals] [--quick]``; writes ``step_study.csv`` (one row per window, step and
 tolerance), ``step_study_bands.csv`` (one row per window, step, tolerance,
 band, car and axis) and ``step_study.json`` there.
 ``main(argv)`` returns the result dict of the first window, with all
@@ -234,7 +244,8 @@ def reference_output_step(steps) -> float:
     return g
 
 
-def run_window(track, train, ride, label, s_from, duration, steps, default_steps, tangential):
+def run_window(track, train, ride, label, s_from, duration, steps, default_steps, tangential,
+               save=None):
     """All steps over one window: the rows and the per-component band table."""
     t_start = float(np.interp(s_from, ride.s_z, ride.t))
     kw = dict(ride=ride, t_start=t_start, duration=duration,
@@ -253,6 +264,9 @@ def run_window(track, train, ride, label, s_from, duration, steps, default_steps
         runs[h, "default"] = sim.simulate(track, train, step=h, output_step=output_step(h), **kw)
         cpu[h, "default"] = time.process_time() - c0
     ref_full = runs[hr, "tight"]
+    if save is not None:
+        np.savez_compressed(save, **{f"{k}_{h:g}_{tol}": getattr(r, k) for (h, tol), r in runs.items()
+                                     for k in ("t", "car_acc", "car_acc_ideal")})
     on_grid = {}        # output step -> (reference on that grid, its vibration)
     sel = ref_full.t >= ref_full.t[0] + T_SKIP
     t_len = float(ref_full.t[sel][-1] - ref_full.t[sel][0])
@@ -349,6 +363,8 @@ def main(argv=None) -> dict:
                    help="STATION[:DURATION], STATION in m or element[+offset m] (repeatable)")
     p.add_argument("--normal-only", action="store_true", help="tangential contact off")
     p.add_argument("--quiet", action="store_true", help="no table on stdout")
+    p.add_argument("--save-signals", action="store_true",
+                   help="also write each run's t, car_acc, car_acc_ideal (signals_<window>.npz)")
     p.add_argument("--quick", action="store_true",
                    help="smoke test: steps 2e-3 and 1e-3 over 0.25 s")
     args = p.parse_args(argv)
@@ -365,8 +381,9 @@ def main(argv=None) -> dict:
     ride = simulate_ride(track, train, s_start=0.0, v_start=1.0, laps=1.0, on_stall="flag")
     results, comps = [], []
     for label, s_from, duration in windows:
+        save = args.out / f"signals_{label}.npz" if args.save_signals else None
         res, comp = run_window(track, train, ride, label, s_from, duration, steps, default_steps,
-                               not args.normal_only)
+                               not args.normal_only, save)
         results.append(res)
         comps += comp
         if not args.quiet:
