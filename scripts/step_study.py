@@ -39,12 +39,13 @@ more with the default tolerances: their differences to the tight reference
 are what a run's error is with those settings (step and Newton).
 
 Sampling: every run is compared with the reference at the same times.
-A run's output step is ``OUTPUT_STEP`` (2e-3 s) when that is a whole
-number of its steps, else its step (1.5e-3 s: the recorder samples at the
-first step at or after each output time, which on a 2e-3 s grid is a
-jittered grid up to 1 ms off); the reference records on the common
-divisor of those output steps (5e-4 s) and is read at each run's times, so
-both spectra come from the same samples.
+A run's output step is the smallest whole number of its steps reaching
+``OUTPUT_STEP`` (2e-3 s; 3e-3 s for 1.5e-3 s: the recorder samples at the
+first step at or after each output time, so 1.5e-3 s steps on a 2e-3 s
+grid give a grid jittered by up to 1 ms); the reference records on the
+common divisor of those output steps (1e-3 s) and is read at each run's
+times, so both spectra come from the same sample times
+(``t_mismatch``, the largest time difference, says so).
 
 Windows: ``--window SPEC`` (repeatable), SPEC = ``STATION[:DURATION]`` with
 STATION a front-axle station [m] or an element name of the track file with
@@ -147,7 +148,8 @@ def _peak_frequency(f, p, k):
         return float(f[k])
     lm, l0, lp = np.log(p[k - 1]), np.log(p[k]), np.log(p[k + 1])
     den = lm - 2.0 * l0 + lp
-    return float(f[k] + (0.5 * (lm - lp) / den if den < 0 else 0.0) * (f[1] - f[0]))
+    off = 0.5 * (lm - lp) / den if den < 0 else 0.0     # within half a bin of a maximum
+    return float(f[k] + min(max(off, -0.5), 0.5) * (f[1] - f[0]))
 
 
 def _vibration(r, sel, bands, near=None):
@@ -188,7 +190,7 @@ def _rel(x, ref, floor):
 def _on_grid(ref, t):
     """The reference's samples at the times ``t`` (its output step divides theirs)."""
     dt = float(np.median(np.diff(ref.t)))
-    idx = np.clip(np.rint((t - ref.t[0]) / dt).astype(int), 0, len(ref.t) - 1)
+    idx = np.clip(np.searchsorted(ref.t, t - 0.5 * dt), 0, len(ref.t) - 1)
     return SimpleNamespace(t=ref.t[idx], car_acc=ref.car_acc[idx], car_acc_ideal=ref.car_acc_ideal[idx],
                            wheel_diag=ref.wheel_diag[idx]), float(np.abs(ref.t[idx] - t).max())
 
@@ -223,25 +225,37 @@ def _differences(r, ref, run, bands, vref):
     return d, v
 
 
+SHRINK = 1e-9   # [-] output steps of several steps are shortened by this fraction (see output_step)
+
+
+def _multiple(h: float, at_least: float) -> float:
+    """Output step m h, the smallest whole number m of steps h reaching
+    ``at_least`` [s]; shortened by ``SHRINK`` when m > 1 (the recorder
+    samples at the first step with t + 1e-12 >= the next output time; with
+    the exact m h the summed output times can land a rounding error above
+    a step's time and the sample slips one step later: a jittered grid)."""
+    m = max(1, math.ceil(at_least / h - 1e-6))
+    return h if m == 1 else m * h * (1.0 - SHRINK)
+
+
 def output_step(h: float) -> float:
-    """Output step of a run with step ``h`` [s]: ``OUTPUT_STEP`` when it is a
-    whole number of steps, else ``h`` (the recorder samples at the first step
-    at or after each output time: 1.5e-3 s steps on a 2e-3 s grid give a
-    jittered grid, off the reference's times by up to 1 ms)."""
-    k = OUTPUT_STEP / h
-    return OUTPUT_STEP if abs(k - round(k)) < 1e-9 else h
+    """Output step of a run with step ``h`` [s]: the smallest whole number of
+    steps reaching ``OUTPUT_STEP`` (2e-3 s; 3e-3 s for 1.5e-3 s steps, a
+    333 Hz rate that still resolves the 100 Hz band)."""
+    return _multiple(h, OUTPUT_STEP)
 
 
 def reference_output_step(steps) -> float:
-    """Coarsest output step of the reference whose grid holds every run's
-    output times: the greatest common divisor of their output steps [s]."""
+    """Output step of the reference whose grid holds every run's output
+    times: the greatest common divisor of their output steps, a whole number
+    of reference steps [s]."""
     us = [round(output_step(h) * 1e7) for h in steps[:-1]] or [round(OUTPUT_STEP * 1e7)]
     g = math.gcd(*us) / 1e7
     k = g / steps[-1]
-    if g < steps[-1] * (1 - 1e-9) or abs(k - round(k)) > 1e-9:
+    if g < steps[-1] * (1 - 1e-6) or abs(k - round(k)) > 1e-6:
         raise InputError(f"the reference step {steps[-1]:g} s does not divide the common output "
                          f"step {g:g} s of the steps {steps[:-1]}", where="steps")
-    return g
+    return _multiple(steps[-1], g)
 
 
 def run_window(track, train, ride, label, s_from, duration, steps, default_steps, tangential,
@@ -355,12 +369,15 @@ def _print(res):
 
 
 def main(argv=None) -> dict:
+    global T_SKIP
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--out", type=Path, default=Path("out/step_study"))
     p.add_argument("--s-from", type=float, default=150.0, help="start station [m]")
     p.add_argument("--duration", type=float, default=1.0, help="window [s]")
     p.add_argument("--window", action="append", default=None,
                    help="STATION[:DURATION], STATION in m or element[+offset m] (repeatable)")
+    p.add_argument("--t-skip", type=float, default=None,
+                   help=f"start transient excluded from every comparison [s] (default {T_SKIP})")
     p.add_argument("--normal-only", action="store_true", help="tangential contact off")
     p.add_argument("--quiet", action="store_true", help="no table on stdout")
     p.add_argument("--save-signals", action="store_true",
@@ -368,6 +385,8 @@ def main(argv=None) -> dict:
     p.add_argument("--quick", action="store_true",
                    help="smoke test: steps 2e-3 and 1e-3 over 0.25 s")
     args = p.parse_args(argv)
+    if args.t_skip is not None:
+        T_SKIP = args.t_skip
     steps, default_steps = STEPS, DEFAULT_TOLERANCE_STEPS
     if args.quick:
         steps, default_steps = QUICK_STEPS, QUICK_DEFAULT_TOLERANCE_STEPS
