@@ -262,6 +262,14 @@ def run_window(track, train, ride, label, s_from, duration, steps, default_steps
                save=None):
     """All steps over one window: the rows and the per-component band table."""
     t_start = float(np.interp(s_from, ride.s_z, ride.t))
+    # a whole number of every run's output steps: Exudyn takes round(duration / h)
+    # steps of duration / that number, so 3.2 s at 1.5e-3 s would run 1.50023e-3 s
+    # steps whose times drift 0.5 ms off the reference's over the window
+    whole = round(1e7 * OUTPUT_STEP)
+    for h in steps + tuple(default_steps):
+        n = round(output_step(h) / (1.0 - SHRINK) * 1e7) if output_step(h) != h else round(h * 1e7)
+        whole = whole * n // math.gcd(whole, n)
+    duration = math.ceil(duration / (whole / 1e7) - 1e-6) * (whole / 1e7)
     kw = dict(ride=ride, t_start=t_start, duration=duration,
               options=RealOptions(tangential=tangential), progress=False)
     runs, cpu = {}, {}
