@@ -43,9 +43,12 @@ A run's output step is the smallest whole number of its steps reaching
 ``OUTPUT_STEP`` (2e-3 s; 3e-3 s for 1.5e-3 s: the recorder samples at the
 first step at or after each output time, so 1.5e-3 s steps on a 2e-3 s
 grid give a grid jittered by up to 1 ms); the reference records on the
-common divisor of those output steps (1e-3 s) and is read at each run's
-times, so both spectra come from the same sample times
-(``t_mismatch``, the largest time difference, says so).
+every step and is read at each run's times, so both spectra come from the
+same sample times (``t_mismatch``, the largest time difference, says so).
+``irregular_samples`` counts a run's output intervals off its output step:
+Exudyn's adaptive step (``simulate``'s solver settings) halved the step
+after a Newton failure there; that run's grid is no longer uniform and the
+spectra are taken after linear resampling (of run and reference alike).
 
 Windows: ``--window SPEC`` (repeatable), SPEC = ``STATION[:DURATION]`` with
 STATION a front-axle station [m] or an element name of the track file with
@@ -275,7 +278,11 @@ def run_window(track, train, ride, label, s_from, duration, steps, default_steps
     runs, cpu = {}, {}
     hr = steps[-1]
     out_of = {h: output_step(h) for h in steps}
-    out_of[hr] = reference_output_step(steps)
+    # the reference records every step: a run whose Newton failed somewhere
+    # continues on Exudyn's reduced steps (h/2, h/4: multiples of 2.5e-4 s
+    # for h >= 5e-4 s), and its samples must still find the reference's
+    reference_output_step(steps)       # checks that h_r divides the common grid
+    out_of[hr] = hr
     with newton_tolerances(TIGHT):
         for h in steps:
             c0 = time.process_time()
@@ -305,8 +312,10 @@ def run_window(track, train, ride, label, s_from, duration, steps, default_steps
         vref = on_grid[key]
         d, v = _differences(r, ref, run, bands, vref)
         rich = h * h / (h * h - hr * hr) if tol == "tight" else 1.0
+        dts = np.diff(r.t)
+        irregular = int(np.count_nonzero(np.abs(dts - np.median(dts)) > 1e-6 * np.median(dts)))
         d.update(window=label, step=h, tolerance=tol, output_step=output_step(h),
-                 t_mismatch=mismatch, est_error_g=d["max_dg"] * rich,
+                 t_mismatch=mismatch, irregular_samples=irregular, est_error_g=d["max_dg"] * rich,
                  est_error_FN_rel=d["max_dFN_rel"] * rich,
                  est_band_rms_rel=d["max_band_rms_rel"] * rich, cpu_s=cpu[h, tol],
                  real_time_factor=float(r.metadata["real_time_factor"]))
@@ -367,13 +376,14 @@ def _print(res):
     names = [b[0] for b in res["bands"]]
     head = "".join(f" {n[:-3]:>9}" for n in names)
     print(f"{'step [s]':>9} {'Newton':>7} {'max dg [g]':>10} {'est [g]':>8} {'order':>5} "
-          f"{'dFN rel':>7} {'dFt rel':>7} | band RMS rel. error{head} | peak df [Hz] / dP rel {'cpu [s]':>7}")
+          f"{'dFN rel':>7} {'dFt rel':>7} | band RMS rel. error{head} | peak df [Hz] / dP rel {'cpu [s]':>7} irregular")
     for r in res["rows"]:
         order = f"{r['order_g']:5.2f}" if "order_g" in r else f"{'':5s}"
         bands = "".join(f" {r['bands'][n]['rms_rel']:9.4f}" for n in names)
         peaks = " ".join(f"{r['bands'][n]['peak_df']:.1f}/{r['bands'][n]['peak_p_rel']:.3f}" for n in names)
         print(f"{r['step']:9.2e} {r['tolerance']:>7} {r['max_dg']:10.5f} {r['est_error_g']:8.5f} {order} "
-              f"{r['max_dFN_rel']:7.4f} {r['max_dFt_rel']:7.4f} | {'':18s}{bands} | {peaks} {r['cpu_s']:7.1f}")
+              f"{r['max_dFN_rel']:7.4f} {r['max_dFt_rel']:7.4f} | {'':18s}{bands} | {peaks} {r['cpu_s']:7.1f} "
+              f"{r['irregular_samples']:9d}")
 
 
 def main(argv=None) -> dict:
@@ -416,7 +426,7 @@ def main(argv=None) -> dict:
         if not args.quiet:
             _print(res)
     fields = ["window", "step", "tolerance", "max_dg", "max_dg_x", "max_dg_y", "max_dg_z", "max_dFN",
-              "max_dFN_rel", "max_dFt", "max_dFt_rel", "output_step", "t_mismatch", "est_error_g", "est_error_FN_rel",
+              "max_dFN_rel", "max_dFt", "max_dFt_rel", "output_step", "t_mismatch", "irregular_samples", "est_error_g", "est_error_FN_rel",
               "max_band_rms_rel", "est_band_rms_rel", "order_g", "cpu_s", "real_time_factor"]
     band_fields = [f"{n}_{k}" for n, _, _ in BANDS
                    for k in ("rms_rel", "rms_abs", "welch_rms_rel", "peak_df", "peak_p_rel")]
