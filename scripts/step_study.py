@@ -102,6 +102,8 @@ REL_FLOOR = 0.1    # [-] band components below this share of the band's largest:
 BANDS = tuple(DEFAULT_BANDS) + (("80-100 Hz", 80.0, 100.0),)
 """The project's bands (README, scenarios, studies) and the top of the
 spectrum the ISO weightings reach (not a project band)."""
+PROJECT_BANDS = tuple(b[0] for b in DEFAULT_BANDS)
+"""The bands the band-RMS goal ``GOAL_BAND`` applies to."""
 WELCH_WINDOW_S = 1.0   # [s] Welch segment of the README's vibration figures
 OUTPUT_STEP = 2e-3     # [s] the solver's default output step (500 Hz)
 PEAK_SEARCH_HZ = 3.0   # [Hz] a run's band peak is sought this close to the reference's
@@ -353,14 +355,15 @@ def run_window(track, train, ride, label, s_from, duration, steps, default_steps
 def _meets(r):
     """(g-load and wheel-force goals, band-RMS goal) of one row."""
     gf = bool(r["max_dg"] <= GOAL_G and r["max_dFN_rel"] <= GOAL_FN)
-    bands = [x["rms_rel"] for x in r["bands"].values()]
+    bands = [x["rms_rel"] for n, x in r["bands"].items() if n in PROJECT_BANDS]
     return gf, bool(all(e <= GOAL_BAND for e in bands)) if bands else None
 
 
 def _first_failing(rows):
     """Band whose RMS error first exceeds GOAL_BAND going up in step (default tolerances)."""
     for r in sorted((r for r in rows if r["tolerance"] == "default"), key=lambda r: r["step"]):
-        worst = max(r["bands"].items(), key=lambda kv: kv[1]["rms_rel"], default=None)
+        worst = max(((n, x) for n, x in r["bands"].items() if n in PROJECT_BANDS),
+                    key=lambda kv: kv[1]["rms_rel"], default=None)
         if worst and worst[1]["rms_rel"] > GOAL_BAND:
             return dict(step=r["step"], band=worst[0], rms_rel=worst[1]["rms_rel"])
     return None
