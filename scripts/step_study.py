@@ -97,7 +97,10 @@ T_SKIP = 0.2   # [s] start transient excluded from every comparison
 TIGHT = 100.0  # factor by which the study tightens both Newton tolerances
 GOAL_G = 0.002     # [g] max g-load error of the chosen step (issue 13)
 GOAL_FN = 0.01     # [-] max wheel-force error relative to the largest wheel force
-GOAL_BAND = 0.05   # [-] max relative band-RMS error of the vibration (see main's report)
+GOAL_BAND = 0.05   # [-] max relative band-RMS error of the vibration: below the smallest
+# between-case effect the README reports as a finding (creep lowers the longitudinal 5-20 Hz
+# band RMS by 6 %); the default step with the default Newton tolerances errs by 3.3 % in
+# 20-80 Hz on the first drop (this study, drop+7.4:3.2), so 5 % is what is accepted today
 REL_FLOOR = 0.1    # [-] band components below this share of the band's largest: abs error only
 BANDS = tuple(DEFAULT_BANDS) + (("80-100 Hz", 80.0, 100.0),)
 """The project's bands (README, scenarios, studies) and the top of the
