@@ -124,14 +124,16 @@ def step_pair(demo_track, train, demo_ride):
     return _step_pair(demo_track, train, demo_ride, False)
 
 
-@pytest.mark.xfail(strict=True, reason="open: the pitch-joint front axle is not step-converged "
-                                       "at the drop crest (one 0.16 g sample)")
 def test_halving_the_step_with_the_pitch_joint_front_axle(demo_track, train, demo_ride):
-    """With the left front bogie on its pitch joint (the train files' default)
-    the two steps agree to 3e-4 g except for one isolated output sample at
-    t = 0.97 s (s_z = 136 m, over the drop crest, where the front axle's
-    wheels unload): 0.16 g in x for car 2. Pinned here until it is
-    understood; the rigid front axle above shows no such sample."""
+    """With the left front bogie on its pitch joint (the train files' default).
+
+    This test was an expected failure: one isolated output sample at t =
+    0.97 s (s_z = 136 m, over the drop crest, where the front axle's wheels
+    unload) differed by 0.16 g in x for car 2 between the steps. It went
+    away with the static settle (the 0.6 s relaxation before it started the
+    run 0.1-0.15 mm and up to 160 N per wheel off the statics); measured
+    after it: 0.0015 g with the old Newton tolerances, 5e-5 g with ten times
+    tighter ones. The 0.01 g bound is the rigid front axle's below."""
     a, b = _step_pair(demo_track, train, demo_ride, True)
     sel = a.t >= T_SETTLE
     assert float(np.abs(a.car_acc[sel] - b.car_acc[sel]).max()) < 0.01
