@@ -94,7 +94,9 @@ QUICK_STEPS = (2e-3, 1e-3)
 DEFAULT_TOLERANCE_STEPS = (2e-3, 1.5e-3, 1e-3)   # candidate steps, run with the default tolerances
 QUICK_DEFAULT_TOLERANCE_STEPS = (2e-3, 1e-3)
 T_SKIP = 0.2   # [s] start transient excluded from every comparison
-TIGHT = 100.0  # factor by which the study tightens both Newton tolerances
+TIGHT = 10.0   # factor by which the study tightens both Newton tolerances: the defaults
+               # (1e-10 / 1e-8) are 100x the old ones; 1000x the old converged, 10000x
+               # failed at round-off (simulate.NEWTON_RELATIVE_TOLERANCE)
 GOAL_G = 0.002     # [g] max g-load error of the chosen step (issue 13)
 GOAL_FN = 0.01     # [-] max wheel-force error relative to the largest wheel force
 GOAL_BAND = 0.05   # [-] max relative band-RMS error of the vibration: below the smallest

@@ -96,18 +96,29 @@ def _implicit_settings(step, t_end, spectral_radius):
     return ss
 
 
-NEWTON_RELATIVE_TOLERANCE = 1e-8
-"""Relative tolerance of Exudyn's Newton in each implicit step [-]."""
-NEWTON_ABSOLUTE_TOLERANCE = 1e-6
-"""Absolute tolerance of Exudyn's Newton (residual of the equations, ~N)."""
+NEWTON_RELATIVE_TOLERANCE = 1e-10
+"""Relative tolerance of Exudyn's Newton in each implicit step [-].
+
+Exudyn's own default is 1e-8 (with 1e-10 absolute); this project used 1e-8
+and 1e-6 until measured: in the demo's turnaround (3.2 s from 30 m into it,
+default train, creep, step 1e-3 s) those left two isolated longitudinal
+jolts on cars 2-3, each decaying over ~40 ms, 0.0063 g from a reference at
+5e-4 s with tolerances 100x tighter (the goal is 0.002 g; ten times tighter
+tolerances gave the same 0.0063 g). With both tolerances 100x tighter (the
+values here) the difference is 0.00032 g, at 1.05x the CPU time (one run
+each, a loaded machine: within its noise). 1000x tighter than the old
+values still converged (0.00027 g), 10000x failed in the first step: the
+residual's round-off floor, so these values leave a factor 100 to it."""
+NEWTON_ABSOLUTE_TOLERANCE = 1e-8
+"""Absolute tolerance of Exudyn's Newton (residual of the equations, ~N);
+see :data:`NEWTON_RELATIVE_TOLERANCE`."""
 
 
 def _solver_settings(step, t_end, output_step, solution_file):
     ss = _implicit_settings(step, t_end, spectral_radius=0.8)
     ti = ss.timeIntegration
-    # Newton tolerances: with 1e-6 / 1e-4 the step study's differences grow
-    # from 0.0006 g to 0.0011-0.0013 g (longitudinal), the Newton error then
-    # dominating the step error; 15 % fewer contact calls do not pay for that
+    # Newton tolerances: see NEWTON_RELATIVE_TOLERANCE (looser ones leave
+    # Newton-error jolts of several mg in curves)
     ti.newton.relativeTolerance = NEWTON_RELATIVE_TOLERANCE
     ti.newton.absoluteTolerance = NEWTON_ABSOLUTE_TOLERANCE
     ti.newton.maxModifiedNewtonIterations = 12
