@@ -2,7 +2,7 @@
 
 The paper's Figure 4 has a peak at t = 0 because its real system starts at
 the ideal configuration, where the contact forces do not yet carry the
-weight. Here each wheel's deflection is pre-set by relaxation under the
+weight. Here each wheel's deflection is pre-set by the statics under the
 moving train's d'Alembert loads and the initial accelerations come from the
 ideal motion. On the first drop (s_z = 150 m, 0.8 g along the track, 17 m/s)
 the real g-loads must then start on the rigid train's.
