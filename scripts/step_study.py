@@ -27,11 +27,12 @@ and reports per step and window the errors against the reference of:
   band's level is not what the project reports; its absolute error is
   in the table all the same).
 
-Error floor: with the solver's default Newton tolerances
-(``simulate.NEWTON_RELATIVE_TOLERANCE``/``ABSOLUTE``) the differences are
-the Newton error, not the step's, so the study runs every step with
-tolerances ``TIGHT`` times smaller: the differences then fall with the
-step and show its order. The step error of step h is estimated from the
+Error floor: with Newton tolerances 100x looser than today's defaults
+(``simulate.NEWTON_RELATIVE_TOLERANCE``/``ABSOLUTE``, which this study
+set) the differences were the Newton error, not the step's. The study can
+run every step with tolerances ``TIGHT`` times smaller than the defaults
+(1: the defaults themselves, see ``TIGHT``), so the differences fall with
+the step and show its order. The step error of step h is estimated from the
 difference d(h) to the reference step h_r by Richardson extrapolation for
 second order, e(h) = d(h) h^2 / (h^2 - h_r^2) (``est_*``). Then the
 candidate steps ``DEFAULT_TOLERANCE_STEPS`` and the default step run once
@@ -91,12 +92,14 @@ from coaster_exudyn.train import Train
 ROOT = Path(__file__).resolve().parents[1]
 STEPS = (2e-3, 1.5e-3, 1e-3, 5e-4, 2.5e-4)   # the last is the reference
 QUICK_STEPS = (2e-3, 1e-3)
-DEFAULT_TOLERANCE_STEPS = (2e-3, 1.5e-3, 1e-3)   # candidate steps, run with the default tolerances
-QUICK_DEFAULT_TOLERANCE_STEPS = (2e-3, 1e-3)
+DEFAULT_TOLERANCE_STEPS = ()   # candidate steps run again with the default tolerances (none: TIGHT = 1)
+QUICK_DEFAULT_TOLERANCE_STEPS = ()
 T_SKIP = 0.2   # [s] start transient excluded from every comparison
-TIGHT = 10.0   # factor by which the study tightens both Newton tolerances: the defaults
-               # (1e-10 / 1e-8) are 100x the old ones; 1000x the old converged, 10000x
-               # failed at round-off (simulate.NEWTON_RELATIVE_TOLERANCE)
+TIGHT = 1.0    # factor by which the study tightens both Newton tolerances. The defaults
+               # (1e-10 / 1e-8) are the old ones / 100, the tolerances this study first
+               # ran with; 10x tighter still (make bench, this window) put Newton failures
+               # and step reductions into the 5e-4 and 1.5e-3 s runs (0.007 / 0.009 g,
+               # 39 % / 97 % in 20-80 Hz), so the study now runs at the defaults
 GOAL_G = 0.002     # [g] max g-load error of the chosen step (issue 13)
 GOAL_FN = 0.01     # [-] max wheel-force error relative to the largest wheel force
 GOAL_BAND = 0.05   # [-] max relative band-RMS error of the vibration: below the smallest

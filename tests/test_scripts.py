@@ -150,10 +150,10 @@ def _stability_map(mod, out):
 
 def _step_study(mod, out):
     res = mod.main(["--quick", "--out", str(out)])
-    # tight tolerances: the coarse step against the reference step (1e-3 s);
-    # then the candidate steps with the default tolerances
+    # the coarse step against the reference step (1e-3 s), then the default
+    # step with the default tolerances (TIGHT = 1: no other candidates)
     assert [(r["step"], r["tolerance"]) for r in res["rows"]] == [
-        (2e-3, "tight"), (2e-3, "default"), (1e-3, "default")]
+        (2e-3, "tight"), (1e-3, "default")]
     assert (out / "step_study.csv").exists() and (out / "step_study.json").exists()
 
 
