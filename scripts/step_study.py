@@ -299,6 +299,10 @@ def run_window(track, train, ride, label, s_from, duration, steps, default_steps
             runs[h, "tight"] = sim.simulate(track, train, step=h, output_step=out_of[h], **kw)
             cpu[h, "tight"] = time.process_time() - c0
     for h in sorted(set(default_steps) | {sim.DEFAULT_STEP}, reverse=True):
+        if TIGHT == 1.0 and (h, "tight") in runs and out_of[h] == output_step(h):
+            # the same settings: the tight run is the default run
+            runs[h, "default"], cpu[h, "default"] = runs[h, "tight"], cpu[h, "tight"]
+            continue
         c0 = time.process_time()
         runs[h, "default"] = sim.simulate(track, train, step=h, output_step=output_step(h), **kw)
         cpu[h, "default"] = time.process_time() - c0
@@ -343,7 +347,7 @@ def run_window(track, train, ride, label, s_from, duration, steps, default_steps
     tight = [r for r in rows if r["tolerance"] == "tight"]
     for a, b in zip(tight[:-1], tight[1:]):   # observed order from successive differences
         b["order_g"] = math.log(a["max_dg"] / max(b["max_dg"], 1e-300)) / math.log(a["step"] / b["step"])
-    ok = {r["step"]: _meets(r) for r in rows if r["tolerance"] == "default"}
+    ok = {r["step"]: _meets(r) for r in rows if _at_default(r)}
     chosen = next(r for r in rows if r["tolerance"] == "default" and r["step"] == sim.DEFAULT_STEP)
     return dict(window=label, s_from=s_from, t_start=t_start, duration=duration, tangential=tangential,
                 reference_step=hr, tight_factor=TIGHT, t_skip=T_SKIP, analysed_s=t_len,
@@ -360,6 +364,11 @@ def run_window(track, train, ride, label, s_from, duration, steps, default_steps
                 first_failing_band=_first_failing(rows)), comp
 
 
+def _at_default(r):
+    """A row run at the default Newton tolerances (with TIGHT = 1 every row)."""
+    return r["tolerance"] == "default" or TIGHT == 1.0
+
+
 def _meets(r):
     """(g-load and wheel-force goals, band-RMS goal) of one row."""
     gf = bool(r["max_dg"] <= GOAL_G and r["max_dFN_rel"] <= GOAL_FN)
@@ -369,7 +378,7 @@ def _meets(r):
 
 def _first_failing(rows):
     """Band whose RMS error first exceeds GOAL_BAND going up in step (default tolerances)."""
-    for r in sorted((r for r in rows if r["tolerance"] == "default"), key=lambda r: r["step"]):
+    for r in sorted((r for r in rows if _at_default(r)), key=lambda r: r["step"]):
         worst = max(((n, x) for n, x in r["bands"].items() if n in PROJECT_BANDS),
                     key=lambda kv: kv[1]["rms_rel"], default=None)
         if worst and worst[1]["rms_rel"] > GOAL_BAND:

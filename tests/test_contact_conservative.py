@@ -145,8 +145,9 @@ def test_conservative_run_on_tight_banked_circle(banked_circle, train):
         e = _mechanical(r)
         drifts.append(float(np.abs(e - e[0]).max()))
     # Measured with the default front axle (left bogie on its pitch joint),
-    # started from the static settle (issue 13): 0.020 J at 1e-3 s and
-    # 0.15 J at 5e-4 s of 420 kJ kinetic energy. From the 0.6 s relaxation's
+    # started from the static settle (issue 13), with the Newton tolerances
+    # before they were made 100x tighter: 0.020 J at 1e-3 s and 0.15 J at
+    # 5e-4 s of 420 kJ kinetic energy. From the 0.6 s relaxation's
     # start, which left the train oscillating (0.1 mm, 120 N off its
     # statics), it was 1.02 and 0.23 J (the rigid front axle: 0.16 and
     # 0.05 J), and the halving of the error with the step was checked here;

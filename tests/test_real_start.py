@@ -29,7 +29,7 @@ def test_start_transient_is_small(start):
     r = start
     dev = np.abs(r.car_acc - r.car_acc_ideal)
     early = r.t < 0.05
-    # measured 0.007 g (0.78 g before the initial accelerations were set
+    # measured 0.007 g with the relaxation settle, 0.006 g with the static one (0.78 g before the initial accelerations were set
     # from the ideal motion, 0.16 g in z before the d'Alembert settling);
     # 0.05 g is the resolution of ride g-load plots
     assert dev[early].max() < 0.05

@@ -136,6 +136,12 @@ class ContactArrays:
         self._evaluated = True
         return f
 
+    def invalidate(self):
+        """Forget the last evaluation (after ``opt`` or ``s_w`` were changed
+        from outside, e.g. by the settle): :meth:`evaluated_at` is False
+        until the next :meth:`forces` call."""
+        self._evaluated = False
+
     def evaluated_at(self, q, qt) -> bool:
         """True if the last :meth:`forces` call was at exactly (bit for bit)
         these q, qt (float64 arrays): ``diag`` is then that state's, and a

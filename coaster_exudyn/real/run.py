@@ -76,9 +76,10 @@ SPIN_HOLD_STIFFNESS = 1.0
 """Stiffness [N m/rad] that holds each wheel's rolling coordinate during the
 static solve. With normal contact only nothing else acts on a rolling
 coordinate (inertia only), so the static Jacobian is singular without it;
-its residual is zero, so the coordinate stays where it is (at its start
-value, as in the relaxation, which zeroes every rate) and the value of the
-stiffness does not enter the solution, only the Jacobian's conditioning
+its force -k q holds the coordinate at 0, which is its start value (the
+builder starts every rolling coordinate at 0; the relaxation zeroes every
+rate and so keeps it there too), and the value of the stiffness does not
+enter the solution, only the Jacobian's conditioning
 (1 against ~1e6 N/m of the contacts)."""
 STATIC_PLANS = ((2, 1e3), (8, 1e3))
 """(load steps, ``stabilizerODE2term`` [1/s^2]) of the static solve, tried in
@@ -217,6 +218,8 @@ def settle_static(mbs, handles, s0, settle_time=SETTLE_TIME, step=SETTLE_STEP, l
                         + _ideal_penetration(mbs, handles, q0, sw0)) from exc
     finally:
         opt[K.OPT_TANGENTIAL] = tangential
+        # the settle's last contact evaluation had creep off: not the run's
+        handles.contact.invalidate()
     current = exu.ConfigurationType.Current
     q1 = np.array(sd.GetODE2Coordinates(configuration=current))
     sd.SetODE2Coordinates(q1, configuration=init)

@@ -107,8 +107,10 @@ jolts on cars 2-3, each decaying over ~40 ms, 0.0063 g from a reference at
 tolerances gave the same 0.0063 g). With both tolerances 100x tighter (the
 values here) the difference is 0.00032 g, at 1.05x the CPU time (one run
 each, a loaded machine: within its noise). 1000x tighter than the old
-values still converged (0.00027 g), 10000x failed in the first step: the
-residual's round-off floor, so these values leave a factor 100 to it."""
+values still converged there (0.00027 g; one run), 10000x failed in the
+first step: the residual's round-off floor. The margin is smaller at other
+steps: 1000x put Newton failures and step reductions into 5e-4 s and
+1.5e-3 s runs on the first drop (``scripts/step_study.py``, ``TIGHT``)."""
 NEWTON_ABSOLUTE_TOLERANCE = 1e-8
 """Absolute tolerance of Exudyn's Newton (residual of the equations, ~N);
 see :data:`NEWTON_RELATIVE_TOLERANCE`."""
