@@ -16,9 +16,11 @@ track's compiled functions already loaded instead of importing them again
 (a 2-worker pool had both workers ready with these imports 0.2 s after
 its start when forked, 29-34 s when spawned, the machine's load average
 at 8 on its 2 cores; see ``scripts/bench_study.py`` for whole studies).
-Forked workers run numba's parallel kernels on one thread (a threading
-layer started in the parent does not survive a fork; results do not depend
-on the number of threads). Elsewhere, or when this process runs other
+Forked workers set numba to one thread, and the ideal kinematics then
+takes its serial branch (``ideal.kinematics.solve_kinematics``): numba's
+OpenMP threading layer terminates a forked child that enters a parallel
+region once the parent has used it, so the workers must not (results do
+not depend on the number of threads). Elsewhere, or when this process runs other
 threads, the workers are spawned.
 
 ``DIR/timeline.json`` records when the study started, was resolved, its

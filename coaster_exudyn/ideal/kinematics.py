@@ -359,6 +359,8 @@ def solve_kinematics(track, train, s_z, *, tol=NEWTON_TOL, max_iter=30,
             float(tol), ACCEPT_TOL, int(max_iter), float(np.cos(MAX_CAR_ANGLE)),
             float(MAX_KINGPIN_ANGLE), P, dP, ddP, Rb, Om, dOm, C, dC, ddC, s_c, d_s_c,
             dd_s_c, s_star, angles, residual, newton_err, heading, s_start, status)
+    # one thread: serial, never a parallel region; forked study workers
+    # (app.execution) rely on this branch
     if N < SERIAL_BELOW or numba.get_num_threads() == 1:
         for n0 in range(0, N, CHUNK):
             _kernels.solve_stations(n0, min(n0 + CHUNK, N), *args)
