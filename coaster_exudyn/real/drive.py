@@ -89,8 +89,8 @@ class Drive:
         The last point is memoized by its time (reset by :meth:`freeze` and
         :meth:`release`): within a time step the solver evaluates the
         constraint and its Jacobian at one time several times (both per
-        Newton iteration, 3-7 iterations), and the compiled call with its
-        nine arguments costs about 5 us from Python. With the one reused
+        Newton iteration, 3-7 iterations), each time through the compiled
+        call with its nine arguments. With the one reused
         Jacobian array a solver-only creep run took 0.79-0.89 of the CPU
         time of a fresh point and array per call (two interleaved runs).
         """
