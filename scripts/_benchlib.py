@@ -80,7 +80,8 @@ class ContactCounter:
     def __init__(self):
         self.forces = 0
         self.jacobians = 0
-        self.seconds = 0.0
+        self.seconds = 0.0            # in the force calls [s]
+        self.jacobian_seconds = 0.0   # in the Jacobian calls [s]
 
     def __enter__(self):
         from coaster_exudyn.real.contact_model import ContactArrays
@@ -96,8 +97,11 @@ class ContactCounter:
             return out
 
         def jacobian(ca, *args):
+            t0 = time.perf_counter()
+            out = j0(ca, *args)
+            counter.jacobian_seconds += time.perf_counter() - t0
             counter.jacobians += 1
-            return j0(ca, *args)
+            return out
 
         ContactArrays.forces, ContactArrays.jacobian = forces, jacobian
         return self
@@ -107,17 +111,37 @@ class ContactCounter:
         return False
 
 
+TIMERS = ("ODE2RHS", "reactionForces", "AERHS", "massMatrix", "newtonIncrement",
+          "totalJacobian", "factorization", "python", "integrationFormula")
+"""Exudyn's solver timers reported by :func:`solve_timed` (``SolverTimer``:
+ODE2RHS holds the contact force calls, totalJacobian the contact Jacobian
+calls, python the pre-step function)."""
+
+
 def solve_timed(mbs, settings):
-    """``mbs.SolveDynamic`` with wall and process CPU time and Exudyn's
-    Newton statistics: dict(wall_s, cpu_s, steps, newton_per_step, jacobians)."""
-    w0, c0 = time.perf_counter(), time.process_time()
-    mbs.SolveDynamic(settings, showHints=False)
-    wall, cpu = time.perf_counter() - w0, time.process_time() - c0
-    it = mbs.sys["dynamicSolver"].it
+    """``mbs.SolveDynamic`` with wall and process CPU time, Exudyn's Newton
+    statistics and its solver timers: dict(wall_s, cpu_s, steps,
+    newton_per_step, jacobians, timers), ``timers`` the share of each of
+    :data:`TIMERS` in the solver's measured total (Exudyn's timers cost a
+    clock read per section, far below the noise of a shared machine)."""
+    import exudyn as exu
+    settings.show.computationTime = True
+    printing = exu.config.printToConsole
+    exu.config.printToConsole = False     # the timers' table would be printed
+    try:
+        w0, c0 = time.perf_counter(), time.process_time()
+        mbs.SolveDynamic(settings, showHints=False)
+        wall, cpu = time.perf_counter() - w0, time.process_time() - c0
+    finally:
+        exu.config.printToConsole = printing
+    solver = mbs.sys["dynamicSolver"]
+    it, tm = solver.it, solver.timer
     steps = max(int(it.currentStepIndex), 1)
+    total = max(float(tm.total), 1e-12)
     return dict(wall_s=wall, cpu_s=cpu, steps=steps,
                 newton_per_step=float(it.newtonStepsCount) / steps,
-                jacobians=int(it.newtonJacobiCount))
+                jacobians=int(it.newtonJacobiCount),
+                timers={k: round(float(getattr(tm, k)) / total, 4) for k in TIMERS})
 
 
 def run_window(t_start, duration, *, model="default", tangential=True, **kwargs):

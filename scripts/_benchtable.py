@@ -38,6 +38,14 @@ def tables(b: dict) -> str:
     row("Newton iterations per step, floor", "newton_per_step_floor")
     row("contact calls per step, creep", "contact_calls_per_step")
     row("share of solver wall time in contact calls", "contact_share_of_solver_wall")
+    row("contact Jacobian call [ms]", "contact_jacobian_ms")
+    row("solver wall time per Newton iteration [us]", "newton_iteration_us")
+    row("solver only, creep, contact calls' time taken out", "rtf_solver_without_contact")
+    out += ["", "| Exudyn solver timer, creep run (share of its time) | 3 cars | 6 cars |",
+            "| --- | --- | --- |"]
+    for name in r["solver_timers_creep_3"]:
+        out.append(f"| {name} | {r['solver_timers_creep_3'][name]:.3f} "
+                   f"| {r['solver_timers_creep_6'][name]:.3f} |")
     out += ["", "| section | speed [m/s] | RTF stepping | RTF end to end | contact calls per step |",
             "| --- | --- | --- | --- | --- |"]
     for name, m in lap["sections"].items():

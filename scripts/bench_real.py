@@ -30,6 +30,14 @@ m/s). Per train (``_3`` / ``_6`` suffix):
   ``contact_share_of_solver_wall``: how often the solver calls the contact
   forces (all wheels, one call), what a call costs from Python, and their
   share of the solver's wall time (creep runs).
+- ``contact_jacobian_ms``: wall time of one contact Jacobian call;
+  ``newton_iteration_us``: solver wall time per Newton iteration;
+  ``solver_timers_creep``: Exudyn's solver timers (share of its measured
+  time: ODE2RHS holds the contact force calls, totalJacobian the contact
+  Jacobian calls, factorization the sparse LU, reactionForces and AERHS
+  the joints and the drive); ``rtf_solver_without_contact``: the creep
+  run's real-time factor with the contact calls' time taken out, the same
+  Newton iterations: the bound of any speed-up of the contact alone.
 - ``rtf_simulate_normal``, ``rtf_simulate_creep``: end-to-end real-time
   factor of ``simulate()`` (ideal start, settling, recording at 500 Hz);
   ``cost_6_over_3`` = rtf_simulate_creep_3 / rtf_simulate_creep_6.
@@ -111,7 +119,7 @@ def _solver_only(track, train, ride, t_start, case):
     SC, mbs = _build(track, train, ride, t_start, tangential=(case == "creep"), springs=(case == "floor"))
     with _benchlib.ContactCounter() as cc:
         res = _benchlib.solve_timed(mbs, _solver_settings(DEFAULT_STEP, DURATION, 2e-3, None))
-    res.update(calls=cc.forces, call_s=cc.seconds)
+    res.update(calls=cc.forces, call_s=cc.seconds, jac_calls=cc.jacobians, jac_s=cc.jacobian_seconds)
     return res
 
 
@@ -146,6 +154,12 @@ def main(out_dir="out/bench", quick=False) -> dict:
         res[f"contact_calls_per_step_{n}"] = cr["calls"] / cr["steps"]
         res[f"contact_us_per_call_{n}"] = 1e6 * cr["call_s"] / max(cr["calls"], 1)
         res[f"contact_share_of_solver_wall_{n}"] = cr["call_s"] / cr["wall_s"]
+        res[f"contact_jacobian_ms_{n}"] = 1e3 * cr["jac_s"] / max(cr["jac_calls"], 1)
+        res[f"newton_iteration_us_{n}"] = 1e6 * cr["wall_s"] / (cr["steps"] * cr["newton_per_step"])
+        res[f"solver_timers_creep_{n}"] = cr["timers"]
+        # the same run with contact forces and Jacobians free (same Newton
+        # iterations): the most any speed-up of the contact itself can give
+        res[f"rtf_solver_without_contact_{n}"] = DURATION / max(cr["wall_s"] - cr["call_s"] - cr["jac_s"], 1e-9)
         for tangential, name in ((False, "normal"), (True, "creep")):
             r, m = _benchlib.run_window(t_start, DURATION, model=model, tangential=tangential)
             res[f"rtf_simulate_{name}_{n}"] = m["rtf_end_to_end"]

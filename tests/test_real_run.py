@@ -220,3 +220,34 @@ def test_failed_ideal_comparison_is_flagged(straight, train, monkeypatch):
     assert len(r.t) > 0 and np.all(np.isfinite(r.car_acc))
     assert np.all(np.isnan(r.car_acc_ideal))
     assert "no kinematics here" in r.metadata["ideal_gloads_error"]
+
+
+def test_drive_constraint_follows_the_ride_on_a_curve(train):
+    """The drive is Exudyn's linear coordinate constraint whose row and
+    offset the pre-step function rewrites for each step: the front axle
+    must sit on the target t_CL^T (x - r_CL(s_z(t))) = 0 at every sample
+    (the recorder's residual, from the node's position and the drive's own
+    target, not from Exudyn's parameters), on a curve where the tangent
+    turns by 0.5 rad over the run, so a row left at its start would show."""
+    curve = Track.circle(20.0, bank=0.3, **rail_kw(train))
+    ride = constant_speed_ride(5.0, 10.0)
+    run = RealRun.along_ride(curve, train, ride).build().settle().start()
+    run.integrate(1.0, 1e-3, 2e-3)
+    r = run.result()
+    assert not r.partial, r.message
+    # 1e-9 m: Newton's tolerances leave the constraint residual at 1e-13 m
+    # (measured 4e-14 m on the demo's first drop); a row and offset one
+    # step stale would hold the axle v h = 10 m/s x 1e-3 s = 10 mm behind
+    assert np.abs(r.constraint_residual).max() < 1e-9
+    # the axle really travelled the ride's 10 m
+    assert r.s_z[-1] - r.s_z[0] == pytest.approx(10.0, rel=1e-3)
+
+
+def test_replaced_pre_step_function_is_refused(straight, train):
+    """The drive needs the mbs's pre-step function; a run whose pre-step
+    function was replaced raises instead of holding a stale target."""
+    ride = constant_speed_ride(20.0, 10.0)
+    run = RealRun.along_ride(straight, train, ride).build().settle().start()
+    run.mbs.SetPreStepUserFunction(lambda mbs, t: True)
+    with pytest.raises(RuntimeError, match="pre-step"):
+        run.integrate(0.01, 1e-3, 2e-3)

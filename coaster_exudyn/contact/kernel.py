@@ -59,9 +59,9 @@ neglected (wheel polar inertia ~0.05 kg m^2 against ~10 kg m^2 of a bogie).
 
 Jacobian
 --------
-:func:`contact_jacobian` differentiates the generalized forces by central
-differences inside the compiled code, host by host (a wheel depends only on
-its host's coordinates and its own rolling coordinate), and returns the
+:func:`contact_jacobian` differentiates the generalized forces by forward
+differences inside the compiled code, wheel by wheel (a wheel depends only
+on its host's coordinates and its own rolling coordinate), and returns the
 dense matrix Exudyn's ``jacobianUserFunction`` expects.
 """
 from __future__ import annotations
@@ -475,76 +475,80 @@ def contact_forces(q, qt, qref, host_off, bi, bf, wi, wf, rail, rail_h, length, 
     return f
 
 
-@njit(cache=True, error_model="numpy")
-def _host_force(hidx, host_wheels_ptr, host_wheels, q, qt, qref, host_off, bi, bf, wi, wf,
-                rail, rail_h, length, closed, opt, s_w, diag, out_host, out_spin):
-    # the wheels add into out_host directly
-    out_host[:] = 0.0
-    for j in range(host_wheels_ptr[hidx], host_wheels_ptr[hidx + 1]):
-        w = host_wheels[j]
-        out_spin[j - host_wheels_ptr[hidx]] = _wheel(
-            w, q, qt, qref, host_off, bi, bf, wi, wf, rail, rail_h, length, closed,
-            opt, s_w, out_host, diag, False)
+JAC_EPS_Q = 1e-7
+"""Difference step of the Jacobian in positions [m] and Euler parameters
+[-]: the forward differences' truncation error, eps f''/(2 f'), is
+1e-7/(4 delta) of the Hertz stiffness (2.5e-4 at delta = 0.1 mm), the
+central ones' ~eps^2 smaller; round-off, eps_mach |F| / (eps f'), is far
+smaller than either."""
+JAC_EPS_V = 1e-5
+"""Difference step in velocities [m/s] and rolling rates [rad/s]: 1e-4 of
+the creepage regularization speed (0.1 m/s)."""
 
 
 @njit(cache=True, error_model="numpy")
-def contact_jacobian(q, qt, qref, host_off, host_wheels_ptr, host_wheels, bi, bf, wi, wf,
-                     rail, rail_h, length, closed, opt, s_w, diag, f_q, f_qt):
+def contact_jacobian(q, qt, qref, host_off, bi, bf, wi, wf, rail, rail_h, length, closed,
+                     opt, s_w, diag, f_q, f_qt, central):
     """Exudyn's GenericODE2 user Jacobian -f_q df/dq - f_qt df/dqt, dense.
 
-    Central differences host by host; perturbations 1e-7 (positions, Euler
-    parameters) and 1e-5 m/s (velocities) balance truncation against
-    round-off for contact stiffnesses up to ~1e8 N/m.
+    Differences wheel by wheel: a wheel's forces depend only on its host's
+    7 coordinates and 7 velocities and on its own rolling rate, so each
+    wheel is evaluated 15 times (16 with its rolling coordinate) for
+    forward differences (``central`` False: what Newton gets; only its
+    convergence rate depends on this matrix, not the solution), 28 (30)
+    times for central ones (``central`` True: the linearization, whose
+    eigenvalues are the result). The earlier central differences host by
+    host evaluated all the host's wheels for every column: 40 wheel
+    evaluations per wheel of a six-wheel bogie. Steps :data:`JAC_EPS_Q`,
+    :data:`JAC_EPS_V`. The warm starts ``s_w`` and the diagnostics are
+    left as they are.
     """
     n = q.shape[0]
     J = np.zeros((n, n))
     qp = q.copy()
     qtp = qt.copy()
-    nh = host_off.shape[0]
-    maxw = 0
-    for h in range(nh):
-        maxw = max(maxw, host_wheels_ptr[h + 1] - host_wheels_ptr[h])
-    fa = np.zeros(7); fb = np.zeros(7)
-    sa = np.zeros(maxw); sbuf = np.zeros(maxw)
-    for h in range(nh):
-        o = host_off[h]
-        j0 = host_wheels_ptr[h]
-        nw = host_wheels_ptr[h + 1] - j0
-        # columns: the host's 7 coordinates (q and qt) and its wheels' spins (qt)
-        ncol = 14 + nw
+    f0 = np.zeros(7)
+    f1 = np.zeros(7)
+    for w in range(wi.shape[0]):
+        o = host_off[bi[wi[w, WI_BOGIE], BI_HOST]]
+        spin = wi[w, WI_SPIN]
+        m0 = 0.0
+        if not central:
+            f0[:] = 0.0
+            m0 = _wheel(w, q, qt, qref, host_off, bi, bf, wi, wf, rail, rail_h, length, closed,
+                        opt, s_w, f0, diag, False)
+        ncol = 15 if spin >= 0 else 14
         for col in range(ncol):
             if col < 7:
-                idx = o + col; eps = 1e-7; vel = False; fac = f_q
+                idx = o + col; eps = JAC_EPS_Q; vel = False; fac = f_q
             elif col < 14:
-                idx = o + col - 7; eps = 1e-5; vel = True; fac = f_qt
+                idx = o + col - 7; eps = JAC_EPS_V; vel = True; fac = f_qt
             else:
-                idx = wi[host_wheels[j0 + col - 14], WI_SPIN]
-                if idx < 0:
-                    continue
-                eps = 1e-5; vel = True; fac = f_qt
+                idx = spin; eps = JAC_EPS_V; vel = True; fac = f_qt
             if fac == 0.0:
                 continue
             if vel:
                 qtp[idx] = qt[idx] + eps
             else:
                 qp[idx] = q[idx] + eps
-            _host_force(h, host_wheels_ptr, host_wheels, qp, qtp, qref, host_off, bi, bf, wi,
-                        wf, rail, rail_h, length, closed, opt, s_w, diag, fa, sa)
-            if vel:
-                qtp[idx] = qt[idx] - eps
-            else:
-                qp[idx] = q[idx] - eps
-            _host_force(h, host_wheels_ptr, host_wheels, qp, qtp, qref, host_off, bi, bf, wi,
-                        wf, rail, rail_h, length, closed, opt, s_w, diag, fb, sbuf)
+            f1[:] = 0.0
+            m1 = _wheel(w, qp, qtp, qref, host_off, bi, bf, wi, wf, rail, rail_h, length, closed,
+                        opt, s_w, f1, diag, False)
+            if central:
+                if vel:
+                    qtp[idx] = qt[idx] - eps
+                else:
+                    qp[idx] = q[idx] - eps
+                f0[:] = 0.0
+                m0 = _wheel(w, qp, qtp, qref, host_off, bi, bf, wi, wf, rail, rail_h, length,
+                            closed, opt, s_w, f0, diag, False)
             if vel:
                 qtp[idx] = qt[idx]
             else:
                 qp[idx] = q[idx]
-            scale = -fac / (2.0 * eps)
+            scale = -fac / (2.0 * eps) if central else -fac / eps
             for k in range(7):
-                J[o + k, idx] += scale * (fa[k] - fb[k])
-            for jj in range(nw):
-                spin = wi[host_wheels[j0 + jj], WI_SPIN]
-                if spin >= 0:
-                    J[spin, idx] += scale * (sa[jj] - sbuf[jj])
+                J[o + k, idx] += scale * (f1[k] - f0[k])
+            if spin >= 0:
+                J[spin, idx] += scale * (m1 - m0)
     return J

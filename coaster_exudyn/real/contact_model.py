@@ -74,8 +74,6 @@ class ContactArrays:
     wheels follow :meth:`Train.wheel_table` order (bogie ``2 car + side``).
     """
     host_off: np.ndarray
-    host_wheels_ptr: np.ndarray
-    host_wheels: np.ndarray
     bi: np.ndarray
     bf: np.ndarray
     wi: np.ndarray
@@ -88,6 +86,9 @@ class ContactArrays:
     s_w: np.ndarray
     qref: np.ndarray
     diag: np.ndarray = field(init=False)
+    central_jacobian: bool = False
+    """Central differences in :meth:`jacobian` (a linearization's
+    matrices); forward ones, half the cost, for Newton's iterations."""
 
     def __post_init__(self):
         self.diag = np.zeros((self.wi.shape[0], K.D_NCOLS))
@@ -154,14 +155,14 @@ class ContactArrays:
         return q.tobytes() == self._q.tobytes() and qt.tobytes() == self._qt.tobytes()
 
     def jacobian(self, q, qt, f_q, f_qt):
-        """Exudyn user Jacobian -f_q df/dq - f_qt df/dqt (dense)."""
+        """Exudyn user Jacobian -f_q df/dq - f_qt df/dqt (dense); forward
+        differences, central ones while :attr:`central_jacobian` is True."""
         self._jq = self._load(self._jq, q)
         self._jqt = self._load(self._jqt, qt)
-        return K.contact_jacobian(self._jq, self._jqt, self.qref,
-                                  self.host_off, self.host_wheels_ptr, self.host_wheels,
+        return K.contact_jacobian(self._jq, self._jqt, self.qref, self.host_off,
                                   self.bi, self.bf, self.wi, self.wf, self.rail, self.rail_h,
                                   self.length, self.closed, self.opt, self.s_w, self.diag,
-                                  float(f_q), float(f_qt))
+                                  float(f_q), float(f_qt), bool(self.central_jacobian))
 
 
 def build_contact_arrays(track, train, *, host_of_bogie, bogie_pose_in_host, host_offsets,
@@ -246,18 +247,12 @@ def build_contact_arrays(track, train, *, host_of_bogie, bogie_pose_in_host, hos
     s_w0 = s_b0[wt.bogie] + wt.fb_sign * wt.half_wheelbase
     if track.closed:
         s_w0 = np.mod(s_w0, float(track.length))
-    n_hosts = len(host_offsets)
-    hw = [[w for w in range(nw) if host_of_bogie[wt.bogie[w]] == hh] for hh in range(n_hosts)]
-    ptr = np.zeros(n_hosts + 1, np.int64)
-    for hh in range(n_hosts):
-        ptr[hh + 1] = ptr[hh] + len(hw[hh])
     opt = np.zeros(K.OPT_NCOLS)
     opt[K.OPT_TANGENTIAL] = 1.0 if tangential else 0.0
     opt[K.OPT_V_EPS] = v_eps
     opt[K.OPT_RAIL_RADIUS] = R_R
     return ContactArrays(
-        host_off=np.asarray(host_offsets, np.int64), host_wheels_ptr=ptr,
-        host_wheels=np.array([w for lst in hw for w in lst], np.int64),
+        host_off=np.asarray(host_offsets, np.int64),
         bi=bi, bf=bf, wi=wi, wf=wf, rail=rail, rail_h=h, length=float(track.length),
         closed=bool(track.closed), opt=opt, s_w=s_w0,
         qref=np.zeros(0))

@@ -1,7 +1,9 @@
 """The drive of the real system: the front axle held on the ideal ride.
 
 One scalar constraint t_CL(s_z(t))^T (x_fa - r_CL(s_z(t))) = 0 on the front
-axle node (``ObjectConnectorCoordinateVector``), so the front axle keeps its
+axle node (Exudyn's linear ``ObjectConnectorCoordinateVector``, its row
+and offset rewritten for each step's time by the mbs's pre-step function:
+no Python call in Newton's iterations), so the front axle keeps its
 other 5 mobilities relative to the centerline frame. It is a dot product with
 the unit tangent and stays well-posed where t_CL is vertical or upside down
 (tried on a point driven through a vertical loop).
@@ -44,6 +46,7 @@ class Drive:
         self._point_t = None        # time of the memoized point (None: none)
         self._point = None
         self.object = None          # Exudyn object number once added
+        self._mbs = self._row = self._synced = self._pre_step = None
         self.fast = hasattr(drive_s, "breaks") and hasattr(drive_s, "coefs")
         if self.fast:
             self._cl, self._cl_h = centerline_table(track)
@@ -67,11 +70,14 @@ class Drive:
         self._frozen_s = float(s)
         self._frozen = True
         self._point_t = None
+        self.sync(0.0)
 
     def release(self):
-        """Follow the prescribed s_z(t) again."""
+        """Follow the prescribed s_z(t) again (the constraint is written for
+        t = 0, where every run's clock starts; each step then rewrites it)."""
         self._frozen = False
         self._point_t = None
+        self.sync(0.0)
 
     @contextmanager
     def held(self, s):
@@ -87,12 +93,8 @@ class Drive:
         """(s_z [m], r_CL (3,) [m], unit tangent t_CL (3,)) of the target at time t [s].
 
         The last point is memoized by its time (reset by :meth:`freeze` and
-        :meth:`release`): within a time step the solver evaluates the
-        constraint and its Jacobian at one time several times (both per
-        Newton iteration, 3-7 iterations), each time through the compiled
-        call with its nine arguments. With the one reused
-        Jacobian array a solver-only creep run took 0.79-0.89 of the CPU
-        time of a fresh point and array per call (two interleaved runs).
+        :meth:`release`), so :meth:`sync` writes the constraint's
+        parameters once per time.
         """
         t = float(t)
         if t == self._point_t:
@@ -108,32 +110,61 @@ class Drive:
 
     # ------------------------------------------------------------ Exudyn
     def add_to(self, mbs, front_axle_node) -> int:
-        """Add the drive constraint on ``front_axle_node``; returns its object number."""
+        """Add the drive constraint on ``front_axle_node``; returns its object number.
+
+        The constraint is Exudyn's linear ``ObjectConnectorCoordinateVector``
+        (no Python user function): t^T x - t^T r = 0 with the row t_CL and
+        the offset t_CL^T r_CL as its parameters, which :meth:`sync` writes
+        for the time of each step from the mbs's pre-step function (it gets
+        the step's end time, the time at which the step's constraint
+        equations are evaluated, also after a step reduction).
+        """
         gnode = mbs.AddNode(eii.NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
         mg = mbs.AddMarker(eii.MarkerNodeCoordinates(nodeNumber=gnode))
         mf = mbs.AddMarker(eii.MarkerNodeCoordinates(nodeNumber=front_axle_node))
-        point = self.point
         n_node = len(mbs.GetNodeParameter(front_axle_node, "referenceCoordinates"))
-        # one Jacobian array, rewritten when the time changes: Exudyn copies
-        # what the user function returns, so handing back the same array is safe
-        jac = np.zeros((1, n_node))
-        jac_t = [None]
-
-        def drive_constraint(mbs_, t, item, q, q_t, velocityLevel):
-            _, r, tt = point(t)
-            # MarkerNodeCoordinates hands the constraint the node's *total*
-            # coordinates (measured: unlike GenericODE2, which gets displacements)
-            return [float(tt[0] * (q[0] - r[0]) + tt[1] * (q[1] - r[1]) + tt[2] * (q[2] - r[2]))]
-
-        def drive_jac(mbs_, t, item, q, q_t, velocityLevel):
-            p = point(t)
-            if jac_t[0] is not p:
-                tt = p[2]
-                jac[0, 0], jac[0, 1], jac[0, 2] = tt[0], tt[1], tt[2]
-                jac_t[0] = p
-            return jac
-
+        self._mbs = mbs
+        self._row = np.zeros((1, n_node))
+        self._synced = None
         self.object = int(mbs.AddObject(eii.ObjectConnectorCoordinateVector(
-            markerNumbers=[mg, mf], scalingMarker0=np.zeros((1, 1)),
-            constraintUserFunction=drive_constraint, jacobianUserFunction=drive_jac)))
+            markerNumbers=[mg, mf], scalingMarker0=np.zeros((1, 0)), scalingMarker1=self._row,
+            offset=[0.0])))
+        self.sync(0.0)
+        drive = self
+
+        def pre_step(mbs_, t):
+            drive.sync(t)
+            return True
+
+        self._pre_step = pre_step
+        mbs.SetPreStepUserFunction(pre_step)
         return self.object
+
+    def check_pre_step(self):
+        """Raise if the mbs's pre-step function is no longer the drive's
+        (something else replaced it: the target would stand still)."""
+        f = self._mbs.GetPreStepUserFunction() if self._mbs is not None else None
+        f = f.get("function") if isinstance(f, dict) else f
+        if f is not self._pre_step:
+            raise RuntimeError("the mbs's pre-step user function was replaced; the drive's "
+                               "constraint needs it (coaster_exudyn.real.drive.Drive.add_to)")
+
+    def sync(self, t):
+        """Write the constraint's row t_CL^T and offset t_CL^T r_CL for time t [s].
+
+        Exudyn hands the linear constraint the front axle node's total
+        coordinates (as it did the user function this replaced), so
+        ``scalingMarker1 q - offset`` is t_CL^T (x_fa - r_CL). Nothing is
+        written when the target is the one already written.
+        """
+        if self.object is None:
+            return
+        p = self.point(t)
+        if p is self._synced:
+            return
+        _s, r, tt = p
+        self._row[0, 0], self._row[0, 1], self._row[0, 2] = tt[0], tt[1], tt[2]
+        self._mbs.SetObjectParameter(self.object, "scalingMarker1", self._row)
+        self._mbs.SetObjectParameter(self.object, "offset",
+                                     [float(tt[0] * r[0] + tt[1] * r[1] + tt[2] * r[2])])
+        self._synced = p

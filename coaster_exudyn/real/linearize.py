@@ -371,6 +371,8 @@ def linearize_at(track, train, s_z, v, a=0.0, tangential=None, options: RealOpti
         run.settle(loads)
     run.hold()
     s_z, mbs, handles = run.hold_s, run.mbs, run.handles
+    # K and D are the result here: central differences in the contact's Jacobian
+    handles.contact.central_jacobian = True
     M, K, D, C, K_g = exudyn_linearization(mbs, geometric_stiffness=geometric_stiffness)
     N = constraint_nullspace(C)
     lin = LinearizedSystem(

@@ -619,6 +619,8 @@ class RealRun:
             s_start=self.s_start, n_wheels=handles.contact.n_wheels,
             initial_velocity_correction=self.velocity_correction)
         partial, message = False, ""
+        handles.drive.check_pre_step()
+        handles.drive.sync(0.0)        # the run's clock starts at 0
         try:
             mbs.SolveDynamic(ss, showHints=False)
         except KeyboardInterrupt:

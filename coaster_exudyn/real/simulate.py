@@ -91,6 +91,14 @@ def _implicit_settings(step, t_end, spectral_radius):
     ti.newton.useModifiedNewton = True
     ti.generalizedAlpha.spectralRadius = spectral_radius
     ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
+    # keep Eigen's symbolic analysis of the Jacobian's pattern between
+    # factorizations (Exudyn analyses again when the number of nonzeros
+    # changes, e.g. a wheel lifting off, and when a factorization fails).
+    # The Jacobian only sets Newton's convergence rate, the residual check
+    # the result: in the turnaround (470 Jacobian updates in 1 s) the
+    # factorizations took 8 % instead of 10.5 % of the solver's time
+    # (Exudyn's timers, one run each), the same Newton iterations
+    ss.linearSolver.reuseAnalyzedPattern = True
     ss.solution.file.write = False
     ss.show.statistics = False
     return ss
