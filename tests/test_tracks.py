@@ -143,6 +143,19 @@ def test_rail_derivatives(name):
         np.testing.assert_allclose(tr.rail_axis(s, side, 2), fd2, atol=1e-3)
 
 
+@pytest.mark.parametrize("name", list(TRACKS))
+def test_rail_axes_in_one_pass_are_rail_axis_bit_for_bit(name):
+    """Track.rail_axes (what the contact's rail tables sample) is the six
+    rail_axis calls in one pass: the same arithmetic, so the same bits
+    (the runs' results do not move with it)."""
+    tr = TRACKS[name]
+    s = _stations(tr, 1001)
+    one = tr.rail_axes(s)
+    for si, side in enumerate(("left", "right")):
+        for der in (0, 1, 2):
+            assert np.array_equal(one[si, :, 3 * der:3 * der + 3], tr.rail_axis(s, side, der))
+
+
 @pytest.mark.parametrize("name", ["circle", "demo"])
 def test_seam_continuity(name):
     tr = TRACKS[name]

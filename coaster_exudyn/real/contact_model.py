@@ -41,13 +41,12 @@ def rail_tables(track, step=RAIL_TABLE_STEP, deviation=None):
     s = np.arange(n_int + 1) * h
     if track.closed:
         s[-1] = 0.0  # the seam knot equals the first one exactly
-    table = np.empty((2, n_int + 1, 9))
-    for si, side in enumerate(("left", "right")):
-        parts = [np.asarray(track.rail_axis(s, side, der=d), float) for d in (0, 1, 2)]
-        if deviation is not None:
+    table = track.rail_axes(s)
+    if deviation is not None:
+        for si, side in enumerate(("left", "right")):
             extra = deviation(s, side)
-            parts = [p + np.asarray(e, float) for p, e in zip(parts, extra)]
-        table[si] = np.concatenate(parts, axis=1)
+            for d, e in enumerate(extra):
+                table[si, :, 3 * d:3 * d + 3] += np.asarray(e, float)
     if track.closed:
         # evaluate the seam knot at s = length for the positions' continuity
         table[:, -1] = table[:, 0]
