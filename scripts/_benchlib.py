@@ -115,7 +115,8 @@ TIMERS = ("ODE2RHS", "reactionForces", "AERHS", "massMatrix", "newtonIncrement",
           "totalJacobian", "factorization", "python", "integrationFormula")
 """Exudyn's solver timers reported by :func:`solve_timed` (``SolverTimer``:
 ODE2RHS holds the contact force calls, totalJacobian the contact Jacobian
-calls, python the pre-step function)."""
+calls, python the pre- and post-step functions; Exudyn's fast module,
+``EXUDYN_MODULE=fast``, has no timers: all read 0)."""
 
 
 def solve_timed(mbs, settings):

@@ -60,6 +60,45 @@ def rail_kw(train):
                 rail_offset=train.rail.rail_offset)
 
 
+def random_host_velocities(contact, q, qt, rng):
+    """qt plus random host rates (~0.05 m/s, ~0.1 rad/s); the Euler-parameter
+    rates stay orthogonal to the parameters (the kinematic identity
+    omega = G p_t the kernel uses needs p^T p_t = 0)."""
+    out = qt.copy()
+    for o in contact.host_off:
+        out[o:o + 3] += rng.normal(0.0, 0.05, 3)                 # [m/s]
+        p = contact.qref[o + 3:o + 7] + q[o + 3:o + 7]
+        dp = rng.normal(0.0, 0.05, 4)                            # ~0.1 rad/s
+        out[o + 3:o + 7] += dp - (dp @ p) / (p @ p) * p
+    return out
+
+
+def settled_contact(track, train, s0, v, tangential):
+    """A real system settled (static solve) at station s0 [m] with the ideal
+    velocities for speed v [m/s] along ``constant_speed_ride``: its
+    SystemContainer (keep it alive), the contact arrays and the contact
+    object's displacement coordinates q and velocities qt."""
+    import exudyn as exu
+    from coaster_exudyn.ideal.kinematics import solve_kinematics
+    from coaster_exudyn.real.builder import RealOptions, build_real_system
+    from coaster_exudyn.real.run import _RideSpline, initial_state, settle_static
+    ride = constant_speed_ride(s0, v)
+    kin = solve_kinematics(track, train, np.array([s0]))
+    init = initial_state(track, train, kin, 0, v, 0.0)
+    SC = exu.SystemContainer()
+    mbs = SC.AddSystem()
+    h = build_real_system(mbs, track, train, init, drive_s=_RideSpline(ride.t, ride.s_z).shifted(0.0),
+                          options=RealOptions(tangential=tangential))
+    mbs.Assemble()
+    settle_static(mbs, h, s0)
+    sd = mbs.systemData
+    cfg = exu.ConfigurationType.Initial
+    ltg = np.asarray(sd.GetObjectLTGODE2(h.contact_object), int)
+    q = np.asarray(sd.GetODE2Coordinates(configuration=cfg))[ltg]
+    qt = np.asarray(sd.GetODE2Coordinates_t(configuration=cfg))[ltg]
+    return SC, h.contact, q, qt
+
+
 @pytest.fixture(scope="session")
 def train():
     return Train.from_file(ROOT / "models" / "default.toml")

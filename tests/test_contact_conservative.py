@@ -22,17 +22,15 @@ Checks here, on tight circles where the old error was largest:
 """
 from __future__ import annotations
 
-import exudyn as exu
 import numpy as np
 import pytest
 
 from coaster_exudyn.contact import kernel as K
-from coaster_exudyn.ideal.kinematics import solve_kinematics
-from coaster_exudyn.real.builder import RealOptions, build_real_system
-from coaster_exudyn.real.simulate import _RideSpline, initial_state, settle_static, simulate
+from coaster_exudyn.real.builder import RealOptions
+from coaster_exudyn.real.simulate import simulate
 from coaster_exudyn.tracks import Track
 
-from conftest import constant_speed_ride, rail_kw, undamped
+from conftest import constant_speed_ride, rail_kw, random_host_velocities, settled_contact, undamped
 
 S0 = 5.0   # [m] start station on the circles
 
@@ -44,35 +42,7 @@ CIRCLES = {"banked_R20": (20.0, 0.5, 15.0), "flat_R15": (15.0, 0.0, 20.0)}
 
 def _settled_contact(track, train, v):
     """Contact arrays and the contact object's q, qt after settling at S0."""
-    ride = constant_speed_ride(S0, v)
-    spline = _RideSpline(ride.t, ride.s_z)
-    kin = solve_kinematics(track, train, np.array([S0]))
-    init = initial_state(track, train, kin, 0, v, 0.0)
-    SC = exu.SystemContainer()
-    mbs = SC.AddSystem()
-    h = build_real_system(mbs, track, train, init, drive_s=spline.shifted(0.0),
-                          options=RealOptions(tangential=False))
-    mbs.Assemble()
-    settle_static(mbs, h, S0)
-    sd = mbs.systemData
-    cfg = exu.ConfigurationType.Initial
-    ltg = np.asarray(sd.GetObjectLTGODE2(h.contact_object), int)
-    q = np.asarray(sd.GetODE2Coordinates(configuration=cfg))[ltg]
-    qt = np.asarray(sd.GetODE2Coordinates_t(configuration=cfg))[ltg]
-    return SC, h.contact, q, qt
-
-
-def _random_velocity(contact, q, qt, rng):
-    """qt plus random host and spin rates; Euler-parameter rates stay
-    orthogonal to the parameters (the kinematic identity omega = G p_t
-    the kernel uses needs p^T p_t = 0)."""
-    out = qt.copy()
-    for o in contact.host_off:
-        out[o:o + 3] += rng.normal(0.0, 0.05, 3)                 # [m/s]
-        p = contact.qref[o + 3:o + 7] + q[o + 3:o + 7]
-        dp = rng.normal(0.0, 0.05, 4)                            # ~0.1 rad/s
-        out[o + 3:o + 7] += dp - (dp @ p) / (p @ p) * p
-    return out
+    return settled_contact(track, train, S0, v, tangential=False)
 
 
 @pytest.fixture(scope="module", params=sorted(CIRCLES))
@@ -98,7 +68,7 @@ def _rate_error(contact, q, qt, dt=1e-5):
 def test_penetration_rate_is_the_derivative_of_the_penetration(settled, train):
     _sc, contact, q, qt = settled
     rng = np.random.default_rng(10)
-    for velocities in (qt, _random_velocity(contact, q, qt, rng)):
+    for velocities in (qt, random_host_velocities(contact, q, qt, rng)):
         d0, err = _rate_error(contact, q, velocities)
         loaded = d0[:, K.D_FN] > 0.0
         # 1e-6 m/s: central differences over +-10 us carry truncation

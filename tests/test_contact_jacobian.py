@@ -7,8 +7,8 @@ does not enter a run's solution, only Newton's convergence rate, so an
 error in it shows as slow steps, not as wrong results; these tests catch
 it directly. The linearization (stability map, decay rates) takes its K
 and D from the same function with central differences
-(``ContactArrays.central_jacobian``): there the matrix is the result. The reference here is independent of the kernel's own
-differencing: central differences of the whole force vector
+(``ContactArrays.central_jacobian``): there the matrix is the result.
+The reference here is independent of the kernel's own differencing: central differences of the whole force vector
 (:func:`~coaster_exudyn.contact.kernel.contact_forces`) coordinate by
 coordinate, so every coupling the kernel leaves out (a wheel on another
 host, another wheel's rolling coordinate) would show as well.
@@ -19,17 +19,15 @@ per cent, so the creep forces are in their nonlinear range).
 """
 from __future__ import annotations
 
-import exudyn as exu
+import dataclasses
+
 import numpy as np
 import pytest
 
 from coaster_exudyn.contact import kernel as K
-from coaster_exudyn.ideal.kinematics import solve_kinematics
-from coaster_exudyn.real.builder import RealOptions, build_real_system
-from coaster_exudyn.real.simulate import _RideSpline, initial_state, settle_static
 from coaster_exudyn.tracks import Track
 
-from conftest import constant_speed_ride, rail_kw
+from conftest import rail_kw, random_host_velocities, settled_contact
 
 S0, V = 5.0, 15.0   # [m], [m/s] on the circle
 
@@ -37,29 +35,9 @@ S0, V = 5.0, 15.0   # [m], [m/s] on the circle
 @pytest.fixture(scope="module")
 def state(train):
     track = Track.circle(20.0, bank=0.5, **rail_kw(train))
-    ride = constant_speed_ride(S0, V)
-    kin = solve_kinematics(track, train, np.array([S0]))
-    init = initial_state(track, train, kin, 0, V, 0.0)
-    SC = exu.SystemContainer()
-    mbs = SC.AddSystem()
-    h = build_real_system(mbs, track, train, init, drive_s=_RideSpline(ride.t, ride.s_z).shifted(0.0),
-                          options=RealOptions(tangential=True))
-    mbs.Assemble()
-    settle_static(mbs, h, S0)
-    sd = mbs.systemData
-    cfg = exu.ConfigurationType.Initial
-    ltg = np.asarray(sd.GetODE2Coordinates(configuration=cfg))
-    idx = np.asarray(sd.GetObjectLTGODE2(h.contact_object), int)
-    q = ltg[idx]
-    qt = np.asarray(sd.GetODE2Coordinates_t(configuration=cfg))[idx]
-    c = h.contact
+    SC, c, q, qt = settled_contact(track, train, S0, V, tangential=True)
     rng = np.random.default_rng(7)
-    qt = qt.copy()
-    for o in c.host_off:                       # host rates ~0.05 m/s, ~0.1 rad/s
-        qt[o:o + 3] += rng.normal(0.0, 0.05, 3)
-        p = c.qref[o + 3:o + 7] + q[o + 3:o + 7]
-        dp = rng.normal(0.0, 0.05, 4)
-        qt[o + 3:o + 7] += dp - (dp @ p) / (p @ p) * p
+    qt = random_host_velocities(c, q, qt, rng)
     spins = c.wi[:, K.WI_SPIN]
     qt[spins] *= 1.0 + rng.normal(0.0, 0.02, len(spins))   # ~2 % slip
     return SC, c, q, qt
@@ -87,9 +65,10 @@ def _reference(c, q, qt, velocity, eps):
 
 
 def _kernel(c, q, qt, f_q, f_qt):
-    warm = c.s_w.copy()
+    warm, diag = c.s_w.copy(), c.diag.copy()
     J = c.jacobian(q.tolist(), qt.tolist(), f_q, f_qt)
-    assert np.array_equal(c.s_w, warm)          # the Jacobian leaves the warm starts
+    # the Jacobian leaves the warm starts and the diagnostics as they were
+    assert np.array_equal(c.s_w, warm) and np.array_equal(c.diag, diag)
     return J
 
 
@@ -105,20 +84,35 @@ def test_the_state_has_creep_in_its_nonlinear_range(state):
     assert creep.max() > 5e-3, creep.max()
 
 
-# largest error allowed, relative to the largest entry. Forward (Newton's
-# matrix): eps f''/(2 f'), for the Hertz law 1e-7 m / (4 delta) = 2.5e-4
-# at delta = 0.1 mm, the creep forces 1e-5 m/s over their regularization
-# speed 0.1 m/s; measured 1.1e-5 (positions) and 2e-6 (velocities).
-# Central (the linearization's): measured 2.4e-7 and 4e-9, the
-# reference's own error being of that order. A left-out coupling or a
-# wrong factor would be of the order of the entries.
-TOLERANCE = {False: 1e-3, True: 1e-5}
+# largest error allowed in each row, relative to the row's largest entry
+# (so a wrong small block, a rolling coordinate's row or a creep term, is
+# not hidden under the Hertz stiffness). Forward differences (Newton's
+# matrix) err by eps f''/(2 f'): for the Hertz law 1e-7 m / (4 delta) =
+# 2.5e-4 at delta = 0.1 mm, for the creep forces 1e-5 m/s over their
+# regularization speed 0.1 m/s; measured 2.9e-4 (positions) and 1.9e-5
+# (velocities), so 2e-3 allows wheels down to delta ~ 0.013 mm. Central
+# differences (the linearization's) err by ~eps^2 times the ratio of the
+# third to the first derivative: measured 2e-6 and 9e-8, so 2e-5. A
+# left-out coupling or a wrong factor would be of the order of the row's
+# entries.
+TOLERANCE = {False: 2e-3, True: 2e-5}
 
 
+def _without_rolling_coordinates(c):
+    """The same contact with the wheels of the first bogie without rolling
+    coordinates (the kernel's 14-column branch: spin index -1)."""
+    wi = c.wi.copy()
+    wi[c.wi[:, K.WI_BOGIE] == 0, K.WI_SPIN] = -1
+    return dataclasses.replace(c, wi=wi)
+
+
+@pytest.mark.parametrize("spins", ["all", "bogie0_without"])
 @pytest.mark.parametrize("central", [False, True], ids=["forward", "central"])
 @pytest.mark.parametrize("velocity", [False, True], ids=["dq", "dqt"])
-def test_contact_jacobian_matches_central_differences_of_the_forces(state, velocity, central):
+def test_contact_jacobian_matches_central_differences_of_the_forces(state, velocity, central, spins):
     _sc, c, q, qt = state
+    if spins != "all":
+        c = _without_rolling_coordinates(c)
     # reference steps 1e-6 (positions) and 1e-4 (velocities): central
     # differences of the whole force vector, truncation ~eps^2
     J_ref = _reference(c, q, qt, velocity, 1e-4 if velocity else 1e-6)
@@ -127,16 +121,23 @@ def test_contact_jacobian_matches_central_differences_of_the_forces(state, veloc
         J = _kernel(c, q, qt, 0.0 if velocity else 1.0, 1.0 if velocity else 0.0)
     finally:
         c.central_jacobian = False
-    scale = np.abs(J_ref).max()
-    err = np.abs(J - J_ref)
-    assert err.max() < TOLERANCE[central] * scale, (err.max(), scale)
-    # every block the reference sees is there: no entry of 1 % of the
-    # largest is missing from the kernel's matrix
-    big = np.abs(J_ref) > 1e-2 * scale
-    assert np.all(np.abs(J[big]) > 0.5 * np.abs(J_ref[big]))
+    row_scale = np.abs(J_ref).max(axis=1)
+    rows = row_scale > 0.0
+    err = np.abs(J - J_ref).max(axis=1)
+    worst = (err[rows] / row_scale[rows]).max()
+    assert worst < TOLERANCE[central], worst
+    # rows the forces do not depend on (bodies without wheels, unloaded
+    # wheels' rolling coordinates) are exactly zero in the kernel's matrix
+    assert np.all(J[~rows] == 0.0)
+    # the test sees the rolling coordinates: they have rows of their own
+    spins_used = c.wi[:, K.WI_SPIN][c.wi[:, K.WI_SPIN] >= 0]
+    assert rows[spins_used].sum() >= 8
 
 
 def test_contact_jacobian_combines_the_two_factors(state):
+    """One call with both factors is the weighted sum of the two parts
+    (linearity in f_q, f_qt; that each factor multiplies its own columns is
+    the test above, which asks for one part at a time)."""
     _sc, c, q, qt = state
     # Exudyn asks for f_q df/dq + f_qt df/dqt with its integrator's
     # factors (1 and gamma / (beta h) ~ 1e3 here): one call must be the

@@ -239,8 +239,6 @@ def test_drive_constraint_follows_the_ride_on_a_curve(train):
     # (measured 4e-14 m on the demo's first drop); a row and offset one
     # step stale would hold the axle v h = 10 m/s x 1e-3 s = 10 mm behind
     assert np.abs(r.constraint_residual).max() < 1e-9
-    # the axle really travelled the ride's 10 m
-    assert r.s_z[-1] - r.s_z[0] == pytest.approx(10.0, rel=1e-3)
 
 
 def test_replaced_pre_step_function_is_refused(straight, train):

@@ -479,8 +479,9 @@ JAC_EPS_Q = 1e-7
 """Difference step of the Jacobian in positions [m] and Euler parameters
 [-]: the forward differences' truncation error, eps f''/(2 f'), is
 1e-7/(4 delta) of the Hertz stiffness (2.5e-4 at delta = 0.1 mm), the
-central ones' ~eps^2 smaller; round-off, eps_mach |F| / (eps f'), is far
-smaller than either."""
+central ones' O(eps^2), smaller by about another eps/delta (1e-3 at
+0.1 mm); round-off, eps_mach |F| / (eps f'), is far smaller than
+either."""
 JAC_EPS_V = 1e-5
 """Difference step in velocities [m/s] and rolling rates [rad/s]: 1e-4 of
 the creepage regularization speed (0.1 m/s)."""

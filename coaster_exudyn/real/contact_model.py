@@ -9,6 +9,7 @@ tables.
 from __future__ import annotations
 
 import struct
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -152,6 +153,17 @@ class ContactArrays:
         q = np.ascontiguousarray(q, float)
         qt = np.ascontiguousarray(qt, float)
         return q.tobytes() == self._q.tobytes() and qt.tobytes() == self._qt.tobytes()
+
+    @contextmanager
+    def central_differences(self):
+        """``with contact.central_differences(): ...``: :meth:`jacobian` by
+        central differences inside (a linearization), as before after."""
+        before = self.central_jacobian
+        self.central_jacobian = True
+        try:
+            yield self
+        finally:
+            self.central_jacobian = before
 
     def jacobian(self, q, qt, f_q, f_qt):
         """Exudyn user Jacobian -f_q df/dq - f_qt df/dqt (dense); forward

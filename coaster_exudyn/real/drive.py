@@ -35,7 +35,7 @@ class Drive:
         ``drive_s(t) -> s_z`` [m]. An object with ``breaks`` (n,) [s] and
         ``coefs`` (4, n - 1) (scipy ``CubicSpline.x`` and ``.c`` layout) is
         evaluated in compiled code (:func:`~coaster_exudyn.contact.kernel.drive_point`),
-        one call per constraint evaluation.
+        once per step (:meth:`sync`, from the pre-step function).
     """
 
     def __init__(self, track, drive_s):

@@ -216,6 +216,10 @@ def _solver_pieces(mbs, settings):
 def exudyn_linearization(mbs, geometric_stiffness: bool = True, step: float = GEOMETRIC_STEP):
     """Exudyn's ODE2 linearization at the initial state, plus C_q and K_g.
 
+    Exudyn takes K and D of a real system's contact from its Jacobian user
+    function: forward differences unless called inside
+    ``handles.contact.central_differences()``, as :func:`linearize_at` does.
+
     Parameters
     ----------
     mbs : exudyn MainSystem, assembled
@@ -372,8 +376,8 @@ def linearize_at(track, train, s_z, v, a=0.0, tangential=None, options: RealOpti
     run.hold()
     s_z, mbs, handles = run.hold_s, run.mbs, run.handles
     # K and D are the result here: central differences in the contact's Jacobian
-    handles.contact.central_jacobian = True
-    M, K, D, C, K_g = exudyn_linearization(mbs, geometric_stiffness=geometric_stiffness)
+    with handles.contact.central_differences():
+        M, K, D, C, K_g = exudyn_linearization(mbs, geometric_stiffness=geometric_stiffness)
     N = constraint_nullspace(C)
     lin = LinearizedSystem(
         M=N @ M @ N.T, D=N @ D @ N.T, K=N @ (K + K_g) @ N.T, basis=N, M_full=M, D_full=D,

@@ -92,12 +92,17 @@ def _implicit_settings(step, t_end, spectral_radius):
     ti.generalizedAlpha.spectralRadius = spectral_radius
     ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
     # keep Eigen's symbolic analysis of the Jacobian's pattern between
-    # factorizations (Exudyn analyses again when the number of nonzeros
-    # changes, e.g. a wheel lifting off, and when a factorization fails).
-    # The Jacobian only sets Newton's convergence rate, the residual check
-    # the result: in the turnaround (470 Jacobian updates in 1 s) the
-    # factorizations took 8 % instead of 10.5 % of the solver's time
-    # (Exudyn's timers, one run each), the same Newton iterations
+    # factorizations. Exudyn analyses again when the number of nonzeros
+    # changes (a wheel lifting off zeroes its rolling coordinate's row) or
+    # a factorization fails; a pattern that changes at the same count (one
+    # wheel unloading as another loads) keeps the old ordering, which can
+    # cost fill-in or Newton iterations but not the result: the Jacobian
+    # only sets Newton's convergence rate, the residual check the solution.
+    # Measured (Exudyn's timers, 1 s, default train, one run each): the
+    # factorizations' share fell from 10.5 to 7.9 % in the turnaround (470
+    # Jacobians, the same Newton iterations) and from 13.0 to 9.8 % in the
+    # heartline roll, where the Newton path moved a little (6.92 against
+    # 6.98 iterations a step, 605 against 579 Jacobians)
     ss.linearSolver.reuseAnalyzedPattern = True
     ss.solution.file.write = False
     ss.show.statistics = False
@@ -118,7 +123,18 @@ each, a loaded machine: within its noise). 1000x tighter than the old
 values still converged there (0.00027 g; one run), 10000x failed in the
 first step: the residual's round-off floor. The margin is smaller at other
 steps: 1000x put Newton failures and step reductions into 5e-4 s and
-1.5e-3 s runs on the first drop (``scripts/step_study.py``, ``TIGHT``)."""
+1.5e-3 s runs on the first drop (``scripts/step_study.py``, ``TIGHT``).
+
+It is the relative tolerance that matters. Exudyn starts each step's Newton
+with zero Lagrange multipliers, so the initial residual it is relative to
+is the joints' reaction forces (4.9e4 N in the turnaround, Exudyn's
+verbose output) and 1e-10 of it is 5e-6 N. Measured in the same turnaround
+window against a 5e-4 s reference: relative 1e-9 or 1e-8 left the
+0.0063 g jolt whatever the absolute tolerance (1e-8, 1e-7, 1e-6), 1e-10
+gave 0.00087 g; on the drop 1e-8 and 1e-9 gave 0.0007 g, 1e-10 0.0003 g
+(one run each). Near 5e-6 N the stale Jacobian's contraction of the
+modified Newton stalls (above 0.5 per iteration) and Exudyn computes a new
+Jacobian: 470 in 1 s of the turnaround."""
 NEWTON_ABSOLUTE_TOLERANCE = 1e-8
 """Absolute tolerance of Exudyn's Newton (residual of the equations, ~N);
 see :data:`NEWTON_RELATIVE_TOLERANCE`."""
