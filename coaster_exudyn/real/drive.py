@@ -130,10 +130,9 @@ class Drive:
             markerNumbers=[mg, mf], scalingMarker0=np.zeros((1, 0)), scalingMarker1=self._row,
             offset=[0.0])))
         self.sync(0.0)
-        drive = self
 
         def pre_step(mbs_, t):
-            drive.sync(t)
+            self.sync(t)
             return True
 
         self._pre_step = pre_step

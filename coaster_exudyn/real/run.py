@@ -619,8 +619,9 @@ class RealRun:
             s_start=self.s_start, n_wheels=handles.contact.n_wheels,
             initial_velocity_correction=self.velocity_correction)
         partial, message = False, ""
+        # the constraint holds t = 0's target (written by add_to, freeze and
+        # release); the drive's pre-step function writes each step's
         handles.drive.check_pre_step()
-        handles.drive.sync(0.0)        # the run's clock starts at 0
         try:
             mbs.SolveDynamic(ss, showHints=False)
         except KeyboardInterrupt:

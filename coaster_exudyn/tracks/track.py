@@ -264,21 +264,23 @@ class Track:
             raise InputError(f"der = {der!r}; expected 0, 1 or 2", where="rail_axis(der)")
         i0, x, scalar = self._locate(s)
         k = self.knots
-        half = 0.5 * self.gauge if side == "left" else -0.5 * self.gauge
-        e = np.array([0.0, half, self.rail_offset])   # offset in track axes
         R = np.stack(self._frame_parts(i0, x), axis=-1)
         rd = _hermite.evaluate(k.pos_coef, i0, x, k.h, der)
-        if der == 0:
-            local = np.broadcast_to(e, rd.shape)
-        else:
-            w = _hermite.evaluate(k.w_coef, i0, x, k.h, 0)
-            we = np.cross(w, e)
-            if der == 1:
-                local = we
-            else:
-                w1 = _hermite.evaluate(k.w_coef, i0, x, k.h, 1)
-                local = np.cross(w, we) + np.cross(w1, e)
+        w = _hermite.evaluate(k.w_coef, i0, x, k.h, 0) if der >= 1 else None
+        w1 = _hermite.evaluate(k.w_coef, i0, x, k.h, 1) if der == 2 else None
+        local = self._rail_offset_terms(side, w, w1, len(i0))[der]
         return self._out(rd + np.einsum("nij,nj->ni", R, local), scalar)
+
+    def _rail_offset_terms(self, side, w, w1, n):
+        """The rail's offset e = (0, +-gauge/2, rail_offset) in track axes and
+        the track-axes parts of d(R e)/ds = R (w x e) and d2(R e)/ds2 =
+        R (w x (w x e) + w' x e), each (n, 3); the derivatives only where
+        w (and w1 = w') are given."""
+        half = 0.5 * self.gauge if side == "left" else -0.5 * self.gauge
+        e = np.array([0.0, half, self.rail_offset])
+        we = np.cross(w, e) if w is not None else None
+        wwe = np.cross(w, we) + np.cross(w1, e) if w1 is not None else None
+        return np.broadcast_to(e, (n, 3)), we, wwe
 
     def rail_axes(self, s):
         """Both rail axes and their first two s-derivatives in one pass:
@@ -295,10 +297,8 @@ class Track:
         w = _hermite.evaluate(k.w_coef, i0, x, k.h, 0)
         w1 = _hermite.evaluate(k.w_coef, i0, x, k.h, 1)
         out = np.empty((2, len(i0), 9))
-        for si, half in enumerate((0.5 * self.gauge, -0.5 * self.gauge)):
-            e = np.array([0.0, half, self.rail_offset])
-            we = np.cross(w, e)
-            parts = (np.broadcast_to(e, rd[0].shape), we, np.cross(w, we) + np.cross(w1, e))
+        for si, side in enumerate(("left", "right")):
+            parts = self._rail_offset_terms(side, w, w1, len(i0))
             for der in (0, 1, 2):
                 out[si, :, 3 * der:3 * der + 3] = rd[der] + np.einsum("nij,nj->ni", R, parts[der])
         return out
