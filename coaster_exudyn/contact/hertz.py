@@ -156,6 +156,40 @@ def combined_elastic_constants(E1, nu1, E2, nu2):
 
 
 @njit(cache=True, error_model="numpy")
+def hertz_axis_factors(R_w, R_R, E_star):
+    """Hertz semi-axes per cube root of the normal force: a = f_a Q^(1/3).
+
+    The ellipse's shape (a/b) depends on the radii only and its size grows
+    as Q^(1/3), so the contact kernel computes these two factors once per
+    wheel and one cube root per evaluation (Hamrock & Brewe 1983, see the
+    module docstring; :func:`hertz_semi_axes` is the same formula).
+
+    Parameters
+    ----------
+    R_w, R_R, E_star : float
+        As :func:`hertz_semi_axes` ([m], [m], [Pa]).
+
+    Returns
+    -------
+    f_a, f_b : float
+        Heading and lateral semi-axis factors [m N^(-1/3)].
+    """
+    R = 1.0 / (1.0 / R_w + 1.0 / R_R)
+    if R_w >= R_R:
+        alpha = R_w / R_R
+    else:
+        alpha = R_R / R_w
+    k = alpha ** (2.0 / math.pi)
+    ell = 1.0 + _Q_HB / alpha
+    base = 3.0 * ell * R / (math.pi * E_star)
+    major = (base * k * k) ** (1.0 / 3.0)
+    minor = (base / k) ** (1.0 / 3.0)
+    if R_w >= R_R:
+        return major, minor
+    return minor, major
+
+
+@njit(cache=True, error_model="numpy")
 def hertz_semi_axes(Q, R_w, R_R, E_star):
     """Hertz semi-axes of the crossed-cylinder running-wheel contact.
 
@@ -181,19 +215,9 @@ def hertz_semi_axes(Q, R_w, R_R, E_star):
     """
     if Q <= 0.0:
         return 0.0, 0.0
-    R = 1.0 / (1.0 / R_w + 1.0 / R_R)
-    if R_w >= R_R:
-        alpha = R_w / R_R
-    else:
-        alpha = R_R / R_w
-    k = alpha ** (2.0 / math.pi)
-    ell = 1.0 + _Q_HB / alpha
-    base = 3.0 * ell * Q * R / (math.pi * E_star)
-    major = (base * k * k) ** (1.0 / 3.0)
-    minor = (base / k) ** (1.0 / 3.0)
-    if R_w >= R_R:
-        return major, minor
-    return minor, major
+    f_a, f_b = hertz_axis_factors(R_w, R_R, E_star)
+    q3 = Q ** (1.0 / 3.0)
+    return f_a * q3, f_b * q3
 
 
 def hertz_semi_axes_array(Q, R_w, R_R, E_star):

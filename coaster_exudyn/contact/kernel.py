@@ -41,7 +41,11 @@ Geometry (paper section 2.2, Figures 2 and 3)
   tangential contact is on (:mod:`coaster_exudyn.contact.rolling_resistance`).
 - Tangential forces from creepages and Polach's method
   (:mod:`coaster_exudyn.contact.creepage`, :mod:`~coaster_exudyn.contact.polach`)
-  with Hertz semi-axes (:mod:`~coaster_exudyn.contact.hertz`).
+  with Hertz semi-axes (:mod:`~coaster_exudyn.contact.hertz`) and Kalker's
+  coefficients (:mod:`~coaster_exudyn.contact.kalker`); the ellipse's shape
+  depends on the radii only, so both are per-wheel constants of the table
+  (``WF_HA``, ``WF_HB``, ``WF_C11``..``WF_C23``) and an evaluation takes
+  one cube root of the normal force.
 
 Generalized forces
 ------------------
@@ -74,8 +78,6 @@ from numba import njit
 from .. import vec3
 from .normal import RUNNING, normal_force
 from .creepage import creepages
-from .hertz import hertz_semi_axes
-from .kalker import kalker_coefficients
 from .polach import polach_force
 from .rolling_resistance import rolling_resistance_offset
 
@@ -97,7 +99,12 @@ WF_G = 17            # combined shear modulus G [Pa]
 WF_NU = 18           # combined Poisson ratio [-]
 WF_ESTAR = 19        # effective Hertz modulus E* [Pa]
 WF_ERR = 20          # rolling resistance offset e [m]
-WF_NCOLS = 21
+WF_HA = 21           # Hertz heading semi-axis per cube root of the normal force [m N^-1/3]
+WF_HB = 22           # Hertz lateral semi-axis factor [m N^-1/3]
+WF_C11 = 23          # Kalker's c11 at the wheel's a/b [-]
+WF_C22 = 24          # Kalker's c22 [-]
+WF_C23 = 25          # Kalker's c23 [-]
+WF_NCOLS = 26
 
 # columns of the per-wheel int table ``wi``
 WI_BOGIE = 0         # bogie index
@@ -187,62 +194,64 @@ def ep_G(p0, p1, p2, p3):
 
 @njit(cache=True, error_model="numpy")
 def rail_eval(rail, side, s, h, length, closed):
-    """Quintic Hermite evaluation of a rail table at centerline coordinate s.
+    """Rail axis position and its first two s-derivatives at centerline coordinate s.
 
-    ``rail[side]`` is (N, 9): position, d/ds and d2/ds2 at knots s_i = i h.
-    Returns position, first and second derivative with respect to s (C2 in
-    s) as 3-tuples. Open tracks extrapolate with the end polynomial (the
-    caller checks the range).
+    ``rail[side]`` is (N - 1, 18): per knot interval [i h, (i + 1) h], the
+    power-basis coefficients of the quintic Hermite interpolant in
+    t = s/h - i, six per axis (x, y, z), made from the knots by
+    :func:`hermite_power_coefficients`. Horner's scheme evaluates it with
+    one division and no table of basis functions (0.11 us a call before, as
+    Hermite basis times knot values, against 0.04 us, measured on this
+    project's machine). Returns position, first and second derivative with
+    respect to s (C2 in s) as 3-tuples. Open tracks extrapolate with the end
+    polynomial (the caller checks the range).
     """
     n = rail.shape[1]
-    if closed:
+    if closed and (s < 0.0 or s >= length):
         s = s - length * math.floor(s / length)
-    i = int(math.floor(s / h))
+    ih = 1.0 / h
+    u = s * ih
+    # truncation is the floor for u >= 0, and u < 0 (before the start of
+    # an open track) takes the first interval either way; math.floor costs
+    # about 20 ns a call here
+    i = int(u)
     if i < 0:
         i = 0
-    if i > n - 2:
-        i = n - 2
-    t = (s - i * h) / h
-    t2 = t * t
-    t3 = t2 * t
-    t4 = t3 * t
-    t5 = t4 * t
-    h0 = 1.0 - 10.0 * t3 + 15.0 * t4 - 6.0 * t5
-    h1 = t - 6.0 * t3 + 8.0 * t4 - 3.0 * t5
-    h2 = 0.5 * t2 - 1.5 * t3 + 1.5 * t4 - 0.5 * t5
-    h3 = 10.0 * t3 - 15.0 * t4 + 6.0 * t5
-    h4 = -4.0 * t3 + 7.0 * t4 - 3.0 * t5
-    h5 = 0.5 * t3 - t4 + 0.5 * t5
-    d0 = (-30.0 * t2 + 60.0 * t3 - 30.0 * t4) / h
-    d1 = (1.0 - 18.0 * t2 + 32.0 * t3 - 15.0 * t4) / h
-    d2 = (t - 4.5 * t2 + 6.0 * t3 - 2.5 * t4) / h
-    d3 = -d0
-    d4 = (-12.0 * t2 + 28.0 * t3 - 15.0 * t4) / h
-    d5 = (1.5 * t2 - 4.0 * t3 + 2.5 * t4) / h
-    hh = h * h
-    e0 = (-60.0 * t + 180.0 * t2 - 120.0 * t3) / hh
-    e1 = (-36.0 * t + 96.0 * t2 - 60.0 * t3) / hh
-    e2 = (1.0 - 9.0 * t + 18.0 * t2 - 10.0 * t3) / hh
-    e3 = -e0
-    e4 = (-24.0 * t + 84.0 * t2 - 60.0 * t3) / hh
-    e5 = (3.0 * t - 12.0 * t2 + 10.0 * t3) / hh
-    r0 = 0.0; r1 = 0.0; r2 = 0.0
-    a0 = 0.0; a1 = 0.0; a2 = 0.0
-    b0 = 0.0; b1 = 0.0; b2 = 0.0
-    for k in range(3):
-        p0 = rail[side, i, k]; m0 = h * rail[side, i, 3 + k]; c0 = hh * rail[side, i, 6 + k]
-        p1 = rail[side, i + 1, k]; m1 = h * rail[side, i + 1, 3 + k]
-        c1 = hh * rail[side, i + 1, 6 + k]
-        x = h0 * p0 + h1 * m0 + h2 * c0 + h3 * p1 + h4 * m1 + h5 * c1
-        dx = d0 * p0 + d1 * m0 + d2 * c0 + d3 * p1 + d4 * m1 + d5 * c1
-        ddx = e0 * p0 + e1 * m0 + e2 * c0 + e3 * p1 + e4 * m1 + e5 * c1
-        if k == 0:
-            r0 = x; a0 = dx; b0 = ddx
-        elif k == 1:
-            r1 = x; a1 = dx; b1 = ddx
-        else:
-            r2 = x; a2 = dx; b2 = ddx
-    return (r0, r1, r2), (a0, a1, a2), (b0, b1, b2)
+    if i > n - 1:
+        i = n - 1
+    t = u - i
+    c = rail[side, i]
+    x = c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * (c[4] + t * c[5]))))
+    y = c[6] + t * (c[7] + t * (c[8] + t * (c[9] + t * (c[10] + t * c[11]))))
+    z = c[12] + t * (c[13] + t * (c[14] + t * (c[15] + t * (c[16] + t * c[17]))))
+    dx = c[1] + t * (2.0 * c[2] + t * (3.0 * c[3] + t * (4.0 * c[4] + t * 5.0 * c[5])))
+    dy = c[7] + t * (2.0 * c[8] + t * (3.0 * c[9] + t * (4.0 * c[10] + t * 5.0 * c[11])))
+    dz = c[13] + t * (2.0 * c[14] + t * (3.0 * c[15] + t * (4.0 * c[16] + t * 5.0 * c[17])))
+    ddx = 2.0 * c[2] + t * (6.0 * c[3] + t * (12.0 * c[4] + t * 20.0 * c[5]))
+    ddy = 2.0 * c[8] + t * (6.0 * c[9] + t * (12.0 * c[10] + t * 20.0 * c[11]))
+    ddz = 2.0 * c[14] + t * (6.0 * c[15] + t * (12.0 * c[16] + t * 20.0 * c[17]))
+    ih2 = ih * ih
+    return (x, y, z), (dx * ih, dy * ih, dz * ih), (ddx * ih2, ddy * ih2, ddz * ih2)
+
+
+def hermite_power_coefficients(knots, h):
+    """Power-basis coefficients of the quintic Hermite interpolant of knots.
+
+    ``knots`` is (S, N, 9): position, d/ds and d2/ds2 at s_i = i h for S
+    curves. Returns (S, N - 1, 18) float64, per interval and axis the
+    coefficients a_0..a_5 of sum a_j t^j, t = s/h - i in [0, 1] (the
+    layout :func:`rail_eval` reads). With m = h r' and c = h^2 r'' at both
+    ends: a_0 = p_0, a_1 = m_0, a_2 = c_0/2 and a_3..a_5 from the quintic
+    Hermite basis (e.g. de Boor, "A practical guide to splines", 1978).
+    """
+    knots = np.asarray(knots, float)
+    p0, m0, c0 = knots[:, :-1, 0:3], h * knots[:, :-1, 3:6], h * h * knots[:, :-1, 6:9]
+    p1, m1, c1 = knots[:, 1:, 0:3], h * knots[:, 1:, 3:6], h * h * knots[:, 1:, 6:9]
+    a3 = 10.0 * (p1 - p0) - 6.0 * m0 - 4.0 * m1 - 1.5 * c0 + 0.5 * c1
+    a4 = 15.0 * (p0 - p1) + 8.0 * m0 + 7.0 * m1 + 1.5 * c0 - c1
+    a5 = 6.0 * (p1 - p0) - 3.0 * m0 - 3.0 * m1 - 0.5 * c0 + 0.5 * c1
+    coef = np.stack([p0, m0, 0.5 * c0, a3, a4, a5], axis=-1)   # (S, N-1, 3, 6)
+    return np.ascontiguousarray(coef.reshape(knots.shape[0], knots.shape[1] - 1, 18))
 
 
 @njit(cache=True, error_model="numpy")
@@ -267,6 +276,11 @@ def project_on_rail(rail, side, p, s0, h, length, closed):
         if abs(ds) < 1e-12:
             break
     return s
+
+
+PROJECTION_TAYLOR_STEP = 1e-6
+"""Largest Newton update [m] of :func:`project_wheel_axis` taken as its
+last one, without evaluating the rail again (see there for the error)."""
 
 
 @njit(cache=True, error_model="numpy")
@@ -295,7 +309,16 @@ def project_wheel_axis(rail, side, c, y, s0, h, length, closed):
     is below round-off of s), so a converged warm start costs one rail
     evaluation: from the previous step's value the wheels of the first
     drop (0.02 m per step at 24 m/s) took one update and one check
-    (measured), i.e. two evaluations instead of three.
+    (measured), i.e. two evaluations instead of three. An update ds below
+    :data:`PROJECTION_TAYLOR_STEP` is the last one, with the rail point
+    and tangent at s + ds from the Taylor series of the evaluation just
+    made (no second evaluation): Newton's error after it is
+    |f''/(2 f')| ds^2, with f' ~ -1 and
+    f'' = -3 r'^T r'' + 3 (r'^T y)(r''^T y) + d_perp^T r''', below
+    1e-2 ds^2 for curve radii above 5 m (|d_perp| ~ 0.2 m), i.e. 1e-14 m;
+    the series' errors are |r'''| ds^3/6 and |r'''| ds^2/2, below 1e-19 m
+    and 1e-14. That is the case in a Newton iteration's later force calls
+    and in the Jacobian's position columns (steps of 1e-7).
     """
     s = s0
     for _ in range(30):
@@ -309,6 +332,13 @@ def project_wheel_axis(rail, side, c, y, s0, h, length, closed):
         ds = -f / df
         if abs(ds) < 1e-13 * (1.0 + abs(s)):
             return s, r, r1, -dy
+        if abs(ds) < PROJECTION_TAYLOR_STEP:
+            # the last update: from this close, its error is below the
+            # stopping test's, and Taylor's series gives the rail there
+            s += ds
+            r = _add(r, _scale(_add(r1, _scale(r2, 0.5 * ds)), ds))
+            r1 = _add(r1, _scale(r2, ds))
+            return s, r, r1, -_dot(_sub(c, r), y)
         if ds > 0.5:
             ds = 0.5
         elif ds < -0.5:
@@ -319,20 +349,9 @@ def project_wheel_axis(rail, side, c, y, s0, h, length, closed):
 
 
 @njit(cache=True, error_model="numpy")
-def _wheel(w, q, qt, qref, host_off, bi, bf, wi, wf, rail, rail_h, length, closed,
-           opt, s_w, fh, diag, store):
-    """Generalized force of wheel w on its host (added to fh[0:7]); returns
-    the generalized force on the wheel's rolling coordinate.
-
-    ``store``: write diagnostics into diag[w] and the warm start s_w[w]
-    (False during differentiation).
-    """
-    b_idx = wi[w, WI_BOGIE]
-    wtype = wi[w, WI_TYPE]
-    spin = wi[w, WI_SPIN]
-    host = bi[b_idx, BI_HOST]
-    side = bi[b_idx, BI_SIDE]
-    o = host_off[host]
+def _host_frame(q, qt, qref, o):
+    """Position x, velocity v, rotation, G(p) and world angular velocity of
+    the host whose coordinates start at q[o] (see Generalized forces)."""
     x = (qref[o] + q[o], qref[o + 1] + q[o + 1], qref[o + 2] + q[o + 2])
     v = (qt[o], qt[o + 1], qt[o + 2])
     p0 = qref[o + 3] + q[o + 3]; p1 = qref[o + 4] + q[o + 4]
@@ -343,26 +362,51 @@ def _wheel(w, q, qt, qref, host_off, bi, bf, wi, wf, rail, rail_h, length, close
     om = (G[0] * pd0 + G[1] * pd1 + G[2] * pd2 + G[3] * pd3,
           G[4] * pd0 + G[5] * pd1 + G[6] * pd2 + G[7] * pd3,
           G[8] * pd0 + G[9] * pd1 + G[10] * pd2 + G[11] * pd3)
-    # bogie frame
-    Rloc = (bf[b_idx, BF_ROT], bf[b_idx, BF_ROT + 1], bf[b_idx, BF_ROT + 2],
-            bf[b_idx, BF_ROT + 3], bf[b_idx, BF_ROT + 4], bf[b_idx, BF_ROT + 5],
-            bf[b_idx, BF_ROT + 6], bf[b_idx, BF_ROT + 7], bf[b_idx, BF_ROT + 8])
-    Rb = _mm(Rh, Rloc)
-    ob = _add(x, _mv(Rh, _row3(bf[b_idx], BF_POS)))
+    return x, v, Rh, G, om
+
+
+@njit(cache=True, error_model="numpy")
+def _bogie_frame(x, Rh, bf, b):
+    """World axes and origin of bogie b on its host (x, Rh)."""
+    Rloc = (bf[b, BF_ROT], bf[b, BF_ROT + 1], bf[b, BF_ROT + 2],
+            bf[b, BF_ROT + 3], bf[b, BF_ROT + 4], bf[b, BF_ROT + 5],
+            bf[b, BF_ROT + 6], bf[b, BF_ROT + 7], bf[b, BF_ROT + 8])
+    return _mm(Rh, Rloc), _add(x, _mv(Rh, _row3(bf[b], BF_POS)))
+
+
+@njit(cache=True, error_model="numpy")
+def _wheel_geometry(w, side, Rb, ob, wf, rail, rail_h, length, closed, RR, s0):
+    """Where wheel w touches its rail: depends on positions only.
+
+    Returns the wheel centre c and axis y, the rail coordinate s_w of the
+    exact projection (warm start s0), the contact normal n, the
+    penetration delta and the contact point r_k (module docstring,
+    Geometry).
+    """
     c = _add(ob, _mv(Rb, _row3(wf[w], WF_CENTER)))
     y = _mv(Rb, _row3(wf[w], WF_AXIS))
     # exact projection of the wheel axis on the rail (conservative contact)
-    sw, rR, rR1, lam = project_wheel_axis(rail, side, c, y, s_w[w], rail_h, length, closed)
-    if store:
-        s_w[w] = sw
+    sw, rR, rR1, lam = project_wheel_axis(rail, side, c, y, s0, rail_h, length, closed)
     tR = _scale(rR1, 1.0 / math.sqrt(_dot(rR1, rR1)))
     nraw = _cross(tR, y)
     n = _scale(nraw, wf[w, WF_SIGMA] / math.sqrt(_dot(nraw, nraw)))
     Rw = wf[w, WF_RADIUS]
-    RR = opt[OPT_RAIL_RADIUS]
     delta = Rw + RR - _dot(_sub(c, rR), n)
     # contact point: on the common perpendicular, R_w from the wheel axis
     rk = _sub(_add(c, _scale(y, lam)), _scale(n, Rw))
+    return c, y, sw, n, delta, rk
+
+
+@njit(cache=True, error_model="numpy")
+def _wheel_load(w, wtype, x, v, G, om, theta_dot, c, y, sw, n, delta, rk, wf, opt, fh,
+                diag, store):
+    """Forces of wheel w at its geometry (:func:`_wheel_geometry`) and the
+    host's and wheel's velocities: the generalized force on the host is
+    added to fh[0:7]; returns the one on the wheel's rolling coordinate.
+
+    ``store``: write the diagnostics into diag[w] (False during
+    differentiation).
+    """
     vc = _add(v, _cross(om, _sub(c, x)))
     vn = _dot(vc, n)
     # exact d(delta)/dt = -n^T (velocity of the host point at r_k): the
@@ -378,19 +422,21 @@ def _wheel(w, q, qt, qref, host_off, bi, bf, wi, wf, rail, rail_h, length, close
     fx_c = 0.0; fy_c = 0.0; sx = 0.0; sy = 0.0; psi = 0.0
     p_creep = 0.0; p_rr = 0.0
     vroll = math.sqrt(max(_dot(vc, vc) - vn * vn, 0.0))
-    theta_dot = qt[spin] if spin >= 0 else 0.0
     omw = _add(om, _scale(y, theta_dot))
     if opt[OPT_TANGENTIAL] > 0.0 and FN > 0.0:
         hdir = _cross(y, n)
         # material velocity of the wheel at the contact point (rail at rest)
         vk = _add(vc, _cross(omw, _sub(rk, c)))
         sx, sy, psi = creepages(vk, omw, n, hdir, vroll, opt[OPT_V_EPS])
-        a_h, b_l = hertz_semi_axes(FN, Rw, RR, wf[w, WF_ESTAR])
-        c11, c22, c23 = kalker_coefficients(a_h / b_l, wf[w, WF_NU])
+        # Hertz ellipse: its shape, and so Kalker's coefficients, depend on
+        # the radii alone (per-wheel constants), its size on FN^(1/3)
+        q3 = FN ** (1.0 / 3.0)
+        a_h = wf[w, WF_HA] * q3
+        b_l = wf[w, WF_HB] * q3
         vh_signed = _dot(vc, hdir)
         fx_c, fy_c = polach_force(FN, sx, sy, psi, vh_signed, a_h, b_l, wf[w, WF_G],
-                                  c11, c22, c23, wf[w, WF_MU0], wf[w, WF_A], wf[w, WF_B],
-                                  wf[w, WF_KA], wf[w, WF_KS])
+                                  wf[w, WF_C11], wf[w, WF_C22], wf[w, WF_C23], wf[w, WF_MU0],
+                                  wf[w, WF_A], wf[w, WF_B], wf[w, WF_KA], wf[w, WF_KS])
         Ft = _add(_scale(hdir, fx_c), _scale(y, fy_c))
         p_creep = _dot(Ft, vk)
         off = rolling_resistance_offset(wf[w, WF_ERR], vh_signed, opt[OPT_V_EPS])
@@ -433,7 +479,7 @@ def drive_point(t, breaks, coefs, frozen, frozen_s, centerline, h, length, close
     multiplies (t - breaks[i])^(3 - k)), clamped to its time range; with
     ``frozen`` True the station ``frozen_s`` replaces it (the drive held
     still, :meth:`coaster_exudyn.real.drive.Drive.freeze`).
-    ``centerline`` is a (1, N, 9) table like the rail tables.
+    ``centerline`` is a (1, N - 1, 18) table like the rail tables.
     """
     if frozen:
         sz = frozen_s
@@ -459,17 +505,37 @@ def contact_forces(q, qt, qref, host_off, bi, bf, wi, wf, rail, rail_h, length, 
     Parameters are the plain arrays of :class:`ContactArrays`; q, qt are the
     object's displacement coordinates and velocities as Exudyn passes them.
     Updates the warm starts ``s_w`` and the diagnostics ``diag`` in place.
+    A host's and a bogie's frame are computed once for the run of wheels
+    they carry (wheels come bogie by bogie, :meth:`Train.wheel_table`).
     """
     f = np.zeros(q.shape[0])
     fh = np.zeros(7)
+    RR = opt[OPT_RAIL_RADIUS]
+    b_last = -1
+    h_last = -1
+    o = 0
+    x, v, Rh, G, om = _host_frame(q, qt, qref, 0)
+    Rb, ob = _bogie_frame(x, Rh, bf, 0)
     for w in range(wi.shape[0]):
+        b = wi[w, WI_BOGIE]
+        if b != b_last:
+            host = bi[b, BI_HOST]
+            if host != h_last:
+                o = host_off[host]
+                x, v, Rh, G, om = _host_frame(q, qt, qref, o)
+                h_last = host
+            Rb, ob = _bogie_frame(x, Rh, bf, b)
+            b_last = b
+        spin = wi[w, WI_SPIN]
+        theta_dot = qt[spin] if spin >= 0 else 0.0
+        c, y, sw, n, delta, rk = _wheel_geometry(w, bi[b, BI_SIDE], Rb, ob, wf, rail, rail_h,
+                                                 length, closed, RR, s_w[w])
+        s_w[w] = sw
         fh[:] = 0.0
-        ms = _wheel(w, q, qt, qref, host_off, bi, bf, wi, wf, rail, rail_h, length, closed,
-                    opt, s_w, fh, diag, True)
-        o = host_off[bi[wi[w, WI_BOGIE], BI_HOST]]
+        ms = _wheel_load(w, wi[w, WI_TYPE], x, v, G, om, theta_dot, c, y, sw, n, delta, rk,
+                         wf, opt, fh, diag, True)
         for k in range(7):
             f[o + k] += fh[k]
-        spin = wi[w, WI_SPIN]
         if spin >= 0:
             f[spin] += ms
     return f
@@ -492,64 +558,118 @@ def contact_jacobian(q, qt, qref, host_off, bi, bf, wi, wf, rail, rail_h, length
                      opt, s_w, diag, f_q, f_qt, central):
     """Exudyn's GenericODE2 user Jacobian -f_q df/dq - f_qt df/dqt, dense.
 
-    Differences wheel by wheel: a wheel's forces depend only on its host's
-    7 coordinates and 7 velocities and on its own rolling rate, so each
-    wheel is evaluated 15 times (16 with its rolling coordinate) for
-    forward differences (``central`` False: what Newton gets; only its
-    convergence rate depends on this matrix, not the solution), 28 (30)
-    times for central ones (``central`` True: the linearization, whose
-    eigenvalues are the result). The earlier central differences host by
-    host evaluated all the host's wheels for every column: 40 wheel
-    evaluations per wheel of a six-wheel bogie. Steps :data:`JAC_EPS_Q`,
-    :data:`JAC_EPS_V`. The warm starts ``s_w`` and the diagnostics are
-    left as they are.
+    Differences bogie by bogie: a wheel's forces depend only on its host's
+    7 coordinates and 7 velocities and on its own rolling rate, so for each
+    of the host's 14 columns the host's and bogie's frames are computed once
+    and the bogie's wheels evaluated, and each rolling rate's column
+    evaluates its wheel alone. A velocity column reuses the wheels'
+    geometry (it depends on positions only), so only their loads are
+    evaluated again. Forward differences (``central`` False: what Newton
+    gets; only its convergence rate depends on this matrix, not the
+    solution) evaluate every wheel 15 times (16 with its rolling
+    coordinate), 7 of them with its projection on the rail; central ones
+    (``central`` True: the linearization, whose eigenvalues are the
+    result) 28 (30) times. Steps :data:`JAC_EPS_Q`, :data:`JAC_EPS_V`.
+    The warm starts ``s_w`` and the diagnostics are left as they are.
     """
     n = q.shape[0]
+    nw = wi.shape[0]
+    RR = opt[OPT_RAIL_RADIUS]
     J = np.zeros((n, n))
     qp = q.copy()
     qtp = qt.copy()
-    f0 = np.zeros(7)
-    f1 = np.zeros(7)
-    for w in range(wi.shape[0]):
-        o = host_off[bi[wi[w, WI_BOGIE], BI_HOST]]
-        spin = wi[w, WI_SPIN]
-        m0 = 0.0
-        if not central:
-            f0[:] = 0.0
-            m0 = _wheel(w, q, qt, qref, host_off, bi, bf, wi, wf, rail, rail_h, length, closed,
-                        opt, s_w, f0, diag, False)
-        ncol = 15 if spin >= 0 else 14
-        for col in range(ncol):
-            if col < 7:
-                idx = o + col; eps = JAC_EPS_Q; vel = False; fac = f_q
-            elif col < 14:
-                idx = o + col - 7; eps = JAC_EPS_V; vel = True; fac = f_qt
-            else:
-                idx = spin; eps = JAC_EPS_V; vel = True; fac = f_qt
+    # per wheel of the current bogie: geometry at q (c, y, s_w, n, delta,
+    # r_k) and the unperturbed loads (7 host entries, rolling coordinate)
+    geo = np.empty((nw, 14))
+    f0 = np.zeros((nw, 8))
+    f1 = np.zeros((nw, 8))
+    fh = np.zeros(7)
+    nsign = 2 if central else 1
+    w0 = 0
+    while w0 < nw:
+        b = wi[w0, WI_BOGIE]
+        w1 = w0 + 1
+        while w1 < nw and wi[w1, WI_BOGIE] == b:
+            w1 += 1
+        host = bi[b, BI_HOST]
+        side = bi[b, BI_SIDE]
+        o = host_off[host]
+        x, v, Rh, G, om = _host_frame(q, qt, qref, o)
+        Rb, ob = _bogie_frame(x, Rh, bf, b)
+        for w in range(w0, w1):
+            c, y, sw, nk, delta, rk = _wheel_geometry(w, side, Rb, ob, wf, rail, rail_h, length,
+                                                      closed, RR, s_w[w])
+            geo[w, 0:3] = c; geo[w, 3:6] = y; geo[w, 6] = sw; geo[w, 7:10] = nk
+            geo[w, 10] = delta; geo[w, 11:14] = rk
+            if not central:
+                spin = wi[w, WI_SPIN]
+                fh[:] = 0.0
+                f0[w, 7] = _wheel_load(w, wi[w, WI_TYPE], x, v, G, om,
+                                       qt[spin] if spin >= 0 else 0.0, c, y, sw, nk, delta,
+                                       rk, wf, opt, fh, diag, False)
+                f0[w, 0:7] = fh
+        # the host's 14 columns: positions (new geometry), then velocities
+        for col in range(14):
+            vel = col >= 7
+            idx = o + (col - 7 if vel else col)
+            eps = JAC_EPS_V if vel else JAC_EPS_Q
+            fac = f_qt if vel else f_q
             if fac == 0.0:
                 continue
-            if vel:
-                qtp[idx] = qt[idx] + eps
-            else:
-                qp[idx] = q[idx] + eps
-            f1[:] = 0.0
-            m1 = _wheel(w, qp, qtp, qref, host_off, bi, bf, wi, wf, rail, rail_h, length, closed,
-                        opt, s_w, f1, diag, False)
-            if central:
+            for sgn in range(nsign):
+                d = eps if sgn == 0 else -eps
                 if vel:
-                    qtp[idx] = qt[idx] - eps
+                    qtp[idx] = qt[idx] + d
                 else:
-                    qp[idx] = q[idx] - eps
-                f0[:] = 0.0
-                m0 = _wheel(w, qp, qtp, qref, host_off, bi, bf, wi, wf, rail, rail_h, length,
-                            closed, opt, s_w, f0, diag, False)
-            if vel:
-                qtp[idx] = qt[idx]
-            else:
-                qp[idx] = q[idx]
+                    qp[idx] = q[idx] + d
+                xp, vp, Rhp, Gp, omp = _host_frame(qp, qtp, qref, o)
+                Rbp, obp = _bogie_frame(xp, Rhp, bf, b)
+                fout = f1 if sgn == 0 else f0
+                for w in range(w0, w1):
+                    spin = wi[w, WI_SPIN]
+                    if vel:
+                        c = (geo[w, 0], geo[w, 1], geo[w, 2]); y = (geo[w, 3], geo[w, 4], geo[w, 5])
+                        sw = geo[w, 6]; nk = (geo[w, 7], geo[w, 8], geo[w, 9])
+                        delta = geo[w, 10]; rk = (geo[w, 11], geo[w, 12], geo[w, 13])
+                    else:
+                        c, y, sw, nk, delta, rk = _wheel_geometry(w, side, Rbp, obp, wf, rail,
+                                                                  rail_h, length, closed, RR,
+                                                                  s_w[w])
+                    fh[:] = 0.0
+                    fout[w, 7] = _wheel_load(w, wi[w, WI_TYPE], xp, vp, Gp, omp,
+                                             qtp[spin] if spin >= 0 else 0.0, c, y, sw, nk,
+                                             delta, rk, wf, opt, fh, diag, False)
+                    fout[w, 0:7] = fh
+                if vel:
+                    qtp[idx] = qt[idx]
+                else:
+                    qp[idx] = q[idx]
             scale = -fac / (2.0 * eps) if central else -fac / eps
-            for k in range(7):
-                J[o + k, idx] += scale * (f1[k] - f0[k])
-            if spin >= 0:
-                J[spin, idx] += scale * (m1 - m0)
+            for w in range(w0, w1):
+                for k in range(7):
+                    J[o + k, idx] += scale * (f1[w, k] - f0[w, k])
+                spin = wi[w, WI_SPIN]
+                if spin >= 0:
+                    J[spin, idx] += scale * (f1[w, 7] - f0[w, 7])
+        # each wheel's rolling rate: its own loads at the unperturbed frames
+        if f_qt != 0.0:
+            scale = -f_qt / (2.0 * JAC_EPS_V) if central else -f_qt / JAC_EPS_V
+            for w in range(w0, w1):
+                spin = wi[w, WI_SPIN]
+                if spin < 0:
+                    continue
+                c = (geo[w, 0], geo[w, 1], geo[w, 2]); y = (geo[w, 3], geo[w, 4], geo[w, 5])
+                sw = geo[w, 6]; nk = (geo[w, 7], geo[w, 8], geo[w, 9])
+                delta = geo[w, 10]; rk = (geo[w, 11], geo[w, 12], geo[w, 13])
+                for sgn in range(nsign):
+                    d = JAC_EPS_V if sgn == 0 else -JAC_EPS_V
+                    fout = f1 if sgn == 0 else f0
+                    fh[:] = 0.0
+                    fout[w, 7] = _wheel_load(w, wi[w, WI_TYPE], x, v, G, om, qt[spin] + d, c, y,
+                                             sw, nk, delta, rk, wf, opt, fh, diag, False)
+                    fout[w, 0:7] = fh
+                for k in range(7):
+                    J[o + k, spin] += scale * (f1[w, k] - f0[w, k])
+                J[spin, spin] += scale * (f1[w, 7] - f0[w, 7])
+        w0 = w1
     return J

@@ -28,7 +28,10 @@ conserved when c = 0.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
+
 from numba import njit
 
 from coaster_exudyn.errors import InputError
@@ -110,7 +113,13 @@ def running_wheel_force(delta, delta_dot, k, c, n):
     """
     if delta <= 0.0:
         return 0.0, 0.0
-    dn1 = delta ** (n - 1.0)
+    # delta^(n - 1); the Hertz exponent 3/2 by a square root, which is
+    # correctly rounded and about 35 ns cheaper a call than pow (the
+    # running wheels of every shipped train use it)
+    if n == 1.5:
+        dn1 = math.sqrt(delta)
+    else:
+        dn1 = delta ** (n - 1.0)
     f = k * dn1 * delta + c * dn1 * delta_dot
     if f < 0.0:
         f = 0.0

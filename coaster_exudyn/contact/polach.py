@@ -311,7 +311,9 @@ def polach_force(Q, sx, sy, psi, V, a, b, G, c11, c22, c23, mu0, A, B, kA, kS):
     syc = sy + psi * a
     if abs(syc) <= abs(sy):
         syc = sy
-    sc = math.hypot(sx, syc)
+    # sqrt of the sum of squares rather than math.hypot (4x its cost):
+    # creepages and forces are far from over- and underflow
+    sc = math.sqrt(sx * sx + syc * syc)
     if sc == 0.0:
         return 0.0, 0.0
     mu = friction_coefficient(sc * V, mu0, A, B)
@@ -336,7 +338,7 @@ def polach_force(Q, sx, sy, psi, V, a, b, G, c11, c22, c23, mu0, A, B, kA, kS):
             fys = floor / sy
         fy += fys
         # Coulomb bound on the resultant (see module docstring).
-        f = math.hypot(fx, fy)
+        f = math.sqrt(fx * fx + fy * fy)
         if f > qmu:
             fx *= qmu / f
             fy *= qmu / f

@@ -15,7 +15,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..contact import kernel as K
-from ..contact.hertz import combined_elastic_constants
+from ..contact.hertz import combined_elastic_constants, hertz_axis_factors
+from ..contact.kalker import kalker_coefficients
 from ..errors import InputError
 
 RAIL_TABLE_STEP = 0.05
@@ -55,14 +56,17 @@ def rail_tables(track, step=RAIL_TABLE_STEP, deviation=None):
 
 
 def centerline_table(track, step=RAIL_TABLE_STEP):
-    """The centerline sampled like :func:`rail_tables`: (1, N, 9) and the step."""
+    """The centerline sampled like :func:`rail_tables`, as the kernel reads it:
+    (1, N - 1, 18) power-basis coefficients
+    (:func:`~coaster_exudyn.contact.kernel.hermite_power_coefficients`)
+    and the step."""
     n_int = max(int(np.ceil(track.length / step)), 8)
     h = track.length / n_int
     s = np.arange(n_int + 1) * h
     if track.closed:
         s[-1] = 0.0
     table = np.concatenate([np.asarray(track.position(s, der=d), float) for d in (0, 1, 2)], axis=1)
-    return np.ascontiguousarray(table[None]), float(h)
+    return K.hermite_power_coefficients(table[None], h), float(h)
 
 
 @dataclass(eq=False)
@@ -79,6 +83,8 @@ class ContactArrays:
     wi: np.ndarray
     wf: np.ndarray
     rail: np.ndarray
+    """(2, N - 1, 18) power-basis coefficients of both rail axes
+    (:func:`~coaster_exudyn.contact.kernel.rail_eval`)."""
     rail_h: float
     length: float
     closed: bool
@@ -203,7 +209,8 @@ def build_contact_arrays(track, train, *, host_of_bogie, bogie_pose_in_host, hos
     wt = train.wheel_table()
     nw = len(wt)
     nb = train.n_bogies
-    rail, h = rail_tables(track, step=step, deviation=deviation)
+    knots, h = rail_tables(track, step=step, deviation=deviation)
+    rail = K.hermite_power_coefficients(knots, h)
     bi = np.zeros((nb, K.BI_NCOLS), np.int64)
     bf = np.zeros((nb, K.BF_NCOLS))
     for b in range(nb):
@@ -252,6 +259,10 @@ def build_contact_arrays(track, train, *, host_of_bogie, bogie_pose_in_host, hos
         wf[w, K.WF_NU] = nu
         wf[w, K.WF_ESTAR] = E_star
         wf[w, K.WF_ERR] = wt.rolling_offset[w]
+        f_a, f_b = hertz_axis_factors(float(wt.radius[w]), R_R, E_star)
+        wf[w, K.WF_HA] = f_a
+        wf[w, K.WF_HB] = f_b
+        wf[w, K.WF_C11:K.WF_C23 + 1] = kalker_coefficients(f_a / f_b, nu)
     # first warm start of each wheel's rail coordinate: the paper's
     # s_b +- b (the kernel then projects every wheel exactly on its rail)
     s_b0 = np.asarray(s_b0, float)
