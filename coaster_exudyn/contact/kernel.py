@@ -76,6 +76,8 @@ import numpy as np
 from numba import njit
 
 from .. import vec3
+from ..tracks._compiled import quintic as _quintic
+from ..tracks._hermite import interval_coefficients
 from .normal import RUNNING, normal_force
 from .creepage import creepages
 from .polach import polach_force
@@ -196,12 +198,13 @@ def ep_G(p0, p1, p2, p3):
 def rail_eval(rail, side, s, h, length, closed):
     """Rail axis position and its first two s-derivatives at centerline coordinate s.
 
-    ``rail[side]`` is (N - 1, 18): per knot interval [i h, (i + 1) h], the
-    power-basis coefficients of the quintic Hermite interpolant in
-    t = s/h - i, six per axis (x, y, z), made from the knots by
-    :func:`hermite_power_coefficients`. Horner's scheme evaluates it with
-    one division and no table of basis functions (0.11 us a call before, as
-    Hermite basis times knot values, against 0.04 us, measured on this
+    ``rail[side]`` is (N - 1, 6, 3): per knot interval [i h, (i + 1) h], the
+    monomial coefficients of the quintic Hermite interpolant of the knots in
+    the local t = s/h - i (the track's own layout,
+    :func:`~coaster_exudyn.tracks._hermite.interval_coefficients`), evaluated
+    by the track's compiled Horner scheme; that takes no table of basis
+    functions and no floor (0.11 us a call before, as Hermite basis times
+    knot values with a floor per call, against 0.06 us, measured on this
     project's machine). Returns position, first and second derivative with
     respect to s (C2 in s) as 3-tuples. Open tracks extrapolate with the end
     polynomial (the caller checks the range).
@@ -209,49 +212,26 @@ def rail_eval(rail, side, s, h, length, closed):
     n = rail.shape[1]
     if closed and (s < 0.0 or s >= length):
         s = s - length * math.floor(s / length)
-    ih = 1.0 / h
-    u = s * ih
+    u = s / h
     # truncation is the floor for u >= 0, and u < 0 (before the start of
-    # an open track) takes the first interval either way; math.floor costs
-    # about 20 ns a call here
+    # an open track) takes the first interval either way
     i = int(u)
     if i < 0:
         i = 0
     if i > n - 1:
         i = n - 1
     t = u - i
-    c = rail[side, i]
-    x = c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * (c[4] + t * c[5]))))
-    y = c[6] + t * (c[7] + t * (c[8] + t * (c[9] + t * (c[10] + t * c[11]))))
-    z = c[12] + t * (c[13] + t * (c[14] + t * (c[15] + t * (c[16] + t * c[17]))))
-    dx = c[1] + t * (2.0 * c[2] + t * (3.0 * c[3] + t * (4.0 * c[4] + t * 5.0 * c[5])))
-    dy = c[7] + t * (2.0 * c[8] + t * (3.0 * c[9] + t * (4.0 * c[10] + t * 5.0 * c[11])))
-    dz = c[13] + t * (2.0 * c[14] + t * (3.0 * c[15] + t * (4.0 * c[16] + t * 5.0 * c[17])))
-    ddx = 2.0 * c[2] + t * (6.0 * c[3] + t * (12.0 * c[4] + t * 20.0 * c[5]))
-    ddy = 2.0 * c[8] + t * (6.0 * c[9] + t * (12.0 * c[10] + t * 20.0 * c[11]))
-    ddz = 2.0 * c[14] + t * (6.0 * c[15] + t * (12.0 * c[16] + t * 20.0 * c[17]))
-    ih2 = ih * ih
-    return (x, y, z), (dx * ih, dy * ih, dz * ih), (ddx * ih2, ddy * ih2, ddz * ih2)
+    C = rail[side]
+    hp = (1.0, h, h * h)
+    return _quintic(C, i, t, 0, hp), _quintic(C, i, t, 1, hp), _quintic(C, i, t, 2, hp)
 
 
-def hermite_power_coefficients(knots, h):
-    """Power-basis coefficients of the quintic Hermite interpolant of knots.
-
-    ``knots`` is (S, N, 9): position, d/ds and d2/ds2 at s_i = i h for S
-    curves. Returns (S, N - 1, 18) float64, per interval and axis the
-    coefficients a_0..a_5 of sum a_j t^j, t = s/h - i in [0, 1] (the
-    layout :func:`rail_eval` reads). With m = h r' and c = h^2 r'' at both
-    ends: a_0 = p_0, a_1 = m_0, a_2 = c_0/2 and a_3..a_5 from the quintic
-    Hermite basis (e.g. de Boor, "A practical guide to splines", 1978).
-    """
+def rail_coefficients(knots, h):
+    """The tables :func:`rail_eval` reads, from knots (S, N, 9) of S curves
+    (position, d/ds, d2/ds2 at s_i = i h): (S, N - 1, 6, 3) float64."""
     knots = np.asarray(knots, float)
-    p0, m0, c0 = knots[:, :-1, 0:3], h * knots[:, :-1, 3:6], h * h * knots[:, :-1, 6:9]
-    p1, m1, c1 = knots[:, 1:, 0:3], h * knots[:, 1:, 3:6], h * h * knots[:, 1:, 6:9]
-    a3 = 10.0 * (p1 - p0) - 6.0 * m0 - 4.0 * m1 - 1.5 * c0 + 0.5 * c1
-    a4 = 15.0 * (p0 - p1) + 8.0 * m0 + 7.0 * m1 + 1.5 * c0 - c1
-    a5 = 6.0 * (p1 - p0) - 3.0 * m0 - 3.0 * m1 - 0.5 * c0 + 0.5 * c1
-    coef = np.stack([p0, m0, 0.5 * c0, a3, a4, a5], axis=-1)   # (S, N-1, 3, 6)
-    return np.ascontiguousarray(coef.reshape(knots.shape[0], knots.shape[1] - 1, 18))
+    return np.ascontiguousarray(np.stack([
+        interval_coefficients("quintic", h, k[:, 0:3], k[:, 3:6], k[:, 6:9]) for k in knots]))
 
 
 @njit(cache=True, error_model="numpy")
@@ -479,7 +459,7 @@ def drive_point(t, breaks, coefs, frozen, frozen_s, centerline, h, length, close
     multiplies (t - breaks[i])^(3 - k)), clamped to its time range; with
     ``frozen`` True the station ``frozen_s`` replaces it (the drive held
     still, :meth:`coaster_exudyn.real.drive.Drive.freeze`).
-    ``centerline`` is a (1, N - 1, 18) table like the rail tables.
+    ``centerline`` is a (1, N - 1, 6, 3) table like the rail tables.
     """
     if frozen:
         sz = frozen_s

@@ -57,16 +57,15 @@ def rail_tables(track, step=RAIL_TABLE_STEP, deviation=None):
 
 def centerline_table(track, step=RAIL_TABLE_STEP):
     """The centerline sampled like :func:`rail_tables`, as the kernel reads it:
-    (1, N - 1, 18) power-basis coefficients
-    (:func:`~coaster_exudyn.contact.kernel.hermite_power_coefficients`)
-    and the step."""
+    (1, N - 1, 6, 3) interval coefficients
+    (:func:`~coaster_exudyn.contact.kernel.rail_coefficients`) and the step."""
     n_int = max(int(np.ceil(track.length / step)), 8)
     h = track.length / n_int
     s = np.arange(n_int + 1) * h
     if track.closed:
         s[-1] = 0.0
     table = np.concatenate([np.asarray(track.position(s, der=d), float) for d in (0, 1, 2)], axis=1)
-    return K.hermite_power_coefficients(table[None], h), float(h)
+    return K.rail_coefficients(table[None], h), float(h)
 
 
 @dataclass(eq=False)
@@ -83,7 +82,7 @@ class ContactArrays:
     wi: np.ndarray
     wf: np.ndarray
     rail: np.ndarray
-    """(2, N - 1, 18) power-basis coefficients of both rail axes
+    """(2, N - 1, 6, 3) interval coefficients of both rail axes
     (:func:`~coaster_exudyn.contact.kernel.rail_eval`)."""
     rail_h: float
     length: float
@@ -210,7 +209,7 @@ def build_contact_arrays(track, train, *, host_of_bogie, bogie_pose_in_host, hos
     nw = len(wt)
     nb = train.n_bogies
     knots, h = rail_tables(track, step=step, deviation=deviation)
-    rail = K.hermite_power_coefficients(knots, h)
+    rail = K.rail_coefficients(knots, h)
     bi = np.zeros((nb, K.BI_NCOLS), np.int64)
     bf = np.zeros((nb, K.BF_NCOLS))
     for b in range(nb):
