@@ -11,8 +11,9 @@ workers must see DIR under the same path (a shared file system).
 
 On Linux the local pool forks its workers after every case has been
 resolved and the modules a case needs are imported (:func:`_preload`): a
-worker starts with the package, numpy, scipy, Exudyn, numba and the
-track's compiled functions already loaded instead of importing them again
+worker starts with the package, numpy, scipy, Exudyn, numba, the track's
+compiled functions and, if its cases draw figures, matplotlib already
+loaded instead of importing them again
 (a 2-worker pool had both workers ready with these imports 0.2 s after
 its start when forked, 29-34 s when spawned, the machine's load average
 at 8 on its 2 cores; see ``scripts/bench_study.py`` for whole studies).
@@ -139,18 +140,20 @@ def _start_method() -> str:
     return "spawn"
 
 
-def _preload() -> None:
+def _preload(figures=True) -> None:
     """Import in this process what :func:`run_case` imports, so that forked
-    workers start with it (a spawned worker imports it itself)."""
+    workers start with it (a spawned worker imports it itself); the
+    plotting modules (matplotlib, 1 s) only if the cases draw ``figures``."""
     import coaster_exudyn.analysis.comfort  # noqa: F401
     import coaster_exudyn.analysis.envelope  # noqa: F401
     import coaster_exudyn.analysis.psd  # noqa: F401
     import coaster_exudyn.app.metrics  # noqa: F401
     import coaster_exudyn.app.scenario  # noqa: F401
     import coaster_exudyn.ideal.dynamics  # noqa: F401
-    import coaster_exudyn.plotting.real_plots  # noqa: F401
-    import coaster_exudyn.plotting.vibration_plots  # noqa: F401
     import coaster_exudyn.real.simulate  # noqa: F401
+    if figures:
+        import coaster_exudyn.plotting.real_plots  # noqa: F401
+        import coaster_exudyn.plotting.vibration_plots  # noqa: F401
 
 
 def _preload_table() -> None:
@@ -277,7 +280,8 @@ def run_study(study, out_dir, workers=None, dask=None, scheduler=None, quiet=Fal
             if todo and not (dask or scheduler) and workers > 1:
                 # before the progress bar (its thread) exists: forked workers
                 # must not inherit a thread's locks
-                pool, start_method = _start_pool(min(workers, len(todo)))
+                pool, start_method = _start_pool(min(workers, len(todo)),
+                                                 figures=any(s.figures for s in todo))
                 timeline.mark("pool_started")
             progress = StudyProgress(len(specs), len(specs) - len(todo), quiet)
             if not todo:
@@ -314,14 +318,14 @@ def run_study(study, out_dir, workers=None, dask=None, scheduler=None, quiet=Fal
     return result, code
 
 
-def _start_pool(workers):
+def _start_pool(workers, figures=True):
     """(A process pool of ``workers`` started now, its start method); forked
-    after :func:`_preload`."""
+    after :func:`_preload` (of the plotting modules if ``figures``)."""
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor
     method = _start_method()
     if method == "fork":
-        _preload()
+        _preload(figures)
     # forked workers keep numba to one thread: a parent's threading layer
     # (workqueue) does not survive a fork
     threads = 1 if method == "fork" else (os.cpu_count() or 1) // workers

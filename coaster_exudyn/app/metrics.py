@@ -26,7 +26,6 @@ import math
 
 import numpy as np
 
-from coaster_exudyn.analysis import signals
 from coaster_exudyn.errors import InputError
 
 DEFAULT_BANDS_HZ = ((0.5, 5.0), (5.0, 20.0), (20.0, 80.0))
@@ -79,6 +78,7 @@ def band_rms(t, x, bands_hz) -> np.ndarray:
     numpy.ndarray, shape (n_bands, ...)
         Band RMS in the unit of ``x``.
     """
+    from coaster_exudyn.analysis import signals
     t = np.asarray(t, float)
     x = np.asarray(x, float)
     if t.ndim != 1 or len(t) < 4 or x.shape[0] != len(t):

@@ -53,7 +53,6 @@ from coaster_exudyn.app.inputs import load_track, load_train, resolve_position
 from coaster_exudyn.errors import InputError, SimulationError, read_toml
 from coaster_exudyn.schema import Range
 from coaster_exudyn.excitation.impulse import Impulse
-from coaster_exudyn.real.builder import RealOptions
 
 KINDS = ("soft", "hard", "external")
 CASES = ("normal", "tangential")
@@ -696,8 +695,7 @@ def _run_case(scenario, case, track, train, ride, deviation, t_start, duration, 
     from coaster_exudyn.analysis.envelope import check_acceleration_envelope
     from coaster_exudyn.analysis.psd import vibration_psd
     from coaster_exudyn.app.metrics import case_metrics
-    from coaster_exudyn.plotting import real_plots as rp
-    from coaster_exudyn.plotting import vibration_plots as vp
+    from coaster_exudyn.real.builder import RealOptions
     from coaster_exudyn.real.simulate import simulate
 
     an = scenario.analysis
@@ -763,25 +761,37 @@ def _run_case(scenario, case, track, train, ride, deviation, t_start, duration, 
                                        bands_hz=an["bands_hz"])
     except InputError as exc:
         outcome.errors.append(f"metrics: {exc}")
-    if chk is not None and "envelope" in an["figures"]:
+    files += _case_figures(an["figures"], case, res, acc, psd, chk, t_start, figs, case_dir)
+    if outcome.errors:
+        log(quiet, f"  {case}: " + "; ".join(outcome.errors))
+    return outcome, res, psd, files
+
+
+def _case_figures(figures, case, res, acc, psd, chk, t_start, figs, case_dir):
+    """The figures of one contact case that ``figures`` names. Without
+    figures matplotlib is not imported (1 s of a case process's start)."""
+    if not figures:
+        return []
+    from coaster_exudyn.plotting import real_plots as rp
+    from coaster_exudyn.plotting import vibration_plots as vp
+    files = []
+    if chk is not None and "envelope" in figures:
         for car in range(1, res.n_cars + 1):
             files.append(vp.plot_acceleration_envelope(chk, car, figs / f"envelope_{case}_car{car}.png"))
-    if "g_loads" in an["figures"]:
+    if "g_loads" in figures:
         for car in range(res.n_cars):
             files.append(vp.plot_g_loads(res.t + t_start, acc, car,
                                          figs / f"g_loads_{case}_car{car + 1}.png",
                                          title=f"car {car + 1}: chassis g-loads, {case} contact"))
-    if "spectrograms" in an["figures"] and psd is not None:
+    if "spectrograms" in figures and psd is not None:
         files += vp.plot_spectrograms(psd, figs / f"spectrograms_{case}")
-    if "real_vs_ideal" in an["figures"]:
+    if "real_vs_ideal" in figures:
         files.append(rp.plot_real_vs_ideal_gloads(res, case_dir / "gloads_real_vs_ideal.png"))
-    if "wheel_forces" in an["figures"]:
+    if "wheel_forces" in figures:
         files.append(rp.plot_wheel_forces(res, case_dir / "wheel_forces.png"))
-    if "energy_balance" in an["figures"]:
+    if "energy_balance" in figures:
         files.append(rp.plot_energy_balance(res, case_dir / "energy_balance.png"))
-    if outcome.errors:
-        log(quiet, f"  {case}: " + "; ".join(outcome.errors))
-    return outcome, res, psd, files
+    return files
 
 
 def _scenario_outputs(scenario, results, track, train, out, quiet, result):
@@ -823,8 +833,10 @@ def _flag(result, what, exc, quiet):
 
 
 def _scenario_figures(scenario, results, psds, t_start, out):
-    from coaster_exudyn.plotting import vibration_plots as vp
     an, figs, files = scenario.analysis, out / "figures", []
+    if not an["figures"]:
+        return files                                    # matplotlib not imported
+    from coaster_exudyn.plotting import vibration_plots as vp
     if results and "g_loads" in an["figures"]:
         res = next(iter(results.values()))
         ideal = np.asarray(res.car_acc_ideal)

@@ -114,6 +114,9 @@ class CaseSpec:
         The case's result directory.
     stop_file : str
         Present when the study is asked to stop.
+    figures : tuple of str
+        The case's ``analysis.figures`` (a forking pool loads matplotlib
+        before the fork only if a case draws).
     """
 
     index: int
@@ -123,6 +126,7 @@ class CaseSpec:
     axes: dict
     directory: str
     stop_file: str = ""
+    figures: tuple = ()
 
 
 @dataclass(frozen=True)
@@ -237,7 +241,8 @@ class Study:
             specs.append(CaseSpec(index=i, key=key, scenario_path=str(self.scenario_path),
                                   parameters=params, axes=axes,
                                   directory=str(out / "cases" / key),
-                                  stop_file=str(out / STOP_FILE)))
+                                  stop_file=str(out / STOP_FILE),
+                                  figures=scenario.analysis["figures"]))
         return specs
 
     def _axis_where(self, i, key):

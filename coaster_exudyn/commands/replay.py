@@ -1,8 +1,6 @@
 """``coaster-exudyn replay RESULT_DIR``: a saved run in Exudyn's viewer, following the train."""
 from __future__ import annotations
 
-from ..real.replay import VIEWER_ZOOM
-
 
 def add_parser(sub):
     p = sub.add_parser("replay", help="replay a saved real-system run in Exudyn's viewer",
@@ -17,8 +15,11 @@ def add_parser(sub):
     p.add_argument("--camera", choices=("chase", "world"), default="chase",
                    help="chase: the view turns with the followed body; world: it keeps the "
                         "world's directions and only moves (default chase)")
-    p.add_argument("--zoom", type=float, default=VIEWER_ZOOM,
-                   help=f"Exudyn's initial zoom, smaller is closer (default {VIEWER_ZOOM:g})")
+    # default None: VIEWER_ZOOM, read in _run; importing real.replay here would load
+    # Exudyn and the numba kernels (0.8 s) for every command of the CLI
+    p.add_argument("--zoom", type=float, default=None,
+                   help="Exudyn's initial zoom, smaller is closer (default 4, "
+                        "coaster_exudyn.real.replay.VIEWER_ZOOM)")
     p.add_argument("--no-wheel-forces", action="store_true",
                    help="do not draw the wheels coloured by normal force")
     p.add_argument("--check", action="store_true",
@@ -28,9 +29,9 @@ def add_parser(sub):
 
 
 def _run(args) -> int:
-    from ..real.replay import configure_viewer, load_saved_run, replay
-    kw = dict(follow=args.follow, zoom=args.zoom, camera=args.camera,
-              wheel_forces=not args.no_wheel_forces)
+    from ..real.replay import VIEWER_ZOOM, configure_viewer, load_saved_run, replay
+    kw = dict(follow=args.follow, zoom=VIEWER_ZOOM if args.zoom is None else args.zoom,
+              camera=args.camera, wheel_forces=not args.no_wheel_forces)
     if args.check:
         run = load_saved_run(args.result_dir, graphics=True)
         view = configure_viewer(run, **kw)

@@ -21,7 +21,6 @@ import re
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
 
 from coaster_exudyn.errors import InputError
 
@@ -119,6 +118,7 @@ class Impulse:
         ``track_length`` (closed tracks) lets ``s_position`` be a station
         passed on a later lap of the unwrapped ride.
         """
+        from scipy.optimize import brentq
         t0, t1 = float(t_start), float(ride_spline.t1)
         s0 = float(ride_spline(t0))
         target = float(self.s_position)

@@ -44,7 +44,6 @@ import math
 from pathlib import Path
 
 import numpy as np
-from scipy.interpolate import CubicSpline, make_interp_spline
 
 from ..errors import InputError
 from . import quadrature as quad
@@ -243,6 +242,7 @@ def knots_from_nl2_csv(path, *, closed=None, step=0.1, name=None, drives=(), clo
     node to its first (both Front vectors and the roll must agree with the gap
     within ``CLOSE_STRAIGHT_DEG``), then reads it as a circuit.
     """
+    from scipy.interpolate import CubicSpline, make_interp_spline
     path = Path(path)
     tab = read_nl2_table(path)
     P, F, Lf, U = (_vec(tab, k) for k in ("Pos", "Front", "Left", "Up"))
