@@ -90,9 +90,11 @@ the first Newton step of a curve) a single full-load Newton diverged at
 the helix and the heartline roll). Two load steps with Exudyn's
 mass-proportional stabilizer (scaled by 1 - load factor^2, zero at the last
 step, so it shapes the path and not the solution) and its adaptive step
-solved all 59 (long train: 57 of 59, the two others start from an ideal
-configuration with 0.3 m wheel penetration, where the relaxation fails as
-well); the second plan only runs if the first fails."""
+solved all 59, for the long train too (57 of 59 while Exudyn's
+conversion of half-turn rotation matrices started car 4 at 500 m and car 6
+at 880 m wrongly rotated, by 0.96 and 1.76 in R, their joints violated by
+metres: :func:`~coaster_exudyn.real.bodies.euler_parameters`); the second
+plan only runs if the first fails."""
 
 
 class _RideSpline:
