@@ -64,9 +64,16 @@ neglected (wheel polar inertia ~0.05 kg m^2 against ~10 kg m^2 of a bogie).
 Jacobian
 --------
 :func:`contact_jacobian` differentiates the generalized forces by forward
-differences inside the compiled code, wheel by wheel (a wheel depends only
-on its host's coordinates and its own rolling coordinate), and returns the
-dense matrix Exudyn's ``jacobianUserFunction`` expects.
+differences inside the compiled code, bogie by bogie (a wheel depends only
+on its host's coordinates and its own rolling coordinate; a velocity
+column leaves the geometry as it is), and returns the dense matrix
+Exudyn's ``jacobianUserFunction`` expects.
+
+Cost (default train, 48 wheels, CPU time, best of three interleaved
+processes on a loaded 2-core machine): a force call 30 us, a forward
+Jacobian 0.33 ms, against 42 us and 0.62 ms with one function per wheel
+(frames, projection and loads together, Hertz and Kalker per
+evaluation, Hermite basis per rail evaluation).
 """
 from __future__ import annotations
 
