@@ -2,7 +2,7 @@
 
 :func:`coaster_exudyn.contact.kernel.contact_jacobian` gives Exudyn's
 Newton the matrix -f_q df/dq - f_qt df/dqt of all wheels' generalized
-forces, by forward differences wheel by wheel inside the compiled code. It
+forces, by forward differences bogie by bogie inside the compiled code. It
 does not enter a run's solution, only Newton's convergence rate, so an
 error in it shows as slow steps, not as wrong results; these tests catch
 it directly. The linearization (stability map, decay rates) takes its K

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from coaster_exudyn.contact import kernel as K
-from coaster_exudyn.real.contact_model import RAIL_TABLE_STEP, rail_tables
+from coaster_exudyn.real.contact_model import rail_tables
 from coaster_exudyn.tracks import Track
 
 from conftest import rail_kw, random_host_velocities, settled_contact
@@ -61,15 +61,22 @@ def test_rail_tables_follow_the_track_between_knots(circle):
         # micrometre scale
         np.testing.assert_allclose(got[:, 0:3], exact[side, :, 0:3], rtol=0, atol=1e-9)
         np.testing.assert_allclose(got[:, 3:6], exact[side, :, 3:6], rtol=0, atol=1e-7)
-    assert RAIL_TABLE_STEP == pytest.approx(0.05)
 
 
 @pytest.mark.parametrize("offset", [3e-7, -8e-7])
-def test_projection_taylor_step_lands_on_the_full_iteration(circle, offset):
-    _knots, rail, h = _tables(circle)
-    L = circle.length
+@pytest.mark.parametrize("where", ["circle", "demo"])
+def test_projection_taylor_step_lands_on_the_full_iteration(circle, demo_track, where, offset):
+    # on the demo track: the turnaround's entry, the heartline roll and
+    # the two curves where |r'.r''| is largest (0.0039 1/m at 904 and 943
+    # m, sampled every 0.5 m): the terms of the Taylor step's error bound
+    # that a circle of constant bank lacks
+    track, stations = {"circle": (circle, (3.0, 40.0, 77.0)),
+                       "demo": (demo_track, (200.0, 741.0, 904.0, 943.0))}[where]
+    _knots, rail, h = _tables(track)
+    L = track.length
+    assert abs(offset) < K.PROJECTION_TAYLOR_STEP
     for side in (0, 1):
-        for s_true in (3.0, 40.0, 77.0):
+        for s_true in stations:
             r, r1, _r2 = K.rail_eval(rail, side, s_true, h, L, True)
             t = np.asarray(r1) / np.linalg.norm(r1)
             # a wheel axis across the rail, 0.14 m off it along a normal
@@ -80,13 +87,17 @@ def test_projection_taylor_step_lands_on_the_full_iteration(circle, offset):
             far = K.project_wheel_axis(rail, side, c, y, s_true + 0.02, h, L, True)
             s_far = far[0]
             near = K.project_wheel_axis(rail, side, c, y, s_far + offset, h, L, True)
-            assert abs(offset) < K.PROJECTION_TAYLOR_STEP
-            # the bound of project_wheel_axis's docstring: 1e-2 ds^2 ~ 1e-14 m
-            # in s; rail point and tangent by the series to ~1e-14
-            assert near[0] == pytest.approx(s_far, abs=1e-12)
-            np.testing.assert_allclose(near[1], far[1], rtol=0, atol=1e-12)
-            np.testing.assert_allclose(near[2], far[2], rtol=0, atol=1e-12)
-            assert near[3] == pytest.approx(far[3], abs=1e-12)
+            # the docstring's bounds: Newton 0.05 ds^2 < 5e-14 m in s, the
+            # series 1e-19 m in r and 2e-13 in the tangent; the full
+            # iteration itself stops within 1e-13 (1 + s) of the root
+            tol_s = 1e-13 * (1.0 + s_true) + 5e-14
+            assert abs(near[0] - s_far) < tol_s
+            np.testing.assert_allclose(near[1], far[1], rtol=0, atol=2 * tol_s)
+            np.testing.assert_allclose(near[2], far[2], rtol=0, atol=2e-13 + 2 * tol_s)
+            assert abs(near[3] - far[3]) < 2 * tol_s
+            # the Taylor point is where the rail is: as evaluating it there
+            r_at, _r1_at, _ = K.rail_eval(rail, side, near[0], h, L, True)
+            np.testing.assert_allclose(near[1], r_at, rtol=0, atol=1e-13 * (1.0 + np.abs(r_at).max()))
             # and the full iteration is at the common perpendicular
             d = np.asarray(c) - np.asarray(far[1])
             d_perp = d - (d @ np.asarray(y)) * np.asarray(y)
@@ -107,10 +118,14 @@ def test_forces_do_not_depend_on_the_order_of_the_wheels(demo_track, train):
     # the same sums in another order: round-off of the ~1e3 N forces
     np.testing.assert_allclose(f, f_ref, rtol=1e-12, atol=1e-9)
     np.testing.assert_allclose(diag, diag_ref[perm], rtol=1e-12, atol=1e-12)
-    J = K.contact_jacobian(np.asarray(q, float), np.asarray(qt, float), c.qref, c.host_off, c.bi,
-                           c.bf, np.ascontiguousarray(c.wi[perm]),
-                           np.ascontiguousarray(c.wf[perm]), c.rail, c.rail_h, c.length,
-                           c.closed, c.opt, s_w, diag, 1.0, 0.01, False)
-    J_ref = c.jacobian(q, qt, 1.0, 0.01)
-    np.testing.assert_allclose(J, J_ref, rtol=1e-9, atol=1e-6 * np.abs(J_ref).max())
+    for central in (False, True):
+        J = K.contact_jacobian(np.asarray(q, float), np.asarray(qt, float), c.qref, c.host_off,
+                               c.bi, c.bf, np.ascontiguousarray(c.wi[perm]),
+                               np.ascontiguousarray(c.wf[perm]), c.rail, c.rail_h, c.length,
+                               c.closed, c.opt, s_w, diag, 1.0, 0.01, central)
+        c.central_jacobian = central
+        J_ref = c.jacobian(q, qt, 1.0, 0.01)
+        c.central_jacobian = False
+        # the same differences summed in another order
+        np.testing.assert_allclose(J, J_ref, rtol=1e-9, atol=1e-9 * np.abs(J_ref).max())
     del SC

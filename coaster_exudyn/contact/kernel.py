@@ -64,7 +64,8 @@ neglected (wheel polar inertia ~0.05 kg m^2 against ~10 kg m^2 of a bogie).
 Jacobian
 --------
 :func:`contact_jacobian` differentiates the generalized forces by forward
-differences inside the compiled code, bogie by bogie (a wheel depends only
+(Newton) or central (linearization) differences inside the compiled code,
+bogie by bogie (a wheel depends only
 on its host's coordinates and its own rolling coordinate; a velocity
 column leaves the geometry as it is), and returns the dense matrix
 Exudyn's ``jacobianUserFunction`` expects.
@@ -105,8 +106,8 @@ WF_B = 14            # Polach B [s/m]
 WF_KA = 15           # Polach kA [-]
 WF_KS = 16           # Polach kS [-]
 WF_G = 17            # combined shear modulus G [Pa]
-WF_NU = 18           # combined Poisson ratio [-]
-WF_ESTAR = 19        # effective Hertz modulus E* [Pa]
+WF_NU = 18           # combined Poisson ratio [-] (build time: WF_C11..WF_C23)
+WF_ESTAR = 19        # effective Hertz modulus E* [Pa] (build time: WF_HA, WF_HB)
 WF_ERR = 20          # rolling resistance offset e [m]
 WF_HA = 21           # Hertz heading semi-axis per cube root of the normal force [m N^-1/3]
 WF_HB = 22           # Hertz lateral semi-axis factor [m N^-1/3]
@@ -210,7 +211,7 @@ def rail_eval(rail, side, s, h, length, closed):
     the local t = s/h - i (the track's own layout,
     :func:`~coaster_exudyn.tracks._hermite.interval_coefficients`), evaluated
     by the track's compiled Horner scheme; that takes no table of basis
-    functions and no floor (0.11 us a call before, as Hermite basis times
+    functions and no floor on the hot path (0.11 us a call before, as Hermite basis times
     knot values with a floor per call, against 0.06 us, measured on this
     project's machine). Returns position, first and second derivative with
     respect to s (C2 in s) as 3-tuples. Open tracks extrapolate with the end
@@ -301,11 +302,15 @@ def project_wheel_axis(rail, side, c, y, s0, h, length, closed):
     and tangent at s + ds from the Taylor series of the evaluation just
     made (no second evaluation): Newton's error after it is
     |f''/(2 f')| ds^2, with f' ~ -1 and
-    f'' = -3 r'^T r'' + 3 (r'^T y)(r''^T y) + d_perp^T r''', below
-    1e-2 ds^2 for curve radii above 5 m (|d_perp| ~ 0.2 m), i.e. 1e-14 m;
+    f'' = -3 r'^T r'' + 3 (r'^T y)(r''^T y) + d_perp^T r''' (r'^T r'' is
+    not zero where the rails' speed along the centerline changes, in
+    transitions), below 0.05 ds^2 on the demo track (|r'^T r''| up to
+    0.0065 1/m, |r'''| up to 0.31 1/m^2, |d_perp| ~ 0.2 m), i.e. 5e-14 m;
     the series' errors are |r'''| ds^3/6 and |r'''| ds^2/2, below 1e-19 m
-    and 1e-14. That is the case in a Newton iteration's later force calls
-    and in the Jacobian's position columns (steps of 1e-7).
+    and 2e-13: at or below the stopping test's 1e-13 (1 + |s|). That is
+    the case in a Newton iteration's later force calls and in the
+    Jacobian's position columns (steps of 1e-7, warm-started from the
+    unperturbed projection).
     """
     s = s0
     for _ in range(30):
@@ -496,6 +501,8 @@ def contact_forces(q, qt, qref, host_off, bi, bf, wi, wf, rail, rail_h, length, 
     they carry (wheels come bogie by bogie, :meth:`Train.wheel_table`).
     """
     f = np.zeros(q.shape[0])
+    if wi.shape[0] == 0:
+        return f
     fh = np.zeros(7)
     RR = opt[OPT_RAIL_RADIUS]
     b_last = -1
@@ -554,9 +561,11 @@ def contact_jacobian(q, qt, qref, host_off, bi, bf, wi, wf, rail, rail_h, length
     evaluated again. Forward differences (``central`` False: what Newton
     gets; only its convergence rate depends on this matrix, not the
     solution) evaluate every wheel 15 times (16 with its rolling
-    coordinate), 7 of them with its projection on the rail; central ones
+    coordinate), 8 of them with its projection on the rail (the
+    unperturbed state and the 7 position columns); central ones
     (``central`` True: the linearization, whose eigenvalues are the
-    result) 28 (30) times. Steps :data:`JAC_EPS_Q`, :data:`JAC_EPS_V`.
+    result) 28 (30) times, 15 with the projection. A perturbed projection
+    starts from the unperturbed one. Steps :data:`JAC_EPS_Q`, :data:`JAC_EPS_V`.
     The warm starts ``s_w`` and the diagnostics are left as they are.
     """
     n = q.shape[0]
@@ -621,7 +630,7 @@ def contact_jacobian(q, qt, qref, host_off, bi, bf, wi, wf, rail, rail_h, length
                     else:
                         c, y, sw, nk, delta, rk = _wheel_geometry(w, side, Rbp, obp, wf, rail,
                                                                   rail_h, length, closed, RR,
-                                                                  s_w[w])
+                                                                  geo[w, 6])
                     fh[:] = 0.0
                     fout[w, 7] = _wheel_load(w, wi[w, WI_TYPE], xp, vp, Gp, omp,
                                              qtp[spin] if spin >= 0 else 0.0, c, y, sw, nk,
