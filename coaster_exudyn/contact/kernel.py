@@ -535,6 +535,26 @@ def contact_forces(q, qt, qref, host_off, bi, bf, wi, wf, rail, rail_h, length, 
     return f
 
 
+@njit(cache=True, error_model="numpy")
+def _store_geometry(geo, w, c, y, sw, n, delta, rk):
+    """Row w of the Jacobian's geometry table: what :func:`_wheel_geometry`
+    returned, (c, y, s_w, n, delta, r_k) in 14 columns."""
+    row = geo[w]
+    row[0] = c[0]; row[1] = c[1]; row[2] = c[2]
+    row[3] = y[0]; row[4] = y[1]; row[5] = y[2]
+    row[6] = sw
+    row[7] = n[0]; row[8] = n[1]; row[9] = n[2]
+    row[10] = delta
+    row[11] = rk[0]; row[12] = rk[1]; row[13] = rk[2]
+
+
+@njit(cache=True, error_model="numpy")
+def _stored_geometry(geo, w):
+    """The geometry :func:`_store_geometry` put into row w."""
+    row = geo[w]
+    return _row3(row, 0), _row3(row, 3), row[6], _row3(row, 7), row[10], _row3(row, 11)
+
+
 JAC_EPS_Q = 1e-7
 """Difference step of the Jacobian in positions [m] and Euler parameters
 [-]: the forward differences' truncation error, eps f''/(2 f'), is
@@ -595,8 +615,7 @@ def contact_jacobian(q, qt, qref, host_off, bi, bf, wi, wf, rail, rail_h, length
         for w in range(w0, w1):
             c, y, sw, nk, delta, rk = _wheel_geometry(w, side, Rb, ob, wf, rail, rail_h, length,
                                                       closed, RR, s_w[w])
-            geo[w, 0:3] = c; geo[w, 3:6] = y; geo[w, 6] = sw; geo[w, 7:10] = nk
-            geo[w, 10] = delta; geo[w, 11:14] = rk
+            _store_geometry(geo, w, c, y, sw, nk, delta, rk)
             if not central:
                 spin = wi[w, WI_SPIN]
                 fh[:] = 0.0
@@ -624,9 +643,7 @@ def contact_jacobian(q, qt, qref, host_off, bi, bf, wi, wf, rail, rail_h, length
                 for w in range(w0, w1):
                     spin = wi[w, WI_SPIN]
                     if vel:
-                        c = (geo[w, 0], geo[w, 1], geo[w, 2]); y = (geo[w, 3], geo[w, 4], geo[w, 5])
-                        sw = geo[w, 6]; nk = (geo[w, 7], geo[w, 8], geo[w, 9])
-                        delta = geo[w, 10]; rk = (geo[w, 11], geo[w, 12], geo[w, 13])
+                        c, y, sw, nk, delta, rk = _stored_geometry(geo, w)
                     else:
                         c, y, sw, nk, delta, rk = _wheel_geometry(w, side, Rbp, obp, wf, rail,
                                                                   rail_h, length, closed, RR,
@@ -654,9 +671,7 @@ def contact_jacobian(q, qt, qref, host_off, bi, bf, wi, wf, rail, rail_h, length
                 spin = wi[w, WI_SPIN]
                 if spin < 0:
                     continue
-                c = (geo[w, 0], geo[w, 1], geo[w, 2]); y = (geo[w, 3], geo[w, 4], geo[w, 5])
-                sw = geo[w, 6]; nk = (geo[w, 7], geo[w, 8], geo[w, 9])
-                delta = geo[w, 10]; rk = (geo[w, 11], geo[w, 12], geo[w, 13])
+                c, y, sw, nk, delta, rk = _stored_geometry(geo, w)
                 for sgn in range(nsign):
                     d = JAC_EPS_V if sgn == 0 else -JAC_EPS_V
                     fout = f1 if sgn == 0 else f0
