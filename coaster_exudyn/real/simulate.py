@@ -132,9 +132,21 @@ verbose output) and 1e-10 of it is 5e-6 N. Measured in the same turnaround
 window against a 5e-4 s reference: relative 1e-9 or 1e-8 left the
 0.0063 g jolt whatever the absolute tolerance (1e-8, 1e-7, 1e-6), 1e-10
 gave 0.00087 g; on the drop 1e-8 and 1e-9 gave 0.0007 g, 1e-10 0.0003 g
-(one run each). Near 5e-6 N the stale Jacobian's contraction of the
-modified Newton stalls (above 0.5 per iteration) and Exudyn computes a new
-Jacobian: 470 in 1 s of the turnaround."""
+(one run each).
+
+What the tolerance does not set is how often Exudyn refreshes the modified
+Newton's Jacobian (it does when an iteration from the third on leaves more
+than half of the residual before it, ratio > 0.5): 2353, 2285, 2273 and
+2259 refreshes in 3.2 s of the same turnaround window at relative 1e-10,
+2e-10, 3e-10 and 5e-10 (step 1e-3 s). Exudyn's verbose output of its first
+2.885 s (2885 steps, 2332 refreshes): 2123 refreshes came after the fourth
+iteration at residuals of 1e-3 to 1 N, only 124 below 1e-5 N, where the
+residual stalls on round-off (a ratio of 1.08 at 8e-6 N seen); the second
+iteration's ratio was above 0.5 in 1841 steps (0.85 typically, the third's
+0.02, the fourth's 0.5): the alternation of a Jacobian that has gone stale
+within a few steps, where the first iteration after a refresh has a ratio
+of ~1e-6. In 1 s of the drop from 7.4 m the same settings refreshed 44
+times."""
 NEWTON_ABSOLUTE_TOLERANCE = 1e-8
 """Absolute tolerance of Exudyn's Newton (residual of the equations, ~N);
 see :data:`NEWTON_RELATIVE_TOLERANCE`."""
