@@ -183,7 +183,9 @@ def test_failed_static_settle_falls_back_to_the_relaxation(straight, train, monk
 
 def test_failed_settle_names_where(straight, train, monkeypatch):
     """Static solve and relaxation both failing: SimulationError naming the
-    station, the train file and the start's largest wheel penetration."""
+    station, the train file, the start's largest wheel penetration and its
+    largest joint violation with the joint (car 2 moved 50 mm forward in
+    the start configuration: its hitches and kingpins open by 50 mm)."""
     _failing_static(monkeypatch)
 
     def broken(*args):
@@ -191,11 +193,32 @@ def test_failed_settle_names_where(straight, train, monkeypatch):
 
     monkeypatch.setattr(run_mod, "_relax", broken)
     run = RealRun.at_station(straight, train, 20.0, 0.0).build()
+    sd, h = run.mbs.systemData, run.handles
+    q = np.array(sd.GetODE2Coordinates(configuration=INIT))
+    q[run.mbs.GetNodeODE2Index(h.car_nodes[1])] += 0.05
+    sd.SetODE2Coordinates(q, configuration=INIT)
     with pytest.warns(RuntimeWarning), pytest.raises(SimulationError) as info:
         run.settle()
     msg = str(info.value)
     assert "s_z = 20.000 m" in msg and "default.toml" in msg
     assert "no relaxation here" in msg and "largest wheel penetration" in msg
+    joint = msg.split("largest joint violation of the start configuration 50.0 mm (")[1]
+    assert joint.split(")")[0] in ("hitch of car 2", "hitch of car 3", "kingpin car 2 bogie 1",
+                                   "kingpin car 2 bogie 2")
+
+
+def test_built_start_closes_every_joint(demo_track, train):
+    """The built start configuration satisfies every joint's position
+    constraint (known answer: zero, to round-off of positions ~1e2 m;
+    measured 9e-16 m), also at s = 539 m, heading along -x, where car 3's
+    bogies once started rotated (tests/test_real_body_rotations.py). That
+    a violation is found and named: test_failed_settle_names_where."""
+    for s_z in (539.0, 150.0):
+        run = RealRun.at_station(demo_track, train, s_z, 10.0).build()
+        gaps = run_mod.joint_violations(run.mbs, run.handles)
+        labels = run_mod.joint_labels(run.handles)
+        assert len(gaps) == len(labels) == len(run.handles.spherical_joints) + len(run.handles.kingpin_joints)
+        assert gaps.max() < 1e-9, (s_z, labels[int(np.argmax(gaps))], gaps.max())
 
 
 def test_settle_method_is_checked(straight, train):

@@ -217,7 +217,8 @@ def settle_static(mbs, handles, s0, settle_time=SETTLE_TIME, step=SETTLE_STEP, l
                         f"settle at {where or f's_z = {s0:.3f} m'} failed: "
                         + (f"the static solve did not converge ({error}), " if used != "relax" else "")
                         + f"the dynamic relaxation failed ({exc}); "
-                        + _ideal_penetration(mbs, handles, q0, sw0)) from exc
+                        + _ideal_penetration(mbs, handles, q0, sw0) + "; "
+                        + _joint_violation(mbs, handles)) from exc
     finally:
         opt[K.OPT_TANGENTIAL] = tangential
         # the settle's last contact evaluation had creep off: not the run's
@@ -339,6 +340,46 @@ def _ideal_penetration(mbs, handles, q0, sw0):
     delta = contact.diag[:, K.D_DELTA]
     w = int(np.nanargmax(np.abs(delta)))
     return f"largest wheel penetration of the start configuration {1e3 * delta[w]:.1f} mm (wheel {w})"
+
+
+def joint_labels(handles) -> list:
+    """Names of the joints, in :func:`joint_violations` order: the hitches
+    ("hitch of car 1" ...), the front axle's pitch joint if its left bogie
+    is a body, then the car kingpins ("kingpin car 1 bogie 1" ...)."""
+    labels = [f"hitch of car {i + 1}" for i in range(len(handles.spherical_joints))]
+    n_pitch = len(handles.front_bogie_bodies)
+    labels += ["front axle pitch joint"] * n_pitch
+    labels += [f"kingpin car {k // 2 + 1} bogie {k % 2 + 1}"
+               for k in range(len(handles.kingpin_joints) - n_pitch)]
+    return labels
+
+
+def joint_violations(mbs, handles, configuration=exu.ConfigurationType.Initial) -> np.ndarray:
+    """Distance [m] between the two markers of each joint (hitches, then
+    kingpins, :func:`joint_labels` order) in ``configuration``: zero where
+    the joint's position constraint holds. A start configuration far from
+    zero is a bad initial state (e.g. a body's rotation not the ideal
+    one), which no settle can repair."""
+    out = []
+    for obj in list(handles.spherical_joints) + list(handles.kingpin_joints):
+        m0, m1 = mbs.GetObject(obj)["markerNumbers"]
+        p0 = np.asarray(mbs.GetMarkerOutput(m0, exu.OutputVariableType.Position, configuration=configuration))
+        p1 = np.asarray(mbs.GetMarkerOutput(m1, exu.OutputVariableType.Position, configuration=configuration))
+        out.append(float(np.linalg.norm(p1 - p0)))
+    return np.array(out)
+
+
+def _joint_violation(mbs, handles):
+    """The largest joint violation [mm] of the initial configuration (a
+    failed settle's start) and its joint, as a phrase for the error message."""
+    try:
+        gaps = joint_violations(mbs, handles)
+    except Exception as exc:  # pragma: no cover - the message must not fail
+        return f"(joint violations not computed: {exc})"
+    if not len(gaps):
+        return "no joints"
+    j = int(np.argmax(gaps))
+    return f"largest joint violation of the start configuration {1e3 * gaps[j]:.1f} mm ({joint_labels(handles)[j]})"
 
 
 def transported_velocities(mbs, handles, q0, q1, v0):
