@@ -6,11 +6,13 @@ as a user does, each run a fresh ``python -m coaster_exudyn study`` process
 (interpreter start and imports included): serially (``--workers 1``) and on
 a 2-process pool (``--workers 2``). ``two_workers_over_serial`` is the
 ratio of the wall times (the goal of issue 12 is <= 0.55; 0.5 is perfect).
-It is measured for two case sizes, a 1 s window (``*_1s``, best of two
-runs each, serial and pool alternating) and a 4 s window (``*_4s``, one
-run each): a study pays a fixed cost (the main process's imports and case
-resolution, each worker's first numba cache loads, the table at the end)
-that a short case cannot hide.
+It is measured for two case sizes, a 1 s window (``*_1s``) and a 4 s
+window (``*_4s``), each the best of two runs of serial and pool, the two
+alternating (the machine's speed moves by up to 1.6x within an hour, so
+one run each compared two hours' speeds, not two ways of running): a
+study pays a fixed cost (the main process's imports and case resolution,
+each worker's first numba cache loads, the table at the end) that a
+short case cannot hide.
 
 The hardware floor is measured in the same run: of two warmed processes,
 one runs a case (1 s window) alone while the other waits, then both run it
@@ -240,7 +242,7 @@ def main(out_dir, quick=False) -> dict:
     res.update(floor_one_s=round(alone, 3), floor_two_s=round(pair, 3),
                floor_two_over_one=round(pair / alone, 3),
                floor_ratio=round(pair / alone / 2, 3))
-    for window, runs in (((0.05, 1),) if quick else ((1.0, 2), (4.0, 1))):
+    for window, runs in (((0.05, 1),) if quick else ((1.0, 2), (4.0, 2))):
         tag = "" if quick else f"_{window:g}s"
         wd = d / f"study{tag}" if tag else d
         _write(wd, window, quick)
