@@ -1,4 +1,5 @@
-"""NoLimits 2 "Export Track Spline" CSV reader and writer.
+"""NoLimits 2 "Export Track Spline" CSV reader and writer, and the reader of
+NL2 telemetry recordings (:func:`read_nl2_telemetry`, at the end).
 
 Format (the CSV that NoLimits 2's "Export Track Spline" writes): one
 header row with the quoted names "No.", "PosX", "PosY", "PosZ", "FrontX",
@@ -41,6 +42,7 @@ from __future__ import annotations
 import csv
 import io
 import math
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -63,35 +65,41 @@ CLOSE_STRAIGHT_DEG = 2.0
 NL2_TO_WORLD = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
 
 
-def read_nl2_table(path):
-    """Parse the CSV into a dict of float arrays keyed by column name."""
+def read_nl2_table(path, columns=COLUMNS, what="a NoLimits 2 'Export Track Spline' CSV"):
+    """Parse the CSV into a dict of float arrays keyed by column name.
+
+    ``columns`` are the names required in the header, ``what`` names the
+    expected file in messages; ``"_row"`` holds each value's file row (the
+    header is row 1).
+    """
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8-sig")
     except OSError as exc:
         raise InputError(f"cannot read the file: {exc.strerror}", source=path) from None
     except UnicodeDecodeError:
-        raise InputError("not a text file (expected a NoLimits 2 CSV)", source=path) from None
+        raise InputError(f"not a text file (expected {what})", source=path) from None
     lines = text.splitlines()
     if not lines:
-        raise InputError("empty file; expected a NoLimits 2 track spline CSV", source=path)
+        raise InputError(f"empty file; expected {what}", source=path)
     delim = "\t" if "\t" in lines[0] else ","
     rows = list(csv.reader(io.StringIO(text), delimiter=delim))
     header = [h.strip() for h in rows[0]]
-    missing = [c for c in COLUMNS if c not in header]
+    missing = [c for c in columns if c not in header]
     if missing:
-        raise InputError(f"missing columns {', '.join(missing)}; a NoLimits 2 'Export Track "
-                         f"Spline' CSV has {', '.join(COLUMNS)} (found: {', '.join(header)})",
+        raise InputError(f"missing columns {', '.join(missing)}; {what} has "
+                         f"{', '.join(columns)} (found: {', '.join(header)})",
                          source=path, where="row 1 (header)")
-    col = {c: header.index(c) for c in COLUMNS}
-    data = {c: [] for c in COLUMNS}
+    col = {c: header.index(c) for c in columns}
+    data = {c: [] for c in columns}
+    file_rows = []
     for irow, row in enumerate(rows[1:], start=2):
         if not row or all(not x.strip() for x in row):
             continue
         if len(row) < len(header):
             raise InputError(f"{len(row)} fields, expected {len(header)}", source=path,
                              where=f"row {irow}")
-        for c in COLUMNS:
+        for c in columns:
             raw = row[col[c]].strip()
             try:
                 val = float(raw)
@@ -102,8 +110,9 @@ def read_nl2_table(path):
                 raise InputError(f"{c} = {raw!r}; expected a finite number", source=path,
                                  where=f"row {irow}")
             data[c].append(val)
+        file_rows.append(irow)
     out = {c: np.array(v) for c, v in data.items()}
-    out["_row"] = np.arange(len(out["No."])) + 2   # file row numbers (header is row 1)
+    out["_row"] = np.array(file_rows, dtype=int)   # file row numbers (header is row 1)
     return out
 
 
@@ -327,3 +336,138 @@ def knots_from_nl2_csv(path, *, closed=None, step=0.1, name=None, drives=(), clo
     knots = Knots(h=h, r=spl(uk), r1=t, r2=r2, n=n, n1=n1, w=w, w1=w1, closed=bool(closed))
     rails = {**DEFAULT_RAILS, **rail_kw}
     return knots, dict(name=name or path.stem, drives=list(drives), source=str(path), **rails)
+
+
+# --- telemetry recordings --------------------------------------------------------------
+
+TELEMETRY_COLUMNS = ("record_number", "position_x", "position_y", "position_z",
+                     "rotation_quaternion_x", "rotation_quaternion_y", "rotation_quaternion_z",
+                     "rotation_quaternion_w", "speed", "gforce_x", "gforce_y", "gforce_z")
+#: Largest | |q| - 1 | of a rotation quaternion (the recording's are within 2e-7).
+QUAT_TOL = 1e-3
+#: Car axes (x forward, y left, z up) <- NL2 view-local axes (X right, Y up, Z backward):
+#: x = -Z, y = -X, z = Y.
+CAR_FROM_NL2_VIEW = np.array([[0.0, 0.0, -1.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+
+
+@dataclass(frozen=True, eq=False)
+class Nl2Telemetry:
+    """A NoLimits 2 telemetry recording in the project's axes (see
+    :func:`read_nl2_telemetry`).
+
+    Attributes
+    ----------
+    record : ndarray (n,) int
+        The file's ``record_number``.
+    position : ndarray (n, 3)
+        Recorded view (rider) point in world axes (x, y, z up) [m].
+    rotation : ndarray (n, 3, 3)
+        Car axes -> world: columns are the car's x forward, y left, z up.
+    speed : ndarray (n,)
+        [m/s], as recorded.
+    gforce : ndarray (n, 3)
+        Recorded felt g in car axes (x forward, y left, z up) [g]; (0, 0, 1) at rest.
+    s : ndarray (n,)
+        Arc length along the polyline of ``position`` [m], from 0.
+    t : ndarray (n,)
+        Time [s] from 0, integrated from ds / v (the file has no time).
+    source : str
+        The file.
+    """
+    record: np.ndarray
+    position: np.ndarray
+    rotation: np.ndarray
+    speed: np.ndarray
+    gforce: np.ndarray
+    s: np.ndarray
+    t: np.ndarray
+    source: str
+
+
+def _quat_matrix(q):
+    """(n, 3, 3) rotation matrices of unit quaternions (x, y, z, w) (n, 4)."""
+    x, y, z, w = q.T
+    return np.stack([
+        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
+        np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
+        np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1),
+    ], -2)
+
+
+def read_nl2_telemetry(path, *, speed_point=(0.0, 0.0, 0.0)) -> Nl2Telemetry:
+    """Read a NoLimits 2 telemetry recording (one ridden car/view, sampled per frame).
+
+    Format: comma-separated, header :data:`TELEMETRY_COLUMNS` (as written by
+    the py_nl2telemetry ``telemetry_to_csv`` demo): record number, view
+    position (NL2 world axes) [m], rotation quaternion (x, y, z, w) of the
+    view-local axes into NL2 world axes, speed [m/s] and felt g-force [g]. No
+    time column.
+
+    Axes. Positions map like the spline CSV: world = (Z, X, Y)_nl2. The view
+    frame of the quaternion has X right, Y up, Z backward (checked on the
+    repository's recording: -Z is along the motion), so the car axes are
+    x = -Z, y = -X, z = Y (:data:`CAR_FROM_NL2_VIEW`, det +1) and
+    ``rotation = NL2_TO_WORLD @ Rq @ CAR_FROM_NL2_VIEW.T``. The g-force
+    components are not in that view frame: they are named like NL2's world
+    axes (x left, y up, z forward, in the car), so gforce_car =
+    (gforce_z, gforce_x, gforce_y), the same map as the positions. This is
+    measured (tests/test_nl2_telemetry.py): at rest gforce_y = +1, and the
+    recorded x and z follow the kinematic lateral and longitudinal loads
+    with this sign, not with the view frame's.
+
+    Time. dt = ds / ((v_i + v_{i+1}) / 2) per sample interval, ds the step
+    of the point ``speed_point``; exact for a constant acceleration, and
+    finite at a start or stop from rest (v = 0 at one end). An interval
+    with no motion (ds = 0) takes dt = 0; motion with v = 0 at both ends has
+    no time and raises InputError. ``speed_point`` [m] is the point, in car
+    axes relative to the recorded position, that moves at the recorded
+    speed: NL2's speed is the train's speed along its track, and the view
+    sits above the rails, so with the default (the view itself) steps
+    through tight vertical curves come out short (a view 1.3 m above the
+    rails in a 7.8 m loop: 14 %). For the repository's recording
+    ``(0, 0, -1.3)`` makes the time steps most even and best matches the
+    recorded g.
+
+    Checks (InputError naming the file and the row): the columns present,
+    every value finite, at least 2 rows, unit quaternions within
+    :data:`QUAT_TOL` (then normalized), speed >= 0.
+    """
+    path = Path(path)
+    tab = read_nl2_table(path, TELEMETRY_COLUMNS, "a NoLimits 2 telemetry recording CSV")
+    rows = tab["_row"]
+    n = len(rows)
+    if n < 2:
+        raise InputError(f"{n} data rows; expected at least 2 samples", source=path)
+    q = np.stack([tab[f"rotation_quaternion_{c}"] for c in "xyzw"], 1)
+    qn = np.linalg.norm(q, axis=1)
+    dev = np.abs(qn - 1)
+    j = int(np.argmax(dev))
+    if dev[j] > QUAT_TOL:
+        raise InputError(f"rotation quaternion has norm {qn[j]:.6g}; expected a unit "
+                         f"quaternion within {QUAT_TOL}", source=path, where=f"row {rows[j]}")
+    v = tab["speed"]
+    j = int(np.argmin(v))
+    if v[j] < 0:
+        raise InputError(f"speed = {v[j]:.6g} m/s; expected >= 0", source=path,
+                         where=f"row {rows[j]}")
+    R = NL2_TO_WORLD @ _quat_matrix(q / qn[:, None]) @ CAR_FROM_NL2_VIEW.T
+    P = np.stack([tab["position_x"], tab["position_y"], tab["position_z"]], 1) @ NL2_TO_WORLD.T
+    g = np.stack([tab["gforce_x"], tab["gforce_y"], tab["gforce_z"]], 1) @ NL2_TO_WORLD.T
+    off = np.asarray(speed_point, dtype=float)
+    if off.shape != (3,) or not np.all(np.isfinite(off)):
+        raise InputError(f"speed_point = {speed_point!r}; expected 3 finite numbers [m]",
+                         where="speed_point")
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(P, axis=0), axis=1))])
+    Q = P + R @ off
+    ds = np.linalg.norm(np.diff(Q, axis=0), axis=1)
+    vm = 0.5 * (v[1:] + v[:-1])
+    stuck = (ds > 0) & (vm <= 0)
+    if np.any(stuck):
+        j = int(np.argmax(stuck))
+        raise InputError(f"the point moves {ds[j]:.3g} m from the previous sample with speed "
+                         f"0 at both; the time of the step is undefined", source=path,
+                         where=f"row {rows[j + 1]}")
+    dt = np.divide(ds, vm, out=np.zeros_like(ds), where=ds > 0)
+    t = np.concatenate([[0.0], np.cumsum(dt)])
+    return Nl2Telemetry(record=tab["record_number"].astype(int), position=P, rotation=R,
+                        speed=v, gforce=g, s=s, t=t, source=str(path))
