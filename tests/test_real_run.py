@@ -184,8 +184,7 @@ def test_failed_static_settle_falls_back_to_the_relaxation(straight, train, monk
 def test_failed_settle_names_where(straight, train, monkeypatch):
     """Static solve and relaxation both failing: SimulationError naming the
     station, the train file, the start's largest wheel penetration and its
-    largest joint violation with the joint (car 2 moved 50 mm forward in
-    the start configuration: its hitches and kingpins open by 50 mm)."""
+    largest joint violations with their joints."""
     _failing_static(monkeypatch)
 
     def broken(*args):
@@ -193,32 +192,96 @@ def test_failed_settle_names_where(straight, train, monkeypatch):
 
     monkeypatch.setattr(run_mod, "_relax", broken)
     run = RealRun.at_station(straight, train, 20.0, 0.0).build()
-    sd, h = run.mbs.systemData, run.handles
-    q = np.array(sd.GetODE2Coordinates(configuration=INIT))
-    q[run.mbs.GetNodeODE2Index(h.car_nodes[1])] += 0.05
-    sd.SetODE2Coordinates(q, configuration=INIT)
+    _move_node(run, run.handles.bogie_nodes[3], 1, 0.05)     # car 2's right bogie
     with pytest.warns(RuntimeWarning), pytest.raises(SimulationError) as info:
         run.settle()
     msg = str(info.value)
     assert "s_z = 20.000 m" in msg and "default.toml" in msg
     assert "no relaxation here" in msg and "largest wheel penetration" in msg
-    joint = msg.split("largest joint violation of the start configuration 50.0 mm (")[1]
-    assert joint.split(")")[0] in ("hitch of car 2", "hitch of car 3", "kingpin car 2 bogie 1",
-                                   "kingpin car 2 bogie 2")
+    assert "largest joint violation of the start configuration 50.0 mm (kingpin car 2 right bogie)" in msg
+
+
+def _move_node(run, node, axis, du):
+    """Shift a rigid-body node's initial position by du [m] along world ``axis``."""
+    sd = run.mbs.systemData
+    q = np.array(sd.GetODE2Coordinates(configuration=INIT))
+    q[run.mbs.GetNodeODE2Index(node) + axis] += du
+    sd.SetODE2Coordinates(q, configuration=INIT)
+
+
+def _roll_node(run, node, angle):
+    """Rotate a rigid-body node's initial orientation by ``angle`` [rad] about its own x axis."""
+    from coaster_exudyn.real.bodies import euler_parameters
+    mbs = run.mbs
+    sd = mbs.systemData
+    q = np.array(sd.GetODE2Coordinates(configuration=INIT))
+    o = mbs.GetNodeODE2Index(node)
+    p_ref = np.asarray(mbs.GetNodeParameter(node, "referenceCoordinates"), float)[3:7]
+    R = np.array(K.ep_rotation(*(p_ref + q[o + 3:o + 7]))).reshape(3, 3)
+    c, s_ = np.cos(angle), np.sin(angle)
+    p = euler_parameters(R @ np.array([[1.0, 0.0, 0.0], [0.0, c, -s_], [0.0, s_, c]]))
+    q[o + 3:o + 7] = p - p_ref
+    sd.SetODE2Coordinates(q, configuration=INIT)
+
+
+@pytest.mark.parametrize("pitch", [True, False])
+def test_joint_violations_name_the_joint(straight, train, pitch):
+    """Known answers on a straight at rest (every joint closed): a bogie
+    moved 50 mm sideways opens its kingpin by 50 mm and nothing else; a car
+    bogie rolled by 10 deg breaks its kingpin's locked roll by sin(10 deg)
+    (y_bogie . z_car, Exudyn's universal joint) and opens no joint; with the
+    front axle's pitch joint, its left bogie moved 50 mm opens that joint.
+    Labels follow the joints' order with and without the pitch joint."""
+    run = RealRun.at_station(straight, train, 20.0, 0.0,
+                             options=RealOptions(front_axle_bogie_pitch=pitch)).build()
+    h = run.handles
+    labels = run_mod.joint_labels(h)
+    assert len(labels) == len(h.spherical_joints) + len(h.kingpin_joints)
+    gaps, angles = run_mod.joint_violations(run.mbs, h)
+    # closed to round-off of positions ~1e1 m and of unit vectors
+    assert gaps.max() < 1e-12 and angles.max() < 1e-12
+
+    _move_node(run, h.bogie_nodes[3], 1, 0.05)
+    gaps, angles = run_mod.joint_violations(run.mbs, h)
+    j = int(np.argmax(gaps))
+    assert labels[j] == "kingpin car 2 right bogie"
+    assert gaps[j] == pytest.approx(0.05, abs=1e-12)
+    assert np.delete(gaps, j).max() < 1e-12
+    _move_node(run, h.bogie_nodes[3], 1, -0.05)
+
+    _roll_node(run, h.bogie_nodes[4], np.radians(10.0))     # car 3's left bogie
+    gaps, angles = run_mod.joint_violations(run.mbs, h)
+    k = int(np.argmax(angles))
+    assert labels[k] == "kingpin car 3 left bogie"
+    assert angles[k] == pytest.approx(np.sin(np.radians(10.0)), abs=1e-12)
+    assert np.delete(angles, k).max() < 1e-12 and gaps.max() < 1e-12
+
+    _roll_node(run, h.bogie_nodes[4], -np.radians(10.0))
+    if pitch:
+        node = run.mbs.GetObject(h.front_bogie_bodies[0])["nodeNumber"]
+        _move_node(run, node, 2, 0.05)
+        gaps, angles = run_mod.joint_violations(run.mbs, h)
+        j = int(np.argmax(gaps))
+        assert labels[j] == "front axle left-bogie pitch joint"
+        assert gaps[j] == pytest.approx(0.05, abs=1e-12)
 
 
 def test_built_start_closes_every_joint(demo_track, train):
-    """The built start configuration satisfies every joint's position
-    constraint (known answer: zero, to round-off of positions ~1e2 m;
-    measured 9e-16 m), also at s = 539 m, heading along -x, where car 3's
-    bogies once started rotated (tests/test_real_body_rotations.py). That
-    a violation is found and named: test_failed_settle_names_where."""
-    for s_z in (539.0, 150.0):
+    """The built start configuration satisfies every joint's constraints
+    (known answer: zero, to round-off of positions ~1e2 m, 1e-14 m, and of
+    unit vectors), also at s = 539 m, heading along -x, where car 3's
+    bogies once started rotated (tests/test_real_body_rotations.py), and at
+    920 m, where bogies yaw and pitch against their car at once: there the
+    other pairing of the kingpin's axes, z_bogie . y_car (Exudyn's equation
+    for a joint with all rotations locked), is 0.0021, so the check uses the
+    universal joint's y_bogie . z_car. That violations are found and named:
+    test_joint_violations_name_the_joint."""
+    for s_z in (539.0, 920.0, 150.0):
         run = RealRun.at_station(demo_track, train, s_z, 10.0).build()
-        gaps = run_mod.joint_violations(run.mbs, run.handles)
+        gaps, angles = run_mod.joint_violations(run.mbs, run.handles)
         labels = run_mod.joint_labels(run.handles)
-        assert len(gaps) == len(labels) == len(run.handles.spherical_joints) + len(run.handles.kingpin_joints)
-        assert gaps.max() < 1e-9, (s_z, labels[int(np.argmax(gaps))], gaps.max())
+        assert gaps.max() < 1e-12, (s_z, labels[int(np.argmax(gaps))], gaps.max())
+        assert angles.max() < 1e-12, (s_z, labels[int(np.argmax(angles))], angles.max())
 
 
 def test_settle_method_is_checked(straight, train):

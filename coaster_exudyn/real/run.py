@@ -345,41 +345,81 @@ def _ideal_penetration(mbs, handles, q0, sw0):
 def joint_labels(handles) -> list:
     """Names of the joints, in :func:`joint_violations` order: the hitches
     ("hitch of car 1" ...), the front axle's pitch joint if its left bogie
-    is a body, then the car kingpins ("kingpin car 1 bogie 1" ...)."""
+    is a body, then the car kingpins, left and right bogie of each car
+    ("kingpin car 1 left bogie" ..., the order of
+    :func:`~coaster_exudyn.real.joints.add_kingpins`)."""
     labels = [f"hitch of car {i + 1}" for i in range(len(handles.spherical_joints))]
     n_pitch = len(handles.front_bogie_bodies)
-    labels += ["front axle pitch joint"] * n_pitch
-    labels += [f"kingpin car {k // 2 + 1} bogie {k % 2 + 1}"
+    labels += ["front axle left-bogie pitch joint"] * n_pitch
+    labels += [f"kingpin car {k // 2 + 1} {('left', 'right')[k % 2]} bogie"
                for k in range(len(handles.kingpin_joints) - n_pitch)]
     return labels
 
 
-def joint_violations(mbs, handles, configuration=exu.ConfigurationType.Initial) -> np.ndarray:
-    """Distance [m] between the two markers of each joint (hitches, then
-    kingpins, :func:`joint_labels` order) in ``configuration``: zero where
-    the joint's position constraint holds. A start configuration far from
-    zero is a bad initial state (e.g. a body's rotation not the ideal
+def _locked_rotation_residual(axes, A0, A1) -> float:
+    """Largest |residual| [-] (the sine of the angle error) of Exudyn's
+    rotation constraints of an ``ObjectJointGeneric`` with ``constrainedAxes``
+    ``axes`` between marker frames A0, A1 (columns: marker axes in world):
+    one rotation locked (a universal joint), free axes f1 < f2: A0 e_f1 . A1 e_f2;
+    two locked, free axis f: A0 e_f . A1 e_l for both locked l; all three:
+    A0 e_z . A1 e_y, A0 e_z . A1 e_x, A0 e_x . A1 e_y (Exudyn 1.13.6,
+    CObjectJointGeneric, default constraints)."""
+    locked = [i for i in range(3) if axes[3 + i]]
+    free = [i for i in range(3) if not axes[3 + i]]
+    if len(locked) == 1:
+        res = [A0[:, free[0]] @ A1[:, free[1]]]
+    elif len(locked) == 2:
+        res = [A0[:, free[0]] @ A1[:, lk] for lk in locked]
+    elif len(locked) == 3:
+        res = [A0[:, 2] @ A1[:, 1], A0[:, 2] @ A1[:, 0], A0[:, 0] @ A1[:, 1]]
+    else:
+        res = [0.0]
+    return float(max(abs(r) for r in res))
+
+
+def joint_violations(mbs, handles, configuration=exu.ConfigurationType.Initial):
+    """Violations of each joint's constraints in ``configuration`` (hitches,
+    then kingpins, :func:`joint_labels` order): (distance [m] between the
+    joint's two markers, largest residual [-] of its locked rotations:
+    about the angle error [rad] for small ones; 0 for the spherical
+    hitches). Both are zero where the joints hold; a start configuration far
+    from zero is a bad initial state (a body placed or rotated off the ideal
     one), which no settle can repair."""
-    out = []
+    pos = exu.OutputVariableType.Position
+    rot = exu.OutputVariableType.RotationMatrix
+    gaps, angles = [], []
     for obj in list(handles.spherical_joints) + list(handles.kingpin_joints):
-        m0, m1 = mbs.GetObject(obj)["markerNumbers"]
-        p0 = np.asarray(mbs.GetMarkerOutput(m0, exu.OutputVariableType.Position, configuration=configuration))
-        p1 = np.asarray(mbs.GetMarkerOutput(m1, exu.OutputVariableType.Position, configuration=configuration))
-        out.append(float(np.linalg.norm(p1 - p0)))
-    return np.array(out)
+        item = mbs.GetObject(obj)
+        m0, m1 = item["markerNumbers"]
+        p0 = np.asarray(mbs.GetMarkerOutput(m0, pos, configuration=configuration))
+        p1 = np.asarray(mbs.GetMarkerOutput(m1, pos, configuration=configuration))
+        gaps.append(float(np.linalg.norm(p1 - p0)))
+        axes = item.get("constrainedAxes")
+        if "JointGeneric" in str(item["objectType"]) and axes is not None:
+            A0 = np.asarray(mbs.GetMarkerOutput(m0, rot, configuration=configuration), float).reshape(3, 3)
+            A1 = np.asarray(mbs.GetMarkerOutput(m1, rot, configuration=configuration), float).reshape(3, 3)
+            A0 = A0 @ np.asarray(item.get("rotationMarker0", np.eye(3)), float)
+            A1 = A1 @ np.asarray(item.get("rotationMarker1", np.eye(3)), float)
+            angles.append(_locked_rotation_residual(list(axes), A0, A1))
+        else:
+            angles.append(0.0)
+    return np.array(gaps), np.array(angles)
 
 
 def _joint_violation(mbs, handles):
-    """The largest joint violation [mm] of the initial configuration (a
-    failed settle's start) and its joint, as a phrase for the error message."""
+    """The start configuration's (a failed settle's) largest joint
+    violations, in distance [mm] and in locked rotation [rad], with their
+    joints, as a phrase for the error message."""
     try:
-        gaps = joint_violations(mbs, handles)
+        gaps, angles = joint_violations(mbs, handles)
     except Exception as exc:  # pragma: no cover - the message must not fail
         return f"(joint violations not computed: {exc})"
     if not len(gaps):
         return "no joints"
-    j = int(np.argmax(gaps))
-    return f"largest joint violation of the start configuration {1e3 * gaps[j]:.1f} mm ({joint_labels(handles)[j]})"
+    labels = joint_labels(handles)
+    j, k = int(np.argmax(gaps)), int(np.argmax(angles))
+    return (f"largest joint violation of the start configuration {1e3 * gaps[j]:.1f} mm "
+            f"({labels[j]}), in rotation {angles[k]:.3g} rad ({labels[k]})")
 
 
 def transported_velocities(mbs, handles, q0, q1, v0):
