@@ -192,6 +192,28 @@ def test_standing_still_takes_no_time(tmp_path):
     np.testing.assert_allclose(tel.t, [0.0, 0.0, 0.0, 0.1], atol=1e-12)
 
 
+def test_standing_train_jitter_takes_no_time(tmp_path):
+    # a standing train whose float32 position jitters by 2e-5 m (below STOP_DS)
+    rows = [_row(0, (0.0, 2.0, 0.0), speed=0.0), _row(1, (0.0, 2.0, 2e-5), speed=0.0),
+            _row(2, (0.0, 2.0, 0.05), speed=1.0)]
+    tel = read_nl2_telemetry(_write(tmp_path, rows))
+    np.testing.assert_allclose(tel.t, [0.0, 0.0, (0.05 - 2e-5) / 0.5], atol=1e-9)
+
+
+def test_record_numbers_must_be_integers(tmp_path):
+    rows = _straight()
+    rows[3] = "3.5" + rows[3][1:]
+    with pytest.raises(InputError, match="integer") as exc:
+        read_nl2_telemetry(_write(tmp_path, rows))
+    assert exc.value.where == "row 5"
+
+
+@pytest.mark.parametrize("bad", ["abc", (0.0, 1.0), (0.0, float("nan"), 0.0)])
+def test_speed_point_is_checked(tmp_path, bad):
+    with pytest.raises(InputError, match="speed_point"):
+        read_nl2_telemetry(_write(tmp_path, _straight()), speed_point=bad)
+
+
 def test_too_few_rows(tmp_path):
     with pytest.raises(InputError, match="at least 2"):
         read_nl2_telemetry(_write(tmp_path, _straight(n=1)))
@@ -219,8 +241,11 @@ def test_recording_reads():
     assert np.mean(np.sum(tel.rotation[:-1, :, 0] * step, 1)) > 0.99
     # 115 samples upside down (SOURCES.md)
     assert np.sum(tel.rotation[:, 2, 2] < 0) == 115
-    # at rest at the start NL2 records gforce_y = +1: car z
-    np.testing.assert_allclose(tel.gforce[1], [0.0, 0.0, 1.0], atol=0.03)
+    # record 1, the first moving sample (0.157 m/s): gravity along car z,
+    # the launch's 0.028 g along car x (longitudinal), nothing lateral
+    assert tel.gforce[1, 2] == pytest.approx(1.0, abs=1e-4)
+    assert abs(tel.gforce[1, 1]) < 2e-3
+    assert tel.gforce[1, 0] == pytest.approx(0.028, abs=1e-3)
 
 
 def test_constant_speed_lift_matches_gravity_in_car_axes(ride):
@@ -260,7 +285,7 @@ def test_whole_ride_matches_recorded_gforce(ride):
     0 g would, while this test's filter starts at the kinematic load. y and
     z peak at records 975 and 918, in fast curves (around 918 the recorded z
     changes by 0.5-0.6 g from one sample to the next, 0.1 s apart).
-    Tolerances: RMS (0.08, 0.05, 0.05) g and max (0.55, 0.3, 0.35) g, 25 %
+    Tolerances: RMS (0.08, 0.05, 0.05) g and max (0.55, 0.3, 0.35) g, 25-40 %
     above the measured, far below a wrong convention. Measured RMS with a
     wrong convention, each against those tolerances (the test checks that
     each exceeds three times the RMS tolerance in some axis):

@@ -345,6 +345,9 @@ TELEMETRY_COLUMNS = ("record_number", "position_x", "position_y", "position_z",
                      "rotation_quaternion_w", "speed", "gforce_x", "gforce_y", "gforce_z")
 #: Largest | |q| - 1 | of a rotation quaternion (the recording's are within 2e-7).
 QUAT_TOL = 1e-3
+#: [m] Steps shorter than this with speed 0 at both ends are a standing train
+#: (dt = 0): float32 positions of ~1e2 m resolve ~1e-5 m, so jitter stays below it.
+STOP_DS = 1e-4
 #: Car axes (x forward, y left, z up) <- NL2 view-local axes (X right, Y up, Z backward):
 #: x = -Z, y = -X, z = Y.
 CAR_FROM_NL2_VIEW = np.array([[0.0, 0.0, -1.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
@@ -422,16 +425,29 @@ def read_nl2_telemetry(path, *, speed_point=(0.0, 0.0, 0.0)) -> Nl2Telemetry:
     no time and raises InputError. ``speed_point`` [m] is the point, in car
     axes relative to the recorded position, that moves at the recorded
     speed: NL2's speed is the train's speed along its track, and the view
-    sits above the rails, so with the default (the view itself) steps
-    through tight vertical curves come out short (a view 1.3 m above the
-    rails in a 7.8 m loop: 14 %). For the repository's recording
-    ``(0, 0, -1.3)`` makes the time steps most even and best matches the
-    recorded g.
+    sits above the rails, so with the default (the view itself) the steps
+    come out short in curves that turn towards the rider's head (valleys,
+    loops: 14 % in the recording's loop) and long over crests (the view's
+    path against the point's 1.3 m below: 0.85-1.12). For the repository's
+    recording ``(0, 0, -1.3)`` makes the time steps most even and best
+    matches the recorded g. ``t`` repeats where a step has dt = 0 (no
+    motion): drop those samples before fitting anything against time.
+
+    Stops: a step shorter than :data:`STOP_DS` (float32 position jitter of
+    a standing train) with speed 0 at both ends takes dt = 0; a longer one
+    raises InputError.
 
     Checks (InputError naming the file and the row): the columns present,
-    every value finite, at least 2 rows, unit quaternions within
-    :data:`QUAT_TOL` (then normalized), speed >= 0.
+    every value finite, at least 2 rows, integer record numbers, unit
+    quaternions within :data:`QUAT_TOL` (then normalized), speed >= 0.
     """
+    try:
+        off = np.asarray(speed_point, dtype=float)
+    except (TypeError, ValueError):
+        off = np.full(1, np.nan)
+    if off.shape != (3,) or not np.all(np.isfinite(off)):
+        raise InputError(f"speed_point = {speed_point!r}; expected 3 finite numbers [m]",
+                         where="speed_point")
     path = Path(path)
     tab = read_nl2_table(path, TELEMETRY_COLUMNS, "a NoLimits 2 telemetry recording CSV")
     rows = tab["_row"]
@@ -445,6 +461,11 @@ def read_nl2_telemetry(path, *, speed_point=(0.0, 0.0, 0.0)) -> Nl2Telemetry:
     if dev[j] > QUAT_TOL:
         raise InputError(f"rotation quaternion has norm {qn[j]:.6g}; expected a unit "
                          f"quaternion within {QUAT_TOL}", source=path, where=f"row {rows[j]}")
+    rec = tab["record_number"]
+    bad = np.nonzero(rec != np.round(rec))[0]
+    if len(bad):
+        raise InputError(f"record_number = {rec[bad[0]]!r}; expected an integer", source=path,
+                         where=f"row {rows[bad[0]]}")
     v = tab["speed"]
     j = int(np.argmin(v))
     if v[j] < 0:
@@ -453,14 +474,11 @@ def read_nl2_telemetry(path, *, speed_point=(0.0, 0.0, 0.0)) -> Nl2Telemetry:
     R = NL2_TO_WORLD @ _quat_matrix(q / qn[:, None]) @ CAR_FROM_NL2_VIEW.T
     P = np.stack([tab["position_x"], tab["position_y"], tab["position_z"]], 1) @ NL2_TO_WORLD.T
     g = np.stack([tab["gforce_x"], tab["gforce_y"], tab["gforce_z"]], 1) @ NL2_TO_WORLD.T
-    off = np.asarray(speed_point, dtype=float)
-    if off.shape != (3,) or not np.all(np.isfinite(off)):
-        raise InputError(f"speed_point = {speed_point!r}; expected 3 finite numbers [m]",
-                         where="speed_point")
     s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(P, axis=0), axis=1))])
     Q = P + R @ off
     ds = np.linalg.norm(np.diff(Q, axis=0), axis=1)
     vm = 0.5 * (v[1:] + v[:-1])
+    ds = np.where((vm <= 0) & (ds < STOP_DS), 0.0, ds)
     stuck = (ds > 0) & (vm <= 0)
     if np.any(stuck):
         j = int(np.argmax(stuck))
@@ -469,5 +487,5 @@ def read_nl2_telemetry(path, *, speed_point=(0.0, 0.0, 0.0)) -> Nl2Telemetry:
                          where=f"row {rows[j + 1]}")
     dt = np.divide(ds, vm, out=np.zeros_like(ds), where=ds > 0)
     t = np.concatenate([[0.0], np.cumsum(dt)])
-    return Nl2Telemetry(record=tab["record_number"].astype(int), position=P, rotation=R,
+    return Nl2Telemetry(record=np.round(rec).astype(int), position=P, rotation=R,
                         speed=v, gforce=g, s=s, t=t, source=str(path))
