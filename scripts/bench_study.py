@@ -7,12 +7,13 @@ as a user does, each run a fresh ``python -m coaster_exudyn study`` process
 a 2-process pool (``--workers 2``). ``two_workers_over_serial`` is the
 ratio of the wall times (the goal of issue 12 is <= 0.55; 0.5 is perfect).
 It is measured for two case sizes, a 1 s window (``*_1s``) and a 4 s
-window (``*_4s``), each the best of two runs of serial and pool, the two
-alternating (the machine's speed moves by up to 1.6x within an hour, so
-one run each compared two hours' speeds, not two ways of running): a
-study pays a fixed cost (the main process's imports and case resolution,
-each worker's first numba cache loads, the table at the end) that a
-short case cannot hide.
+window (``*_4s``), each in two rounds of a serial run followed by a pool
+run: the ratio is the mean of the rounds' ratios (``*_rounds``), each of
+two runs a minute apart, at about the same machine speed (it moves by up
+to 1.6x within an hour); the times are the rounds' means and the
+timeline the last pool run's. A study pays a fixed cost (the main
+process's imports and case resolution, each worker's first numba cache
+loads, the table at the end) that a short case cannot hide.
 
 The hardware floor is measured in the same run: of two warmed processes,
 one runs a case (1 s window) alone while the other waits, then both run it
@@ -250,10 +251,15 @@ def main(out_dir, quick=False) -> dict:
         for _ in range(runs):
             for label, workers in (("serial", 1), ("pool2", 2)):
                 times[label].append(_run_cli(wd, wd / label, workers))
-        serial, pool = min(times["serial"]), min(times["pool2"])
-        ratio = pool / serial
+        # each round's pool run over its own serial run, a minute apart, at
+        # about the same machine speed; the mean over the rounds
+        rounds = [p / s_ for s_, p in zip(times["serial"], times["pool2"])]
+        ratio = sum(rounds) / len(rounds)
+        serial = sum(times["serial"]) / runs
+        pool = sum(times["pool2"]) / runs
         res.update({f"serial_s{tag}": round(serial, 2), f"two_workers_s{tag}": round(pool, 2),
                     f"two_workers_over_serial{tag}": round(ratio, 3),
+                    f"two_workers_over_serial_rounds{tag}": [round(r, 3) for r in rounds],
                     f"ratio_over_floor{tag}": round(ratio / res["floor_ratio"], 3),
                     f"timeline{tag}": _timeline(wd / "pool2")})
         if window == 1.0:
