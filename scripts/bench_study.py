@@ -12,8 +12,8 @@ run: the ratio is the mean of the rounds' ratios (``*_rounds``), each of
 two runs a minute apart, at about the same machine speed (it moves by up
 to 1.6x within an hour); the times are the rounds' means and the
 timeline the last pool run's. A study pays a fixed cost (the main
-process's imports and case resolution, each worker's first numba cache
-loads, the table at the end) that a short case cannot hide.
+process's imports and case resolution, each worker's first calls, numba's
+cache loads among them, the table at the end) that a short case cannot hide.
 
 The hardware floor is measured in the same run: of two warmed processes,
 one runs a case (1 s window) alone while the other waits, then both run it

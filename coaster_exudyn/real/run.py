@@ -359,22 +359,18 @@ def joint_labels(handles) -> list:
 def _locked_rotation_residual(axes, A0, A1) -> float:
     """Largest |residual| [-] (the sine of the angle error) of Exudyn's
     rotation constraints of an ``ObjectJointGeneric`` with ``constrainedAxes``
-    ``axes`` between marker frames A0, A1 (columns: marker axes in world):
-    one rotation locked (a universal joint), free axes f1 < f2: A0 e_f1 . A1 e_f2;
-    two locked, free axis f: A0 e_f . A1 e_l for both locked l; all three:
-    A0 e_z . A1 e_y, A0 e_z . A1 e_x, A0 e_x . A1 e_y (Exudyn 1.13.6,
-    CObjectJointGeneric, default constraints)."""
-    locked = [i for i in range(3) if axes[3 + i]]
+    ``axes`` between marker frames A0, A1 (columns: marker axes in world),
+    for the two kinds :mod:`~coaster_exudyn.real.joints` builds (Exudyn
+    1.13.6, CObjectJointGeneric): one rotation locked (a universal joint,
+    free axes f1 < f2): A0 e_f1 . A1 e_f2; two locked (a revolute joint,
+    free axis f): A0 e_f . A1 e_l for both locked l."""
     free = [i for i in range(3) if not axes[3 + i]]
-    if len(locked) == 1:
-        res = [A0[:, free[0]] @ A1[:, free[1]]]
-    elif len(locked) == 2:
-        res = [A0[:, free[0]] @ A1[:, lk] for lk in locked]
-    elif len(locked) == 3:
-        res = [A0[:, 2] @ A1[:, 1], A0[:, 2] @ A1[:, 0], A0[:, 0] @ A1[:, 1]]
-    else:
-        res = [0.0]
-    return float(max(abs(r) for r in res))
+    locked = [i for i in range(3) if axes[3 + i]]
+    if len(free) == 2:
+        return float(abs(A0[:, free[0]] @ A1[:, free[1]]))
+    if len(free) == 1:
+        return float(max(abs(A0[:, free[0]] @ A1[:, lk]) for lk in locked))
+    raise ValueError(f"constrainedAxes {list(axes)}: not a kingpin or pitch joint")
 
 
 def joint_violations(mbs, handles, configuration=exu.ConfigurationType.Initial):
@@ -387,22 +383,22 @@ def joint_violations(mbs, handles, configuration=exu.ConfigurationType.Initial):
     one), which no settle can repair."""
     pos = exu.OutputVariableType.Position
     rot = exu.OutputVariableType.RotationMatrix
+
+    def out(m, kind):
+        return np.asarray(mbs.GetMarkerOutput(m, kind, configuration=configuration), float)
+
     gaps, angles = [], []
-    for obj in list(handles.spherical_joints) + list(handles.kingpin_joints):
+    for obj in handles.spherical_joints:
+        m0, m1 = mbs.GetObject(obj)["markerNumbers"]
+        gaps.append(float(np.linalg.norm(out(m1, pos) - out(m0, pos))))
+        angles.append(0.0)
+    for obj in handles.kingpin_joints:
         item = mbs.GetObject(obj)
         m0, m1 = item["markerNumbers"]
-        p0 = np.asarray(mbs.GetMarkerOutput(m0, pos, configuration=configuration))
-        p1 = np.asarray(mbs.GetMarkerOutput(m1, pos, configuration=configuration))
-        gaps.append(float(np.linalg.norm(p1 - p0)))
-        axes = item.get("constrainedAxes")
-        if "JointGeneric" in str(item["objectType"]) and axes is not None:
-            A0 = np.asarray(mbs.GetMarkerOutput(m0, rot, configuration=configuration), float).reshape(3, 3)
-            A1 = np.asarray(mbs.GetMarkerOutput(m1, rot, configuration=configuration), float).reshape(3, 3)
-            A0 = A0 @ np.asarray(item.get("rotationMarker0", np.eye(3)), float)
-            A1 = A1 @ np.asarray(item.get("rotationMarker1", np.eye(3)), float)
-            angles.append(_locked_rotation_residual(list(axes), A0, A1))
-        else:
-            angles.append(0.0)
+        gaps.append(float(np.linalg.norm(out(m1, pos) - out(m0, pos))))
+        A0 = out(m0, rot).reshape(3, 3) @ np.asarray(item["rotationMarker0"], float)
+        A1 = out(m1, rot).reshape(3, 3) @ np.asarray(item["rotationMarker1"], float)
+        angles.append(_locked_rotation_residual(list(item["constrainedAxes"]), A0, A1))
     return np.array(gaps), np.array(angles)
 
 
