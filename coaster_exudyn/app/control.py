@@ -121,9 +121,10 @@ class RunProgress:
                 self.bar.set_postfix_str(f"s_z = {s_z:.1f} m", refresh=False)
             elif t >= self.next_line:
                 wall = time.perf_counter() - self.wall0
-                left = wall * (t_end - t) / t if t > 0 else float("nan")
+                # time left from the rate so far: none before the first step
+                left = f"~{wall * (t_end - t) / t:.0f} s left" if t > 0 else "starting"
                 print(f"  {self.label}: t = {t:.3f} / {t_end:.3f} s, s_z = {s_z:.2f} m, "
-                      f"{wall:.0f} s elapsed, ~{left:.0f} s left", file=sys.stderr, flush=True)
+                      f"{wall:.0f} s elapsed, {left}", file=sys.stderr, flush=True)
                 self.next_line += t_end / 10.0
         return not (self.stop is not None and self.stop.requested)
 
