@@ -671,7 +671,8 @@ class RealRun:
     def integrate(self, duration, step, output_step, *, out_dir=None, progress=False, callback=None):
         """Integrate ``duration`` [s] with the recorder; keeps ``partial`` and
         ``message`` (Newton failure, derailment, interruption) instead of raising."""
-        from .simulate import _element_phrase, _failure_diagnosis, _Recorder, _solver_settings
+        from .simulate import (SPECTRAL_RADIUS, _element_phrase, _failure_diagnosis, _NewtonStart,
+                               _Recorder, _solver_settings)
         self._require("started")
         mbs, handles, track, train = self.mbs, self.handles, self.track, self.train
         spline, t_start = self.ride, self.t_start
@@ -685,6 +686,7 @@ class RealRun:
         rec.track = track
         self.recorder = rec
         mbs.SetPostStepUserFunction(rec)
+        self.newton_start = _NewtonStart(mbs, SPECTRAL_RADIUS).install(mbs)
         ss = _solver_settings(step, duration, output_step, sol_file)
         if self.own_accelerations:
             ss.timeIntegration.generalizedAlpha.computeInitialAccelerations = False
@@ -716,6 +718,8 @@ class RealRun:
                 where, why = "", f"; (no diagnosis: {diag_exc})"
             message = f"solver failed after t = {t_fail:.4f} s (s_z = {s_fail:.3f} m{where}): {exc}{why}"
             metadata["failure"] = dict(t=t_fail, s_z=s_fail, element=where[11:-1] if where else "")
+        finally:   # a later solve of this mbs (another rho, a static one) must not get it
+            mbs.SetPreNewtonResidualUserFunction(0)
         if rec.stop_message:
             partial, message = True, rec.stop_message
         metadata["wall_time_s"] = time.perf_counter() - self.wall0

@@ -152,8 +152,92 @@ NEWTON_ABSOLUTE_TOLERANCE = 1e-8
 see :data:`NEWTON_RELATIVE_TOLERANCE`."""
 
 
+class _NewtonStart:
+    """Extrapolated start of each step's Newton iteration (Exudyn's
+    pre-Newton-residual user function; :meth:`install` sets it).
+
+    Exudyn's generalized-alpha Newton starts every step at zero accelerations
+    and zero Lagrange multipliers (Arnold and Bruls' algorithm), a residual of
+    the train's weight (~50 kN), and its modified Newton keeps a Jacobian over
+    several steps. In absolute coordinates (Euler parameters, constraint
+    directions in the global frame) a Jacobian goes stale by the bodies'
+    rotation since it was computed: in the turnaround (pitch rate ~1.3 rad/s)
+    the iteration matrix I - J_old^-1 J has a pair of imaginary eigenvalues
+    +-i phi, phi ~ 1.3e-3 per step of the Jacobian's age (0.0107 at 8 steps;
+    its eigenvectors: the multipliers of the cars' Euler-parameter
+    constraints, the hitches and the drive), hence the alternating residual
+    ratios and, against the full initial error, ~50 N per step of age after
+    the first iteration. Starting from accelerations and multipliers
+    extrapolated from the last two steps leaves ~3 N instead of 50 kN, so the
+    same stale Jacobian needs fewer iterations.
+
+    The replacement is made before the residual of Exudyn's first iteration
+    (newtonIt == 1): the step's initial residual, from Exudyn's own zero
+    start, stays the reference of the relative tolerance, so the stopping
+    threshold is today's; Exudyn's first increment is discarded (one linear
+    solve). Coordinates and velocities move with the accelerations by the
+    integration formulas (q += d, v += gamma' d, d = (a_new - a) / beta'),
+    valid because no node is a Lie-group node (Euler parameters add).
+    Measured (default train, creep, 1 s solver alone; DEVELOPERS.md "Newton
+    settings tried"): turnaround 4.66 against 6.52 iterations a step and 151
+    against 456 Jacobians, drop 3.85 against 5.11 (91 against 44).
+    """
+
+    def __init__(self, mbs, spectral_radius):
+        rho = spectral_radius
+        self.am, self.af = (2 * rho - 1) / (rho + 1), rho / (rho + 1)
+        self.gamma = 0.5 + self.af - self.am
+        self.beta = 0.25 * (self.gamma + 0.5) ** 2
+        self.sd = mbs.systemData
+        self.t0 = None        # start time of the step the history is for
+        self.a = self.lam = self.h = None            # end of the last step
+        self.a_prev = self.lam_prev = None           # end of the one before
+        self.h_last = None
+        self.applied = 0
+
+    def install(self, mbs):
+        mbs.SetPreNewtonResidualUserFunction(self)
+        return self
+
+    def __call__(self, mbs, t, newton_it, discontinuous_it):
+        if newton_it != 1 or discontinuous_it != 0:
+            return
+        sd, sos, cur = self.sd, _SOS, _CUR
+        t0 = sd.GetTime(sos)
+        h = t - t0
+        if h <= 0.0:
+            return
+        if t0 != self.t0:          # a new step (a step repeated after a reduction keeps it)
+            self.a_prev, self.lam_prev = self.a, self.lam
+            self.a = np.asarray(sd.GetODE2Coordinates_tt(sos))
+            self.lam = np.asarray(sd.GetAECoordinates(sos))
+            self.t0, self.h = t0, self.h_last
+        self.h_last = h
+        if not self.lam.any():     # the first step: no multipliers yet
+            return
+        a, lam = self.a, self.lam
+        if self.a_prev is not None and self.h:
+            f = h / self.h
+            a = a + f * (a - self.a_prev)
+            lam = lam + f * (lam - self.lam_prev)
+        beta_p = (1 - self.am) / (h * h * self.beta * (1 - self.af))
+        gamma_p = self.gamma / (h * self.beta)
+        d = (a - np.asarray(sd.GetODE2Coordinates_tt(cur))) / beta_p
+        sd.SetODE2Coordinates(np.asarray(sd.GetODE2Coordinates(cur)) + d, cur)
+        sd.SetODE2Coordinates_t(np.asarray(sd.GetODE2Coordinates_t(cur)) + gamma_p * d, cur)
+        sd.SetODE2Coordinates_tt(a, cur)
+        sd.SetAECoordinates(lam, cur)
+        self.applied += 1
+
+
+_SOS = exu.ConfigurationType.StartOfStep
+_CUR = exu.ConfigurationType.Current
+SPECTRAL_RADIUS = 0.8
+"""Generalized-alpha spectral radius of the ride integration [-]."""
+
+
 def _solver_settings(step, t_end, output_step, solution_file):
-    ss = _implicit_settings(step, t_end, spectral_radius=0.8)
+    ss = _implicit_settings(step, t_end, spectral_radius=SPECTRAL_RADIUS)
     ti = ss.timeIntegration
     # Newton tolerances: see NEWTON_RELATIVE_TOLERANCE (looser ones leave
     # Newton-error jolts of several mg in curves)
