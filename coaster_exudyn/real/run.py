@@ -671,6 +671,7 @@ class RealRun:
     def integrate(self, duration, step, output_step, *, out_dir=None, progress=False, callback=None):
         """Integrate ``duration`` [s] with the recorder; keeps ``partial`` and
         ``message`` (Newton failure, derailment, interruption) instead of raising."""
+        from . import simulate as _sim
         from .simulate import (SPECTRAL_RADIUS, _element_phrase, _failure_diagnosis, _NewtonStart,
                                _Recorder, _solver_settings)
         self._require("started")
@@ -686,7 +687,9 @@ class RealRun:
         rec.track = track
         self.recorder = rec
         mbs.SetPostStepUserFunction(rec)
-        self.newton_start = _NewtonStart(mbs, SPECTRAL_RADIUS).install(mbs)
+        self.newton_start = None
+        if _sim.EXTRAPOLATED_NEWTON_START:
+            self.newton_start = _NewtonStart(mbs, SPECTRAL_RADIUS).install(mbs)
         ss = _solver_settings(step, duration, output_step, sol_file)
         if self.own_accelerations:
             ss.timeIntegration.generalizedAlpha.computeInitialAccelerations = False
@@ -722,6 +725,14 @@ class RealRun:
             mbs.SetPreNewtonResidualUserFunction(0)
         if rec.stop_message:
             partial, message = True, rec.stop_message
+        solver = mbs.sys.get("dynamicSolver")   # Exudyn's solver object of this solve
+        if solver is not None:
+            it = solver.it
+            steps = max(int(it.currentStepIndex), 1)
+            metadata["newton"] = dict(
+                steps=steps, iterations_per_step=float(it.newtonStepsCount) / steps,
+                jacobians=int(it.newtonJacobiCount),
+                extrapolated_starts=self.newton_start.applied if self.newton_start is not None else 0)
         metadata["wall_time_s"] = time.perf_counter() - self.wall0
         metadata["real_time_factor"] = (rec.rows["t"][-1] if rec.rows["t"] else 0.0) / max(
             metadata["wall_time_s"], 1e-9)

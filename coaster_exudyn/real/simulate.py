@@ -146,7 +146,9 @@ iteration's ratio was above 0.5 in 1841 steps (0.85 typically, the third's
 0.02, the fourth's 0.5): the alternation of a Jacobian that has gone stale
 within a few steps, where the first iteration after a refresh has a ratio
 of ~1e-6. In 1 s of the drop from 7.4 m the same settings refreshed 44
-times."""
+times. (These counts are from Exudyn's zero start; the Jacobian goes stale
+by the bodies' rotation, and :class:`_NewtonStart` lowers what a stale one
+costs: 151 against 456 refreshes in 1 s of the turnaround.)"""
 NEWTON_ABSOLUTE_TOLERANCE = 1e-8
 """Absolute tolerance of Exudyn's Newton (residual of the equations, ~N);
 see :data:`NEWTON_RELATIVE_TOLERANCE`."""
@@ -229,6 +231,12 @@ class _NewtonStart:
         sd.SetAECoordinates(lam, cur)
         self.applied += 1
 
+
+EXTRAPOLATED_NEWTON_START = True
+"""Start each step's Newton iteration from the accelerations and Lagrange
+multipliers extrapolated from the last two steps (:class:`_NewtonStart`)
+instead of Exudyn's zero start. The converged solution is the same to the
+Newton tolerance; False gives Exudyn's own start (for comparisons)."""
 
 _SOS = exu.ConfigurationType.StartOfStep
 _CUR = exu.ConfigurationType.Current

@@ -1,0 +1,64 @@
+"""The extrapolated Newton start of the ride integration (``simulate._NewtonStart``).
+
+Exudyn's Newton starts every step at zero accelerations and zero Lagrange
+multipliers; the package starts it from both extrapolated from the last two
+steps. It is a solver strategy: the run must converge to the same solution
+(to the Newton tolerance) in fewer iterations. The window is the demo
+track's banked turnaround at constant speed, where the modified Newton's
+Jacobian goes stale fastest (the bodies turn at ~1.3 rad/s in pitch and
+yaw; DEVELOPERS.md, "Newton settings tried").
+"""
+import numpy as np
+import pytest
+
+import coaster_exudyn.real.simulate as sim
+from conftest import constant_speed_ride
+
+DURATION = 0.3       # [s] 300 steps of 1 ms
+
+
+@pytest.fixture(scope="module")
+def runs(demo_track, train, monkeypatch_module):
+    a, _b = demo_track.element_extents["turnaround"]
+    ride = constant_speed_ride(float(a) + 30.0, 20.0)
+    out = {}
+    for on in (True, False):
+        monkeypatch_module.setattr(sim, "EXTRAPOLATED_NEWTON_START", on)
+        out[on] = sim.simulate(demo_track, train, ride=ride, t_start=0.0, duration=DURATION,
+                               progress=False, options=sim.RealOptions(tangential=True))
+    return out
+
+
+@pytest.fixture(scope="module")
+def monkeypatch_module():
+    mp = pytest.MonkeyPatch()
+    yield mp
+    mp.undo()
+
+
+def test_both_runs_complete_and_only_one_is_extrapolated(runs):
+    on, off = runs[True], runs[False]
+    assert not on.partial and not off.partial, (on.message, off.message)
+    n_on, n_off = on.metadata["newton"], off.metadata["newton"]
+    assert n_on["steps"] == n_off["steps"] >= round(DURATION / sim.DEFAULT_STEP)
+    # every step but the first (no multipliers yet) and the first after it
+    # (no history of two steps) starts extrapolated; Exudyn's zero start otherwise
+    assert n_on["extrapolated_starts"] >= n_on["steps"] - 3
+    assert n_off["extrapolated_starts"] == 0
+
+
+def test_the_solution_is_the_same_to_the_newton_tolerance(runs):
+    on, off = runs[True], runs[False]
+    # both stop at 1e-10 of the same initial residual (~50 kN): measured
+    # 1.1e-6 g apart; 1e-4 g is 20 times below the step study's 0.002 g goal
+    assert np.abs(on.car_acc - off.car_acc).max() < 1e-4
+    fn_on, fn_off = on.wheel_normal_force, off.wheel_normal_force
+    # measured 5e-10 of the largest wheel force apart
+    assert np.abs(fn_on - fn_off).max() < 1e-4 * np.abs(fn_off).max()
+
+
+def test_fewer_newton_iterations(runs):
+    n_on, n_off = runs[True].metadata["newton"], runs[False].metadata["newton"]
+    # measured 5.07 against 6.54 iterations a step in this window (a count,
+    # not a time: the same on every machine); 10 % is well inside that
+    assert n_on["iterations_per_step"] < 0.9 * n_off["iterations_per_step"]
