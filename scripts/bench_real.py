@@ -120,10 +120,11 @@ def _build(track, train, ride, t_start, tangential, springs=False):
 def _solver_only(track, train, ride, t_start, case):
     """One solver-only run: dict of wall/CPU time, Newton statistics and contact calls."""
     SC, mbs = _build(track, train, ride, t_start, tangential=(case == "creep"), springs=(case == "floor"))
+    ss = _solver_settings(DEFAULT_STEP, DURATION, 2e-3, None)
     if simulate.EXTRAPOLATED_NEWTON_START:    # the ride's Newton start, for ours and the floor alike
-        simulate._NewtonStart(mbs, simulate.SPECTRAL_RADIUS).install(mbs)
+        simulate._NewtonStart(mbs, simulate.SPECTRAL_RADIUS).install(mbs, ss, train)
     with _benchlib.ContactCounter() as cc:
-        res = _benchlib.solve_timed(mbs, _solver_settings(DEFAULT_STEP, DURATION, 2e-3, None))
+        res = _benchlib.solve_timed(mbs, ss)
     res.update(calls=cc.forces, call_s=cc.seconds, jac_calls=cc.jacobians, jac_s=cc.jacobian_seconds)
     return res
 

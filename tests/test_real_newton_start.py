@@ -50,15 +50,21 @@ def test_both_runs_complete_and_only_one_is_extrapolated(runs):
 def test_the_solution_is_the_same_to_the_newton_tolerance(runs):
     on, off = runs[True], runs[False]
     # both stop at 1e-10 of the same initial residual (~50 kN): measured
-    # 1.1e-6 g apart; 1e-4 g is 20 times below the step study's 0.002 g goal
+    # 1.0e-6 g apart; 1e-4 g is 20 times below the step study's 0.002 g goal
     assert np.abs(on.car_acc - off.car_acc).max() < 1e-4
     fn_on, fn_off = on.wheel_normal_force, off.wheel_normal_force
-    # measured 5e-10 of the largest wheel force apart
+    # measured 6e-10 of the largest wheel force apart
     assert np.abs(fn_on - fn_off).max() < 1e-4 * np.abs(fn_off).max()
+
+
+def test_the_absolute_tolerance_is_set_with_the_start(runs, train):
+    # 1e-10 of the default train's weight (3714 kg): 3.64e-6 N, the scale
+    # of Exudyn's relative threshold from its zero start (1e-10 of 48-51 kN)
+    assert sim.newton_absolute_tolerance(train) == pytest.approx(1e-10 * 3714.0 * 9.81, rel=1e-3)
 
 
 def test_fewer_newton_iterations(runs):
     n_on, n_off = runs[True].metadata["newton"], runs[False].metadata["newton"]
-    # measured 5.07 against 6.54 iterations a step in this window (a count,
-    # not a time: the same on every machine); 10 % is well inside that
-    assert n_on["iterations_per_step"] < 0.9 * n_off["iterations_per_step"]
+    # measured 4.04 against 6.54 iterations a step in this window (a count,
+    # not a time: the same on every machine); 20 % is well inside that
+    assert n_on["iterations_per_step"] < 0.8 * n_off["iterations_per_step"]

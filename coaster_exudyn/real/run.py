@@ -687,10 +687,10 @@ class RealRun:
         rec.track = track
         self.recorder = rec
         mbs.SetPostStepUserFunction(rec)
+        ss = _solver_settings(step, duration, output_step, sol_file)
         self.newton_start = None
         if _sim.EXTRAPOLATED_NEWTON_START:
-            self.newton_start = _NewtonStart(mbs, SPECTRAL_RADIUS).install(mbs)
-        ss = _solver_settings(step, duration, output_step, sol_file)
+            self.newton_start = _NewtonStart(mbs, SPECTRAL_RADIUS).install(mbs, ss, train)
         if self.own_accelerations:
             ss.timeIntegration.generalizedAlpha.computeInitialAccelerations = False
         metadata = dict(

@@ -173,19 +173,25 @@ class _NewtonStart:
     extrapolated from the last two steps leaves ~3 N instead of 50 kN, so the
     same stale Jacobian needs fewer iterations.
 
-    The replacement is made before the residual of Exudyn's first iteration
-    (newtonIt == 1): the step's initial residual, from Exudyn's own zero
-    start, stays the reference of the relative tolerance, so the stopping
-    threshold is today's; Exudyn's first increment is discarded (one linear
-    solve). Coordinates and velocities move with the accelerations by the
-    integration formulas (q += d, v += gamma' d, d = (a_new - a) / beta'),
-    valid because no node is a Lie-group node (Euler parameters add).
-    Measured (default train, creep, 1 s solver alone; DEVELOPERS.md "Newton
-    settings tried"): turnaround 4.66 against 6.52 iterations a step and 151
-    against 456 Jacobians, drop 3.85 against 5.11 (91 against 44).
+    The replacement is made before Exudyn's initial residual (newtonIt == 0),
+    so no iteration is spent on the zero start. The step's initial residual
+    is then a few newtons, and 1e-10 of it is below round-off: the run's
+    threshold is absolute instead, :func:`newton_absolute_tolerance`
+    (1e-10 of the train's weight, the scale of today's relative one), which
+    ``RealRun.integrate`` sets with the start. Coordinates and velocities
+    move with the accelerations by the integration formulas
+    (q += d, v += gamma' d, d = (a_new - a) / beta'), valid because no node
+    is a Lie-group node (Euler parameters add). Not applied in the first
+    step (no multipliers yet), after a modified-Newton restart (Exudyn's
+    zero start, judged by the relative tolerance) or in a discontinuous
+    iteration. Measured (default train, creep, 3.2 s against the 5e-4 s
+    reference, DEVELOPERS.md "Newton settings tried"): turnaround 4.14
+    against 5.94 iterations a step, drop 3.49 against 5.79, the same
+    g-load and wheel-force differences (0.00087 g and 0.05 %, 0.00031 g and
+    0.027 %).
     """
 
-    def __init__(self, mbs, spectral_radius):
+    def __init__(self, mbs, spectral_radius, before_initial_residual=True):
         rho = spectral_radius
         self.am, self.af = (2 * rho - 1) / (rho + 1), rho / (rho + 1)
         self.gamma = 0.5 + self.af - self.am
@@ -196,13 +202,22 @@ class _NewtonStart:
         self.a_prev = self.lam_prev = None           # end of the one before
         self.h_last = None
         self.applied = 0
+        # newtonIt at which the start is replaced: 0 before Exudyn's initial
+        # residual (the run then needs an absolute tolerance,
+        # :func:`newton_absolute_tolerance`), 1 after Exudyn's first increment
+        self.at = 0 if before_initial_residual else 1
 
-    def install(self, mbs):
+    def install(self, mbs, settings, train):
+        """Make it the mbs's pre-Newton-residual function and set the
+        absolute tolerance it needs in ``settings`` (see the class);
+        returns self. Remove it with ``mbs.SetPreNewtonResidualUserFunction(0)``."""
         mbs.SetPreNewtonResidualUserFunction(self)
+        if self.at == 0:
+            settings.timeIntegration.newton.absoluteTolerance = newton_absolute_tolerance(train)
         return self
 
     def __call__(self, mbs, t, newton_it, discontinuous_it):
-        if newton_it != 1 or discontinuous_it != 0:
+        if newton_it != self.at or discontinuous_it != 0:
             return
         sd, sos, cur = self.sd, _SOS, _CUR
         t0 = sd.GetTime(sos)
@@ -230,6 +245,19 @@ class _NewtonStart:
         sd.SetODE2Coordinates_tt(a, cur)
         sd.SetAECoordinates(lam, cur)
         self.applied += 1
+
+
+def newton_absolute_tolerance(train) -> float:
+    """Absolute Newton tolerance [N] of a run with :class:`_NewtonStart`:
+    :data:`NEWTON_RELATIVE_TOLERANCE` of the train's weight.
+
+    Exudyn's zero start makes the initial residual about the train's loads
+    (48-51 kN for the default train, 37 kN weight), and the relative
+    tolerance is 1e-10 of that; an extrapolated start leaves a few newtons,
+    so the same threshold in newtons must be absolute. The weight, not the
+    loads of the moment, sets it: a little stricter than Exudyn's relative
+    one where the g-loads are high, the same scale on every train."""
+    return max(NEWTON_ABSOLUTE_TOLERANCE, NEWTON_RELATIVE_TOLERANCE * train.total_mass * G0)
 
 
 EXTRAPOLATED_NEWTON_START = True
