@@ -73,3 +73,25 @@ def test_relative_vibration_figures_and_tables(tmp_path):
     assert len(rows) == 1 + 27
     ratios = np.array([float(r.split(",")[-1]) for r in rows[1:]])
     np.testing.assert_allclose(ratios, 2.0, rtol=1e-5)
+
+
+def test_envelope_figure_draws_the_curve_the_check_applies():
+    """The drawn limit is the check's (linear between the table's points),
+    not a step held from the previous point: at 1.5 s the shipped z_plus
+    curve allows 5.0 g (6 g at 1 s, 4 g at 2 s), a step would draw 4 g."""
+    t = np.arange(0.0, 12.0, 0.005)
+    acc = np.zeros((t.size, 1, 3))
+    acc[:, :, 2] = 1.0
+    check = check_acceleration_envelope(t, acc)
+    d = np.geomspace(0.01, 12.0, 80)
+    for lim in check.limits.directions:
+        x, y = vp.envelope_curve(lim, d)
+        np.testing.assert_array_equal(y, lim.allowed(x))
+        inside = [p for p in lim.durations_s if np.isfinite(p) and d[0] <= p <= d[-1]]
+        assert set(inside) <= set(x)          # the table's corners are drawn exactly
+        assert np.all(np.diff(x) > 0)
+    zp = next(lim for lim in check.limits.directions if lim.direction == "z_plus")
+    x, y = vp.envelope_curve(zp, [1.5, 1.5 + 1e-9])
+    assert y[0] == zp.allowed(1.5)
+    i = list(zp.durations_s).index(1.0)
+    assert zp.limits_g[i + 1] < y[0] < zp.limits_g[i]   # strictly between the points

@@ -257,11 +257,24 @@ def plot_g_loads(t, acc, car: int, path, title: str = "") -> Path:
     return _save(fig, path)
 
 
+def envelope_curve(lim, durations):
+    """(durations [s], allowed g-load [g]) of one direction's limit curve as
+    the check applies it (:meth:`DirectionLimit.allowed`: linear between the
+    table's points, the end values held), on ``durations`` and the table's
+    own points inside their range, sorted."""
+    d = np.asarray(durations, float)
+    table = np.asarray(lim.durations_s, float)
+    table = table[np.isfinite(table) & (table >= d.min()) & (table <= d.max())]
+    x = np.unique(np.concatenate((d, table)))
+    return x, np.asarray(lim.allowed(x), float)
+
+
 def plot_acceleration_envelope(check, car: int, path) -> Path:
     """Sustained g-load vs duration of one car (1-based) against the envelope.
 
-    For each direction of the table the step-function envelope (allowed
-    g-load vs excursion duration) is drawn with the car's sustained level
+    For each direction of the table the limit curve (allowed g-load vs
+    excursion duration, as the check interpolates it: :func:`envelope_curve`)
+    is drawn with the car's sustained level
     S(D) (:func:`coaster_exudyn.analysis.envelope.sustained_level`); a
     direction fails where S crosses its envelope.
 
@@ -282,11 +295,7 @@ def plot_acceleration_envelope(check, car: int, path) -> Path:
         for lim in check.limits.directions:
             if lim.axis != j:
                 continue
-            dur = np.array(lim.durations_s, dtype=float)
-            dur_plot = np.where(np.isfinite(dur), dur, d[-1])
-            x_env = np.concatenate(([d[0]], np.repeat(dur_plot[:-1], 2),
-                                    [dur_plot[-1]]))
-            y_env = np.repeat(lim.limits_g, 2)
+            x_env, y_env = envelope_curve(lim, d)
             ok = check.row(car, lim.direction).passed
             ax.plot(x_env, y_env, "k-", lw=1.5)
             s_lev = sustained_level(check.acc_filtered[:, car - 1, j], dt, d,
