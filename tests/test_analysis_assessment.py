@@ -173,6 +173,24 @@ def test_restraint_area_with_tolerance(z_low, area):
     assert a.restraint_area["s"] == area
 
 
+@pytest.mark.parametrize("z, area", [
+    (0.5, 0), (0.23, 0),      # outside every polygon: area 1, also 0.03 g from area 2's edge
+    (0.18, 0),                # 0.02 g inside area 2, 0.02 g from area 1: credited to area 1
+    (0.0, 1),                 # deep in area 2
+    (-0.17, 1), (-0.22, 1),   # either side of the shared 2/3 edge, within 0.05 g: area 2
+    (-0.3, 2), (-0.68, 2), (-0.71, 2),   # area 3, and 0.01 g into area 4: area 3
+    (-0.8, 3)])               # 0.1 g into area 4
+def test_point_areas_against_the_shipped_polygons(z, area):
+    """The grading of single points by the shipped (illustrative) areas:
+    area 2 is |z| < 0.2 g, area 3 -0.7..-0.2 g, area 4 below; tolerance
+    0.05 g. The tolerance only ever credits the less demanding neighbour,
+    and area 1 is the outside of all polygons."""
+    from coaster_exudyn.analysis.assessment import _point_areas
+    assert LIMITS.restraint_tolerance_g == 0.05
+    idx = _point_areas(LIMITS.restraint_areas, np.array([[0.0, z]]), LIMITS.restraint_tolerance_g)
+    assert idx[0] == area
+
+
 def test_head_rule_reports_and_checks_a_given_limit():
     head = np.zeros((T.size, 1))
     head[T > 10] = 0.3

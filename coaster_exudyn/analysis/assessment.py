@@ -708,11 +708,19 @@ def _inside_by(poly, pts, tol):
     return inside | (dist <= -tol)
 
 
+_RING = 32
+"""Directions around a point in which :func:`_point_areas` looks for area 1
+within the tolerance (the ring's chord error, 1 - cos(pi/32) = 0.5 % of it)."""
+
+
 def _point_areas(areas, pts, tol):
     """Area index per point (0 = area 1, k = areas[k - 1]): the most demanding
     area the point lies inside by more than ``tol``; a point within ``tol`` of
     an area's edge is credited to the least demanding area it lies in or
-    near (the diagram's tolerance, not a step up)."""
+    near (the diagram's tolerance, not a step up). Area 1 is everything
+    outside the polygons: a point outside all of them, or within ``tol`` of
+    where none is (on a ring of radius ``tol``), is credited to area 1."""
+    pts = np.asarray(pts, float)
     n = len(pts)
     deep = np.zeros(n, int)
     near = np.zeros(n, int)
@@ -721,7 +729,18 @@ def _point_areas(areas, pts, tol):
     for k in range(len(areas), 0, -1):
         close = _inside_by(areas[k - 1].polygon, pts, -tol)
         near = np.where(close, k, near)
-    return np.where(deep > 0, deep, near)
+    # area 1 near: the point itself or one at distance tol in none of the
+    # polygons (edges count as inside, so a shared edge is not area 1)
+    ang = 2.0 * np.pi * np.arange(_RING) / _RING
+    offsets = [(0.0, 0.0)] + [(tol * np.cos(a), tol * np.sin(a)) for a in ang]
+    in_area_1 = np.zeros(n, bool)
+    for dx, dz in offsets:
+        q = pts + np.array([dx, dz])
+        in_some = np.zeros(n, bool)
+        for area in areas:
+            in_some |= _inside_by(area.polygon, q, -1e-12)
+        in_area_1 |= ~in_some
+    return np.where(deep > 0, deep, np.where(in_area_1, 0, near))
 
 
 def _restraint_rule(seat, i, t, acc1, L, where):
