@@ -131,6 +131,30 @@ def test_bad_arguments():
         simulate_ride(track, train, s_start=10.0, v_start=1.0)            # no end given
     with pytest.raises(InputError):
         simulate_ride(track, train, s_start=10.0, v_start=1.0, laps=1)    # open track laps
+    with pytest.raises(InputError, match="s_end"):
+        simulate_ride(track, train, s_start=20.0, v_start=1.0, s_end=20.0)  # never reached
+    with pytest.raises(InputError, match="t_end"):
+        simulate_ride(track, train, s_start=20.0, v_start=1.0, t_end=0.0)
+    circle = Track.circle(radius=30.0)
+    for laps in (0.0, -1.0):       # would run to the 1e5 s horizon (reported by a user)
+        with pytest.raises(InputError, match="laps"):
+            simulate_ride(circle, train, s_start=0.0, v_start=1.0, laps=laps)
+
+
+def test_a_train_at_rest_that_nothing_moves_has_stalled_at_its_start():
+    """On the level without a drive a train at v = 0 stays there: no stop
+    event would ever end the run (it ran to the 1e5 s horizon with s_end
+    given, reported by a user). It is a stall at t = 0."""
+    track = Track.straight(50.0)
+    train = short_car_train()
+    ride = simulate_ride(track, train, s_start=20.0, v_start=0.0, s_end=40.0, on_stall="flag")
+    assert ride.stalled and ride.stall_t == 0.0 and ride.stall_s == 20.0
+    assert "at rest" in ride.message and ride.t[-1] < 0.1
+    with pytest.raises(SimulationError, match="at rest"):
+        simulate_ride(track, train, s_start=20.0, v_start=0.0, t_end=5.0)
+    # moving, the same train coasts and reaches its end
+    moving = simulate_ride(track, train, s_start=20.0, v_start=3.0, s_end=25.0)
+    assert not moving.stalled and moving.s_z[-1] == pytest.approx(25.0, abs=1e-6)
 
 
 def test_compiled_drive_laws_match_documented_laws():

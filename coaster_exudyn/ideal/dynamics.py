@@ -350,9 +350,16 @@ def simulate_ride(track, train, *, s_start=0.0, v_start=0.0, t_end=None, s_end=N
     if laps is not None:
         if not track.closed:
             raise InputError("laps needs a closed track", where="laps")
+        if not laps > 0.0:
+            raise InputError(f"laps = {laps!r}; expected > 0", where="laps")
         s_end = s_start + laps * track.length
     if t_end is None and s_end is None:
         raise InputError("give t_end, s_end or laps", where="simulate_ride")
+    if s_end is not None and not s_end > s_start:
+        raise InputError(f"s_end = {s_end!r} m; expected > s_start = {s_start!r} m (the ride "
+                         f"runs forward)", where="s_end")
+    if t_end is not None and not t_end > 0.0:
+        raise InputError(f"t_end = {t_end!r} s; expected > 0", where="t_end")
     tab = tables if tables is not None else tabulate(track, train, grid_step)
     if not track.closed and not tab.s_min <= s_start <= tab.s_max:
         raise InputError(f"s_start = {s_start} m; the whole train must be on the open "
@@ -417,6 +424,14 @@ def simulate_ride(track, train, *, s_start=0.0, v_start=0.0, t_end=None, s_end=N
         bounds_event.terminal, bounds_event.direction = True, -1
         events.append(bounds_event)
     horizon = t_end if t_end is not None else 1e5
+    # a train at rest that nothing moves (no drive, no slope that beats its
+    # rolling resistance) would never reach a stop event, or creep for the
+    # whole horizon where the smoothed resistance vanishes at v = 0: it has
+    # stalled at its start. Judged where the resistance is fully developed
+    # (3 SPEED_EPS: within 0.5 %), the breakaway a standing train needs.
+    a_start = state(s_start, 3.0 * laws.SPEED_EPS)[0] if v_start == 0.0 else 1.0
+    if a_start <= 0.0:
+        horizon = dt_out
     sol = solve_ivp(rhs, (0.0, horizon), [s_start, v_start, 0.0, 0.0], method="DOP853",
                     rtol=rtol, atol=atol, max_step=max_step, dense_output=True, events=events)
     if sol.status == -1:
@@ -438,7 +453,13 @@ def simulate_ride(track, train, *, s_start=0.0, v_start=0.0, t_end=None, s_end=N
     stalled = False
     stall_s = stall_t = None
     stop_hit = sol.status == 1 and len(sol.t_events[0]) > 0
-    if stop_hit or (v_start == 0.0 and np.any(v < -1e-9)):
+    if a_start <= 0.0:
+        stalled, stall_t, stall_s = True, 0.0, float(s_start)
+        message = (f"train at rest at s_z = {s_start:.3f} m (track station {wrap(s_start):.3f} m) "
+                   f"and nothing moves it: acceleration {a_start:.3g} m/s^2 at "
+                   f"{3.0 * laws.SPEED_EPS:g} m/s (no drive there, no slope down that beats "
+                   f"the rolling resistance)")
+    elif stop_hit or (v_start == 0.0 and np.any(v < -1e-9)):
         stalled = True
         stall_t = float(sol.t_events[0][0]) if stop_hit else float(t[np.argmax(v < -1e-9)])
         stall_s = float(sol.sol(stall_t)[0])
