@@ -75,24 +75,26 @@ def relative_vibration(t, real, ideal, bands=BANDS_HZ, segment_s=PSD_SEGMENT_S):
     real, ideal : ndarray (nt, n, 3) [g]
     bands : sequence of (f_lo, f_hi) [Hz]
     segment_s : float
-        Welch segment [s] (Hann window, half overlap, mean removed).
+        Welch segment of the PSD figure [s] (Hann window, half overlap,
+        mean removed).
 
     Returns
     -------
     f : ndarray (nf,) [Hz]
-    psd : ndarray (n, 3, nf) [g^2/Hz], one-sided density
-    band_rms : ndarray (n, 3, n_bands) [g]: sqrt of the PSD integrated over
-        each band (Parseval), bands above Nyquist are nan.
+    psd : ndarray (n, 3, nf) [g^2/Hz], one-sided Welch density: the figure's
+        spectral estimate, not the source of ``band_rms``
+    band_rms : ndarray (n, 3, n_bands) [g]: the package's band RMS of the
+        whole record (:func:`coaster_exudyn.analysis.signals.band_rms`, the
+        same numbers as ``band_rms.csv`` and ``summary.json``); nan for a band
+        that holds no bin (above Nyquist).
     """
     from .analysis.signals import band_rms, resample_uniform, welch_psd
-    tu, d = resample_uniform(t, np.asarray(real, float) - np.asarray(ideal, float))
+    d = np.asarray(real, float) - np.asarray(ideal, float)
+    tu, du = resample_uniform(t, d)
     fs = 1.0 / float(np.median(np.diff(tu)))
     # one segment when the record is shorter than segment_s
-    f, p, _, _ = welch_psd(d, fs, window_s=min(segment_s, len(tu) / fs), overlap=0.5, axis=0)
-    rms = np.full(p.shape[:2] + (len(bands),), np.nan)
-    for k, (lo, hi) in enumerate(bands):
-        if lo < f[-1]:
-            rms[:, :, k] = band_rms(f, p, [(lo, hi)])[0]
+    f, p, _, _ = welch_psd(du, fs, window_s=min(segment_s, len(tu) / fs), overlap=0.5, axis=0)
+    rms = np.moveaxis(band_rms(t, d, bands), 0, -1)          # (n, 3, n_bands)
     return f, p, rms
 
 

@@ -13,9 +13,9 @@ and reports per step and window the errors against the reference of:
   car_acc_ideal (:func:`coaster_exudyn.analysis.vibration.relative_acceleration`)
   after ``T_SKIP``; per band of :data:`BANDS`, car and axis the relative
   error of its band RMS (:func:`coaster_exudyn.app.metrics.band_rms`, the
-  studies' metric: periodogram of the whole analysed record) and of the
-  Welch band RMS, the frequency shift [Hz] and relative level error of the
-  Welch PSD peak in the band
+  package's one band RMS: the record's content in the band, the number of
+  ``summary.json``, ``band_rms.csv`` and the report), the frequency shift
+  [Hz] and relative level error of the Welch PSD peak in the band
   (:func:`coaster_exudyn.analysis.vibration.relative_vibration`, 1 s Hann
   segments, 50 % overlap, the README's settings; 1 Hz bins, the peak
   Gaussian-interpolated between them and followed within
@@ -166,7 +166,7 @@ def _peak_frequency(f, p, k):
 
 
 def _vibration(r, sel, bands, near=None):
-    """Band RMS (periodogram and Welch) and Welch PSD peaks of a_rel after T_SKIP.
+    """Band RMS and Welch PSD peaks of a_rel after T_SKIP.
 
     The peak of each band, car and axis is the Welch PSD maximum in the band;
     with ``near`` (the reference's result) the maximum within
@@ -191,7 +191,7 @@ def _vibration(r, sel, bands, near=None):
                 k = int(idx[np.argmax(p[c, j, idx])])
                 peak_f[b, c, j] = _peak_frequency(f, p[c, j], k)
                 peak_p[b, c, j] = p[c, j, k]
-    return dict(rms=rms, welch_rms=vib.band_rms, peak_f=peak_f, peak_p=peak_p)
+    return dict(rms=rms, peak_f=peak_f, peak_p=peak_p)
 
 
 def _rel(x, ref, floor):
@@ -225,11 +225,10 @@ def _differences(r, ref, run, bands, vref):
     v = _vibration(r, sel, bands, near=vref) if bands else None
     per = {}
     for b, (name, _, _) in enumerate(bands):
-        ref_rms, ref_w = vref["rms"][b], vref["welch_rms"][b]
+        ref_rms = vref["rms"][b]
         per[name] = dict(
             rms_rel=_rel(v["rms"][b], ref_rms, REL_FLOOR),
             rms_abs=float(np.abs(v["rms"][b] - ref_rms).max()),
-            welch_rms_rel=_rel(v["welch_rms"][b], ref_w, REL_FLOOR),
             peak_df=float(np.abs(v["peak_f"][b] - vref["peak_f"][b]).max()),
             peak_p_rel=_rel(v["peak_p"][b], vref["peak_p"][b], REL_FLOOR),
             ref_rms_max=float(ref_rms.max()))
@@ -339,8 +338,6 @@ def run_window(track, train, ride, label, s_from, duration, steps, default_steps
                 for j, ax in enumerate("xyz"):
                     comp.append(dict(window=label, step=h, tolerance=tol, band=name, car=c + 1,
                                      axis=ax, ref_rms_g=vref["rms"][b, c, j], rms_g=v["rms"][b, c, j],
-                                     ref_welch_rms_g=vref["welch_rms"][b, c, j],
-                                     welch_rms_g=v["welch_rms"][b, c, j],
                                      ref_peak_hz=vref["peak_f"][b, c, j], peak_hz=v["peak_f"][b, c, j],
                                      ref_peak_g2_per_hz=vref["peak_p"][b, c, j],
                                      peak_g2_per_hz=v["peak_p"][b, c, j]))
@@ -449,7 +446,7 @@ def main(argv=None) -> dict:
               "max_dFN_rel", "max_dFt", "max_dFt_rel", "output_step", "t_mismatch", "irregular_samples", "est_error_g", "est_error_FN_rel",
               "max_band_rms_rel", "est_band_rms_rel", "order_g", "cpu_s", "real_time_factor"]
     band_fields = [f"{n}_{k}" for n, _, _ in BANDS
-                   for k in ("rms_rel", "rms_abs", "welch_rms_rel", "peak_df", "peak_p_rel")]
+                   for k in ("rms_rel", "rms_abs", "peak_df", "peak_p_rel")]
     with open(args.out / "step_study.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=fields + band_fields, extrasaction="ignore")
         w.writeheader()

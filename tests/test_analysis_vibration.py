@@ -52,68 +52,60 @@ def test_a_rel_needs_a_finite_ideal():
 
 # -- band RMS -------------------------------------------------------------------
 
-@pytest.mark.parametrize("f0", [12.0, 12.37])
-def test_sine_band_rms_is_amplitude_over_sqrt2(f0):
+def _line(amp, f, t):
+    """A cosine on the record's bin f = k fs / (2 n) with the DCT-II basis'
+    phase: one basis vector of the band split, so nothing leaks."""
+    return amp * np.cos(2 * np.pi * f * (t + 0.5 * DT))
+
+
+def test_band_rms_of_lines_is_amplitude_over_sqrt2():
     t = _t(20.0)
-    amp = 0.05
     acc = np.zeros((t.size, 2, 3))
-    acc[:, 0, 2] = amp * np.sin(2 * np.pi * f0 * t + 0.3)
+    acc[:, 0, 2] = _line(0.05, 12.0, t) + _line(0.02, 2.5, t) + 0.3     # mean: in no band
     res = vib.relative_vibration(t, acc, window_s=1.0, overlap=0.5)
-    b = res.band_index("5-20 Hz")
-    # each Hann-windowed segment keeps the mean square A^2/2 exactly (the
-    # square of a periodic Hann window has Fourier lines at 0, +-1, +-2 bins
-    # only, so the 2 f0 term of sin^2 drops out). On-bin (12 Hz, whole periods
-    # per 1 s segment) nothing leaks: round-off only. Off-bin, removing each
-    # segment's mean (|mean| <= A / (pi f0 T), T = 1 s) moves up to that much
-    # RMS to the 0-1 Hz bins, i.e. up to (1 / (pi f0 T))^2 = 6.6e-4 of the band
-    # RMS; Hann side lobes >= 7 bins away carry < 1e-6 of the power, so
-    # < 1e-3 of the amplitude in 20-80 Hz
-    lost = 0.0 if f0 == 12.0 else 1.0 / (np.pi * f0 * 1.0)
-    rtol = 1e-9 if f0 == 12.0 else lost**2
-    assert res.band_rms[b, 0, 2] == pytest.approx(amp / np.sqrt(2), rel=rtol)
-    assert res.band_rms[0, 0, 2] <= max(amp * lost, 1e-12)
-    assert res.band_rms[2, 0, 2] < 1e-3 * amp
-    assert np.all(res.band_rms[:, 1] == 0.0)
+    # one basis vector per line: round-off only (see test_analysis_signals for
+    # lines off the basis and their leakage)
+    np.testing.assert_allclose(res.band_rms[:, 0, 2], [0.02 / np.sqrt(2), 0.05 / np.sqrt(2),
+                                                       0.0], rtol=1e-12, atol=1e-14)
+    assert np.all(res.band_rms[:, 1] == 0.0) and np.all(res.band_rms[:, 0, :2] == 0.0)
+    assert res.welch_frequencies[np.argmax(res.welch_psd[0, 2])] == pytest.approx(12.0)
 
 
-def test_band_rms_integrates_the_psd_and_bands_add_up():
+def test_bands_that_tile_add_up_to_the_mean_square_and_welch_to_the_variance():
     t = _t(60.0)
     rng = np.random.default_rng(3)
-    acc = 0.01 * rng.normal(size=(t.size, 1, 3))
-    tiles = (("low", 0.0, 5.0), ("mid", 5.0, 20.0), ("high", 20.0, 251.0))   # above fs/2: holds the Nyquist bin
+    acc = 0.01 * rng.normal(size=(t.size, 1, 3)) + 0.002
+    tiles = (("low", 0.0, 5.0), ("mid", 5.0, 20.0), ("high", 20.0, 250.0))
     res = vib.relative_vibration(t, acc, bands=tiles)
-    ms_bands = np.sum(res.band_rms**2, axis=0)
-    ms_total = np.sum(res.welch_psd, axis=-1) * (res.welch_frequencies[1]
-                                                  - res.welch_frequencies[0])
-    # tiling half-open bands partition the bins: equal to round-off
-    np.testing.assert_allclose(ms_bands, ms_total, rtol=1e-12)
-    # Parseval against the time-domain variance: ~110 Hann segments with
-    # 500 samples each estimate the variance to ~sqrt(1.9/(110*500)) = 0.6 %;
-    # 3 % is 5 sigma
-    np.testing.assert_allclose(res.parameters["parseval_ratio"], 1.0, rtol=0.03)
+    # Parseval of the orthonormal DCT: exact, mean included; round-off only
+    np.testing.assert_allclose(np.sum(res.band_rms**2, axis=0), np.mean(acc**2, axis=0),
+                               rtol=1e-12)
+    # the Welch PSD (the figures' estimate) integrates to the variance of a
+    # stationary signal: ~110 Hann segments of 500 samples estimate it to
+    # ~sqrt(1.9 / (110 * 500)) = 0.6 %; 3 % is 5 sigma
+    total = np.sum(res.welch_psd, axis=-1) * (res.welch_frequencies[1]
+                                              - res.welch_frequencies[0])
+    np.testing.assert_allclose(total, np.var(acc, axis=0), rtol=0.03)
 
 
 def test_band_edges_are_half_open_and_not_counted_twice():
     t = _t(10.0)
     acc = np.zeros((t.size, 1, 3))
-    # a sine exactly on the 5 Hz bin: by the half-open convention all of it
+    # a line exactly on the 5 Hz bin: by the half-open convention all of it
     # belongs to "5-20 Hz"
-    acc[:, 0, 1] = 0.1 * np.sin(2 * np.pi * 5.0 * t)
+    acc[:, 0, 1] = _line(0.1, 5.0, t) + _line(0.02, 3.0, t)
     res = vib.relative_vibration(t, acc, bands=(("a", 0.5, 5.0), ("b", 5.0, 20.0),
                                                 ("ab", 0.5, 20.0)))
-    f = res.welch_frequencies
+    f = vib.record_frequencies(t.size, res.parameters["fs_hz"])
     on_edge = np.argmin(np.abs(f - 5.0))
     assert vib.band_mask(f, 5.0, 20.0)[on_edge]
     assert not vib.band_mask(f, 0.5, 5.0)[on_edge]
     a, b, ab = res.band_rms[:, 0, 1] ** 2
-    # adjacent bands add up to their union to round-off: no bin twice
+    # one basis vector per line, round-off only: the 5 Hz line in "b" alone
+    # (double-counted, "a" would hold 0.1^2/2 too; dropped, "b" would be 0)
+    assert a == pytest.approx(0.02**2 / 2, rel=1e-12)
+    assert b == pytest.approx(0.1**2 / 2, rel=1e-12)
     assert a + b == pytest.approx(ab, rel=1e-12)
-    # the 5 Hz line's Hann main lobe puts 1/6 of its power on the 4 Hz bin
-    # (|W(1 bin)|^2 = 1/4 of the centre's 1, of a total 1 + 2/4): "a" holds
-    # 1/6 and "b" 5/6 of A^2/2; with the 5 Hz bin double-counted "a" would be
-    # 4/6, with it dropped "b" would be 1/6
-    assert a == pytest.approx(0.1**2 / 2 / 6, rel=1e-6)
-    assert b == pytest.approx(0.1**2 / 2 * 5 / 6, rel=1e-6)
 
 
 # -- Welch bounds -----------------------------------------------------------------
@@ -154,7 +146,7 @@ def test_welch_bounds_contain_white_noise_psd_at_their_rate():
     (dict(bands={"bad": (20.0, 5.0)}), "bands.bad"),
     (dict(bands={"flat": (5.0, 5.0)}), "bands.flat"),
     (dict(bands={"fast": (20.0, 300.0)}), "bands.fast.hi"),
-    (dict(bands={"thin": (5.2, 5.6)}), "bands.thin"),
+    (dict(bands={"thin": (5.26, 5.45)}), "bands.thin"),   # bins every 0.25 Hz
     (dict(window_s=3.0), "window_s"),
     (dict(window_s=0.01), "window_s"),
     (dict(overlap=1.0), "overlap"),
@@ -173,7 +165,7 @@ def test_bad_input_names_the_key(kw, where):
 def test_dct_bands_partition_the_signal():
     rng = np.random.default_rng(2)
     x = rng.normal(size=(3001, 2, 3))
-    tiles = (("a", 0.0, 5.0), ("b", 5.0, 20.0), ("c", 20.0, 251.0))
+    tiles = ((0.0, 5.0), (5.0, 20.0), (20.0, 250.0))
     parts = vib.dct_band_signals(x, FS, tiles)
     # orthonormal DCT: the parts add up to x and their energies to x's energy
     np.testing.assert_allclose(parts.sum(axis=0), x, atol=1e-12)
@@ -212,6 +204,31 @@ def test_per_element_assignment_by_each_cars_station():
     # B lasts 3 s = 15 periods of 5 Hz: it stops counting above 15 periods
     assert res.largest_element("5-20 Hz", 1, "z", min_periods=14.9)[0] == "B"
     assert res.largest_element("5-20 Hz", 1, "z", min_periods=15.1)[0] != "B"
+
+
+def test_elements_dwell_weighted_mean_square_is_the_whole_records():
+    """The per-element band RMS splits the band signals whose RMS over the
+    record is the band RMS, so sum_e (samples_e / n) rms_e^2, with the
+    samples outside every element as one more part, is band_rms^2 exactly
+    (round-off): per band, car and axis."""
+    t = _t(12.0)
+    rng = np.random.default_rng(8)
+    s1 = 3.0 + 9.0 * t                       # car 1 from 3 m to 111 m
+    stations = np.column_stack([s1, s1 - 6.0])   # car 2 starts at -3 m: outside for 1/3 s
+    extents = {"A": (0.0, 40.0), "B": (40.0, 47.5), "C": (47.5, 120.0)}
+    acc = 0.01 * rng.normal(size=(t.size, 2, 3))
+    acc[:, :, 2] += 0.03 * np.sin(2 * np.pi * 8.3 * t)[:, None] * (s1 > 50.0)[:, None]
+    res = vib.relative_vibration(t, acc, stations=stations, element_extents=extents)
+    n = t.size
+    outside = n - res.element_samples.sum(axis=0)           # (n_cars,)
+    assert outside[0] == 0 and outside[1] == round(3.0 / 9.0 * FS)
+    parts = vib.dct_band_signals(res.signal, FS, [b[1:] for b in res.bands])
+    off = stations[:, 1] < 0.0
+    ms_out = np.zeros_like(res.band_rms)
+    ms_out[:, 1] = np.mean(parts[:, off, 1] ** 2, axis=1) * outside[1] / n
+    w = res.element_samples[:, None, :, None] / n           # (n_el, 1, n_cars, 1)
+    ms = np.nansum(w * res.element_band_rms**2, axis=0) + ms_out
+    np.testing.assert_allclose(ms, res.band_rms**2, rtol=1e-11)
 
 
 def test_from_result_uses_the_tracks_elements():

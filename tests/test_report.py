@@ -83,14 +83,18 @@ def _synthetic_run(directory, demo_track, train, s0, vib=VIB_G):
 
 
 def test_band_rms_of_a_known_vibration():
-    t = np.arange(0.0, 10.0, 1 / 250.0)
+    fs = 250.0
+    t = np.arange(2500) / fs                # 10 s: record bins every 0.05 Hz
     real = np.zeros((t.size, 1, 3))
-    real[:, 0, 2] = VIB_G * np.sin(2 * np.pi * VIB_HZ * t)
+    # on a bin of the record and in the DCT-II basis' phase: no leakage
+    real[:, 0, 2] = VIB_G * np.cos(2 * np.pi * VIB_HZ * (t + 0.5 / fs))
     f, psd, rms = relative_vibration(t, real, np.zeros_like(real))
-    # a sine of amplitude A has r.m.s. A / sqrt 2, all of it in the 5-20 Hz
-    # band; the Hann window's leakage keeps it inside one band (0.1 %)
-    assert rms[0, 2, 1] == pytest.approx(VIB_G / np.sqrt(2), rel=1e-3)
-    assert rms[0, 2, 0] < 1e-3 * VIB_G and rms[0, 1, 1] == 0.0
+    # a line of amplitude A has r.m.s. A / sqrt 2, all of it in the 5-20 Hz
+    # band: round-off only
+    assert rms[0, 2, 1] == pytest.approx(VIB_G / np.sqrt(2), rel=1e-12)
+    assert rms[0, 2, 0] < 1e-12 * VIB_G and rms[0, 1, 1] == 0.0
+    # the PSD of the figure is Welch's estimate (1 Hz bins), peaking at the line
+    assert f[np.argmax(psd[0, 2])] == pytest.approx(VIB_HZ)
 
 
 def test_study_report_has_every_figure_and_table(tmp_path, demo_track, train):

@@ -283,19 +283,25 @@ def test_set_dotted_wildcard_and_list_index():
 
 # -- metrics: known answers --------------------------------------------------------
 
-def test_band_rms_of_sines_and_band_edges():
-    fs, n = 500.0, 1000                     # 2 s: bins every 0.5 Hz
+def test_band_rms_of_lines_and_band_edges():
+    fs, n = 500.0, 1000                     # 2 s: record bins every 1 / (2 T) = 0.25 Hz
     t = np.arange(n) / fs
-    x = 0.3 * np.sin(2 * np.pi * 10.0 * t) + 0.1 * np.sin(2 * np.pi * 40.0 * t) + 0.05
+
+    def line(amp, f):                       # on a bin, in the DCT-II basis' phase: no leakage
+        return amp * np.cos(2 * np.pi * f * (t + 0.5 / fs))
+
+    x = line(0.3, 10.0) + line(0.1, 40.0) + 0.05
     rms = band_rms(t, x, [(0.5, 5.0), (5.0, 20.0), (20.0, 80.0), (10.0, 40.0)])
-    # on-bin sines: all power in one bin, A / sqrt(2); round-off ~1e-15
+    # one basis vector per line: A / sqrt(2) in its band, 0 elsewhere; round-off
     np.testing.assert_allclose(rms[:3], [0.0, 0.3 / math.sqrt(2), 0.1 / math.sqrt(2)],
                                atol=1e-12)
     # [10, 40): the 10 Hz bin is in (lower edge closed), the 40 Hz bin is not
     assert rms[3] == pytest.approx(0.3 / math.sqrt(2), abs=1e-12)
     # all bins together give the mean square (Parseval), DC included
-    full = band_rms(t, x, [(0.0, fs)])[0]
+    full = band_rms(t, x, [(0.0, fs / 2)])[0]
     assert full == pytest.approx(math.sqrt(np.mean(x ** 2)), rel=1e-12)
+    # a band above Nyquist holds no bin: nan, not 0
+    assert math.isnan(band_rms(t, x, [(300.0, 400.0)])[0])
 
 
 def _check(signal_z, fs=200.0):

@@ -7,15 +7,17 @@ The building blocks the analyses share, on plain arrays in any unit [u]:
 - :func:`spectrogram_psd` (short-time PSD), :func:`welch_psd` (Welch [1]_,
   with its equivalent degrees of freedom :func:`welch_dof` (Percival and
   Walden [3]_) and chi-square bounds :func:`chi2_bounds` (Bendat and
-  Piersol [2]_)), :func:`periodogram_psd` (the whole record, no window);
-- half-open bands [lo, hi): :func:`band_mask`, :func:`band_mean_square`,
-  :func:`band_rms` (the one band-RMS rule of the package: the rectangle
-  integral of a one-sided density PSD over the band's bins), and
-  :func:`dct_band_signals` (band signals in time by an orthonormal DCT-II).
+  Piersol [2]_)): spectral *estimates* for figures, not band RMS;
+- half-open bands [lo, hi): :func:`band_mask`, and :func:`band_rms`, the one
+  band-RMS definition of the package (the RMS of the record's content in
+  the band, by the orthonormal DCT-II of the whole record; its square on a
+  uniform record :func:`band_mean_square`, its band signals in time
+  :func:`dct_band_signals`, its bins :func:`record_frequencies`).
 
-All PSDs are one-sided with density scaling: for a signal in [u] they are in
-[u^2/Hz], and their sum over all bins times the bin spacing is the
-(window-weighted) mean square of the signal (Parseval).
+The PSDs are one-sided with density scaling: for a signal in [u] they are in
+[u^2/Hz]. A Welch PSD summed over a band times the bin spacing is not the
+band RMS: its Hann segments weight every sample by where it falls in its
+segments, remove each segment's mean and resolve no finer than 1/window_s.
 
 References
 ----------
@@ -236,41 +238,6 @@ def welch_psd(x, fs_hz: float, window: str = "hann", window_s: float = 1.0,
     return f, p, dof, n_seg
 
 
-def periodogram_psd(x, fs_hz: float, axis: int = 0):
-    """One-sided density periodogram of the whole record: one segment, no
-    window, no mean removed.
-
-    ``P_k = c_k |X_k|^2 / (fs N)``, X the DFT of the N samples, c_k = 2 for
-    the bins that stand for a conjugate pair (not DC, not the Nyquist bin of
-    an even N) and 1 otherwise; so ``sum(P_k) df`` with df = fs / N is the
-    mean square of ``x``, DC included (Parseval), and a sine of amplitude A
-    on a bin puts A^2 / 2 into that bin.
-
-    Parameters
-    ----------
-    x : array_like
-        Uniformly sampled signal [u].
-    fs_hz : float
-        Sample rate [Hz].
-    axis : int, optional
-        Time axis of ``x``.
-
-    Returns
-    -------
-    frequencies : numpy.ndarray, shape (N // 2 + 1,)
-        [Hz].
-    psd : numpy.ndarray
-        ``x``'s shape with the time axis replaced by frequency as the last
-        axis [u^2/Hz].
-    """
-    x = np.moveaxis(np.asarray(x, dtype=float), axis, -1)
-    n = x.shape[-1]
-    power = np.abs(np.fft.rfft(x, axis=-1)) ** 2 / n ** 2
-    power[..., 1:(n + 1) // 2] *= 2.0       # the conjugate bins (not DC, not Nyquist)
-    df = fs_hz / n
-    return np.fft.rfftfreq(n, 1.0 / fs_hz), power / df
-
-
 # ------------------------------------------------------------ bands
 EDGE_TOL = 1e-6
 """Band edges are compared with the bins after moving them down by this
@@ -287,70 +254,142 @@ def band_mask(frequencies, lo: float, hi: float) -> np.ndarray:
     return (f >= lo - tol) & (f < hi - tol)
 
 
-def band_mean_square(frequencies, psd, lo: float, hi: float) -> np.ndarray:
-    """Mean square in [lo, hi) from a one-sided density PSD (last axis is
-    frequency, uniform spacing): ``sum(P_k) df`` over the band's bins.
+def record_frequencies(n: int, fs_hz: float) -> np.ndarray:
+    """Frequencies of the record's band split [Hz]: f_k = k fs / (2 n),
+    k = 0 .. n-1, the basis of the orthonormal DCT-II of ``n`` samples; the
+    spacing is 1 / (2 T) with T = n / fs the record length [s]."""
+    return np.arange(int(n)) * (fs_hz / (2.0 * int(n)))
+
+
+def band_mean_square(x, fs_hz: float, bands, axis: int = 0) -> np.ndarray:
+    """Mean square of a uniformly sampled record's content in half-open
+    bands [lo, hi) [u^2]: the definition of :func:`band_rms`, squared, on a
+    record that is already uniform.
+
+    ``sum(c_k^2 for f_k in [lo, hi)) / n``, c the orthonormal DCT-II of the
+    n samples along ``axis``, f_k from :func:`record_frequencies`, the bins
+    chosen by :func:`band_mask`.
 
     Parameters
     ----------
-    frequencies : array_like, shape (nf,)
-        Uniformly spaced bins [Hz].
-    psd : array_like, shape (..., nf)
-        One-sided PSD [unit^2/Hz].
-
-    Returns
-    -------
-    numpy.ndarray, shape (...)
-        [unit^2].
-    """
-    f = np.asarray(frequencies, dtype=float)
-    df = f[1] - f[0]
-    return np.sum(np.asarray(psd)[..., band_mask(f, lo, hi)], axis=-1) * df
-
-
-def band_rms(frequencies, psd, bands) -> np.ndarray:
-    """RMS in half-open bands [lo, hi) from a one-sided density PSD.
-
-    sqrt of :func:`band_mean_square` per band: a bin on a common edge
-    belongs to the upper band only, so bands that tile an interval add up
-    (in mean square) to that interval.
-
-    Parameters
-    ----------
-    frequencies : array_like, shape (nf,)
-        Uniformly spaced bins [Hz].
-    psd : array_like, shape (..., nf)
-        One-sided PSD [u^2/Hz].
+    x : array_like
+        Uniformly sampled record [u].
+    fs_hz : float
+        Sample rate [Hz].
     bands : sequence of (lo, hi)
         Band edges [Hz].
+    axis : int, optional
+        Time axis of ``x``.
 
     Returns
     -------
-    numpy.ndarray, shape (n_bands, ...)
-        [u].
+    numpy.ndarray, shape (n_bands,) + x's shape without ``axis``
+        [u^2]; NaN for a band that holds no bin (above fs/2, or narrower
+        than the bin spacing 1 / (2 T) between two bins).
     """
-    return np.sqrt(np.stack([band_mean_square(frequencies, psd, lo, hi)
-                             for lo, hi in bands]))
+    x = np.moveaxis(np.asarray(x, dtype=float), axis, 0)
+    n = x.shape[0]
+    c2 = sfft.dct(x, type=2, norm="ortho", axis=0) ** 2
+    f = record_frequencies(n, fs_hz)
+    out = np.empty((len(bands),) + x.shape[1:])
+    for i, (lo, hi) in enumerate(bands):
+        m = band_mask(f, lo, hi)
+        out[i] = np.sum(c2[m], axis=0) / n if m.any() else np.nan
+    return out
+
+
+def band_rms(t, x, bands) -> np.ndarray:
+    """Band RMS of a record: the one definition of the package.
+
+    The RMS of the record's content in each half-open band [lo, hi) [Hz]:
+    the record is resampled to a uniform grid (:func:`resample_uniform`,
+    step the median step of ``t``), split into bands by the orthonormal
+    DCT-II of the whole record, and the band RMS is the RMS over the whole
+    record of the band's part (:func:`dct_band_signals`), computed from the
+    coefficients as sqrt(:func:`band_mean_square`). Equivalently: the sum of
+    the one-sided periodogram bins in [lo, hi) of the record followed by its
+    mirror image (2 n samples, bins k fs / (2 n)): the DCT-II is the DFT of
+    that even extension.
+
+    Choices and why:
+
+    - Exact by Parseval: the DCT is orthonormal, so bands that tile
+      [0, fs/2] add up in mean square to ``mean(x**2)`` of the record, and
+      the band signal's mean square over the samples of track elements,
+      weighted by their sample counts, adds up to this value (the per-element
+      band RMS of :mod:`coaster_exudyn.analysis.vibration` splits the same
+      band signal).
+    - No window: every sample counts alike (a window weights the record's
+      ends less, so its band RMS is not the RMS of the record, and the
+      element split above would no longer add up). The price is the
+      rectangular window's leakage: a sinusoid d bins (d = 2 T delta,
+      delta [Hz] from the edge) inside a band leaks about
+      2 / (pi^2 d) of its power across that edge, depending on its phase
+      (T = 23.6 s, delta = 1 Hz: up to 0.4 %). A cosine exactly on a bin
+      f_k with the basis' phase, cos(2 pi f_k (t - t_0 + dt/2)), is exact.
+    - The even extension (DCT) rather than the periodic one (DFT of the
+      record, whose bins lie at k fs / n): the record is a window of a ride,
+      its first and last samples are unrelated; the periodic extension
+      joins them with a jump whose 1/f tail lands in every band (a drift D
+      over a 23.6 s record: 0.06 D of RMS in 0.5-5 Hz), the even extension
+      has no jump (the same drift: 1e-3 D).
+    - No detrending, mean kept: the DC bin (0 Hz) belongs to a band with
+      lo = 0 only, so bands above 0 Hz do not see the mean, and all bands
+      together give the mean square of the record as it is.
+    - Half-open bands with :func:`band_mask`: a bin on a common edge belongs
+      to the upper band only.
+
+    Parameters
+    ----------
+    t : array_like, shape (nt,)
+        Strictly increasing sample times [s]; a non-uniform grid is linearly
+        resampled (a uniform one is used as it is).
+    x : array_like, shape (nt, ...)
+        The record [u], time along axis 0.
+    bands : sequence of (lo, hi)
+        Band edges [Hz], 0 <= lo < hi.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n_bands,) + x.shape[1:]
+        [u]; NaN for a band that holds no bin of the record (see
+        :func:`band_mean_square`).
+    """
+    tu, xu = resample_uniform(t, x)
+    fs = 1.0 / float(np.median(np.diff(tu)))
+    return np.sqrt(band_mean_square(xu, fs, bands, axis=0))
 
 
 def dct_band_signals(x, fs_hz: float, bands, axis: int = 0) -> np.ndarray:
-    """Split a uniformly sampled signal into half-open bands by an
-    orthonormal DCT-II (basis k at k fs / (2N) Hz).
+    """Split a uniformly sampled signal into half-open bands [lo, hi) [Hz]
+    by its orthonormal DCT-II (bins :func:`record_frequencies`): the band
+    signals whose RMS over the whole record is :func:`band_rms`.
+
+    Parameters
+    ----------
+    x : array_like
+        Uniformly sampled signal [u].
+    fs_hz : float
+        Sample rate [Hz].
+    bands : sequence of (lo, hi)
+        Band edges [Hz].
+    axis : int, optional
+        Time axis of ``x``.
 
     Returns
     -------
     numpy.ndarray, shape (n_bands,) + x.shape
-        Band signals [unit(x)]; for bands that tile [0, fs/2] they add up to
+        Band signals [u]; for bands that tile [0, fs/2] they add up to
         ``x`` and their squares sum to x's energy (orthogonality).
     """
     x = np.asarray(x, dtype=float)
     n = x.shape[axis]
     c = sfft.dct(x, type=2, norm="ortho", axis=axis)
-    f = np.arange(n) * fs_hz / (2.0 * n)
+    f = record_frequencies(n, fs_hz)
     shape = [1] * x.ndim
     shape[axis] = n
     out = np.empty((len(bands),) + x.shape)
-    for i, (_, lo, hi) in enumerate(bands):
+    for i, (lo, hi) in enumerate(bands):
         m = band_mask(f, lo, hi).reshape(shape)
         out[i] = sfft.idct(c * m, type=2, norm="ortho", axis=axis)
     return out

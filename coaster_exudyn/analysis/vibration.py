@@ -21,10 +21,16 @@ What :func:`relative_vibration` computes from the signal:
 
 - the spectrogram PSD and its maxima over time and over frequency (the
   layout of the paper's Figs. 4 and 5);
-- the Welch PSD [2]_ with chi-square confidence bounds;
-- band RMS in named bands from the integral of the one-sided Welch PSD;
-- the same band RMS per named track element, each car assigned to the
-  element under its own station.
+- the Welch PSD [2]_ with chi-square confidence bounds: the spectral
+  estimate of the figures;
+- band RMS in named bands: the package's one definition,
+  :func:`coaster_exudyn.analysis.signals.band_rms` (the RMS of the record's
+  content in the band, orthonormal DCT-II of the whole record, no window,
+  exact by Parseval); the same number as ``summary.json``'s ``vib_rms_*``
+  (largest over the cars) and the report's table;
+- the band RMS per named track element, each car assigned to the element
+  under its own station: the same band signals, RMS over the element's
+  samples.
 
 The generic pieces (Welch estimate, degrees of freedom, chi-square bounds,
 band masks, band RMS, DCT band signals) are in
@@ -34,15 +40,12 @@ g-loads of a ride.
 Conventions
 -----------
 Bands are half-open, [lo, hi): a bin at exactly 5 Hz belongs to "5-20 Hz",
-never to "0.5-5 Hz", so adjacent bands never count a bin twice. Band mean
-squares are the rectangle sum ``sum(P_k) df`` over the band's bins: with the
-one-sided density scaling of ``scipy.signal`` that sum over all bins is the
-(window-weighted) mean square of the signal (Parseval), so band mean squares
-of bands that tile the axis add up to it exactly. The parameters record
-``parseval_ratio`` = Welch total / time-domain variance: 1 for a stationary
-signal (white noise: within 3 %, tested); on a ride section it also measures
-non-stationarity, because the Hann segments weight the record's ends less
-(demo window, a_rel: 1.0-1.26, the bank ramp lies mid-record).
+never to "0.5-5 Hz", so adjacent bands never count a bin twice, and bands
+that tile [0, fs/2] add up in mean square to the mean square of the signal.
+The Welch PSD integrated over a band is not the band RMS and is not used
+for it: its 1 s Hann segments remove each segment's mean, weight the record's
+ends less and resolve 1 Hz, so below about 1 Hz it misses content (on the
+paper run it gave 5-20 % less than the band RMS in 0.5-5 Hz).
 
 Confidence bounds (Bendat and Piersol [3]_, ch. 8): with nu equivalent
 degrees of freedom the PSD estimate S_hat satisfies, with probability
@@ -62,14 +65,16 @@ code evaluates rho_j from the window actually used. The DC and Nyquist bins
 have half these degrees of freedom (real periodogram values); their bounds
 use nu/2.
 
-Per element: the signal is split into bands by an orthonormal DCT-II of the
-whole record (basis k at k fs / (2 N) Hz; the even extension has no jump at
-the record ends, so no end leakage), which is an exact orthogonal partition:
-the per-band signals add up to the signal and their energies add up to its
-energy. Each sample of car c is assigned to the element that contains the
-car's station (its central point s_c from the ideal kinematics when a train
-is given, else the front axle's s_z), and the band RMS of an element is the
-RMS of the band signal over those samples.
+Per element: the band signals of the band RMS
+(:func:`coaster_exudyn.analysis.signals.dct_band_signals`, basis k at
+k fs / (2 N) Hz; the even extension has no jump at the record ends), an
+exact orthogonal partition: the per-band signals add up to the signal and
+their energies add up to its energy. Each sample of car c is assigned to the
+element that contains the car's station (its central point s_c from the
+ideal kinematics when a train is given, else the front axle's s_z), and the
+band RMS of an element is the RMS of the band signal over those samples. So
+the elements' mean squares weighted by their dwell times (plus the samples
+outside every element) add up to the whole record's band mean square.
 
 References
 ----------
@@ -98,8 +103,9 @@ from coaster_exudyn.analysis.psd import (AXES, car_axes_array, max_psd_vs_freque
 from coaster_exudyn.analysis.signals import (EDGE_TOL, band_mask,  # noqa: F401
                                              band_mean_square, band_rms, chi2_bounds,
                                              dct_band_signals, is_uniform,
-                                             overlap_correlation, resample_uniform,
-                                             spectrogram_psd, welch_dof, welch_psd)
+                                             overlap_correlation, record_frequencies,
+                                             resample_uniform, spectrogram_psd, welch_dof,
+                                             welch_psd)
 from coaster_exudyn.errors import InputError
 from coaster_exudyn.tracks.track import element_index
 
@@ -183,22 +189,22 @@ def normalize_bands(bands) -> tuple:
 
 
 def check_bands_resolvable(bands, fs_hz: float, df_hz: float) -> None:
-    """InputError unless every band lies below Nyquist (hi <= fs/2 + df, so
-    that [lo, hi) can hold the Nyquist bin) and holds at least one frequency
-    bin of spacing ``df_hz`` [Hz]."""
+    """InputError unless every band lies below Nyquist (hi <= fs/2: the
+    record's bins :func:`~coaster_exudyn.analysis.signals.record_frequencies`
+    end below fs/2) and holds at least one frequency bin of spacing
+    ``df_hz`` [Hz] (the record's, 1 / (2 T))."""
     nyq = 0.5 * fs_hz
     for name, lo, hi in bands:
-        # half-open: a band that holds the Nyquist bin ends above fs/2
-        if hi > (nyq + df_hz) * (1 + 1e-12):
+        if hi > nyq * (1 + 1e-9):
             raise InputError(f"band {name!r} reaches {hi:g} Hz but the sample rate "
                              f"{fs_hz:g} Hz resolves up to {nyq:g} Hz; allowed: "
-                             f"hi <= fs/2 + df = {nyq + df_hz:g} Hz", where=f"bands.{name}.hi")
+                             f"hi <= fs/2 = {nyq:g} Hz", where=f"bands.{name}.hi")
         k = np.arange(np.floor(lo / df_hz) - 1, np.ceil(hi / df_hz) + 2)
         if not np.any(band_mask(k * df_hz, lo, hi)):
             raise InputError(f"band {name!r} = [{lo:g}, {hi:g}) Hz holds no frequency "
-                             f"bin at the resolution {df_hz:g} Hz (window_s = "
-                             f"{1 / df_hz:g} s); allowed: hi - lo >= {df_hz:g} Hz or a "
-                             "longer window", where=f"bands.{name}")
+                             f"bin at the record's resolution {df_hz:g} Hz (1 / (2 T), "
+                             f"T = {0.5 / df_hz:g} s); allowed: hi - lo >= {df_hz:g} Hz "
+                             "or a longer record", where=f"bands.{name}")
 
 
 # ---------------------------------------------------- per-element bands
@@ -300,17 +306,20 @@ class RelativeVibration:
     bands : tuple of (str, float, float)
         (name, lo [Hz], hi [Hz]), half-open.
     band_rms : numpy.ndarray, shape (n_bands, n_cars, 3)
-        sqrt of the integrated Welch PSD over each band [g].
+        RMS of the signal's content in each band over the whole record
+        (:func:`coaster_exudyn.analysis.signals.band_rms`) [g].
     element_names : tuple of str
     element_extents : numpy.ndarray, shape (n_elements, 2)
         [s0, s1) of each element [m].
     element_band_rms : numpy.ndarray, shape (n_elements, n_bands, n_cars, 3)
-        [g]; NaN where the car never was on the element.
+        RMS over the car's samples on the element of the band signals
+        whose RMS over the whole record is ``band_rms`` [g]; NaN where the
+        car never was on the element.
     element_samples : numpy.ndarray, shape (n_elements, n_cars)
         Samples of each car on each element.
     parameters : dict
         Method, window, window_s [s], overlap, fs_hz [Hz], confidence,
-        welch_segments, station kind, resampled, parseval_ratio (n_cars x 3).
+        welch_segments, station kind, resampled, band_rms (its definition).
     """
 
     method: str
@@ -402,7 +411,8 @@ class RelativeVibration:
         bands : mapping or sequence
             Named half-open bands [Hz], default :data:`DEFAULT_BANDS`.
         window_s : float
-            Spectrogram and Welch segment length [s]; resolution 1/window_s.
+            Spectrogram and Welch segment length [s]; resolution 1/window_s
+            (the band RMS does not depend on it).
         overlap : float
             Segment overlap fraction in [0, 1).
         window : str
@@ -539,7 +549,8 @@ def relative_vibration(t, acc, *, stations=None, element_extents=None,
     InputError
         ``window_s`` shorter than 8 samples or longer than the record
         (``window_s``), ``overlap`` outside [0, 1), a band with lo >= hi, above
-        Nyquist or without a bin (``bands.<name>``), bad ``method``.
+        Nyquist or without a bin of the record (``bands.<name>``), bad
+        ``method``.
     """
     if method not in METHODS:
         raise InputError(f"method = {method!r}; allowed: {', '.join(METHODS)}",
@@ -558,7 +569,7 @@ def relative_vibration(t, acc, *, stations=None, element_extents=None,
                          f"{duration:g} s", where="window_s")
     if not 0.0 <= overlap < 1.0:
         raise InputError(f"overlap = {overlap!r}; allowed [0, 1)", where="overlap")
-    check_bands_resolvable(bands, fs, fs / nperseg)
+    check_bands_resolvable(bands, fs, record_frequencies(tu.size, fs)[1])
     if method == "paper_highpass":
         au = butterworth_highpass(au, cutoff_hz, fs, order=order, axis=0)
 
@@ -566,12 +577,8 @@ def relative_vibration(t, acc, *, stations=None, element_extents=None,
     f, tt, p = spectrogram_psd(moved, fs, window, window_s, overlap, axis=-1)
     wf, wp, dof, n_seg = welch_psd(moved, fs, window, window_s, overlap, axis=-1)
     lower, upper = chi2_bounds(wp, dof, confidence)
-    brms = band_rms(wf, wp, [(lo, hi) for _, lo, hi in bands])
-    # Parseval: the whole Welch PSD integrates to the Hann-weighted mean square
-    # of the segments; for a stationary signal that is the variance
-    total = np.sum(wp, axis=-1) * (wf[1] - wf[0])
-    var = np.var(moved, axis=-1)
-    parseval = np.where(var > 0, total / np.where(var > 0, var, 1.0), np.nan)
+    edges = [(lo, hi) for _, lo, hi in bands]
+    brms = band_rms(tu, au, edges)            # tu is uniform: used as it is
 
     names, ext_arr = (), np.zeros((0, 2))
     e_rms = np.zeros((0, len(bands)) + au.shape[1:])
@@ -589,7 +596,7 @@ def relative_vibration(t, acc, *, stations=None, element_extents=None,
         names = tuple(str(k) for k in element_extents)
         ext_arr = np.array([tuple(map(float, v)) for v in element_extents.values()])
         idx = element_of_station(st, dict(zip(names, map(tuple, ext_arr))))
-        e_rms, e_samples = element_band_rms(dct_band_signals(au, fs, bands, axis=0),
+        e_rms, e_samples = element_band_rms(dct_band_signals(au, fs, edges, axis=0),
                                             idx, len(names))
     params = dict(method=method, signal=("car_acc - car_acc_ideal" if method == "relative"
                                           else f"car_acc high-passed at {cutoff_hz:g} Hz "
@@ -599,7 +606,9 @@ def relative_vibration(t, acc, *, stations=None, element_extents=None,
                   welch_segments=int(n_seg), welch_dof=float(dof[1]),
                   bands=[list(b) for b in bands], band_edges="half-open [lo, hi)",
                   station=station_kind, unit="g", psd_unit="g^2/Hz",
-                  parseval_ratio=np.round(parseval, 6).tolist())
+                  band_rms="RMS of the record's content in the band: orthonormal DCT-II "
+                           "of the whole record, no window, mean kept "
+                           "(coaster_exudyn.analysis.signals.band_rms)")
     if method == "paper_highpass":
         params.update(cutoff_hz=float(cutoff_hz), order=int(order))
     return RelativeVibration(

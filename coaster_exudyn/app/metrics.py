@@ -53,16 +53,12 @@ def check_bands(bands, source=None, where="bands_hz") -> tuple:
 
 
 def band_rms(t, x, bands_hz) -> np.ndarray:
-    """RMS of a signal in frequency bands [lo, hi) by Parseval's theorem.
-
-    The periodogram of the whole record (no window, mean kept:
-    :func:`coaster_exudyn.analysis.signals.periodogram_psd`) integrated over
-    each band with the package's one band rule
-    (:func:`coaster_exudyn.analysis.signals.band_rms`): a bin on a common
-    edge belongs to the upper band only, so adjacent bands add up (in power)
-    to the band they tile, and all bins together give the mean square of
-    ``x``. A sine of amplitude A on a bin inside a band gives A / sqrt(2)
-    there and 0 elsewhere.
+    """RMS of a record in frequency bands [lo, hi) [Hz]: the package's one
+    band-RMS definition, :func:`coaster_exudyn.analysis.signals.band_rms`
+    (the record's content in the band by the orthonormal DCT-II of the
+    whole record, no window, mean kept, exact by Parseval), with the bands
+    checked by :func:`check_bands`. The same numbers as the vibration
+    analysis' ``band_rms.csv`` and the report's band-RMS table.
 
     Parameters
     ----------
@@ -76,7 +72,8 @@ def band_rms(t, x, bands_hz) -> np.ndarray:
     Returns
     -------
     numpy.ndarray, shape (n_bands, ...)
-        Band RMS in the unit of ``x``.
+        Band RMS in the unit of ``x``; NaN for a band that holds no bin of
+        the record (above fs/2, or narrower than 1 / (2 T)).
     """
     from coaster_exudyn.analysis import signals
     t = np.asarray(t, float)
@@ -84,12 +81,7 @@ def band_rms(t, x, bands_hz) -> np.ndarray:
     if t.ndim != 1 or len(t) < 4 or x.shape[0] != len(t):
         raise InputError(f"need at least 4 samples with t (nt,) and x (nt, ...), got "
                          f"{t.shape} and {x.shape}", where="band_rms")
-    tu, xu = signals.resample_uniform(t, x)
-    n = len(tu)
-    dt = (tu[-1] - tu[0]) / (n - 1)
-    f, psd = signals.periodogram_psd(xu, 1.0 / dt, axis=0)
-    rms = signals.band_rms(f, psd, check_bands(bands_hz))    # (n_bands, ..., )
-    return rms
+    return signals.band_rms(t, x, check_bands(bands_hz))
 
 
 def envelope_margin(check) -> float:
