@@ -189,6 +189,28 @@ def test_run_scenario_writes_the_expected_files(tmp_path):
     assert rr.t[-1] == pytest.approx(1.0, abs=2e-3)   # the 1 s window, 2 ms output step
 
 
+def test_scenario_band_rms_csv_and_summary_agree_on_its_bands(tmp_path):
+    # the scenario's bands_hz reach band_rms.csv as well as summary.json, and
+    # the two hold the same band RMS (summary: the largest over the cars)
+    import csv
+    track = _straight_track_file(tmp_path)
+    p = tmp_path / "bands.toml"
+    p.write_text(_scenario_text(track, extra='figures = ["relative_vibration"]\n'
+                                             "bands_hz = [[2.0, 30.0], [30.0, 100.0]]"))
+    out = tmp_path / "out"
+    result = run_scenario(Scenario.from_file(p), out, progress=False)
+    assert result.ok, result.cases["normal"].errors
+    m = result.cases["normal"].metrics
+    with (out / "vibration" / "relative" / "normal" / "band_rms.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    assert {r["band"] for r in rows} == {"2-30 Hz", "30-100 Hz"}
+    for band, key in (("2-30 Hz", "2_30hz"), ("30-100 Hz", "30_100hz")):
+        for ax in "xyz":
+            largest = max(float(r["rms_g"]) for r in rows if r["band"] == band and r["axis"] == ax)
+            assert largest > 0.0
+            assert m[f"vib_rms_{ax}_{key}_g"] == pytest.approx(largest, rel=1e-8)   # CSV: 9 digits
+
+
 def test_analysis_error_fails_the_run_and_the_cli(tmp_path):
     # a 0.02 s window leaves 11 samples: too few for the 4th-order high pass
     # of the PSD (it needs more than 15); that is an error, not a note

@@ -308,8 +308,8 @@ def band_rms(t, x, bands) -> np.ndarray:
     record of the band's part (:func:`dct_band_signals`), computed from the
     coefficients as sqrt(:func:`band_mean_square`). Equivalently: the sum of
     the one-sided periodogram bins in [lo, hi) of the record followed by its
-    mirror image (2 n samples, bins k fs / (2 n)): the DCT-II is the DFT of
-    that even extension.
+    mirror image (2 n samples, bins k fs / (2 n)): the DCT-II is, up to a
+    phase factor per bin, the DFT of that even extension.
 
     Choices and why:
 
@@ -323,10 +323,11 @@ def band_rms(t, x, bands) -> np.ndarray:
       ends less, so its band RMS is not the RMS of the record, and the
       element split above would no longer add up). The price is the
       rectangular window's leakage: a sinusoid d bins (d = 2 T delta,
-      delta [Hz] from the edge) inside a band leaks about
-      2 / (pi^2 d) of its power across that edge, depending on its phase
-      (T = 23.6 s, delta = 1 Hz: up to 0.4 %). A cosine exactly on a bin
-      f_k with the basis' phase, cos(2 pi f_k (t - t_0 + dt/2)), is exact.
+      delta [Hz] from the edge) inside a band leaks about 2 / (pi^2 d) of
+      its power across that edge at the worst phase, less at others
+      (T = 23.6 s, delta = 1 Hz: 0.4 %; the tests bound it by 1.5 times
+      that). A cosine exactly on a bin f_k with the basis' phase,
+      cos(2 pi f_k (t - t_0 + dt/2)), is exact.
     - The even extension (DCT) rather than the periodic one (DFT of the
       record, whose bins lie at k fs / n): the record is a window of a ride,
       its first and last samples are unrelated; the periodic extension

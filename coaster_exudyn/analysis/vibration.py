@@ -43,9 +43,11 @@ Bands are half-open, [lo, hi): a bin at exactly 5 Hz belongs to "5-20 Hz",
 never to "0.5-5 Hz", so adjacent bands never count a bin twice, and bands
 that tile [0, fs/2] add up in mean square to the mean square of the signal.
 The Welch PSD integrated over a band is not the band RMS and is not used
-for it: its 1 s Hann segments remove each segment's mean, weight the record's
-ends less and resolve 1 Hz, so below about 1 Hz it misses content (on the
-paper run it gave 5-20 % less than the band RMS in 0.5-5 Hz).
+for it: its 1 s Hann segments remove each segment's mean, weight the
+segments' ends less and resolve 1 Hz, so below about 1 Hz it misses content
+(paper run, per car and axis: 19 % below to 2 % above the band RMS in
+0.5-5 Hz, 11 % below to 9 % above in 5-20 Hz, 16 % below to 17 % above in
+20-80 Hz).
 
 Confidence bounds (Bendat and Piersol [3]_, ch. 8): with nu equivalent
 degrees of freedom the PSD estimate S_hat satisfies, with probability

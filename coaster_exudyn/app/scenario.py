@@ -803,8 +803,10 @@ def _scenario_outputs(scenario, results, track, train, out, quiet, result):
         from coaster_exudyn.plotting.vibration_plots import write_relative_vibration
         shortest = min(float(r.t[-1] - r.t[0]) for r in results.values())
         try:
+            # the bands of the metrics (summary.json), so band_rms.csv holds the same numbers
+            bands = [(f"{lo:g}-{hi:g} Hz", lo, hi) for lo, hi in an["bands_hz"]]
             files += write_relative_vibration(results, track, out / "vibration", train=train,
-                                              window_s=min(an["window_s"], shortest),
+                                              bands=bands, window_s=min(an["window_s"], shortest),
                                               overlap=an["overlap"], cutoff_hz=an["cutoff_hz"],
                                               order=an["order"])
         except InputError as exc:
