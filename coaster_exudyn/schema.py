@@ -119,16 +119,24 @@ class Reader:
         Its dotted key path in the file ("" for the top level).
     source : str or Path
         The file, for messages.
+    keys : set of str, optional
+        Every key the table may have. Given, an unknown key is reported when
+        the table is opened, before any accessor can report the key it
+        replaced as missing (``masss = 4.5`` is an unknown ``masss``, not a
+        missing ``mass``).
     """
 
-    def __init__(self, table, where: str, source):
+    def __init__(self, table, where: str, source, keys=None):
         if not isinstance(table, dict):
             raise InputError(f"expected a table, got {table!r}", source=source,
                              where=where or None)
         self.table = table
         self.where = where
         self.source = source
+        self.keys = None if keys is None else frozenset(keys)
         self.used: set[str] = set()
+        if self.keys is not None:
+            check_keys(table, self.keys, source, where)
 
     def path(self, key) -> str:
         """Dotted path of ``key`` in this table."""
@@ -199,12 +207,15 @@ class Reader:
         a.setflags(write=False)
         return a
 
-    def sub(self, key) -> "Reader":
-        """The Reader of the sub-table ``key`` (required)."""
-        return Reader(self.raw(key), self.path(key), self.source)
+    def sub(self, key, keys=None) -> "Reader":
+        """The Reader of the sub-table ``key`` (required) with its ``keys``."""
+        return Reader(self.raw(key), self.path(key), self.source, keys)
 
     def done(self) -> None:
         """Raise InputError for the first key no accessor asked for."""
+        if self.keys is not None and not self.used <= self.keys:
+            raise RuntimeError(f"{self.where or 'top level'}: the reader asked for keys not in "
+                               f"its declared keys: {sorted(self.used - self.keys)}")
         unknown = sorted(set(self.table) - self.used)
         if unknown:
             raise self.error(f"unknown key {unknown[0]!r}; allowed keys: {sorted(self.used)}",

@@ -65,8 +65,8 @@ class _Reader(Reader):
     """:class:`coaster_exudyn.schema.Reader` with the train file's compound
     values (inertia tensors, unit vectors)."""
 
-    def sub(self, key) -> "_Reader":
-        return _Reader(self.raw(key), self.path(key), self.source)
+    def sub(self, key, keys=None) -> "_Reader":
+        return _Reader(self.raw(key), self.path(key), self.source, keys)
 
     def inertia(self, key) -> np.ndarray:
         J = self.array(key, (3, 3), _rng(-1e6, 1e6, unit="[kg m^2]"))
@@ -130,6 +130,28 @@ WHEEL_RANGES = {
     "mass": Range(0.0, 100.0, lo_open=True, unit="[kg]"),
     "polar_inertia": Range(0.0, 10.0, lo_open=True, unit="[kg m^2]"),
     "transverse_inertia": Range(0.0, 10.0, lo_open=True, unit="[kg m^2]"),
+}
+
+#: The keys of each table of a train file, checked when the table is opened:
+#: a misspelt key is an unknown key, not a missing one (see
+#: :class:`coaster_exudyn.schema.Reader`).
+TABLE_KEYS = {
+    "": {"train", "rail", "materials", "wheel_types", "bogie_types", "front_axle", "car"},
+    "train": {"name", "n_cars"},
+    "rail": {"gauge", "rail_radius", "rail_offset"},
+    "materials": {"tread_youngs_modulus", "tread_poisson_ratio", "rail_youngs_modulus",
+                  "rail_poisson_ratio"},
+    "wheel_types": set(WHEEL_TYPE_CODES),
+    "wheel_type": {*WHEEL_RANGES, "law", *normal.RANGES, *rolling_resistance.RANGES, "polach",
+                   *polach.RANGES},
+    "bogie_types": set(SIDES),
+    "bogie_type": {"half_wheelbase", "rail_point", "wheels", "mass", "com", "inertia"},
+    "wheel": {"type", "position", "center", "axis"},
+    "front_axle": {"mass", "com", "inertia", "rear_hitch", "kingpins", "bogie_mount"},
+    "car": {"chassis_mass", "rider_count", "rider_mass", "com", "inertia", "front_hitch",
+            "rear_hitch", "kingpins", "drag_area", "seats"},
+    "seats": {"rows_x", "seats_y", "seat_names", "heart_z", "head_height", "recline_deg",
+              "box_min", "box_max"},
 }
 
 
@@ -509,19 +531,19 @@ class Train:
 
     @classmethod
     def _from_dict(cls, data, source) -> "Train":
-        top = _Reader(data, "", source)
-        tr = top.sub("train")
+        top = _Reader(data, "", source, TABLE_KEYS[""])
+        tr = top.sub("train", TABLE_KEYS["train"])
         name = tr.string("name")
         n_cars = tr.integer("n_cars", 1, 50)
         tr.done()
 
-        rr = top.sub("rail")
+        rr = top.sub("rail", TABLE_KEYS["rail"])
         rail = RailSpec(gauge=rr.number("gauge", _rng(0.3, 3.0, unit="[m]")),
                         rail_radius=rr.number("rail_radius", _rng(0.01, 0.2, unit="[m]")),
                         rail_offset=rr.number("rail_offset", _rng(-2.0, 2.0, unit="[m]")))
         rr.done()
 
-        mr = top.sub("materials")
+        mr = top.sub("materials", TABLE_KEYS["materials"])
         materials = Materials(
             tread_youngs_modulus=mr.number("tread_youngs_modulus", YOUNGS_MODULUS_RANGE),
             tread_poisson_ratio=mr.number("tread_poisson_ratio", POISSON_RATIO_RANGE),
@@ -529,14 +551,15 @@ class Train:
             rail_poisson_ratio=mr.number("rail_poisson_ratio", POISSON_RATIO_RANGE))
         mr.done()
 
-        wt = top.sub("wheel_types")
-        wheel_types = {wname: _read_wheel_type(wt.sub(wname), wname) for wname in WHEEL_TYPE_CODES}
+        wt = top.sub("wheel_types", TABLE_KEYS["wheel_types"])
+        wheel_types = {wname: _read_wheel_type(wt.sub(wname, TABLE_KEYS["wheel_type"]), wname)
+                       for wname in WHEEL_TYPE_CODES}
         wt.done()
 
-        bt = top.sub("bogie_types")
+        bt = top.sub("bogie_types", TABLE_KEYS["bogie_types"])
         bogie_types = {}
         for side in SIDES:
-            b = bt.sub(side)
+            b = bt.sub(side, TABLE_KEYS["bogie_type"])
             half_wb = b.number("half_wheelbase", _rng(0.05, 1.0, unit="[m]"))
             rail_point = b.array("rail_point", (3,), _rng(-2.0, 2.0, unit="[m]"))
             wheels = []
@@ -546,7 +569,8 @@ class Train:
                                  "front and rear)", source=source,
                                  where=f"bogie_types.{side}.wheels")
             for i, raw in enumerate(raw_wheels):
-                wr = _Reader(raw, f"bogie_types.{side}.wheels[{i}]", source)
+                wr = _Reader(raw, f"bogie_types.{side}.wheels[{i}]", source,
+                             TABLE_KEYS["wheel"])
                 wheel = Wheel(type=wr.string("type", set(WHEEL_TYPE_CODES)),
                               position=wr.string("position", {"front", "rear"}),
                               center=wr.array("center", (3,), _rng(-2.0, 2.0, unit="[m]")),
@@ -568,7 +592,7 @@ class Train:
             b.done()
         bt.done()
 
-        fr = top.sub("front_axle")
+        fr = top.sub("front_axle", TABLE_KEYS["front_axle"])
         front_axle = FrontAxle(mass=fr.number("mass", _rng(0.0, 1e5, lo_open=True, unit="[kg]")),
                                com=fr.array("com", (3,), _rng(-5.0, 5.0, unit="[m]")),
                                inertia=fr.inertia("inertia"),
@@ -579,7 +603,7 @@ class Train:
         _check_kingpins(front_axle.kingpins, bogie_types, rail, source, "front_axle.kingpins")
         fr.done()
 
-        cr = top.sub("car")
+        cr = top.sub("car", TABLE_KEYS["car"])
         car = CarType(chassis_mass=cr.number("chassis_mass", _rng(0.0, 1e5, lo_open=True, unit="[kg]")),
                       rider_count=cr.integer("rider_count", 0, 40),
                       rider_mass=cr.number("rider_mass", _rng(0.0, 300.0, unit="[kg]")),
@@ -734,7 +758,7 @@ MAX_RECLINE_DEG = 60.0
 
 def _read_seats(car_reader, source) -> Seats:
     """``[car.seats]``: rows, seats per row, heart point, head height, body box."""
-    sr = car_reader.sub("seats")
+    sr = car_reader.sub("seats", TABLE_KEYS["seats"])
 
     def vector(key, lo, hi):
         raw = sr.raw(key)

@@ -40,6 +40,16 @@ def test_reader_unknown_key_names_the_dotted_path():
     assert err.value.where == "rail.gauj" and "allowed keys: ['gauge']" in str(err.value)
 
 
+def test_reader_with_keys_reports_an_unknown_key_before_a_missing_one():
+    with pytest.raises(InputError) as err:
+        Reader({"masss": 4.5}, "wheel", "t.toml", keys={"mass", "radius"})
+    assert err.value.where == "wheel.masss" and "allowed keys: ['mass', 'radius']" in str(err.value)
+    r = Reader({"mass": 4.5}, "wheel", "t.toml", keys={"mass"})
+    assert r.number("mass") == 4.5 and r.number("radius", default=0.1) == 0.1
+    with pytest.raises(RuntimeError, match="radius"):     # asked for an undeclared key
+        r.done()
+
+
 def test_reader_defaults_missing_keys_and_types():
     r = Reader({"n": 3, "flag": 1}, "", "t.toml")
     assert r.number("x", Range(0.0, 1.0), default=0.5) == 0.5     # absent: the default

@@ -66,6 +66,23 @@ def test_unknown_key_names_file_and_key(tmp_path):
     assert "bad.toml" in str(err.value)
 
 
+def test_misspelt_key_is_unknown_not_the_missing_key_it_replaced(tmp_path):
+    # a typo of a required key: the unknown key is named, not the missing one
+    path = _write_variant(tmp_path, "mass = 4.5", "masss = 4.5")
+    with pytest.raises(InputError) as err:
+        Train.from_file(path)
+    assert err.value.where == "wheel_types.running.masss", str(err.value)
+    assert "unknown key 'masss'" in str(err.value) and "'mass'" in str(err.value)
+    path = _write_variant(tmp_path, "chassis_mass = 600.0", "chasis_mass = 600.0")
+    with pytest.raises(InputError) as err:
+        Train.from_file(path)
+    assert err.value.where == "car.chasis_mass", str(err.value)
+    path = _write_variant(tmp_path, "[wheel_types.side]", "[wheel_types.sides]")
+    with pytest.raises(InputError) as err:
+        Train.from_file(path)
+    assert err.value.where == "wheel_types.sides", str(err.value)
+
+
 def test_negative_mass_names_key_and_range(tmp_path):
     path = _write_variant(tmp_path, "chassis_mass = 600.0", "chassis_mass = -600.0")
     with pytest.raises(InputError) as err:
