@@ -222,6 +222,15 @@ def test_cli_registers_run():
     assert args.scenario == "s.toml" and args.duration == 1.5 and callable(args.func)
 
 
+def test_bad_duration_option_names_the_option_not_the_file(tmp_path):
+    from coaster_exudyn.commands.run import run
+    with pytest.raises(InputError) as err:
+        run(ROOT / "scripts" / "scenarios" / "quick.toml", tmp_path / "out", duration=-1.0)
+    assert err.value.where == "--duration" and err.value.source is None
+    assert str(err.value).startswith("--duration: ") and "> 0 [s]" in str(err.value)
+    assert not (tmp_path / "out").exists()
+
+
 def test_duration_override_caps_an_s_window():
     s = Scenario.from_file(ROOT / "scripts" / "scenarios" / "hard_impulse.toml").with_duration(1.0)
     from coaster_exudyn.app.scenario import _window_times

@@ -13,6 +13,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..app.control import EXIT_INTERRUPTED, StopRequest
+from ..errors import InputError
 
 
 def report(result, out) -> None:
@@ -39,7 +40,10 @@ def run(scenario_path, out, duration=None, progress=True) -> int:
     from ..app.scenario import Scenario, run_scenario
     scenario = Scenario.from_file(scenario_path)
     if duration is not None:
-        scenario = scenario.with_duration(duration)
+        try:
+            scenario = scenario.with_duration(duration)
+        except InputError as exc:   # the value is the command line's, not the file's
+            raise InputError(exc.detail, where="--duration") from None
     stop = StopRequest()
     with stop.catch_sigint():
         result = run_scenario(scenario, out, progress=progress, stop=stop)
