@@ -16,6 +16,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from . import plain
+
 
 def study(path, out, workers=None, dask=None, scheduler=None, quiet=False,
           plots=True) -> int:
@@ -40,7 +42,7 @@ def _study(args) -> int:
 
 def add_parser(subparsers):
     p = subparsers.add_parser("study", help="run a study file (a scenario over parameter axes)",
-                              description=__doc__.split("\n\n")[1])
+                              description=plain(__doc__.split("\n\n")[1]))
     p.add_argument("study", help="study file (see scripts/studies/)")
     p.add_argument("--out", default="out/study", help="study directory (resumed if present)")
     p.add_argument("--workers", type=int, default=None,
