@@ -235,6 +235,40 @@ def test_bad_axis_names_study_axis_case_and_range(tmp_path, axes, where, words):
     assert not (out / "cases").exists()
 
 
+def test_bad_set_value_names_the_set_key_not_an_axis(tmp_path):
+    study = _files(tmp_path, study='name = "bad"\nscenario = "tiny.toml"\n[set]\n'
+                                   '"window.duration" = -1.0\n[axes]\n"ride.v_start" = [8.0]\n')
+    with pytest.raises(InputError) as err:
+        Study.from_file(study).resolve(tmp_path / "out")
+    assert err.value.source == str(study) and err.value.where == "set.window.duration"
+    text = str(err.value)
+    assert "every case (window.duration = -1.0)" in text and "ride.v_start" not in text
+    assert "tiny.toml: window.duration: value -1.0 out of range (0, inf) [s]" in text
+
+
+def test_study_window_end_replaces_the_scenario_s_to_or_duration(tmp_path):
+    from coaster_exudyn.app.study import build_scenario
+    _files(tmp_path)
+    by_s = tmp_path / "by_s.toml"
+    by_s.write_text(_scenario_text().replace("t_start = 0.0\nduration = 0.2",
+                                             's_from = "runway + 20.0"\ns_to = "runway + 22.0"'))
+    study = tmp_path / "dur.toml"
+    study.write_text('scenario = "by_s.toml"\n[set]\n"window.duration" = 0.1\n'
+                     '[axes]\n"ride.v_start" = [8.0]\n')
+    spec, = Study.from_file(study).resolve(tmp_path / "out")
+    window = build_scenario(by_s, spec.parameters).window
+    assert window["duration"] == 0.1 and window["s_to"] is None
+    assert window["s_from"] == pytest.approx(20.0)
+    # and s_to of a study replaces the scenario's duration
+    by_d = tmp_path / "by_d.toml"
+    by_d.write_text(_scenario_text().replace("t_start = 0.0", 's_from = "runway + 20.0"'))
+    window = build_scenario(by_d, {"window.s_to": "runway + 22.0"}).window
+    assert window["duration"] is None and window["s_to"] == pytest.approx(22.0)
+    # both given by the study: still the reader's error
+    with pytest.raises(InputError, match="give s_to or duration, not both"):
+        build_scenario(by_d, {"window.s_to": "runway + 22.0", "window.duration": 0.1})
+
+
 def test_study_cli_exit_code_for_bad_input(tmp_path):
     study = _files(tmp_path, study='name = "bad"\nscenario = "tiny.toml"\n[axes]\n'
                                    '"ride.v_start" = [-1.0]\n')

@@ -22,11 +22,15 @@ file, ``track.<key>`` of its track file (TOML element builds), anything else
 a key of the scenario file (``ride.v_start``, ``window.s_from``,
 ``excitation.irregularity.seed``). A ``*`` component applies to every entry
 of a table, an integer one indexes a list (``track.elements.3.radius``).
-Keys may be quoted (as above) or written as nested tables.
+Keys may be quoted (as above) or written as nested tables. A
+``window.duration`` of the study replaces the base scenario's
+``window.s_to`` and a ``window.s_to`` its ``window.duration``
+(:data:`REPLACES`), so a study can cut an s-window to a time.
 
 Every case is built through the normal readers (scenario, train, track)
 before the first run: a bad key or value is an :class:`InputError` naming
-the study file, the axis, the case and what the reader allows.
+the study file, the axis (or the ``set.<key>``), the case and what the
+reader allows.
 """
 from __future__ import annotations
 
@@ -68,14 +72,26 @@ def split_parameters(params: dict):
     return scen, train, track
 
 
+#: A study key that replaces the base scenario's exclusive alternative: the
+#: window's end is ``s_to`` or ``duration``, whichever the study gives.
+REPLACES = {"window.duration": "window.s_to", "window.s_to": "window.duration"}
+
+
 def build_scenario(scenario_path, params: dict):
     """The Scenario of one case: the scenario file with ``params`` applied
-    (validated by :meth:`coaster_exudyn.app.scenario.Scenario.from_dict`)."""
+    (validated by :meth:`coaster_exudyn.app.scenario.Scenario.from_dict`).
+    A key of :data:`REPLACES` removes its alternative from the file (unless
+    ``params`` gives both)."""
     from coaster_exudyn.app.inputs import with_overrides
     from coaster_exudyn.app.scenario import Scenario
     path = Path(scenario_path)
     scen, train, track = split_parameters(params)
-    data = with_overrides(read_toml(path, "scenario file"), scen, source=path)
+    data = read_toml(path, "scenario file")
+    for key, other in REPLACES.items():
+        table, name = other.split(".")
+        if key in scen and other not in scen and isinstance(data.get(table), dict):
+            data[table].pop(name, None)
+    data = with_overrides(data, scen, source=path)
     return Scenario.from_dict(data, source=path, base=path.parent, train_overrides=train,
                               track_overrides=track)
 
@@ -227,8 +243,10 @@ class Study:
             try:
                 scenario = build_scenario(self.scenario_path, params)
             except InputError as exc:
-                # name the axis whose value alone is bad; else the whole case
-                # (values that are only wrong together, e.g. kS > kA)
+                # name the [set] key whose value alone is bad, else the axis
+                # whose value alone is bad; else the whole case (values that
+                # are only wrong together, e.g. kS > kA)
+                self._check_set(i)
                 for k, v in axes.items():
                     try:
                         build_scenario(self.scenario_path, {**self.fixed, k: v})
@@ -245,13 +263,29 @@ class Study:
                                   figures=scenario.analysis["figures"]))
         return specs
 
+    def _check_set(self, i):
+        """Raise the error of the ``[set]`` overrides alone, if they have one
+        (naming ``set.<key>`` when one key alone is bad)."""
+        if not self.fixed:
+            return
+        try:
+            build_scenario(self.scenario_path, self.fixed)
+        except InputError as exc:
+            for k, v in self.fixed.items():
+                try:
+                    build_scenario(self.scenario_path, {k: v})
+                except InputError as alone:
+                    raise self._error(alone, None, {k: v}, f"set.{k}") from None
+            raise self._error(exc, None, self.fixed, "set") from None
+
     def _axis_where(self, i, key):
         return f"axes.{key}" if self.axes else f"cases[{i}].{key}"
 
     def _error(self, exc, i, shown, where):
         desc = ", ".join(f"{k} = {v!r}" for k, v in shown.items()) or "no parameters"
         inner = ": ".join(p for p in (exc.source, exc.where) if p)
-        return InputError(f"case {i} ({desc}): {inner + ': ' if inner else ''}{exc.detail}",
+        case = f"every case ({desc})" if i is None else f"case {i} ({desc})"
+        return InputError(f"{case}: {inner + ': ' if inner else ''}{exc.detail}",
                           source=self.source, where=where)
 
 
