@@ -107,6 +107,7 @@ def test_serial_study_runs_every_case_and_writes_the_table(serial, study_file):
     out, result, code = serial
     assert code == 0 and not result.failed
     assert len(result.rows) == 4
+    assert result.units == {"train.wheel_types.*.mu0": "[-]", "ride.v_start": "[m/s]"}
     # grid order: the first axis slowest
     assert [(r["train.wheel_types.*.mu0"], r["ride.v_start"]) for r in result.rows] == [
         (0.3, 8.0), (0.3, 10.0), (0.6, 8.0), (0.6, 10.0)]

@@ -33,6 +33,9 @@ class StudyResult:
     failed : list of dict
         ``index``, ``key``, ``status``, ``error`` of every case not done.
     directory : str
+    units : dict
+        Parameter -> its unit (``"[m/s]"``, :func:`coaster_exudyn.app.study.parameter_unit`;
+        "" where none is known).
     """
 
     name: str
@@ -40,6 +43,7 @@ class StudyResult:
     rows: list = field(default_factory=list)
     failed: list = field(default_factory=list)
     directory: str = ""
+    units: dict = field(default_factory=dict)
 
     @property
     def metric_names(self) -> list:
@@ -133,8 +137,10 @@ def _var(name: str) -> str:
 def collect(study, specs, out_dir, plots=True) -> StudyResult:
     """Gather every case's record into the study table and write it (see module doc)."""
     from coaster_exudyn.app.execution import DONE, read_case
+    from coaster_exudyn.app.study import parameter_unit
     out = Path(out_dir)
-    res = StudyResult(name=study.name, parameters=study.parameter_names, directory=str(out))
+    res = StudyResult(name=study.name, parameters=study.parameter_names, directory=str(out),
+                      units={p: parameter_unit(p) for p in study.parameter_names})
     for spec in specs:
         rec = read_case(spec.directory) or dict(status="missing", error="not run", cases={})
         status = rec.get("status", "missing")

@@ -96,6 +96,35 @@ def build_scenario(scenario_path, params: dict):
                               track_overrides=track)
 
 
+#: Scenario keys that are stations (a number [m] or an element reference).
+_STATIONS = {"ride.s_start", "window.s_from", "window.s_to"}
+
+
+def parameter_unit(key: str) -> str:
+    """The unit of a study's dotted key as its Range states it (``"[m/s]"``
+    for ``ride.v_start``, ``"[-]"`` for ``train.wheel_types.*.mu0``); ""
+    where the package has no Range table for the key."""
+    import re
+    parts = key.split(".")
+    unit = ""
+    if parts[0] == "train":
+        from coaster_exudyn.contact import normal, polach, rolling_resistance
+        from coaster_exudyn.train import WHEEL_RANGES
+        if len(parts) == 4 and parts[1] == "wheel_types":
+            for table in (WHEEL_RANGES, normal.RANGES, rolling_resistance.RANGES, polach.RANGES):
+                if parts[3] in table:
+                    unit = table[parts[3]].unit
+    elif parts[0] == "track":
+        from coaster_exudyn.tracks.elements import _UNITS
+        if len(parts) == 4 and parts[1] == "elements":
+            unit = _UNITS.get(parts[3], "")
+    else:
+        from coaster_exudyn.app.scenario import RANGES
+        unit = "[m]" if key in _STATIONS else RANGES[key].unit if key in RANGES else ""
+    m = re.match(r"\[[^\]]*\]", unit)         # "[-] and kS <= kA" -> "[-]"
+    return m.group(0) if m else unit
+
+
 def _file_digest(path) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
