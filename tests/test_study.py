@@ -211,6 +211,36 @@ def test_sigint_stops_a_run_with_a_partial_result(tmp_path):
     assert meta["partial"] is True
 
 
+def test_interrupted_cases_are_counted_apart_and_not_listed_as_failed(tmp_path, capsys):
+    from coaster_exudyn.app.execution import StudyProgress, _write_json
+    from coaster_exudyn.app.results import collect
+    # the progress line: done / interrupted / failed / to go
+    progress = StudyProgress(total=4, already=1, quiet=False)
+    progress.update(dict(index=2, status="interrupted", error="interrupted", wall_time_s=24.0))
+    progress.update(dict(index=3, status="failed", error="SimulationError: x", wall_time_s=1.0))
+    lines = capsys.readouterr().err.splitlines()
+    assert lines == ["study: case 2 interrupted (24 s); 1 done, 1 interrupted, 0 failed, 2 to go",
+                     "study: case 3 failed: SimulationError: x (1 s); 1 done, 1 interrupted, "
+                     "1 failed, 1 to go"]
+    # the table: failed.txt lists the failed case only
+    study = Study.from_file(_files(tmp_path))
+    out = tmp_path / "out"
+    specs = study.resolve(out)
+    for spec, status in zip(specs, ("done", "interrupted", "failed", None)):
+        if status is None:
+            continue                        # never started: no case.json
+        Path(spec.directory).mkdir(parents=True)
+        _write_json(Path(spec.directory) / "case.json", dict(
+            index=spec.index, key=spec.key, status=status,
+            error="" if status == "done" else status if status == "interrupted" else "boom",
+            cases={"tangential": dict(status="ok", metrics={"max_gz_car1_g": 1.0})}))
+    res = collect(study, specs, out, plots=False)
+    assert [f["index"] for f in res.failed] == [2]
+    assert [(f["index"], f["status"]) for f in res.interrupted] == [(1, "interrupted"),
+                                                                    (3, "missing")]
+    assert (out / "failed.txt").read_text() == f"case 2 ({specs[2].key}): failed: boom\n"
+
+
 # -- bad input: an error naming file, axis, case and range; nothing runs ------------
 
 @pytest.mark.parametrize("axes, where, words", [

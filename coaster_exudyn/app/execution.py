@@ -47,6 +47,7 @@ from coaster_exudyn.app.control import EXIT_INTERRUPTED, StopRequest, log, write
 from coaster_exudyn.app.study import STOP_FILE
 
 DONE = "done"
+INTERRUPTED = "interrupted"
 
 
 def _write_json(path, data):
@@ -188,11 +189,13 @@ class _Timeline:
 
 
 class StudyProgress:
-    """Cases done / running / failed: a tqdm bar on a terminal, else lines."""
+    """Cases done / running / interrupted / failed: a tqdm bar on a terminal,
+    else lines. An interrupted case is not a failure: the next start of the
+    study runs it again."""
 
     def __init__(self, total, already, quiet):
         self.total, self.quiet = total, quiet
-        self.done, self.failed, self.running = already, 0, 0
+        self.done, self.interrupted, self.failed, self.running = already, 0, 0, 0
         self.bar = None
         if not quiet and sys.stderr.isatty():
             from tqdm import tqdm
@@ -202,23 +205,30 @@ class StudyProgress:
 
     def _postfix(self):
         if self.bar is not None:
-            self.bar.set_postfix_str(f"running {self.running}, failed {self.failed}")
+            self.bar.set_postfix_str(f"running {self.running}, interrupted {self.interrupted}, "
+                                     f"failed {self.failed}")
 
     def update(self, record=None, running=None):
         if running is not None:
             self.running = running
         if record is not None:
-            ok = record["status"] == DONE
-            self.done += ok
-            self.failed += not ok
+            status = record["status"]
+            if status == DONE:
+                self.done += 1
+            elif status == INTERRUPTED:
+                self.interrupted += 1
+            else:
+                self.failed += 1
             if self.bar is not None:
                 self.bar.update(1)
             else:
-                log(self.quiet, f"study: case {record['index']} {record['status']}"
-                                f"{': ' + record['error'] if record['error'] else ''} "
+                error = record["error"] if record["error"] != status else ""
+                left = self.total - self.done - self.interrupted - self.failed
+                log(self.quiet, f"study: case {record['index']} {status}"
+                                f"{': ' + error if error else ''} "
                                 f"({record.get('wall_time_s', 0.0):.0f} s); "
-                                f"{self.done} done, {self.failed} failed, "
-                                f"{self.total - self.done - self.failed} to go")
+                                f"{self.done} done, {self.interrupted} interrupted, "
+                                f"{self.failed} failed, {left} to go")
         self._postfix()
 
     def close(self):
@@ -250,7 +260,7 @@ def run_study(study, out_dir, workers=None, dask=None, scheduler=None, quiet=Fal
     -------
     (StudyResult, int)
         The collected table and the exit code: 0 all cases done, 1 some
-        failed, 130 interrupted.
+        failed, 130 interrupted (some cases interrupted or not run).
     """
     from coaster_exudyn.app.study import Study
     timeline = _Timeline()
@@ -311,7 +321,7 @@ def run_study(study, out_dir, workers=None, dask=None, scheduler=None, quiet=Fal
         plot_metrics_vs_parameters(result, out / "plots")
         timeline.mark("plots_written")
     timeline.write(out / "timeline.json", specs, backend, workers, start_method)
-    if stop.requested:
+    if stop.requested or result.interrupted:
         code = EXIT_INTERRUPTED
     else:
         code = 0 if not result.failed else 1

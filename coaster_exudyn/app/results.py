@@ -5,7 +5,8 @@ directory ``results.csv`` (one row per case and contact case: index, key,
 status, error, the parameters, the metrics of :mod:`.metrics`),
 ``results.nc`` (an xarray Dataset, dimension ``case``, the parameters,
 contact case and status as coordinates, one variable per metric; netCDF3
-through scipy) and ``failed.txt`` (the failed cases with their errors).
+through scipy) and ``failed.txt`` (the failed cases with their errors; not
+the interrupted ones or those not run, which the next start runs).
 Plots of each metric against each parameter are written by
 :func:`coaster_exudyn.plotting.study_plots.plot_metrics_vs_parameters`.
 """
@@ -31,7 +32,11 @@ class StudyResult:
         One per (case, contact case): ``case``, ``key``, ``contact``,
         ``status``, ``error``, the parameters, the metrics.
     failed : list of dict
-        ``index``, ``key``, ``status``, ``error`` of every case not done.
+        ``index``, ``key``, ``status``, ``error`` of every case that failed
+        (not done, not interrupted).
+    interrupted : list of dict
+        The same of every case interrupted or not run (a stopped study;
+        the next start runs them).
     directory : str
     units : dict
         Parameter -> its unit (``"[m/s]"``, :func:`coaster_exudyn.app.study.parameter_unit`;
@@ -43,6 +48,7 @@ class StudyResult:
     rows: list = field(default_factory=list)
     failed: list = field(default_factory=list)
     directory: str = ""
+    interrupted: list = field(default_factory=list)
     units: dict = field(default_factory=dict)
 
     @property
@@ -136,7 +142,7 @@ def _var(name: str) -> str:
 
 def collect(study, specs, out_dir, plots=True) -> StudyResult:
     """Gather every case's record into the study table and write it (see module doc)."""
-    from coaster_exudyn.app.execution import DONE, read_case
+    from coaster_exudyn.app.execution import DONE, INTERRUPTED, read_case
     from coaster_exudyn.app.study import parameter_unit
     out = Path(out_dir)
     res = StudyResult(name=study.name, parameters=study.parameter_names, directory=str(out),
@@ -145,8 +151,8 @@ def collect(study, specs, out_dir, plots=True) -> StudyResult:
         rec = read_case(spec.directory) or dict(status="missing", error="not run", cases={})
         status = rec.get("status", "missing")
         if status != DONE:
-            res.failed.append(dict(index=spec.index, key=spec.key, status=status,
-                                   error=rec.get("error", "")))
+            (res.interrupted if status in (INTERRUPTED, "missing") else res.failed).append(
+                dict(index=spec.index, key=spec.key, status=status, error=rec.get("error", "")))
         cases = rec.get("cases") or {"": {}}
         for contact, c in cases.items():
             row = dict(case=spec.index, key=spec.key, contact=contact,

@@ -10,7 +10,8 @@ per core; ``--workers 1`` runs them in this process), on a new Dask
 ``DIR/failed.txt``.
 
 Exit status: 0 all cases done, 1 some failed (listed), 2 bad input, 130
-after Ctrl-C (finished cases are kept; run the same command to resume).
+after Ctrl-C (finished cases are kept; run the same command to resume:
+interrupted cases are not failures and run again).
 """
 from __future__ import annotations
 
@@ -25,8 +26,9 @@ def study(path, out, workers=None, dask=None, scheduler=None, quiet=False,
     from ..app.execution import run_study
     result, code = run_study(path, out, workers=workers, dask=dask, scheduler=scheduler,
                              quiet=quiet, plots=plots)
-    done = len({r["case"] for r in result.rows}) - len(result.failed)
-    print(f"study {result.name}: {done} cases done, {len(result.failed)} not done; "
+    done = len({r["case"] for r in result.rows}) - len(result.failed) - len(result.interrupted)
+    print(f"study {result.name}: {done} cases done, {len(result.interrupted)} interrupted or "
+          f"not run, {len(result.failed)} failed; "
           f"table {Path(out) / 'results.csv'} and {Path(out) / 'results.nc'}")
     for f in result.failed:
         print(f"  case {f['index']} ({f['key']}): {f['status']}: {f['error']}")
