@@ -107,6 +107,7 @@ def test_serial_study_runs_every_case_and_writes_the_table(serial, study_file):
     out, result, code = serial
     assert code == 0 and not result.failed
     assert len(result.rows) == 4
+    assert result.units == {"train.wheel_types.*.mu0": "[-]", "ride.v_start": "[m/s]"}
     # grid order: the first axis slowest
     assert [(r["train.wheel_types.*.mu0"], r["ride.v_start"]) for r in result.rows] == [
         (0.3, 8.0), (0.3, 10.0), (0.6, 8.0), (0.6, 10.0)]
@@ -210,6 +211,36 @@ def test_sigint_stops_a_run_with_a_partial_result(tmp_path):
     assert meta["partial"] is True
 
 
+def test_interrupted_cases_are_counted_apart_and_not_listed_as_failed(tmp_path, capsys):
+    from coaster_exudyn.app.execution import StudyProgress, _write_json
+    from coaster_exudyn.app.results import collect
+    # the progress line: done / interrupted / failed / to go
+    progress = StudyProgress(total=4, already=1, quiet=False)
+    progress.update(dict(index=2, status="interrupted", error="interrupted", wall_time_s=24.0))
+    progress.update(dict(index=3, status="failed", error="SimulationError: x", wall_time_s=1.0))
+    lines = capsys.readouterr().err.splitlines()
+    assert lines == ["study: case 2 interrupted (24 s); 1 done, 1 interrupted, 0 failed, 2 to go",
+                     "study: case 3 failed: SimulationError: x (1 s); 1 done, 1 interrupted, "
+                     "1 failed, 1 to go"]
+    # the table: failed.txt lists the failed case only
+    study = Study.from_file(_files(tmp_path))
+    out = tmp_path / "out"
+    specs = study.resolve(out)
+    for spec, status in zip(specs, ("done", "interrupted", "failed", None)):
+        if status is None:
+            continue                        # never started: no case.json
+        Path(spec.directory).mkdir(parents=True)
+        _write_json(Path(spec.directory) / "case.json", dict(
+            index=spec.index, key=spec.key, status=status,
+            error="" if status == "done" else status if status == "interrupted" else "boom",
+            cases={"tangential": dict(status="ok", metrics={"max_gz_car1_g": 1.0})}))
+    res = collect(study, specs, out, plots=False)
+    assert [f["index"] for f in res.failed] == [2]
+    assert [(f["index"], f["status"]) for f in res.interrupted] == [(1, "interrupted"),
+                                                                    (3, "missing")]
+    assert (out / "failed.txt").read_text() == f"case 2 ({specs[2].key}): failed: boom\n"
+
+
 # -- bad input: an error naming file, axis, case and range; nothing runs ------------
 
 @pytest.mark.parametrize("axes, where, words", [
@@ -233,6 +264,40 @@ def test_bad_axis_names_study_axis_case_and_range(tmp_path, axes, where, words):
     for w in words:
         assert w in str(err.value), str(err.value)
     assert not (out / "cases").exists()
+
+
+def test_bad_set_value_names_the_set_key_not_an_axis(tmp_path):
+    study = _files(tmp_path, study='name = "bad"\nscenario = "tiny.toml"\n[set]\n'
+                                   '"window.duration" = -1.0\n[axes]\n"ride.v_start" = [8.0]\n')
+    with pytest.raises(InputError) as err:
+        Study.from_file(study).resolve(tmp_path / "out")
+    assert err.value.source == str(study) and err.value.where == "set.window.duration"
+    text = str(err.value)
+    assert "every case (window.duration = -1.0)" in text and "ride.v_start" not in text
+    assert "tiny.toml: window.duration: value -1.0 out of range (0, inf) [s]" in text
+
+
+def test_study_window_end_replaces_the_scenario_s_to_or_duration(tmp_path):
+    from coaster_exudyn.app.study import build_scenario
+    _files(tmp_path)
+    by_s = tmp_path / "by_s.toml"
+    by_s.write_text(_scenario_text().replace("t_start = 0.0\nduration = 0.2",
+                                             's_from = "runway + 20.0"\ns_to = "runway + 22.0"'))
+    study = tmp_path / "dur.toml"
+    study.write_text('scenario = "by_s.toml"\n[set]\n"window.duration" = 0.1\n'
+                     '[axes]\n"ride.v_start" = [8.0]\n')
+    spec, = Study.from_file(study).resolve(tmp_path / "out")
+    window = build_scenario(by_s, spec.parameters).window
+    assert window["duration"] == 0.1 and window["s_to"] is None
+    assert window["s_from"] == pytest.approx(20.0)
+    # and s_to of a study replaces the scenario's duration
+    by_d = tmp_path / "by_d.toml"
+    by_d.write_text(_scenario_text().replace("t_start = 0.0", 's_from = "runway + 20.0"'))
+    window = build_scenario(by_d, {"window.s_to": "runway + 22.0"}).window
+    assert window["duration"] is None and window["s_to"] == pytest.approx(22.0)
+    # both given by the study: still the reader's error
+    with pytest.raises(InputError, match="give s_to or duration, not both"):
+        build_scenario(by_d, {"window.s_to": "runway + 22.0", "window.duration": 0.1})
 
 
 def test_study_cli_exit_code_for_bad_input(tmp_path):

@@ -10,11 +10,14 @@ per core; ``--workers 1`` runs them in this process), on a new Dask
 ``DIR/failed.txt``.
 
 Exit status: 0 all cases done, 1 some failed (listed), 2 bad input, 130
-after Ctrl-C (finished cases are kept; run the same command to resume).
+after Ctrl-C (finished cases are kept; run the same command to resume:
+interrupted cases are not failures and run again).
 """
 from __future__ import annotations
 
 from pathlib import Path
+
+from . import plain
 
 
 def study(path, out, workers=None, dask=None, scheduler=None, quiet=False,
@@ -23,8 +26,9 @@ def study(path, out, workers=None, dask=None, scheduler=None, quiet=False,
     from ..app.execution import run_study
     result, code = run_study(path, out, workers=workers, dask=dask, scheduler=scheduler,
                              quiet=quiet, plots=plots)
-    done = len({r["case"] for r in result.rows}) - len(result.failed)
-    print(f"study {result.name}: {done} cases done, {len(result.failed)} not done; "
+    done = len({r["case"] for r in result.rows}) - len(result.failed) - len(result.interrupted)
+    print(f"study {result.name}: {done} cases done, {len(result.interrupted)} interrupted or "
+          f"not run, {len(result.failed)} failed; "
           f"table {Path(out) / 'results.csv'} and {Path(out) / 'results.nc'}")
     for f in result.failed:
         print(f"  case {f['index']} ({f['key']}): {f['status']}: {f['error']}")
@@ -40,7 +44,7 @@ def _study(args) -> int:
 
 def add_parser(subparsers):
     p = subparsers.add_parser("study", help="run a study file (a scenario over parameter axes)",
-                              description=__doc__.split("\n\n")[1])
+                              description=plain(__doc__.split("\n\n")[1]))
     p.add_argument("study", help="study file (see scripts/studies/)")
     p.add_argument("--out", default="out/study", help="study directory (resumed if present)")
     p.add_argument("--workers", type=int, default=None,
