@@ -239,11 +239,18 @@ class _NewtonStart:
             lam = lam + f * (lam - self.lam_prev)
         beta_p = (1 - self.am) / (h * h * self.beta * (1 - self.af))
         gamma_p = self.gamma / (h * self.beta)
-        d = (a - np.asarray(sd.GetODE2Coordinates_tt(cur))) / beta_p
-        sd.SetODE2Coordinates(np.asarray(sd.GetODE2Coordinates(cur)) + d, cur)
-        sd.SetODE2Coordinates_t(np.asarray(sd.GetODE2Coordinates_t(cur)) + gamma_p * d, cur)
-        sd.SetODE2Coordinates_tt(a, cur)
-        sd.SetAECoordinates(lam, cur)
+        # written in place through views of Exudyn's current state (copy=False:
+        # ~2 us a view against 9-16 us a Set call; the solver's vectors are
+        # not reallocated during a solve, and a view is taken per call)
+        q = sd.GetODE2Coordinates(configuration=cur, copy=False)
+        v = sd.GetODE2Coordinates_t(configuration=cur, copy=False)
+        acc = sd.GetODE2Coordinates_tt(configuration=cur, copy=False)
+        ae = sd.GetAECoordinates(configuration=cur, copy=False)
+        d = (a - acc) / beta_p
+        q += d
+        v += gamma_p * d
+        acc[:] = a
+        ae[:] = lam
         self.applied += 1
 
 
