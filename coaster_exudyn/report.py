@@ -270,6 +270,23 @@ def _case_html(case: CaseReport, prefix: str) -> str:
     return "\n".join(parts)
 
 
+def _case_axes(run_dir, top) -> str:
+    """The study axes' values of the case a run belongs to ("key = value, ...",
+    from the nearest ``case.json`` between the run and ``top``), or ""."""
+    run_dir, top = Path(run_dir).resolve(), Path(top).resolve()
+    for d in [run_dir, *run_dir.parents]:
+        f = d / "case.json"
+        if f.is_file():
+            try:
+                axes = json.loads(f.read_text()).get("axes") or {}
+            except (OSError, ValueError):
+                return ""
+            return ", ".join(f"{k} = {v}" for k, v in axes.items())
+        if d == top:
+            break
+    return ""
+
+
 def write_report(directory, out=None, limits=None) -> Path:
     """Write the HTML report of a run or study directory.
 
@@ -292,6 +309,7 @@ def write_report(directory, out=None, limits=None) -> Path:
     L = limits if isinstance(limits, AssessmentLimits) else AssessmentLimits.from_file(limits)
     names = [str(r.relative_to(directory)) if r != directory else r.name for r in runs]
     cases = [analyse_case(r, n, L) for r, n in zip(runs, names)]
+    params = [_case_axes(r, directory) for r in runs]
     body = [f"<h1>Ride report: {html.escape(directory.name)}</h1>",
             f'<p class="note">Limits: <code>{html.escape(L.source)}</code>. The shipped table '
             "holds the ASTM F2291 / EN 13814 figures as practised, from secondary sources "
@@ -299,21 +317,25 @@ def write_report(directory, out=None, limits=None) -> Path:
             "restraint areas are illustrative. Replace it with the edition you must apply.</p>"]
     if len(cases) > 1:
         rows, classes = [], []
-        for c in cases:
+        for c, pv in zip(cases, params):
             w = c.worst
-            rows.append([_fmt(c.name), "pass" if c.n_failed == 0 else f"FAIL ({c.n_failed})",
+            rows.append([_fmt(c.name), _fmt(pv or "-"),
+                         "pass" if c.n_failed == 0 else f"FAIL ({c.n_failed})",
                          _fmt(w.rule if w else "-"), _fmt(w.seat if w else "-"),
                          _fmt(w.margin if w else None), _fmt(w.unit if w else ""),
                          _fmt(w.time if w else None, 4), _fmt(w.element if w else "-"),
                          _fmt(float(np.max(c.comfort.total_rms)))])
-            classes.append(["", "pass" if c.n_failed == 0 else "fail"] + [""] * 7)
+            classes.append(["", "", "pass" if c.n_failed == 0 else "fail"] + [""] * 7)
         body.append("<h2>Cases</h2>")
-        body.append(_table("cases", ["case", "result", "worst rule", "seat", "margin", "unit",
+        body.append(_table("cases", ["case", "parameters", "result", "worst rule", "seat",
+                                     "margin", "unit",
                                      "t [s]", "element", "max total rms [m/s^2]"], rows,
                            classes))
-    for k, c in enumerate(cases):
+    for k, (c, pv) in enumerate(zip(cases, params)):
         prefix = f"case{k}." if len(cases) > 1 else ""
         body.append(f'<h2 data-case="{html.escape(c.name)}">Case {html.escape(c.name)}</h2>')
+        if pv:
+            body.append(f'<p class="note">Parameters: {html.escape(pv)}</p>')
         body.append(_case_html(c, prefix))
     doc = ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
            f"<title>Ride report {html.escape(directory.name)}</title><style>{_CSS}</style>"

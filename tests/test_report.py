@@ -114,3 +114,20 @@ def test_study_report_has_every_figure_and_table(tmp_path, demo_track, train):
     assert p.worst is not None
     text = (study / "report.html").read_text()
     assert "car3.row2.right" in text and "not checked against the standards" in text
+
+
+def test_study_report_names_each_case_by_its_parameters(tmp_path, demo_track, train):
+    """A study's cases live in directories named by a hash; the report shows
+    each case's axis values (from its ``case.json``) next to it."""
+    import json
+    study = tmp_path / "study"
+    for key, mu in (("aaaa", 0.3), ("bbbb", 0.6)):
+        case = study / "cases" / key
+        _synthetic_run(case / "real" / "tangential", demo_track, train, 455.0)
+        (case / "case.json").write_text(json.dumps(
+            {"key": key, "axes": {"train.wheel_types.*.mu0": mu, "ride.v_start": 8.0}}))
+    assert cli.main(["report", str(study)]) == 0
+    text = (study / "report.html").read_text()
+    for mu in (0.3, 0.6):
+        assert f"train.wheel_types.*.mu0 = {mu}, ride.v_start = 8.0" in text
+    assert "<th>parameters</th>" in text
