@@ -689,8 +689,6 @@ class RealRun:
         mbs.SetPostStepUserFunction(rec)
         ss = _solver_settings(step, duration, output_step, sol_file)
         self.newton_start = None
-        if _sim.EXTRAPOLATED_NEWTON_START:
-            self.newton_start = _NewtonStart(mbs, SPECTRAL_RADIUS).install(mbs, ss, train)
         if self.own_accelerations:
             ss.timeIntegration.generalizedAlpha.computeInitialAccelerations = False
         metadata = dict(
@@ -707,6 +705,8 @@ class RealRun:
         # release); the drive's pre-step function writes each step's
         handles.drive.check_pre_step()
         try:
+            if _sim.EXTRAPOLATED_NEWTON_START:   # removed in the finally below
+                self.newton_start = _NewtonStart(mbs, SPECTRAL_RADIUS).install(mbs, ss, train)
             mbs.SolveDynamic(ss, showHints=False)
         except KeyboardInterrupt:
             partial, message = True, "interrupted by the user"

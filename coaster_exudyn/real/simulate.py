@@ -183,8 +183,9 @@ class _NewtonStart:
     (q += d, v += gamma' d, d = (a_new - a) / beta'), valid because no node
     is a Lie-group node (Euler parameters add). Not applied in the first
     step (no multipliers yet), after a modified-Newton restart (Exudyn's
-    zero start, judged by the relative tolerance) or in a discontinuous
-    iteration. Measured (default train, creep, 3.2 s against the 5e-4 s
+    zero start; Exudyn keeps the extrapolated start's initial residual as
+    the reference, so such a step converges by the absolute tolerance) or
+    in a discontinuous iteration. Measured (default train, creep, 3.2 s against the 5e-4 s
     reference, DEVELOPERS.md "Newton settings tried"): turnaround 4.14
     against 5.94 iterations a step, drop 3.49 against 5.79, the same
     g-load and wheel-force differences (0.00087 g and 0.05 %, 0.00031 g and
@@ -211,6 +212,13 @@ class _NewtonStart:
         """Make it the mbs's pre-Newton-residual function and set the
         absolute tolerance it needs in ``settings`` (see the class);
         returns self. Remove it with ``mbs.SetPreNewtonResidualUserFunction(0)``."""
+        ga = settings.timeIntegration.generalizedAlpha
+        rho = self.af / (1.0 - self.af)          # alphaF = rho / (rho + 1)
+        if ga.useNewmark or abs(float(ga.spectralRadius) - rho) > 1e-12:
+            # the start's q and v updates are Exudyn's own only for these
+            # parameters; others would change the integrator, not the start
+            raise ValueError(f"_NewtonStart built for generalized-alpha rho = {rho:g}; the "
+                             f"settings have rho = {ga.spectralRadius:g}, useNewmark = {ga.useNewmark}")
         mbs.SetPreNewtonResidualUserFunction(self)
         if self.at == 0:
             settings.timeIntegration.newton.absoluteTolerance = newton_absolute_tolerance(train)
@@ -236,7 +244,8 @@ class _NewtonStart:
         if self.a_prev is not None and self.h:
             f = h / self.h
             a = a + f * (a - self.a_prev)
-            lam = lam + f * (lam - self.lam_prev)
+            if self.lam_prev.any():    # none before the first step's (Exudyn starts at 0)
+                lam = lam + f * (lam - self.lam_prev)
         beta_p = (1 - self.am) / (h * h * self.beta * (1 - self.af))
         gamma_p = self.gamma / (h * self.beta)
         # written in place through views of Exudyn's current state (copy=False:
