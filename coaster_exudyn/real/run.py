@@ -671,9 +671,8 @@ class RealRun:
     def integrate(self, duration, step, output_step, *, out_dir=None, progress=False, callback=None):
         """Integrate ``duration`` [s] with the recorder; keeps ``partial`` and
         ``message`` (Newton failure, derailment, interruption) instead of raising."""
-        from . import simulate as _sim
-        from .simulate import (SPECTRAL_RADIUS, _element_phrase, _failure_diagnosis, _NewtonStart,
-                               _Recorder, _solver_settings)
+        from . import simulate as _sim    # module constants read at call time
+        from .simulate import _element_phrase, _failure_diagnosis, _Recorder, _solver_settings
         self._require("started")
         mbs, handles, track, train = self.mbs, self.handles, self.track, self.train
         spline, t_start = self.ride, self.t_start
@@ -706,7 +705,7 @@ class RealRun:
         handles.drive.check_pre_step()
         try:
             if _sim.EXTRAPOLATED_NEWTON_START:   # removed in the finally below
-                self.newton_start = _NewtonStart(mbs, SPECTRAL_RADIUS).install(mbs, ss, train)
+                self.newton_start = _sim._NewtonStart(mbs, _sim.SPECTRAL_RADIUS).install(mbs, ss, train)
             mbs.SolveDynamic(ss, showHints=False)
         except KeyboardInterrupt:
             partial, message = True, "interrupted by the user"

@@ -192,7 +192,7 @@ class _NewtonStart:
     0.027 %).
     """
 
-    def __init__(self, mbs, spectral_radius, before_initial_residual=True):
+    def __init__(self, mbs, spectral_radius):
         rho = spectral_radius
         self.am, self.af = (2 * rho - 1) / (rho + 1), rho / (rho + 1)
         self.gamma = 0.5 + self.af - self.am
@@ -203,10 +203,6 @@ class _NewtonStart:
         self.a_prev = self.lam_prev = None           # end of the one before
         self.h_last = None
         self.applied = 0
-        # newtonIt at which the start is replaced: 0 before Exudyn's initial
-        # residual (the run then needs an absolute tolerance,
-        # :func:`newton_absolute_tolerance`), 1 after Exudyn's first increment
-        self.at = 0 if before_initial_residual else 1
 
     def install(self, mbs, settings, train):
         """Make it the mbs's pre-Newton-residual function and set the
@@ -220,12 +216,12 @@ class _NewtonStart:
             raise ValueError(f"_NewtonStart built for generalized-alpha rho = {rho:g}; the "
                              f"settings have rho = {ga.spectralRadius:g}, useNewmark = {ga.useNewmark}")
         mbs.SetPreNewtonResidualUserFunction(self)
-        if self.at == 0:
-            settings.timeIntegration.newton.absoluteTolerance = newton_absolute_tolerance(train)
+        settings.timeIntegration.newton.absoluteTolerance = newton_absolute_tolerance(train)
         return self
 
     def __call__(self, mbs, t, newton_it, discontinuous_it):
-        if newton_it != self.at or discontinuous_it != 0:
+        # newtonIt 0: after Exudyn's predictor, before its initial residual
+        if newton_it != 0 or discontinuous_it != 0:
             return
         sd, sos, cur = self.sd, _SOS, _CUR
         t0 = sd.GetTime(sos)
