@@ -1,4 +1,4 @@
-"""Markdown tables of the README's performance section from one ``make bench`` run.
+"""Markdown tables of docs/performance.md from one ``make bench`` run.
 
 Usage: ``python scripts/_benchtable.py [out/bench/bench.json]``; prints the
 tables (end to end and solver only, lap sections, step study, goals of

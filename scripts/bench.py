@@ -67,7 +67,7 @@ def main(argv=None) -> int:
     (args.out / "bench.json").write_text(json.dumps(summary, indent=2, default=str))
     say(f"wrote {args.out / 'bench.json'} and {args.out / 'bench.txt'}")
     if not args.quick and {"bench_real", "bench_lap", "bench_step"} <= set(summary):
-        # the README's performance tables, from this run's numbers only
+        # the performance tables of docs/performance.md, from this run's numbers only
         sys.path.insert(0, str(HERE))
         import _benchtable
         (args.out / "bench_tables.md").write_text(_benchtable.tables(summary) + "\n")

@@ -1,5 +1,5 @@
 """Study figures: units of the parameters on the x axes, plain y tick values,
-file names as the README states them."""
+file names as docs/studies.md states them."""
 from __future__ import annotations
 
 import pytest
@@ -59,6 +59,6 @@ def test_figure_files_are_named_as_the_readme_says(tmp_path):
                                        "train.car.rider_count.png"]
     assert all(f.is_file() for f in files)
     assert figure_name("track.elements.3.radius") == "track.elements.3.radius.png"
-    readme = (ROOT / "README.md").read_text()
+    readme = (ROOT / "docs" / "studies.md").read_text()
     assert "`plots/train.wheel_types.all.mu0.png` for `train.wheel_types.*.mu0`" in \
         " ".join(readme.split())
