@@ -119,6 +119,12 @@ def _bench_study(mod, out):
         assert (out / "bench_study" / label / "results.csv").exists(), label
 
 
+def _bench_pipeline(mod, out):
+    res = _bench(mod, out)
+    # the quick run is this checkout's command on a 0.05 s window: it ran and left its metrics
+    assert res["quick_status"] == 0 and res["quick_metrics"] > 0
+
+
 def _bench_tracks(path, out):
     # as a command (its __main__ block: argument parsing, output directory)
     env = dict(os.environ, PYTHONPATH=str(ROOT), MPLBACKEND="Agg")
@@ -169,6 +175,7 @@ SHORT = {
     "bench_creep": _bench_creep,
     "bench_ideal": _bench_ideal,
     "bench_lap": _bench_lap,
+    "bench_pipeline": _bench_pipeline,
     "bench_real": _bench_real,
     "bench_settle": _bench_settle,
     "bench_study": _bench_study,
