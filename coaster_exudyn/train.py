@@ -36,7 +36,7 @@ from .contact.hertz import POISSON_RATIO_RANGE, YOUNGS_MODULUS_RANGE
 from .contact.normal import WHEEL_TYPE_CODES
 from .contact.polach import PolachParameters
 from .errors import InputError, read_toml
-from .schema import Range, Reader, check_number
+from .schema import Range, Reader, check_number, resolve_extends, with_overrides
 
 SIDES = ("left", "right")
 CHECK_TRACK_TOLERANCE = 1e-3
@@ -64,9 +64,6 @@ def _rng(lo=-math.inf, hi=math.inf, lo_open=False, unit=""):
 class _Reader(Reader):
     """:class:`coaster_exudyn.schema.Reader` with the train file's compound
     values (inertia tensors, unit vectors)."""
-
-    def sub(self, key, keys=None) -> "_Reader":
-        return _Reader(self.raw(key), self.path(key), self.source, keys)
 
     def inertia(self, key) -> np.ndarray:
         J = self.array(key, (3, 3), _rng(-1e6, 1e6, unit="[kg m^2]"))
@@ -261,12 +258,12 @@ def _read_wheel_type(w: "_Reader", name: str) -> WheelType:
         rolling_resistance.coefficient_from_offset(rr, values["radius"])
     base = w.string("polach", set(polach.REFERENCE_SETS)) if w.has("polach") else None
     mapping = {k: w.raw(k) for k in polach.RANGES if w.has(k)}
-    params = PolachParameters.from_mapping(mapping, source=w.source, where=w.where, base=base)
+    params = PolachParameters.from_mapping(mapping, source=w.source_of(), where=w.where, base=base)
     w.done()
     try:
         return WheelType(name=name, law=law, rolling_resistance=c_rr, polach=params, **values)
     except InputError as exc:   # cross-field checks (law of the type, eq. 2 linear): name the file
-        raise InputError(exc.detail, source=w.source, where=exc.where) from None
+        raise InputError(exc.detail, source=w.source_at(exc.where), where=exc.where) from None
 
 
 @dataclass(frozen=True, eq=False)
@@ -523,15 +520,33 @@ class Train:
 
     # -- loading -------------------------------------------------------------
     @classmethod
-    def from_file(cls, path) -> "Train":
-        """Load and validate a train model TOML file (see models/default.toml)."""
+    def from_file(cls, path, overrides: dict | None = None) -> "Train":
+        """Load and validate a train model TOML file (see models/default.toml).
+
+        A file with ``extends = "default.toml"`` (relative to it) holds only its
+        differences from that base (see :func:`coaster_exudyn.schema.resolve_extends`);
+        ``overrides`` (dotted keys, ``{"wheel_types.*.mu0": 0.3}``) replace values
+        of the merged file before it is read (a study case).
+        """
         path = Path(path)
-        data = read_toml(path, "train model file")
-        return cls._from_dict(data, path)
+        return cls.from_dict(read_toml(path, "train model file"), path, overrides)
 
     @classmethod
-    def _from_dict(cls, data, source) -> "Train":
-        top = _Reader(data, "", source, TABLE_KEYS[""])
+    def from_dict(cls, data: dict, source=None, overrides: dict | None = None) -> "Train":
+        """The train of a parsed model file ``data`` (read from ``source``).
+
+        ``extends`` is resolved relative to ``source``; ``overrides`` as in
+        :meth:`from_file`. Every error names the file that holds the key.
+        """
+        data, origins = resolve_extends(data, source, "train model file")
+        if overrides:
+            data = with_overrides(data, overrides, source=source)
+        return cls._from_dict(data, source, origins)
+
+    @classmethod
+    def _from_dict(cls, data, source, origins=None) -> "Train":
+        top = _Reader(data, "", source, TABLE_KEYS[""], origins)
+        at = top.source_at
         tr = top.sub("train", TABLE_KEYS["train"])
         name = tr.string("name")
         n_cars = tr.integer("n_cars", 1, 50)
@@ -566,24 +581,24 @@ class Train:
             raw_wheels = b.raw("wheels")
             if not isinstance(raw_wheels, list) or len(raw_wheels) != 6:
                 raise InputError("expected a list of 6 wheels (running, side, upstop; "
-                                 "front and rear)", source=source,
+                                 "front and rear)", source=at(f"bogie_types.{side}.wheels"),
                                  where=f"bogie_types.{side}.wheels")
             for i, raw in enumerate(raw_wheels):
-                wr = _Reader(raw, f"bogie_types.{side}.wheels[{i}]", source,
-                             TABLE_KEYS["wheel"])
+                wr = b.item("wheels", i, TABLE_KEYS["wheel"])
                 wheel = Wheel(type=wr.string("type", set(WHEEL_TYPE_CODES)),
                               position=wr.string("position", {"front", "rear"}),
                               center=wr.array("center", (3,), _rng(-2.0, 2.0, unit="[m]")),
                               axis=wr.unit_vector("axis"))
                 wr.done()
                 _check_wheel(wheel, wheel_types[wheel.type], half_wb, rail_point,
-                             rail.rail_radius, source, f"bogie_types.{side}.wheels[{i}]")
+                             rail.rail_radius, at, f"bogie_types.{side}.wheels[{i}]")
                 wheels.append(wheel)
             combos = sorted((w.type, w.position) for w in wheels)
             expected = sorted((t, p) for t in WHEEL_TYPE_CODES for p in ("front", "rear"))
             if combos != expected:
                 raise InputError(f"need one wheel per type and position, got {combos}",
-                                 source=source, where=f"bogie_types.{side}.wheels")
+                                 source=at(f"bogie_types.{side}.wheels"),
+                                 where=f"bogie_types.{side}.wheels")
             bogie_types[side] = BogieType(
                 name=side, half_wheelbase=half_wb, rail_point=rail_point,
                 mass=b.number("mass", _rng(0.0, 1e4, lo_open=True, unit="[kg]")),
@@ -600,7 +615,7 @@ class Train:
                                kingpins=fr.array("kingpins", (2, 3), _rng(-5.0, 5.0, unit="[m]")),
                                bogie_mount=fr.string("bogie_mount", BOGIE_MOUNTS,
                                                      default="pitch_joint"))
-        _check_kingpins(front_axle.kingpins, bogie_types, rail, source, "front_axle.kingpins")
+        _check_kingpins(front_axle.kingpins, bogie_types, rail, at, "front_axle.kingpins")
         fr.done()
 
         cr = top.sub("car", TABLE_KEYS["car"])
@@ -613,18 +628,18 @@ class Train:
                       rear_hitch=cr.array("rear_hitch", (3,), _rng(-10.0, 10.0, unit="[m]")),
                       kingpins=cr.array("kingpins", (2, 3), _rng(-10.0, 10.0, unit="[m]")),
                       drag_area=cr.number("drag_area", _rng(0.0, 20.0, unit="[m^2]")),
-                      seats=_read_seats(cr, source) if "seats" in cr.table else None)
+                      seats=_read_seats(cr) if "seats" in cr.table else None)
         if car.seats is not None and car.rider_count not in (0, car.seats.n_seats):
             raise InputError(f"{car.seats.n_seats} seats in [car.seats] but rider_count = "
                              f"{car.rider_count}; allowed: 0 (empty car) or the number of seats",
-                             source=source, where="car.rider_count")
-        _check_kingpins(car.kingpins, bogie_types, rail, source, "car.kingpins")
+                             source=at("car.rider_count"), where="car.rider_count")
+        _check_kingpins(car.kingpins, bogie_types, rail, at, "car.kingpins")
         if car.front_hitch[0] <= 0.0:
             raise InputError("front hitch must be ahead of p_c (x > 0)",
-                             source=source, where="car.front_hitch")
+                             source=at("car.front_hitch"), where="car.front_hitch")
         if car.rear_hitch[0] >= 0.0 or front_axle.rear_hitch[0] >= 0.0:
             raise InputError("rear hitch must be behind the body origin (x < 0)",
-                             source=source, where="car.rear_hitch")
+                             source=at("car.rear_hitch"), where="car.rear_hitch")
         cr.done()
         top.done()
         return cls(name=name, n_cars=n_cars, rail=rail, materials=materials,
@@ -756,7 +771,7 @@ MAX_RECLINE_DEG = 60.0
 """[deg] largest seat recline accepted in ``car.seats.recline_deg``."""
 
 
-def _read_seats(car_reader, source) -> Seats:
+def _read_seats(car_reader) -> Seats:
     """``[car.seats]``: rows, seats per row, heart point, head height, body box."""
     sr = car_reader.sub("seats", TABLE_KEYS["seats"])
 
@@ -768,14 +783,14 @@ def _read_seats(car_reader, source) -> Seats:
     rows_x = vector("rows_x", -10.0, 10.0)
     if np.any(np.diff(rows_x) >= 0.0):
         raise InputError(f"rows_x must be front row first (strictly decreasing x), got "
-                         f"{rows_x.tolist()}", source=source, where=f"{sr.where}.rows_x")
+                         f"{rows_x.tolist()}", source=sr.source_of(f"rows_x"), where=f"{sr.where}.rows_x")
     seats_y = vector("seats_y", -5.0, 5.0)
     names = sr.raw("seat_names")
     if (not isinstance(names, list) or len(names) != len(seats_y)
             or not all(isinstance(n, str) and n.isidentifier() for n in names)
             or len(set(names)) != len(names)):
         raise InputError(f"expected {len(seats_y)} distinct names (letters, digits, _), one per "
-                         f"entry of seats_y, got {names!r}", source=source,
+                         f"entry of seats_y, got {names!r}", source=sr.source_of(f"seat_names"),
                          where=f"{sr.where}.seat_names")
     seats = Seats(rows_x=rows_x, seats_y=seats_y, seat_names=tuple(names),
                   heart_z=sr.number("heart_z", _rng(-10.0, 10.0, unit="[m]")),
@@ -786,7 +801,7 @@ def _read_seats(car_reader, source) -> Seats:
                   box_max=sr.array("box_max", (3,), _rng(-10.0, 10.0, unit="[m]")))
     if np.any(seats.box_max <= seats.box_min):
         raise InputError(f"box_max {seats.box_max.tolist()} must exceed box_min "
-                         f"{seats.box_min.tolist()} in x, y and z", source=source,
+                         f"{seats.box_min.tolist()} in x, y and z", source=sr.source_of(f"box_max"),
                          where=f"{sr.where}.box_max")
     lo, hi = seats.box_min - _GEOMETRY_TOLERANCE, seats.box_max + _GEOMETRY_TOLERANCE
     box = f"[{seats.box_min.tolist()}, {seats.box_max.tolist()}] m (car axes, box_min/box_max)"
@@ -797,12 +812,12 @@ def _read_seats(car_reader, source) -> Seats:
             axis = int(np.argmax(bad))
             key = (f"rows_x[{i // n_per}]", f"seats_y[{i % n_per}]", "heart_z")[axis]
             raise InputError(f"heart point of seat {seats.labels[i]} at {p.round(4).tolist()} m "
-                             f"lies outside the car body box {box}", source=source,
+                             f"lies outside the car body box {box}", source=sr.source_of(f"{key}"),
                              where=f"{sr.where}.{key}")
         head = p + seats.head_offset
         if np.any((head < lo) | (head > hi)):
             raise InputError(f"head of seat {seats.labels[i]} at {head.round(4).tolist()} m "
-                             f"lies outside the car body box {box}", source=source,
+                             f"lies outside the car body box {box}", source=sr.source_of(f"head_height"),
                              where=f"{sr.where}.head_height")
     sr.done()
     return seats
@@ -819,17 +834,18 @@ def combine_rigid_parts(parts):
     return m, com, J
 
 
-def _check_wheel(wheel, wtype, half_wb, rail_point, rail_radius, source, where):
-    """Wheel at x = +-b and at R_w + R_R from the rail axis (x line through rail_point)."""
+def _check_wheel(wheel, wtype, half_wb, rail_point, rail_radius, at, where):
+    """Wheel at x = +-b and at R_w + R_R from the rail axis (x line through rail_point);
+    ``at(where)`` is the file that holds the key ``where``."""
     if abs(wheel.center[0] - wheel.fb_sign * half_wb) > _GEOMETRY_TOLERANCE:
         raise InputError(f"{wheel.position} wheel must be at x = {wheel.fb_sign * half_wb} m "
-                         f"(+-half_wheelbase), got {wheel.center[0]}", source=source,
+                         f"(+-half_wheelbase), got {wheel.center[0]}", source=at(f"{where}.center"),
                          where=f"{where}.center")
     radial = wheel.center[1:] - rail_point[1:]
     expected = wtype.radius + rail_radius
     if abs(np.linalg.norm(radial) - expected) > _GEOMETRY_TOLERANCE:
         raise InputError(f"wheel centre must be R_w + R_rail = {expected:.6g} m from the "
-                         f"rail axis, got {np.linalg.norm(radial):.6g} m", source=source,
+                         f"rail axis, got {np.linalg.norm(radial):.6g} m", source=at(f"{where}.center"),
                          where=f"{where}.center")
     # running above, upstop below, side beside the rail (axes y, y, z)
     direction = {"running": np.array([0.0, 1.0]), "upstop": np.array([0.0, -1.0])}
@@ -842,10 +858,10 @@ def _check_wheel(wheel, wtype, half_wb, rail_point, rail_radius, source, where):
                          + {"running": "above the rail with axis along y",
                             "upstop": "below the rail with axis along y",
                             "side": "beside the rail with axis along z"}[wheel.type],
-                         source=source, where=where)
+                         source=at(where), where=where)
 
 
-def _check_kingpins(kingpins, bogie_types, rail, source, where):
+def _check_kingpins(kingpins, bogie_types, rail, at, where):
     """Kingpins at (0, +-gauge/2, z_k) with z_k + rail_point_z = rail_offset."""
     for si, side in enumerate(SIDES):
         rp = bogie_types[side].rail_point
@@ -855,4 +871,4 @@ def _check_kingpins(kingpins, bogie_types, rail, source, where):
             raise InputError(f"{side} kingpin must be at {expected.tolist()} m so the bogie "
                              f"rail point lies on the rail axis (gauge {rail.gauge} m, "
                              f"rail_offset {rail.rail_offset} m), got {kingpins[si].tolist()}",
-                             source=source, where=f"{where}[{si}]")
+                             source=at(f"{where}[{si}]"), where=f"{where}[{si}]")

@@ -141,15 +141,14 @@ def test_kernel_contact_constants_are_the_train_files(model):
     """Every law value the contact kernel sees comes from the model file: no
     module constant (hertz's 40 MPa / 0.48 tread, 0.0635 m rail; polach's
     mu0 = 0.4, A = 1) reaches it, and e = c_rr R_w (one rolling resistance)."""
-    import tomllib
-
     from coaster_exudyn.contact import kernel as K
     from coaster_exudyn.contact.hertz import combined_elastic_constants
     from coaster_exudyn.contact.polach import REFERENCE_SETS
+    from coaster_exudyn.schema import read_extending
     from coaster_exudyn.tracks import Track
 
     path = MODELS / f"{model}.toml"
-    raw = tomllib.loads(path.read_text())
+    raw = read_extending(path)[0]      # the file's values with those of the file it extends
     train = Train.from_file(path)
     rail = raw["rail"]
     track = Track.straight(100.0, gauge=rail["gauge"], rail_radius=rail["rail_radius"],

@@ -4,95 +4,28 @@ with dotted keys replaced, and track positions given by element name.
 A study varies keys of the files a scenario uses (``wheel_types.running.mu0``
 of the train file, ``elements.3.radius`` of a track file). Each case is built
 from the file's table with its overrides applied and read by the normal
-validating reader (:meth:`coaster_exudyn.train.Train._from_dict`,
+validating reader (:meth:`coaster_exudyn.train.Train.from_file`,
 :meth:`coaster_exudyn.tracks.Track.from_elements`), never by changing a
 built object, so a value out of range is the reader's error and worker
 processes can rebuild the case from (file path, overrides) alone.
 """
 from __future__ import annotations
 
-import copy
 import json
 import re
 from pathlib import Path
 
 from coaster_exudyn.errors import InputError, read_toml
+from coaster_exudyn.schema import set_dotted, split_key, with_overrides  # noqa: F401 (the app's override API)
 
 _TRACK_CACHE: dict = {}
 _TRACK_CACHE_SIZE = 8
 
 
-def split_key(key: str) -> list:
-    """``"elements.3.radius"`` -> ``["elements", 3, "radius"]``."""
-    parts = []
-    for p in str(key).split("."):
-        if not p:
-            raise InputError(f"empty component in dotted key {key!r}", where=key)
-        parts.append(int(p) if p.isdigit() else p)
-    return parts
-
-
-def set_dotted(data: dict, key: str, value, source=None, create: bool = True) -> None:
-    """Set ``data[k1][k2]...`` for a dotted key, in place.
-
-    A ``*`` component applies the rest of the key to every entry of that
-    table (``wheel_types.*.mu0``); an integer component indexes a list
-    (``elements.3.radius``). Missing tables are created when ``create``;
-    the file's reader then decides whether the key is allowed.
-    """
-    parts = split_key(key)
-
-    def walk(node, i, done):
-        k = parts[i]
-        last = i == len(parts) - 1
-        if k == "*":
-            if not isinstance(node, dict) or not node:
-                raise InputError(f"'*' needs a table with entries at {'.'.join(map(str, done)) or 'top'}",
-                                 source=source, where=key)
-            for name in node:
-                walk_into(node, name, i, done, last)
-            return
-        walk_into(node, k, i, done, last)
-
-    def walk_into(node, k, i, done, last):
-        here = ".".join(map(str, done + [k]))
-        if isinstance(k, int):
-            if not isinstance(node, list) or not 0 <= k < len(node):
-                n = len(node) if isinstance(node, list) else 0
-                raise InputError(f"no list entry {k} (the list has {n} entries)", source=source,
-                                 where=here)
-        elif not isinstance(node, dict):
-            raise InputError(f"{'.'.join(map(str, done))} is not a table", source=source, where=here)
-        if last:
-            node[k] = copy.deepcopy(value)
-            return
-        if isinstance(k, str) and k not in node:
-            if not create:
-                raise InputError(f"no key {k!r} here (known: {sorted(node)})", source=source,
-                                 where=here)
-            node[k] = {}
-        walk(node[k], i + 1, done + [k])
-
-    walk(data, 0, [])
-
-
-def with_overrides(data: dict, overrides: dict, source=None) -> dict:
-    """A deep copy of ``data`` with every dotted key of ``overrides`` set."""
-    out = copy.deepcopy(data)
-    for key, value in overrides.items():
-        set_dotted(out, key, value, source=source)
-    return out
-
-
 def load_train(path, overrides: dict | None = None):
     """The train of a model file with dotted-key overrides, validated."""
     from coaster_exudyn.train import Train
-    path = Path(path)
-    if not overrides:
-        return Train.from_file(path)
-    data = with_overrides(read_toml(path, "train model file"), overrides, source=path)
-    reader = getattr(Train, "from_dict", None) or Train._from_dict
-    return reader(data, path)
+    return Train.from_file(path, overrides)
 
 
 def load_track(path, overrides: dict | None = None):
