@@ -39,7 +39,7 @@ def short_car_train(n_cars=3, car_mass=500.0, hitch=0.05):
         data["bogie_types"][side].update(mass=1e-9, com=[0.0, 0.0, 0.0], inertia=tiny)
     for w in data["wheel_types"].values():
         w.update(mass=1e-9, polar_inertia=1e-12, transverse_inertia=1e-12)
-    return Train._from_dict(data, "short-car test train")
+    return Train.from_dict(data, "short-car test train")
 
 
 def test_no_dissipation_conserves_energy_over_full_lap(demo_track, train, demo_tables):

@@ -26,7 +26,7 @@ def _train_with_seat_at_cm():
                                 heart_z=com[2])
     data["car"]["rider_count"] = 0
     data["car"]["chassis_mass"] = 900.0     # same loaded mass as 600 kg + 4 riders
-    return Train._from_dict(data, "seat at the CM")
+    return Train.from_dict(data, "seat at the CM")
 
 
 def test_seat_at_cm_reproduces_chassis_loads():

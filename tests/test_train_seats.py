@@ -31,7 +31,7 @@ def test_default_seats_layout_and_names():
 def test_recline_tilts_the_head_backwards():
     data = _data()
     data["car"]["seats"]["recline_deg"] = 30.0
-    seats = Train._from_dict(data, "recline").car.seats
+    seats = Train.from_dict(data, "recline").car.seats
     R = seats.seat_rotation
     np.testing.assert_allclose(R.T @ R, np.eye(3), atol=1e-15)
     # head 0.4 m along the seat z axis tilted 30 deg back: x = -0.2 m
@@ -42,7 +42,7 @@ def test_recline_tilts_the_head_backwards():
 def test_no_seats_gives_one_cm_seat_per_car():
     data = _data()
     del data["car"]["seats"]
-    train = Train._from_dict(data, "no seats")
+    train = Train.from_dict(data, "no seats")
     assert train.car.seats is None
     assert train.seat_names == ["car1.cm", "car2.cm", "car3.cm"]
     np.testing.assert_array_equal(train.seat_points(), [train.car.com])
@@ -63,7 +63,7 @@ def test_bad_seat_names_file_and_key(key, value, where):
     data = _data()
     data["car"]["seats"][key] = value
     with pytest.raises(InputError) as info:
-        Train._from_dict(data, "models/bad.toml")
+        Train.from_dict(data, "models/bad.toml")
     assert info.value.where == where
     assert info.value.source == "models/bad.toml"
 
@@ -72,7 +72,7 @@ def test_rider_count_must_match_seats_or_be_zero():
     data = _data()
     data["car"]["rider_count"] = 3
     with pytest.raises(InputError) as info:
-        Train._from_dict(data, "models/bad.toml")
+        Train.from_dict(data, "models/bad.toml")
     assert info.value.where == "car.rider_count"
     data["car"]["rider_count"] = 0
-    assert Train._from_dict(data, "empty cars").car.seats.n_seats == 4
+    assert Train.from_dict(data, "empty cars").car.seats.n_seats == 4
