@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from coaster_exudyn.errors import InputError
-from coaster_exudyn.tracks import Knots, Track, elements, quadrature
+from coaster_exudyn.tracks import Knots, Track, layout, quadrature
 
 ROOT = Path(__file__).resolve().parents[1]
 ELS = [{"type": "straight", "length": 30.0, "name": "a"},
@@ -16,7 +16,7 @@ ELS = [{"type": "straight", "length": 30.0, "name": "a"},
 
 
 def test_builder_returns_knots_and_the_track_arguments():
-    knots, meta = elements.build_knots(ELS, gauge=1.1, rail_offset=0.0, rail_radius=0.0254,
+    knots, meta = layout.build_knots(ELS, gauge=1.1, rail_offset=0.0, rail_radius=0.0254,
                                        drives=[{"kind": "lift", "element": "c", "speed": 2.0,
                                                 "force": 5e4}])
     assert isinstance(knots, Knots)
@@ -30,7 +30,7 @@ def test_builder_returns_knots_and_the_track_arguments():
 
 
 def test_drives_are_checked_at_construction():
-    knots, meta = elements.build_knots(ELS, gauge=1.1, rail_offset=0.0, rail_radius=0.0254)
+    knots, meta = layout.build_knots(ELS, gauge=1.1, rail_offset=0.0, rail_radius=0.0254)
     from coaster_exudyn.tracks import DriveSection
     with pytest.raises(InputError):
         Track(knots, **{**meta, "drives": [DriveSection("lift", 0.0, 1e4, 2.0, 5e4, "x")]})

@@ -196,7 +196,7 @@ def test_auto_bank_helix_climbing():
     tr = Track.from_elements([{"type": "straight", "length": 20.0}, el,
                               {"type": "straight", "length": 20.0}])
     # 0.05 m stations: the ride differentiates v^2 numerically, and at the
-    # end of the entry ramp (turn rate tan-shaped, see elements._BankShape)
+    # end of the entry ramp (turn rate tan-shaped, see profiles.BankShape)
     # 0.1 m stations leave 0.015 g of differencing error (measured)
     ride = point_mass_ride(tr, v0=18.0, heartline=1.2, step=0.05)
     a, b = tr.element_extents["helix"]

@@ -5,7 +5,7 @@ A study varies keys of the files a scenario uses (``wheel_types.running.mu0``
 of the train file, ``elements.3.radius`` of a track file). Each case is built
 from the file's table with its overrides applied and read by the normal
 validating reader (:meth:`coaster_exudyn.train.Train.from_file`,
-:meth:`coaster_exudyn.tracks.Track.from_elements`), never by changing a
+:func:`coaster_exudyn.tracks.trackfile.read_track_table`), never by changing a
 built object, so a value out of range is the reader's error and worker
 processes can rebuild the case from (file path, overrides) alone.
 """
@@ -29,49 +29,29 @@ def load_train(path, overrides: dict | None = None):
 
 
 def load_track(path, overrides: dict | None = None):
-    """The track of a track file with dotted-key overrides (TOML element
-    builds only), validated; the last few are cached by (path, overrides)."""
+    """The track of a track file with dotted-key overrides (TOML files only:
+    an element build or a wrapped NoLimits 2 export), validated by the track
+    file's reader; the last few are cached by (path, overrides)."""
     path = Path(path)
     key = (str(path.resolve()), path.stat().st_mtime_ns if path.exists() else 0,
            json.dumps(overrides or {}, sort_keys=True, default=str))
     if key in _TRACK_CACHE:
         return _TRACK_CACHE[key]
     from coaster_exudyn.tracks import Track
+    from coaster_exudyn.tracks.trackfile import read_track_table
     if not overrides:
         track = Track.from_file(path)
     else:
         if path.suffix.lower() != ".toml":
-            raise InputError("track overrides need a TOML element build (.toml)", source=path,
+            raise InputError("track overrides need a TOML track file (.toml)", source=path,
                              where=next(iter(overrides)))
-        track = _track_from_data(with_overrides(read_toml(path, "track file"), overrides,
-                                                source=path), path)
+        data = with_overrides(read_toml(path, "track file"), overrides, source=path)
+        knots, meta = read_track_table(data, path)
+        track = Track(knots, **meta)
     if len(_TRACK_CACHE) >= _TRACK_CACHE_SIZE:
         _TRACK_CACHE.pop(next(iter(_TRACK_CACHE)))
     _TRACK_CACHE[key] = track
     return track
-
-
-def _track_from_data(data, path):
-    """The reading of :func:`coaster_exudyn.tracks.elements.read_track_toml`
-    on an already parsed (and overridden) table."""
-    from coaster_exudyn.tracks import Track
-    from coaster_exudyn.tracks import elements as el
-    for key in data:
-        if key not in el._TOP_KEYS:
-            raise InputError(f"unknown key {key!r}; allowed: {', '.join(sorted(el._TOP_KEYS))}",
-                             source=path, where=key)
-    if "elements" not in data or not isinstance(data["elements"], list):
-        raise InputError("missing [[elements]] tables", source=path, where="elements")
-    if not isinstance(data.get("closed", False), bool):
-        raise InputError(f"closed = {data['closed']!r}; expected true or false", source=path,
-                         where="closed")
-    return Track.from_elements(data["elements"], source=path, gauge=data.get("gauge", 1.1),
-                               rail_offset=data.get("rail_offset", 0.0),
-                               rail_radius=data.get("rail_radius", 0.0254),
-                               start=data.get("start"), closed=data.get("closed", False),
-                               name=data.get("name", path.stem), drives=data.get("drive", []),
-                               close_with=data.get("close_with", []),
-                               step=data.get("step", 0.05))
 
 
 # -- positions by element name ----------------------------------------------

@@ -23,6 +23,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from coaster_exudyn.errors import InputError
+from coaster_exudyn.schema import Range, Reader
+
+#: The keys of an impulse table.
+KEYS = {"body", "s_position", "duration", "force", "torque", "name"}
 
 _BODY = re.compile(r"^(front_axle|car([1-9][0-9]*)(\.bogie_(left|right))?)$")
 
@@ -85,19 +89,23 @@ class Impulse:
 
     @classmethod
     def from_dict(cls, data: dict, source=None, where="impulse") -> "Impulse":
-        """From a TOML table; unknown keys and bad values name ``where``."""
-        allowed = {"body", "s_position", "duration", "force", "torque", "name"}
-        for key in data:
-            if key not in allowed:
-                raise InputError(f"unknown key (expected one of {sorted(allowed)})",
-                                 source=source, where=f"{where}.{key}")
-        for key in ("body", "s_position", "duration"):
-            if key not in data:
-                raise InputError("missing key", source=source, where=f"{where}.{key}")
+        """From a TOML table, through :class:`coaster_exudyn.schema.Reader`:
+        unknown keys, missing keys and bad values name ``source`` and
+        ``where`` (``excitation.impulses[0]``)."""
+        r = Reader(data, where, source, KEYS)
+        values = dict(body=r.string("body"),
+                      s_position=r.number("s_position", Range(unit="[m]")),
+                      duration=r.number("duration", Range(0.0, math.inf, lo_open=True,
+                                                          unit="[s]")),
+                      force=r.array("force", (3,), Range(unit="[N]")) if r.has("force") else None,
+                      torque=(r.array("torque", (3,), Range(unit="[N m]"))
+                              if r.has("torque") else None),
+                      name=r.string("name", default="impulse"))
+        r.done()
         try:
-            return cls(**data)
+            return cls(**values)
         except InputError as exc:
-            raise InputError(exc.detail, source=source, where=f"{where}.{exc.where}") from None
+            raise InputError(exc.detail, source=source, where=r.path(exc.where)) from None
 
     def body_number(self, handles) -> int:
         """Exudyn body number of :attr:`body` in a built system."""

@@ -36,8 +36,9 @@ import numpy as np
 from .. import vec3
 from ..errors import InputError
 from . import _hermite
-from . import elements as _elements
+from . import layout as _layout
 from . import nl2 as _nl2
+from . import trackfile as _trackfile
 from .knots import DEFAULT_RAILS, Knots, check_rails  # noqa: F401
 
 def _as_stations(s):
@@ -372,13 +373,13 @@ class Track:
     def from_file(cls, path, **kw):
         """Load a track file: ``.csv`` NoLimits 2 spline, ``.toml`` elements or a
         ``.toml`` that wraps an NL2 export (``nl2 = "layout.csv"`` with drives,
-        named regions and closure, see :func:`.elements.read_track_toml`)."""
+        named regions and closure, see :func:`.trackfile.read_track_toml`)."""
         p = Path(path)
         suffix = p.suffix.lower()
         if suffix == ".csv":
             return cls.from_nl2_csv(p, **kw)
         if suffix == ".toml":
-            knots, meta = _elements.read_track_toml(p, **kw)
+            knots, meta = _trackfile.read_track_toml(p, **kw)
             return cls(knots, **meta)
         raise InputError(f"unknown track file type {p.suffix!r}; expected .csv "
                          "(NoLimits 2 spline export) or .toml (element build)", source=p)
@@ -405,7 +406,7 @@ class Track:
                       closed=False, name="", drives=(), close_with=(), step=0.05,
                       source=None):
         """Build a track from element tables (see :mod:`.elements`)."""
-        knots, meta = _elements.build_knots(
+        knots, meta = _layout.build_knots(
             elements, gauge=gauge, rail_offset=rail_offset, rail_radius=rail_radius,
             start=start, closed=closed, name=name, drives=drives, close_with=close_with,
             step=step, source=source)
