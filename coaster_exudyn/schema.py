@@ -1,7 +1,8 @@
 """One reader for every input file: types, ranges, units, unknown keys, defaults.
 
-The train model files (:mod:`coaster_exudyn.train`), the track element files
-(:mod:`coaster_exudyn.tracks.elements`), scenario and study files
+The train model files (:mod:`coaster_exudyn.train`), the track files
+(:mod:`coaster_exudyn.tracks.trackfile`, :mod:`coaster_exudyn.tracks.elements`),
+the impulses of a scenario (:mod:`coaster_exudyn.excitation.impulse`), scenario and study files
 (:mod:`coaster_exudyn.app.scenario`, :mod:`coaster_exudyn.app.study`), the
 acceleration-limit tables (:mod:`coaster_exudyn.analysis.assessment`) and the
 law modules' parameter sets (:meth:`coaster_exudyn.contact.polach.PolachParameters.from_mapping`)
@@ -14,6 +15,12 @@ key and the allowed range with its unit, e.g.::
 A :class:`Range` is the one statement of what a parameter may be; the module
 that owns a law (``contact.polach``, ``contact.normal``, ...) owns its ranges,
 and the readers only refer to them.
+
+Two things every reader gets here too: a file may ``extends = "base.toml"``
+and hold only its differences (:func:`resolve_extends`; the errors then name
+the file that holds the key, through :class:`Origins`), and a study case
+replaces dotted keys of a parsed file before it is read (:func:`with_overrides`,
+``wheel_types.*.mu0``, ``elements.3.radius``).
 """
 from __future__ import annotations
 
