@@ -1,0 +1,90 @@
+"""``coaster-exudyn stability``: critical-speed sweep of a train on a straight.
+
+Linearizes the stationary ride (s_z = s0 + v t on an open straight) at each
+speed of the sweep, follows the oscillatory mode families across speeds,
+bisects sigma = 0 where one crosses
+(:func:`coaster_exudyn.stability.sweep.speed_sweep`), and writes into DIR
+``stability_sweep.csv`` (sigma, frequency, zeta per speed and family),
+``critical_speeds.csv``, ``stability_summary.txt`` and the figure
+``stability_sweep.png`` (sigma and zeta against v, the critical speed
+marked). Exit 0, or 2 on bad input (a speed outside the allowed range or
+too fast for the section: the error names the key and the range).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..errors import InputError
+
+
+def parse_speeds(text, where="--speeds"):
+    """``"5:60:5"`` (first:last:step, last included) or ``"10,20,30"`` [m/s]."""
+    import numpy as np
+    try:
+        if ":" in text:
+            a, b, h = (float(x) for x in text.split(":"))
+            if not h > 0:
+                raise InputError(f"step must be > 0 [m/s], got {h:g}", where=where)
+            n = int(np.floor((b - a) / h + 1e-9)) + 1
+            if n < 1:
+                raise InputError(f"empty range {text!r} (first must be <= last)", where=where)
+            return a + h * np.arange(n)
+        return np.array([float(x) for x in text.split(",")])
+    except ValueError:
+        raise InputError(f"expected first:last:step or a comma list of speeds [m/s], got {text!r}",
+                         where=where) from None
+
+
+def run(track_path, train_path, speeds, out, *, tangential=True, f_min=0.5, f_max=60.0,
+        duration=2.0, bisect=True, progress=True) -> int:
+    from ..plotting.stability_plots import plot_speed_sweep
+    from ..real.builder import RealOptions
+    from ..stability.sweep import speed_sweep
+    from ..tracks.track import Track
+    from ..train import Train
+
+    track = Track.from_file(track_path)
+    train = Train.from_file(train_path)
+    say = (lambda m: print(f"  {m}", flush=True)) if progress else None
+    sweep = speed_sweep(track, train, speeds, options=RealOptions(tangential=tangential), f_min=f_min,
+                        f_max=f_max, duration=duration, bisect=bisect, progress=say)
+    out = Path(out)
+    files = [sweep.to_csv(out / "stability_sweep.csv"), sweep.critical_csv(out / "critical_speeds.csv")]
+    lines = [f"track {track_path}, train {train_path}"] + sweep.summary_lines()
+    summary = out / "stability_summary.txt"
+    summary.write_text("\n".join(lines) + "\n")
+    fig = plot_speed_sweep(sweep, out / "stability_sweep.png",
+                           title=f"{Path(train_path).stem} on {Path(track_path).stem}, creep "
+                                 f"{'on' if tangential else 'off'}")
+    for line in lines:
+        print(line)
+    print(f"wrote {', '.join(str(p) for p in [*files, summary, fig])}")
+    return 0
+
+
+def _run(args) -> int:
+    speeds = parse_speeds(args.speeds)
+    return run(args.track, args.train, speeds, args.out, tangential=not args.no_creep,
+               f_min=args.f_min, f_max=args.f_max, duration=args.duration, bisect=not args.no_bisect,
+               progress=not args.quiet)
+
+
+def add_parser(subparsers):
+    p = subparsers.add_parser(
+        "stability", help="critical-speed sweep of the train on a straight",
+        description="Eigenvalues of the stationary ride (constant speed on a straight) over a "
+                    "speed sweep; mode families tracked across speeds, sigma = 0 bisected where "
+                    "one crosses; CSV and figure (sigma and zeta against v).")
+    p.add_argument("--track", type=Path, default=Path("tracks/straight.toml"), help="open straight TOML")
+    p.add_argument("--train", type=Path, default=Path("models/default.toml"), help="train TOML")
+    p.add_argument("--speeds", default="5:60:5", help="first:last:step or a comma list [m/s]")
+    p.add_argument("--no-creep", action="store_true", help="normal contact only")
+    p.add_argument("--f-min", type=float, default=0.5, help="lowest mode frequency tracked [Hz]")
+    p.add_argument("--f-max", type=float, default=60.0, help="highest mode frequency tracked [Hz]")
+    p.add_argument("--duration", type=float, default=2.0,
+                   help="stationary ride the section must hold at the top speed [s]")
+    p.add_argument("--no-bisect", action="store_true", help="interpolate crossings instead of bisecting")
+    p.add_argument("--out", default="out/stability", help="output directory")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.set_defaults(func=_run)
+    return p

@@ -1,0 +1,54 @@
+"""Figure of a speed sweep: sigma and zeta against speed per mode family."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+
+def plot_speed_sweep(sweep, path, title=None) -> Path:
+    """Two panels, sigma [1/s] and zeta [-] against speed [m/s], one line per
+    mode family (the least damped family drawn bold), each critical speed a
+    vertical dashed line with its value.
+
+    Parameters
+    ----------
+    sweep : coaster_exudyn.stability.sweep.SweepResult
+    path : path
+        PNG to write.
+    title : str, optional
+    """
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig, (ax_s, ax_z) = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
+    least = sweep.least_damped_family
+    v = sweep.speeds
+    for k, label in enumerate(sweep.labels):
+        f = np.nanmean(sweep.frequency[:, k])
+        kw = dict(lw=2.5, zorder=3) if k == least else dict(lw=1.0, alpha=0.8)
+        name = f"{k}: {label} (~{f:.1f} Hz)" + (" least damped" if k == least else "")
+        ax_s.plot(v, sweep.sigma[:, k], marker="o", ms=3, label=name, **kw)
+        ax_z.plot(v, sweep.zeta[:, k], marker="o", ms=3, **kw)
+    for ax in (ax_s, ax_z):
+        ax.axhline(0.0, color="k", lw=0.8)
+        ax.grid(alpha=0.3)
+    for c in sweep.critical:
+        for ax in (ax_s, ax_z):
+            ax.axvline(c["speed"], color="r", ls="--", lw=1.2)
+        ax_s.annotate(f"V_crit {c['speed']:.1f} m/s\n(family {c['family']}, {c['frequency']:.1f} Hz)",
+                      (c["speed"], 0.0), textcoords="offset points", xytext=(5, 10), color="r",
+                      fontsize=8)
+    ax_s.set_ylabel("sigma = Re(lambda) [1/s]")
+    ax_z.set_ylabel("damping ratio zeta [-]")
+    ax_z.set_xlabel("speed v [m/s]")
+    ax_s.legend(fontsize=7, loc="best")
+    ax_s.set_title(title or f"Speed sweep, creep {'on' if sweep.tangential else 'off'}"
+                   + ("" if sweep.critical else f": no crossing below {v[-1]:g} m/s"))
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path

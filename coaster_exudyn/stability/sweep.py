@@ -1,0 +1,223 @@
+"""Critical-speed search: a speed sweep of the linearized steady ride.
+
+At each speed of the sweep the steady ride on the straight is linearized
+(:func:`.steady.eigen_modes`); the oscillatory modes in a frequency band are
+followed across speeds as families (:func:`.critical.track_families`, poles
+and mode shapes), and where a family's sigma changes sign from one speed to
+the next the critical speed is bisected (:func:`.critical.bisect_critical`),
+following that family by its shape. The result names each family by the
+bodies and directions that move most at the first speed (for example
+``car2 y + car2 yaw``), and the least damped family: the one whose largest
+sigma over the sweep is largest.
+"""
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from .critical import _mac, bisect_critical, sign_changes, track_families
+from .ride import stationary_ride
+from .steady import describe_shape, eigen_modes, shape_label
+
+SPEED_RANGE = (0.5, 120.0)
+"""Allowed sweep speeds [m/s]: above a creep speed where 1 / v damping is
+finite, below twice the sweep the issue asks for."""
+
+
+@dataclass
+class SweepResult:
+    """A speed sweep of one parameter set.
+
+    Attributes
+    ----------
+    speeds : numpy.ndarray
+        [m/s].
+    poles : numpy.ndarray of complex, shape (n_speeds, n_families)
+        Each family's pole [1/s] at each speed (nan: no match).
+    labels : list of str
+        Each family's shape label (its largest body motions at the first speed).
+    critical : list of dict
+        ``family``, ``label``, ``speed`` [m/s], ``frequency`` [Hz] of each
+        crossing of sigma = 0 (from - to +).
+    tangential : bool
+    meta : dict
+    """
+
+    speeds: np.ndarray
+    poles: np.ndarray
+    labels: list
+    critical: list
+    tangential: bool
+    meta: dict = field(default_factory=dict)
+
+    @property
+    def sigma(self):
+        return self.poles.real
+
+    @property
+    def frequency(self):
+        return np.abs(self.poles.imag) / (2 * math.pi)
+
+    @property
+    def zeta(self):
+        from ..analysis.decay import damping_ratio
+        return damping_ratio(self.poles.real, np.abs(self.poles.imag))
+
+    @property
+    def least_damped_family(self) -> int:
+        """Index of the family with the largest sigma anywhere in the sweep."""
+        return int(np.nanargmax(np.nanmax(self.sigma, axis=0)))
+
+    def to_csv(self, path) -> Path:
+        """One row per (speed, family): sigma [1/s], frequency [Hz], zeta [-]."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        least = self.least_damped_family
+        with path.open("w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(["speed_m_s", "family", "shape", "least_damped_family", "sigma_1_s",
+                        "frequency_hz", "zeta"])
+            for i, v in enumerate(self.speeds):
+                for k, label in enumerate(self.labels):
+                    if not np.isfinite(self.poles[i, k]):
+                        continue
+                    w.writerow([f"{v:.6g}", k, label, int(k == least), f"{self.sigma[i, k]:.6g}",
+                                f"{self.frequency[i, k]:.6g}", f"{self.zeta[i, k]:.6g}"])
+        return path
+
+    def critical_csv(self, path) -> Path:
+        path = Path(path)
+        with path.open("w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(["family", "shape", "critical_speed_m_s", "frequency_hz"])
+            for c in self.critical:
+                w.writerow([c["family"], c["label"], f"{c['speed']:.6g}", f"{c['frequency']:.6g}"])
+        return path
+
+    def summary_lines(self):
+        k = self.least_damped_family
+        i = int(np.nanargmax(self.sigma[:, k]))
+        lines = [f"speeds {self.speeds[0]:g}-{self.speeds[-1]:g} m/s, {len(self.speeds)} speeds, "
+                 f"creep {'on' if self.tangential else 'off'}, {len(self.labels)} mode families",
+                 f"least damped family {k} ({self.labels[k]}): sigma {self.sigma[i, k]:.4g} 1/s, "
+                 f"f {self.frequency[i, k]:.4g} Hz, zeta {self.zeta[i, k]:.4g} at {self.speeds[i]:g} m/s"]
+        if self.critical:
+            lines += [f"critical speed {c['speed']:.4g} m/s: family {c['family']} ({c['label']}), "
+                      f"{c['frequency']:.4g} Hz" for c in self.critical]
+        else:
+            lines.append(f"no mode crosses sigma = 0 below {self.speeds[-1]:g} m/s")
+        return lines
+
+
+def check_speeds(speeds, track, train, *, duration, where="speeds"):
+    """Validate sweep speeds: sorted, in :data:`SPEED_RANGE`, each held by the section.
+
+    The section must hold a stationary ride of ``duration`` [s] at the
+    highest speed (the time-domain check of the same ride); the error names
+    ``where`` and the allowed range.
+    """
+    v = np.asarray(speeds, float).ravel()
+    lo, hi = SPEED_RANGE
+    if not len(v) or not np.all(np.isfinite(v)):
+        raise InputError(f"need finite speeds [m/s], got {speeds!r}", where=where)
+    bad = v[(v < lo) | (v > hi)]
+    if len(bad):
+        raise InputError(f"speed {bad[0]:g} m/s is outside the allowed [{lo:g}, {hi:g}] m/s", where=where)
+    if np.any(np.diff(v) <= 0):
+        raise InputError("speeds must increase", where=where)
+    try:
+        stationary_ride(track, train, float(v[-1]), duration=duration)
+    except InputError as exc:
+        raise InputError(exc.detail, source=exc.source, where=where) from None
+    return v
+
+
+def _poles_in_band(em, f_min, f_max, n_max):
+    lam = em.eigenvalues
+    f = lam.imag / (2 * math.pi)
+    keep = np.flatnonzero((f >= f_min) & (f <= f_max))
+    # the n_max least damped of the band: the contact modes far below are not
+    # what sets a boundary (sigma of -100 to -1000 1/s)
+    keep = keep[np.argsort(-lam.real[keep])][:n_max]
+    keep = keep[np.argsort(f[keep])]
+    return lam[keep], em.shapes[:, keep], keep
+
+
+def speed_sweep(track, train, speeds, *, options=None, tangential=None, f_min=0.5, f_max=60.0,
+                n_families=12, duration=2.0, bisect=True, rtol=2e-3, progress=None) -> SweepResult:
+    """Sweep the linearized steady ride over ``speeds`` [m/s] (module doc).
+
+    Parameters
+    ----------
+    track : Track
+        An open straight (``tracks/straight.toml``).
+    train : Train
+    speeds : array_like
+        Increasing speeds in :data:`SPEED_RANGE` [m/s].
+    options : RealOptions, optional
+    tangential : bool, optional
+        Creep on/off; default ``options.tangential``.
+    f_min, f_max : float
+        Band of the tracked modes [Hz].
+    n_families : int
+        How many of the least damped modes in the band are followed.
+    duration : float
+        The stationary ride's length [s] the section must hold.
+    bisect : bool
+        Bisect sigma = 0 where a family crosses.
+    rtol : float
+        Relative width of the bisection's last bracket [-].
+    progress : callable, optional
+        ``progress(message)`` after each linearization.
+    """
+    v = check_speeds(speeds, track, train, duration=duration)
+    poles, shapes, coords, labels = [], [], None, None
+    wall = 0.0
+    for vi in v:
+        em = eigen_modes(track, train, vi, options=options, tangential=tangential)
+        lam, sh, idx = _poles_in_band(em, f_min, f_max, n_families)
+        if labels is None:
+            coords = em.coordinates
+            labels = [shape_label(describe_shape(sh[:, k], coords)) for k in range(sh.shape[1])]
+            tang = em.tangential
+        poles.append(lam)
+        shapes.append(sh)
+        wall += em.wall_time_s
+        if progress:
+            best = lam[np.argmax(lam.real)] if len(lam) else complex("nan")
+            progress(f"v = {vi:g} m/s: {len(lam)} modes in band, least damped sigma {best.real:.4g} 1/s "
+                     f"at {abs(best.imag) / (2 * math.pi):.4g} Hz ({em.wall_time_s:.0f} s)")
+    if labels is None or not len(labels):
+        raise InputError(f"no oscillatory mode in [{f_min:g}, {f_max:g}] Hz", where="f_min")
+    fam = track_families(poles, shapes)
+    result = SweepResult(v, fam, labels, [], tang, dict(f_min=f_min, f_max=f_max, wall_time_s=wall))
+    for k in range(fam.shape[1]):
+        for lo, hi in sign_changes(v, fam[:, k].real):
+            i = int(np.searchsorted(v, lo))
+            ref_shape = _family_shape(poles, shapes, fam, i, k)
+            if bisect:
+                def sigma_at(speed, k=k, ref=ref_shape, ref_pole=fam[i, k]):
+                    em = eigen_modes(track, train, speed, options=options, tangential=tangential)
+                    lam, sh, _ = _poles_in_band(em, f_min, f_max, n_families)
+                    j = int(np.argmax(_mac(ref[:, None], sh)[0] - np.abs(lam - ref_pole) / abs(ref_pole)))
+                    return float(lam[j].real)
+                vc = bisect_critical(sigma_at, lo, hi, rtol=rtol, sigma_lo=fam[i, k].real,
+                                     sigma_hi=fam[i + 1, k].real)
+            else:
+                s0, s1 = fam[i, k].real, fam[i + 1, k].real
+                vc = lo - s0 * (hi - lo) / (s1 - s0)
+            w = (vc - lo) / (hi - lo)
+            f = (1 - w) * abs(fam[i, k].imag) + w * abs(fam[i + 1, k].imag)
+            result.critical.append(dict(family=k, label=labels[k], speed=float(vc),
+                                        frequency=float(f / (2 * math.pi))))
+    return result
+
+
+def _family_shape(poles, shapes, fam, i, k):
+    j = int(np.argmin(np.abs(np.asarray(poles[i]) - fam[i, k])))
+    return np.asarray(shapes[i])[:, j]
