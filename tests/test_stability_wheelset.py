@@ -88,3 +88,22 @@ def test_bad_input():
         Wheelset(conicity=0.0)
     with pytest.raises(InputError, match="same sign"):
         bisect_critical(lambda V: -1.0, 10.0, 20.0)
+
+
+def test_sweep_follows_the_hunting_family_and_bisects_it(wheelset):
+    from coaster_exudyn.stability.sweep import sweep_families
+    speeds = np.arange(10.0, 61.0, 10.0)
+    sweep = sweep_families(wheelset.modes, speeds, f_min=0.5, f_max=50.0, rtol=1e-4)
+    # one crossing, of the family that is least damped over the sweep
+    assert len(sweep.critical) == 1
+    c = sweep.critical[0]
+    assert c["family"] == sweep.least_damped_family
+    # bisected on the eigenvalues to 1e-4: the closed form within 2e-4
+    # (the secant through the last bracket), the critical frequency within
+    # 1 % (interpolated between the bracket's two speeds)
+    assert c["speed"] == pytest.approx(wheelset.critical_speed(), rel=2e-4)
+    assert c["frequency"] == pytest.approx(wheelset.critical_frequency(), rel=0.01)
+    # the family is followed, not re-picked: its frequency rises with speed
+    # like the kinematic (Klingel) oscillation, monotonically
+    f = sweep.frequency[:, c["family"]]
+    assert np.all(np.diff(f) > 0)

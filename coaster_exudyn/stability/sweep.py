@@ -137,20 +137,80 @@ def check_speeds(speeds, track, train, *, duration, where="speeds"):
     return v
 
 
-def _poles_in_band(em, f_min, f_max, n_max):
-    lam = em.eigenvalues
+def _poles_in_band(lam, shapes, f_min, f_max, n_max):
     f = lam.imag / (2 * math.pi)
     keep = np.flatnonzero((f >= f_min) & (f <= f_max))
     # the n_max least damped of the band: the contact modes far below are not
     # what sets a boundary (sigma of -100 to -1000 1/s)
     keep = keep[np.argsort(-lam.real[keep])][:n_max]
     keep = keep[np.argsort(f[keep])]
-    return lam[keep], em.shapes[:, keep], keep
+    return lam[keep], shapes[:, keep]
+
+
+def sweep_families(modes_at, speeds, *, f_min=0.5, f_max=60.0, n_families=12, bisect=True,
+                   rtol=2e-3, progress=None, labels_of=None) -> SweepResult:
+    """Follow mode families over ``speeds`` and bisect their crossings (module doc).
+
+    Parameters
+    ----------
+    modes_at : callable
+        V [m/s] -> (eigenvalues (m,) complex, shapes (n, m) complex).
+    speeds : array_like
+        Increasing speeds [m/s] (checked by the caller).
+    f_min, f_max : float
+        Band of the tracked modes [Hz].
+    n_families : int
+        How many of the least damped modes in the band are followed.
+    bisect : bool
+        Bisect sigma = 0 where a family crosses (else interpolate linearly).
+    rtol : float
+        Relative width of the bisection's last bracket [-].
+    progress : callable, optional
+        ``progress(message)`` after each speed.
+    labels_of : callable, optional
+        shapes (n, m) -> m labels; default ``"mode k"``.
+    """
+    v = np.asarray(speeds, float)
+    poles, shapes = [], []
+    for vi in v:
+        lam, sh = _poles_in_band(*modes_at(vi), f_min, f_max, n_families)
+        poles.append(lam)
+        shapes.append(sh)
+        if progress:
+            best = lam[np.argmax(lam.real)] if len(lam) else complex("nan")
+            progress(f"v = {vi:g} m/s: {len(lam)} modes in band, least damped sigma {best.real:.4g} 1/s "
+                     f"at {abs(best.imag) / (2 * math.pi):.4g} Hz")
+    if not len(poles[0]):
+        raise InputError(f"no oscillatory mode in [{f_min:g}, {f_max:g}] Hz at {v[0]:g} m/s",
+                         where="f_min")
+    labels = (labels_of(shapes[0]) if labels_of is not None
+              else [f"mode {k}" for k in range(len(poles[0]))])
+    fam = track_families(poles, shapes)
+    result = SweepResult(v, fam, list(labels), [], False, dict(f_min=f_min, f_max=f_max))
+    for k in range(fam.shape[1]):
+        for lo, hi in sign_changes(v, fam[:, k].real):
+            i = int(np.searchsorted(v, lo))
+            s0, s1 = fam[i, k].real, fam[i + 1, k].real
+            if bisect:
+                ref_shape = _family_shape(poles, shapes, fam, i, k)
+
+                def sigma_at(speed, ref=ref_shape, ref_pole=fam[i, k]):
+                    lam, sh = _poles_in_band(*modes_at(speed), f_min, f_max, n_families)
+                    score = _mac(ref[:, None], sh)[0] - np.abs(lam - ref_pole) / abs(ref_pole)
+                    return float(lam[int(np.argmax(score))].real)
+                vc = bisect_critical(sigma_at, lo, hi, rtol=rtol, sigma_lo=s0, sigma_hi=s1)
+            else:
+                vc = lo - s0 * (hi - lo) / (s1 - s0)
+            w = (vc - lo) / (hi - lo)
+            f = (1 - w) * abs(fam[i, k].imag) + w * abs(fam[i + 1, k].imag)
+            result.critical.append(dict(family=k, label=result.labels[k], speed=float(vc),
+                                        frequency=float(f / (2 * math.pi))))
+    return result
 
 
 def speed_sweep(track, train, speeds, *, options=None, tangential=None, f_min=0.5, f_max=60.0,
                 n_families=12, duration=2.0, bisect=True, rtol=2e-3, progress=None) -> SweepResult:
-    """Sweep the linearized steady ride over ``speeds`` [m/s] (module doc).
+    """Sweep the linearized steady ride of a train over ``speeds`` [m/s].
 
     Parameters
     ----------
@@ -162,59 +222,28 @@ def speed_sweep(track, train, speeds, *, options=None, tangential=None, f_min=0.
     options : RealOptions, optional
     tangential : bool, optional
         Creep on/off; default ``options.tangential``.
-    f_min, f_max : float
-        Band of the tracked modes [Hz].
-    n_families : int
-        How many of the least damped modes in the band are followed.
     duration : float
         The stationary ride's length [s] the section must hold.
-    bisect : bool
-        Bisect sigma = 0 where a family crosses.
-    rtol : float
-        Relative width of the bisection's last bracket [-].
-    progress : callable, optional
-        ``progress(message)`` after each linearization.
+    f_min, f_max, n_families, bisect, rtol, progress
+        As :func:`sweep_families`.
     """
     v = check_speeds(speeds, track, train, duration=duration)
-    poles, shapes, coords, labels = [], [], None, None
-    wall = 0.0
-    for vi in v:
-        em = eigen_modes(track, train, vi, options=options, tangential=tangential)
-        lam, sh, idx = _poles_in_band(em, f_min, f_max, n_families)
-        if labels is None:
-            coords = em.coordinates
-            labels = [shape_label(describe_shape(sh[:, k], coords)) for k in range(sh.shape[1])]
-            tang = em.tangential
-        poles.append(lam)
-        shapes.append(sh)
-        wall += em.wall_time_s
-        if progress:
-            best = lam[np.argmax(lam.real)] if len(lam) else complex("nan")
-            progress(f"v = {vi:g} m/s: {len(lam)} modes in band, least damped sigma {best.real:.4g} 1/s "
-                     f"at {abs(best.imag) / (2 * math.pi):.4g} Hz ({em.wall_time_s:.0f} s)")
-    if labels is None or not len(labels):
-        raise InputError(f"no oscillatory mode in [{f_min:g}, {f_max:g}] Hz", where="f_min")
-    fam = track_families(poles, shapes)
-    result = SweepResult(v, fam, labels, [], tang, dict(f_min=f_min, f_max=f_max, wall_time_s=wall))
-    for k in range(fam.shape[1]):
-        for lo, hi in sign_changes(v, fam[:, k].real):
-            i = int(np.searchsorted(v, lo))
-            ref_shape = _family_shape(poles, shapes, fam, i, k)
-            if bisect:
-                def sigma_at(speed, k=k, ref=ref_shape, ref_pole=fam[i, k]):
-                    em = eigen_modes(track, train, speed, options=options, tangential=tangential)
-                    lam, sh, _ = _poles_in_band(em, f_min, f_max, n_families)
-                    j = int(np.argmax(_mac(ref[:, None], sh)[0] - np.abs(lam - ref_pole) / abs(ref_pole)))
-                    return float(lam[j].real)
-                vc = bisect_critical(sigma_at, lo, hi, rtol=rtol, sigma_lo=fam[i, k].real,
-                                     sigma_hi=fam[i + 1, k].real)
-            else:
-                s0, s1 = fam[i, k].real, fam[i + 1, k].real
-                vc = lo - s0 * (hi - lo) / (s1 - s0)
-            w = (vc - lo) / (hi - lo)
-            f = (1 - w) * abs(fam[i, k].imag) + w * abs(fam[i + 1, k].imag)
-            result.critical.append(dict(family=k, label=labels[k], speed=float(vc),
-                                        frequency=float(f / (2 * math.pi))))
+    state = {}
+
+    def modes_at(speed):
+        em = eigen_modes(track, train, speed, options=options, tangential=tangential)
+        state.setdefault("coords", em.coordinates)
+        state["tangential"] = em.tangential
+        state["wall"] = state.get("wall", 0.0) + em.wall_time_s
+        return em.eigenvalues, em.shapes
+
+    def labels_of(shapes):
+        return [shape_label(describe_shape(shapes[:, k], state["coords"])) for k in range(shapes.shape[1])]
+
+    result = sweep_families(modes_at, v, f_min=f_min, f_max=f_max, n_families=n_families,
+                            bisect=bisect, rtol=rtol, progress=progress, labels_of=labels_of)
+    result.tangential = state["tangential"]
+    result.meta["wall_time_s"] = state["wall"]
     return result
 
 

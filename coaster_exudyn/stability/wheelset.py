@@ -154,6 +154,16 @@ class Wheelset:
         M, D, K = self.matrices(speed)
         return eigenvalues(M=M, D=D, K=K)
 
+    def modes(self, speed):
+        """Eigenvalues with Im > 0 [1/s] and their shapes on (y, psi), for
+        :func:`~coaster_exudyn.stability.sweep.sweep_families`."""
+        from scipy import linalg
+
+        from ..analysis.stability import first_order_matrix
+        lam, vec = linalg.eig(first_order_matrix(*self.matrices(speed)))
+        keep = lam.imag > 0
+        return lam[keep], vec[:2, keep]
+
     def characteristic_polynomial(self, speed) -> np.ndarray:
         """(a4, a3, a2, a1, a0) of det(M s^2 + D s + K) at speed V (module doc)."""
         c = 2.0 * self.creep_coefficient / _check_speed(speed)

@@ -1,0 +1,60 @@
+"""``coaster-exudyn stability``: bad input is an error naming the key and the
+range (exit 2, before any computation); a two-speed sweep writes its CSVs and
+figure."""
+import csv
+
+import numpy as np
+import pytest
+from conftest import ROOT
+
+from coaster_exudyn.cli import main
+from coaster_exudyn.commands.stability import parse_speeds
+from coaster_exudyn.errors import InputError
+
+TRACK = str(ROOT / "tracks" / "straight.toml")
+TRAIN = str(ROOT / "models" / "default.toml")
+
+
+def test_parse_speeds():
+    np.testing.assert_allclose(parse_speeds("5:60:5"), np.arange(5.0, 60.1, 5.0))
+    np.testing.assert_allclose(parse_speeds("10,20"), [10.0, 20.0])
+    with pytest.raises(InputError, match="--speeds"):
+        parse_speeds("ten")
+    with pytest.raises(InputError, match="step"):
+        parse_speeds("5:60:0")
+
+
+@pytest.mark.parametrize("speeds, message", [
+    ("-5,10", r"speeds: speed -5 m/s is outside the allowed \[0.5, 120\] m/s"),
+    ("30,20", "speeds: speeds must increase"),
+    # 400 m at the default 2 s ride holds (400 - 13 - 5) / 2 ~ 191 m/s, but a
+    # 10 s ride only ~38 m/s: the error names the allowed range
+    ("20,60", r"speeds: speed 60 m/s is too fast for the section.*allows \(0, 3[0-9]\.[0-9]+\] m/s"),
+])
+def test_bad_input_is_exit_2_naming_key_and_range(tmp_path, capsys, speeds, message):
+    rc = main(["stability", "--track", TRACK, "--train", TRAIN, f"--speeds={speeds}",
+               "--duration", "10", "--out", str(tmp_path), "--quiet"])
+    assert rc == 2
+    assert __import__("re").search(message, capsys.readouterr().err)
+    assert not (tmp_path / "stability_sweep.csv").exists()
+
+
+def test_two_speed_sweep_writes_csv_and_figure(tmp_path):
+    rc = main(["stability", "--track", TRACK, "--train", TRAIN, "--speeds", "15,30", "--no-bisect",
+               "--f-min", "2", "--out", str(tmp_path), "--quiet"])
+    assert rc == 0
+    rows = list(csv.DictReader((tmp_path / "stability_sweep.csv").open()))
+    speeds = sorted({float(r["speed_m_s"]) for r in rows})
+    assert speeds == [15.0, 30.0]
+    # every family at both speeds, the least damped one flagged, physical values
+    fams = {r["family"] for r in rows}
+    assert len(rows) == 2 * len(fams)
+    assert {r["least_damped_family"] for r in rows} == {"0", "1"}
+    for r in rows:
+        assert float(r["frequency_hz"]) >= 2.0
+        assert -1.0 < float(r["zeta"]) <= 1.0
+    # the straight ride is stable at these speeds (steady-ride tests): no crossing
+    summary = (tmp_path / "stability_summary.txt").read_text()
+    assert "no mode crosses sigma = 0 below 30 m/s" in summary
+    assert (tmp_path / "stability_sweep.png").stat().st_size > 10_000
+    assert (tmp_path / "critical_speeds.csv").read_text().startswith("family,")
