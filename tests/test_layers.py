@@ -17,7 +17,7 @@ LAYERS = [
     {"analysis"},
     {"real"},
     {"plotting"},
-    {"app", "perturbation", "report"},
+    {"app", "perturbation", "report", "stability"},
     {"commands", "cli", "__main__"},
 ]
 # the one documented exception (DEVELOPERS.md): a table helper
