@@ -58,3 +58,15 @@ def test_two_speed_sweep_writes_csv_and_figure(tmp_path):
     assert "no mode crosses sigma = 0 below 30 m/s" in summary
     assert (tmp_path / "stability_sweep.png").stat().st_size > 10_000
     assert (tmp_path / "critical_speeds.csv").read_text().startswith("family,")
+
+
+def test_overrides_parse_and_bad_keys_are_named(tmp_path, capsys):
+    from coaster_exudyn.commands.stability import parse_overrides
+    assert parse_overrides(["wheel_types.running.c=5e4", 'name="x"']) == {
+        "wheel_types.running.c": 5e4, "name": "x"}
+    with pytest.raises(InputError, match="KEY=VALUE"):
+        parse_overrides(["novalue"])
+    rc = main(["stability", "--track", TRACK, "--train", TRAIN, "--speeds", "10,20",
+               "--set", "wheel_types.running.no_such_key=1", "--out", str(tmp_path), "--quiet"])
+    assert rc == 2
+    assert "no_such_key" in capsys.readouterr().err

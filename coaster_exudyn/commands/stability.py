@@ -35,22 +35,42 @@ def parse_speeds(text, where="--speeds"):
                          where=where) from None
 
 
+def parse_overrides(items, where="--set"):
+    """``["key=value", ...]`` -> {key: value}, each value a TOML literal
+    (``0.3``, ``"steel_dry"``, ``[1, 2]``)."""
+    import tomllib
+    out = {}
+    for item in items or ():
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise InputError(f"expected KEY=VALUE, got {item!r}", where=where)
+        try:
+            out[key.strip()] = tomllib.loads(f"v = {value.strip()}")["v"]
+        except tomllib.TOMLDecodeError:
+            raise InputError(f"value of {key.strip()!r} is not a TOML literal: {value!r}",
+                             where=where) from None
+    return out
+
+
 def run(track_path, train_path, speeds, out, *, tangential=True, f_min=0.5, f_max=60.0,
-        duration=2.0, bisect=True, progress=True) -> int:
+        duration=2.0, bisect=True, progress=True, overrides=None) -> int:
+    """Sweep ``speeds`` [m/s] for the train of ``train_path`` with dotted-key
+    ``overrides`` of its file (a parameter of a stability chart)."""
+    from ..app.inputs import load_train
     from ..plotting.stability_plots import plot_speed_sweep
     from ..real.builder import RealOptions
     from ..stability.sweep import speed_sweep
     from ..tracks.track import Track
-    from ..train import Train
 
     track = Track.from_file(track_path)
-    train = Train.from_file(train_path)
+    train = load_train(train_path, overrides)
     say = (lambda m: print(f"  {m}", flush=True)) if progress else None
     sweep = speed_sweep(track, train, speeds, options=RealOptions(tangential=tangential), f_min=f_min,
                         f_max=f_max, duration=duration, bisect=bisect, progress=say)
     out = Path(out)
     files = [sweep.to_csv(out / "stability_sweep.csv"), sweep.critical_csv(out / "critical_speeds.csv")]
-    lines = [f"track {track_path}, train {train_path}"] + sweep.summary_lines()
+    lines = [f"track {track_path}, train {train_path}"
+             + "".join(f", {k} = {v!r}" for k, v in (overrides or {}).items())] + sweep.summary_lines()
     summary = out / "stability_summary.txt"
     summary.write_text("\n".join(lines) + "\n")
     fig = plot_speed_sweep(sweep, out / "stability_sweep.png",
@@ -66,7 +86,7 @@ def _run(args) -> int:
     speeds = parse_speeds(args.speeds)
     return run(args.track, args.train, speeds, args.out, tangential=not args.no_creep,
                f_min=args.f_min, f_max=args.f_max, duration=args.duration, bisect=not args.no_bisect,
-               progress=not args.quiet)
+               progress=not args.quiet, overrides=parse_overrides(args.set))
 
 
 def add_parser(subparsers):
@@ -84,6 +104,9 @@ def add_parser(subparsers):
     p.add_argument("--duration", type=float, default=2.0,
                    help="stationary ride the section must hold at the top speed [s]")
     p.add_argument("--no-bisect", action="store_true", help="interpolate crossings instead of bisecting")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE",
+                   help="override a train-file value by its dotted key (repeatable), e.g. "
+                        "wheel_types.side.delta_0=0.002")
     p.add_argument("--out", default="out/stability", help="output directory")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.set_defaults(func=_run)
