@@ -60,10 +60,12 @@ def test_least_damped_mode_agrees(measures):
     v, em, fits = measures
     eig = em.least_damped(*BAND)
     fit = fits.least_damped()
-    # the issue's bounds: sigma 5 %, frequency 2 %. Measured at 20 m/s:
-    # sigma -3.79 (fit) against -3.78 1/s (eigen), 9.070 against 9.076 Hz;
-    # the closest other mode is 4-6 % away in sigma (the other cars' lateral
-    # modes at 9.4-9.6 Hz), so a fit that picked it would fail the sigma bound
+    # the issue's bounds: sigma 5 %, frequency 2 %. Measured (fit against
+    # eigen, car 3's roll mode seen in its lateral a_rel): 10 m/s -4.101 and
+    # -4.059 1/s, 9.059 and 9.073 Hz; 20 m/s -3.815 and -3.779, 9.057 and
+    # 9.076; 35 m/s -3.601 and -3.659, 9.071 and 9.078: sigma within 1.6 %,
+    # f within 0.21 %. The next mode is 6 % away in sigma (car 1's roll,
+    # 9.40 Hz), so a fit that picked it would fail the sigma bound
     assert fit.sigma == pytest.approx(eig.sigma, rel=0.05), (v, eig, fit)
     assert fit.frequency == pytest.approx(eig.frequency, rel=0.02), (v, eig, fit)
     assert eig.sigma < 0            # the straight ride is stable at these speeds

@@ -24,7 +24,7 @@ def plot_speed_sweep(sweep, path, title=None) -> Path:
 
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig, (ax_s, ax_z) = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
+    fig, (ax_s, ax_z) = plt.subplots(2, 1, figsize=(12, 7), sharex=True)
     least = sweep.least_damped_family
     v = sweep.speeds
     for k, label in enumerate(sweep.labels):
@@ -45,7 +45,8 @@ def plot_speed_sweep(sweep, path, title=None) -> Path:
     ax_s.set_ylabel("sigma = Re(lambda) [1/s]")
     ax_z.set_ylabel("damping ratio zeta [-]")
     ax_z.set_xlabel("speed v [m/s]")
-    ax_s.legend(fontsize=7, loc="best")
+    ax_s.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), title="mode family (shape at the first speed)",
+                title_fontsize=7)
     ax_s.set_title(title or f"Speed sweep, creep {'on' if sweep.tangential else 'off'}"
                    + ("" if sweep.critical else f": no crossing below {v[-1]:g} m/s"))
     fig.tight_layout()
