@@ -70,3 +70,31 @@ def test_overrides_parse_and_bad_keys_are_named(tmp_path, capsys):
                "--set", "wheel_types.running.no_such_key=1", "--out", str(tmp_path), "--quiet"])
     assert rc == 2
     assert "no_such_key" in capsys.readouterr().err
+
+
+def test_chart_of_running_wheel_damping(tmp_path):
+    # two values of the running wheels' tread damping c (eq. 1) x two speeds:
+    # the least damped mode (car 3's roll, 9 Hz) is damped by the treads, so
+    # halving c must lower its damping ratio; a chart that ignored the value
+    # (the same train twice) would give equal rows
+    rc = main(["stability", "--track", TRACK, "--train", TRAIN, "--speeds", "20,40", "--no-bisect",
+               "--f-min", "2", "--vary", "wheel_types.running.c=5e4,1e5", "--out", str(tmp_path),
+               "--quiet"])
+    assert rc == 0
+    rows = list(csv.DictReader((tmp_path / "stability_chart.csv").open()))
+    assert [float(r["wheel_types.running.c"]) for r in rows] == [5e4, 1e5]
+    zeta = [float(r["least_zeta"]) for r in rows]
+    assert 0 < zeta[0] < zeta[1]
+    assert all(r["critical_speed_m_s"] == "nan" for r in rows)
+    assert (tmp_path / "stability_chart.png").stat().st_size > 10_000
+    assert (tmp_path / "sweep_00.csv").exists() and (tmp_path / "sweep_01.csv").exists()
+
+
+def test_vary_needs_two_values():
+    from coaster_exudyn.commands.stability import parse_vary
+    assert parse_vary('car.com=[0.6, 0.0, 0.6],[0.5, 0.0, 0.6]') == (
+        "car.com", [[0.6, 0.0, 0.6], [0.5, 0.0, 0.6]])
+    with pytest.raises(InputError, match="at least 2"):
+        parse_vary("car.chassis_mass=600")
+    with pytest.raises(InputError, match="KEY=v1"):
+        parse_vary("car.chassis_mass")

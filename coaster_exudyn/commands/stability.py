@@ -82,8 +82,59 @@ def run(track_path, train_path, speeds, out, *, tangential=True, f_min=0.5, f_ma
     return 0
 
 
+def parse_vary(text, where="--vary"):
+    """``"KEY=v1,v2,..."`` -> (key, [values]), each value a TOML literal."""
+    key, sep, rest = (text or "").partition("=")
+    if not sep or not key.strip() or not rest.strip():
+        raise InputError(f"expected KEY=v1,v2,..., got {text!r}", where=where)
+    import tomllib
+    try:
+        values = tomllib.loads(f"v = [{rest}]")["v"]
+    except tomllib.TOMLDecodeError:
+        raise InputError(f"values of {key.strip()!r} are not TOML literals: {rest!r}", where=where) from None
+    if len(values) < 2:
+        raise InputError(f"a chart needs at least 2 values, got {len(values)}", where=where)
+    return key.strip(), values
+
+
+def run_chart(track_path, train_path, key, values, speeds, out, *, tangential=True, f_min=0.5,
+              f_max=60.0, duration=2.0, bisect=True, progress=True, overrides=None) -> int:
+    """A stability chart: one sweep per value of ``key`` (stability.chart)."""
+    from ..app.inputs import load_train
+    from ..plotting.stability_plots import plot_parameter_chart
+    from ..real.builder import RealOptions
+    from ..stability.chart import chart_csv, parameter_chart
+    from ..tracks.track import Track
+
+    track = Track.from_file(track_path)
+    load_train(train_path, {**(overrides or {}), key: values[0]})     # bad keys before any sweep
+    say = (lambda m: print(f"  {m}", flush=True)) if progress else None
+    out = Path(out)
+    rows, _ = parameter_chart(track, train_path, key, values, speeds,
+                              options=RealOptions(tangential=tangential), progress=say,
+                              sweep_dir=out, f_min=f_min, f_max=f_max, duration=duration,
+                              bisect=bisect)
+    csv_path = chart_csv(rows, key, out / "stability_chart.csv")
+    fig = plot_parameter_chart(rows, key, out / "stability_chart.png",
+                               title=f"{Path(train_path).stem} on {Path(track_path).stem}, creep "
+                                     f"{'on' if tangential else 'off'}: {key}")
+    for r in rows:
+        crit = f"critical {r.critical_speed:.4g} m/s ({r.critical_label})" if r.critical_speed == r.critical_speed \
+            else f"no crossing below {r.top_speed:g} m/s"
+        print(f"{key} = {r.value!r}: {crit}; least damped at {r.top_speed:g} m/s: sigma {r.sigma:.4g} 1/s, "
+              f"{r.frequency:.4g} Hz, zeta {r.zeta:.4g} ({r.label})")
+    print(f"wrote {csv_path}, {fig}")
+    return 0
+
+
 def _run(args) -> int:
     speeds = parse_speeds(args.speeds)
+    if args.vary:
+        key, values = parse_vary(args.vary)
+        return run_chart(args.track, args.train, key, values, speeds, args.out,
+                         tangential=not args.no_creep, f_min=args.f_min, f_max=args.f_max,
+                         duration=args.duration, bisect=not args.no_bisect, progress=not args.quiet,
+                         overrides=parse_overrides(args.set))
     return run(args.track, args.train, speeds, args.out, tangential=not args.no_creep,
                f_min=args.f_min, f_max=args.f_max, duration=args.duration, bisect=not args.no_bisect,
                progress=not args.quiet, overrides=parse_overrides(args.set))
@@ -107,6 +158,9 @@ def add_parser(subparsers):
     p.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help="override a train-file value by its dotted key (repeatable), e.g. "
                         "wheel_types.side.delta_0=0.002")
+    p.add_argument("--vary", metavar="KEY=v1,v2,...",
+                   help="a stability chart: one sweep per value of a train-file key, e.g. "
+                        "car.mass=500,600,700 (writes stability_chart.csv and .png)")
     p.add_argument("--out", default="out/stability", help="output directory")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.set_defaults(func=_run)

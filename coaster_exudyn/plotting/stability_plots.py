@@ -53,3 +53,46 @@ def plot_speed_sweep(sweep, path, title=None) -> Path:
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
+
+
+def plot_parameter_chart(rows, key, path, unit="", title=None) -> Path:
+    """Critical speed [m/s] (top) and the least damped mode's sigma [1/s] and
+    zeta [-] at the sweep's top speed (bottom) against a parameter's values;
+    non-numeric values (named sets) are placed at equal spacing."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        x = np.array([float(r.value) for r in rows])
+        ticks = None
+    except (TypeError, ValueError):
+        x = np.arange(len(rows), dtype=float)
+        ticks = [str(r.value) for r in rows]
+    fig, (ax_c, ax_s) = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
+    vc = np.array([r.critical_speed for r in rows])
+    top = rows[0].top_speed if rows else float("nan")
+    ax_c.plot(x, vc, "o-", color="r")
+    for xi, v in zip(x, vc):
+        if not np.isfinite(v):
+            ax_c.annotate(f"none below {top:g}", (xi, top), ha="center", fontsize=7)
+    ax_c.set_ylim(0, top * 1.1)
+    ax_c.set_ylabel("critical speed [m/s]")
+    ax_s.plot(x, [r.sigma for r in rows], "o-", label="sigma [1/s]")
+    ax_z = ax_s.twinx()
+    ax_z.plot(x, [r.zeta for r in rows], "s--", color="C1", label="zeta [-]")
+    ax_s.axhline(0.0, color="k", lw=0.8)
+    ax_s.set_ylabel(f"least damped sigma at {top:g} m/s [1/s]")
+    ax_z.set_ylabel("its damping ratio zeta [-]")
+    ax_s.set_xlabel(f"{key}" + (f" [{unit}]" if unit else ""))
+    if ticks is not None:
+        ax_s.set_xticks(x, ticks)
+    for ax in (ax_c, ax_s):
+        ax.grid(alpha=0.3)
+    ax_c.set_title(title or f"Stability chart: {key}")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path

@@ -1,0 +1,82 @@
+"""Stability chart: the critical speed (or the least damping where there is
+none) against one train parameter, one speed sweep per parameter value.
+
+Each value of the dotted train-file key (``wheel_types.running.polach`` ...,
+``car.mass``; :func:`coaster_exudyn.app.inputs.load_train`) gets its own
+:func:`.sweep.speed_sweep`; a row of the chart is its first critical speed
+(nan when no family crosses sigma = 0 in the sweep) and the least damped
+family's sigma, frequency and damping ratio at the top speed of the sweep
+(issue 28: "or the least damping at the highest speed where there is none").
+"""
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+
+@dataclass
+class ChartRow:
+    value: object
+    critical_speed: float
+    critical_label: str
+    top_speed: float
+    sigma: float
+    frequency: float
+    zeta: float
+    label: str
+
+
+def chart_row(value, sweep) -> ChartRow:
+    """The chart's row of one parameter value from its sweep."""
+    k = sweep.least_damped_family
+    crit = sorted(sweep.critical, key=lambda c: c["speed"])
+    return ChartRow(value, crit[0]["speed"] if crit else math.nan, crit[0]["label"] if crit else "",
+                    float(sweep.speeds[-1]), float(sweep.sigma[-1, k]), float(sweep.frequency[-1, k]),
+                    float(sweep.zeta[-1, k]), sweep.labels[k])
+
+
+def parameter_chart(track, train_path, key, values, speeds, *, options=None, progress=None,
+                    sweep_dir=None, **sweep_kw):
+    """One sweep per value of ``key``; returns (rows, sweeps).
+
+    ``sweep_dir``: each value's sweep CSV is written there as it finishes
+    (nothing computed is lost when a later value fails or is interrupted).
+    """
+    from ..app.inputs import load_train
+    from .sweep import speed_sweep
+    rows, sweeps = [], []
+    for i, value in enumerate(values):
+        train = load_train(train_path, {key: value})
+        if progress:
+            progress(f"{key} = {value!r} ({i + 1}/{len(values)})")
+        sweep = speed_sweep(track, train, speeds, options=options, progress=progress, **sweep_kw)
+        if sweep_dir is not None:
+            sweep.to_csv(Path(sweep_dir) / f"sweep_{i:02d}.csv")
+        rows.append(chart_row(value, sweep))
+        sweeps.append(sweep)
+    return rows, sweeps
+
+
+def chart_csv(rows, key, path) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow([key, "critical_speed_m_s", "critical_mode", "top_speed_m_s", "least_sigma_1_s",
+                    "least_frequency_hz", "least_zeta", "least_damped_mode"])
+        for r in rows:
+            w.writerow([r.value, f"{r.critical_speed:.6g}", r.critical_label, f"{r.top_speed:.6g}",
+                        f"{r.sigma:.6g}", f"{r.frequency:.6g}", f"{r.zeta:.6g}", r.label])
+    return path
+
+
+def numeric_values(rows):
+    """The rows' values as floats, or None when one is not a number."""
+    try:
+        return np.array([float(r.value) for r in rows])
+    except (TypeError, ValueError):
+        return None
