@@ -14,16 +14,11 @@ import numpy as np
 import pytest
 from conftest import ROOT
 
-from coaster_exudyn.stability.steady import (a_rel_channels, describe_shape, eigen_modes,
-                                             fit_channels, pulses)
+from coaster_exudyn.stability.steady import check_measures, describe_shape
 from coaster_exudyn.tracks.track import Track
 from coaster_exudyn.train import Train
 
 SPEEDS = (10.0, 20.0, 35.0)     # m/s
-T_PULSE = 0.3                   # s: pulses after the start's transient is mostly gone
-T_FIT = 0.6                     # s: 0.3 s after the 10 ms pulses; the contact modes
-#                                 (sigma < -20 1/s) have decayed by exp(-6) by then
-DURATION = 1.8                  # s: 1.2 s window = 11 periods of the 9 Hz mode
 BAND = (2.0, 60.0)              # Hz: car and bogie modes; below 2 Hz there is none
 
 
@@ -40,26 +35,17 @@ def train():
 @pytest.fixture(scope="module", params=SPEEDS, ids=lambda v: f"{v:g}m_s")
 def measures(request, straight, train):
     from coaster_exudyn.real.builder import RealOptions
-    from coaster_exudyn.real.simulate import simulate
-    from coaster_exudyn.stability.ride import stationary_ride
     v = request.param
     opts = RealOptions(tangential=True)
-    em = eigen_modes(straight, train, v, options=opts)
-    ride = stationary_ride(straight, train, v, duration=DURATION)
-    imps = pulses(("lateral", "vertical", "yaw", "roll"), ("car1", "car2", "car3"),
-                  ride.s0 + v * T_PULSE)
-    base = simulate(straight, train, ride=ride, duration=DURATION, progress=False, options=opts)
-    pert = simulate(straight, train, ride=ride, duration=DURATION, progress=False, options=opts,
-                    impulses=imps)
-    fits = fit_channels(pert.t, a_rel_channels(pert, base), t_from=T_FIT, f_min=BAND[0],
-                        f_max=BAND[1], speed=v)
-    return v, em, fits
+    # the check's defaults: pulses at 0.3 s, fit from 0.6 to 1.8 s
+    check = check_measures(straight, train, v, options=opts, band=BAND)
+    return v, check.modes, check
 
 
 def test_least_damped_mode_agrees(measures):
-    v, em, fits = measures
-    eig = em.least_damped(*BAND)
-    fit = fits.least_damped()
+    v, em, check = measures
+    eig, fit = check.eigen, check.fit
+    assert check.channel.endswith(".y")         # seen in a lateral a_rel
     # the issue's bounds: sigma 5 %, frequency 2 %. Measured (fit against
     # eigen, car 3's roll mode seen in its lateral a_rel): 10 m/s -4.101 and
     # -4.059 1/s, 9.059 and 9.073 Hz; 20 m/s -3.815 and -3.779, 9.057 and

@@ -52,8 +52,23 @@ def parse_overrides(items, where="--set"):
     return out
 
 
+def write_checks(checks, path) -> Path:
+    """CSV of both measures per checked speed."""
+    import csv
+    path = Path(path)
+    with path.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["speed_m_s", "shape", "eigen_sigma_1_s", "fit_sigma_1_s", "sigma_rel_diff",
+                    "eigen_frequency_hz", "fit_frequency_hz", "frequency_rel_diff", "fit_channel"])
+        for c in checks:
+            w.writerow([f"{c.speed:.6g}", c.shape, f"{c.eigen.sigma:.6g}", f"{c.fit.sigma:.6g}",
+                        f"{c.sigma_error:.4g}", f"{c.eigen.frequency:.6g}", f"{c.fit.frequency:.6g}",
+                        f"{c.frequency_error:.4g}", c.channel])
+    return path
+
+
 def run(track_path, train_path, speeds, out, *, tangential=True, f_min=0.5, f_max=60.0,
-        duration=2.0, bisect=True, progress=True, overrides=None) -> int:
+        duration=2.0, bisect=True, progress=True, overrides=None, check_speeds=()) -> int:
     """Sweep ``speeds`` [m/s] for the train of ``train_path`` with dotted-key
     ``overrides`` of its file (a parameter of a stability chart)."""
     from ..app.inputs import load_train
@@ -64,6 +79,14 @@ def run(track_path, train_path, speeds, out, *, tangential=True, f_min=0.5, f_ma
 
     track = Track.from_file(track_path)
     train = load_train(train_path, overrides)
+    if len(check_speeds):
+        from ..stability.ride import stationary_ride
+        from ..stability.steady import CHECK_DURATION
+        for v in check_speeds:      # bad check speeds before any computation
+            try:
+                stationary_ride(track, train, float(v), duration=CHECK_DURATION)
+            except InputError as exc:
+                raise InputError(exc.detail, source=exc.source, where="--check") from None
     say = (lambda m: print(f"  {m}", flush=True)) if progress else None
     sweep = speed_sweep(track, train, speeds, options=RealOptions(tangential=tangential), f_min=f_min,
                         f_max=f_max, duration=duration, bisect=bisect, progress=say)
@@ -71,6 +94,19 @@ def run(track_path, train_path, speeds, out, *, tangential=True, f_min=0.5, f_ma
     files = [sweep.to_csv(out / "stability_sweep.csv"), sweep.critical_csv(out / "critical_speeds.csv")]
     lines = [f"track {track_path}, train {train_path}"
              + "".join(f", {k} = {v!r}" for k, v in (overrides or {}).items())] + sweep.summary_lines()
+    if len(check_speeds):
+        from ..stability.steady import check_measures
+        checks = []
+        for v in check_speeds:
+            checks.append(check_measures(track, train, float(v), options=RealOptions(tangential=tangential),
+                                         band=(max(f_min, 1e-3), f_max)))
+            c = checks[-1]
+            lines.append(f"check at {c.speed:g} m/s ({c.shape}): sigma eigen {c.eigen.sigma:.4g}, fit "
+                         f"{c.fit.sigma:.4g} 1/s ({c.sigma_error:+.2%}); f eigen {c.eigen.frequency:.4g}, "
+                         f"fit {c.fit.frequency:.4g} Hz ({c.frequency_error:+.2%}) [fit on {c.channel}]")
+            if say:
+                say(lines[-1])
+        files.append(write_checks(checks, out / "measures_check.csv"))
     summary = out / "stability_summary.txt"
     summary.write_text("\n".join(lines) + "\n")
     fig = plot_speed_sweep(sweep, out / "stability_sweep.png",
@@ -137,7 +173,8 @@ def _run(args) -> int:
                          overrides=parse_overrides(args.set))
     return run(args.track, args.train, speeds, args.out, tangential=not args.no_creep,
                f_min=args.f_min, f_max=args.f_max, duration=args.duration, bisect=not args.no_bisect,
-               progress=not args.quiet, overrides=parse_overrides(args.set))
+               progress=not args.quiet, overrides=parse_overrides(args.set),
+               check_speeds=parse_speeds(args.check, "--check") if args.check else ())
 
 
 def add_parser(subparsers):
@@ -158,6 +195,10 @@ def add_parser(subparsers):
     p.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help="override a train-file value by its dotted key (repeatable), e.g. "
                         "wheel_types.side.delta_0=0.002")
+    p.add_argument("--check", metavar="SPEEDS",
+                   help="also the time-domain measure at these speeds (comma list or first:last:step "
+                        "[m/s]; two 1.8 s runs each): impulse decay against the eigenvalues, "
+                        "measures_check.csv")
     p.add_argument("--vary", metavar="KEY=v1,v2,...",
                    help="a stability chart: one sweep per value of a train-file key, e.g. "
                         "car.mass=500,600,700 (writes stability_chart.csv and .png)")

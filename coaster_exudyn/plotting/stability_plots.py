@@ -75,9 +75,12 @@ def plot_parameter_chart(rows, key, path, unit="", title=None) -> Path:
     vc = np.array([r.critical_speed for r in rows])
     top = rows[0].top_speed if rows else float("nan")
     ax_c.plot(x, vc, "o-", color="r")
-    for xi, v in zip(x, vc):
-        if not np.isfinite(v):
-            ax_c.annotate(f"none below {top:g}", (xi, top), ha="center", fontsize=7)
+    none = ~np.isfinite(vc)
+    if none.any():
+        # a marker at the top speed for the values without a crossing
+        ax_c.plot(x[none], np.full(none.sum(), top), "^", color="0.5",
+                  label=f"no crossing below {top:g} m/s")
+        ax_c.legend(fontsize=8, loc="lower right")
     ax_c.set_ylim(0, top * 1.1)
     ax_c.set_ylabel("critical speed [m/s]")
     ax_s.plot(x, [r.sigma for r in rows], "o-", label="sigma [1/s]")
@@ -89,6 +92,8 @@ def plot_parameter_chart(rows, key, path, unit="", title=None) -> Path:
     ax_s.set_xlabel(f"{key}" + (f" [{unit}]" if unit else ""))
     if ticks is not None:
         ax_s.set_xticks(x, ticks)
+    elif len(x) > 2 and np.all(x > 0) and x.max() / x.min() >= 10:
+        ax_s.set_xscale("log")      # a chart over decades (stiffness, damping)
     for ax in (ax_c, ax_s):
         ax.grid(alpha=0.3)
     ax_c.set_title(title or f"Stability chart: {key}")

@@ -216,3 +216,83 @@ def a_rel_channels(perturbed, baseline=None, axes=("y", "z")):
         a = a - relative_acceleration(baseline)
     k = {"x": 0, "y": 1, "z": 2}
     return {f"car{c + 1}.{ax}": a[:, c, k[ax]] for c in range(a.shape[1]) for ax in axes}
+
+
+@dataclass
+class MeasureCheck:
+    """Both measures of the least damped mode at one speed.
+
+    Attributes
+    ----------
+    speed : float
+        [m/s].
+    eigen, fit : Pole
+        Measure (1) and measure (2).
+    channel : str
+        The a_rel channel whose fit is ``fit``.
+    shape : str
+        The eigen mode's shape label.
+    wall_time_s : float
+    modes : EigenModes
+        The linearization of measure (1).
+    fits : ImpulseFits
+        Every channel's fit of measure (2).
+    """
+
+    speed: float
+    eigen: Pole
+    fit: Pole
+    channel: str
+    shape: str
+    wall_time_s: float
+    modes: EigenModes = None
+    fits: ImpulseFits = None
+
+    @property
+    def sigma_error(self) -> float:
+        """fit / eigen - 1 of sigma [-]."""
+        return self.fit.sigma / self.eigen.sigma - 1.0
+
+    @property
+    def frequency_error(self) -> float:
+        return self.fit.frequency / self.eigen.frequency - 1.0
+
+
+CHECK_T_PULSE = 0.3
+"""Pulse time [s] of the time-domain check: after the start's transient has
+mostly gone (the baseline run subtracts the rest)."""
+CHECK_T_FIT = 0.6
+"""Start of the fitted window [s]: 0.3 s after the 10 ms pulses; the contact
+modes (sigma < -20 1/s) have decayed by exp(-6) by then."""
+CHECK_DURATION = 1.8
+"""End of the runs [s]: a 1.2 s window, 11 periods of the 9 Hz car modes."""
+
+
+def check_measures(track, train, speed, *, options=None, band=(2.0, 60.0),
+                   kinds=("lateral", "vertical", "yaw", "roll"), t_pulse=CHECK_T_PULSE,
+                   t_fit=CHECK_T_FIT, duration=CHECK_DURATION) -> MeasureCheck:
+    """Measure (1) and measure (2) of the least damped mode at ``speed`` [m/s].
+
+    The pulses of ``kinds`` act on every car at ``t_pulse`` [s] of a
+    stationary ride of ``duration`` [s]; the free response is the perturbed
+    minus the unperturbed run's a_rel (lateral and vertical, every car),
+    fitted from ``t_fit`` [s] in ``band`` [Hz]. Two runs of the real system.
+    """
+    import time
+
+    from ..real.simulate import simulate
+    from .ride import stationary_ride
+    wall0 = time.perf_counter()
+    em = eigen_modes(track, train, speed, options=options)
+    eig = em.least_damped(*band)
+    ride = stationary_ride(track, train, speed, duration=duration)
+    imps = pulses(kinds, [f"car{c + 1}" for c in range(train.n_cars)], ride.s0 + speed * t_pulse)
+    base = simulate(track, train, ride=ride, duration=duration, progress=False, options=options)
+    pert = simulate(track, train, ride=ride, duration=duration, progress=False, options=options,
+                    impulses=imps)
+    fits = fit_channels(pert.t, a_rel_channels(pert, base), t_from=t_fit, f_min=band[0],
+                        f_max=band[1], speed=speed)
+    fit = fits.least_damped()
+    channel = next((k for k, f in fits.fits.items() if f.sigma == fit.sigma), "")
+    label = shape_label(describe_shape(em.shapes[:, eig.index], em.coordinates)) if eig.index >= 0 else ""
+    return MeasureCheck(float(speed), eig, fit, channel, label, time.perf_counter() - wall0, em, fits)
