@@ -107,3 +107,14 @@ def test_sweep_follows_the_hunting_family_and_bisects_it(wheelset):
     # like the kinematic (Klingel) oscillation, monotonically
     f = sweep.frequency[:, c["family"]]
     assert np.all(np.diff(f) > 0)
+
+
+def test_stiff_creep_limit():
+    # f -> infinity: V_crit^2 -> b0 r0 (k_psi + k_y b0^2) / (lambda (m b0^2 + I)),
+    # the limit derived in the module doc; at f = 1e12 N the neglected terms
+    # are of relative order (k / f)^2 ~ 1e-12
+    ws = Wheelset(creep_coefficient=1e12)
+    limit = math.sqrt(ws.half_gauge * ws.rolling_radius
+                      * (ws.yaw_stiffness + ws.lateral_stiffness * ws.half_gauge ** 2)
+                      / (ws.conicity * (ws.mass * ws.half_gauge ** 2 + ws.yaw_inertia)))
+    assert ws.critical_speed() == pytest.approx(limit, rel=1e-9)

@@ -14,8 +14,8 @@ Lateral displacement y [m] and yaw psi [rad] of the wheelset; conicity
 lambda [-], rolling radius r0 [m], half the distance of the contact points
 b0 [m], Kalker's linear creep coefficients f11 = f22 = f [N] (longitudinal
 and lateral), mass m [kg] and yaw inertia I [kg m^2]. Linear creep forces of
-the two wheels give (Wickens 1965, eqs. 2.1-2.2 in this notation; Garg and
-Dukkipati 1984, sect. 5.3):
+the two wheels give (Wickens 1965; Garg and Dukkipati 1984), in this
+notation:
 
     m y''   + (2 f / V) y'          - 2 f psi            + k_y y     = 0
     I psi'' + (2 f b0^2 / V) psi'   + (2 f b0 lambda / r0) y + k_psi psi = 0
@@ -48,23 +48,24 @@ and as c = 2 f / V falls with speed, the wheelset hunts above
 
 (no critical speed when the denominator is <= 0). At the boundary a pair of
 eigenvalues crosses the imaginary axis at omega_crit^2 = a1 / a3 = Q / P.
-For a stiff creep (f -> infinity) this tends to the classical
-V_crit^2 = k_psi b0 r0 / (lambda (m b0^2 + I)) + ... with the lateral spring
-term, the form in Wickens (1965) and Knothe and Stichel (2017).
+For a stiff creep (f -> infinity), S ~ 4 f^2 b0 lambda / r0 dominates and
+V_crit^2 -> b0 r0 (k_psi + k_y b0^2) / (lambda (m b0^2 + I)), the
+inertia-limited hunting speed of the elastically held wheelset (Wickens
+1965; Knothe and Stichel 2017).
 
 References
 ----------
 .. [1] A. H. Wickens, "The dynamic stability of railway vehicle wheelsets
    and bogies having profiled wheels", International Journal of Solids and
-   Structures 1(3), 319-341, 1965.
+   Structures 1, 1965.
 .. [2] V. K. Garg, R. V. Dukkipati, "Dynamics of Railway Vehicle Systems",
-   Academic Press, 1984, ch. 5 (linear wheelset equations).
-.. [3] K. Knothe, S. Stichel, "Rail Vehicle Dynamics", Springer, 2017,
-   ch. 6 (the elastically supported wheelset).
+   Academic Press, 1984 (the linear wheelset equations).
+.. [3] K. Knothe, S. Stichel, "Rail Vehicle Dynamics", Springer, 2017
+   (the elastically supported wheelset).
 .. [4] E. J. Routh, "A Treatise on the Stability of a Given State of Motion",
    Macmillan, 1877 (the criterion for the quartic).
 .. [5] J. Klingel, "Ueber den Lauf der Eisenbahnwagen auf gerader Bahn",
-   Organ fuer die Fortschritte des Eisenbahnwesens 38, 113-123, 1883.
+   Organ fuer die Fortschritte des Eisenbahnwesens, 1883.
 """
 from __future__ import annotations
 
@@ -106,9 +107,8 @@ class Wheelset:
     yaw_stiffness : float
         k_psi [N m/rad].
 
-    The defaults are a mainline passenger wheelset's orders of magnitude
-    (Garg and Dukkipati 1984, ch. 5 examples), chosen so the critical speed
-    lies inside the train's sweep range (about 35 m/s).
+    The defaults are of the order of a mainline wheelset's, chosen so the
+    critical speed (34.5 m/s, 5.1 Hz) lies inside the train's sweep range.
     """
 
     mass: float = 1250.0
