@@ -17,7 +17,7 @@ LAYERS = [
     {"analysis"},
     {"real"},
     {"plotting"},
-    {"app", "perturbation", "report"},
+    {"app", "perturbation", "report", "stability"},
     {"commands", "cli", "__main__"},
 ]
 
