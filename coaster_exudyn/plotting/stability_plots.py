@@ -101,3 +101,53 @@ def plot_parameter_chart(rows, key, path, unit="", title=None) -> Path:
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
+
+
+def plot_speed_spectra(spectra, classes, path, title=None, unit="g") -> Path:
+    """PSD per speed on a frequency axis and on a wavelength axis, each peak
+    marked by its class (o fixed-frequency, s fixed-wavelength, x unclassified).
+
+    Parameters
+    ----------
+    spectra : list of coaster_exudyn.stability.spectral.RideSpectrum
+    classes : list of coaster_exudyn.stability.spectral.PeakClass
+    path : path
+        PNG to write.
+    """
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..stability.spectral import FIXED_FREQUENCY, FIXED_WAVELENGTH
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig, (ax_f, ax_l) = plt.subplots(1, 2, figsize=(13, 5))
+    marker = {FIXED_FREQUENCY: "o", FIXED_WAVELENGTH: "s"}
+    for k, sp in enumerate(spectra):
+        color = f"C{k}"
+        m = sp.f > 0
+        ax_f.semilogy(sp.f[m], sp.psd[m], color=color, lw=1.0, label=f"{sp.speed:g} m/s")
+        ax_l.loglog(sp.wavelength[m], sp.psd_spatial[m], color=color, lw=1.0)
+        for c in classes:
+            if c.speed != sp.speed:
+                continue
+            p = np.interp(c.frequency, sp.f, sp.psd)
+            mk = marker.get(c.kind, "x")
+            ax_f.plot(c.frequency, p, mk, color=color, mfc="none", ms=8)
+            ax_l.plot(c.wavelength, p * sp.speed, mk, color=color, mfc="none", ms=8)
+    ax_f.set_xlabel("frequency f [Hz]")
+    ax_f.set_ylabel(f"PSD [{unit}^2/Hz]")
+    ax_l.set_xlabel("wavelength lambda = v / f [m]")
+    ax_l.set_ylabel(f"spatial PSD v P(f) [{unit}^2 m]")
+    ax_l.invert_xaxis()
+    for ax in (ax_f, ax_l):
+        ax.grid(alpha=0.3, which="both")
+    ax_f.plot([], [], "ko", mfc="none", label="fixed-frequency peak")
+    ax_f.plot([], [], "ks", mfc="none", label="fixed-wavelength peak")
+    ax_f.plot([], [], "kx", label="unclassified peak")
+    ax_f.legend(fontsize=8)
+    fig.suptitle(title or "Temporal or spatial: the same section at several speeds")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path

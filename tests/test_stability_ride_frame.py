@@ -1,0 +1,64 @@
+"""The ride frame's centrifugal and Coriolis terms of one rigid body against closed forms."""
+import numpy as np
+import pytest
+
+from coaster_exudyn.real.bodies import BodyState, point_acceleration
+from coaster_exudyn.stability.ride_frame import body_terms, centrifugal_potential, screw_axis_point
+
+M_BODY, RADIUS, OMEGA = 83.0, 30.0, 20.0 / 30.0     # a bogie on the 30 m circle at 20 m/s
+J_BODY = np.diag([2.51, 4.07, 3.78])
+CENTER = np.array([0.0, RADIUS, 0.0])
+
+
+def _body(com):
+    """Node on the circle at the origin (radial direction -y), identity rotation."""
+    x = np.array([0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0])
+    return x, np.asarray(com, float), np.array([0.0, 0.0, OMEGA])
+
+
+def test_the_zeroth_order_term_is_the_dalembert_load_of_the_settle():
+    x, com, w = _body([0.4, -0.05, -0.17])
+    _, _, Q = body_terms(x, M_BODY, com, J_BODY, w, CENTER)
+    # the ideal motion of the body: uniform rotation about the circle's axis
+    st = BodyState(position=x[:3], rotation=np.eye(3), velocity=np.cross(w, x[:3] - CENTER), omega=w,
+                   acceleration=np.cross(w, np.cross(w, x[:3] - CENTER)), alpha=np.zeros(3))
+    a_cm = point_acceleration(st, com)
+    # central differences of a quadratic in x: round-off only (1e-5 step, |V| ~ 3e4 J)
+    np.testing.assert_allclose(Q[:3], -M_BODY * a_cm, rtol=1e-6, atol=1e-3)
+    # the screw axis of that motion passes through the circle's centre
+    v_cm = st.velocity + np.cross(w, com)
+    c = screw_axis_point(x[:3] + com, v_cm, w)
+    np.testing.assert_allclose(c[:2], CENTER[:2], atol=1e-9)
+
+
+def test_translation_stiffness_is_minus_m_omega_squared_in_the_plane_and_coriolis_is_gyroscopic():
+    x, com, w = _body([0.0, 0.0, -0.17])
+    K, D, _ = body_terms(x, M_BODY, com, J_BODY, w, CENTER)
+    # V_c is quadratic in the position: the Hessian's error is round-off
+    # eps |V| / step^2 ~ 2e-16 x 3e4 / 1e-10 = 6e-2 N/m against 36.9 N/m
+    np.testing.assert_allclose(K[:3, :3], np.diag([-1.0, -1.0, 0.0]) * M_BODY * OMEGA ** 2, atol=0.1)
+    W = np.array([[0.0, -OMEGA, 0.0], [OMEGA, 0.0, 0.0], [0.0, 0.0, 0.0]])
+    np.testing.assert_allclose(D[:3, :3], 2.0 * M_BODY * W, atol=1e-6)
+    np.testing.assert_allclose(D, -D.T, atol=1e-6)      # gyroscopic: no work
+
+
+@pytest.mark.parametrize("offset", [0.01, -0.01, 0.2])
+def test_yaw_stiffness_on_the_unit_sphere_is_the_centrifugal_pendulum(offset):
+    """CM ``offset`` [m] outward (radial, -y here) of the yaw axis through the node:
+    V(psi) = -1/2 m Omega^2 |r(psi)|^2 gives d2V/dpsi2 = m Omega^2 R d (stable outward)."""
+    x, com, w = _body([0.0, -offset, -0.17])
+    K, _, _ = body_terms(x, M_BODY, com, J_BODY, w, CENTER)
+    # yaw psi: e = (cos psi/2, 0, 0, sin psi/2), de/dpsi = (0, 0, 0, 1/2),
+    # a tangent of the unit sphere: K_c along it is the stiffness on the sphere
+    t = np.zeros(7)
+    t[6] = 0.5
+    d2v = t @ K @ t
+    expected = M_BODY * OMEGA ** 2 * RADIUS * offset
+    # the direct second difference of V along the sphere as a cross-check
+    h = 1e-3
+    vs = [centrifugal_potential(np.r_[x[:3], np.cos(p / 2), 0, 0, np.sin(p / 2)], M_BODY, com, J_BODY, w, CENTER)
+          for p in (-h, 0.0, h)]
+    # step errors: Hessian round-off ~ 6e-2 N m (test above), the second
+    # difference's ~ eps |V| / h^2 = 6e-6 N m and its truncation ~ h^2
+    assert d2v == pytest.approx(expected, abs=0.1)
+    assert (vs[0] - 2 * vs[1] + vs[2]) / h ** 2 == pytest.approx(expected, abs=0.05)
