@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from coaster_exudyn.real.bodies import BodyState, point_acceleration
-from coaster_exudyn.stability.ride_frame import body_terms, centrifugal_potential, screw_axis_point
+from coaster_exudyn.real.ride_frame import body_terms, centrifugal_potential, screw_axis_point
 
 M_BODY, RADIUS, OMEGA = 83.0, 30.0, 20.0 / 30.0     # a bogie on the 30 m circle at 20 m/s
 J_BODY = np.diag([2.51, 4.07, 3.78])

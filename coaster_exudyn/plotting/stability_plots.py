@@ -118,11 +118,11 @@ def plot_speed_spectra(spectra, classes, path, title=None, unit="g") -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ..stability.spectral import FIXED_FREQUENCY, FIXED_WAVELENGTH
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig, (ax_f, ax_l) = plt.subplots(1, 2, figsize=(13, 5))
-    marker = {FIXED_FREQUENCY: "o", FIXED_WAVELENGTH: "s"}
+    # the class names of stability.spectral (app layer: not imported here)
+    marker = {"fixed-frequency": "o", "fixed-wavelength": "s"}
     for k, sp in enumerate(spectra):
         color = f"C{k}"
         m = sp.f > 0

@@ -166,9 +166,9 @@ def linearize_in_ride_frame(track, train, s_z, v, a=0.0, tangential=None, option
     import time
     from dataclasses import replace
 
-    from ..real.builder import RealOptions
-    from ..real.linearize import LinearizedSystem, _coordinates, constraint_nullspace, exudyn_linearization
-    from ..real.run import RealRun
+    from .builder import RealOptions
+    from .linearize import LinearizedSystem, _coordinates, constraint_nullspace, exudyn_linearization
+    from .run import RealRun
     wall0 = time.perf_counter()
     opts = options or RealOptions()
     if tangential is not None:
@@ -192,3 +192,24 @@ def linearize_in_ride_frame(track, train, s_z, v, a=0.0, tangential=None, option
                     max_centrifugal_force=info["max_force"])
     lin.wall_time_s = time.perf_counter() - wall0
     return lin
+
+
+def ride_frame_map(track, train, ride, s_stations, tangential=None, *, options=None, details=None, **kw):
+    """:func:`~coaster_exudyn.real.linearize.stability_along_track` with
+    :func:`linearize_in_ride_frame` at each station: (s, least zeta, its
+    frequency [Hz]). Along a general ride each body's osculating rotation
+    stands for the ride frame (module doc)."""
+    from ..analysis.stability import stability_map
+    from .linearize import _ride_at
+    s = np.asarray(s_stations, float).ravel()
+    v, a = _ride_at(ride, s)
+    speed = dict(zip(s.tolist(), zip(v.tolist(), a.tolist())))
+
+    def matrices(si):
+        vi, ai = speed[float(si)]
+        lin = linearize_in_ride_frame(track, train, si, vi, ai, tangential=tangential, options=options, **kw)
+        if details is not None:
+            details.append(lin)
+        return lin.M, lin.D, lin.K
+
+    return stability_map(s, matrices)
