@@ -62,3 +62,44 @@ def test_yaw_stiffness_on_the_unit_sphere_is_the_centrifugal_pendulum(offset):
     # difference's ~ eps |V| / h^2 = 6e-6 N m and its truncation ~ h^2
     assert d2v == pytest.approx(expected, abs=0.1)
     assert (vs[0] - 2 * vs[1] + vs[2]) / h ** 2 == pytest.approx(expected, abs=0.05)
+
+
+def test_the_frozen_maps_bogie_yaw_divergence_on_a_circle_is_the_missing_centrifugal_pendulum():
+    """Default train on a level 30 m circle at 20 m/s (1.36 g), no creep: the frozen
+    linearization has a positive real eigenvalue (car 2's right bogie yawing about its
+    kingpin); with the ride frame's terms it is a slow undamped yaw oscillation whose
+    stiffness is the frozen one plus the centrifugal pendulum m (v^2 / R) d."""
+    from coaster_exudyn.app.inputs import load_train
+    from coaster_exudyn.real.linearize import linearize_at
+    from coaster_exudyn.real.ride_frame import linearize_in_ride_frame
+    from coaster_exudyn.stability.steady import describe_shape
+    from coaster_exudyn.tracks.track import Track
+    from conftest import ROOT
+
+    track, train = Track.circle(RADIUS), load_train(ROOT / "models" / "default.toml")
+    v = 20.0
+    frozen = linearize_at(track, train, 50.0, v, tangential=False)
+    lam, shapes = frozen.modes()
+    i = int(np.argmax(lam.real))
+    # measured +0.167 1/s; the sign is the claim, 0.1 a margin below it
+    assert lam[i].real > 0.1 and abs(lam[i].imag) < 1e-9
+    body, direction, share = describe_shape(shapes[:, i], frozen.coordinates, top=1)[0]
+    assert (body, direction) == ("car2.bogie_right", "yaw") and share > 0.99
+    ride = linearize_in_ride_frame(track, train, 50.0, v, tangential=False)
+    lam_r, shapes_r = ride.modes()
+    # no eigenvalue on the unstable side: the zero modes of the rolling angles and
+    # the undamped yaw leave |Re| ~ 1e-4 1/s of round-off (measured -4.5e-5)
+    assert lam_r.real.max() < 1e-3
+    # the bogie's yaw mode: sigma^2 = -k_frozen / J gives k_frozen; its CM lies d
+    # off the kingpin axis (the train file), the pendulum stiffness m (v^2/R) d
+    m, com, J = train.bogie_body_inertia("right")
+    d = abs(float(com[1]))
+    J = np.asarray(J, float)
+    k_frozen = -J[2, 2] * lam[i].real ** 2
+    omega_expected = np.sqrt((k_frozen + m * v ** 2 / RADIUS * d) / J[2, 2])
+    yaw = [k for k in range(len(lam_r)) if describe_shape(shapes_r[:, k], ride.coordinates, top=1)[0][:2]
+           == ("car2.bogie_right", "yaw")]
+    f = min(abs(lam_r[k].imag) for k in yaw)
+    # measured 1.686 against 1.70 rad/s: the 0.17 m vertical CM offset and the
+    # kingpin's lever are outside the one-line pendulum; 3 % covers them
+    assert f == pytest.approx(omega_expected, rel=0.03)
