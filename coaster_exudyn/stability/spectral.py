@@ -242,13 +242,15 @@ class SpeedSpectra:
     """The a_rel spectra of one section ridden at several speeds.
 
     spectra: channel ("car1.y", ...) -> list of RideSpectrum (one per speed);
-    classes: channel -> list of PeakClass; wall_time_s per speed.
+    classes: channel -> list of PeakClass; wall_time_s per speed;
+    signals: channel -> list of (t [s], a_rel [g]) per speed, on uniform times.
     """
 
     speeds: list
     spectra: dict
     classes: dict
     wall_time_s: list
+    signals: dict = field(default_factory=dict)
 
 
 def measure_speed_spectra(track, train, speeds, deviation, *, duration, t_from, segment_s,
@@ -270,7 +272,7 @@ def measure_speed_spectra(track, train, speeds, deviation, *, duration, t_from, 
         raise InputError(f"t_from = {t_from!r} s; allowed [0, {duration}) s", where="t_from")
     speeds = [float(v) for v in speeds]
     rides = [stationary_ride(track, train, v, duration=duration) for v in speeds]   # checks first
-    spectra, walls = {}, []
+    signals, walls = {}, []
     for v, ride in zip(speeds, rides):
         w0 = time.perf_counter()
         res = simulate(track, train, ride=ride, duration=duration, progress=False, options=options,
@@ -278,11 +280,17 @@ def measure_speed_spectra(track, train, speeds, deviation, *, duration, t_from, 
         a = relative_acceleration(res)
         t = np.asarray(res.t, float)
         keep = t >= t_from
+        # the recorder's output times are uniform to the solver's step
+        # arithmetic; the spectra need exactly uniform ones
+        dt = float(np.median(np.diff(t[keep])))
+        t_u = t[keep][0] + dt * np.arange(int(np.floor((t[keep][-1] - t[keep][0]) / dt + 1e-9)) + 1)
         k = {"x": 0, "y": 1, "z": 2}
         for c in (range(a.shape[1]) if cars is None else cars):
             for ax in axes:
-                spectra.setdefault(f"car{c + 1}.{ax}", []).append(
-                    ride_spectrum(t[keep], a[keep, c, k[ax]], v, segment_s=segment_s, f_max=f_max))
+                signals.setdefault(f"car{c + 1}.{ax}", []).append(
+                    (t_u, np.interp(t_u, t[keep], a[keep, c, k[ax]])))
         walls.append(time.perf_counter() - w0)
+    spectra = {ch: [ride_spectrum(tt, x, v, segment_s=segment_s, f_max=f_max)
+                    for v, (tt, x) in zip(speeds, sig)] for ch, sig in signals.items()}
     classes = {ch: classify_peaks(sp) for ch, sp in spectra.items()}
-    return SpeedSpectra(speeds, spectra, classes, walls)
+    return SpeedSpectra(speeds, spectra, classes, walls, signals)
