@@ -30,7 +30,10 @@ whose frozen yaw stiffness is -0.106 N m/rad (sigma = sqrt(0.106 / 3.78));
 the bogie's centre of mass lies 0.01 m off the kingpin axis, and the
 centrifugal pendulum stiffness m (v^2 / R) d = 83 kg x 13.3 m/s^2 x 0.01 m
 = 11 N m/rad is 100 times larger and of the stabilizing sign. With these
-terms the eigenvalue is 0 (the rolling angles' zero modes) or negative.
+terms no eigenvalue is positive and the bogie yaw is a 0.27 Hz undamped
+oscillation (1.686 rad/s; sqrt((k + m (v^2/R) d) / J) = 1.70). With creep
+forces a slower divergence of the same bogie remains at 20 m/s, +0.030 1/s
+(frozen: +0.102), not explained by these terms.
 
 Units: K_c [N/m, N, N m] and D_c [N s/m, ...] on the ODE2 coordinates of
 the nodes (3 positions, 4 Euler parameters each).
