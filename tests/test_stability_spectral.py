@@ -85,3 +85,15 @@ def test_bad_input_names_the_key():
     with pytest.raises(InputError) as e:
         classify_peaks(_spectra((10.0, 10.0)))
     assert e.value.where == "spectra"
+
+
+def test_figure_and_bad_ride_input(tmp_path):
+    from coaster_exudyn.plotting.stability_plots import plot_speed_spectra
+    from coaster_exudyn.stability.spectral import measure_speed_spectra
+    specs = _spectra((10.0, 15.0, 22.0))
+    path = plot_speed_spectra(specs, classify_peaks(specs), tmp_path / "s.png", f_max=30.0)
+    assert path.stat().st_size > 10_000          # a drawn PNG, not an empty file
+    # t_from outside the ride: an error before any simulation
+    with pytest.raises(InputError) as e:
+        measure_speed_spectra(None, None, [10.0], None, duration=2.0, t_from=2.0, segment_s=0.5)
+    assert e.value.where == "t_from"

@@ -103,7 +103,7 @@ def plot_parameter_chart(rows, key, path, unit="", title=None) -> Path:
     return path
 
 
-def plot_speed_spectra(spectra, classes, path, title=None, unit="g") -> Path:
+def plot_speed_spectra(spectra, classes, path, title=None, unit="g", f_max=None) -> Path:
     """PSD per speed on a frequency axis and on a wavelength axis, each peak
     marked by its class (o fixed-frequency, s fixed-wavelength, x unclassified).
 
@@ -113,6 +113,8 @@ def plot_speed_spectra(spectra, classes, path, title=None, unit="g") -> Path:
     classes : list of coaster_exudyn.stability.spectral.PeakClass
     path : path
         PNG to write.
+    f_max : float, optional
+        Highest frequency drawn [Hz] (on both axes: lambda >= v / f_max).
     """
     import matplotlib
     matplotlib.use("Agg")
@@ -125,7 +127,7 @@ def plot_speed_spectra(spectra, classes, path, title=None, unit="g") -> Path:
     marker = {"fixed-frequency": "o", "fixed-wavelength": "s"}
     for k, sp in enumerate(spectra):
         color = f"C{k}"
-        m = sp.f > 0
+        m = (sp.f > 0) & (sp.f <= (np.inf if f_max is None else f_max))
         ax_f.semilogy(sp.f[m], sp.psd[m], color=color, lw=1.0, label=f"{sp.speed:g} m/s")
         ax_l.loglog(sp.wavelength[m], sp.psd_spatial[m], color=color, lw=1.0)
         for c in classes:
