@@ -8,7 +8,7 @@ m/s). Per train (``_3`` / ``_6`` suffix):
 - ``rtf_solver_normal``, ``rtf_solver_creep``: real-time factor (simulated
   s per wall s) of the solver run alone (``mbs.SolveDynamic``, default step,
   settled start, no recorder; the ride's extrapolated Newton start,
-  ``simulate.EXTRAPOLATED_NEWTON_START``, for these and the floor alike)
+  ``SolverOptions.extrapolated_newton_start``, for these and the floor alike)
   with normal contact only and with creep and
   rolling resistance, best of ``REPEAT`` runs interleaved with the floor's.
 - ``rtf_floor``: the same topology (the same rigid bodies, spherical and
@@ -62,8 +62,7 @@ import _benchlib  # noqa: E402
 from coaster_exudyn.ideal.kinematics import solve_kinematics  # noqa: E402
 from coaster_exudyn.real.builder import RealOptions  # noqa: E402
 from coaster_exudyn.real.run import RealRun, _RideSpline, initial_state  # noqa: E402
-from coaster_exudyn.real.simulate import DEFAULT_STEP, _solver_settings  # noqa: E402
-from coaster_exudyn.real import simulate  # noqa: E402
+from coaster_exudyn.real.solver import DEFAULT_STEP, NewtonStart, SolverOptions, ride_settings  # noqa: E402
 
 S_START = 150.0   # [m] on the first drop (the start time is read off the ideal ride)
 DURATION = 2.0    # [s]
@@ -120,9 +119,10 @@ def _build(track, train, ride, t_start, tangential, springs=False):
 def _solver_only(track, train, ride, t_start, case):
     """One solver-only run: dict of wall/CPU time, Newton statistics and contact calls."""
     SC, mbs = _build(track, train, ride, t_start, tangential=(case == "creep"), springs=(case == "floor"))
-    ss = _solver_settings(DEFAULT_STEP, DURATION, 2e-3, None)
-    if simulate.EXTRAPOLATED_NEWTON_START:    # the ride's Newton start, for ours and the floor alike
-        simulate._NewtonStart(mbs, simulate.SPECTRAL_RADIUS).install(mbs, ss, train)
+    solver = SolverOptions()
+    ss = ride_settings(solver, DURATION)
+    if solver.extrapolated_newton_start:    # the ride's Newton start, for ours and the floor alike
+        NewtonStart(mbs, solver.spectral_radius).install(mbs, ss, train, solver)
     with _benchlib.ContactCounter() as cc:
         res = _benchlib.solve_timed(mbs, ss)
     res.update(calls=cc.forces, call_s=cc.seconds, jac_calls=cc.jacobians, jac_s=cc.jacobian_seconds)

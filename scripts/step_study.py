@@ -28,8 +28,8 @@ and reports per step and window the errors against the reference of:
   in the table all the same).
 
 Error floor: with Newton tolerances 100x looser than today's defaults
-(``simulate.NEWTON_RELATIVE_TOLERANCE``/``ABSOLUTE``, which this study
-set) the differences were the Newton error, not the step's. The study can
+(``SolverOptions.newton_relative_tolerance``/``absolute``, which this
+study set) the differences were the Newton error, not the step's. The study can
 run every step with tolerances ``TIGHT`` times smaller than the defaults
 (1: the defaults themselves, see ``TIGHT``), so the differences fall with
 the step and show its order. The step error of step h is estimated from the
@@ -67,7 +67,6 @@ windows under ``"windows"`` (``scripts/bench_step.py`` uses it).
 from __future__ import annotations
 
 import argparse
-import contextlib
 import csv
 import json
 import math
@@ -86,6 +85,7 @@ from coaster_exudyn.errors import InputError
 from coaster_exudyn.ideal.dynamics import simulate_ride
 from coaster_exudyn.real import simulate as sim
 from coaster_exudyn.real.builder import RealOptions
+from coaster_exudyn.real.solver import SolverOptions
 from coaster_exudyn.tracks import Track
 from coaster_exudyn.train import Train
 
@@ -117,15 +117,12 @@ OUTPUT_STEP = 2e-3     # [s] the solver's default output step (500 Hz)
 PEAK_SEARCH_HZ = 3.0   # [Hz] a run's band peak is sought this close to the reference's
 
 
-@contextlib.contextmanager
-def newton_tolerances(factor):
-    """Both Newton tolerances of ``simulate()`` divided by ``factor`` while active."""
-    rel, ab = sim.NEWTON_RELATIVE_TOLERANCE, sim.NEWTON_ABSOLUTE_TOLERANCE
-    sim.NEWTON_RELATIVE_TOLERANCE, sim.NEWTON_ABSOLUTE_TOLERANCE = rel / factor, ab / factor
-    try:
-        yield
-    finally:
-        sim.NEWTON_RELATIVE_TOLERANCE, sim.NEWTON_ABSOLUTE_TOLERANCE = rel, ab
+def tightened(factor, **fields):
+    """The default :class:`SolverOptions` with both Newton tolerances divided
+    by ``factor`` (and ``fields`` replaced)."""
+    d = SolverOptions()
+    return SolverOptions(newton_relative_tolerance=d.newton_relative_tolerance / factor,
+                         newton_absolute_tolerance=d.newton_absolute_tolerance / factor, **fields)
 
 
 def parse_window(spec: str, track, default_duration: float) -> tuple[str, float, float]:
@@ -292,18 +289,19 @@ def run_window(track, train, ride, label, s_from, duration, steps, default_steps
     # for h >= 5e-4 s), and its samples must still find the reference's
     reference_output_step(steps)       # checks that h_r divides the common grid
     out_of[hr] = hr
-    with newton_tolerances(TIGHT):
-        for h in steps:
-            c0 = time.process_time()
-            runs[h, "tight"] = sim.simulate(track, train, step=h, output_step=out_of[h], **kw)
-            cpu[h, "tight"] = time.process_time() - c0
+    for h in steps:
+        c0 = time.process_time()
+        runs[h, "tight"] = sim.simulate(track, train, solver=tightened(TIGHT, step=h, output_step=out_of[h]),
+                                        **kw)
+        cpu[h, "tight"] = time.process_time() - c0
     for h in sorted(set(default_steps) | {sim.DEFAULT_STEP}, reverse=True):
         if TIGHT == 1.0 and (h, "tight") in runs and out_of[h] == output_step(h):
             # the same settings: the tight run is the default run
             runs[h, "default"], cpu[h, "default"] = runs[h, "tight"], cpu[h, "tight"]
             continue
         c0 = time.process_time()
-        runs[h, "default"] = sim.simulate(track, train, step=h, output_step=output_step(h), **kw)
+        runs[h, "default"] = sim.simulate(track, train, solver=SolverOptions(step=h, output_step=output_step(h)),
+                                          **kw)
         cpu[h, "default"] = time.process_time() - c0
     ref_full = runs[hr, "tight"]
     if save is not None:

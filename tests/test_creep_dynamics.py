@@ -31,7 +31,8 @@ from coaster_exudyn.contact.hertz import combined_elastic_constants, hertz_semi_
 from coaster_exudyn.contact.kalker import kalker_coefficients
 from coaster_exudyn.ideal.kinematics import solve_kinematics
 from coaster_exudyn.real.builder import RealOptions, build_real_system
-from coaster_exudyn.real.simulate import _solver_settings, initial_state, settle_static
+from coaster_exudyn.real.run import initial_state, settle_static
+from coaster_exudyn.real.solver import SolverOptions, ride_settings
 
 V = 10.0        # [m/s]
 S0 = 20.0       # [m]
@@ -81,7 +82,7 @@ def slip_run(straight, train):
         return True
 
     mbs.SetPostStepUserFunction(record)
-    mbs.SolveDynamic(_solver_settings(STEP, DURATION, STEP, None), showHints=False)
+    mbs.SolveDynamic(ride_settings(SolverOptions(step=STEP, output_step=STEP), DURATION), showHints=False)
     return np.array(rows), rolling_rate
 
 

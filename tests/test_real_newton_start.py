@@ -1,4 +1,4 @@
-"""The extrapolated Newton start of the ride integration (``simulate._NewtonStart``).
+"""The extrapolated Newton start of the ride integration (``solver.NewtonStart``).
 
 Exudyn's Newton starts every step at zero accelerations and zero Lagrange
 multipliers; the package starts it from both extrapolated from the last two
@@ -6,45 +6,41 @@ steps. It is a solver strategy: the run must converge to the same solution
 (to the Newton tolerance) in fewer iterations. The window is the demo
 track's banked turnaround at constant speed, where the modified Newton's
 Jacobian goes stale fastest (the bodies turn at ~1.3 rad/s in pitch and
-yaw; DEVELOPERS.md, "Newton settings tried").
+yaw; docs/solver.md, "Newton settings tried").
 """
 import numpy as np
 import pytest
 
-import coaster_exudyn.real.simulate as sim
+from coaster_exudyn.real.builder import RealOptions
+from coaster_exudyn.real.simulate import simulate
+from coaster_exudyn.real.solver import DEFAULT_STEP, SolverOptions, newton_absolute_tolerance
 from conftest import constant_speed_ride
 
 DURATION = 0.3       # [s] 300 steps of 1 ms
 
 
 @pytest.fixture(scope="module")
-def runs(demo_track, train, monkeypatch_module):
+def runs(demo_track, train):
     a, _b = demo_track.element_extents["turnaround"]
     ride = constant_speed_ride(float(a) + 30.0, 20.0)
-    out = {}
-    for on in (True, False):
-        monkeypatch_module.setattr(sim, "EXTRAPOLATED_NEWTON_START", on)
-        out[on] = sim.simulate(demo_track, train, ride=ride, t_start=0.0, duration=DURATION,
-                               progress=False, options=sim.RealOptions(tangential=True))
-    return out
-
-
-@pytest.fixture(scope="module")
-def monkeypatch_module():
-    mp = pytest.MonkeyPatch()
-    yield mp
-    mp.undo()
+    return {on: simulate(demo_track, train, ride=ride, t_start=0.0, duration=DURATION, progress=False,
+                         options=RealOptions(tangential=True),
+                         solver=SolverOptions(extrapolated_newton_start=on))
+            for on in (True, False)}
 
 
 def test_both_runs_complete_and_only_one_is_extrapolated(runs):
     on, off = runs[True], runs[False]
     assert not on.partial and not off.partial, (on.message, off.message)
     n_on, n_off = on.metadata["newton"], off.metadata["newton"]
-    assert n_on["steps"] == n_off["steps"] >= round(DURATION / sim.DEFAULT_STEP)
+    assert n_on["steps"] == n_off["steps"] >= round(DURATION / DEFAULT_STEP)
     # every step but the first (no multipliers yet) and the first after it
     # (no history of two steps) starts extrapolated; Exudyn's zero start otherwise
     assert n_on["extrapolated_starts"] >= n_on["steps"] - 3
     assert n_off["extrapolated_starts"] == 0
+    # the switch each run was given is the one its metadata records
+    assert on.metadata["solver"]["extrapolated_newton_start"] is True
+    assert off.metadata["solver"]["extrapolated_newton_start"] is False
 
 
 def test_the_solution_is_the_same_to_the_newton_tolerance(runs):
@@ -60,7 +56,7 @@ def test_the_solution_is_the_same_to_the_newton_tolerance(runs):
 def test_the_absolute_tolerance_is_set_with_the_start(runs, train):
     # 1e-10 of the default train's weight (3714 kg): 3.64e-6 N, the scale
     # of Exudyn's relative threshold from its zero start (1e-10 of 48-51 kN)
-    assert sim.newton_absolute_tolerance(train) == pytest.approx(1e-10 * 3714.0 * 9.81, rel=1e-3)
+    assert newton_absolute_tolerance(train) == pytest.approx(1e-10 * 3714.0 * 9.81, rel=1e-3)
 
 
 def test_fewer_newton_iterations(runs):

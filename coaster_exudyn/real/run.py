@@ -45,6 +45,7 @@ from ..errors import InputError, SimulationError
 from . import loads as _loads
 from .bodies import BodyState, InitialState
 from .builder import RealOptions, build_real_system, front_axle_pitch_joint
+from .solver import NewtonStart, SolverOptions, implicit_settings, ride_settings
 
 SETTLE_METHODS = ("static", "relax")
 """How :func:`settle_static` finds the statics: ``"static"`` (default),
@@ -240,8 +241,7 @@ def settle_static(mbs, handles, s0, settle_time=SETTLE_TIME, step=SETTLE_STEP, l
 
 def _relax(mbs, settle_time, step):
     """The dynamic relaxation: from rest, generalized-alpha at spectral radius 0."""
-    from .simulate import _implicit_settings
-    mbs.SolveDynamic(_implicit_settings(step, settle_time, spectral_radius=0.0))
+    mbs.SolveDynamic(implicit_settings(step, settle_time, spectral_radius=0.0))
 
 
 def _static_settings(load_steps, stabilizer):
@@ -668,11 +668,15 @@ class RealRun:
         self.handles.drive.freeze(self.hold_s)
         return self
 
-    def integrate(self, duration, step, output_step, *, out_dir=None, progress=False, callback=None):
-        """Integrate ``duration`` [s] with the recorder; keeps ``partial`` and
-        ``message`` (Newton failure, derailment, interruption) instead of raising."""
-        from . import simulate as _sim    # module constants read at call time
-        from .simulate import _element_phrase, _failure_diagnosis, _Recorder, _solver_settings
+    def integrate(self, duration, solver: SolverOptions | None = None, *, out_dir=None, progress=False,
+                  callback=None):
+        """Integrate ``duration`` [s] with the recorder as ``solver`` says
+        (:class:`~coaster_exudyn.real.solver.SolverOptions`, the defaults when
+        None); keeps ``partial`` and ``message`` (Newton failure, derailment,
+        interruption) instead of raising."""
+        from .simulate import _element_phrase, _failure_diagnosis, _Recorder
+        solver = solver or SolverOptions()
+        step, output_step = solver.step, solver.output_step
         self._require("started")
         mbs, handles, track, train = self.mbs, self.handles, self.track, self.train
         spline, t_start = self.ride, self.t_start
@@ -686,7 +690,7 @@ class RealRun:
         rec.track = track
         self.recorder = rec
         mbs.SetPostStepUserFunction(rec)
-        ss = _solver_settings(step, duration, output_step, sol_file)
+        ss = ride_settings(solver, duration, sol_file)
         self.newton_start = None
         if self.own_accelerations:
             ss.timeIntegration.generalizedAlpha.computeInitialAccelerations = False
@@ -696,6 +700,7 @@ class RealRun:
             track_source=_abs(getattr(track, "source", None)),
             train=train.name, train_source=_abs(train.source), n_cars=train.n_cars, t_start=t_start,
             duration=duration, step=step, output_step=output_step, options=asdict(self.options),
+            solver=asdict(solver),
             settle=self.settled_loads is not None, settle_method=self.settle_method,
             s_start=self.s_start, n_wheels=handles.contact.n_wheels,
             initial_velocity_correction=self.velocity_correction)
@@ -704,8 +709,8 @@ class RealRun:
         # release); the drive's pre-step function writes each step's
         handles.drive.check_pre_step()
         try:
-            if _sim.EXTRAPOLATED_NEWTON_START:   # removed in the finally below
-                self.newton_start = _sim._NewtonStart(mbs, _sim.SPECTRAL_RADIUS).install(mbs, ss, train)
+            if solver.extrapolated_newton_start:   # removed in the finally below
+                self.newton_start = NewtonStart(mbs, solver.spectral_radius).install(mbs, ss, train, solver)
             mbs.SolveDynamic(ss, showHints=False)
         except KeyboardInterrupt:
             partial, message = True, "interrupted by the user"

@@ -8,12 +8,9 @@ accelerations taken from the ideal motion (:func:`set_initial_accelerations`),
 so that the start transient, the peak at t = 0 of the paper's Figure 4, is
 gone (0.007 g on the first drop, tests/test_real_start.py). Those phases
 are :class:`~coaster_exudyn.real.run.RealRun`'s; :func:`simulate` runs them
-in order. The recorder, the failure messages and the solver settings are
-here.
-
-Solver settings (generalized-alpha, EigenSparse, modified Newton with the
-kernel's Jacobian) and the default step come from the step-convergence
-study in ``scripts/step_study.py`` (its numbers are in the README).
+in order. The recorder and the failure messages are here; how it is
+integrated is :class:`~coaster_exudyn.real.solver.SolverOptions`
+(``simulate(..., solver=...)``, recorded in ``metadata["solver"]``).
 
 Exudyn's fast module (opt-in, not the default)
 ----------------------------------------------
@@ -57,16 +54,12 @@ from ..ideal.gloads import felt_gloads
 from . import _state
 from .builder import RealOptions
 from .results import RideResult, attach_seat_loads
+from .solver import DEFAULT_OUTPUT_STEP, DEFAULT_STEP, SolverOptions  # noqa: F401
 # the phases of a run live in run.py; their names stay importable from here
 from .run import (SETTLE_TIME, RealRun, _RideSpline, _ShiftedCubic, initial_state,  # noqa: F401
                   project_velocities, set_initial_accelerations, settle_static,
                   transported_velocities)
 
-DEFAULT_STEP = 1e-3
-"""Time step [s] (see the step-convergence study)."""
-DEFAULT_OUTPUT_STEP = 2e-3
-"""Output sampling [s]: 500 Hz, above the 150 Hz ASTM practice and 5x the
-highest frequency of interest (100 Hz, ISO 2631-1 band limit)."""
 DERAIL_LIMIT = 0.02
 """A wheel whose gap to its rail exceeds 20 mm (delta < -20 mm) has left the
 rail: the guide geometry no longer holds and the run stops."""
@@ -78,227 +71,6 @@ def ideal_car_gloads(track, train, s_z, v, a):
     kin = solve_kinematics(track, train, s_z)
     acc = kin.dd_car_com * (v * v)[:, None, None] + kin.d_car_com * a[:, None, None]
     return felt_gloads(kin.car_rotation, acc)
-
-
-def _implicit_settings(step, t_end, spectral_radius):
-    """Generalized-alpha with EigenSparse and modified Newton (the kernel
-    supplies the Jacobian; it is refreshed only when Newton slows down)."""
-    ss = exu.SimulationSettings()
-    ti = ss.timeIntegration
-    ti.numberOfSteps = int(round(t_end / step))
-    ti.endTime = t_end
-    ti.verboseMode = 0
-    ti.newton.useModifiedNewton = True
-    ti.generalizedAlpha.spectralRadius = spectral_radius
-    ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
-    # keep Eigen's symbolic analysis of the Jacobian's pattern between
-    # factorizations. Exudyn analyses again when the number of nonzeros
-    # changes (a wheel lifting off zeroes its rolling coordinate's row) or
-    # a factorization fails; a pattern that changes at the same count (one
-    # wheel unloading as another loads) keeps the old ordering, which can
-    # cost fill-in or Newton iterations but not the result: the Jacobian
-    # only sets Newton's convergence rate, the residual check the solution.
-    # Measured (Exudyn's timers, 1 s, default train, one run each): the
-    # factorizations' share fell from 10.5 to 7.9 % in the turnaround (470
-    # Jacobians, the same Newton iterations) and from 13.0 to 9.8 % in the
-    # heartline roll, where the Newton path moved a little (6.92 against
-    # 6.98 iterations a step, 605 against 579 Jacobians)
-    ss.linearSolver.reuseAnalyzedPattern = True
-    ss.solution.file.write = False
-    ss.show.statistics = False
-    return ss
-
-
-NEWTON_RELATIVE_TOLERANCE = 1e-10
-"""Relative tolerance of Exudyn's Newton in each implicit step [-].
-
-Exudyn's own default is 1e-8 (with 1e-10 absolute); this project used 1e-8
-and 1e-6 until measured: in the demo's turnaround (3.2 s from 30 m into it,
-default train, creep, step 1e-3 s) those left two isolated longitudinal
-jolts on cars 2-3, each decaying over ~40 ms, 0.0063 g from a reference at
-5e-4 s with tolerances 100x tighter (the goal is 0.002 g; ten times tighter
-tolerances gave the same 0.0063 g). With both tolerances 100x tighter (the
-values here) the difference is 0.00032 g, at 1.05x the CPU time (one run
-each, a loaded machine: within its noise). 1000x tighter than the old
-values still converged there (0.00027 g; one run), 10000x failed in the
-first step: the residual's round-off floor. The margin is smaller at other
-steps: 1000x put Newton failures and step reductions into 5e-4 s and
-1.5e-3 s runs on the first drop (``scripts/step_study.py``, ``TIGHT``).
-
-It is the relative tolerance that matters. Exudyn starts each step's Newton
-with zero Lagrange multipliers, so the initial residual it is relative to
-is the joints' reaction forces (4.9e4 N in the turnaround, Exudyn's
-verbose output) and 1e-10 of it is 5e-6 N. Measured in the same turnaround
-window against a 5e-4 s reference: relative 1e-9 or 1e-8 left the
-0.0063 g jolt whatever the absolute tolerance (1e-8, 1e-7, 1e-6), 1e-10
-gave 0.00087 g; on the drop 1e-8 and 1e-9 gave 0.0007 g, 1e-10 0.0003 g
-(one run each).
-
-What the tolerance does not set is how often Exudyn refreshes the modified
-Newton's Jacobian (it does when an iteration from the third on leaves more
-than half of the residual before it, ratio > 0.5): 2353, 2285, 2273 and
-2259 refreshes in 3.2 s of the same turnaround window at relative 1e-10,
-2e-10, 3e-10 and 5e-10 (step 1e-3 s). Exudyn's verbose output of its first
-2.885 s (2885 steps, 2332 refreshes): 2123 refreshes came after the fourth
-iteration at residuals of 1e-3 to 1 N, only 124 below 1e-5 N, where the
-residual stalls on round-off (a ratio of 1.08 at 8e-6 N seen); the second
-iteration's ratio was above 0.5 in 1841 steps (0.85 typically, the third's
-0.02, the fourth's 0.5): the alternation of a Jacobian that has gone stale
-within a few steps, where the first iteration after a refresh has a ratio
-of ~1e-6. In 1 s of the drop from 7.4 m the same settings refreshed 44
-times. (These counts are from Exudyn's zero start; the Jacobian goes stale
-by the bodies' rotation, and :class:`_NewtonStart` lowers what a stale one
-costs: 151 against 456 refreshes in 1 s of the turnaround.)"""
-NEWTON_ABSOLUTE_TOLERANCE = 1e-8
-"""Absolute tolerance of Exudyn's Newton (residual of the equations, ~N);
-see :data:`NEWTON_RELATIVE_TOLERANCE`."""
-
-
-class _NewtonStart:
-    """Extrapolated start of each step's Newton iteration (Exudyn's
-    pre-Newton-residual user function; :meth:`install` sets it).
-
-    Exudyn's generalized-alpha Newton starts every step at zero accelerations
-    and zero Lagrange multipliers (Arnold and Bruls' algorithm), a residual of
-    the train's weight (~50 kN), and its modified Newton keeps a Jacobian over
-    several steps. In absolute coordinates (Euler parameters, constraint
-    directions in the global frame) a Jacobian goes stale by the bodies'
-    rotation since it was computed: in the turnaround (pitch rate ~1.3 rad/s)
-    the iteration matrix I - J_old^-1 J has a pair of imaginary eigenvalues
-    +-i phi, phi ~ 1.3e-3 per step of the Jacobian's age (0.0107 at 8 steps;
-    its eigenvectors: the multipliers of the cars' Euler-parameter
-    constraints, the hitches and the drive), hence the alternating residual
-    ratios and, against the full initial error, ~50 N per step of age after
-    the first iteration. Starting from accelerations and multipliers
-    extrapolated from the last two steps leaves ~3 N instead of 50 kN, so the
-    same stale Jacobian needs fewer iterations.
-
-    The replacement is made before Exudyn's initial residual (newtonIt == 0),
-    so no iteration is spent on the zero start. The step's initial residual
-    is then a few newtons, and 1e-10 of it is below round-off: the run's
-    threshold is absolute instead, :func:`newton_absolute_tolerance`
-    (1e-10 of the train's weight, the scale of today's relative one), which
-    ``RealRun.integrate`` sets with the start. Coordinates and velocities
-    move with the accelerations by the integration formulas
-    (q += d, v += gamma' d, d = (a_new - a) / beta'), valid because no node
-    is a Lie-group node (Euler parameters add). Not applied in the first
-    step (no multipliers yet), after a modified-Newton restart (Exudyn's
-    zero start; Exudyn keeps the extrapolated start's initial residual as
-    the reference, so such a step converges by the absolute tolerance) or
-    in a discontinuous iteration. Measured (default train, creep, 3.2 s against the 5e-4 s
-    reference, DEVELOPERS.md "Newton settings tried"): turnaround 4.14
-    against 5.94 iterations a step, drop 3.49 against 5.79, the same
-    g-load and wheel-force differences (0.00087 g and 0.05 %, 0.00031 g and
-    0.027 %).
-    """
-
-    def __init__(self, mbs, spectral_radius):
-        rho = spectral_radius
-        self.am, self.af = (2 * rho - 1) / (rho + 1), rho / (rho + 1)
-        self.gamma = 0.5 + self.af - self.am
-        self.beta = 0.25 * (self.gamma + 0.5) ** 2
-        self.sd = mbs.systemData
-        self.t0 = None        # start time of the step the history is for
-        self.a = self.lam = self.h = None            # end of the last step
-        self.a_prev = self.lam_prev = None           # end of the one before
-        self.h_last = None
-        self.applied = 0
-
-    def install(self, mbs, settings, train):
-        """Make it the mbs's pre-Newton-residual function and set the
-        absolute tolerance it needs in ``settings`` (see the class);
-        returns self. Remove it with ``mbs.SetPreNewtonResidualUserFunction(0)``."""
-        ga = settings.timeIntegration.generalizedAlpha
-        rho = self.af / (1.0 - self.af)          # alphaF = rho / (rho + 1)
-        if ga.useNewmark or abs(float(ga.spectralRadius) - rho) > 1e-12:
-            # the start's q and v updates are Exudyn's own only for these
-            # parameters; others would change the integrator, not the start
-            raise ValueError(f"_NewtonStart built for generalized-alpha rho = {rho:g}; the "
-                             f"settings have rho = {ga.spectralRadius:g}, useNewmark = {ga.useNewmark}")
-        mbs.SetPreNewtonResidualUserFunction(self)
-        settings.timeIntegration.newton.absoluteTolerance = newton_absolute_tolerance(train)
-        return self
-
-    def __call__(self, mbs, t, newton_it, discontinuous_it):
-        # newtonIt 0: after Exudyn's predictor, before its initial residual
-        if newton_it != 0 or discontinuous_it != 0:
-            return
-        sd, sos, cur = self.sd, _SOS, _CUR
-        t0 = sd.GetTime(sos)
-        h = t - t0
-        if h <= 0.0:
-            return
-        if t0 != self.t0:          # a new step (a step repeated after a reduction keeps it)
-            self.a_prev, self.lam_prev = self.a, self.lam
-            self.a = np.asarray(sd.GetODE2Coordinates_tt(sos))
-            self.lam = np.asarray(sd.GetAECoordinates(sos))
-            self.t0, self.h = t0, self.h_last
-        self.h_last = h
-        if not self.lam.any():     # the first step: no multipliers yet
-            return
-        a, lam = self.a, self.lam
-        if self.a_prev is not None and self.h:
-            f = h / self.h
-            a = a + f * (a - self.a_prev)
-            if self.lam_prev.any():    # none before the first step's (Exudyn starts at 0)
-                lam = lam + f * (lam - self.lam_prev)
-        beta_p = (1 - self.am) / (h * h * self.beta * (1 - self.af))
-        gamma_p = self.gamma / (h * self.beta)
-        # written in place through views of Exudyn's current state (copy=False:
-        # ~2 us a view against 9-16 us a Set call; the solver's vectors are
-        # not reallocated during a solve, and a view is taken per call)
-        q = sd.GetODE2Coordinates(configuration=cur, copy=False)
-        v = sd.GetODE2Coordinates_t(configuration=cur, copy=False)
-        acc = sd.GetODE2Coordinates_tt(configuration=cur, copy=False)
-        ae = sd.GetAECoordinates(configuration=cur, copy=False)
-        d = (a - acc) / beta_p
-        q += d
-        v += gamma_p * d
-        acc[:] = a
-        ae[:] = lam
-        self.applied += 1
-
-
-def newton_absolute_tolerance(train) -> float:
-    """Absolute Newton tolerance [N] of a run with :class:`_NewtonStart`:
-    :data:`NEWTON_RELATIVE_TOLERANCE` of the train's weight.
-
-    Exudyn's zero start makes the initial residual about the train's loads
-    (48-51 kN for the default train, 37 kN weight), and the relative
-    tolerance is 1e-10 of that; an extrapolated start leaves a few newtons,
-    so the same threshold in newtons must be absolute. The weight, not the
-    loads of the moment, sets it: a little stricter than Exudyn's relative
-    one where the g-loads are high, the same scale on every train."""
-    return max(NEWTON_ABSOLUTE_TOLERANCE, NEWTON_RELATIVE_TOLERANCE * train.total_mass * G0)
-
-
-EXTRAPOLATED_NEWTON_START = True
-"""Start each step's Newton iteration from the accelerations and Lagrange
-multipliers extrapolated from the last two steps (:class:`_NewtonStart`)
-instead of Exudyn's zero start. The converged solution is the same to the
-Newton tolerance; False gives Exudyn's own start (for comparisons)."""
-
-_SOS = exu.ConfigurationType.StartOfStep
-_CUR = exu.ConfigurationType.Current
-SPECTRAL_RADIUS = 0.8
-"""Generalized-alpha spectral radius of the ride integration [-]."""
-
-
-def _solver_settings(step, t_end, output_step, solution_file):
-    ss = _implicit_settings(step, t_end, spectral_radius=SPECTRAL_RADIUS)
-    ti = ss.timeIntegration
-    # Newton tolerances: see NEWTON_RELATIVE_TOLERANCE (looser ones leave
-    # Newton-error jolts of several mg in curves)
-    ti.newton.relativeTolerance = NEWTON_RELATIVE_TOLERANCE
-    ti.newton.absoluteTolerance = NEWTON_ABSOLUTE_TOLERANCE
-    ti.newton.maxModifiedNewtonIterations = 12
-    ti.adaptiveStep = True
-    ti.minimumStepSize = step / 64
-    if solution_file is not None:
-        ss.solution.file.write = True
-        ss.solution.file.name = str(solution_file)
-        ss.solution.file.writePeriod = output_step
-    return ss
 
 
 class _Recorder:
@@ -508,9 +280,9 @@ def _failure_diagnosis(rec, diag_now):
 
 
 def simulate(track, train, *, ride=None, t_start=0.0, duration=None, tangential=None,
-             step=DEFAULT_STEP, output_step=DEFAULT_OUTPUT_STEP, options: RealOptions | None = None,
-             out_dir=None, progress=True, settle=True, deviation=None, impulses=(),
-             ride_kwargs=None, callback=None) -> RideResult:
+             step=None, output_step=None, options: RealOptions | None = None,
+             solver: SolverOptions | None = None, out_dir=None, progress=True, settle=True,
+             deviation=None, impulses=(), ride_kwargs=None, callback=None) -> RideResult:
     """Ideal ride, then the real system driven along it.
 
     Parameters
@@ -526,11 +298,16 @@ def simulate(track, train, *, ride=None, t_start=0.0, duration=None, tangential=
     tangential : bool, optional
         Deprecated: give ``options=RealOptions(tangential=...)``. If given,
         it overrides ``options.tangential`` (with a ``DeprecationWarning``).
-    step, output_step : float
-        Integration step and output sampling [s].
+    step, output_step : float, optional
+        Integration step and output sampling [s]; given, they replace
+        ``solver.step`` and ``solver.output_step``.
     options : RealOptions
         Modelling options; ``options.tangential``: creep forces and rolling
         resistance on (default) or normal contact only.
+    solver : SolverOptions, optional
+        How it is integrated (step, output step, Newton tolerances and
+        start, spectral radius); the defaults when None. Recorded in
+        ``metadata["solver"]``.
     out_dir : path, optional
         Save the result there (also a partial one) with the Exudyn solution file.
     progress : bool
@@ -565,9 +342,10 @@ def simulate(track, train, *, ride=None, t_start=0.0, duration=None, tangential=
         ride = simulate_ride(track, train, **(ride_kwargs or {}))
     rt = np.asarray(ride.t, float)
     rs = np.asarray(ride.s_z, float)
-    if step <= 0 or output_step < step:
-        raise InputError(f"need 0 < step <= output_step, got step={step}, output_step={output_step}",
-                         where="step")
+    solver = solver or SolverOptions()
+    given = {k: v for k, v in (("step", step), ("output_step", output_step)) if v is not None}
+    if given:
+        solver = replace(solver, **given)      # checked by SolverOptions
     spline = _RideSpline(rt, rs)
     t_end_ride = float(rt[-1])
     if duration is None:
@@ -586,7 +364,7 @@ def simulate(track, train, *, ride=None, t_start=0.0, duration=None, tangential=
     if settle:
         run.settle("dalembert")
     run.start()
-    run.integrate(duration, step, output_step, out_dir=out_dir, progress=progress, callback=callback)
+    run.integrate(duration, solver, out_dir=out_dir, progress=progress, callback=callback)
     result = run.result()
     out = Path(out_dir) if out_dir is not None else None
     if out is not None:
