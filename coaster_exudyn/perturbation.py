@@ -364,7 +364,8 @@ def run_task(task: RunTask) -> dict:
     from .errors import SimulationError
     from .excitation.impulse import Impulse
     from .real.builder import RealOptions
-    from .real.simulate import _RideSpline, simulate
+    from .real.ride import RideSpline
+    from .real.simulate import simulate
 
     wall0 = time.perf_counter()
     track, train = _model_files(task.track, task.train)
@@ -376,7 +377,7 @@ def run_task(task: RunTask) -> dict:
         kw = {"torque" if is_torque else "force": tuple(float(x) for x in vec)}
         imp = Impulse(body=task.body, s_position=float(task.station),
                       duration=task.pulse_duration, name=f"pulse_{task.direction}", **kw)
-        t_pulse = imp.start_time(_RideSpline(task.ride.t, task.ride.s_z), task.t_start)
+        t_pulse = imp.start_time(RideSpline(task.ride.t, task.ride.s_z), task.t_start)
         impulses.append(imp)
     partial, message = False, ""
     try:

@@ -61,7 +61,8 @@ import _benchlib  # noqa: E402
 
 from coaster_exudyn.ideal.kinematics import solve_kinematics  # noqa: E402
 from coaster_exudyn.real.builder import RealOptions  # noqa: E402
-from coaster_exudyn.real.run import RealRun, _RideSpline, initial_state  # noqa: E402
+from coaster_exudyn.real.ride import RideSpline, initial_state  # noqa: E402
+from coaster_exudyn.real.run import RealRun  # noqa: E402
 from coaster_exudyn.real.solver import DEFAULT_STEP, NewtonStart, SolverOptions, ride_settings  # noqa: E402
 
 S_START = 150.0   # [m] on the first drop (the start time is read off the ideal ride)
@@ -88,7 +89,7 @@ def _build(track, train, ride, t_start, tangential, springs=False):
     the springs variant built at rest with the drive held at its start."""
     opts = RealOptions(tangential=tangential)
     if springs:
-        spline = _RideSpline(np.asarray(ride.t, float), np.asarray(ride.s_z, float))
+        spline = RideSpline(np.asarray(ride.t, float), np.asarray(ride.s_z, float))
         s0 = float(spline(t_start))
         kin = solve_kinematics(track, train, np.array([s0]))
         init = initial_state(track, train, kin, 0, 0.0, 0.0)

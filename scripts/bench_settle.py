@@ -40,7 +40,8 @@ import _benchlib  # noqa: E402
 
 from coaster_exudyn.contact import kernel as K  # noqa: E402
 from coaster_exudyn.real.builder import RealOptions  # noqa: E402
-from coaster_exudyn.real.run import SETTLE_METHODS, RealRun  # noqa: E402
+from coaster_exudyn.real.run import RealRun  # noqa: E402
+from coaster_exudyn.real.statics import SETTLE_METHODS  # noqa: E402
 
 S_START = 150.0   # [m] on the first drop (bench_real's window)
 DURATION = 2.0    # [s] of the end-to-end runs

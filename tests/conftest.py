@@ -81,13 +81,14 @@ def settled_contact(track, train, s0, v, tangential):
     import exudyn as exu
     from coaster_exudyn.ideal.kinematics import solve_kinematics
     from coaster_exudyn.real.builder import RealOptions, build_real_system
-    from coaster_exudyn.real.run import _RideSpline, initial_state, settle_static
+    from coaster_exudyn.real.ride import RideSpline, initial_state
+    from coaster_exudyn.real.statics import settle_static
     ride = constant_speed_ride(s0, v)
     kin = solve_kinematics(track, train, np.array([s0]))
     init = initial_state(track, train, kin, 0, v, 0.0)
     SC = exu.SystemContainer()
     mbs = SC.AddSystem()
-    h = build_real_system(mbs, track, train, init, drive_s=_RideSpline(ride.t, ride.s_z).shifted(0.0),
+    h = build_real_system(mbs, track, train, init, drive_s=RideSpline(ride.t, ride.s_z).shifted(0.0),
                           options=RealOptions(tangential=tangential))
     mbs.Assemble()
     settle_static(mbs, h, s0)

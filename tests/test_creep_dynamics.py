@@ -31,7 +31,8 @@ from coaster_exudyn.contact.hertz import combined_elastic_constants, hertz_semi_
 from coaster_exudyn.contact.kalker import kalker_coefficients
 from coaster_exudyn.ideal.kinematics import solve_kinematics
 from coaster_exudyn.real.builder import RealOptions, build_real_system
-from coaster_exudyn.real.run import initial_state, settle_static
+from coaster_exudyn.real.ride import initial_state
+from coaster_exudyn.real.statics import settle_static
 from coaster_exudyn.real.solver import SolverOptions, ride_settings
 
 V = 10.0        # [m/s]

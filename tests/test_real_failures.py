@@ -8,7 +8,7 @@ import pytest
 from coaster_exudyn.errors import SimulationError
 from coaster_exudyn.excitation.impulse import Impulse
 from coaster_exudyn.real.results import RideResult
-from coaster_exudyn.real.simulate import _failure_diagnosis
+from coaster_exudyn.real.recorder import failure_diagnosis
 from coaster_exudyn.tracks import Track
 from coaster_exudyn.contact import kernel as K
 
@@ -47,7 +47,7 @@ def test_failure_diagnosis_names_the_wheel_whose_contact_jumped():
     rec = SimpleNamespace(rows={"diag": [last]},
                           labels=[(0, "left", "running", "front"), (1, "left", "side", "rear"),
                                   (2, "right", "upstop", "front")])
-    text = _failure_diagnosis(rec, now)
+    text = failure_diagnosis(rec, now)
     assert "car 2, right bogie, front upstop wheel" in text and "4.000 mm" in text
     now[0, K.D_DELTA] = np.nan
-    assert "non-finite" in _failure_diagnosis(rec, now) and "front axle" in _failure_diagnosis(rec, now)
+    assert "non-finite" in failure_diagnosis(rec, now) and "front axle" in failure_diagnosis(rec, now)

@@ -12,10 +12,11 @@ import pytest
 
 from coaster_exudyn.contact import kernel as K
 from coaster_exudyn.errors import SimulationError
-from coaster_exudyn.real import run as run_mod
+from coaster_exudyn.real import joints, recorder, statics
 from coaster_exudyn.real.builder import RealOptions
 from coaster_exudyn.real.drive import Drive
-from coaster_exudyn.real.run import RealRun, _RideSpline
+from coaster_exudyn.real.ride import RideSpline
+from coaster_exudyn.real.run import RealRun
 from coaster_exudyn.tracks import Track
 
 from conftest import constant_speed_ride, rail_kw
@@ -57,7 +58,7 @@ def test_drive_freeze_and_release(straight):
     """Frozen: the target stays at the held station whatever t; released: it
     follows s_z(t) again. The compiled path (piecewise cubic) and the Python
     path (a callable) give the same target."""
-    spline = _RideSpline(*(lambda r: (r.t, r.s_z))(constant_speed_ride(20.0, 10.0)))
+    spline = RideSpline(*(lambda r: (r.t, r.s_z))(constant_speed_ride(20.0, 10.0)))
     fast, slow = Drive(straight, spline.shifted(0.0)), Drive(straight, lambda t: 20.0 + 10.0 * t)
     assert fast.fast and not slow.fast
     for d in (fast, slow):
@@ -121,7 +122,7 @@ def test_static_settle_equals_the_converged_relaxation(train):
         return _settled(RealRun.along_ride(curve, train, ride).build().settle(method=method, **kw))
 
     static = settle("static")
-    relaxed = settle("relax", settle_time=4 * run_mod.SETTLE_TIME)
+    relaxed = settle("relax", settle_time=4 * statics.SETTLE_TIME)
     old = settle("relax")
     # premise: the curve loads the side wheels unevenly (some carry kN, some lift off)
     assert static["fn"].max() > 2e3 and np.sum(static["fn"] == 0.0) > 0
@@ -145,36 +146,26 @@ def test_static_settle_leaves_the_contact_object_as_built(straight, train):
     coordinates held, warm starts reset) and must put the builder's back."""
     run = RealRun.at_station(straight, train, 20.0, 0.0).build()
     mbs, obj = run.mbs, run.handles.contact_object
-    before = [run_mod._user_function(mbs, obj, n) for n in ("forceUserFunction", "jacobianUserFunction")]
+    before = [statics.user_function(mbs, obj, n) for n in ("forceUserFunction", "jacobianUserFunction")]
     run.settle()
-    after = [run_mod._user_function(mbs, obj, n) for n in ("forceUserFunction", "jacobianUserFunction")]
+    after = [statics.user_function(mbs, obj, n) for n in ("forceUserFunction", "jacobianUserFunction")]
     assert all(a is b for a, b in zip(before, after))
 
 
-def _failing_static(monkeypatch):
-    """Static settings that cannot converge: one Newton iteration, no retry."""
-    real = run_mod._static_settings
-
-    def settings(load_steps, stabilizer):
-        ss = real(load_steps, stabilizer)
-        ss.staticSolver.newton.maxIterations = 1
-        ss.staticSolver.adaptiveStep = False
-        return ss
-
-    monkeypatch.setattr(run_mod, "_static_settings", settings)
+FAILING_STATIC = ((2, 1e3, 1, False),)
+"""A static plan that cannot converge: one Newton iteration, no retry."""
 
 
-def test_failed_static_settle_falls_back_to_the_relaxation(straight, train, monkeypatch):
+def test_failed_static_settle_falls_back_to_the_relaxation(straight, train):
     """A static solve that does not converge is not silent: a RuntimeWarning
     names the station and the train file, the metadata says how the train
     was settled, and the state is exactly the relaxation's (the fallback
     starts from the restored start configuration and warm starts)."""
     ride = constant_speed_ride(20.0, 0.0)
     reference = _settled(RealRun.along_ride(straight, train, ride).build().settle(method="relax"))
-    _failing_static(monkeypatch)
     run = RealRun.along_ride(straight, train, ride).build()
     with pytest.warns(RuntimeWarning, match=r"s_z = 20\.000 m.*default\.toml.*dynamic relaxation"):
-        run.settle()
+        run.settle(static_plans=FAILING_STATIC)
     assert run.settle_method == "relax (static failed)"
     fallback = _settled(run)
     for key in ("q", "qt", "lam"):
@@ -185,16 +176,15 @@ def test_failed_settle_names_where(straight, train, monkeypatch):
     """Static solve and relaxation both failing: SimulationError naming the
     station, the train file, the start's largest wheel penetration and its
     largest joint violations with their joints."""
-    _failing_static(monkeypatch)
 
     def broken(*args):
         raise RuntimeError("no relaxation here")
 
-    monkeypatch.setattr(run_mod, "_relax", broken)
+    monkeypatch.setattr(statics, "_relax", broken)
     run = RealRun.at_station(straight, train, 20.0, 0.0).build()
     _move_node(run, run.handles.bogie_nodes[3], 1, 0.05)     # car 2's right bogie
     with pytest.warns(RuntimeWarning), pytest.raises(SimulationError) as info:
-        run.settle()
+        run.settle(static_plans=FAILING_STATIC)
     msg = str(info.value)
     assert "s_z = 20.000 m" in msg and "default.toml" in msg
     assert "no relaxation here" in msg and "largest wheel penetration" in msg
@@ -235,14 +225,14 @@ def test_joint_violations_name_the_joint(straight, train, pitch):
     run = RealRun.at_station(straight, train, 20.0, 0.0,
                              options=RealOptions(front_axle_bogie_pitch=pitch)).build()
     h = run.handles
-    labels = run_mod.joint_labels(h)
+    labels = joints.joint_labels(h)
     assert len(labels) == len(h.spherical_joints) + len(h.kingpin_joints)
-    gaps, angles = run_mod.joint_violations(run.mbs, h)
+    gaps, angles = joints.joint_violations(run.mbs, h)
     # closed to round-off of positions ~1e1 m and of unit vectors
     assert gaps.max() < 1e-12 and angles.max() < 1e-12
 
     _move_node(run, h.bogie_nodes[3], 1, 0.05)
-    gaps, angles = run_mod.joint_violations(run.mbs, h)
+    gaps, angles = joints.joint_violations(run.mbs, h)
     j = int(np.argmax(gaps))
     assert labels[j] == "kingpin car 2 right bogie"
     assert gaps[j] == pytest.approx(0.05, abs=1e-12)
@@ -250,7 +240,7 @@ def test_joint_violations_name_the_joint(straight, train, pitch):
     _move_node(run, h.bogie_nodes[3], 1, -0.05)
 
     _roll_node(run, h.bogie_nodes[4], np.radians(10.0))     # car 3's left bogie
-    gaps, angles = run_mod.joint_violations(run.mbs, h)
+    gaps, angles = joints.joint_violations(run.mbs, h)
     k = int(np.argmax(angles))
     assert labels[k] == "kingpin car 3 left bogie"
     assert angles[k] == pytest.approx(np.sin(np.radians(10.0)), abs=1e-12)
@@ -260,7 +250,7 @@ def test_joint_violations_name_the_joint(straight, train, pitch):
     if pitch:
         node = run.mbs.GetObject(h.front_bogie_bodies[0])["nodeNumber"]
         _move_node(run, node, 2, 0.05)
-        gaps, angles = run_mod.joint_violations(run.mbs, h)
+        gaps, angles = joints.joint_violations(run.mbs, h)
         j = int(np.argmax(gaps))
         assert labels[j] == "front axle left-bogie pitch joint"
         assert gaps[j] == pytest.approx(0.05, abs=1e-12)
@@ -278,8 +268,8 @@ def test_built_start_closes_every_joint(demo_track, train):
     test_joint_violations_name_the_joint."""
     for s_z in (539.0, 920.0, 150.0):
         run = RealRun.at_station(demo_track, train, s_z, 10.0).build()
-        gaps, angles = run_mod.joint_violations(run.mbs, run.handles)
-        labels = run_mod.joint_labels(run.handles)
+        gaps, angles = joints.joint_violations(run.mbs, run.handles)
+        labels = joints.joint_labels(run.handles)
         assert gaps.max() < 1e-12, (s_z, labels[int(np.argmax(gaps))], gaps.max())
         assert angles.max() < 1e-12, (s_z, labels[int(np.argmax(angles))], angles.max())
 
@@ -299,7 +289,7 @@ def test_failed_ideal_comparison_is_flagged(straight, train, monkeypatch):
     def broken(*args, **kw):
         raise ValueError("no kinematics here")
 
-    monkeypatch.setattr(sim, "ideal_car_gloads", broken)
+    monkeypatch.setattr(recorder, "ideal_car_gloads", broken)
     with pytest.warns(RuntimeWarning, match="no kinematics here"):
         r = sim.simulate(straight, train, ride=constant_speed_ride(20.0, 0.0), duration=0.01,
                          settle=False, progress=False, options=RealOptions(tangential=False))

@@ -21,7 +21,8 @@ from coaster_exudyn.contact import kernel as K
 from coaster_exudyn.errors import InputError, SimulationError
 from coaster_exudyn.real.builder import RealOptions, front_axle_pitch_joint
 from coaster_exudyn.real.results import RideResult
-from coaster_exudyn.real.simulate import DERAIL_LIMIT, simulate
+from coaster_exudyn.real.recorder import DERAIL_LIMIT
+from coaster_exudyn.real.simulate import simulate
 from coaster_exudyn.train import Train
 
 from conftest import ROOT, track_from_file

@@ -12,10 +12,12 @@
 """
 from __future__ import annotations
 
+import exudyn as exu
 import exudyn.itemInterface as eii
 import numpy as np
 
 from .bodies import Bodies, InitialState
+
 
 KINGPIN_AXES = [1, 1, 1, 1, 0, 0]
 """Constrained axes of a car kingpin: translations and roll locked, yaw and pitch free."""
@@ -61,3 +63,79 @@ def add_kingpins(mbs, train, bodies: Bodies) -> list:
             kp.append(int(mbs.AddObject(eii.ObjectJointGeneric(
                 markerNumbers=[mb, mc], constrainedAxes=axes))))
     return kp
+
+
+def joint_labels(handles) -> list:
+    """Names of the joints, in :func:`joint_violations` order: the hitches
+    ("hitch of car 1" ...), the front axle's pitch joint if its left bogie
+    is a body, then the car kingpins, left and right bogie of each car
+    ("kingpin car 1 left bogie" ..., the order of
+    :func:`~coaster_exudyn.real.joints.add_kingpins`)."""
+    labels = [f"hitch of car {i + 1}" for i in range(len(handles.spherical_joints))]
+    n_pitch = len(handles.front_bogie_bodies)
+    labels += ["front axle left-bogie pitch joint"] * n_pitch
+    labels += [f"kingpin car {k // 2 + 1} {('left', 'right')[k % 2]} bogie"
+               for k in range(len(handles.kingpin_joints) - n_pitch)]
+    return labels
+
+
+def _locked_rotation_residual(axes, A0, A1) -> float:
+    """Largest |residual| [-] (the sine of the angle error) of Exudyn's
+    rotation constraints of an ``ObjectJointGeneric`` with ``constrainedAxes``
+    ``axes`` between marker frames A0, A1 (columns: marker axes in world),
+    for the two kinds :mod:`~coaster_exudyn.real.joints` builds (Exudyn
+    1.13.6, CObjectJointGeneric): one rotation locked (a universal joint,
+    free axes f1 < f2): A0 e_f1 . A1 e_f2; two locked (a revolute joint,
+    free axis f): A0 e_f . A1 e_l for both locked l."""
+    free = [i for i in range(3) if not axes[3 + i]]
+    locked = [i for i in range(3) if axes[3 + i]]
+    if len(free) == 2:
+        return float(abs(A0[:, free[0]] @ A1[:, free[1]]))
+    if len(free) == 1:
+        return float(max(abs(A0[:, free[0]] @ A1[:, lk]) for lk in locked))
+    raise ValueError(f"constrainedAxes {list(axes)}: not a kingpin or pitch joint")
+
+
+def joint_violations(mbs, handles, configuration=exu.ConfigurationType.Initial):
+    """Violations of each joint's constraints in ``configuration`` (hitches,
+    then kingpins, :func:`joint_labels` order): (distance [m] between the
+    joint's two markers, largest residual [-] of its locked rotations:
+    about the angle error [rad] for small ones; 0 for the spherical
+    hitches). Both are zero where the joints hold; a start configuration far
+    from zero is a bad initial state (a body placed or rotated off the ideal
+    one), which no settle can repair."""
+    pos = exu.OutputVariableType.Position
+    rot = exu.OutputVariableType.RotationMatrix
+
+    def out(m, kind):
+        return np.asarray(mbs.GetMarkerOutput(m, kind, configuration=configuration), float)
+
+    gaps, angles = [], []
+    for obj in handles.spherical_joints:
+        m0, m1 = mbs.GetObject(obj)["markerNumbers"]
+        gaps.append(float(np.linalg.norm(out(m1, pos) - out(m0, pos))))
+        angles.append(0.0)
+    for obj in handles.kingpin_joints:
+        item = mbs.GetObject(obj)
+        m0, m1 = item["markerNumbers"]
+        gaps.append(float(np.linalg.norm(out(m1, pos) - out(m0, pos))))
+        A0 = out(m0, rot).reshape(3, 3) @ np.asarray(item["rotationMarker0"], float)
+        A1 = out(m1, rot).reshape(3, 3) @ np.asarray(item["rotationMarker1"], float)
+        angles.append(_locked_rotation_residual(list(item["constrainedAxes"]), A0, A1))
+    return np.array(gaps), np.array(angles)
+
+
+def joint_violation_phrase(mbs, handles):
+    """The start configuration's (a failed settle's) largest joint
+    violations, in distance [mm] and in locked rotation [rad], with their
+    joints, as a phrase for the error message."""
+    try:
+        gaps, angles = joint_violations(mbs, handles)
+    except Exception as exc:  # pragma: no cover - the message must not fail
+        return f"(joint violations not computed: {exc})"
+    if not len(gaps):
+        return "no joints"
+    labels = joint_labels(handles)
+    j, k = int(np.argmax(gaps)), int(np.argmax(angles))
+    return (f"largest joint violation of the start configuration {1e3 * gaps[j]:.1f} mm "
+            f"({labels[j]}), in rotation {angles[k]:.3g} rad ({labels[k]})")

@@ -257,7 +257,7 @@ def _geometric_stiffness(mbs, settings, n, step):
     """d(C_q^T lambda)/dq by central differences of Exudyn's C_q [N/m, ...].
 
     Exudyn's ODE2 residual is M q'' - f + C_q^T lambda (the constraint force on
-    the coordinates is -C_q^T lambda, see simulate._Recorder), so at fixed
+    the coordinates is -C_q^T lambda, see recorder.Recorder), so at fixed
     lambda the reactions add d(C_q^T lambda)/dq to K = -df/dq; the pendulum
     test fixes the sign.
     """
