@@ -17,6 +17,7 @@ from coaster_exudyn.real.builder import RealOptions
 from coaster_exudyn.real.drive import Drive
 from coaster_exudyn.real.ride import RideSpline
 from coaster_exudyn.real.run import RealRun
+from coaster_exudyn.real.solver import SolverOptions
 from coaster_exudyn.tracks import Track
 
 from conftest import constant_speed_ride, rail_kw
@@ -308,7 +309,7 @@ def test_drive_constraint_follows_the_ride_on_a_curve(train):
     curve = Track.circle(20.0, bank=0.3, **rail_kw(train))
     ride = constant_speed_ride(5.0, 10.0)
     run = RealRun.along_ride(curve, train, ride).build().settle().start()
-    run.integrate(1.0, 1e-3, 2e-3)
+    run.integrate(1.0, SolverOptions(step=1e-3, output_step=2e-3))
     r = run.result()
     assert not r.partial, r.message
     # 1e-9 m: Newton's tolerances leave the constraint residual at 1e-13 m
@@ -324,4 +325,4 @@ def test_replaced_pre_step_function_is_refused(straight, train):
     run = RealRun.along_ride(straight, train, ride).build().settle().start()
     run.mbs.SetPreStepUserFunction(lambda mbs, t: True)
     with pytest.raises(RuntimeError, match="pre-step"):
-        run.integrate(0.01, 1e-3, 2e-3)
+        run.integrate(0.01, SolverOptions(step=1e-3, output_step=2e-3))
