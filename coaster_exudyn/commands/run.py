@@ -1,4 +1,4 @@
-"""``coaster-exudyn run SCENARIO --out DIR [--duration S] [--quiet]``: run a scenario file.
+"""``coaster-exudyn run SCENARIO --out DIR [--duration S] [--quiet] [--timings]``: run a scenario file.
 
 Runs the ideal ride, the real system for each contact case of the scenario
 and the analysis (paper sect. 3), writing results, CSVs and figures into DIR
@@ -35,7 +35,21 @@ def report(result, out) -> None:
           f"{len(figs)} figures under {Path(out)}; summary {Path(out) / 'summary.json'}")
 
 
-def run(scenario_path, out, duration=None, progress=True) -> int:
+def print_timings(result, out) -> None:
+    """Each case's phases of ``simulate()`` (``metadata["timings"]``)."""
+    import json
+    from ..real.timings import format_timings
+    for case, c in result.cases.items():
+        path = Path(out) / c.directory / "metadata.json" if c.directory else None
+        if path is None or not path.exists():
+            continue
+        meta = json.loads(path.read_text())
+        if meta.get("timings"):
+            print(f"{result.name} [{case}]: timings of simulate()")
+            print(format_timings(meta["timings"], meta.get("duration")))
+
+
+def run(scenario_path, out, duration=None, progress=True, timings=False) -> int:
     """Load, optionally shorten, run and report a scenario; see the exit status above."""
     from ..app.scenario import Scenario, run_scenario
     scenario = Scenario.from_file(scenario_path)
@@ -48,13 +62,16 @@ def run(scenario_path, out, duration=None, progress=True) -> int:
     with stop.catch_sigint():
         result = run_scenario(scenario, out, progress=progress, stop=stop)
     report(result, out)
+    if timings:
+        print_timings(result, out)
     if result.interrupted:
         return EXIT_INTERRUPTED
     return 0 if result.ok else 1
 
 
 def _run(args) -> int:
-    return run(args.scenario, args.out, args.duration, progress=not args.quiet)
+    return run(args.scenario, args.out, args.duration, progress=not args.quiet,
+               timings=getattr(args, "timings", False))
 
 
 def add_parser(subparsers):
@@ -66,5 +83,8 @@ def add_parser(subparsers):
     p.add_argument("--duration", type=float, default=None,
                    help="cut the real-run window to this many seconds [s]")
     p.add_argument("--quiet", action="store_true", help="no progress output")
+    p.add_argument("--timings", action="store_true",
+                   help="print each case's phases of the real run (build, settle, start, integrate, "
+                   "record, save: wall and CPU time)")
     p.set_defaults(func=_run)
     return p

@@ -66,6 +66,7 @@ class Recorder:
         self.labels = train.wheel_labels
         self.track = None        # set by simulate(): names the element in messages
         self.callback = callback
+        self.wall_s = 0.0     # wall time in the post-step calls [s]
 
     def _energies(self, q_all, qt_all):
         T, V = _state.energies(q_all, qt_all, self.qref_all, self.body_off, self.body_mass,
@@ -88,6 +89,15 @@ class Recorder:
         return out
 
     def __call__(self, mbs, t):
+        # wall time only: the process CPU clock is a system call (measured
+        # 0.5 us to several ms on a loaded virtual machine), perf_counter is not
+        w0 = time.perf_counter()
+        try:
+            return self._step(mbs, t)
+        finally:
+            self.wall_s += time.perf_counter() - w0
+
+    def _step(self, mbs, t):
         # work of the contact forces and of the drive: integrated every step
         # (the drive force can alternate from step to step after the start;
         # sampling it at the output rate would alias it)

@@ -167,6 +167,11 @@ class RideResult:
         arrays = {k: getattr(self, k) for k in _ARRAYS}
         arrays.update({k: getattr(self, k) for k in _SEAT_ARRAYS if getattr(self, k) is not None})
         np.savez_compressed(d / "arrays.npz", **arrays)
+        return self.save_metadata(d)
+
+    def save_metadata(self, directory) -> Path:
+        """Write metadata.json into ``directory`` (also done by :meth:`save`)."""
+        d = Path(directory)
         meta = dict(self.metadata)
         meta["seat_names"] = list(self.seat_names)
         meta.update(partial=self.partial, message=self.message,

@@ -51,6 +51,7 @@ from .results import RideResult
 from .ride import RideSpline
 from .run import RealRun
 from .solver import DEFAULT_OUTPUT_STEP, DEFAULT_STEP, SolverOptions  # noqa: F401 (the public defaults)
+from .timings import PhaseTimes
 
 
 def simulate(track, train, *, ride=None, t_start=0.0, duration=None, tangential=None,
@@ -100,7 +101,8 @@ def simulate(track, train, *, ride=None, t_start=0.0, duration=None, tangential=
     Returns
     -------
     RideResult
-        If the rigid-train comparison (``car_acc_ideal``) could not be
+        ``metadata["timings"]``: wall and CPU time of each phase
+        (:mod:`~coaster_exudyn.real.timings`). If the rigid-train comparison (``car_acc_ideal``) could not be
         computed it is NaN and ``metadata["ideal_gloads_error"]`` says why
         (a ``RuntimeWarning`` is issued too).
 
@@ -111,39 +113,69 @@ def simulate(track, train, *, ride=None, t_start=0.0, duration=None, tangential=
         what was computed (also saved to ``out_dir``).
     """
     wall0 = time.perf_counter()
+    times = PhaseTimes()
     if ride is None:
         from ..ideal.dynamics import simulate_ride
-        ride = simulate_ride(track, train, **(ride_kwargs or {}))
-    rt = np.asarray(ride.t, float)
-    rs = np.asarray(ride.s_z, float)
+        with times.phase("ride"):
+            ride = simulate_ride(track, train, **(ride_kwargs or {}))
+    spline, duration = _window(ride, t_start, duration)
+    opts, solver = _options(options, tangential, solver, step, output_step)
+    with times.phase("build"):
+        run = RealRun.along_ride(track, train, spline, t_start, opts, deviation=deviation, impulses=impulses)
+        run.wall0 = wall0
+        run.build()
+    if settle:
+        with times.phase("settle"):
+            run.settle("dalembert")
+    with times.phase("start"):
+        run.start()
+    with times.phase("integrate"):
+        run.integrate(duration, solver, out_dir=out_dir, progress=progress, callback=callback)
+    # the recorder's per-step work is the record phase's, not the solver's;
+    # its CPU time at the integration's CPU/wall ratio (timings module doc)
+    wall, cpu = times.wall["integrate"], times.cpu["integrate"]
+    rec_wall = run.recorder.wall_s
+    rec_cpu = rec_wall * cpu / wall if wall > 0 else 0.0
+    times.add("integrate", -rec_wall, -rec_cpu)
+    times.add("record", rec_wall, rec_cpu)
+    with times.phase("record"):
+        result = run.result()
+    result.metadata["timings"] = times.as_dict()
+    out = Path(out_dir) if out_dir is not None else None
+    if out is not None:
+        with times.phase("save"):
+            result.save(out)
+        result.metadata["timings"] = times.as_dict()
+        result.save_metadata(out)          # with the save's own time
+    if run.partial:
+        raise SimulationError(run.message + (f" (partial results in {out})" if out else ""),
+                              partial_result=result)
+    return result
+
+
+def _options(options, tangential, solver, step, output_step):
+    """The run's RealOptions and SolverOptions from simulate()'s arguments."""
     solver = solver or SolverOptions()
     given = {k: v for k, v in (("step", step), ("output_step", output_step)) if v is not None}
     if given:
         solver = replace(solver, **given)      # checked by SolverOptions
-    spline = RideSpline(rt, rs)
+    opts = options or RealOptions()
+    if tangential is not None:
+        warnings.warn("simulate(tangential=...) is deprecated: give options=RealOptions(tangential=...)",
+                      DeprecationWarning, stacklevel=3)
+        opts = replace(opts, tangential=bool(tangential))
+    return opts, solver
+
+
+def _window(ride, t_start, duration):
+    """The ride's spline and the run's duration [s] (to the ride's end when
+    None), checked to lie inside the ride."""
+    rt = np.asarray(ride.t, float)
+    spline = RideSpline(rt, np.asarray(ride.s_z, float))
     t_end_ride = float(rt[-1])
     if duration is None:
         duration = t_end_ride - t_start
     if not (rt[0] <= t_start < t_end_ride) or duration <= 0 or t_start + duration > t_end_ride + 1e-9:
         raise InputError(f"real-run window [{t_start}, {t_start + duration}] s is outside the ideal ride "
                          f"[{rt[0]:.3f}, {t_end_ride:.3f}] s", where="t_start/duration")
-    opts = options or RealOptions()
-    if tangential is not None:
-        warnings.warn("simulate(tangential=...) is deprecated: give options=RealOptions(tangential=...)",
-                      DeprecationWarning, stacklevel=2)
-        opts = replace(opts, tangential=bool(tangential))
-    run = RealRun.along_ride(track, train, spline, t_start, opts, deviation=deviation, impulses=impulses)
-    run.wall0 = wall0
-    run.build()
-    if settle:
-        run.settle("dalembert")
-    run.start()
-    run.integrate(duration, solver, out_dir=out_dir, progress=progress, callback=callback)
-    result = run.result()
-    out = Path(out_dir) if out_dir is not None else None
-    if out is not None:
-        result.save(out)
-    if run.partial:
-        raise SimulationError(run.message + (f" (partial results in {out})" if out else ""),
-                              partial_result=result)
-    return result
+    return spline, duration

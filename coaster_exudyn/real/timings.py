@@ -1,0 +1,66 @@
+"""Wall and CPU time of a run's phases (``metadata["timings"]``).
+
+:func:`~coaster_exudyn.real.simulate.simulate` measures each phase of a run
+(``ride`` when it computes the ideal ride, ``build``, ``settle``, ``start``,
+``integrate``, ``record``, ``save``) and keeps them in the run's metadata;
+``coaster-exudyn run --timings`` prints them (:func:`format_timings`).
+``integrate`` is the solver's time without the recorder's per-step work,
+``record`` that work plus assembling the result (the rigid-train
+comparison, the seat loads), ``save`` writing arrays and metadata. The
+recorder's per-step work is timed by the wall clock alone (the process CPU
+clock is a system call, too slow to read twice a step on a loaded virtual
+machine); its CPU time is taken at the integration's CPU/wall ratio.
+"""
+from __future__ import annotations
+
+import time
+from contextlib import contextmanager
+
+PHASES = ("ride", "build", "settle", "start", "integrate", "record", "save")
+"""The phases in run order."""
+
+
+class PhaseTimes:
+    """Wall and process CPU time [s] accumulated per phase."""
+
+    def __init__(self):
+        self.wall = {}
+        self.cpu = {}
+
+    def add(self, name, wall, cpu):
+        self.wall[name] = self.wall.get(name, 0.0) + wall
+        self.cpu[name] = self.cpu.get(name, 0.0) + cpu
+
+    @contextmanager
+    def phase(self, name):
+        """Time the body of a ``with`` as phase ``name`` (also when it raises)."""
+        w0, c0 = time.perf_counter(), time.process_time()
+        try:
+            yield
+        finally:
+            self.add(name, time.perf_counter() - w0, time.process_time() - c0)
+
+    def as_dict(self) -> dict:
+        """``{phase: {"wall_s": ..., "cpu_s": ...}}`` in :data:`PHASES` order."""
+        names = [p for p in PHASES if p in self.wall] + [p for p in self.wall if p not in PHASES]
+        return {p: {"wall_s": self.wall[p], "cpu_s": self.cpu[p]} for p in names}
+
+
+def format_timings(timings: dict, simulated_s: float | None = None) -> str:
+    """The phases of ``metadata["timings"]`` as a table: wall and CPU time
+    [s] and each phase's share of the total wall time; with
+    ``simulated_s`` also the real-time factors (simulated s per wall s) of
+    the whole run and of the solver alone (``integrate``)."""
+    total_w = sum(t["wall_s"] for t in timings.values())
+    total_c = sum(t["cpu_s"] for t in timings.values())
+    lines = [f"  {'phase':10s} {'wall [s]':>9s} {'cpu [s]':>9s} {'share':>6s}"]
+    for name, t in timings.items():
+        share = t["wall_s"] / total_w if total_w > 0 else 0.0
+        lines.append(f"  {name:10s} {t['wall_s']:9.3f} {t['cpu_s']:9.3f} {100 * share:5.1f}%")
+    lines.append(f"  {'total':10s} {total_w:9.3f} {total_c:9.3f}")
+    if simulated_s and "integrate" in timings and total_w > 0:
+        solver = timings["integrate"]["wall_s"]
+        lines.append(f"  real-time factor {simulated_s / total_w:.2f} end to end, "
+                     f"{simulated_s / max(solver, 1e-12):.2f} solver alone "
+                     f"(end to end / solver alone = {solver / total_w:.2f})")
+    return "\n".join(lines)
