@@ -9,6 +9,7 @@ tables.
 from __future__ import annotations
 
 import struct
+import weakref
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 
@@ -23,6 +24,23 @@ RAIL_TABLE_STEP = 0.05
 """Knot spacing of the rail tables [m]. The quintic Hermite interpolant of
 the track's own C2 rail curves is then exact to ~(h kappa)^6 R, far below a
 micrometre for curve radii above 5 m."""
+
+
+_TABLES = weakref.WeakKeyDictionary()
+"""Per track object: the kernel's rail and centerline coefficient tables by
+(kind, step). A track is not changed after it is built, and the tables are
+a function of it and the step alone (without rail deviations), so the runs
+of one process on one track (a study's cases, a decay map's runs, a
+scenario's contact cases, a linearization's stations) share them: their
+evaluation was the largest part of building a run (0.1-0.2 s CPU on the
+demo lap, ``coaster-exudyn run --timings``). Read only by the kernels."""
+
+
+def _cached(track, key, make):
+    tables = _TABLES.setdefault(track, {})
+    if key not in tables:
+        tables[key] = make()
+    return tables[key]
 
 
 def rail_tables(track, step=RAIL_TABLE_STEP, deviation=None):
@@ -59,6 +77,10 @@ def centerline_table(track, step=RAIL_TABLE_STEP):
     """The centerline sampled like :func:`rail_tables`, as the kernel reads it:
     (1, N - 1, 6, 3) interval coefficients
     (:func:`~coaster_exudyn.contact.kernel.rail_coefficients`) and the step."""
+    return _cached(track, ("centerline", float(step)), lambda: _centerline_table(track, step))
+
+
+def _centerline_table(track, step):
     n_int = max(int(np.ceil(track.length / step)), 8)
     h = track.length / n_int
     s = np.arange(n_int + 1) * h
@@ -66,6 +88,18 @@ def centerline_table(track, step=RAIL_TABLE_STEP):
         s[-1] = 0.0
     table = np.concatenate([np.asarray(track.position(s, der=d), float) for d in (0, 1, 2)], axis=1)
     return K.rail_coefficients(table[None], h), float(h)
+
+
+def rail_coefficient_table(track, step=RAIL_TABLE_STEP, deviation=None):
+    """The rails as the kernel reads them: (2, N - 1, 6, 3) interval
+    coefficients of :func:`rail_tables` and the step [m]; shared per track
+    and step when there are no deviations (:data:`_TABLES`)."""
+    def make():
+        knots, h = rail_tables(track, step=step, deviation=deviation)
+        return K.rail_coefficients(knots, h), h
+    if deviation is not None:
+        return make()
+    return _cached(track, ("rails", float(step)), make)
 
 
 @dataclass(eq=False)
@@ -208,8 +242,7 @@ def build_contact_arrays(track, train, *, host_of_bogie, bogie_pose_in_host, hos
     wt = train.wheel_table()
     nw = len(wt)
     nb = train.n_bogies
-    knots, h = rail_tables(track, step=step, deviation=deviation)
-    rail = K.rail_coefficients(knots, h)
+    rail, h = rail_coefficient_table(track, step, deviation)
     bi = np.zeros((nb, K.BI_NCOLS), np.int64)
     bf = np.zeros((nb, K.BF_NCOLS))
     for b in range(nb):

@@ -13,7 +13,6 @@ import sys
 import time
 import warnings
 
-import exudyn as exu
 import numpy as np
 
 from .. import G0
@@ -67,11 +66,18 @@ class Recorder:
         self.track = None        # set by simulate(): names the element in messages
         self.callback = callback
         self.wall_s = 0.0     # wall time in the post-step calls [s]
+        # the front axle's translation coordinates: its velocity and position
+        # are read off the state vectors (what GetNodeOutput returns: the
+        # coordinates' rates, reference + displacement), 4 us a call less
+        self.fa_off = int(mbs.GetNodeODE2Index(handles.front_axle_node))
+        self.fa_ref = np.asarray(mbs.GetNodeParameter(handles.front_axle_node, "referenceCoordinates"),
+                                 float)[:3].copy()
+        self.spin_idx = self.ltg[-len(self.spin_J):] if len(self.spin_J) else self.ltg[:0]
 
     def _energies(self, q_all, qt_all):
         T, V = _state.energies(q_all, qt_all, self.qref_all, self.body_off, self.body_mass,
                                self.body_com, self.body_J, G0)
-        spin_rates = qt_all[self.ltg[-len(self.spin_J):]]
+        spin_rates = qt_all[self.spin_idx]
         return T + 0.5 * float(self.spin_J @ (spin_rates ** 2)), V
 
     def car_acc(self, q_all, qt_all):
@@ -79,7 +85,7 @@ class Recorder:
         acceleration (car axes) in ``rows["car_omega"]``, ``rows["car_alpha"]``
         for the seat loads."""
         sd = self.mbs.systemData
-        qtt_all = np.asarray(sd.GetODE2Coordinates_tt())
+        qtt_all = sd.GetODE2Coordinates_tt(copy=False)
         out = np.empty((self.train.n_cars, 3))
         omega, alpha = np.empty_like(out), np.empty_like(out)
         _state.car_motion(q_all, qt_all, qtt_all, self.qref_all, self.car_off,
@@ -101,9 +107,10 @@ class Recorder:
         # work of the contact forces and of the drive: integrated every step
         # (the drive force can alternate from step to step after the start;
         # sampling it at the output rate would alias it)
+        # views of the current state (copy=False), read within this call only
         sd = mbs.systemData
-        q_all = np.asarray(sd.GetODE2Coordinates())
-        qt_all = np.asarray(sd.GetODE2Coordinates_t())
+        q_all = sd.GetODE2Coordinates(copy=False)
+        qt_all = sd.GetODE2Coordinates_t(copy=False)
         c = self.h.contact
         q_c, qt_c = q_all[self.ltg], qt_all[self.ltg]
         # the solver's last contact evaluation is normally at the converged
@@ -112,9 +119,10 @@ class Recorder:
             c.forces(q_c, qt_c)
             self.contact_calls += 1
         p_contact = float(c.diag[:, K.D_POWER].sum())
-        lam = -float(np.asarray(sd.GetAECoordinates())[self.ae])
+        lam = -float(sd.GetAECoordinates(copy=False)[self.ae])
         s, r_cl, tt = self.h.drive_point(t)
-        v_fa = np.asarray(mbs.GetNodeOutput(self.h.front_axle_node, exu.OutputVariableType.Velocity))
+        o = self.fa_off
+        v_fa = qt_all[o:o + 3]
         p_drive = lam * float(tt[0] * v_fa[0] + tt[1] * v_fa[1] + tt[2] * v_fa[2])
         if self.t_prev is None:
             self.t_prev, self.p_prev = t, (p_contact, p_drive)
@@ -126,7 +134,7 @@ class Recorder:
             return True
         self.next_out += self.dt_out
         diag = c.diag.copy()
-        x_fa = np.asarray(mbs.GetNodeOutput(self.h.front_axle_node, exu.OutputVariableType.Position))
+        x_fa = self.fa_ref + q_all[o:o + 3]
         T, V = self._energies(q_all, qt_all)
         r = self.rows
         r["t"].append(t)
@@ -143,7 +151,7 @@ class Recorder:
                               + tt[2] * (x_fa[2] - r_cl[2])))
         # derailment: a wheel far from its rail, or off an open track
         gap = -diag[:, K.D_DELTA]
-        if not np.all(np.isfinite(gap)):          # a degenerate state: nan/inf forces
+        if not np.isfinite(gap).all():          # a degenerate state: nan/inf forces
             bad = int(np.argmin(np.isfinite(gap)))
             self.stop_message = self._wheel_message(t, s, bad, "has a non-finite contact state")
             return False
@@ -154,7 +162,8 @@ class Recorder:
             return False
         if self.open_length is not None:
             sw = diag[:, K.D_S]
-            bad = np.nonzero((sw < 0.0) | (sw > self.open_length))[0]
+            bad = np.nonzero((sw < 0.0) | (sw > self.open_length))[0] if (
+                sw.min() < 0.0 or sw.max() > self.open_length) else ()
             if len(bad):
                 self.stop_message = self._wheel_message(t, s, int(bad[0]), "ran off the end of the open track")
                 return False
@@ -179,7 +188,7 @@ class Recorder:
         r = self.rows
         t = np.array(r["t"])
         n = len(t)
-        s_z = np.array([float(self.ride(t_start + x)) for x in t]) if n else np.zeros(0)
+        s_z = np.asarray(self.ride(t_start + t), float) if n else np.zeros(0)
         v = ride_v(t_start + t) if n else np.zeros(0)
         a = ride_a(t_start + t) if n else np.zeros(0)
         el = np.array(r["el"])
