@@ -14,6 +14,7 @@ from numbers import Real
 
 import exudyn as exu
 import numpy as np
+from numba import njit
 
 from .. import G0
 from ..errors import InputError
@@ -144,8 +145,29 @@ def newton_absolute_tolerance(train, options: SolverOptions | None = None) -> fl
     return max(o.newton_absolute_tolerance, o.newton_relative_tolerance * train.total_mass * G0)
 
 
+@njit(cache=True, error_model="numpy")
+def _write_start(q, v, acc, ae, a, a_prev, lam, lam_prev, f, extrapolate_lam, beta_p, gamma_p):
+    """The extrapolated start written into Exudyn's current state in one
+    pass: acc = a + f (a - a_prev) (``a_prev`` empty: a), ae likewise from
+    the multipliers (``extrapolate_lam`` False: lam), and q, v moved by
+    d = (acc_new - acc) / beta_p. The same floating-point operations, in
+    the same order, as the numpy expressions this replaced (no fastmath, so
+    no fused multiply-adds): bit for bit their result, without the
+    temporaries (~20 numpy calls a step)."""
+    extrapolate = a_prev.shape[0] > 0
+    for i in range(a.shape[0]):
+        ai = a[i] + f * (a[i] - a_prev[i]) if extrapolate else a[i]
+        d = (ai - acc[i]) / beta_p
+        q[i] += d
+        v[i] += gamma_p * d
+        acc[i] = ai
+    for j in range(lam.shape[0]):
+        ae[j] = lam[j] + f * (lam[j] - lam_prev[j]) if extrapolate_lam else lam[j]
+
+
 _SOS = exu.ConfigurationType.StartOfStep
 _CUR = exu.ConfigurationType.Current
+_NONE = np.zeros(0)
 
 
 class NewtonStart:
@@ -216,24 +238,20 @@ class NewtonStart:
         self.h_last = h
         if not self.lam.any():     # the first step: no multipliers yet
             return
-        a, lam = self.a, self.lam
+        a_prev, lam_prev, f, extrapolate_lam = _NONE, _NONE, 0.0, False
         if self.a_prev is not None and self.h:
             f = h / self.h
-            a = a + f * (a - self.a_prev)
-            if self.lam_prev.any():    # none before the first step's (Exudyn starts at 0)
-                lam = lam + f * (lam - self.lam_prev)
+            a_prev, lam_prev = self.a_prev, self.lam_prev
+            # none before the first step's multipliers (Exudyn starts at 0)
+            extrapolate_lam = bool(self.lam_prev.any())
         beta_p = (1 - self.am) / (h * h * self.beta * (1 - self.af))
         gamma_p = self.gamma / (h * self.beta)
         # written in place through views of Exudyn's current state (copy=False:
         # ~2 us a view against 9-16 us a Set call; the solver's vectors are
         # not reallocated during a solve, and a view is taken per call)
-        q = sd.GetODE2Coordinates(configuration=cur, copy=False)
-        v = sd.GetODE2Coordinates_t(configuration=cur, copy=False)
-        acc = sd.GetODE2Coordinates_tt(configuration=cur, copy=False)
-        ae = sd.GetAECoordinates(configuration=cur, copy=False)
-        d = (a - acc) / beta_p
-        q += d
-        v += gamma_p * d
-        acc[:] = a
-        ae[:] = lam
+        _write_start(sd.GetODE2Coordinates(configuration=cur, copy=False),
+                     sd.GetODE2Coordinates_t(configuration=cur, copy=False),
+                     sd.GetODE2Coordinates_tt(configuration=cur, copy=False),
+                     sd.GetAECoordinates(configuration=cur, copy=False),
+                     self.a, a_prev, self.lam, lam_prev, f, extrapolate_lam, beta_p, gamma_p)
         self.applied += 1
