@@ -122,7 +122,8 @@ class Recorder:
         lam = -float(sd.GetAECoordinates(copy=False)[self.ae])
         s, r_cl, tt = self.h.drive_point(t)
         o = self.fa_off
-        v_fa = qt_all[o:o + 3]
+        # Python floats: the same double arithmetic as numpy scalars, without their overhead
+        v_fa = qt_all[o:o + 3].tolist()
         p_drive = lam * float(tt[0] * v_fa[0] + tt[1] * v_fa[1] + tt[2] * v_fa[2])
         if self.t_prev is None:
             self.t_prev, self.p_prev = t, (p_contact, p_drive)
@@ -134,7 +135,7 @@ class Recorder:
             return True
         self.next_out += self.dt_out
         diag = c.diag.copy()
-        x_fa = self.fa_ref + q_all[o:o + 3]
+        x_fa = (self.fa_ref + q_all[o:o + 3]).tolist()
         T, V = self._energies(q_all, qt_all)
         r = self.rows
         r["t"].append(t)
