@@ -29,3 +29,24 @@ def test_every_phase_is_timed_and_they_add_up(straight, train, tmp_path):
     assert saved == t
     table = format_timings(t, r.metadata["duration"])
     assert all(p in table for p in t) and "solver alone" in table
+
+
+def test_run_timings_prints_each_case(straight, train, tmp_path, capsys):
+    """``coaster-exudyn run --timings``: the option parses and each saved
+    case's phases are printed under its name."""
+    import argparse
+    from types import SimpleNamespace
+
+    from coaster_exudyn.commands import run as run_command
+    case_dir = tmp_path / "real" / "normal"
+    simulate(straight, train, ride=constant_speed_ride(20.0, 5.0), duration=0.01, progress=False,
+             options=RealOptions(tangential=False), out_dir=case_dir)
+    parser = argparse.ArgumentParser()
+    run_command.add_parser(parser.add_subparsers())
+    assert parser.parse_args(["run", "s.toml", "--timings"]).timings
+    result = SimpleNamespace(name="quick", cases={"normal": SimpleNamespace(directory="real/normal"),
+                                                   "tangential": SimpleNamespace(directory="")})
+    run_command.print_timings(result, tmp_path)
+    out = capsys.readouterr().out
+    assert "quick [normal]: timings of simulate()" in out and "tangential" not in out
+    assert all(p in out for p in ("build", "integrate", "record", "result", "save", "solver alone"))

@@ -85,6 +85,6 @@ def add_parser(subparsers):
     p.add_argument("--quiet", action="store_true", help="no progress output")
     p.add_argument("--timings", action="store_true",
                    help="print each case's phases of the real run (build, settle, start, integrate, "
-                   "record, save: wall and CPU time)")
+                   "record, result, save: wall and CPU time)")
     p.set_defaults(func=_run)
     return p

@@ -138,7 +138,7 @@ def simulate(track, train, *, ride=None, t_start=0.0, duration=None, tangential=
     rec_cpu = rec_wall * cpu / wall if wall > 0 else 0.0
     times.add("integrate", -rec_wall, -rec_cpu)
     times.add("record", rec_wall, rec_cpu)
-    with times.phase("record"):
+    with times.phase("result"):
         result = run.result()
     result.metadata["timings"] = times.as_dict()
     out = Path(out_dir) if out_dir is not None else None

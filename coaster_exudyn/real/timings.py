@@ -2,10 +2,10 @@
 
 :func:`~coaster_exudyn.real.simulate.simulate` measures each phase of a run
 (``ride`` when it computes the ideal ride, ``build``, ``settle``, ``start``,
-``integrate``, ``record``, ``save``) and keeps them in the run's metadata;
+``integrate``, ``record``, ``result``, ``save``) and keeps them in the run's metadata;
 ``coaster-exudyn run --timings`` prints them (:func:`format_timings`).
 ``integrate`` is the solver's time without the recorder's per-step work,
-``record`` that work plus assembling the result (the rigid-train
+``record`` that work, ``result`` assembling the result (the rigid-train
 comparison, the seat loads), ``save`` writing arrays and metadata. The
 recorder's per-step work is timed by the wall clock alone (the process CPU
 clock is a system call, too slow to read twice a step on a loaded virtual
@@ -16,7 +16,7 @@ from __future__ import annotations
 import time
 from contextlib import contextmanager
 
-PHASES = ("ride", "build", "settle", "start", "integrate", "record", "save")
+PHASES = ("ride", "build", "settle", "start", "integrate", "record", "result", "save")
 """The phases in run order."""
 
 
