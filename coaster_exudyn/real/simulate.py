@@ -3,9 +3,10 @@
 The ideal ride s_z(t) (paper sect. 2.1) drives the front axle; the real
 system starts from the ideal configuration at s_z(t_start) with the ideal
 velocities, each wheel's deflection pre-set to its static value under the
-moving train's d'Alembert loads (:func:`~coaster_exudyn.real.statics.settle_static`) and the initial
-accelerations taken from the ideal motion (:func:`~coaster_exudyn.real.start.set_initial_accelerations`),
-so that the start transient, the peak at t = 0 of the paper's Figure 4, is
+moving train's d'Alembert loads
+(:func:`~coaster_exudyn.real.statics.settle_static`) and the initial
+accelerations taken from the ideal motion
+(:func:`~coaster_exudyn.real.start.set_initial_accelerations`), so that the start transient, the peak at t = 0 of the paper's Figure 4, is
 gone (0.007 g on the first drop, tests/test_real_start.py). Those phases
 are :class:`~coaster_exudyn.real.run.RealRun`'s; :func:`simulate` runs them
 in order; the recorder is :mod:`~coaster_exudyn.real.recorder`. How it is
