@@ -42,6 +42,10 @@ m/s). Per train (``_3`` / ``_6`` suffix):
   Newton iterations: the bound of any speed-up of the contact alone.
 - ``rtf_simulate_normal``, ``rtf_simulate_creep``: end-to-end real-time
   factor of ``simulate()`` (ideal start, settling, recording at 500 Hz);
+  ``simulate_timings_creep``: its phases (``metadata["timings"]``, wall and
+  CPU); ``ratio_simulate_over_solver_cpu``: the CPU real-time factor of all
+  its phases over the solver-only creep run's (one run against the best of
+  ``REPEAT``);
   ``cost_6_over_3`` = rtf_simulate_creep_3 / rtf_simulate_creep_6.
 
 Only ratios within one run mean much on a shared machine.
@@ -172,6 +176,12 @@ def main(out_dir="out/bench", quick=False) -> dict:
             res[f"rtf_simulate_{name}_{n}"] = m["rtf_end_to_end"]
             res[f"rtf_stepping_{name}_{n}"] = m["rtf_stepping"]
             res[f"speed_range_{n}"] = m["speed_range"]
+        # simulate()'s phases of the creep run (metadata["timings"]) and its
+        # whole cost against the solver alone: issue 26's goal is >= 0.85
+        timings = r.metadata["timings"]
+        res[f"simulate_timings_creep_{n}"] = timings
+        res[f"ratio_simulate_over_solver_cpu_{n}"] = (
+            DURATION / sum(t["cpu_s"] for t in timings.values())) / res[f"rtf_solver_creep_cpu_{n}"]
     if not quick:
         res["cost_6_over_3"] = res["rtf_simulate_creep_3"] / res["rtf_simulate_creep_6"]
     (out / "bench_real.json").write_text(json.dumps(res, indent=2))
