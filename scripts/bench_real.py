@@ -8,7 +8,7 @@ m/s). Per train (``_3`` / ``_6`` suffix):
 - ``rtf_solver_normal``, ``rtf_solver_creep``: real-time factor (simulated
   s per wall s) of the solver run alone (``mbs.SolveDynamic``, default step,
   settled start, no recorder; the ride's extrapolated Newton start,
-  ``simulate.EXTRAPOLATED_NEWTON_START``, for these and the floor alike)
+  ``SolverOptions.extrapolated_newton_start``, for these and the floor alike)
   with normal contact only and with creep and
   rolling resistance, best of ``REPEAT`` runs interleaved with the floor's.
 - ``rtf_floor``: the same topology (the same rigid bodies, spherical and
@@ -42,6 +42,10 @@ m/s). Per train (``_3`` / ``_6`` suffix):
   Newton iterations: the bound of any speed-up of the contact alone.
 - ``rtf_simulate_normal``, ``rtf_simulate_creep``: end-to-end real-time
   factor of ``simulate()`` (ideal start, settling, recording at 500 Hz);
+  ``simulate_timings_creep``: its phases (``metadata["timings"]``, wall and
+  CPU); ``ratio_simulate_over_solver_cpu``: the CPU real-time factor of all
+  its phases over the solver-only creep run's (one run against the best of
+  ``REPEAT``);
   ``cost_6_over_3`` = rtf_simulate_creep_3 / rtf_simulate_creep_6.
 
 Only ratios within one run mean much on a shared machine.
@@ -61,9 +65,9 @@ import _benchlib  # noqa: E402
 
 from coaster_exudyn.ideal.kinematics import solve_kinematics  # noqa: E402
 from coaster_exudyn.real.builder import RealOptions  # noqa: E402
-from coaster_exudyn.real.run import RealRun, _RideSpline, initial_state  # noqa: E402
-from coaster_exudyn.real.simulate import DEFAULT_STEP, _solver_settings  # noqa: E402
-from coaster_exudyn.real import simulate  # noqa: E402
+from coaster_exudyn.real.ride import RideSpline, initial_state  # noqa: E402
+from coaster_exudyn.real.run import RealRun  # noqa: E402
+from coaster_exudyn.real.solver import DEFAULT_STEP, NewtonStart, SolverOptions, ride_settings  # noqa: E402
 
 S_START = 150.0   # [m] on the first drop (the start time is read off the ideal ride)
 DURATION = 2.0    # [s]
@@ -89,7 +93,7 @@ def _build(track, train, ride, t_start, tangential, springs=False):
     the springs variant built at rest with the drive held at its start."""
     opts = RealOptions(tangential=tangential)
     if springs:
-        spline = _RideSpline(np.asarray(ride.t, float), np.asarray(ride.s_z, float))
+        spline = RideSpline(np.asarray(ride.t, float), np.asarray(ride.s_z, float))
         s0 = float(spline(t_start))
         kin = solve_kinematics(track, train, np.array([s0]))
         init = initial_state(track, train, kin, 0, 0.0, 0.0)
@@ -120,9 +124,10 @@ def _build(track, train, ride, t_start, tangential, springs=False):
 def _solver_only(track, train, ride, t_start, case):
     """One solver-only run: dict of wall/CPU time, Newton statistics and contact calls."""
     SC, mbs = _build(track, train, ride, t_start, tangential=(case == "creep"), springs=(case == "floor"))
-    ss = _solver_settings(DEFAULT_STEP, DURATION, 2e-3, None)
-    if simulate.EXTRAPOLATED_NEWTON_START:    # the ride's Newton start, for ours and the floor alike
-        simulate._NewtonStart(mbs, simulate.SPECTRAL_RADIUS).install(mbs, ss, train)
+    solver = SolverOptions()
+    ss = ride_settings(solver, DURATION)
+    if solver.extrapolated_newton_start:    # the ride's Newton start, for ours and the floor alike
+        NewtonStart(mbs, solver.spectral_radius).install(mbs, ss, train, solver)
     with _benchlib.ContactCounter() as cc:
         res = _benchlib.solve_timed(mbs, ss)
     res.update(calls=cc.forces, call_s=cc.seconds, jac_calls=cc.jacobians, jac_s=cc.jacobian_seconds)
@@ -171,6 +176,12 @@ def main(out_dir="out/bench", quick=False) -> dict:
             res[f"rtf_simulate_{name}_{n}"] = m["rtf_end_to_end"]
             res[f"rtf_stepping_{name}_{n}"] = m["rtf_stepping"]
             res[f"speed_range_{n}"] = m["speed_range"]
+        # simulate()'s phases of the creep run (metadata["timings"]) and its
+        # whole cost against the solver alone: issue 26's goal is >= 0.85
+        timings = r.metadata["timings"]
+        res[f"simulate_timings_creep_{n}"] = timings
+        res[f"ratio_simulate_over_solver_cpu_{n}"] = (
+            DURATION / sum(t["cpu_s"] for t in timings.values())) / res[f"rtf_solver_creep_cpu_{n}"]
     if not quick:
         res["cost_6_over_3"] = res["rtf_simulate_creep_3"] / res["rtf_simulate_creep_6"]
     (out / "bench_real.json").write_text(json.dumps(res, indent=2))
