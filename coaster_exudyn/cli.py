@@ -4,6 +4,11 @@ Each subcommand lives in its own module of :mod:`coaster_exudyn.commands`
 and exposes ``add_parser(subparsers)``; the parser it registers sets
 ``func(args) -> int``. Modules are discovered, so adding a command means
 adding a file.
+
+Every subcommand's ``--help`` shows its defaults (:class:`DefaultsFormatter`);
+no default names an input file relative to the current directory (output
+directories are, and say so). The exit statuses are those of
+:mod:`coaster_exudyn.errors` (``EXIT_*``).
 """
 from __future__ import annotations
 
@@ -13,7 +18,19 @@ import pkgutil
 import sys
 
 from . import __version__
-from .errors import CoasterError
+from .errors import EXIT_BAD_INPUT, EXIT_INTERRUPTED, CoasterError
+
+
+class DefaultsFormatter(argparse.ArgumentDefaultsHelpFormatter):
+    """Help that shows each option's default, unless it is None or False (an
+    optional value or a flag) or the help text already says it."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        if "default" in text or action.default is None or action.default is False \
+                or action.default == argparse.SUPPRESS:
+            return text
+        return super()._get_help_string(action)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -28,6 +45,8 @@ def build_parser() -> argparse.ArgumentParser:
         module = importlib.import_module(f"{commands.__name__}.{info.name}")
         if hasattr(module, "add_parser"):
             module.add_parser(sub)
+    for p in sub.choices.values():
+        p.formatter_class = DefaultsFormatter
     return parser
 
 
@@ -41,10 +60,10 @@ def main(argv: list[str] | None = None) -> int:
         return int(args.func(args) or 0)
     except CoasterError as exc:
         print(f"coaster-exudyn: error: {exc}", file=sys.stderr)
-        return 2
+        return EXIT_BAD_INPUT
     except KeyboardInterrupt:       # a second Ctrl-C (the first one stops cleanly)
         print("coaster-exudyn: interrupted", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -8,6 +8,26 @@ from __future__ import annotations
 
 from pathlib import Path
 
+# Exit status of every command (the one home; the commands' docstrings and
+# --help epilogs and the README's run section list them).
+EXIT_OK = 0
+"""The run finished and the ride passes its assessment."""
+EXIT_RUN_FAILED = 1
+"""The run failed: a stall or roll-back anywhere, a derailment, a solver
+failure or an analysis error (the ride was not judged to the end)."""
+EXIT_BAD_INPUT = 2
+"""Bad input: a file, key or option (the message names it)."""
+EXIT_ASSESSMENT_FAILED = 3
+"""The run finished and the ride fails its limits (the verdict names the
+worst finding)."""
+EXIT_INTERRUPTED = 130
+"""Stopped by Ctrl-C (128 + SIGINT, as shells report it)."""
+
+EXIT_STATUS_HELP = ("exit status: 0 pass; 1 run failed (stall or roll-back, derailment, "
+                    "solver failure, analysis error); 2 bad input; 3 assessment FAIL (ran "
+                    "fine, the ride fails its limits); 130 interrupted")
+"""The exit statuses in one sentence, for the commands' --help epilogs."""
+
 
 class CoasterError(Exception):
     """Base class of all errors raised deliberately by coaster-exudyn."""

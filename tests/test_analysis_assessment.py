@@ -282,3 +282,74 @@ def test_bad_table_names_file_and_key(tmp_path, edit, where):
         AssessmentLimits.from_dict(data, "my_limits.toml")
     assert info.value.where == where
     assert info.value.source == "my_limits.toml"
+
+
+# ----------------------------------------------------------------- the record's edges
+def _edge_z(level, length, edge):
+    """z = 1 g with a plateau at ``level`` g lasting ``length`` [s] that runs
+    into the record's start or end (the 20 s record of T)."""
+    end = float(T[-1])
+    if edge == "end":
+        return [(0.0, 1.0), (end - length - 0.05, 1.0), (end - length, level), (end, level)]
+    return [(0.0, level), (length, level), (length + 0.05, 1.0), (end, 1.0)]
+
+
+@pytest.mark.parametrize("edge", ["start", "end"])
+def test_event_cut_shorter_than_0p2_s_passes_every_rule(edge):
+    # 7 g for 0.15 s inside the record (beyond the 6 g of z_plus and E =
+    # (7/6)^2 = 1.36 of the combined rule): too short for both, however long
+    # it lasted outside; before, the combined rule padded the record with its
+    # edge sample and failed it "held 0.2 s" while duration.z_plus passed
+    acc = trace(z=_edge_z(7.0, 0.15, edge))
+    dur = finding(acc, "duration.z_plus")
+    comb = finding(acc, "combined.x_z")
+    assert dur.passed and comb.passed
+    # the combined value is that of a 0.2 s window inside the record: the
+    # ramp's lower end, not the plateau
+    assert comb.value < (7.0 / 6.0) ** 2
+
+
+@pytest.mark.parametrize("edge", ["start", "end"])
+def test_event_cut_longer_than_0p2_s_fails_both_rules_marked_cut(edge):
+    acc = trace(z=_edge_z(7.0, 0.3, edge))
+    dur = finding(acc, "duration.z_plus")
+    comb = finding(acc, "combined.x_z")
+    assert not dur.passed and not comb.passed
+    # judged on the part in the record: the 7 g slice lasts the plateau (0.3
+    # s) plus the part of the 0.05 s ramp above 7 g (none): allowed 6 g
+    assert dur.margin == pytest.approx(-1.0, abs=1e-9)
+    assert comb.value == pytest.approx((7.0 / 6.0) ** 2, rel=1e-12)
+    assert dur.cut and comb.cut
+    for f in (dur, comb):
+        assert f"cut by the record's {edge}" in f.detail
+
+
+def test_event_inside_the_record_is_not_cut():
+    acc = trace(z=trapezoid(7.0, 0.3))
+    for rule in ("duration.z_plus", "combined.x_z"):
+        f = finding(acc, rule)
+        assert not f.passed and not f.cut and "cut" not in f.detail
+
+
+@pytest.mark.parametrize("edge", ["start", "end"])
+def test_reversal_lobe_at_the_edge_is_cut(edge):
+    end = float(T[-1])
+    # two opposite 1.6 g lobes 0.15 s apart (fail: half of 3 g is 1.5 g),
+    # the first starting at the record's start or the second ending at its end
+    if edge == "start":
+        y = [(0, 1.6), (0.05, 0), (0.1, 0), (0.15, -1.6), (0.2, 0), (end, 0)]
+    else:
+        y = [(0, 0), (end - 0.2, 0), (end - 0.15, 1.6), (end - 0.1, 0), (end - 0.05, 0),
+             (end, -1.6)]
+    f = finding(trace(y=y), "reversal.y")
+    assert not f.passed and f.cut and f"record's {edge}" in f.detail
+    inside = finding(trace(y=_two_pulses(1.6, 0.15)), "reversal.y")
+    assert not inside.passed and not inside.cut
+
+
+def test_airtime_from_the_record_start_is_cut():
+    # at -0.2 g from the start for 0.5 s, then 0 -> 2 g in 0.125 s (fail)
+    z = [(0, -0.2), (0.5, -0.2), (0.5 + 2.7 / 16.0, 2.5), (20, 2.5)]   # 16 g/s
+    f = finding(trace(z=z), "airtime_exit")
+    assert not f.passed and f.cut and "record's start" in f.detail
+    assert f.value == pytest.approx(0.125, abs=1e-9)

@@ -37,6 +37,16 @@ edition they must apply):
 Every :class:`Finding` names the seat, the rule, the time, the station and
 the track element of its worst point.
 
+Edges: a record (a real-run window) may cut an event. Every rule judges the
+part of an event the record holds and nothing beyond it: a duration event
+lasts from its crossing to the record's edge, a combined value counts only
+when held for 0.2 s inside the record (no padding with the edge sample), a
+reversal lobe or an airtime ends at the edge. A worst event that touches the
+first or last sample is marked :attr:`Finding.cut` and its text says "cut
+by the record's start" (or end): its true duration may be longer. The
+whole-ride assessment of the ideal ride (from the station, at rest) has no
+cut events.
+
 References
 ----------
 .. [1] ASTM F2291, "Standard Practice for Design of Amusement Rides and
@@ -362,6 +372,10 @@ class Finding:
         Track element there ("" when unknown).
     detail : str
         One sentence for the report.
+    cut : bool
+        The worst event touches the first or last sample of the record: it
+        may have begun before or go on after it, so it is judged on the part
+        the record holds (module doc, "Edges").
     """
     seat: str
     rule: str
@@ -374,6 +388,7 @@ class Finding:
     station: float = math.nan
     element: str = ""
     detail: str = ""
+    cut: bool = False
 
 
 @dataclass(eq=False)
@@ -419,7 +434,7 @@ class SeatAssessment:
         checked = [f for f in self.findings if f.passed is not None and np.isfinite(f.margin)]
         if not checked:
             return None
-        return min(checked, key=_relative_margin)
+        return min(checked, key=relative_margin)
 
     def to_csv(self, path) -> Path:
         path = Path(path)
@@ -427,15 +442,17 @@ class SeatAssessment:
         with path.open("w", newline="") as fh:
             w = csv.writer(fh)
             w.writerow(["seat", "rule", "passed", "margin", "unit", "value", "limit", "time_s",
-                        "station_m", "element", "detail"])
+                        "station_m", "element", "cut", "detail"])
             for f in self.findings:
                 w.writerow([f.seat, f.rule, "" if f.passed is None else f.passed,
                             f"{f.margin:.6g}", f.unit, f"{f.value:.6g}", f"{f.limit:.6g}",
-                            f"{f.time:.6g}", f"{f.station:.6g}", f.element, f.detail])
+                            f"{f.time:.6g}", f"{f.station:.6g}", f.element, f.cut, f.detail])
         return path
 
 
-def _relative_margin(f: Finding) -> float:
+def relative_margin(f: Finding) -> float:
+    """The margin over the limit's magnitude (over 1 when the limit is 0 or
+    none): how the worst finding of different rules and units is chosen."""
     scale = abs(f.limit) if np.isfinite(f.limit) and f.limit != 0 else 1.0
     return f.margin / scale
 
@@ -526,8 +543,10 @@ def worst_duration_margin(t, x, lim: DirectionLimit, level_step_g: float,
     The trace is sliced at levels ``level_step_g`` apart (in the direction's
     sign); each event above a level lasting at least ``min_duration_s`` is
     held against the limit at its duration. Returns (margin [g], level [g],
-    allowed [g], start [s], duration [s]) of the smallest margin
-    |allowed| - |level|, negative when the limit is exceeded.
+    allowed [g], start [s], duration [s], cut) of the smallest margin
+    |allowed| - |level|, negative when the limit is exceeded; ``cut`` is
+    "start", "end" or "" (the event touches that edge of the record, its
+    duration is the part inside it).
     """
     sign = lim.sign
     peak = float(np.max(sign * x))
@@ -535,15 +554,25 @@ def worst_duration_margin(t, x, lim: DirectionLimit, level_step_g: float,
     worst = None
     for j in range(1, n_levels + 1):
         level = sign * j * level_step_g
-        for ts, te, _, _ in events(t, x, level, sign):
+        for ts, te, i0, i1 in events(t, x, level, sign):
             T = te - ts
             if T < min_duration_s - 1e-9:
                 continue
             allowed = float(lim.allowed(min(T, MAX_DURATION_S)))
             margin = abs(allowed) - abs(level)
             if worst is None or margin < worst[0]:
-                worst = (margin, level, allowed, ts, T)
+                worst = (margin, level, allowed, ts, T, _edge(i0, i1, len(x)))
     return worst
+
+
+def _edge(i0, i1, n) -> str:
+    """Which edge of an n-sample record the samples [i0, i1) touch: "start",
+    "end", "start and end" or ""."""
+    return " and ".join(e for e, hit in (("start", i0 <= 0), ("end", i1 >= n)) if hit)
+
+
+def _cut_text(edge: str) -> str:
+    return f"; cut by the record's {edge}" if edge else ""
 
 
 def _duration_rule(seat, i, t, x, lim: DirectionLimit, L: AssessmentLimits, where):
@@ -552,17 +581,23 @@ def _duration_rule(seat, i, t, x, lim: DirectionLimit, L: AssessmentLimits, wher
     if worst is None:
         return Finding(seat, rule, True, math.nan, "g", detail=f"no event of >= "
                        f"{L.min_duration_s:g} s beyond {lim.sign * L.level_step_g:+.1f} g")
-    margin, level, allowed, ts, T = worst
+    margin, level, allowed, ts, T, edge = worst
     s, el = where(i, ts)
     return Finding(seat, rule, margin >= -1e-9, margin, "g", level, allowed, ts, s, el,
-                   f"{T:.3f} s beyond {level:+.1f} g; allowed {allowed:+.2f} g for that duration")
+                   f"{T:.3f} s beyond {level:+.1f} g; allowed {allowed:+.2f} g for that "
+                   f"duration{_cut_text(edge)}", cut=bool(edge))
 
 
-def _sustained_max(y, n):
-    """The minimum of y over the n samples centred on each sample: a value
-    of it is held for n samples."""
-    n = int(max(1, min(n, y.size)))
-    return minimum_filter1d(y, n, mode="nearest")
+def _sustained(y, n):
+    """``held[k]``: the minimum of y over the n samples k .. k + n - 1, for
+    every such window inside the record (none padded past its ends, so a
+    value at the last sample is not "held"); empty when the record is
+    shorter than n samples."""
+    n = int(max(1, n))
+    if n > y.size:
+        return np.zeros(0)
+    lo = n // 2                 # minimum_filter1d centres its window here
+    return minimum_filter1d(y, n, mode="nearest")[lo:y.size - (n - 1 - lo)]
 
 
 def _combined_rule(seat, i, t, acc, pair, L, where, dt):
@@ -578,18 +613,28 @@ def _combined_rule(seat, i, t, acc, pair, L, where, dt):
                          source=L.source, where="combined.pairs") from None
     E = (a / A) ** 2 + (b / B) ** 2
     n = int(round(L.min_duration_s / dt)) + 1          # samples spanning min_duration_s
-    held = _sustained_max(E, n)
-    k = int(np.argmax(held))
-    value = float(held[k])
-    s, el = where(i, t[k])
+    held = _sustained(E, n)
     rule = f"combined.{pair[0]}_{pair[1]}"
+    if not held.size:
+        return Finding(seat, rule, True, math.nan, "-",
+                       detail=f"record shorter than {L.min_duration_s:g} s")
+    w0 = int(np.argmax(held))                           # the window [w0, w0 + n)
+    value = float(held[w0])
+    k = w0 + int(np.argmin(E[w0:w0 + n]))               # where the held value is reached
+    # the run of E >= value that holds the window is cut where it reaches an edge
+    at = E >= value - 1e-12
+    edge = " and ".join(e for e, hit in (("start", bool(np.all(at[:w0 + 1]))),
+                                          ("end", bool(np.all(at[w0 + n - 1:])))) if hit)
+    s, el = where(i, t[k])
     return Finding(seat, rule, value <= 1.0 + 1e-9, 1.0 - value, "-", value, 1.0, float(t[k]),
                    s, el, f"(a/A)^2 + (b/B)^2 = {value:.3f} held {L.min_duration_s:g} s "
-                   f"({pair[0]} {a[k]:+.2f} g, {pair[1]} {b[k]:+.2f} g)")
+                   f"({pair[0]} {a[k]:+.2f} g, {pair[1]} {b[k]:+.2f} g){_cut_text(edge)}",
+                   cut=bool(edge))
 
 
 def _lobes(t, x):
-    """(peak time, peak value) of each run of one sign of x."""
+    """(peak time, peak value, edge) of each run of one sign of x; edge as
+    :func:`_edge` (the lobe touches that end of the record)."""
     sgn = np.sign(x)
     out = []
     i = 0
@@ -602,7 +647,7 @@ def _lobes(t, x):
         while j < n and sgn[j] == sgn[i]:
             j += 1
         k = i + int(np.argmax(np.abs(x[i:j])))
-        out.append((float(t[k]), float(x[k])))
+        out.append((float(t[k]), float(x[k]), _edge(i, j, n)))
         i = j
     return out
 
@@ -613,23 +658,25 @@ def _reversal_rule(seat, i, t, acc, axis, L, where):
          -1.0: abs(L.direction(f"{axis}_minus").short_limit)}
     lobes = _lobes(t, acc[:, ax])
     worst = None
-    for (t1, p1), (t2, p2) in zip(lobes[:-1], lobes[1:]):
+    for (t1, p1, e1), (t2, p2, e2) in zip(lobes[:-1], lobes[1:]):
         if t2 - t1 >= L.reversal_window_s:
             continue
+        edge = " and ".join(e for e in (e1, e2) if e)
         for tp, p in ((t1, p1), (t2, p2)):
             allowed = L.reversal_fraction * A[math.copysign(1.0, p)]
             margin = allowed - abs(p)
             if worst is None or margin < worst[0]:
-                worst = (margin, p, allowed, tp, t2 - t1)
+                worst = (margin, p, allowed, tp, t2 - t1, edge)
     rule = f"reversal.{axis}"
     if worst is None:
         return Finding(seat, rule, True, math.nan, "g",
                        detail=f"no opposite peaks closer than {L.reversal_window_s:g} s")
-    margin, p, allowed, tp, gap = worst
+    margin, p, allowed, tp, gap, edge = worst
     s, el = where(i, tp)
     return Finding(seat, rule, margin >= -1e-9, margin, "g", p, allowed, tp, s, el,
                    f"peak {p:+.2f} g {gap:.3f} s from an opposite peak; allowed "
-                   f"{allowed:.2f} g ({L.reversal_fraction:.0%} of the 0.2 s limit)")
+                   f"{allowed:.2f} g ({L.reversal_fraction:.0%} of the 0.2 s limit)"
+                   f"{_cut_text(edge)}", cut=bool(edge))
 
 
 def _airtime_rule(seat, i, t, z, L, where):
@@ -647,17 +694,18 @@ def _airtime_rule(seat, i, t, z, L, where):
         rise = _crossing(t, z, k, L.airtime_to_g) - te
         margin = rise - L.airtime_min_rise_s
         if worst is None or margin < worst[0]:
-            worst = (margin, rise, te, ts)
+            worst = (margin, rise, te, ts, _edge(i0, i1, len(z)))
     if worst is None:
         return Finding(seat, "airtime_exit", True, math.nan, "s",
                        detail=f"no rise to {L.airtime_to_g:g} g after >= "
                               f"{L.airtime_min_s:g} s at Gz <= 0")
-    margin, rise, te, ts = worst
+    margin, rise, te, ts, edge = worst
     s, el = where(i, te)
     return Finding(seat, "airtime_exit", margin >= -1e-9, margin, "s", rise,
                    L.airtime_min_rise_s, te, s, el,
                    f"{te - ts:.2f} s at Gz <= 0, then 0 -> {L.airtime_to_g:g} g in "
-                   f"{rise * 1e3:.0f} ms (at least {L.airtime_min_rise_s * 1e3:.0f} ms)")
+                   f"{rise * 1e3:.0f} ms (at least {L.airtime_min_rise_s * 1e3:.0f} ms)"
+                   f"{_cut_text(edge)}", cut=bool(edge))
 
 
 def onset_rate(x, dt, window_s=0.1, axis=0):
@@ -872,3 +920,36 @@ def assess_seat_loads(loads, train=None, track=None, limits=None, **kw) -> SeatA
     stations = nominal_seat_stations(train, loads.s_z) if train is not None else None
     return assess_seats(loads.t, loads.acc, loads.names, limits, stations=stations, track=track,
                         head_sideways=loads.head_sideways(), **kw)
+
+
+IDEAL_SAMPLE_RATE_HZ = 200.0
+"""[Hz] the grid on which :func:`assess_ideal_ride` samples the ideal ride
+(its output step is 0.01 s, below the rules' 150 Hz; the ride's quintic
+interpolant gives s, v and a between its samples)."""
+
+
+def assess_ideal_ride(track, train, ride, limits=None) -> SeatAssessment:
+    """The whole ride judged: every seat of the rigid train over the ideal
+    ride (:func:`coaster_exudyn.ideal.gloads.seat_gloads`), sampled at
+    :data:`IDEAL_SAMPLE_RATE_HZ` (or the table's minimum rate if higher),
+    against every rule.
+
+    Parameters
+    ----------
+    track, train : Track, Train
+    ride : IdealRide
+    limits : AssessmentLimits, optional
+        Default: the shipped table.
+
+    Returns
+    -------
+    SeatAssessment
+        Times on the ride's clock [s].
+    """
+    from coaster_exudyn.ideal.gloads import seat_gloads
+    L = AssessmentLimits.from_file() if limits is None else limits
+    fs = max(IDEAL_SAMPLE_RATE_HZ, L.min_sample_rate_hz)
+    t0, t1 = float(ride.t[0]), float(ride.t[-1])
+    t = t0 + np.arange(int(math.floor((t1 - t0) * fs + 1e-9)) + 1) / fs
+    loads = seat_gloads((track, train), ride, t=t)
+    return assess_seat_loads(loads, train, track, L)

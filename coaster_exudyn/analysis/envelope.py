@@ -153,7 +153,7 @@ def _check_direction(t, x, lim: DirectionLimit, limits, car):
     worst = worst_duration_margin(t, x, lim, limits.level_step_g, limits.min_duration_s)
     if worst is None or worst[0] >= -1e-9:
         return EnvelopeRow(car, lim.direction, True, peak)
-    _, level, allowed, ts, T = worst
+    _, level, allowed, ts, T, _ = worst
     return EnvelopeRow(car, lim.direction, False, peak, allowed, T,
                        _longest_allowed(lim, level), ts)
 

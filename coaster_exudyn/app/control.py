@@ -22,8 +22,7 @@ import time
 from contextlib import contextmanager
 from pathlib import Path
 
-EXIT_INTERRUPTED = 130
-"""Exit status after Ctrl-C (128 + SIGINT), as shells report it."""
+from coaster_exudyn.errors import EXIT_INTERRUPTED  # noqa: F401  (its home: errors)
 
 STOP_POLL_S = 0.2
 """Wall time between two looks at the stop file [s]."""

@@ -5,8 +5,11 @@ The numbers a study compares across its cases, all from a saved
 
 - ``g_max_car{c}_{x,y,z}``, ``g_min_car{c}_{x,y,z}`` [g]: extreme chassis
   g-loads per car and car axis (unfiltered, gravity felt);
-- ``envelope_passed`` (1/0) and ``envelope_worst_margin_g`` [g]
-  (:func:`envelope_margin`);
+- ``verdict_passed`` (1/0), ``worst_margin_rel`` [-] and ``findings_failed``:
+  the case's one verdict (the per-seat assessment of its window and of the
+  whole ideal ride, :func:`coaster_exudyn.analysis.verdict.verdict_metrics`;
+  added by the scenario run); the worst margin is that of the verdict's
+  worst finding, over its limit's magnitude (negative: it fails);
 - ``comfort_total_rms_car{c}_m_s2`` [m/s^2]: ISO 2631-1 vibration total value;
 - ``vib_rms_{x,y,z}_{lo}_{hi}hz_g`` [g]: band RMS of the vibration as real
   minus ideal, a_rel = car_acc - car_acc_ideal, over the band [lo, hi) Hz,
@@ -84,46 +87,15 @@ def band_rms(t, x, bands_hz) -> np.ndarray:
     return signals.band_rms(t, x, check_bands(bands_hz))
 
 
-def envelope_margin(check) -> float:
-    """Smallest headroom to the acceleration envelope over cars and directions [g].
-
-    For every direction of the limits table and every step k of its
-    duration table (limit L_k for excursions longer than the previous step
-    D_(k-1), and at least the shortest assessed duration), the margin is
-    |L_k| - sign S(D), with S the sustained level of the filtered signal
-    (:func:`coaster_exudyn.analysis.envelope.sustained_level`) at the shortest
-    duration of that step, where it is largest. Negative: beyond the
-    envelope; ``nan`` when the record is shorter than every step.
-    """
-    from coaster_exudyn.analysis.envelope import sustained_level
-    lim = check.limits
-    t = np.asarray(check.t, float)
-    if len(t) < 2:
-        return math.nan
-    dt = float(t[1] - t[0])
-    record = float(t[-1] - t[0])
-    worst = math.inf
-    for d in lim.directions:
-        starts = [lim.min_duration_s] + [max(x, lim.min_duration_s) for x in d.durations_s[:-1]]
-        pairs = [(D, L) for D, L in zip(starts, d.limits_g) if D <= record]
-        if not pairs:
-            continue
-        for car in range(check.acc_filtered.shape[1]):
-            S = sustained_level(check.acc_filtered[:, car, d.axis], dt, [p[0] for p in pairs],
-                                d.sign)
-            margin = np.array([abs(L) for _, L in pairs]) - d.sign * S
-            worst = min(worst, float(margin.min()))
-    return worst if math.isfinite(worst) else math.nan
-
-
-def case_metrics(result, envelope=None, comfort=None, bands_hz=DEFAULT_BANDS_HZ) -> dict:
+def case_metrics(result, comfort=None, bands_hz=DEFAULT_BANDS_HZ, verdict=None) -> dict:
     """The metrics row of one run (see the module docstring for the keys).
 
     Parameters
     ----------
     result : RideResult
-    envelope : EnvelopeCheck, optional
     comfort : ComfortResult, optional
+    verdict : Verdict, optional
+        Adds its :func:`~coaster_exudyn.analysis.verdict.verdict_metrics`.
     bands_hz : sequence of (lo, hi)
 
     Returns
@@ -138,8 +110,9 @@ def case_metrics(result, envelope=None, comfort=None, bands_hz=DEFAULT_BANDS_HZ)
         for a, ax in enumerate(AXES):
             m[f"g_max_car{c + 1}_{ax}"] = float(acc[:, c, a].max())
             m[f"g_min_car{c + 1}_{ax}"] = float(acc[:, c, a].min())
-    m["envelope_passed"] = math.nan if envelope is None else float(bool(envelope.passed))
-    m["envelope_worst_margin_g"] = math.nan if envelope is None else envelope_margin(envelope)
+    if verdict is not None:
+        from coaster_exudyn.analysis.verdict import verdict_metrics
+        m.update(verdict_metrics(verdict))
     for c in range(n_cars):
         m[f"comfort_total_rms_car{c + 1}_m_s2"] = (math.nan if comfort is None
                                                    else float(comfort.total_rms[c]))

@@ -2,7 +2,7 @@
 
 ``collect`` reads every case's ``case.json`` and writes into the study
 directory ``results.csv`` (one row per case and contact case: index, key,
-status, error, the parameters, the metrics of :mod:`.metrics`),
+status, verdict, error, the parameters, the metrics of :mod:`.metrics`),
 ``results.nc`` (an xarray Dataset, dimension ``case``, the parameters,
 contact case and status as coordinates, one variable per metric; netCDF3
 through scipy) and ``failed.txt`` (the failed cases with their errors; not
@@ -30,7 +30,10 @@ class StudyResult:
         Varied dotted keys.
     rows : list of dict
         One per (case, contact case): ``case``, ``key``, ``contact``,
-        ``status``, ``error``, the parameters, the metrics.
+        ``status``, ``verdict`` (the case's one verdict: "pass", "FAIL",
+        "stalled", "failed", "" when not judged; its numbers are the metrics
+        ``verdict_passed``, ``worst_margin_rel``, ``findings_failed``),
+        ``error``, the parameters, the metrics.
     failed : list of dict
         ``index``, ``key``, ``status``, ``error`` of every case that failed
         (not done, not interrupted).
@@ -41,6 +44,9 @@ class StudyResult:
     units : dict
         Parameter -> its unit (``"[m/s]"``, :func:`coaster_exudyn.app.study.parameter_unit`;
         "" where none is known).
+    verdicts : list of dict
+        Per row with a verdict: ``case``, ``key``, ``contact`` and its
+        ``verdict`` (:meth:`coaster_exudyn.analysis.verdict.Verdict.to_dict`).
     """
 
     name: str
@@ -50,18 +56,20 @@ class StudyResult:
     directory: str = ""
     interrupted: list = field(default_factory=list)
     units: dict = field(default_factory=dict)
+    verdicts: list = field(default_factory=list)
 
     @property
     def metric_names(self) -> list:
         names = []
-        skip = {"case", "key", "contact", "status", "error", *self.parameters}
+        skip = {"case", "key", "contact", "status", "verdict", "error", *self.parameters}
         for r in self.rows:
             names += [k for k in r if k not in skip and k not in names]
         return names
 
     def to_csv(self, path) -> Path:
         path = Path(path)
-        cols = ["case", "key", "contact", "status", "error", *self.parameters, *self.metric_names]
+        cols = ["case", "key", "contact", "status", "verdict", "error", *self.parameters,
+                *self.metric_names]
         with path.open("w", newline="") as fh:
             w = csv.DictWriter(fh, fieldnames=cols, extrasaction="ignore")
             w.writeheader()
@@ -76,7 +84,8 @@ class StudyResult:
         coords = {"case": ("case", np.array([r["case"] for r in self.rows], int)),
                   "key": ("case", np.array([r["key"] for r in self.rows], str)),
                   "contact": ("case", np.array([r["contact"] for r in self.rows], str)),
-                  "status": ("case", np.array([r["status"] for r in self.rows], str))}
+                  "status": ("case", np.array([r["status"] for r in self.rows], str)),
+                  "verdict": ("case", np.array([r.get("verdict", "") for r in self.rows], str))}
         for p in self.parameters:
             vals = [r.get(p) for r in self.rows]
             if is_numeric(vals):                       # a case without this key: nan
@@ -140,6 +149,37 @@ def _var(name: str) -> str:
     return s if s[:1].isalpha() or s[:1] == "_" else f"p_{s}"
 
 
+def _verdicts(directory) -> dict:
+    """Contact case -> its verdict dict, from the case's ``summary.json``
+    (written by the scenario run; {} when there is none)."""
+    import json
+    try:
+        data = json.loads((Path(directory) / "summary.json").read_text())
+    except (OSError, ValueError):
+        return {}
+    return {k: c.get("verdict") or {} for k, c in (data.get("cases") or {}).items()}
+
+
+def verdict(result: StudyResult):
+    """The study's one :class:`~coaster_exudyn.analysis.verdict.Verdict`:
+    the gravest of its cases' (a failed or not-run case counts as failed)."""
+    from coaster_exudyn.analysis.verdict import Verdict, combine
+    vs = []
+    for r in result.verdicts:
+        v = Verdict.from_dict(r["verdict"])
+        label = f"case {r['case']} {r['contact']}".rstrip()
+        vs.append(Verdict(v.passed, v.status, v.worst, v.n_failed,
+                          tuple(f"case {r['case']}: {x}" for x in v.reasons),
+                          f"{label}, {v.worst_label}" if v.worst_label else label))
+    judged = {r["case"] for r in result.verdicts}
+    for f in result.failed:
+        if f["index"] in judged:
+            continue
+        vs.append(Verdict(False, "failed", None, 0,
+                          (f"case {f['index']} ({f['key']}): {f['status']}: {f['error']}",)))
+    return combine(vs)
+
+
 def collect(study, specs, out_dir, plots=True) -> StudyResult:
     """Gather every case's record into the study table and write it (see module doc)."""
     from coaster_exudyn.app.execution import DONE, INTERRUPTED, read_case
@@ -154,10 +194,15 @@ def collect(study, specs, out_dir, plots=True) -> StudyResult:
             (res.interrupted if status in (INTERRUPTED, "missing") else res.failed).append(
                 dict(index=spec.index, key=spec.key, status=status, error=rec.get("error", "")))
         cases = rec.get("cases") or {"": {}}
+        judged = _verdicts(spec.directory)
         for contact, c in cases.items():
+            v = judged.get(contact, {})
             row = dict(case=spec.index, key=spec.key, contact=contact,
                        status=c.get("status", status) if status == DONE else status,
-                       error=rec.get("error", ""))
+                       verdict=v.get("status", ""), error=rec.get("error", ""))
+            if v:
+                res.verdicts.append(dict(case=spec.index, key=spec.key, contact=contact,
+                                         verdict=v))
             row.update({p: spec.axes.get(p, spec.parameters.get(p)) for p in res.parameters})
             row.update(c.get("metrics", {}))
             res.rows.append(row)

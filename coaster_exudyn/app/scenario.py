@@ -30,7 +30,8 @@ relative to the scenario file)::
     [[excitation.impulses]]        # hard: body, s_position, duration, force | torque, name
     [excitation.irregularity]      # external: seed, ds, vertical = {...}, lateral = {...}
     [[excitation.defects]]         # external: rail ("left"|"right"|"both"), kind, position_m, length_m, size_m
-    [analysis]    # cutoff_hz, order, window_s, overlap, figures = [...], comfort, envelope, bands_hz
+    [analysis]    # cutoff_hz, order, window_s, overlap, figures = [...], comfort, envelope, bands_hz,
+                  # limits = "path/to/limits.toml" (default: the shipped practised table)
 
 Stations (``ride.s_start``, ``window.s_from``/``s_to``, an impulse's
 ``s_position``, a defect's ``position_m``) are numbers [m] or track element
@@ -77,7 +78,7 @@ _TABLES = {
     "solver": {"step", "output_step", "settle"},
     "excitation": {"kind", "impulses", "irregularity", "defects"},
     "analysis": {"cutoff_hz", "order", "window_s", "overlap", "figures", "comfort", "envelope",
-                 "bands_hz"},
+                 "bands_hz", "limits"},
 }
 _IRREG = {"seed", "ds", "vertical", "lateral"}
 _SPECTRUM = {"kind", "amplitude", "wavelength_min_m", "wavelength_max_m", "omega_c", "omega_r",
@@ -146,7 +147,9 @@ class Scenario:
     defects : tuple of (rail, LocalDefect)
     analysis : dict
         cutoff_hz [Hz], order, window_s [s], overlap, figures, comfort,
-        envelope, bands_hz (list of [lo, hi) [Hz] of the vibration band RMS).
+        envelope (the per-car envelope figure's data), bands_hz (list of
+        [lo, hi) [Hz] of the vibration band RMS), limits (path of the limits
+        table of the assessment, or None for the shipped one).
     source : str
     train_overrides, track_overrides : dict
         Dotted keys of the train and track files replaced for this scenario
@@ -331,11 +334,24 @@ class Scenario:
         from coaster_exudyn.app.metrics import DEFAULT_BANDS_HZ, check_bands
         bands = check_bands(a.get("bands_hz", [list(b) for b in DEFAULT_BANDS_HZ]), src,
                             "analysis.bands_hz")
+        limits_path = None
+        if "limits" in a:
+            if not isinstance(a["limits"], str):
+                raise InputError(f"must be a path string, got {a['limits']!r}", source=src,
+                                 where="analysis.limits")
+            limits_path = Path(a["limits"])
+            limits_path = limits_path if limits_path.is_absolute() else base / limits_path
+            if not limits_path.is_file():
+                raise InputError(f"file not found: {limits_path}", source=src,
+                                 where="analysis.limits")
+            from coaster_exudyn.analysis.assessment import AssessmentLimits
+            AssessmentLimits.from_file(limits_path)       # checked here, named by its file
         analysis = dict(cutoff_hz=_number(a, "cutoff_hz", src, "analysis", 0.5),
                         order=order, window_s=_number(a, "window_s", src, "analysis", 1.0),
                         overlap=overlap, figures=tuple(figures),
                         comfort=_bool(a, "comfort", src, "analysis", True),
-                        envelope=_bool(a, "envelope", src, "analysis", True), bands_hz=bands)
+                        envelope=_bool(a, "envelope", src, "analysis", True), bands_hz=bands,
+                        limits=None if limits_path is None else str(limits_path))
         name = data.get("name", Path(source).stem if source else "scenario")
         return cls(name=str(name), track_path=paths["track"], train_path=paths["train"], ride=ride,
                    window=window, cases=cases, step=step, output_step=output_step, settle=settle,
@@ -472,6 +488,10 @@ class CaseOutcome:
         Analysis errors (each an InputError message).
     metrics : dict
         Per-case metrics (:func:`coaster_exudyn.app.metrics.case_metrics`).
+    verdict : dict
+        The case's verdict (:meth:`coaster_exudyn.analysis.verdict.Verdict.to_dict`):
+        its real window and the ideal whole ride, with the stall and the
+        case's failures.
     """
 
     case: str
@@ -480,6 +500,13 @@ class CaseOutcome:
     message: str = ""
     errors: list = field(default_factory=list)
     metrics: dict = field(default_factory=dict)
+    verdict: dict = field(default_factory=dict)
+
+    def failures(self) -> list:
+        """Why this case did not run or analyse to the end (empty when it did)."""
+        out = [] if self.status == "ok" else [f"{self.case}: {self.status}"
+                                              + (f": {self.message}" if self.message else "")]
+        return out + [f"{self.case}: {e}" for e in self.errors]
 
     @property
     def ok(self) -> bool:
@@ -501,6 +528,12 @@ class ScenarioResult:
     t_start, duration : float
         Real-run window on the ideal ride's clock [s].
     ideal_ride_message : str
+    stall : str
+        Where and why the ideal ride stalled or rolled back ("" when it did
+        not; :func:`coaster_exudyn.tracks.pointmass.stall_reason`).
+    verdict : dict
+        The run's one verdict (:meth:`coaster_exudyn.analysis.verdict.Verdict.to_dict`):
+        the ideal whole ride and every case's real window.
     cases : dict of str -> CaseOutcome
     files : list of str
         Files written, relative to the directory.
@@ -522,6 +555,8 @@ class ScenarioResult:
     t_start: float = math.nan
     duration: float = math.nan
     ideal_ride_message: str = ""
+    stall: str = ""
+    verdict: dict = field(default_factory=dict)
     cases: dict = field(default_factory=dict)
     files: list = field(default_factory=list)
     parameters: dict = field(default_factory=dict)
@@ -531,9 +566,16 @@ class ScenarioResult:
 
     @property
     def ok(self) -> bool:
-        """Every case ran to the end with all its analyses."""
-        return (not self.interrupted and not self.error and bool(self.cases)
+        """Every case ran to the end with all its analyses (the ride may still
+        FAIL its assessment: :attr:`verdict`)."""
+        return (not self.interrupted and not self.error and not self.stall and bool(self.cases)
                 and all(c.ok for c in self.cases.values()))
+
+    def judgement(self):
+        """The run's :class:`~coaster_exudyn.analysis.verdict.Verdict` from
+        :attr:`verdict` (None before a run has judged it)."""
+        from coaster_exudyn.analysis.verdict import Verdict
+        return Verdict.from_dict(self.verdict) if self.verdict else None
 
     def save(self, directory) -> Path:
         """Write ``summary.json`` into ``directory``."""
@@ -541,7 +583,8 @@ class ScenarioResult:
         d.mkdir(parents=True, exist_ok=True)
         data = {k: getattr(self, k) for k in ("name", "source", "track", "train", "kind",
                                               "t_start", "duration", "ideal_ride_message",
-                                              "files", "parameters", "interrupted", "error")}
+                                              "stall", "verdict", "files", "parameters",
+                                              "interrupted", "error")}
         data["ok"] = self.ok
         data["cases"] = {k: vars(c) for k, c in self.cases.items()}
         (d / "summary.json").write_text(json.dumps(data, indent=2, default=_json_default))
@@ -601,7 +644,10 @@ def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = No
     -------
     ScenarioResult
         Also saved to ``out_dir/summary.json``. Analysis errors are listed
-        in each case's ``errors`` and make ``ok`` False.
+        in each case's ``errors`` and make ``ok`` False. ``verdict`` is the
+        run's one verdict (:func:`coaster_exudyn.analysis.verdict.judge` of
+        the whole-ride assessment and every case's window, with the stall
+        and the failures); each case holds its own.
 
     Raises
     ------
@@ -612,12 +658,15 @@ def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = No
     -----
     ``real/<case>/``: RideResult (``arrays.npz``, ``metadata.json``, Exudyn
     ``solution.txt``), ``psd/`` maximum-PSD CSVs, ``comfort.csv``,
-    ``envelope.csv``, and with the matching ``analysis.figures``
+    ``assessment.csv`` (every rule at every seat over the window, on the
+    ride's clock), and with the matching ``analysis.figures``
     ``gloads_real_vs_ideal.png``, ``wheel_forces.png``, ``energy_balance.png``;
     ``figures/max_psd_vs_time.png`` and ``figures/max_psd_vs_frequency.png``
     (all cases side by side), ``figures/g_loads_<case>_car<i>.png``,
     ``figures/g_loads_ideal_car<i>.png``, ``figures/envelope_<case>_car<i>.png``;
-    ``track/`` (figure ``track``); ``ideal/ideal_ride.npz`` and with figure
+    ``track/`` (figure ``track``); ``ideal/ideal_ride.npz``,
+    ``ideal/assessment.csv`` (every rule at every seat over the whole ideal
+    ride) and with figure
     ``ideal_ride`` ``ideal/ideal_ride.png`` and ``ideal/ideal_ride.csv``;
     ``summary.json``.
     """
@@ -643,14 +692,33 @@ def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = No
     ride_kw = dict(scenario.ride)
     if not any(k in ride_kw for k in ("laps", "t_end", "s_end")):
         ride_kw["laps" if track.closed else "s_end"] = 1.0 if track.closed else track.length
+    from coaster_exudyn.analysis.assessment import AssessmentLimits
+    limits = AssessmentLimits.from_file(an.get("limits"))
     log(quiet, f"{scenario.name}: ideal ride of {train.name} on {track.name}")
     ride = simulate_ride(track, train, **ride_kw)
     files += _write_ideal(out / "ideal", ride, track, train, "ideal_ride" in an["figures"])
     result.ideal_ride_message = ride.message
-    result.t_start, result.duration = _window_times(scenario, ride)
+    result.stall = stall_text(track, ride)
+    if result.stall:
+        log(quiet, f"{scenario.name}: the ideal ride stalls: {result.stall}")
+    log(quiet, f"{scenario.name}: assessing every seat over the whole ideal ride")
+    assessments, failures = {}, []
+    try:
+        assessments[IDEAL_LABEL] = a_ideal = assess_ideal_ride(track, train, ride, limits)
+        files.append(a_ideal.to_csv(out / "ideal" / "assessment.csv"))
+    except InputError as exc:
+        failures.append(f"whole-ride assessment: {exc}")
+    try:
+        result.t_start, result.duration = _window_times(scenario, ride)
+    except InputError as exc:
+        if not result.stall:
+            raise
+        # the window lies beyond the stall: nothing to run, the stall is the verdict
+        result.error = f"no real run: {exc.detail}"
+        log(quiet, f"{scenario.name}: {result.error}")
     deviation, _ = build_deviation(scenario, track)
     results, psds = {}, {}
-    for case in scenario.cases:
+    for case in (scenario.cases if not result.error else ()):
         if stop.requested:
             result.interrupted = True
             break
@@ -662,14 +730,80 @@ def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = No
             result.interrupted = True
         if res is not None:
             results[case] = res
+            try:
+                log(quiet, f"{scenario.name}: assessing every seat over the {case} window")
+                assessments[f"real {case}"] = a = assess_real_run(res, train, track,
+                                                                  result.t_start, limits)
+                files.append(a.to_csv(out / outcome.directory / "assessment.csv"))
+            except InputError as exc:
+                outcome.errors.append(f"assessment: {exc}")
         if psd is not None:
             psds[case] = psd
     files += _scenario_figures(scenario, results, psds, result.t_start, out)
     files += _scenario_outputs(scenario, results, track, train, out, quiet, result)
+    _judge(result, assessments, failures)
     result.files = sorted(str(Path(f).relative_to(out)) if Path(f).is_relative_to(out) else str(f)
                           for f in files) + ["summary.json"]
     result.save(out)
     return result
+
+
+IDEAL_LABEL = "ideal (whole ride)"
+"""Label of the whole-ride assessment in a verdict (the real windows are
+``"real <case>"``)."""
+
+
+def stall_text(track, ride) -> str:
+    """Where and why the ideal ride stalled or rolled back, "" when it did not."""
+    if not ride.stalled:
+        return ""
+    if ride.stall_s is None:
+        return ride.message or "the ideal ride stalls"
+    from coaster_exudyn.tracks.pointmass import stall_reason
+    s_w = float(track.wrap(ride.stall_s)) if track.closed else float(ride.stall_s)
+    t = f" at t = {ride.stall_t:.2f} s" if ride.stall_t is not None else ""
+    return f"the ideal ride stalls{t}: {stall_reason(track, s_w)}"
+
+
+def assess_ideal_ride(track, train, ride, limits=None):
+    """:func:`coaster_exudyn.analysis.assessment.assess_ideal_ride` (the whole ride judged)."""
+    from coaster_exudyn.analysis.assessment import assess_ideal_ride as assess
+    return assess(track, train, ride, limits)
+
+
+def assess_real_run(res, train, track, t_start, limits=None):
+    """Every seat of a real run's window against every rule, on the ride's
+    clock (times ``t_start`` + the run's own) [s]; the chassis CM of each car
+    for a run saved without seats."""
+    from coaster_exudyn.analysis.assessment import assess_seats, nominal_seat_stations
+    loads = res.seat_loads()
+    if loads is not None:
+        names, acc, head = list(res.seat_names), res.seat_acc, loads.head_sideways()
+        stations = nominal_seat_stations(train, res.s_z)
+    else:
+        names = [f"car{c + 1}.cm" for c in range(res.n_cars)]
+        acc, head = res.car_acc, None
+        stations = nominal_seat_stations(train, res.s_z, seat_x=[float(train.car.com[0])])
+    return assess_seats(np.asarray(res.t, float) + t_start, acc, names, limits,
+                        stations=stations, track=track, head_sideways=head)
+
+
+def _judge(result, assessments, failures):
+    """Each case's verdict (its window and the whole ride) and the run's."""
+    from coaster_exudyn.analysis.verdict import judge, verdict_metrics
+    stall = result.stall or None
+    ideal = {k: v for k, v in assessments.items() if k == IDEAL_LABEL}
+    for case, c in result.cases.items():
+        own = {**ideal, **{k: v for k, v in assessments.items() if k == f"real {case}"}}
+        v = judge(own, stall=stall, failures=tuple(failures + c.failures()))
+        c.verdict = v.to_dict()
+        c.metrics.update(verdict_metrics(v))
+    every = list(failures) + [f for c in result.cases.values() for f in c.failures()]
+    if result.error:
+        every.append(result.error)
+    if result.interrupted:
+        every.append("interrupted")
+    result.verdict = judge(assessments, stall=stall, failures=tuple(every)).to_dict()
 
 
 def _write_ideal(d, ride, track, train, figures):
@@ -750,15 +884,15 @@ def _run_case(scenario, case, track, train, ride, deviation, t_start, duration, 
             files.append(cv.to_csv(case_dir / "comfort.csv"))
         except InputError as exc:
             outcome.errors.append(f"comfort: {exc}")
-    if an["envelope"]:
+    if an["envelope"] and "envelope" in an["figures"]:
+        # the per-car envelope figure's data only: the verdict is the per-seat
+        # assessment (run_scenario)
         try:
             chk = check_acceleration_envelope(res.t, acc)
-            files.append(chk.to_csv(case_dir / "envelope.csv"))
         except InputError as exc:
             outcome.errors.append(f"envelope: {exc}")
     try:
-        outcome.metrics = case_metrics(res, envelope=chk, comfort=cv,
-                                       bands_hz=an["bands_hz"])
+        outcome.metrics = case_metrics(res, comfort=cv, bands_hz=an["bands_hz"])
     except InputError as exc:
         outcome.errors.append(f"metrics: {exc}")
     files += _case_figures(an["figures"], case, res, acc, psd, chk, t_start, figs, case_dir)

@@ -1,11 +1,17 @@
-"""``coaster-exudyn ideal TRACK --train MODEL --out DIR``: the ideal (one-DOF) ride.
+"""``coaster-exudyn ideal TRACK [--train MODEL] --out DIR``: the ideal (one-DOF) ride.
 
 Solves the ideal kinematics, integrates s_z(t), computes the rigid-train
-g-loads per car and writes ``ideal_ride.npz``, ``summary.json`` and
-``ideal_ride.png`` into DIR. A stall or rollback is reported (message,
+g-loads per car, assesses every seat over the whole ride
+(:func:`coaster_exudyn.analysis.assessment.assess_ideal_ride`) and writes
+``ideal_ride.npz``, ``assessment.csv``, ``summary.json`` (with the verdict)
+and ``ideal_ride.png`` into DIR. A stall or rollback is reported (message,
 ``stalled`` in summary.json, figure title, and a warning on stderr that says
 where and why, e.g. "no drive section: the train stops at s = 95.0 m on a
-rising slope") and the exit status is 1.
+rising slope"). The verdict line names the worst finding.
+
+Exit status: 0 the ride passes its assessment; 1 the ride stalls or rolls
+back (or the assessment could not be made); 2 bad input; 3 the ride FAILs
+its limits; 130 interrupted.
 """
 from __future__ import annotations
 
@@ -15,6 +21,12 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import EXIT_STATUS_HELP, InputError
+
+DEFAULT_TRAIN = Path(__file__).resolve().parents[2] / "models" / "default.toml"
+"""The repository's default train (found from the package, not the current
+directory); without a checkout (an installed wheel) ``--train`` is required."""
+
 
 def _run(args) -> int:
     from ..ideal import rigid_train_gloads, simulate_ride
@@ -22,8 +34,12 @@ def _run(args) -> int:
     from ..tracks import Track
     from ..train import Train
 
+    from ..analysis.assessment import AssessmentLimits, assess_ideal_ride
+    from ..analysis.verdict import judge
+    from ..app.scenario import IDEAL_LABEL, stall_text
     track = Track.from_file(args.track)
     train = Train.from_file(args.train)
+    limits = AssessmentLimits.from_file(args.limits)      # bad input before the ride
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     s_start = args.s_start
@@ -41,6 +57,13 @@ def _run(args) -> int:
         kw["s_end"] = track.length
     ride = simulate_ride(track, train, **kw)
     t, acc = rigid_train_gloads((track, train), ride)
+    assessments, failures = {}, []
+    try:
+        assessments[IDEAL_LABEL] = assess_ideal_ride(track, train, ride, limits)
+        assessments[IDEAL_LABEL].to_csv(out / "assessment.csv")
+    except InputError as exc:
+        failures.append(f"whole-ride assessment: {exc}")
+    verdict = judge(assessments, stall=stall_text(track, ride) or None, failures=tuple(failures))
     np.savez_compressed(out / "ideal_ride.npz", t=ride.t, s_z=ride.s_z, v=ride.v, a=ride.a,
                         kinetic=ride.kinetic, potential=ride.potential,
                         dissipated=ride.dissipated, drive_work=ride.drive_work, gloads=acc)
@@ -48,7 +71,8 @@ def _run(args) -> int:
                    stalled=ride.stalled, stall_s=ride.stall_s, duration_s=float(ride.t[-1]),
                    v_max=float(ride.v.max()),
                    gloads_min=acc.min(axis=(0, 1)).tolist(),
-                   gloads_max=acc.max(axis=(0, 1)).tolist(), options=ride.options)
+                   gloads_max=acc.max(axis=(0, 1)).tolist(), options=ride.options,
+                   verdict=verdict.to_dict())
     (out / "summary.json").write_text(json.dumps(summary, indent=2, default=str))
     fig = plot_ideal_ride(ride, (t, acc), out / "ideal_ride.png")
     print(f"{train.name} on {track.name}: {ride.message}")
@@ -58,18 +82,28 @@ def _run(args) -> int:
         print(f"warning: {stall_reason(track, s_w)}", file=sys.stderr)
     print(f"v_max = {ride.v.max():.2f} m/s; g-loads x/y/z min "
           f"{np.round(acc.min(axis=(0, 1)), 2).tolist()} max {np.round(acc.max(axis=(0, 1)), 2).tolist()} g")
-    print(f"wrote {out / 'ideal_ride.npz'}, {out / 'summary.json'}, {fig}")
-    return 1 if ride.stalled else 0
+    print(f"wrote {out / 'ideal_ride.npz'}, {out / 'assessment.csv'}, {out / 'summary.json'}, "
+          f"{fig}")
+    print(f"{train.name} on {track.name}, whole ride: {verdict.line()}")
+    return verdict.exit_status
 
 
 def add_parser(subparsers):
     p = subparsers.add_parser("ideal", help="ideal one-DOF ride and rigid-train g-loads",
                               description="Integrate the ideal (rigid, one-DOF) train along a "
-                              "track and write s_z(t), energies, per-car g-loads and a figure. "
-                              "Exit status 1 if the train stalls or rolls back.")
+                              "track and write s_z(t), energies, per-car g-loads, every seat "
+                              "assessed over the whole ride, and a figure.",
+                              epilog=EXIT_STATUS_HELP)
     p.add_argument("track", help="track file (.toml or NoLimits 2 .csv)")
-    p.add_argument("--train", default="models/default.toml", help="train model file")
-    p.add_argument("--out", default="out/ideal", help="output directory")
+    if DEFAULT_TRAIN.is_file():
+        p.add_argument("--train", default=str(DEFAULT_TRAIN), help="train model file")
+    else:
+        p.add_argument("--train", required=True, help="train model file")
+    p.add_argument("--limits", default=None,
+                   help="limits table TOML of the assessment (default: the shipped practised "
+                   "table)")
+    p.add_argument("--out", default="out/ideal", help="output directory (relative: to the "
+                   "current directory)")
     p.add_argument("--s-start", type=float, default=None,
                    help="start station [m] (default: 1 m before the end of the station)")
     p.add_argument("--v-start", type=float, default=0.0, help="start speed [m/s]")

@@ -1,17 +1,27 @@
 """``coaster-exudyn report RUN_OR_STUDY_DIR``: one self-contained HTML report.
 
-See :func:`coaster_exudyn.report.write_report`.
+See :func:`coaster_exudyn.report.write_report`. Prints the verdict of the
+report's cases (every seat of each run against every rule,
+:func:`coaster_exudyn.analysis.verdict.judge`) with the worst finding.
+
+Exit status: 0 every case passes its assessment; 1 an assessment could not
+be made; 2 bad input (no run found, a bad limits table); 3 a case FAILs its
+limits; 130 interrupted.
 """
 from __future__ import annotations
+
+
+from ..errors import EXIT_STATUS_HELP
 
 
 def add_parser(sub):
     p = sub.add_parser("report", help="write the HTML ride report of a run or a study",
                        description="Assess every seat of a saved run (or of every run below a "
                                    "study directory) and write one self-contained HTML file: "
-                                   "track, ride, seat g-loads, rules per seat, vibration, comfort.")
+                                   "track, ride, seat g-loads, rules per seat, vibration, comfort.",
+                       epilog=EXIT_STATUS_HELP)
     p.add_argument("directory", help="run directory (arrays.npz, metadata.json) or study directory")
-    p.add_argument("--out", default=None, help="HTML file (default DIRECTORY/report.html)")
+    p.add_argument("--out", default=None, help="HTML file (default: DIRECTORY/report.html)")
     p.add_argument("--limits", default=None,
                    help="limits table TOML (default: the shipped practised table)")
     p.set_defaults(func=_run)
@@ -19,7 +29,19 @@ def add_parser(sub):
 
 
 def _run(args) -> int:
-    from ..report import write_report
+    from pathlib import Path
+
+    from ..analysis.assessment import AssessmentLimits
+    from ..analysis.verdict import judge
+    from ..report import analyse_case, find_runs, write_report
     path = write_report(args.directory, args.out, args.limits)
     print(f"wrote {path}")
-    return 0
+    limits = AssessmentLimits.from_file(args.limits)
+    top = Path(args.directory)
+    assessments = {}
+    for run_dir in find_runs(top):
+        label = str(run_dir.relative_to(top)) if run_dir != top else run_dir.name
+        assessments[f"real {label}"] = analyse_case(run_dir, label, limits).assessment
+    verdict = judge(assessments)
+    print(f"{top}: {verdict.line()}")
+    return verdict.exit_status

@@ -2,30 +2,35 @@
 
 Runs the ideal ride, the real system for each contact case of the scenario
 and the analysis (paper sect. 3), writing results, CSVs and figures into DIR
-(see :func:`coaster_exudyn.app.scenario.run_scenario`).
+(see :func:`coaster_exudyn.app.scenario.run_scenario`). Every seat is
+assessed over the whole ideal ride and over each real window; the run's one
+verdict (:mod:`coaster_exudyn.analysis.verdict`) is printed with its worst
+finding (rule, value against limit, seat, time, station, element) and saved
+in ``summary.json``.
 
-Exit status: 0 when every case ran to the end with all its analyses, 1 when
-a case stopped early or an analysis failed, 2 for bad input, 130 after
-Ctrl-C (the current case is saved with ``partial: true``).
+Exit status: 0 the ride passes its assessment; 1 the run failed (the ideal
+ride stalls or rolls back anywhere, with where and why; a case stopped early:
+derailment, solver failure; an analysis error); 2 bad input; 3 the run
+finished and the ride FAILs its limits; 130 after Ctrl-C (the current case is
+saved with ``partial: true``).
 """
 from __future__ import annotations
 
 from pathlib import Path
 
-from ..app.control import EXIT_INTERRUPTED, StopRequest
-from ..errors import InputError
+from ..app.control import StopRequest
+from ..errors import EXIT_INTERRUPTED, EXIT_STATUS_HELP, InputError
 
 
 def report(result, out) -> None:
-    """Print the status of each case and where the figures are."""
+    """Print the status of each case, the verdict line and where the files are."""
     for case, c in result.cases.items():
         status = c.status if c.status == "ok" else f"{c.status}: {c.message}"
-        m = c.metrics
-        env = m.get("envelope_passed")
-        env_txt = "" if env is None or env != env else f", envelope {'pass' if env else 'FAIL'}"
-        rtf = m.get("real_time_factor")
+        v = c.verdict.get("status") if c.verdict else None
+        v_txt = "" if v is None else f", verdict {v}"
+        rtf = c.metrics.get("real_time_factor")
         rtf_txt = "" if rtf is None else f", {rtf:.2f} sim s / wall s"
-        print(f"{result.name} [{case}]: {status}{env_txt}{rtf_txt}")
+        print(f"{result.name} [{case}]: {status}{v_txt}{rtf_txt}")
         for err in c.errors:
             print(f"{result.name} [{case}]: error: {err}")
     if result.interrupted:
@@ -33,6 +38,9 @@ def report(result, out) -> None:
     figs = [f for f in result.files if f.endswith(".png")]
     print(f"window t = {result.t_start:.2f} s + {result.duration:.2f} s; "
           f"{len(figs)} figures under {Path(out)}; summary {Path(out) / 'summary.json'}")
+    verdict = result.judgement()
+    if verdict is not None:
+        print(f"{result.name}: {verdict.line()}")
 
 
 def run(scenario_path, out, duration=None, progress=True) -> int:
@@ -50,7 +58,7 @@ def run(scenario_path, out, duration=None, progress=True) -> int:
     report(result, out)
     if result.interrupted:
         return EXIT_INTERRUPTED
-    return 0 if result.ok else 1
+    return result.judgement().exit_status
 
 
 def _run(args) -> int:
@@ -60,11 +68,16 @@ def _run(args) -> int:
 def add_parser(subparsers):
     p = subparsers.add_parser("run", help="run a scenario file (real system and analysis)",
                               description="Run a scenario TOML: ideal ride, the real system "
-                              "for each contact case, PSD / g-load / envelope / comfort analysis.")
+                              "for each contact case, PSD / g-load / comfort analysis, every "
+                              "seat assessed over the whole ideal ride and each real window; "
+                              "prints the one verdict with its worst finding.",
+                              epilog=EXIT_STATUS_HELP)
     p.add_argument("scenario", help="scenario file (see scripts/scenarios/)")
-    p.add_argument("--out", default="out/run", help="output directory")
+    p.add_argument("--out", default="out/run", help="output directory (relative: to the "
+                   "current directory)")
     p.add_argument("--duration", type=float, default=None,
-                   help="cut the real-run window to this many seconds [s]")
+                   help="cut the real-run window to this many seconds [s] (default: the "
+                   "scenario's window)")
     p.add_argument("--quiet", action="store_true", help="no progress output")
     p.set_defaults(func=_run)
     return p

@@ -9,8 +9,14 @@ per core; ``--workers 1`` runs them in this process), on a new Dask
 ``DIR/results.csv``, ``DIR/results.nc``, ``DIR/plots/`` and
 ``DIR/failed.txt``.
 
-Exit status: 0 all cases done, 1 some failed (listed), 2 bad input, 130
-after Ctrl-C (finished cases are kept; run the same command to resume:
+The table's ``verdict`` column holds each case's one verdict (its window
+and the whole ideal ride); the study's verdict, the gravest of them, is
+printed with its worst finding.
+
+Exit status: 0 all cases done and every one passes its assessment; 1 some
+failed (listed; a stall, a derailment, a solver failure or an analysis
+error); 2 bad input; 3 all ran and some case FAILs its limits; 130 after
+Ctrl-C (finished cases are kept; run the same command to resume:
 interrupted cases are not failures and run again).
 """
 from __future__ import annotations
@@ -18,6 +24,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from . import plain
+from ..errors import EXIT_ASSESSMENT_FAILED, EXIT_OK, EXIT_RUN_FAILED, EXIT_STATUS_HELP
 
 
 def study(path, out, workers=None, dask=None, scheduler=None, quiet=False,
@@ -34,7 +41,15 @@ def study(path, out, workers=None, dask=None, scheduler=None, quiet=False,
         print(f"  case {f['index']} ({f['key']}): {f['status']}: {f['error']}")
     if code == 130:
         print("interrupted: run the same command again to resume")
-    return code
+        return code
+    from ..app.results import verdict as study_verdict
+    v = study_verdict(result)
+    print(f"study {result.name}: {v.line()}")
+    if code != EXIT_OK:
+        return code
+    if v.status in ("stalled", "failed"):
+        return EXIT_RUN_FAILED
+    return EXIT_ASSESSMENT_FAILED if v.status == "FAIL" else EXIT_OK
 
 
 def _study(args) -> int:
@@ -44,9 +59,11 @@ def _study(args) -> int:
 
 def add_parser(subparsers):
     p = subparsers.add_parser("study", help="run a study file (a scenario over parameter axes)",
-                              description=plain(__doc__.split("\n\n")[1]))
+                              description=plain(__doc__.split("\n\n")[1]),
+                              epilog=EXIT_STATUS_HELP)
     p.add_argument("study", help="study file (see scripts/studies/)")
-    p.add_argument("--out", default="out/study", help="study directory (resumed if present)")
+    p.add_argument("--out", default="out/study", help="study directory (resumed if present; "
+                   "relative: to the current directory)")
     p.add_argument("--workers", type=int, default=None,
                    help="local worker processes (default: one per core; 1: in this process)")
     g = p.add_mutually_exclusive_group()
