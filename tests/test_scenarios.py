@@ -172,8 +172,12 @@ def test_run_scenario_writes_the_expected_files(tmp_path):
     result = run_scenario(Scenario.from_file(p), out, progress=False)
     assert list(result.cases) == ["normal"]
     assert result.ok and result.cases["normal"].status == "ok"
-    expected = ["summary.json", "ideal/ideal_ride.npz", "real/normal/comfort.csv",
-                "real/normal/envelope.csv", "real/normal/arrays.npz", "real/normal/metadata.json",
+    # a straight at 10 m/s passes; the verdict judged the whole ride and the window
+    assert result.verdict["status"] == "pass", result.verdict["line"]
+    assert result.cases["normal"].verdict["status"] == "pass"
+    expected = ["summary.json", "ideal/ideal_ride.npz", "ideal/assessment.csv",
+                "real/normal/comfort.csv", "real/normal/assessment.csv",
+                "real/normal/arrays.npz", "real/normal/metadata.json",
                 "real/normal/psd/max_psd_vs_time.csv", "real/normal/psd/max_psd_vs_frequency.csv",
                 "figures/max_psd_vs_time.png", "figures/max_psd_vs_frequency.png",
                 "figures/g_loads_normal_car1.png", "figures/g_loads_ideal_car1.png",
@@ -185,6 +189,8 @@ def test_run_scenario_writes_the_expected_files(tmp_path):
     back = ScenarioResult.load(out)
     assert back.cases["normal"].metrics == result.cases["normal"].metrics
     assert back.t_start == result.t_start and back.ok
+    assert back.judgement().line() == result.judgement().line()
+    assert not (out / "real" / "normal" / "envelope.csv").exists()   # one verdict
     rr = back.ride_result("normal")
     assert rr.t[-1] == pytest.approx(1.0, abs=2e-3)   # the 1 s window, 2 ms output step
 
@@ -260,3 +266,16 @@ def test_duration_override_caps_an_s_window():
     ride = SimpleNamespace(t=t, s_z=2.0 * t)   # 2 m/s: s_from 130 m at t = 65 s
     t0, dur = _window_times(s, ride)
     assert t0 == pytest.approx(65.0) and dur == pytest.approx(1.0)
+
+
+def test_limits_table_of_the_assessment_names_file_and_key(tmp_path):
+    p = tmp_path / "lim.toml"
+    p.write_text(_scenario_text(DEMO, extra='limits = "nowhere.toml"'))
+    with pytest.raises(InputError) as err:
+        Scenario.from_file(p)
+    assert err.value.where == "analysis.limits" and "nowhere.toml" in str(err.value)
+    (tmp_path / "bad_limits.toml").write_text("[limits.z_plus]\ndurations_s = [0.2]\n")
+    p.write_text(_scenario_text(DEMO, extra='limits = "bad_limits.toml"'))
+    with pytest.raises(InputError) as err:
+        Scenario.from_file(p)
+    assert err.value.where == "limits.z_plus.limits_g" and "bad_limits.toml" in str(err.value)

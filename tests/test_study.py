@@ -16,7 +16,7 @@ import pytest
 
 from coaster_exudyn.app.execution import read_case, run_study
 from coaster_exudyn.app.inputs import resolve_position, set_dotted
-from coaster_exudyn.app.metrics import band_rms, envelope_margin
+from coaster_exudyn.app.metrics import band_rms
 from coaster_exudyn.app.scenario import ScenarioResult
 from coaster_exudyn.app.study import Study
 from coaster_exudyn.errors import InputError
@@ -367,34 +367,6 @@ def test_band_rms_of_lines_and_band_edges():
     assert full == pytest.approx(math.sqrt(np.mean(x ** 2)), rel=1e-12)
     # a band above Nyquist holds no bin: nan, not 0
     assert math.isnan(band_rms(t, x, [(300.0, 400.0)])[0])
-
-
-def _check(signal_z, fs=200.0):
-    from coaster_exudyn.analysis.envelope import (AccelerationLimits, DirectionLimit,
-                                                  check_acceleration_envelope)
-    # a step from 3 g (up to 1 s) to 2 g (beyond 1.01 s): limits are linear
-    # between their points (coaster_exudyn/data/acceleration_limits.toml)
-    lim = AccelerationLimits(directions=(DirectionLimit("z_plus", (0.2, 1.0, 1.01, 90.0),
-                                                        (3.0, 3.0, 2.0, 2.0)),),
-                             min_duration_s=0.2, min_sample_rate_hz=150.0)
-    t = np.arange(len(signal_z)) / fs
-    acc = np.zeros((len(t), 1, 3))
-    acc[:, 0, 2] = signal_z
-    return check_acceleration_envelope(t, acc, lim, filter_signal=False)
-
-
-def test_envelope_margin_known_answers():
-    fs = 200.0
-    base = np.full(2000, 1.0)               # 10 s at 1 g
-    pulse = base.copy()
-    pulse[400:500] = 2.5                    # 0.5 s at 2.5 g: within 3 g (<= 1 s)
-    chk = _check(pulse, fs)
-    # margins: 3 - 2.5 at the 0.2 s step, 2 - 1 for excursions over 1 s
-    assert chk.passed and envelope_margin(chk) == pytest.approx(0.5, abs=1e-12)
-    long = base.copy()
-    long[400:700] = 2.5                     # 1.5 s at 2.5 g: beyond 2 g for > 1 s
-    chk = _check(long, fs)
-    assert not chk.passed and envelope_margin(chk) == pytest.approx(-0.5, abs=1e-12)
 
 
 def test_cli_registers_study():
