@@ -134,7 +134,11 @@ def test_deviation_offsets_along_b_and_n_and_derivatives():
     dev = RailDeviations(s, 0.002 * np.sin(s / 3), 0.001 * np.cos(s / 5),
                          0.003 * np.sin(s / 4), np.zeros_like(s))
     f = rail_deviation_function(track, dev)
-    x = np.array([100.0, 171.7, 340.0, 556.0])  # lift, pull-out, loop, helix
+    # lift, pull-out, loop, helix, away from the track's knots and element
+    # joints (a central difference across one sees the jump of the third
+    # derivative: since the pull-out's transitions are 16 m long, 171.7 m is
+    # a knot and 556.0 m the helix's entry)
+    x = np.array([100.0, 172.2, 340.0, 558.9])
     d, d1, d2 = f(x, "left")
     local = np.einsum("nji,nj->ni", track.frame(x), d)
     # moved by the profile along b and n, nothing along t; the spline on a
