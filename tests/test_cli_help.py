@@ -25,3 +25,28 @@ def test_every_help_text_is_plain():
 
 def test_plain_drops_roles_and_literals():
     assert plain(":mod:`a.b` and :func:`~c.d` with ``--x 1``") == "a.b and c.d with --x 1"
+
+
+def _subparsers(parser):
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            return action.choices
+    return {}
+
+
+def test_every_default_is_shown_and_no_input_default_is_relative():
+    from pathlib import Path
+    subs = _subparsers(build_parser())
+    for name, sub in subs.items():
+        text = " ".join(sub.format_help().split())
+        for action in sub._actions:
+            if action.default in (None, argparse.SUPPRESS) or action.default is False:
+                continue
+            if action.option_strings and action.option_strings[0] != "-h":
+                # "(default: ...)" by the formatter, or the help's own words
+                assert "default" in (action.help or "") or \
+                    f"(default: {action.default})" in text, (name, action.dest)
+    # ideal's train: the repository's file, found from the package, not the
+    # current directory (it was "models/default.toml", relative)
+    args = build_parser().parse_args(["ideal", "track.toml"])
+    assert Path(args.train).is_absolute() and Path(args.train).is_file()
