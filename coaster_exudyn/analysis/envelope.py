@@ -1,8 +1,11 @@
-"""Duration-envelope check of g-loads per car and axis (the chassis-CM view).
+"""Duration envelope of g-loads per car and axis (the chassis-CM view of one rule).
 
-The per-seat assessment (:mod:`coaster_exudyn.analysis.assessment`) is the
-full check; this module keeps the earlier per-car table on the same data
-and the same duration rule: the g-loads are low-pass filtered as the limits
+Not a verdict: the per-seat assessment (:mod:`coaster_exudyn.analysis.assessment`)
+judges a ride and :mod:`coaster_exudyn.analysis.verdict` folds it into the
+package's one verdict. This module is the data of the per-car envelope
+figure (``figures/envelope_<case>_car<i>.png``): the assessment's duration
+rule (:func:`~coaster_exudyn.analysis.assessment.worst_duration_margin`, the
+same reading of the limit curve) applied to each car's chassis g-loads: the g-loads are low-pass filtered as the limits
 table says (4-pole Butterworth at 5 Hz, single pass unless
 ``assessment.zero_phase``), sliced at levels 0.1 g apart, and every event
 (run beyond a level) lasting at least 0.2 s must stay within the
