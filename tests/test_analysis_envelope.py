@@ -138,3 +138,12 @@ def test_table_validation_names_file_and_key(tmp_path, replace, where):
     assert info.value.where == where
     assert info.value.source == str(path)
     assert str(path) in str(info.value)
+
+
+def test_sustained_level_is_not_padded_at_the_record_end():
+    # 4.5 g over the last 0.3 s: held 0.3 s inside the record, not 0.5 s (as
+    # padding the record with its last sample made it before, issue 25)
+    x = np.ones(T.size)
+    x[-int(0.3 * FS):] = 4.5
+    s = sustained_level(x, 1.0 / FS, [0.3, 0.5, 2 * T[-1]])
+    assert s[0] == 4.5 and s[1] < 4.5 and np.isnan(s[2])

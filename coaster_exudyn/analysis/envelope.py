@@ -215,7 +215,8 @@ def check_acceleration_envelope(t, acc, limits: AccelerationLimits | None = None
 def sustained_level(x, dt: float, durations_s, sign: float = 1.0):
     """Largest level exceeded continuously for each duration.
 
-    S(D) = sign * max_t min_{tau in [t, t+D]} sign*x(tau): the curve to
+    S(D) = sign * max_t min_{tau in [t, t+D]} sign*x(tau), over the windows
+    [t, t+D] inside the record (nan when D is longer than it): the curve to
     compare with the envelope (a direction fails where S lies beyond the
     step function). Used by the envelope plot.
 
@@ -235,10 +236,12 @@ def sustained_level(x, dt: float, durations_s, sign: float = 1.0):
     numpy.ndarray
         S(D) [g].
     """
-    from scipy.ndimage import minimum_filter1d
+    from coaster_exudyn.analysis.assessment import _sustained
     y = sign * np.asarray(x, dtype=float)
     out = []
     for d in np.asarray(durations_s, dtype=float):
-        n = int(min(max(1, round(d / dt)), y.size))
-        out.append(np.max(minimum_filter1d(y, n, mode="nearest")))
+        # windows inside the record only (no padding with the edge samples,
+        # as the assessment's rules); nan for a duration longer than the record
+        held = _sustained(y, int(max(1, round(d / dt))))
+        out.append(np.max(held) if held.size else np.nan)
     return sign * np.asarray(out)
