@@ -1,8 +1,11 @@
-"""Duration-envelope check of g-loads per car and axis (the chassis-CM view).
+"""Duration envelope of g-loads per car and axis (the chassis-CM view of one rule).
 
-The per-seat assessment (:mod:`coaster_exudyn.analysis.assessment`) is the
-full check; this module keeps the earlier per-car table on the same data
-and the same duration rule: the g-loads are low-pass filtered as the limits
+Not a verdict: the per-seat assessment (:mod:`coaster_exudyn.analysis.assessment`)
+judges a ride and :mod:`coaster_exudyn.analysis.verdict` folds it into the
+package's one verdict. This module is the data of the per-car envelope
+figure (``figures/envelope_<case>_car<i>.png``): the assessment's duration
+rule (:func:`~coaster_exudyn.analysis.assessment.worst_duration_margin`, the
+same reading of the limit curve) applied to each car's chassis g-loads: the g-loads are low-pass filtered as the limits
 table says (4-pole Butterworth at 5 Hz, single pass unless
 ``assessment.zero_phase``), sliced at levels 0.1 g apart, and every event
 (run beyond a level) lasting at least 0.2 s must stay within the
@@ -153,7 +156,7 @@ def _check_direction(t, x, lim: DirectionLimit, limits, car):
     worst = worst_duration_margin(t, x, lim, limits.level_step_g, limits.min_duration_s)
     if worst is None or worst[0] >= -1e-9:
         return EnvelopeRow(car, lim.direction, True, peak)
-    _, level, allowed, ts, T = worst
+    _, level, allowed, ts, T, _ = worst
     return EnvelopeRow(car, lim.direction, False, peak, allowed, T,
                        _longest_allowed(lim, level), ts)
 
@@ -212,7 +215,8 @@ def check_acceleration_envelope(t, acc, limits: AccelerationLimits | None = None
 def sustained_level(x, dt: float, durations_s, sign: float = 1.0):
     """Largest level exceeded continuously for each duration.
 
-    S(D) = sign * max_t min_{tau in [t, t+D]} sign*x(tau): the curve to
+    S(D) = sign * max_t min_{tau in [t, t+D]} sign*x(tau), over the windows
+    [t, t+D] inside the record (nan when D is longer than it): the curve to
     compare with the envelope (a direction fails where S lies beyond the
     step function). Used by the envelope plot.
 
@@ -232,10 +236,12 @@ def sustained_level(x, dt: float, durations_s, sign: float = 1.0):
     numpy.ndarray
         S(D) [g].
     """
-    from scipy.ndimage import minimum_filter1d
+    from coaster_exudyn.analysis.assessment import _sustained
     y = sign * np.asarray(x, dtype=float)
     out = []
     for d in np.asarray(durations_s, dtype=float):
-        n = int(min(max(1, round(d / dt)), y.size))
-        out.append(np.max(minimum_filter1d(y, n, mode="nearest")))
+        # windows inside the record only (no padding with the edge samples,
+        # as the assessment's rules); nan for a duration longer than the record
+        held = _sustained(y, int(max(1, round(d / dt))))
+        out.append(np.max(held) if held.size else np.nan)
     return sign * np.asarray(out)
