@@ -10,7 +10,7 @@ import numpy as np
 from coaster_exudyn.analysis import vibration as vib
 from coaster_exudyn.app.metrics import AXES, case_metrics
 from coaster_exudyn.real.results import RideResult
-from coaster_exudyn.report import BANDS_HZ, relative_vibration
+from coaster_exudyn.app.report import BANDS_HZ, relative_vibration
 
 
 def _result():

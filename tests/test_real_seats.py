@@ -67,7 +67,7 @@ def test_report_of_the_real_run(run):
     """The HTML report of a real run (figures and tables: tests/test_report.py)."""
     from test_report import CASE_FIGURES, CASE_TABLES, _parse
 
-    from coaster_exudyn.report import write_report
+    from coaster_exudyn.app.report import write_report
     r, _, out = run
     p = _parse(write_report(out))
     assert CASE_FIGURES <= set(p.figures) and CASE_TABLES <= set(p.tables)

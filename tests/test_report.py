@@ -1,4 +1,5 @@
-"""The HTML ride report: every figure and table present, embedded, parseable."""
+"""The HTML ride report: every figure and table present, embedded, parseable;
+the verdict first; versions, hashes and the limits table for a signature."""
 from __future__ import annotations
 
 import base64
@@ -11,12 +12,13 @@ import pytest
 from coaster_exudyn import cli
 from coaster_exudyn.ideal import seat_gloads, simulate_ride
 from coaster_exudyn.real.results import RideResult
-from coaster_exudyn.report import relative_vibration, write_report
+from coaster_exudyn.app.report import relative_vibration, write_report
 
 from conftest import ROOT
 
-CASE_FIGURES = {"track", "ride", "seat_traces", "seat_envelopes", "restraint", "vibration_psd"}
-CASE_TABLES = {"rules", "restraint", "band_rms", "comfort"}
+CASE_FIGURES = {"findings_map", "ride", "seat_traces", "seat_envelopes", "restraint",
+                "vibration_psd"}
+CASE_TABLES = {"rules", "by_rule", "by_seat", "restraint", "band_rms", "comfort", "assessments"}
 
 
 class _Collect(HTMLParser):
@@ -24,22 +26,47 @@ class _Collect(HTMLParser):
         super().__init__()
         self.figures, self.tables, self.rows, self.current = {}, {}, {}, None
         self.worst = None
+        self.order = []            # ("verdict" | "figure" | "table:<key>", ...) in page order
+        self.verdict = None
+        self.cells, self._cell = {}, None
 
     def handle_starttag(self, tag, attrs):
         a = dict(attrs)
         if tag == "img" and "data-figure" in a:
             self.figures[a["data-figure"]] = a.get("src", "")
+            self.order.append("figure")
         if tag == "table" and "data-table" in a:
             self.current = a["data-table"]
             self.tables[self.current] = 0
+            self.cells[self.current] = []
+            self.order.append(f"table:{self.current}")
         if tag == "tr" and self.current is not None:
             self.tables[self.current] += 1
+            self.cells[self.current].append([])
+        if tag in ("td", "th") and self.current is not None:
+            self._cell = []
         if "data-worst" in a:
             self.worst = a["data-worst"]
+        if "data-verdict" in a and self.verdict is None:
+            self.verdict = a["data-verdict"]
+            self.order.append("verdict")
+
+    def handle_data(self, data):
+        if self._cell is not None:
+            self._cell.append(data)
 
     def handle_endtag(self, tag):
+        if tag in ("td", "th") and self._cell is not None and self.current is not None:
+            self.cells[self.current][-1].append("".join(self._cell).strip())
+            self._cell = None
         if tag == "table":
             self.current = None
+
+    def column(self, table, header):
+        """The cells of one column of a table, by its header text."""
+        rows = self.cells[table]
+        j = rows[0].index(header)
+        return [r[j] for r in rows[1:]]
 
 
 def _parse(path):
@@ -54,10 +81,11 @@ def _parse(path):
 VIB_HZ, VIB_G = 12.0, 0.05
 
 
-def _synthetic_run(directory, demo_track, train, s0, vib=VIB_G):
+def _synthetic_run(directory, demo_track, train, s0, vib=VIB_G, ride=None, meta=None):
     """A saved 'run': the ideal seat loads over the airtime hill plus a 12 Hz
     vertical vibration of known amplitude as the 'real' train."""
-    ride = simulate_ride(demo_track, train, s_start=s0, v_start=22.0, t_end=3.0)
+    if ride is None:
+        ride = simulate_ride(demo_track, train, s_start=s0, v_start=22.0, t_end=3.0)
     t = np.arange(0.0, 3.0, 1 / 250.0)
     loads = seat_gloads((demo_track, train), ride, t=t)
     s, v, _a = ride.at(t)
@@ -74,7 +102,8 @@ def _synthetic_run(directory, demo_track, train, s0, vib=VIB_G):
                                  train_source=str(ROOT / "models" / "default.toml"),
                                  seats=dict(head_offset=loads.head_offset.tolist(),
                                             seat_rotation=loads.seat_rotation.tolist(),
-                                            car_of_seat=loads.car_of_seat.tolist())),
+                                            car_of_seat=loads.car_of_seat.tolist()),
+                                 **(meta or {})),
                    seat_names=loads.names, seat_acc=real, seat_acc_ideal=loads.acc,
                    car_omega=loads.car_omega, car_alpha=loads.car_alpha,
                    car_omega_ideal=loads.car_omega, car_alpha_ideal=loads.car_alpha)
@@ -108,6 +137,8 @@ def test_study_report_has_every_figure_and_table(tmp_path, demo_track, train):
     for k in range(2):
         assert {f"case{k}.{f}" for f in CASE_FIGURES} <= set(p.figures)
         assert {f"case{k}.{t}" for t in CASE_TABLES} <= set(p.tables)
+    # lone runs (no scenario directory around them): no whole ride to judge, said
+    assert "whole ride not judged" in (study / "report.html").read_text()
     # the rules table: a header and one row per finding (12 seats x 16 rules)
     n_rules = 6 + 2 + 2 + 1 + 3 + 1 + 1
     assert p.tables["case0.rules"] == 1 + 12 * n_rules

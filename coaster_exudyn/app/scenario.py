@@ -812,9 +812,9 @@ def _scenario_outputs(scenario, results, track, train, out, quiet, result):
         except InputError as exc:
             _flag(result, "relative_vibration", exc, quiet)
     if "report" in an["figures"]:
-        from coaster_exudyn.report import write_report
+        from coaster_exudyn.app.report import write_report
         try:
-            files.append(write_report(out / "real"))
+            files.append(write_report(out / "real", scenario=result))
         except InputError as exc:
             _flag(result, "report", exc, quiet)
     if "animation" in an["figures"]:

@@ -1,6 +1,6 @@
 """``coaster-exudyn report RUN_OR_STUDY_DIR``: one self-contained HTML report.
 
-See :func:`coaster_exudyn.report.write_report`.
+See :func:`coaster_exudyn.app.report.write_report`.
 """
 from __future__ import annotations
 
@@ -19,7 +19,7 @@ def add_parser(sub):
 
 
 def _run(args) -> int:
-    from ..report import write_report
+    from ..app.report import write_report
     path = write_report(args.directory, args.out, args.limits)
     print(f"wrote {path}")
     return 0
