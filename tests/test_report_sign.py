@@ -122,7 +122,7 @@ def test_a_summary_from_an_earlier_run_is_not_used(tmp_path, demo_track, train, 
     out = write_report(sc / "real")
     p = _parse(out)
     assert p.verdict != "stalled"
-    assert "older than this run's ideal ride" in out.read_text(encoding="utf-8")
+    assert "summary.json is older than this run" in out.read_text(encoding="utf-8")
 
 
 def test_whole_ride_from_the_saved_file_is_the_ride_in_memory(tmp_path, demo_track, train, ride):

@@ -63,8 +63,10 @@ IDEAL_SAMPLE_HZ = 250.0
 table's 150 Hz minimum (the saved ride is at 100 Hz; its quintic Hermite
 interpolant is C2, so the resampling adds no corners)."""
 IDEAL_LABEL = "ideal (whole ride)"
-N_WORST = 5
-"""Worst findings per assessment shown at the top (the per-rule tables hold all)."""
+N_WORST = 6
+"""Failing rules per assessment shown at the top (the per-rule tables hold all)."""
+N_PASSING = 2
+"""Rules with the least margin shown at the top for an assessment that passes."""
 
 ISO_COMFORT = ((0.0, 0.315, "not uncomfortable"),
                (0.315, 0.63, "a little uncomfortable"),
@@ -199,7 +201,10 @@ def analyse_case(run_dir, name=None, limits=None) -> CaseReport:
         names = [f"car{c + 1}.cm" for c in range(result.n_cars)]
         acc, ideal, head = result.car_acc, result.car_acc_ideal, None
         stations = nominal_seat_stations(train, result.s_z, seat_x=[float(train.car.com[0])])
-    a = assess_seats(result.t, acc, names, limits, stations=stations, track=track,
+    # on the ride clock (the ideal ride's, as the whole-ride assessment): the
+    # run's t counts from its window's start
+    t_ride = np.asarray(result.t, float) + float(result.metadata.get("t_start", 0.0) or 0.0)
+    a = assess_seats(t_ride, acc, names, limits, stations=stations, track=track,
                      head_sideways=head)
     vib = relative_vibration(result.t, acc, ideal) if np.all(np.isfinite(ideal)) else None
     comfort = comfort_values(result.t, acc)
@@ -473,9 +478,15 @@ def _worst_rows(sc, prefix=""):
     from coaster_exudyn.analysis.verdict import worst_by_rule
     rows = []
     for label, a in sc.assessments().items():
-        for f in worst_by_rule(a)[:N_WORST]:
+        ranked = worst_by_rule(a)
+        failing = [f for f in ranked if f.passed is False]
+        for f in (failing[:N_WORST] if failing else ranked[:N_PASSING]):
             rows.append((prefix + label, f))
     return rows
+
+
+def _wrap(track, s) -> float:
+    return float(np.mod(s, track.length) if track.closed else np.clip(s, 0.0, track.length))
 
 
 def _findings_map(track, marks, windows) -> object:
@@ -495,23 +506,27 @@ def _findings_map(track, marks, windows) -> object:
         ax1.plot(q[:, 0], q[:, 1], "-", color="C0", lw=3, alpha=0.5)
         ax2.plot(sw, q[:, 2], ".", color="C0", ms=2.5, alpha=0.6,
                  label="real-run window" if k == 0 else None)
-    placed = []
-    for n, f in marks:
-        if not np.isfinite(f.station):
-            continue
-        sw = float(np.mod(f.station, track.length) if track.closed
-                   else np.clip(f.station, 0.0, track.length))
+    # findings within 1 % of the track length of each other share one label
+    clusters = []
+    for n, f in sorted(((n, f) for n, f in marks if np.isfinite(f.station)),
+                       key=lambda m: _wrap(track, m[1].station)):
+        sw = _wrap(track, f.station)
+        if clusters and sw - clusters[-1][0] < 0.01 * track.length:
+            clusters[-1][1].append((n, f))
+        else:
+            clusters.append([sw, [(n, f)]])
+    for k, (sw, group) in enumerate(clusters):
         q = np.asarray(track.position(np.array([sw])))[0]
-        color = "#b00020" if f.passed is False else "#176117"
-        # stagger labels of findings at nearly the same station
-        near = sum(1 for x in placed if abs(x - sw) < 0.02 * track.length)
-        placed.append(sw)
-        off = 12 + 11 * near
+        failing = any(f.passed is False for _, f in group)
+        color = "#b00020" if failing else "#176117"
+        text = ",".join(str(n) for n, _ in sorted(group))
+        off = (6, 10) if k % 2 == 0 else (6, -16)
         for ax, xy in ((ax1, (q[0], q[1])), (ax2, (sw, q[2]))):
-            ax.plot(*xy, "o", color=color, ms=6, mec="k", mew=0.5)
-            ax.annotate(str(n), xy, xytext=(4, off), textcoords="offset points", fontsize=9,
+            ax.plot(*xy, "o", color=color, ms=7, mec="k", mew=0.5, zorder=3)
+            ax.annotate(text, xy, xytext=off, textcoords="offset points", fontsize=9,
                         color=color, fontweight="bold",
-                        arrowprops=dict(arrowstyle="-", color=color, lw=0.6))
+                        bbox=dict(boxstyle="round,pad=0.15", fc="white", ec=color, lw=0.5,
+                                  alpha=0.85))
     ax2.plot([], [], "o", color="#b00020", mec="k", label="failing finding (number: table above)")
     ax2.plot([], [], "o", color="#176117", mec="k", label="passing, least margin")
     ax1.set_aspect("equal", "datalim")
@@ -534,7 +549,9 @@ def _verdict_html(v, title_note="", extra=()) -> str:
     items = [html.escape(r) for r in v.reasons]
     items += [html.escape(e) for e in extra]
     lst = ("<ul>" + "".join(f"<li>{i}</li>" for i in items) + "</ul>") if items else ""
-    return (f'<div class="verdict {cls}" data-verdict="{html.escape(v.status)}">'
+    w = v.worst
+    worst = "" if w is None else f' data-worst="{html.escape(w.seat)}|{html.escape(w.rule)}"'
+    return (f'<div class="verdict {cls}" data-verdict="{html.escape(v.status)}"{worst}>'
             f'<span class="status">{html.escape(v.status.upper())}</span>'
             f"{html.escape(title_note)}"
             f"<div><code>{html.escape(v.line())}</code></div>{lst}</div>")
@@ -622,7 +639,9 @@ def _ride_html(case, key) -> str:
     r, track = case.result, case.track
     sw = np.mod(r.s_z, track.length) if track.closed else r.s_z
     height = np.asarray(track.position(sw))[:, 2]
-    return _img(sp.ride_figure(r.t, r.v, height), key, "speed and height of the real-run window")
+    t0 = float(r.metadata.get("t_start", 0.0) or 0.0)      # to the ride clock
+    return _img(sp.ride_figure(r.t + t0, r.v, height), key,
+                "speed and height of the real-run window (ride clock)")
 
 
 def _case_html(case: CaseReport, prefix: str, show_ride: bool) -> str:
@@ -630,7 +649,8 @@ def _case_html(case: CaseReport, prefix: str, show_ride: bool) -> str:
     r, a = case.result, case.assessment
     meta = r.metadata
     parts = [f"<p>Real run <code>{html.escape(case.run_dir.name)}</code>: "
-             f"{len(case.seats)} seats, t = {r.t[0]:.2f} to {r.t[-1]:.2f} s (window clock), "
+             f"{len(case.seats)} seats, t = {a.t[0]:.2f} to {a.t[-1]:.2f} s (ride clock: the "
+             "ideal ride's, as everywhere in this report), "
              f"s_z = {float(r.s_z[0]):.1f} to {float(r.s_z[-1]):.1f} m, contact "
              f"{'normal and tangential' if meta.get('options', {}).get('tangential', meta.get('tangential')) else 'normal only'}"
              f"{', <b class=fail>partial: ' + html.escape(r.message) + '</b>' if r.partial else ''}"
@@ -833,16 +853,20 @@ def _scenario_html(sc, gp, title_level="h2") -> list:
 def _top_html(scenarios, gp_of, verdict, name) -> list:
     """Verdict, worst findings, findings map and assessments of the page's top."""
     body = []
-    extra = [sc.ideal_note for sc in scenarios if sc.ideal_note]
+    extra = [f"{sc.name + ': ' if len(scenarios) > 1 else ''}ideal ride: "
+             f"{sc.summary['ideal_ride_message']}"
+             for sc in scenarios if sc.summary.get("ideal_ride_message") and not sc.stall]
+    extra += [sc.ideal_note for sc in scenarios if sc.ideal_note]
     extra += [f"{sc.name}: {sc.summary_note}" for sc in scenarios if sc.summary_note]
     body.append(_verdict_html(verdict, f" {name}", extra))
     rows = []
     for sc in scenarios:
         rows += _worst_rows(sc, f"{sc.name}: " if len(scenarios) > 1 else "")
     body.append("<h2>Worst findings</h2>"
-                f"<p>The {N_WORST} rules with the least margin (relative to the limit) in each "
-                "assessment, worst first; margin = distance to the limit, positive passes. "
-                "Numbers as on the track map below.</p>")
+                f"<p>Per assessment its failing rules (at most {N_WORST}), or for one that passes "
+                f"the {N_PASSING} rules with the least margin relative to the limit, each at "
+                "its worst seat; margin = distance to the limit, positive passes. Numbers as "
+                "on the track map below; every rule in the per-rule tables further down.</p>")
     body.append(_worst_table("worst", rows))
     for j, sc in enumerate(scenarios):
         gp = gp_of(j)
