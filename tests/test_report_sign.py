@@ -11,7 +11,8 @@ from importlib.metadata import version
 import numpy as np
 import pytest
 
-from coaster_exudyn import __version__
+from coaster_exudyn import G0, __version__
+from coaster_exudyn.analysis.comfort import iso2631_magnitude
 from coaster_exudyn.analysis.assessment import assess_seat_loads, default_limits_path
 from coaster_exudyn.app.report import (ISO_COMFORT, comfort_words, ideal_assessment,
                                        write_report)
@@ -96,6 +97,13 @@ def test_scenario_report_signs_with_verdict_versions_hashes_and_limits(
     words = p.column("normal.comfort", "ISO 2631-1 Annex C")
     a_v = [float(c) for c in p.column("normal.comfort", "a_v [m/s^2]")]
     assert words == [comfort_words(x) for x in a_v] and all(w != "-" for w in words)
+    # and of the vibration alone: the 12 Hz line through Wk (its analogue
+    # magnitude at 12 Hz, applied exactly at the FFT bins; the 3 s record holds
+    # whole periods), 3 %: the 0.4 Hz high pass's start transient
+    vib = [float(c) for c in p.column("normal.comfort", "a_v vibration [m/s^2]")]
+    expected = VIB_G * G0 / np.sqrt(2) * float(iso2631_magnitude(np.array([12.0]), "Wk")[0])
+    np.testing.assert_allclose(vib, expected, rtol=0.03)
+    assert p.column("normal.comfort", "vibration: Annex C") == [comfort_words(x) for x in vib]
     assert "illustrative" in text and "ISO 2631-1:1997 Annex C" in text
 
 

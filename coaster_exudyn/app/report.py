@@ -169,6 +169,8 @@ class CaseReport:
     vibration: tuple
     comfort: object
     seats: list
+    comfort_vibration: object = None
+    """ISO 2631-1 values of the vibration alone (real minus ideal), or None."""
 
     @property
     def worst(self):
@@ -208,8 +210,10 @@ def analyse_case(run_dir, name=None, limits=None) -> CaseReport:
                      head_sideways=head)
     vib = relative_vibration(result.t, acc, ideal) if np.all(np.isfinite(ideal)) else None
     comfort = comfort_values(result.t, acc)
+    comfort_vib = (comfort_values(result.t, np.asarray(acc) - np.asarray(ideal))
+                   if vib is not None else None)
     return CaseReport(name or Path(run_dir).name, Path(run_dir), result, track, train, a, vib,
-                      comfort, names)
+                      comfort, names, comfort_vib)
 
 
 # ---------------------------------------------------------------- the whole ride
@@ -685,11 +689,28 @@ def _case_html(case: CaseReport, prefix: str, show_ride: bool) -> str:
 
 
 def _comfort_html(case, prefix) -> str:
-    c = case.comfort
+    c, cv = case.comfort, case.comfort_vibration
     worst = int(np.argmax(c.total_rms))
-    rows = [[_fmt(s)] + [_num(v, 3) for v in c.rms[i]] + [_num(c.total_rms[i], 3),
-                                                         _fmt(comfort_words(c.total_rms[i]))]
-            + [_num(v, 3) for v in c.vdv[i]] for i, s in enumerate(case.seats)]
+    rows = []
+    for i, s in enumerate(case.seats):
+        row = [_fmt(s)] + [_num(v, 3) for v in c.rms[i]] + [
+            _num(c.total_rms[i], 3), _fmt(comfort_words(c.total_rms[i]))]
+        if cv is not None:
+            row += [_num(cv.total_rms[i], 3), _fmt(comfort_words(cv.total_rms[i]))]
+        rows.append(row + [_num(v, 3) for v in c.vdv[i]])
+    head = ["seat", "rms x [m/s^2]", "rms y [m/s^2]", "rms z [m/s^2]", "a_v [m/s^2]",
+            "ISO 2631-1 Annex C"]
+    if cv is not None:
+        head += ["a_v vibration [m/s^2]", "vibration: Annex C"]
+    head += ["VDV x [m/s^1.75]", "VDV y [m/s^1.75]", "VDV z [m/s^1.75]"]
+    vib_text = "" if cv is None else (
+        " The values include the ride's own manoeuvres (a pull-out's g change within a second "
+        "passes the weighting's 0.4 Hz high pass); the vibration columns are those of the real "
+        "minus the ideal seat load alone (largest a<sub>v</sub> "
+        f"{float(np.max(cv.total_rms)):.3f} m/s<sup>2</sup>, "
+        f"{html.escape(comfort_words(float(np.max(cv.total_rms))))}).")
+    classes = [[""] + ["num"] * 4 + [""] + (["num", ""] if cv is not None else [])
+               + ["num"] * 3] * len(rows)
     return ("<h4>Comfort (ISO 2631-1)</h4>"
             f"<p>Frequency-weighted r.m.s. (Wd for x and y, Wk for z, axis factors 1.4, 1.4, "
             f"1) and the vibration total value a<sub>v</sub> over the {c.duration_s:.2f} s "
@@ -700,12 +721,8 @@ def _comfort_html(case, prefix) -> str:
             "uncomfortable; 0.5-1 fairly uncomfortable; 0.8-1.6 uncomfortable; 1.25-2.5 very "
             "uncomfortable; &gt; 2 extremely uncomfortable; the ranges overlap). The scale is "
             "meant for exposures such as public transport; a window of a few seconds of a ride "
-            "is read against it as an indication only.</p>"
-            + _table(f"{prefix}comfort", ["seat", "rms x [m/s^2]", "rms y [m/s^2]",
-                                          "rms z [m/s^2]", "a_v [m/s^2]", "ISO 2631-1 Annex C",
-                                          "VDV x [m/s^1.75]", "VDV y [m/s^1.75]",
-                                          "VDV z [m/s^1.75]"], rows,
-                     [[""] + ["num"] * 4 + [""] + ["num"] * 3] * len(rows)))
+            f"is read against it as an indication only.{vib_text}</p>"
+            + _table(f"{prefix}comfort", head, rows, classes))
 
 
 # ---------------------------------------------------------------- traceability
