@@ -157,8 +157,11 @@ def test_study_report_names_each_case_by_its_parameters(tmp_path, demo_track, tr
         _synthetic_run(case / "real" / "tangential", demo_track, train, 455.0)
         (case / "case.json").write_text(json.dumps(
             {"key": key, "axes": {"train.wheel_types.*.mu0": mu, "ride.v_start": 8.0}}))
+        (case / "summary.json").write_text(json.dumps({"name": "mu_scenario"}))
     assert cli.main(["report", str(study)]) == 0
     text = (study / "report.html").read_text()
+    # every case runs the same scenario: told apart by its directory
+    assert "mu_scenario [cases/aaaa]" in text and "mu_scenario [cases/bbbb]" in text
     for mu in (0.3, 0.6):
         assert f"train.wheel_types.*.mu0 = {mu}, ride.v_start = 8.0" in text
     assert "<th>parameters</th>" in text

@@ -393,6 +393,12 @@ def _build_scenarios(directory: Path, runs, L, given) -> list:
         sc.failures = _failures_of(summary, cases)
         sc.verdict = judge(sc.assessments(), stall=sc.stall, failures=sc.failures)
         out.append(sc)
+    names = [sc.name for sc in out]
+    for sc in out:                 # a study's cases share their scenario's name
+        if names.count(sc.name) > 1 and sc.directory is not None:
+            rel = (sc.directory.relative_to(directory) if sc.directory.is_relative_to(directory)
+                   else sc.directory.name)
+            sc.name = f"{sc.name} [{rel}]"
     return out
 
 
@@ -876,9 +882,11 @@ def _top_html(scenarios, gp_of, verdict, name) -> list:
     extra += [sc.ideal_note for sc in scenarios if sc.ideal_note]
     extra += [f"{sc.name}: {sc.summary_note}" for sc in scenarios if sc.summary_note]
     body.append(_verdict_html(verdict, f" {name}", extra))
-    rows = []
-    for sc in scenarios:
-        rows += _worst_rows(sc, f"{sc.name}: " if len(scenarios) > 1 else "")
+    rows, group = [], []
+    for j, sc in enumerate(scenarios):
+        mine = _worst_rows(sc, f"{sc.name}: " if len(scenarios) > 1 else "")
+        rows += mine
+        group += [j] * len(mine)
     body.append("<h2>Worst findings</h2>"
                 f"<p>Per assessment its failing rules (at most {N_WORST}), or for one that passes "
                 f"the {N_PASSING} rules with the least margin relative to the limit, each at "
@@ -887,8 +895,7 @@ def _top_html(scenarios, gp_of, verdict, name) -> list:
     body.append(_worst_table("worst", rows))
     for j, sc in enumerate(scenarios):
         gp = gp_of(j)
-        marks = [(n, f) for n, (label, f) in enumerate(rows, 1)
-                 if label.startswith(f"{sc.name}: ") or len(scenarios) == 1]
+        marks = [(n, f) for n, ((_, f), g) in enumerate(zip(rows, group), 1) if g == j]
         windows = [(float(c.result.s_z[0]), float(c.result.s_z[-1])) for c in sc.cases]
         body.append(_img(_findings_map(sc.track, marks, windows), f"{gp}findings_map",
                          f"worst findings on the plan and elevation of {sc.track.name}"))
