@@ -1,15 +1,14 @@
 """``coaster-exudyn report RUN_OR_STUDY_DIR``: one self-contained HTML report.
 
-See :func:`coaster_exudyn.report.write_report`. Prints the verdict of the
-report's cases (every seat of each run against every rule,
-:func:`coaster_exudyn.analysis.verdict.judge`) with the worst finding.
+See :func:`coaster_exudyn.app.report.write_report`. Prints the verdict the
+report shows (every seat of the whole ideal ride and of each run against
+every rule, :func:`coaster_exudyn.analysis.verdict.judge`) with the worst finding.
 
 Exit status: 0 every case passes its assessment; 1 an assessment could not
 be made; 2 bad input (no run found, a bad limits table); 3 a case FAILs its
 limits; 130 interrupted.
 """
 from __future__ import annotations
-
 
 from ..errors import EXIT_STATUS_HELP
 
@@ -29,19 +28,8 @@ def add_parser(sub):
 
 
 def _run(args) -> int:
-    from pathlib import Path
-
-    from ..analysis.assessment import AssessmentLimits
-    from ..analysis.verdict import judge
-    from ..report import analyse_case, find_runs, write_report
-    path = write_report(args.directory, args.out, args.limits)
+    from ..app.report import report_with_verdict
+    path, verdict = report_with_verdict(args.directory, args.out, args.limits)
     print(f"wrote {path}")
-    limits = AssessmentLimits.from_file(args.limits)
-    top = Path(args.directory)
-    assessments = {}
-    for run_dir in find_runs(top):
-        label = str(run_dir.relative_to(top)) if run_dir != top else run_dir.name
-        assessments[f"real {label}"] = analyse_case(run_dir, label, limits).assessment
-    verdict = judge(assessments)
-    print(f"{top}: {verdict.line()}")
+    print(f"{args.directory}: {verdict.line()}")
     return verdict.exit_status
