@@ -135,14 +135,14 @@ def test_a_summary_from_an_earlier_run_is_not_used(tmp_path, demo_track, train, 
 
 def test_whole_ride_from_the_saved_file_is_the_ride_in_memory(tmp_path, demo_track, train, ride):
     """The report's whole-ride judgement, from ideal_ride.npz, equals the
-    assessment of the IdealRide object itself at the same times."""
-    from coaster_exudyn.analysis.assessment import AssessmentLimits
+    run's judgement of the IdealRide object itself (one verdict)."""
+    from coaster_exudyn.analysis.assessment import AssessmentLimits, assess_ideal_ride
     L = AssessmentLimits.from_file()
     f = tmp_path / "ideal_ride.npz"
     np.savez_compressed(f, t=ride.t, s_z=ride.s_z, v=ride.v, a=ride.a)
     got = ideal_assessment(f, demo_track, train, L)
-    t = np.arange(ride.t[0], ride.t[-1], 1.0 / 250.0)
-    ref = assess_seat_loads(seat_gloads((demo_track, train), ride, t=t), train, demo_track, L)
+    # the run's own judgement of the ride in memory (the verdict run_scenario saves)
+    ref = assess_ideal_ride(demo_track, train, ride, L)
     assert len(got.findings) == len(ref.findings) == 12 * 16
     for a, b in zip(got.findings, ref.findings):
         assert (a.seat, a.rule, a.passed) == (b.seat, b.rule, b.passed)
