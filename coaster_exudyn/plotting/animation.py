@@ -55,6 +55,11 @@ CAMERA_BEHIND = 40.0
 CAMERA_SMOOTHING = 0.5
 """Length of the moving average on the camera azimuth [s]."""
 
+WHEEL_DRAW_SCALE = 2.0
+"""Drawn wheel radius over the true one [-]: at true size a side or upstop
+wheel is a few pixels of a 960 x 540 frame, too small to read its colour
+(its normal force); the discs keep their centres and axes."""
+
 RAIL_AHEAD, RAIL_BEHIND = 12.0, 22.0
 """Track drawn ahead of the front axle and behind it [m]."""
 
@@ -151,7 +156,7 @@ def train_boxes(train):
     bt = train.bogie_types["left"]
     b = float(bt.half_wheelbase)
     wt = train.wheel_table()
-    top = float(np.max(wt.center[:, 2] + wt.radius))
+    top = float(np.max(wt.center[:, 2] + WHEEL_DRAW_SCALE * wt.radius))
     bogie = _box_corners([-b - 0.1, -0.15, top + 0.005], [b + 0.1, 0.15, top + 0.05])
     return front_axle, car_box, bogie
 
@@ -277,7 +282,7 @@ class _Scene:
         meta = self.run.metadata
         case = "normal + tangential" if meta.get("options", {}).get("tangential") else "normal only"
         note = (f"{meta.get('track', '')} / {meta.get('train', '')}, {case} contact; "
-                f"camera on {self.follow}; ties {TIE_STEP:g} m apart")
+                f"camera on {self.follow}; ties {TIE_STEP:g} m apart; wheels drawn x{WHEEL_DRAW_SCALE:g}")
         self.bar = self._colorbar_strip(h, dpi, note)
         # cars see-through, so that the bogies and wheels under them show
         body_rgba = ([(0.55, 0.55, 0.60, 0.9)] + [(0.70, 0.75, 0.85, 0.3)] * self.run.train.n_cars
@@ -308,7 +313,8 @@ class _Scene:
         corners += [P.bogie_position[i, b] + bogie_box @ P.bogie_rotation[i, b].T
                     for b in range(P.bogie_position.shape[1])]
         faces = np.concatenate([c[_BOX_FACES] for c in corners])
-        discs = _wheel_polygons(P.wheel_center[i], P.wheel_axis[i], P.wheel_radius, self.cos_a, self.sin_a)
+        discs = _wheel_polygons(P.wheel_center[i], P.wheel_axis[i], WHEEL_DRAW_SCALE * P.wheel_radius,
+                                self.cos_a, self.sin_a)
         wheel_rgba = self.cmap(self.norm(self.forces[i] / 1e3))
         self.solids.set_verts(list(faces) + list(discs))
         self.solids.set_facecolor(np.concatenate([self.box_colors, wheel_rgba]))

@@ -47,7 +47,7 @@ def plot_decay_map(decay_map, path, elements=None) -> Path:
     dirs = list(cfg.directions)
     stab = decay_map.stability
     nrows = len(dirs) + (1 if stab is not None else 0)
-    fig = Figure(figsize=(12, 2.8 * nrows + 0.6))
+    fig = Figure(figsize=(12, 2.8 * nrows + 0.6), layout="constrained")
     axes = np.atleast_2d(fig.subplots(nrows, 2, sharex=True, squeeze=False))
     s_all = np.array([r["s"] for r in decay_map.rows]) if decay_map.rows else cfg.stations
     s_lo, s_hi = float(np.min(s_all)) - 0.5 * cfg.spacing, float(np.max(s_all)) + 0.5 * cfg.spacing
@@ -104,7 +104,6 @@ def plot_decay_map(decay_map, path, elements=None) -> Path:
         top.set_xticks([m for m, _ in mids], [n for _, n in mids], fontsize=7, rotation=30)
     fig.suptitle(f"perturbation-decay map: pulse on {cfg.body}, {cfg.pulse_duration * 1e3:.0f} ms "
                  f"half-sine ({cfg.force:g} N / {cfg.torque:g} N m)", fontsize=10)
-    fig.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120)

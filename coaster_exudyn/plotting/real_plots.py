@@ -1,4 +1,10 @@
-"""Figures of a real-system run (files only, never a window)."""
+"""Figures of a real-system run (files only, never a window).
+
+Every time axis is the ride time: the ideal ride's clock, on which the run's
+window starts at ``metadata["t_start"]`` (the figures under ``figures/`` and
+the ideal ride use the same clock). With a ``track`` the track elements the
+run passes are shaded and named along the top (:mod:`.elements`).
+"""
 from __future__ import annotations
 
 from pathlib import Path
@@ -7,8 +13,12 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from ..contact import kernel as K
+from .elements import RideClock
 
 _AXES = ("x (forward)", "y (left)", "z (up)")
+WHEEL_TYPES = ("running", "side", "upstop")
+_SIDE_COLOR = {"left": "tab:blue", "right": "tab:red"}
+_POSITION_STYLE = {"front": "-", "rear": "--"}
 
 
 def _save(fig, path) -> Path:
@@ -18,57 +28,131 @@ def _save(fig, path) -> Path:
     return path
 
 
-def plot_real_vs_ideal_gloads(result, path) -> Path:
+def ride_time(result) -> np.ndarray:
+    """The result's sample times on the ideal ride's clock [s]."""
+    return np.asarray(result.t, float) + float(result.metadata.get("t_start", 0.0))
+
+
+def _elements(axes_column, result, track):
+    clock = RideClock.of_result(result, track)
+    if clock is not None:
+        clock.label(axes_column)
+
+
+def _contact_name(result) -> str:
+    tangential = result.metadata.get("options", {}).get("tangential")
+    return "normal + tangential" if tangential else "normal only"
+
+
+def plot_real_vs_ideal_gloads(result, path, track=None) -> Path:
     """Chassis CM g-loads per car and axis: real system against the rigid train."""
     n = result.n_cars
-    fig = Figure(figsize=(11, 2.6 * n), layout="constrained")
+    t = ride_time(result)
+    fig = Figure(figsize=(11, 2.6 * n + 0.6), layout="constrained")
     axs = fig.subplots(n, 3, sharex=True, squeeze=False)
     for c in range(n):
         for k in range(3):
             ax = axs[c, k]
-            ax.plot(result.t, result.car_acc[:, c, k], lw=0.7, label="real")
-            ax.plot(result.t, result.car_acc_ideal[:, c, k], lw=1.2, ls="--", label="ideal (rigid)")
+            ax.plot(t, result.car_acc[:, c, k], lw=0.7, label="real")
+            ax.plot(t, result.car_acc_ideal[:, c, k], lw=1.2, ls="--", label="ideal (rigid)")
             ax.set_ylabel(f"car {c + 1} {_AXES[k]} [g]")
             ax.grid(alpha=0.3)
     for k in range(3):
-        axs[-1, k].set_xlabel("time t [s]")
+        axs[-1, k].set_xlabel("ride time t [s]")
+        _elements(axs[:, k], result, track)
     axs[0, 0].legend(loc="best", fontsize=8)
-    fig.suptitle(f"Chassis CM g-loads, {result.metadata.get('options', {}).get('tangential') and 'normal + tangential' or 'normal only'} contact")
+    fig.suptitle(f"Chassis CM g-loads, {_contact_name(result)} contact")
     return _save(fig, path)
 
 
-def plot_wheel_forces(result, path) -> Path:
-    """Normal force of every wheel, one panel per wheel type, one line per wheel."""
+def wheel_groups(labels):
+    """Columns of the wheel arrays grouped for a figure.
+
+    Parameters
+    ----------
+    labels : list of (body, side, wheel type, front/rear)
+        ``RideResult.wheel_labels`` (body 0 is the front axle, i the car i).
+
+    Returns
+    -------
+    dict of (wheel type, body) -> list of (column, side, position)
+        One group per wheel type and body (the front axle or a car's rear
+        bogie), in label order.
+    """
+    groups = {}
+    for i, (body, side, wtype, pos) in enumerate(labels):
+        groups.setdefault((wtype, int(body)), []).append((i, side, pos))
+    return groups
+
+
+def _body_name(body: int) -> str:
+    return "front axle" if body == 0 else f"car {body}"
+
+
+def plot_wheel_forces(result, path, track=None) -> Path:
+    """Wheel normal forces by wheel group: one row per wheel type (running,
+    side, upstop), one column per body (front axle, car 1, ...), one line per
+    wheel of the group (colour: left/right side, line style: front/rear
+    wheel of the bogie), named in the legend."""
     labels = result.wheel_labels
-    F = result.wheel_diag[:, :, K.D_FN]
-    fig = Figure(figsize=(11, 8), layout="constrained")
-    axs = fig.subplots(3, 1, sharex=True)
-    for ax, wtype in zip(axs, ("running", "side", "upstop")):
-        for i, lab in enumerate(labels):
-            if lab[2] == wtype:
-                ax.plot(result.t, F[:, i] / 1e3, lw=0.6)
-        ax.set_ylabel(f"{wtype} wheels F_N [kN]")
-        ax.grid(alpha=0.3)
-    axs[-1].set_xlabel("time t [s]")
-    fig.suptitle(f"Wheel normal forces ({len(labels)} wheels)")
+    F = result.wheel_diag[:, :, K.D_FN] / 1e3
+    t = ride_time(result)
+    groups = wheel_groups(labels)
+    bodies = sorted({b for _, b in groups})
+    types = [w for w in WHEEL_TYPES if any((w, b) in groups for b in bodies)]
+    fig = Figure(figsize=(min(3.2 * len(bodies) + 1.0, 22), 2.4 * len(types) + 1.2),
+                 layout="constrained")
+    axs = fig.subplots(len(types), len(bodies), sharex=True, sharey="row", squeeze=False)
+    handles = {}
+    for r, wtype in enumerate(types):
+        for c, body in enumerate(bodies):
+            ax = axs[r, c]
+            for i, side, pos in groups.get((wtype, body), []):
+                line, = ax.plot(t, F[:, i], lw=0.8, color=_SIDE_COLOR.get(side, "k"),
+                                ls=_POSITION_STYLE.get(pos, ":"))
+                handles.setdefault(f"{side} {pos} wheel", line)
+            ax.grid(alpha=0.3)
+            if r == 0:
+                ax.set_title(_body_name(body), fontsize="medium")
+            if c == 0:
+                ax.set_ylabel(f"{wtype} wheels F_N [kN]")
+    for c in range(len(bodies)):
+        axs[-1, c].set_xlabel("ride time t [s]")
+        _elements(axs[:, c], result, track)
+    fig.legend(list(handles.values()), list(handles), loc="outside lower center",
+               ncol=len(handles), fontsize="small")
+    fig.suptitle(f"Wheel normal forces by wheel group ({len(labels)} wheels), "
+                 f"{_contact_name(result)} contact")
     return _save(fig, path)
 
 
-def plot_energy_balance(result, path) -> Path:
-    """Energies and the balance T + V + E_el + D - W_drive - const [J]."""
-    fig = Figure(figsize=(10, 6), layout="constrained")
+def plot_energy_balance(result, path, track=None) -> Path:
+    """Energies and the balance T + V + E_el + D - W_drive against the first
+    sample [J].
+
+    The record starts at the end of the run's first solver step (the first
+    post-step sample), so every curve starts there; the energy terms are
+    referred to that sample (the dissipated energy and the drive work are
+    integrated from it).
+    """
+    fig = Figure(figsize=(10, 6.5), layout="constrained")
     ax1, ax2 = fig.subplots(2, 1, sharex=True)
-    t = result.t
-    for name, y in (("kinetic T", result.kinetic), ("potential V - V(0)", result.potential - result.potential[0]),
-                    ("elastic", result.elastic), ("dissipated", result.dissipated),
-                    ("drive work", result.drive_work)):
+    t = ride_time(result)
+    for name, y in (("kinetic T - T(t0)", result.kinetic - result.kinetic[0]),
+                    ("potential V - V(t0)", result.potential - result.potential[0]),
+                    ("elastic - elastic(t0)", result.elastic - result.elastic[0]),
+                    ("dissipated since t0", result.dissipated),
+                    ("drive work since t0", result.drive_work)):
         ax1.plot(t, y / 1e3, label=name)
-    ax1.set_ylabel("energy [kJ]")
+    ax1.set_ylabel("energy change [kJ]")
     ax1.legend(fontsize=8)
     ax1.grid(alpha=0.3)
     E = result.total_energy()
     ax2.plot(t, E - E[0])
     ax2.set_ylabel("balance error [J]")
-    ax2.set_xlabel("time t [s]")
+    ax2.set_xlabel("ride time t [s]")
     ax2.grid(alpha=0.3)
+    ax2.set_title(f"T + V + E_el + D - W_drive minus its value at t0 = {t[0]:.3f} s "
+                  "(the first recorded sample)", fontsize="small")
+    _elements([ax1, ax2], result, track)
     return _save(fig, path)

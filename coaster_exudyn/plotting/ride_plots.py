@@ -8,7 +8,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 
-def plot_ideal_ride(ride, gloads, path):
+def plot_ideal_ride(ride, gloads, path, track=None):
     """Speed profile and rigid-train g-loads per car (x, y, z in car axes).
 
     Parameters
@@ -19,6 +19,8 @@ def plot_ideal_ride(ride, gloads, path):
         felt g-loads (nt, n_cars, 3) [g].
     path : str or Path
         PNG file to write.
+    track : Track, optional
+        Names the track elements along the time axis (:mod:`.elements`).
 
     Returns
     -------
@@ -47,6 +49,10 @@ def plot_ideal_ride(ride, gloads, path):
         axis.grid(True, alpha=0.3)
     axes[1].legend(loc="upper right", ncol=min(acc.shape[1], 6), fontsize=8)
     axes[0].grid(True, alpha=0.3)
-    axes[-1].set_xlabel("time t [s]")
+    axes[-1].set_xlabel("ride time t [s]")
+    from .elements import label_column, track_extents
+    extents, period = track_extents(track)
+    if extents:
+        label_column(axes, ride.t, ride.s_z, extents, period)
     fig.savefig(path, dpi=110)
     return path

@@ -43,7 +43,7 @@ def track_figure(track, s_from=None, s_to=None) -> Figure:
     """
     s = track.stations(0.5)
     p = np.asarray(track.position(s))
-    fig = Figure(figsize=(11, 3.8))
+    fig = Figure(figsize=(11, 3.8), layout="constrained")
     ax1, ax2 = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1, 1.6]})
     ax1.plot(p[:, 0], p[:, 1], "-", color="0.5", lw=1)
     ax2.plot(s, p[:, 2], "-", color="0.5", lw=1)
@@ -63,13 +63,12 @@ def track_figure(track, s_from=None, s_to=None) -> Figure:
     ax2.set_title("elevation")
     for ax in (ax1, ax2):
         ax.grid(True, alpha=0.3)
-    fig.tight_layout()
     return fig
 
 
 def ride_figure(t, v, height) -> Figure:
     """Speed and front-axle height against time."""
-    fig = Figure(figsize=(11, 3.2))
+    fig = Figure(figsize=(11, 3.2), layout="constrained")
     ax1, ax2 = fig.subplots(1, 2)
     ax1.plot(t, v, "-", lw=1.2)
     ax1.set_ylabel("speed v [m/s]")
@@ -78,7 +77,6 @@ def ride_figure(t, v, height) -> Figure:
     for ax in (ax1, ax2):
         ax.set_xlabel("time t [s]")
         ax.grid(True, alpha=0.3)
-    fig.tight_layout()
     return fig
 
 
@@ -96,7 +94,7 @@ def seat_traces_figure(assessment, seats, title="") -> Figure:
         Seat names to draw.
     """
     L = assessment.limits
-    fig = Figure(figsize=(11, 7.5))
+    fig = Figure(figsize=(11, 7.5), layout="constrained")
     axs = fig.subplots(3, 1, sharex=True)
     for j, axis in enumerate(_AXES):
         ax = axs[2 - j]
@@ -114,7 +112,6 @@ def seat_traces_figure(assessment, seats, title="") -> Figure:
                      f"{'zero phase' if L.zero_phase else 'single pass'}; dashed: 0.2 s "
                      f"limits, dotted: sustained)")
     axs[-1].set_xlabel("time t [s]")
-    fig.tight_layout()
     return fig
 
 
@@ -131,7 +128,7 @@ def seat_envelope_figure(assessment, seats) -> Figure:
     dt = float(np.median(np.diff(t)))
     span = max(float(t[-1] - t[0]), 2 * dt)
     d = np.geomspace(L.min_duration_s, max(span, L.min_duration_s * 1.01), 60)
-    fig = Figure(figsize=(13, 4))
+    fig = Figure(figsize=(13, 4), layout="constrained")
     axs = fig.subplots(1, 3)
     for j, axis in enumerate(_AXES):
         ax = axs[j]
@@ -151,14 +148,13 @@ def seat_envelope_figure(assessment, seats) -> Figure:
         ax.grid(True, which="both", alpha=0.3)
     axs[0].legend(fontsize="x-small", loc="lower left")
     fig.suptitle("limit curves (black) and the level each seat holds for a duration")
-    fig.tight_layout()
     return fig
 
 
 def restraint_figure(assessment, seats) -> Figure:
     """The 1 Hz (x, z) traces of the seats over the restraint-class areas."""
     L = assessment.limits
-    fig = Figure(figsize=(6.5, 5))
+    fig = Figure(figsize=(6.5, 5), layout="constrained")
     ax = fig.subplots()
     for k, area in enumerate(L.restraint_areas):
         poly = np.vstack([area.polygon, area.polygon[:1]])
@@ -174,7 +170,6 @@ def restraint_figure(assessment, seats) -> Figure:
     ax.set_title(f"restraint-class diagram (areas from {Path(L.source).name or 'table'})")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize="x-small", loc="upper right")
-    fig.tight_layout()
     return fig
 
 
@@ -187,7 +182,7 @@ def relative_psd_figure(f, psd, names) -> Figure:
     psd : ndarray (n_seats, 3, nf) [g^2/Hz]
     names : list of str
     """
-    fig = Figure(figsize=(11, 3.8))
+    fig = Figure(figsize=(11, 3.8), layout="constrained")
     axs = fig.subplots(1, 2, sharey=True)
     for ax, j in zip(axs, (1, 2)):
         for i, name in enumerate(names):
@@ -197,5 +192,4 @@ def relative_psd_figure(f, psd, names) -> Figure:
         ax.grid(True, which="both", alpha=0.3)
     axs[0].set_ylabel("PSD [g$^2$/Hz]")
     axs[0].legend(fontsize="x-small", loc="lower left")
-    fig.tight_layout()
     return fig

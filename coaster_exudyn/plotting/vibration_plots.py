@@ -36,7 +36,7 @@ def _cases(results_by_case):
 
 def _subplots(nrows, ncols, **kw):
     figsize = kw.pop("figsize")
-    fig = Figure(figsize=figsize)
+    fig = Figure(figsize=figsize, layout="constrained")
     return fig, fig.subplots(nrows, ncols, **kw)
 
 
@@ -52,13 +52,13 @@ def _signal_name(res) -> str:
     return "$a_{rel}$" if method == "relative" else "high-passed g-load"
 
 
-def _max_psd_figure(results_by_case, path, which: str, axes):
+def _max_psd_figure(results_by_case, path, which: str, axes, t_offset=0.0, clock=None):
     cases = _cases(results_by_case)
     fig, grid = _subplots(len(axes), len(cases), squeeze=False,
                              sharex=True, figsize=(5.5 * len(cases),
                                                    3.2 * len(axes)))
     for col, (label, res) in enumerate(cases.items()):
-        x = res.times if which == "time" else res.frequencies
+        x = res.times + t_offset if which == "time" else res.frequencies
         values = (res.max_psd_vs_time if which == "time"
                   else res.max_psd_vs_frequency)
         for row, axis in enumerate(axes):
@@ -71,14 +71,16 @@ def _max_psd_figure(results_by_case, path, which: str, axes):
             ax.set_title(f"{label + ': ' if label else ''}{_signal_name(res)}, "
                          f"{_AXIS_NAME[axis]}")
             ax.grid(True, which="both", alpha=0.3)
-        grid[-1, col].set_xlabel("time t [s]" if which == "time"
+        grid[-1, col].set_xlabel("ride time t [s]" if which == "time"
                                  else "frequency f [Hz]")
+        if which == "time" and clock is not None:
+            clock.label(grid[:, col])
     grid[0, 0].legend(fontsize="small", ncol=2)
-    fig.tight_layout()
     return _save(fig, path)
 
 
-def plot_max_psd_vs_time(results_by_case, path, axes=("y", "z")) -> Path:
+def plot_max_psd_vs_time(results_by_case, path, axes=("y", "z"), t_offset=0.0,
+                         clock=None) -> Path:
     """Maximum PSD over frequency vs time, one line per car (paper, Fig. 4).
 
     Parameters
@@ -90,8 +92,13 @@ def plot_max_psd_vs_time(results_by_case, path, axes=("y", "z")) -> Path:
         PNG file to write.
     axes : sequence of {"x", "y", "z"}, optional
         Rows of panels; default lateral y and vertical z.
+    t_offset : float, optional
+        Added to the results' times [s]: the window's start on the ideal
+        ride's clock, so that the axis is the ride time.
+    clock : RideClock, optional
+        Names the track elements along the top (:mod:`.elements`).
     """
-    return _max_psd_figure(results_by_case, path, "time", axes)
+    return _max_psd_figure(results_by_case, path, "time", axes, t_offset, clock)
 
 
 def plot_max_psd_vs_frequency(results_by_case, path, axes=("y", "z")) -> Path:
@@ -102,27 +109,27 @@ def plot_max_psd_vs_frequency(results_by_case, path, axes=("y", "z")) -> Path:
     return _max_psd_figure(results_by_case, path, "frequency", axes)
 
 
-def plot_spectrogram(result, car: int, path, axes=("y", "z")) -> Path:
-    """Spectrogram (log10 PSD colour map) of one car (0-based ``car``)."""
+def plot_spectrogram(result, car: int, path, axes=("y", "z"), t_offset=0.0) -> Path:
+    """Spectrogram (log10 PSD colour map) of one car (0-based ``car``);
+    ``t_offset`` [s] is added to the times (the ride time of the window)."""
     fig, grid = _subplots(len(axes), 1, squeeze=False, sharex=True,
                              figsize=(7, 3.0 * len(axes)))
     for row, axis in enumerate(axes):
         ax = grid[row, 0]
         p = np.log10(np.maximum(result.psd[car, _AXES.index(axis)], _FLOOR))
-        mesh = ax.pcolormesh(result.times, result.frequencies, p,
+        mesh = ax.pcolormesh(result.times + t_offset, result.frequencies, p,
                              shading="nearest", cmap="viridis")
         fig.colorbar(mesh, ax=ax, label=f"log10 PSD {axis} [log10(g$^2$/Hz)]")
         ax.set_ylabel("frequency f [Hz]")
         ax.set_title(f"car {car + 1}: {_AXIS_NAME[axis]}")
-    grid[-1, 0].set_xlabel("time t [s]")
-    fig.tight_layout()
+    grid[-1, 0].set_xlabel("ride time t [s]")
     return _save(fig, path)
 
 
-def plot_spectrograms(result, directory, axes=("y", "z")) -> list[Path]:
+def plot_spectrograms(result, directory, axes=("y", "z"), t_offset=0.0) -> list[Path]:
     """One spectrogram PNG per car, ``spectrogram_car{i}.png`` in ``directory``."""
     out = Path(directory)
-    return [plot_spectrogram(result, car, out / f"spectrogram_car{car + 1}.png", axes)
+    return [plot_spectrogram(result, car, out / f"spectrogram_car{car + 1}.png", axes, t_offset)
             for car in range(result.psd.shape[0])]
 
 
@@ -158,7 +165,6 @@ def plot_welch_psd(results_by_case, path, axes=("y", "z")) -> Path:
             ax.grid(True, which="both", alpha=0.3)
         grid[-1, col].set_xlabel("frequency f [Hz]")
     grid[0, 0].legend(fontsize="small", ncol=2)
-    fig.tight_layout()
     return _save(fig, path)
 
 
@@ -188,7 +194,6 @@ def plot_band_rms(results_by_case, path) -> Path:
         ax.grid(True, axis="y", alpha=0.3)
     if any(cases):
         grid[0, 0].legend(fontsize="small")
-    fig.tight_layout()
     return _save(fig, path)
 
 
@@ -237,23 +242,29 @@ def plot_element_band_rms(results_by_case, path, axis: str = "z") -> Path:
             ax.grid(True, axis="y", alpha=0.3)
         grid[-1, col].set_xticks(x, names, rotation=45, ha="right")
         grid[-1, col].set_xlabel("track element")
-    grid[0, 0].legend(fontsize="small", ncol=3)
-    fig.tight_layout()
+    from matplotlib.patches import Patch
+    handles, labels = grid[0, 0].get_legend_handles_labels()
+    handles.append(Patch(facecolor="0.8", hatch="//", alpha=0.45))
+    labels.append("hatched: dwell < 1 period of the band's low edge")
+    grid[0, 0].legend(handles, labels, fontsize="small", ncol=3)
     return _save(fig, path)
 
 
-def plot_g_loads(t, acc, car: int, path, title: str = "") -> Path:
-    """g-load time history of one car (0-based), axes x, y, z [g]."""
+def plot_g_loads(t, acc, car: int, path, title: str = "", clock=None) -> Path:
+    """g-load time history of one car (0-based), axes x, y, z [g], against
+    ``t`` (the ride time [s]); ``clock`` (:class:`.elements.RideClock`)
+    names the track elements along the top."""
     acc = np.asarray(acc)
     fig, ax = _subplots(1, 1, figsize=(8, 3.5))
     for j, axis in enumerate(_AXES):
         ax.plot(t, acc[:, car, j], lw=0.9, label=axis)
-    ax.set_xlabel("time t [s]")
+    ax.set_xlabel("ride time t [s]")
     ax.set_ylabel("g-load [g]")
     ax.set_title(title or f"car {car + 1}: chassis g-loads")
     ax.grid(True, alpha=0.3)
     ax.legend()
-    fig.tight_layout()
+    if clock is not None:
+        clock.label([ax])
     return _save(fig, path)
 
 
@@ -310,7 +321,6 @@ def plot_acceleration_envelope(check, car: int, path) -> Path:
         ax.set_title(f"car {car}: {_AXIS_NAME[axis]}")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize="small")
-    fig.tight_layout()
     return _save(fig, path)
 
 
@@ -336,7 +346,6 @@ def plot_stability_map(s, zeta, freq, path) -> Path:
     ax2.set_ylabel("damped frequency [Hz]")
     ax2.set_xlabel("track position s [m]")
     ax2.grid(True, alpha=0.3)
-    fig.tight_layout()
     return _save(fig, path)
 
 
@@ -419,7 +428,11 @@ def write_relative_vibration(results_by_case, track, out_dir, *, train=None,
                                + [f"{x:.6g}" for x in v]
                                + [f"{x / v[0]:.6g}" if v[0] > 0 else "nan" for x in v[1:]])
     files.append(path)
-    files.append(plot_max_psd_vs_time(rel, out / "max_psd_vs_time_relative.png"))
+    from .elements import RideClock
+    res0 = next(iter(dict(results_by_case).values()))
+    t0, clock = float(res0.metadata.get("t_start", 0.0)), RideClock.of_result(res0, track)
+    files.append(plot_max_psd_vs_time(rel, out / "max_psd_vs_time_relative.png",
+                                      t_offset=t0, clock=clock))
     files.append(plot_max_psd_vs_frequency(rel, out / "max_psd_vs_frequency_relative.png"))
     files.append(plot_welch_psd(rel, out / "welch_psd_relative.png"))
     files.append(plot_band_rms(rel, out / "band_rms_relative.png"))
@@ -429,7 +442,8 @@ def write_relative_vibration(results_by_case, track, out_dir, *, train=None,
                 rel, out / f"element_band_rms_relative_{axis}.png", axis))
     if paper_highpass:
         hp = analysed["paper_highpass"]
-        files.append(plot_max_psd_vs_time(hp, out / "max_psd_vs_time_paper_highpass.png"))
+        files.append(plot_max_psd_vs_time(hp, out / "max_psd_vs_time_paper_highpass.png",
+                                          t_offset=t0, clock=clock))
         files.append(plot_max_psd_vs_frequency(
             hp, out / "max_psd_vs_frequency_paper_highpass.png"))
     return files
