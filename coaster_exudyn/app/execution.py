@@ -87,7 +87,7 @@ def run_case(spec, stop: StopRequest | None = None) -> dict:
         _write_json(d / "case.json", record)
         return record
     try:
-        scenario = build_scenario(spec.scenario_path, spec.parameters)
+        scenario = build_scenario(spec.scenario_path, spec.parameters).with_figures(spec.figures)
         result = run_scenario(scenario, d, progress=False, stop=stop, parameters=spec.parameters)
         record["cases"] = {k: dict(status=c.status, message=c.message, errors=c.errors,
                                    metrics=c.metrics) for k, c in result.cases.items()}
@@ -237,7 +237,7 @@ class StudyProgress:
 
 
 def run_study(study, out_dir, workers=None, dask=None, scheduler=None, quiet=False,
-              plots=True):
+              plots=True, figures="none"):
     """Run every case of a study that is not done yet; return (StudyResult, exit code).
 
     Parameters
@@ -255,6 +255,9 @@ def run_study(study, out_dir, workers=None, dask=None, scheduler=None, quiet=Fal
         No progress output.
     plots : bool
         Write the metric-against-parameter figures.
+    figures : str
+        The figures of every case (:func:`coaster_exudyn.app.figures.figure_names`):
+        ``"none"`` (default), ``"summary"`` (the scenario's), ``"all"``.
 
     Returns
     -------
@@ -268,6 +271,9 @@ def run_study(study, out_dir, workers=None, dask=None, scheduler=None, quiet=Fal
         study = Study.from_file(study)
     out = Path(out_dir)
     specs = study.resolve(out)              # every case validated before any run
+    from dataclasses import replace
+    from coaster_exudyn.app.figures import figure_names
+    specs = [replace(s, figures=figure_names(figures, s.figures)) for s in specs]
     timeline.mark("resolved")
     out.mkdir(parents=True, exist_ok=True)
     stop_file = out / STOP_FILE

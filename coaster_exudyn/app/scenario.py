@@ -42,12 +42,14 @@ from __future__ import annotations
 
 import json
 import math
+import sys
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from coaster_exudyn.app.control import RunProgress, StopRequest, log
+from coaster_exudyn.app.control import RunProgress, StopRequest, compiled_here, log
 from coaster_exudyn import schema
 from coaster_exudyn.app.inputs import load_track, load_train, resolve_position
 from coaster_exudyn.errors import InputError, SimulationError, read_toml
@@ -56,16 +58,8 @@ from coaster_exudyn.excitation.impulse import Impulse
 
 KINDS = ("soft", "hard", "external")
 CASES = ("normal", "tangential")
-FIGURES = ("max_psd_vs_time", "max_psd_vs_frequency", "g_loads", "envelope", "spectrograms",
-           "track", "ideal_ride", "real_vs_ideal", "wheel_forces", "energy_balance",
-           "relative_vibration", "report", "animation")
-"""Figure names of ``analysis.figures``; the first four are the default.
-
-``relative_vibration``: the vibration as real minus ideal acceleration and the
-paper's high-pass method side by side (``vibration/``,
-:func:`coaster_exudyn.plotting.vibration_plots.write_relative_vibration`);
-``report``: the HTML report of the run (``real/report.html``); ``animation``:
-a 50-frame GIF of the last contact case (``animation.gif``)."""
+from coaster_exudyn.app.figures import (FIGURE_CHOICE_HELP, FIGURES,  # noqa: F401
+                                        SUMMARY_FIGURES, figure_names)
 
 _TOP = {"name", "description", "track", "train", "ride", "window", "contact", "model", "solver",
         "excitation", "analysis"}
@@ -77,7 +71,7 @@ _TABLES = {
     "solver": {"step", "output_step", "settle"},
     "excitation": {"kind", "impulses", "irregularity", "defects"},
     "analysis": {"cutoff_hz", "order", "window_s", "overlap", "figures", "comfort", "envelope",
-                 "bands_hz"},
+                 "bands_hz", "vibration"},
 }
 _IRREG = {"seed", "ds", "vertical", "lateral"}
 _SPECTRUM = {"kind", "amplitude", "wavelength_min_m", "wavelength_max_m", "omega_c", "omega_r",
@@ -319,7 +313,7 @@ class Scenario:
             defects = tuple(defects)
         # analysis
         a = data.get("analysis", {})
-        figures = a.get("figures", list(FIGURES[:4]))
+        figures = a.get("figures", list(SUMMARY_FIGURES))
         if not isinstance(figures, list) or any(f not in FIGURES for f in figures):
             raise InputError(f"must be a list of {FIGURES}, got {figures!r}", source=src,
                              where="analysis.figures")
@@ -335,7 +329,8 @@ class Scenario:
                         order=order, window_s=_number(a, "window_s", src, "analysis", 1.0),
                         overlap=overlap, figures=tuple(figures),
                         comfort=_bool(a, "comfort", src, "analysis", True),
-                        envelope=_bool(a, "envelope", src, "analysis", True), bands_hz=bands)
+                        envelope=_bool(a, "envelope", src, "analysis", True), bands_hz=bands,
+                        vibration=_vibration_signal(a, src))
         name = data.get("name", Path(source).stem if source else "scenario")
         return cls(name=str(name), track_path=paths["track"], train_path=paths["train"], ride=ride,
                    window=window, cases=cases, step=step, output_step=output_step, settle=settle,
@@ -352,6 +347,14 @@ class Scenario:
             raise InputError(f"must be a finite number > 0 [s], got {duration!r}",
                              source=self.source, where="window.duration")
         return replace(self, window={**self.window, "duration": float(duration)})
+
+    def with_figures(self, choice) -> "Scenario":
+        """The same scenario drawing the figures of a ``--figures`` choice
+        (:func:`coaster_exudyn.app.figures.figure_names`; ``"summary"`` or
+        None: its own ``analysis.figures``)."""
+        from dataclasses import replace
+        names = figure_names(choice, self.analysis["figures"])
+        return replace(self, analysis={**self.analysis, "figures": names})
 
 
 def _spectrum(data, src, where):
@@ -403,6 +406,20 @@ def _defect(data, src, where):
         raise InputError(exc.detail, source=src, where=f"{where}.{exc.where}") from None
     except TypeError as exc:
         raise InputError(str(exc), source=src, where=where) from None
+
+
+VIBRATION_SIGNALS = ("relative", "paper_highpass")
+"""``analysis.vibration``: the signal of the top-level maximum-PSD figures,
+a_rel = real minus ideal g-load (default) or the paper's high-passed g-load
+(``cutoff_hz``, ``order``), :mod:`coaster_exudyn.analysis.vibration`."""
+
+
+def _vibration_signal(a, src):
+    v = a.get("vibration", VIBRATION_SIGNALS[0])
+    if v not in VIBRATION_SIGNALS:
+        raise InputError(f"must be one of {VIBRATION_SIGNALS}, got {v!r}", source=src,
+                         where="analysis.vibration")
+    return v
 
 
 def _window_times(scenario, ride):
@@ -543,6 +560,8 @@ class ScenarioResult:
                                               "t_start", "duration", "ideal_ride_message",
                                               "files", "parameters", "interrupted", "error")}
         data["ok"] = self.ok
+        data["partial"] = self.interrupted or any(c.status in ("partial", "interrupted")
+                                                  for c in self.cases.values())
         data["cases"] = {k: vars(c) for k, c in self.cases.items()}
         (d / "summary.json").write_text(json.dumps(data, indent=2, default=_json_default))
         self.directory = str(d)
@@ -557,6 +576,7 @@ class ScenarioResult:
         except (OSError, ValueError) as exc:
             raise InputError(f"no readable summary.json: {exc}", source=d) from None
         data.pop("ok", None)
+        data.pop("partial", None)
         cases = {k: CaseOutcome(**v) for k, v in data.pop("cases", {}).items()}
         return cls(**data, cases=cases, directory=str(d))
 
@@ -621,8 +641,6 @@ def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = No
     ``ideal_ride`` ``ideal/ideal_ride.png`` and ``ideal/ideal_ride.csv``;
     ``summary.json``.
     """
-    from coaster_exudyn.ideal.dynamics import simulate_ride
-
     if not isinstance(scenario, Scenario):
         scenario = Scenario.from_file(scenario)
     quiet = not progress
@@ -637,14 +655,36 @@ def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = No
                             track=str(scenario.track_path), train=str(scenario.train_path),
                             kind=scenario.kind, parameters=dict(parameters or {}),
                             directory=str(out))
+    try:
+        with stop.interruptible():     # Ctrl-C in Python code raises here (app.control)
+            _run_phases(scenario, track, train, out, quiet, stop, result, files)
+    except KeyboardInterrupt:
+        result.interrupted = True
+        log(quiet, f"{scenario.name}: interrupted; saving what was computed, skipping the rest")
+    result.files = sorted(str(Path(f).relative_to(out)) if Path(f).is_relative_to(out) else str(f)
+                          for f in files) + ["summary.json"]
+    result.save(out)
+    return result
+
+
+def _run_phases(scenario, track, train, out, quiet, stop, result, files):
+    """The phases of :func:`run_scenario`, filling ``result`` and ``files``
+    as they go (so that an interruption keeps what was done)."""
+    from coaster_exudyn.ideal.dynamics import simulate_ride
+    an = scenario.analysis
     if "track" in an["figures"]:
         from coaster_exudyn.plotting.track_plots import write_track_figures
+        log(quiet, f"{scenario.name}: figures: track")
         files += write_track_figures(track, out / "track")
     ride_kw = dict(scenario.ride)
     if not any(k in ride_kw for k in ("laps", "t_end", "s_end")):
         ride_kw["laps" if track.closed else "s_end"] = 1.0 if track.closed else track.length
     log(quiet, f"{scenario.name}: ideal ride of {train.name} on {track.name}")
+    wall = time.perf_counter()
     ride = simulate_ride(track, train, **ride_kw)
+    compiled = compiled_here()
+    log(quiet, f"{scenario.name}: ideal ride done in {time.perf_counter() - wall:.1f} s"
+               + (f" (first run: includes compiling {compiled} numba kernels)" if compiled else ""))
     files += _write_ideal(out / "ideal", ride, track, train, "ideal_ride" in an["figures"])
     result.ideal_ride_message = ride.message
     result.t_start, result.duration = _window_times(scenario, ride)
@@ -654,8 +694,16 @@ def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = No
         if stop.requested:
             result.interrupted = True
             break
-        outcome, res, psd, case_files = _run_case(scenario, case, track, train, ride, deviation,
-                                                  result.t_start, result.duration, out, quiet, stop)
+        try:
+            outcome, res, psd, case_files = _run_case(scenario, case, track, train, ride,
+                                                      deviation, result.t_start, result.duration,
+                                                      out, quiet, stop)
+        except KeyboardInterrupt:     # in its analysis or figures: its saved run is kept
+            saved = (out / "real" / case / "metadata.json").is_file()
+            result.cases[case] = CaseOutcome(case=case, status="interrupted",
+                                             directory=str(Path("real") / case) if saved else "",
+                                             message="interrupted by the user")
+            raise
         result.cases[case] = outcome
         files += case_files
         if outcome.status == "interrupted":
@@ -664,12 +712,11 @@ def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = No
             results[case] = res
         if psd is not None:
             psds[case] = psd
-    files += _scenario_figures(scenario, results, psds, result.t_start, out)
+    if stop.requested:                  # the figures and analyses still to do are skipped
+        result.interrupted = True
+        return
+    files += _scenario_figures(scenario, results, psds, result.t_start, out, track, quiet)
     files += _scenario_outputs(scenario, results, track, train, out, quiet, result)
-    result.files = sorted(str(Path(f).relative_to(out)) if Path(f).is_relative_to(out) else str(f)
-                          for f in files) + ["summary.json"]
-    result.save(out)
-    return result
 
 
 def _write_ideal(d, ride, track, train, figures):
@@ -677,15 +724,22 @@ def _write_ideal(d, ride, track, train, figures):
     np.savez_compressed(d / "ideal_ride.npz", t=ride.t, s_z=ride.s_z, v=ride.v, a=ride.a)
     files = [d / "ideal_ride.npz"]
     if figures:
-        from coaster_exudyn.ideal.gloads import rigid_train_gloads
-        from coaster_exudyn.plotting.ride_plots import plot_ideal_ride
-        gl = rigid_train_gloads((track, train), ride)
-        files.append(plot_ideal_ride(ride, gl, d / "ideal_ride.png"))
-        header = "t_s,s_z_m,v_m_s,a_m_s2," + ",".join(
-            f"car{c + 1}_{ax}_g" for c in range(train.n_cars) for ax in "xyz")
-        table = np.column_stack([ride.t, ride.s_z, ride.v, ride.a, gl[1].reshape(len(ride.t), -1)])
-        np.savetxt(d / "ideal_ride.csv", table, delimiter=",", header=header, comments="")
-        files.append(d / "ideal_ride.csv")
+        files += _ideal_figures(d, ride, track, train)
+    return files
+
+
+def _ideal_figures(d, ride, track, train):
+    """``ideal_ride.png`` (speed and rigid-train g-loads over the whole ride,
+    track elements named) and its table ``ideal_ride.csv``."""
+    from coaster_exudyn.ideal.gloads import rigid_train_gloads
+    from coaster_exudyn.plotting.ride_plots import plot_ideal_ride
+    gl = rigid_train_gloads((track, train), ride)
+    files = [plot_ideal_ride(ride, gl, d / "ideal_ride.png", track=track)]
+    header = "t_s,s_z_m,v_m_s,a_m_s2," + ",".join(
+        f"car{c + 1}_{ax}_g" for c in range(train.n_cars) for ax in "xyz")
+    table = np.column_stack([ride.t, ride.s_z, ride.v, ride.a, gl[1].reshape(len(ride.t), -1)])
+    np.savetxt(d / "ideal_ride.csv", table, delimiter=",", header=header, comments="")
+    files.append(d / "ideal_ride.csv")
     return files
 
 
@@ -737,6 +791,7 @@ def _run_case(scenario, case, track, train, ride, deviation, t_start, duration, 
         return outcome, None, None, files
     acc = np.asarray(res.car_acc)
     psd = chk = cv = None
+    log(quiet, f"{scenario.name}: analysis of the {case} case")
     try:
         psd = vibration_psd(res.t, acc, cutoff_hz=an["cutoff_hz"], order=an["order"],
                             window_s=min(an["window_s"], float(res.t[-1] - res.t[0])),
@@ -761,19 +816,26 @@ def _run_case(scenario, case, track, train, ride, deviation, t_start, duration, 
                                        bands_hz=an["bands_hz"])
     except InputError as exc:
         outcome.errors.append(f"metrics: {exc}")
-    files += _case_figures(an["figures"], case, res, acc, psd, chk, t_start, figs, case_dir)
+    files += _case_figures(an["figures"], case, res, acc, psd, chk, t_start, figs, case_dir,
+                           track, quiet=quiet, label=scenario.name)
     if outcome.errors:
         log(quiet, f"  {case}: " + "; ".join(outcome.errors))
     return outcome, res, psd, files
 
 
-def _case_figures(figures, case, res, acc, psd, chk, t_start, figs, case_dir):
-    """The figures of one contact case that ``figures`` names. Without
-    figures matplotlib is not imported (1 s of a case process's start)."""
+def _case_figures(figures, case, res, acc, psd, chk, t_start, figs, case_dir, track=None,
+                  quiet=True, label=""):
+    """The figures of one contact case that ``figures`` names, every time
+    axis on the ride's clock (``t_start`` + the run's time) with the track's
+    elements named. Without figures matplotlib is not imported (1 s of a
+    case process's start)."""
     if not figures:
         return []
     from coaster_exudyn.plotting import real_plots as rp
     from coaster_exudyn.plotting import vibration_plots as vp
+    from coaster_exudyn.plotting.elements import RideClock
+    log(quiet, f"{label}: figures: {case} contact")
+    clock = RideClock.of_result(res, track)
     files = []
     if chk is not None and "envelope" in figures:
         for car in range(1, res.n_cars + 1):
@@ -782,15 +844,17 @@ def _case_figures(figures, case, res, acc, psd, chk, t_start, figs, case_dir):
         for car in range(res.n_cars):
             files.append(vp.plot_g_loads(res.t + t_start, acc, car,
                                          figs / f"g_loads_{case}_car{car + 1}.png",
-                                         title=f"car {car + 1}: chassis g-loads, {case} contact"))
+                                         title=f"car {car + 1}: chassis g-loads, {case} contact",
+                                         clock=clock))
     if "spectrograms" in figures and psd is not None:
-        files += vp.plot_spectrograms(psd, figs / f"spectrograms_{case}")
+        files += vp.plot_spectrograms(psd, figs / f"spectrograms_{case}", t_offset=t_start)
     if "real_vs_ideal" in figures:
-        files.append(rp.plot_real_vs_ideal_gloads(res, case_dir / "gloads_real_vs_ideal.png"))
+        files.append(rp.plot_real_vs_ideal_gloads(res, case_dir / "gloads_real_vs_ideal.png",
+                                                  track=track))
     if "wheel_forces" in figures:
-        files.append(rp.plot_wheel_forces(res, case_dir / "wheel_forces.png"))
+        files.append(rp.plot_wheel_forces(res, case_dir / "wheel_forces.png", track=track))
     if "energy_balance" in figures:
-        files.append(rp.plot_energy_balance(res, case_dir / "energy_balance.png"))
+        files.append(rp.plot_energy_balance(res, case_dir / "energy_balance.png", track=track))
     return files
 
 
@@ -801,6 +865,7 @@ def _scenario_outputs(scenario, results, track, train, out, quiet, result):
         return files
     if "relative_vibration" in an["figures"]:
         from coaster_exudyn.plotting.vibration_plots import write_relative_vibration
+        log(quiet, f"{scenario.name}: relative vibration")
         shortest = min(float(r.t[-1] - r.t[0]) for r in results.values())
         try:
             # the bands of the metrics (summary.json), so band_rms.csv holds the same numbers
@@ -813,6 +878,7 @@ def _scenario_outputs(scenario, results, track, train, out, quiet, result):
             _flag(result, "relative_vibration", exc, quiet)
     if "report" in an["figures"]:
         from coaster_exudyn.report import write_report
+        log(quiet, f"{scenario.name}: report")
         try:
             files.append(write_report(out / "real"))
         except InputError as exc:
@@ -820,6 +886,7 @@ def _scenario_outputs(scenario, results, track, train, out, quiet, result):
     if "animation" in an["figures"]:
         from coaster_exudyn.plotting.animation import render_animation
         case = list(results)[-1]
+        log(quiet, f"{scenario.name}: animation of the {case} case")
         try:
             files.append(render_animation(out / "real" / case, out / "animation.gif", frames=50))
         except InputError as exc:
@@ -834,21 +901,45 @@ def _flag(result, what, exc, quiet):
     log(quiet, f"  {what}: {exc}")
 
 
-def _scenario_figures(scenario, results, psds, t_start, out):
+def _scenario_figures(scenario, results, psds, t_start, out, track=None, quiet=True):
+    """The figures of all cases together (``figures/``): the ideal g-loads
+    per car and the maximum PSD vs time and vs frequency of every case side
+    by side, of a_rel or the paper's high pass (``analysis.vibration``)."""
     an, figs, files = scenario.analysis, out / "figures", []
-    if not an["figures"]:
+    if not an["figures"] or not results:
         return files                                    # matplotlib not imported
     from coaster_exudyn.plotting import vibration_plots as vp
-    if results and "g_loads" in an["figures"]:
+    from coaster_exudyn.plotting.elements import RideClock
+    log(quiet, f"{scenario.name}: figures: all cases")
+    clock = RideClock.of_result(next(iter(results.values())), track)
+    if "g_loads" in an["figures"]:
         res = next(iter(results.values()))
         ideal = np.asarray(res.car_acc_ideal)
         if np.all(np.isfinite(ideal)):
             for car in range(res.n_cars):
                 files.append(vp.plot_g_loads(res.t + t_start, ideal, car,
                                              figs / f"g_loads_ideal_car{car + 1}.png",
-                                             title=f"car {car + 1}: ideal (rigid-train) g-loads"))
-    if psds and "max_psd_vs_time" in an["figures"]:
-        files.append(vp.plot_max_psd_vs_time(psds, figs / "max_psd_vs_time.png"))
-    if psds and "max_psd_vs_frequency" in an["figures"]:
-        files.append(vp.plot_max_psd_vs_frequency(psds, figs / "max_psd_vs_frequency.png"))
+                                             title=f"car {car + 1}: ideal (rigid-train) g-loads",
+                                             clock=clock))
+    wanted = [w for w in ("max_psd_vs_time", "max_psd_vs_frequency") if w in an["figures"]]
+    if not wanted:
+        return files
+    from coaster_exudyn.analysis.vibration import RelativeVibration
+    shortest = min(float(r.t[-1] - r.t[0]) for r in results.values())
+    signal = an.get("vibration", VIBRATION_SIGNALS[0])
+    try:
+        vib = {case: RelativeVibration.from_result(
+                   r, None, method=signal, element_extents={},
+                   bands=[(f"{lo:g}-{hi:g} Hz", lo, hi) for lo, hi in an["bands_hz"]],
+                   window_s=min(an["window_s"], shortest), overlap=an["overlap"],
+                   cutoff_hz=an["cutoff_hz"], order=an["order"])
+               for case, r in results.items()}
+    except InputError as exc:
+        print(f"  max-PSD figures of {signal}: {exc}", file=sys.stderr, flush=True)
+        return files
+    if "max_psd_vs_time" in wanted:
+        files.append(vp.plot_max_psd_vs_time(vib, figs / "max_psd_vs_time.png", t_offset=t_start,
+                                             clock=clock))
+    if "max_psd_vs_frequency" in wanted:
+        files.append(vp.plot_max_psd_vs_frequency(vib, figs / "max_psd_vs_frequency.png"))
     return files

@@ -14,8 +14,9 @@ import sys
 from pathlib import Path
 
 
-def run(config_path, out, *, workers=None, progress=True, overrides=None) -> int:
-    """Run the map of a config file (``overrides`` replace its values)."""
+def run(config_path, out, *, workers=None, progress=True, overrides=None, figures="summary") -> int:
+    """Run the map of a config file (``overrides`` replace its values);
+    ``figures="none"`` skips the map figure (its runs draw none)."""
     from ..perturbation import DecayMapConfig, _model_files, run_decay_map
     from ..plotting.decay_plots import plot_decay_map
 
@@ -29,12 +30,12 @@ def run(config_path, out, *, workers=None, progress=True, overrides=None) -> int
     summary = out / "decay_summary.txt"
     summary.write_text("\n".join(lines) + "\n")
     track, _ = _model_files(str(config.track), str(config.train))
-    fig = plot_decay_map(dm, out / "decay_map.png",
-                         elements=getattr(track, "element_extents", None))
+    fig = None if figures == "none" else plot_decay_map(
+        dm, out / "decay_map.png", elements=getattr(track, "element_extents", None))
     for line in lines:
         print(line)
     print(f"{dm.metadata['n_runs']} runs in {dm.metadata['wall_s']:.0f} s wall; wrote "
-          f"{', '.join(str(p) for p in [*files, summary, fig])}")
+          f"{', '.join(str(p) for p in [*files, summary, fig] if p is not None)}")
     if dm.failures:
         print(f"decay-map: {len(dm.failures)} run(s) failed:", file=sys.stderr)
         for f in dm.failures:
@@ -49,7 +50,7 @@ def _run(args) -> int:
     if args.stability:
         overrides["stability"] = True
     return run(args.config, args.out, workers=args.workers, progress=not args.quiet,
-               overrides=overrides)
+               overrides=overrides, figures=args.figures)
 
 
 def add_parser(subparsers):
@@ -71,5 +72,8 @@ def add_parser(subparsers):
     p.add_argument("--stability", action="store_true",
                    help="also compute the frozen-configuration stability map (slow)")
     p.add_argument("--quiet", action="store_true", help="no progress line")
+    p.add_argument("--figures", choices=["none", "summary", "all"], default="summary",
+                   help="the map figure decay_map.png (summary, all) or none; its runs "
+                        "draw no figures")
     p.set_defaults(func=_run)
     return p

@@ -35,7 +35,7 @@ def report(result, out) -> None:
           f"{len(figs)} figures under {Path(out)}; summary {Path(out) / 'summary.json'}")
 
 
-def run(scenario_path, out, duration=None, progress=True) -> int:
+def run(scenario_path, out, duration=None, progress=True, figures="summary") -> int:
     """Load, optionally shorten, run and report a scenario; see the exit status above."""
     from ..app.scenario import Scenario, run_scenario
     scenario = Scenario.from_file(scenario_path)
@@ -44,6 +44,7 @@ def run(scenario_path, out, duration=None, progress=True) -> int:
             scenario = scenario.with_duration(duration)
         except InputError as exc:   # the value is the command line's, not the file's
             raise InputError(exc.detail, where="--duration") from None
+    scenario = scenario.with_figures(figures)
     stop = StopRequest()
     with stop.catch_sigint():
         result = run_scenario(scenario, out, progress=progress, stop=stop)
@@ -54,7 +55,8 @@ def run(scenario_path, out, duration=None, progress=True) -> int:
 
 
 def _run(args) -> int:
-    return run(args.scenario, args.out, args.duration, progress=not args.quiet)
+    return run(args.scenario, args.out, args.duration, progress=not args.quiet,
+               figures=args.figures)
 
 
 def add_parser(subparsers):
@@ -66,5 +68,7 @@ def add_parser(subparsers):
     p.add_argument("--duration", type=float, default=None,
                    help="cut the real-run window to this many seconds [s]")
     p.add_argument("--quiet", action="store_true", help="no progress output")
+    from ..app.figures import FIGURE_CHOICE_HELP
+    p.add_argument("--figures", default="summary", help=FIGURE_CHOICE_HELP)
     p.set_defaults(func=_run)
     return p

@@ -21,11 +21,11 @@ from . import plain
 
 
 def study(path, out, workers=None, dask=None, scheduler=None, quiet=False,
-          plots=True) -> int:
+          plots=True, figures="none") -> int:
     """Run a study file and print where its table is and which cases failed."""
     from ..app.execution import run_study
     result, code = run_study(path, out, workers=workers, dask=dask, scheduler=scheduler,
-                             quiet=quiet, plots=plots)
+                             quiet=quiet, plots=plots, figures=figures if plots else "none")
     done = len({r["case"] for r in result.rows}) - len(result.failed) - len(result.interrupted)
     print(f"study {result.name}: {done} cases done, {len(result.interrupted)} interrupted or "
           f"not run, {len(result.failed)} failed; "
@@ -39,7 +39,8 @@ def study(path, out, workers=None, dask=None, scheduler=None, quiet=False,
 
 def _study(args) -> int:
     return study(args.study, args.out, workers=args.workers, dask=args.dask,
-                 scheduler=args.scheduler, quiet=args.quiet, plots=not args.no_plots)
+                 scheduler=args.scheduler, quiet=args.quiet, plots=not args.no_plots,
+                 figures=args.figures)
 
 
 def add_parser(subparsers):
@@ -54,6 +55,10 @@ def add_parser(subparsers):
                    help="run on a new Dask LocalCluster with --workers workers")
     g.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler")
     p.add_argument("--quiet", action="store_true", help="no progress output")
-    p.add_argument("--no-plots", action="store_true", help="table only, no figures")
+    p.add_argument("--no-plots", action="store_true",
+                   help="table only: no study figures and no case figures")
+    from ..app.figures import FIGURE_CHOICE_HELP
+    p.add_argument("--figures", default="none",
+                   help="figures of every case (default none): " + FIGURE_CHOICE_HELP)
     p.set_defaults(func=_study)
     return p

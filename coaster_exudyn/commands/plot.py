@@ -1,0 +1,170 @@
+"""``coaster-exudyn plot DIR [--figures summary|all|LIST]``: draw a run's figures afterwards.
+
+Draws the figures of a saved run from its arrays, without running anything
+again: DIR is a scenario result directory (``summary.json``, as written by
+``run`` or a study case) or one real-system run directory (``arrays.npz`` +
+``metadata.json``, e.g. ``DIR/real/normal``). The figures go where ``run``
+writes them. The track (element names on the axes) is read again from the
+files the run names (with a study case's overrides).
+
+Exit status: 0 figures written, 2 bad input (no such result, unknown figure).
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+
+
+class SavedIdealRide:
+    """The ideal ride as ``ideal/ideal_ride.npz`` holds it (t, s_z, v, a),
+    with what the ride figure and the rigid-train g-loads read of an
+    :class:`~coaster_exudyn.ideal.dynamics.IdealRide`."""
+
+    def __init__(self, path, track, train, message=""):
+        with np.load(path) as z:
+            self.t, self.s_z, self.v, self.a = (np.asarray(z[k], float) for k in ("t", "s_z", "v", "a"))
+        self.length, self.closed = float(track.length), bool(track.closed)
+        self.message = message
+        self.stalled = "stall" in message.lower()
+        self.stall_s = float(self.s_z[-1]) if self.stalled else None
+        self.options = dict(train=train.name, track=track.name)
+
+    @property
+    def s_z_wrapped(self):
+        return np.mod(self.s_z, self.length) if self.closed else self.s_z
+
+    def at(self, t):
+        t = np.asarray(t, float)
+        return (np.interp(t, self.t, self.s_z), np.interp(t, self.t, self.v),
+                np.interp(t, self.t, self.a))
+
+
+def _scenario_of(summary, directory):
+    """The Scenario a saved result was run from (a study case's overrides
+    applied), or None when its file is gone."""
+    from ..app.scenario import Scenario
+    from ..app.study import build_scenario
+    source = summary.get("source", "")
+    if not source or not Path(source).is_file():
+        return None
+    params = summary.get("parameters") or {}
+    return build_scenario(source, params) if params else Scenario.from_file(source)
+
+
+def plot_scenario_dir(directory, figures="summary", quiet=False) -> list:
+    """Draw the figures of a scenario result directory; return the files."""
+    from dataclasses import replace
+
+    from ..app import scenario as sc
+    from ..app.control import log
+    from ..real.results import RideResult
+    d = Path(directory)
+    result = sc.ScenarioResult.load(d)
+    summary = json.loads((d / "summary.json").read_text())
+    scenario = _scenario_of(summary, d)
+    if scenario is None:    # its file is gone: the saved track and train, default analysis
+        scenario = sc.Scenario.from_dict({"name": result.name, "track": result.track,
+                                          "train": result.train}, source=d / "summary.json")
+    track, train = scenario.load_track(), scenario.load_train()
+    scenario = scenario.with_figures(figures)
+    names = scenario.analysis["figures"]
+    files = []
+    if "track" in names:
+        from ..plotting.track_plots import write_track_figures
+        log(quiet, f"{result.name}: figures: track")
+        files += write_track_figures(track, d / "track")
+    ideal = d / "ideal" / "ideal_ride.npz"
+    if "ideal_ride" in names and ideal.is_file():
+        log(quiet, f"{result.name}: figures: ideal ride")
+        files += sc._ideal_figures(d / "ideal", SavedIdealRide(ideal, track, train,
+                                                               result.ideal_ride_message),
+                                   track, train)
+    results = {}
+    for case, c in result.cases.items():
+        if not c.directory or not (d / c.directory / "arrays.npz").is_file():
+            continue
+        res = RideResult.load(d / c.directory)
+        results[case] = res
+        log(quiet, f"{result.name}: figures: {case} contact")
+        files += _case_figures_of(scenario, case, res, d, track)
+    if results:
+        log(quiet, f"{result.name}: figures: all cases")
+        files += sc._scenario_figures(scenario, results, {}, result.t_start, d, track)
+        if "relative_vibration" in names:
+            files += sc._scenario_outputs(replace(scenario, analysis={
+                **scenario.analysis, "figures": ("relative_vibration",)}),
+                results, track, train, d, quiet, result)
+    return files
+
+
+def _case_figures_of(scenario, case, res, d, track):
+    """A saved case's figures (the envelope check and PSD recomputed from
+    its arrays, as the run computed them)."""
+    from ..app import scenario as sc
+    an = scenario.analysis
+    acc = np.asarray(res.car_acc)
+    psd = chk = None
+    if "spectrograms" in an["figures"]:
+        from ..analysis.psd import vibration_psd
+        psd = vibration_psd(res.t, acc, cutoff_hz=an["cutoff_hz"], order=an["order"],
+                            window_s=min(an["window_s"], float(res.t[-1] - res.t[0])),
+                            overlap=an["overlap"])
+    if "envelope" in an["figures"] and an.get("envelope", True):
+        from ..analysis.envelope import check_acceleration_envelope
+        chk = check_acceleration_envelope(res.t, acc)
+    t_start = float(res.metadata.get("t_start", 0.0))
+    return sc._case_figures(an["figures"], case, res, acc, psd, chk, t_start, d / "figures",
+                            d / "real" / case, track)
+
+
+def plot_run_dir(directory, figures="summary", quiet=False) -> list:
+    """Draw the figures of one real-system run directory (its own figures
+    only: g-loads real vs ideal, wheel forces, energy balance)."""
+    from ..app import scenario as sc
+    from ..app.inputs import load_track
+    from ..real.results import RideResult
+    d = Path(directory)
+    res = RideResult.load(d)
+    src = res.metadata.get("track_source", "")
+    track = load_track(src, {}) if src and Path(src).is_file() else None
+    names = sc.figure_names(figures, sc.SUMMARY_FIGURES)
+    names = [n for n in names if n in ("real_vs_ideal", "wheel_forces", "energy_balance")]
+    case = "tangential" if res.metadata.get("options", {}).get("tangential") else "normal"
+    t_start = float(res.metadata.get("t_start", 0.0))
+    return sc._case_figures(tuple(names), case, res, np.asarray(res.car_acc), None, None, t_start,
+                            d / "figures", d, track)
+
+
+def plot(directory, figures="summary", quiet=False) -> int:
+    """Draw the figures of a saved result directory; see the exit status above."""
+    d = Path(directory)
+    if (d / "summary.json").is_file():
+        files = plot_scenario_dir(d, figures, quiet)
+    elif (d / "arrays.npz").is_file() and (d / "metadata.json").is_file():
+        files = plot_run_dir(d, figures, quiet)
+    else:
+        raise InputError("not a result directory: no summary.json (a scenario run) and no "
+                         "arrays.npz + metadata.json (a real-system run)", source=d)
+    print(f"{len(files)} figure files under {d}")
+    return 0
+
+
+def _plot(args) -> int:
+    return plot(args.dir, args.figures, quiet=args.quiet)
+
+
+def add_parser(subparsers):
+    from ..app.figures import FIGURE_CHOICE_HELP
+    p = subparsers.add_parser("plot", help="draw a saved run's figures from its arrays",
+                              description="Draw the figures of a saved scenario result "
+                              "directory (summary.json) or of one real-system run directory "
+                              "(arrays.npz), without running anything again.")
+    p.add_argument("dir", help="result directory (of run, of a study case, or real/<case>)")
+    p.add_argument("--figures", default="summary", help=FIGURE_CHOICE_HELP)
+    p.add_argument("--quiet", action="store_true", help="no progress output")
+    p.set_defaults(func=_plot)
+    return p
