@@ -172,21 +172,43 @@ def test_run_scenario_writes_the_expected_files(tmp_path):
     result = run_scenario(Scenario.from_file(p), out, progress=False)
     assert list(result.cases) == ["normal"]
     assert result.ok and result.cases["normal"].status == "ok"
+    # the file names no figures: the summary set (app.figures.SUMMARY_FIGURES)
     expected = ["summary.json", "ideal/ideal_ride.npz", "real/normal/comfort.csv",
                 "real/normal/envelope.csv", "real/normal/arrays.npz", "real/normal/metadata.json",
                 "real/normal/psd/max_psd_vs_time.csv", "real/normal/psd/max_psd_vs_frequency.csv",
-                "figures/max_psd_vs_time.png", "figures/max_psd_vs_frequency.png",
-                "figures/g_loads_normal_car1.png", "figures/g_loads_ideal_car1.png",
-                "figures/envelope_normal_car1.png"]
+                "ideal/ideal_ride.png", "real/normal/gloads_real_vs_ideal.png",
+                "real/normal/wheel_forces.png",
+                "figures/max_psd_vs_time.png", "figures/max_psd_vs_frequency.png"]
     for name in expected:
         assert (out / name).is_file(), name
         assert name in result.files, name
+    assert not (out / "figures" / "g_loads_normal_car1.png").exists()
+    # the other figures drawn afterwards from the saved arrays (coaster-exudyn plot)
+    from coaster_exudyn.commands.plot import plot
+    assert plot(out, "g_loads,envelope,energy_balance,spectrograms", quiet=True) == 0
+    for name in ("figures/g_loads_normal_car1.png", "figures/g_loads_ideal_car1.png",
+                 "figures/envelope_normal_car1.png", "real/normal/energy_balance.png",
+                 "figures/spectrograms_normal/spectrogram_car1.png"):
+        assert (out / name).is_file(), name
     # the result saved and loaded again, with the case's time series
     back = ScenarioResult.load(out)
     assert back.cases["normal"].metrics == result.cases["normal"].metrics
     assert back.t_start == result.t_start and back.ok
     rr = back.ride_result("normal")
     assert rr.t[-1] == pytest.approx(1.0, abs=2e-3)   # the 1 s window, 2 ms output step
+
+
+def test_figures_none_draws_nothing_and_plot_draws_them_afterwards(tmp_path):
+    track = _straight_track_file(tmp_path)
+    p = tmp_path / "tiny.toml"
+    p.write_text(_scenario_text(track).replace("duration = 1.0", "duration = 0.2"))
+    out = tmp_path / "out"
+    result = run_scenario(Scenario.from_file(p).with_figures("none"), out, progress=False)
+    assert result.ok and not list(out.rglob("*.png"))
+    from coaster_exudyn.commands.plot import plot
+    assert plot(out / "real" / "normal", "summary", quiet=True) == 0   # one run directory
+    assert {f.name for f in (out / "real" / "normal").glob("*.png")} == {
+        "gloads_real_vs_ideal.png", "wheel_forces.png"}
 
 
 def test_scenario_band_rms_csv_and_summary_agree_on_its_bands(tmp_path):

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..app.control import EXIT_INTERRUPTED, StopRequest
+from ..app.control import EXIT_INTERRUPTED, StopRequest, compiled_here
 from ..errors import InputError
 
 
@@ -25,6 +25,8 @@ def report(result, out) -> None:
         env_txt = "" if env is None or env != env else f", envelope {'pass' if env else 'FAIL'}"
         rtf = m.get("real_time_factor")
         rtf_txt = "" if rtf is None else f", {rtf:.2f} sim s / wall s"
+        if rtf is not None and compiled_here():   # not a speed: the wall time holds the compiling
+            rtf_txt = ", first run: includes compiling the numba kernels (no speed measured)"
         print(f"{result.name} [{case}]: {status}{env_txt}{rtf_txt}")
         for err in c.errors:
             print(f"{result.name} [{case}]: error: {err}")

@@ -146,7 +146,8 @@ class RideClock:
         extents, period = track_extents(track)
         if not extents:
             return None
-        t = np.asarray(result.t, float) + float(result.metadata.get("t_start", 0.0))
+        meta = getattr(result, "metadata", None) or {}
+        t = np.asarray(result.t, float) + float(meta.get("t_start", 0.0))
         return cls(t, result.s_z, extents, period)
 
     def label(self, axes_column):

@@ -126,33 +126,52 @@ def plot_wheel_forces(result, path, track=None) -> Path:
     return _save(fig, path)
 
 
-def plot_energy_balance(result, path, track=None) -> Path:
-    """Energies and the balance T + V + E_el + D - W_drive against the first
-    sample [J].
+def first_solved_sample(result) -> int:
+    """The first sample whose drive force is a solved one: 1 when the record
+    starts at t = 0 with the drive force 0 and then has one, else 0.
 
-    The record starts at the end of the run's first solver step (the first
-    post-step sample), so every curve starts there; the energy terms are
-    referred to that sample (the dissipated energy and the drive work are
-    integrated from it).
+    The recorder's sample at t = 0 is the initial state before any step: the
+    drive constraint's force (an algebraic coordinate) is not solved there and
+    reads 0, so the trapezoidal drive work of the first step misses half a
+    step of drive power, F v dt / 2 (8.2 J in the 0.3 s quick run from the drop:
+    about 1.3 kN at 12.5 m/s and a 1 ms step). The
+    balance is referred to the next sample, where every term is the solver's.
+    """
+    F = np.asarray(result.drive_force, float)
+    if len(F) > 2 and float(result.t[0]) == 0.0 and F[0] == 0.0 and F[1] != 0.0:
+        return 1
+    return 0
+
+
+def plot_energy_balance(result, path, track=None) -> Path:
+    """Energies and the balance T + V + E_el + D - W_drive against a
+    reference sample [J].
+
+    The reference is the first sample with a solved drive force
+    (:func:`first_solved_sample`); the step of the balance from t = 0 to it
+    (the unsolved drive force at t = 0, not physics) is stated in the title.
     """
     fig = Figure(figsize=(10, 6.5), layout="constrained")
     ax1, ax2 = fig.subplots(2, 1, sharex=True)
     t = ride_time(result)
-    for name, y in (("kinetic T - T(t0)", result.kinetic - result.kinetic[0]),
-                    ("potential V - V(t0)", result.potential - result.potential[0]),
-                    ("elastic - elastic(t0)", result.elastic - result.elastic[0]),
-                    ("dissipated since t0", result.dissipated),
-                    ("drive work since t0", result.drive_work)):
-        ax1.plot(t, y / 1e3, label=name)
+    k = first_solved_sample(result)
+    for name, y in (("kinetic T", result.kinetic), ("potential V", result.potential),
+                    ("elastic", result.elastic), ("dissipated", result.dissipated),
+                    ("drive work", result.drive_work)):
+        ax1.plot(t, (y - y[k]) / 1e3, label=f"{name} - its value at t_ref")
     ax1.set_ylabel("energy change [kJ]")
     ax1.legend(fontsize=8)
     ax1.grid(alpha=0.3)
     E = result.total_energy()
-    ax2.plot(t, E - E[0])
+    ax2.plot(t[k:], E[k:] - E[k])
     ax2.set_ylabel("balance error [J]")
     ax2.set_xlabel("ride time t [s]")
     ax2.grid(alpha=0.3)
-    ax2.set_title(f"T + V + E_el + D - W_drive minus its value at t0 = {t[0]:.3f} s "
-                  "(the first recorded sample)", fontsize="small")
+    note = (f"; t_ref = {t[k]:.3f} s, the first sample with a solved drive force (from t = "
+            f"{t[0]:.3f} s, where it reads 0 N, the balance steps by {E[k] - E[0]:.2f} J: half a "
+            "step of drive work left out by the recorder, not physics)" if k else
+            f"; t_ref = {t[0]:.3f} s (the first sample)")
+    ax2.set_title("T + V + E_el + D - W_drive minus its value at t_ref" + note,
+                  fontsize="small", wrap=True)
     _elements([ax1, ax2], result, track)
     return _save(fig, path)

@@ -430,7 +430,9 @@ def write_relative_vibration(results_by_case, track, out_dir, *, train=None,
     files.append(path)
     from .elements import RideClock
     res0 = next(iter(dict(results_by_case).values()))
-    t0, clock = float(res0.metadata.get("t_start", 0.0)), RideClock.of_result(res0, track)
+    meta = getattr(res0, "metadata", None) or {}
+    t0 = float(meta.get("t_start", 0.0))
+    clock = RideClock.of_result(res0, track) if meta else None
     files.append(plot_max_psd_vs_time(rel, out / "max_psd_vs_time_relative.png",
                                       t_offset=t0, clock=clock))
     files.append(plot_max_psd_vs_frequency(rel, out / "max_psd_vs_frequency_relative.png"))

@@ -583,6 +583,8 @@ def simulate(track, train, *, ride=None, t_start=0.0, duration=None, tangential=
     run = RealRun.along_ride(track, train, spline, t_start, opts, deviation=deviation, impulses=impulses)
     run.wall0 = wall0
     run.build()
+    if hasattr(callback, "attach"):   # app.control.RunProgress: a Ctrl-C stops the settle's solve
+        callback.attach(run.mbs)
     if settle:
         run.settle("dalembert")
     run.start()

@@ -1,0 +1,152 @@
+"""Ctrl-C anywhere: a SIGINT in each phase of ``coaster-exudyn run`` (ideal
+ride, settle, solve, figures) stops the run, saves what was computed and
+exits 130 (issue 26, "Ctrl-C anywhere").
+
+Each test starts a subprocess run, waits for the progress line on stderr
+that opens the phase, sends SIGINT and checks the exit status, the saved
+summary (``interrupted``, ``partial``) and that the phases after the
+interrupted one did not run (the deterministic part of "stops within 2 s":
+what is skipped costs no time). The wall time from the signal to the exit
+is printed (``pytest -s``), not asserted: the machine is shared and noisy.
+"""
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+from conftest import ROOT
+
+TRAIN = ROOT / "models" / "default.toml"
+
+RUNWAY = """name = "runway"
+gauge = 1.1
+rail_offset = 0.0
+rail_radius = 0.0254
+closed = false
+[start]
+position = [0.0, 0.0, 2.0]
+heading_deg = 0.0
+[[elements]]
+type = "straight"
+name = "runway"
+length = 80.0
+"""
+
+HANG_S = 60.0
+"""Wait for the exit at most this long [s]: only a hang fails on it (a run
+that ignored the signal would go on for its whole 4 s window and figures)."""
+
+
+def _scenario(d, figures="[]", duration=0.2, track="runway.toml", ride=None):
+    (d / "runway.toml").write_text(RUNWAY)
+    ride = ride or 's_start = "runway + 20.0"\nv_start = 10.0'
+    p = d / "scenario.toml"
+    p.write_text(f"""name = "sigint"
+track = "{track}"
+train = "{TRAIN}"
+[ride]
+{ride}
+[window]
+t_start = 0.0
+duration = {duration}
+[contact]
+cases = ["normal"]
+[analysis]
+window_s = 0.1
+figures = {figures}
+""")
+    return p
+
+
+def _interrupt(scenario, out, marker, *extra):
+    """Run, send SIGINT at the first stderr line holding ``marker``; return
+    (exit status, stderr text, seconds from the signal to the exit)."""
+    env = dict(os.environ, PYTHONPATH=str(ROOT), MPLBACKEND="Agg")
+    proc = subprocess.Popen([sys.executable, "-m", "coaster_exudyn", "run", str(scenario),
+                             "--out", str(out), *extra], env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True,
+                            # the default SIGINT disposition even when pytest runs in
+                            # the background (where SIGINT may be ignored)
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    lines = []
+    for line in proc.stderr:
+        lines.append(line)
+        if marker in line:
+            break
+    assert proc.poll() is None, f"ended before {marker!r}:\n" + "".join(lines) + proc.stderr.read()
+    sent = time.perf_counter()
+    proc.send_signal(signal.SIGINT)
+    try:
+        _, rest = proc.communicate(timeout=HANG_S)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        raise
+    latency = time.perf_counter() - sent
+    print(f"\nSIGINT at {marker!r}: exit {proc.returncode} after {latency:.2f} s")
+    return proc.returncode, "".join(lines) + rest, latency
+
+
+def _summary(out):
+    return json.loads((out / "summary.json").read_text())
+
+
+def test_sigint_in_the_ideal_ride(tmp_path):
+    # the whole demo lap: the longest ideal ride of the shipped files
+    p = _scenario(tmp_path, track=ROOT / "tracks" / "demo.toml",
+                  ride="s_start = 0.0\nv_start = 1.0\nlaps = 1.0")
+    out = tmp_path / "out"
+    rc, err, _ = _interrupt(p, out, "ideal ride of")
+    assert rc == 130, err
+    s = _summary(out)
+    assert s["interrupted"] and s["partial"], s
+    if "ideal ride done" not in err:             # caught in the ideal ride itself
+        assert s["cases"] == {} and "real system" not in err, err
+
+
+def test_sigint_in_the_settle(tmp_path):
+    out = tmp_path / "out"
+    rc, err, _ = _interrupt(_scenario(tmp_path), out, "model built")
+    assert rc == 130, err
+    s = _summary(out)
+    assert s["interrupted"] and s["partial"]
+    assert s["cases"]["normal"]["status"] == "interrupted"
+    meta = json.loads((out / "real" / "normal" / "metadata.json").read_text())
+    assert meta["partial"] is True
+    assert "analysis of" not in err and "figures:" not in err, err
+
+
+def test_sigint_in_the_solve(tmp_path):
+    out = tmp_path / "out"
+    # 4 s at 10 m/s: s_z stays on the 80 m runway; the first progress line
+    # ("t = 0.000 / 4.000 s") is printed at the first output step
+    rc, err, _ = _interrupt(_scenario(tmp_path, duration=4.0), out, "/ 4.000 s")
+    assert rc == 130, err
+    s = _summary(out)
+    assert s["interrupted"] and s["cases"]["normal"]["status"] == "interrupted"
+    meta = json.loads((out / "real" / "normal" / "metadata.json").read_text())
+    assert meta["partial"] is True
+    with np.load(out / "real" / "normal" / "arrays.npz") as z:
+        assert 0 < len(z["t"]) and z["t"][-1] < 4.0     # stopped before the window's end
+    assert "analysis of" not in err, err
+
+
+def test_sigint_in_the_figures(tmp_path):
+    out = tmp_path / "out"
+    p = _scenario(tmp_path)
+    rc, err, _ = _interrupt(p, out, "figures: normal contact", "--figures",
+                            "real_vs_ideal,wheel_forces,energy_balance,max_psd_vs_time,report")
+    assert rc == 130, err
+    s = _summary(out)
+    # the run itself is complete and kept; the result is partial (figures missing)
+    assert s["interrupted"] and s["partial"]
+    meta = json.loads((out / "real" / "normal" / "metadata.json").read_text())
+    assert meta["partial"] is False
+    # the figures of all cases and the report come after the case's figures: skipped
+    assert "figures: all cases" not in err and ": report" not in err, err
+    assert not (out / "figures" / "max_psd_vs_time.png").exists()
