@@ -613,7 +613,10 @@ def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = No
     stop : StopRequest, optional
         Checked between phases and at every output step of a run; once
         requested the current case is saved as partial (status
-        ``interrupted``) and no further case starts.
+        ``interrupted``), no further case starts and the figures and
+        analyses still to do are skipped. Under its ``catch_sigint`` a
+        Ctrl-C in the ideal ride, the analysis or the figures stops at once
+        (:meth:`StopRequest.interruptible`).
     parameters : dict, optional
         Recorded in the result (a study case's overrides).
 
@@ -632,7 +635,9 @@ def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = No
     -----
     ``real/<case>/``: RideResult (``arrays.npz``, ``metadata.json``, Exudyn
     ``solution.txt``), ``psd/`` maximum-PSD CSVs, ``comfort.csv``,
-    ``envelope.csv``, and with the matching ``analysis.figures``
+    ``envelope.csv``, and with the matching ``analysis.figures`` (by default
+    :data:`~coaster_exudyn.app.figures.SUMMARY_FIGURES`; ``Scenario.with_figures``
+    chooses another set, and ``coaster-exudyn plot`` draws any set afterwards)
     ``gloads_real_vs_ideal.png``, ``wheel_forces.png``, ``energy_balance.png``;
     ``figures/max_psd_vs_time.png`` and ``figures/max_psd_vs_frequency.png``
     (all cases side by side), ``figures/g_loads_<case>_car<i>.png``,

@@ -34,9 +34,25 @@ def ride_time(result) -> np.ndarray:
 
 
 def _elements(axes_column, result, track):
+    """Name the elements on a column of panels; the number of spans named."""
     clock = RideClock.of_result(result, track)
-    if clock is not None:
-        clock.label(axes_column)
+    return len(clock.label(axes_column)) if clock is not None else 0
+
+
+def fixed_layout(fig, *, top, bottom=0.55, left=0.85, right=0.15, hspace=0.25, wspace=0.3):
+    """Margins in inches as fractions of the figure: a fixed layout costs
+    no layout pass at the draw (a constrained or tight layout measured every
+    text's extent: about a third of a many-panel figure's time)."""
+    w, h = fig.get_size_inches()
+    fig.subplots_adjust(left=left / w, right=1.0 - right / w, bottom=bottom / h,
+                        top=1.0 - top / h, hspace=hspace, wspace=wspace)
+
+
+def _top_margin(n_named, titled=False) -> float:
+    """Inches above the top panels: the suptitle, a panel title and the
+    element names (upright when there are many, :mod:`.elements`)."""
+    names = 0.0 if not n_named else (1.1 if n_named > 6 else 0.5)
+    return 0.45 + (0.3 if titled else 0.0) + names
 
 
 def _contact_name(result) -> str:
@@ -48,7 +64,7 @@ def plot_real_vs_ideal_gloads(result, path, track=None) -> Path:
     """Chassis CM g-loads per car and axis: real system against the rigid train."""
     n = result.n_cars
     t = ride_time(result)
-    fig = Figure(figsize=(11, 2.6 * n + 0.6), layout="constrained")
+    fig = Figure(figsize=(11, 2.6 * n + 1.2))
     axs = fig.subplots(n, 3, sharex=True, squeeze=False)
     for c in range(n):
         for k in range(3):
@@ -57,11 +73,13 @@ def plot_real_vs_ideal_gloads(result, path, track=None) -> Path:
             ax.plot(t, result.car_acc_ideal[:, c, k], lw=1.2, ls="--", label="ideal (rigid)")
             ax.set_ylabel(f"car {c + 1} {_AXES[k]} [g]")
             ax.grid(alpha=0.3)
+    named = 0
     for k in range(3):
         axs[-1, k].set_xlabel("ride time t [s]")
-        _elements(axs[:, k], result, track)
+        named = _elements(axs[:, k], result, track)
     axs[0, 0].legend(loc="best", fontsize=8)
     fig.suptitle(f"Chassis CM g-loads, {_contact_name(result)} contact")
+    fixed_layout(fig, top=_top_margin(named), left=0.8, wspace=0.35)
     return _save(fig, path)
 
 
@@ -100,8 +118,7 @@ def plot_wheel_forces(result, path, track=None) -> Path:
     groups = wheel_groups(labels)
     bodies = sorted({b for _, b in groups})
     types = [w for w in WHEEL_TYPES if any((w, b) in groups for b in bodies)]
-    fig = Figure(figsize=(min(3.2 * len(bodies) + 1.0, 22), 2.4 * len(types) + 1.2),
-                 layout="constrained")
+    fig = Figure(figsize=(min(3.2 * len(bodies) + 1.0, 22), 2.4 * len(types) + 1.8))
     axs = fig.subplots(len(types), len(bodies), sharex=True, sharey="row", squeeze=False)
     handles = {}
     for r, wtype in enumerate(types):
@@ -116,13 +133,16 @@ def plot_wheel_forces(result, path, track=None) -> Path:
                 ax.set_title(_body_name(body), fontsize="medium")
             if c == 0:
                 ax.set_ylabel(f"{wtype} wheels F_N [kN]")
+    named = 0
     for c in range(len(bodies)):
         axs[-1, c].set_xlabel("ride time t [s]")
-        _elements(axs[:, c], result, track)
-    fig.legend(list(handles.values()), list(handles), loc="outside lower center",
+        named = _elements(axs[:, c], result, track)
+    fig.legend(list(handles.values()), list(handles), loc="lower center",
                ncol=len(handles), fontsize="small")
     fig.suptitle(f"Wheel normal forces by wheel group ({len(labels)} wheels), "
                  f"{_contact_name(result)} contact")
+    fixed_layout(fig, top=_top_margin(named, titled=True), bottom=0.85, left=0.8,
+                 wspace=0.12, hspace=0.2)
     return _save(fig, path)
 
 

@@ -65,8 +65,9 @@ def _max_psd_figure(results_by_case, path, which: str, axes, t_offset=0.0, clock
             ax = grid[row, col]
             j = _AXES.index(axis)
             for car in range(values.shape[0]):
-                ax.semilogy(x, np.maximum(values[car, j], _FLOOR),
-                            label=f"car {car + 1}", lw=1.0)
+                # a short record has one or two spectrogram segments: marked points
+                ax.semilogy(x, np.maximum(values[car, j], _FLOOR), label=f"car {car + 1}",
+                            lw=1.0, marker="o" if len(x) < 5 else None, ms=4)
             ax.set_ylabel(f"max PSD {axis} [g$^2$/Hz]")
             ax.set_title(f"{label + ': ' if label else ''}{_signal_name(res)}, "
                          f"{_AXIS_NAME[axis]}")
