@@ -14,6 +14,7 @@ from matplotlib.figure import Figure
 
 from ..contact import kernel as K
 from .elements import RideClock
+from .layout import fixed_layout, top_margin
 
 _AXES = ("x (forward)", "y (left)", "z (up)")
 WHEEL_TYPES = ("running", "side", "upstop")
@@ -37,22 +38,6 @@ def _elements(axes_column, result, track):
     """Name the elements on a column of panels; the number of spans named."""
     clock = RideClock.of_result(result, track)
     return len(clock.label(axes_column)) if clock is not None else 0
-
-
-def fixed_layout(fig, *, top, bottom=0.55, left=0.85, right=0.15, hspace=0.25, wspace=0.3):
-    """Margins in inches as fractions of the figure: a fixed layout costs
-    no layout pass at the draw (a constrained or tight layout measured every
-    text's extent: about a third of a many-panel figure's time)."""
-    w, h = fig.get_size_inches()
-    fig.subplots_adjust(left=left / w, right=1.0 - right / w, bottom=bottom / h,
-                        top=1.0 - top / h, hspace=hspace, wspace=wspace)
-
-
-def _top_margin(n_named, titled=False) -> float:
-    """Inches above the top panels: the suptitle, a panel title and the
-    element names (upright when there are many, :mod:`.elements`)."""
-    names = 0.0 if not n_named else (1.1 if n_named > 6 else 0.5)
-    return 0.45 + (0.3 if titled else 0.0) + names
 
 
 def _contact_name(result) -> str:
@@ -79,7 +64,7 @@ def plot_real_vs_ideal_gloads(result, path, track=None) -> Path:
         named = _elements(axs[:, k], result, track)
     axs[0, 0].legend(loc="best", fontsize=8)
     fig.suptitle(f"Chassis CM g-loads, {_contact_name(result)} contact")
-    fixed_layout(fig, top=_top_margin(named), left=0.8, wspace=0.35)
+    fixed_layout(fig, top=top_margin(named), left=0.8, wspace=0.35)
     return _save(fig, path)
 
 
@@ -141,7 +126,7 @@ def plot_wheel_forces(result, path, track=None) -> Path:
                ncol=len(handles), fontsize="small")
     fig.suptitle(f"Wheel normal forces by wheel group ({len(labels)} wheels), "
                  f"{_contact_name(result)} contact")
-    fixed_layout(fig, top=_top_margin(named, titled=True), bottom=0.85, left=0.8,
+    fixed_layout(fig, top=top_margin(named, titled=True), bottom=0.85, left=0.8,
                  wspace=0.12, hspace=0.2)
     return _save(fig, path)
 

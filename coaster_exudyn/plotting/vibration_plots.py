@@ -36,7 +36,8 @@ def _cases(results_by_case):
 
 def _subplots(nrows, ncols, **kw):
     figsize = kw.pop("figsize")
-    fig = Figure(figsize=figsize, layout="constrained")
+    fixed = kw.pop("fixed", False)      # margins set by the caller (.layout)
+    fig = Figure(figsize=figsize, layout=None if fixed else "constrained")
     return fig, fig.subplots(nrows, ncols, **kw)
 
 
@@ -54,9 +55,8 @@ def _signal_name(res) -> str:
 
 def _max_psd_figure(results_by_case, path, which: str, axes, t_offset=0.0, clock=None):
     cases = _cases(results_by_case)
-    fig, grid = _subplots(len(axes), len(cases), squeeze=False,
-                             sharex=True, figsize=(5.5 * len(cases),
-                                                   3.2 * len(axes)))
+    fig, grid = _subplots(len(axes), len(cases), squeeze=False, fixed=True,
+                          sharex=True, figsize=(5.5 * len(cases) + 0.4, 3.2 * len(axes) + 0.6))
     for col, (label, res) in enumerate(cases.items()):
         x = res.times + t_offset if which == "time" else res.frequencies
         values = (res.max_psd_vs_time if which == "time"
@@ -74,9 +74,13 @@ def _max_psd_figure(results_by_case, path, which: str, axes, t_offset=0.0, clock
             ax.grid(True, which="both", alpha=0.3)
         grid[-1, col].set_xlabel("ride time t [s]" if which == "time"
                                  else "frequency f [Hz]")
+        named = 0
         if which == "time" and clock is not None:
-            clock.label(grid[:, col])
+            named = len(clock.label(grid[:, col]))
     grid[0, 0].legend(fontsize="small", ncol=2)
+    from .layout import fixed_layout, top_margin
+    fixed_layout(fig, top=top_margin(named, titled=True, suptitle=False), left=0.95,
+                 hspace=0.35, wspace=0.32)
     return _save(fig, path)
 
 
@@ -256,7 +260,7 @@ def plot_g_loads(t, acc, car: int, path, title: str = "", clock=None) -> Path:
     ``t`` (the ride time [s]); ``clock`` (:class:`.elements.RideClock`)
     names the track elements along the top."""
     acc = np.asarray(acc)
-    fig, ax = _subplots(1, 1, figsize=(8, 3.5))
+    fig, ax = _subplots(1, 1, figsize=(8, 3.9), fixed=True)
     for j, axis in enumerate(_AXES):
         ax.plot(t, acc[:, car, j], lw=0.9, label=axis)
     ax.set_xlabel("ride time t [s]")
@@ -264,8 +268,10 @@ def plot_g_loads(t, acc, car: int, path, title: str = "", clock=None) -> Path:
     ax.set_title(title or f"car {car + 1}: chassis g-loads")
     ax.grid(True, alpha=0.3)
     ax.legend()
-    if clock is not None:
-        clock.label([ax])
+    named = len(clock.label([ax])) if clock is not None else 0
+    from .layout import fixed_layout, top_margin
+    fixed_layout(fig, top=top_margin(named, titled=True, suptitle=False), left=0.8,
+                 right=0.2)
     return _save(fig, path)
 
 

@@ -1,0 +1,24 @@
+"""Fixed figure layouts: margins in inches.
+
+A constrained or tight layout measures the extent of every text of a figure
+at each draw, about a third of a many-panel figure's time (a 12-panel wheel
+force figure of a 0.3 s run); the figures drawn for every case use fixed
+margins instead, sized for their titles and the element names on top
+(:mod:`.elements`).
+"""
+from __future__ import annotations
+
+
+def fixed_layout(fig, *, top, bottom=0.55, left=0.85, right=0.15, hspace=0.25, wspace=0.3):
+    """Set the subplot margins of ``fig`` from inches (``hspace``/``wspace``
+    as fractions of the mean panel height/width, as matplotlib's)."""
+    w, h = fig.get_size_inches()
+    fig.subplots_adjust(left=left / w, right=1.0 - right / w, bottom=bottom / h,
+                        top=1.0 - top / h, hspace=hspace, wspace=wspace)
+
+
+def top_margin(n_named, titled=False, suptitle=True) -> float:
+    """Inches above the top panels for the suptitle, a panel title and
+    ``n_named`` element names (upright when there are more than six)."""
+    names = 0.0 if not n_named else (1.1 if n_named > 6 else 0.5)
+    return (0.45 if suptitle else 0.1) + (0.3 if titled else 0.0) + names
