@@ -43,7 +43,7 @@ class SavedIdealRide:
                 np.interp(t, self.t, self.a))
 
 
-def _scenario_of(summary, directory):
+def _scenario_of(summary):
     """The Scenario a saved result was run from (a study case's overrides
     applied), or None when its file is gone."""
     from ..app.scenario import Scenario
@@ -65,7 +65,7 @@ def plot_scenario_dir(directory, figures="summary", quiet=False) -> list:
     d = Path(directory)
     result = sc.ScenarioResult.load(d)
     summary = json.loads((d / "summary.json").read_text())
-    scenario = _scenario_of(summary, d)
+    scenario = _scenario_of(summary)
     if scenario is None:    # its file is gone: the saved track and train, default analysis
         scenario = sc.Scenario.from_dict({"name": result.name, "track": result.track,
                                           "train": result.train}, source=d / "summary.json")
