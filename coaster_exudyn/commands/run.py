@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..app.control import StopRequest
+from ..app.control import StopRequest, compiled_here
 from ..errors import EXIT_INTERRUPTED, EXIT_STATUS_HELP, InputError
 
 
@@ -30,6 +30,8 @@ def report(result, out) -> None:
         v_txt = "" if v is None else f", verdict {v}"
         rtf = c.metrics.get("real_time_factor")
         rtf_txt = "" if rtf is None else f", {rtf:.2f} sim s / wall s"
+        if rtf is not None and compiled_here():   # not a speed: the wall time holds the compiling
+            rtf_txt = ", first run: includes compiling the numba kernels (no speed measured)"
         print(f"{result.name} [{case}]: {status}{v_txt}{rtf_txt}")
         for err in c.errors:
             print(f"{result.name} [{case}]: error: {err}")
@@ -57,7 +59,8 @@ def print_timings(result, out) -> None:
             print(format_timings(meta["timings"], meta.get("duration")))
 
 
-def run(scenario_path, out, duration=None, progress=True, timings=False) -> int:
+def run(scenario_path, out, duration=None, progress=True, timings=False,
+        figures="summary") -> int:
     """Load, optionally shorten, run and report a scenario; see the exit status above."""
     from ..app.scenario import Scenario, run_scenario
     scenario = Scenario.from_file(scenario_path)
@@ -66,6 +69,7 @@ def run(scenario_path, out, duration=None, progress=True, timings=False) -> int:
             scenario = scenario.with_duration(duration)
         except InputError as exc:   # the value is the command line's, not the file's
             raise InputError(exc.detail, where="--duration") from None
+    scenario = scenario.with_figures(figures)
     stop = StopRequest()
     with stop.catch_sigint():
         result = run_scenario(scenario, out, progress=progress, stop=stop)
@@ -79,7 +83,7 @@ def run(scenario_path, out, duration=None, progress=True, timings=False) -> int:
 
 def _run(args) -> int:
     return run(args.scenario, args.out, args.duration, progress=not args.quiet,
-               timings=getattr(args, "timings", False))
+               timings=getattr(args, "timings", False), figures=args.figures)
 
 
 def add_parser(subparsers):
@@ -99,5 +103,7 @@ def add_parser(subparsers):
     p.add_argument("--timings", action="store_true",
                    help="print each case's phases of the real run (build, settle, start, integrate, "
                    "record, result, save: wall and CPU time)")
+    from ..app.figures import FIGURE_CHOICE_HELP
+    p.add_argument("--figures", default="summary", help=FIGURE_CHOICE_HELP)
     p.set_defaults(func=_run)
     return p
