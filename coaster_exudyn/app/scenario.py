@@ -30,7 +30,8 @@ relative to the scenario file)::
     [[excitation.impulses]]        # hard: body, s_position, duration, force | torque, name
     [excitation.irregularity]      # external: seed, ds, vertical = {...}, lateral = {...}
     [[excitation.defects]]         # external: rail ("left"|"right"|"both"), kind, position_m, length_m, size_m
-    [analysis]    # cutoff_hz, order, window_s, overlap, figures = [...], comfort, envelope, bands_hz
+    [analysis]    # cutoff_hz, order, window_s, overlap, figures = [...], comfort, envelope, bands_hz,
+                  # limits = "path/to/limits.toml" (default: the shipped practised table)
 
 Stations (``ride.s_start``, ``window.s_from``/``s_to``, an impulse's
 ``s_position``, a defect's ``position_m``) are numbers [m] or track element
@@ -42,12 +43,14 @@ from __future__ import annotations
 
 import json
 import math
+import sys
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from coaster_exudyn.app.control import RunProgress, StopRequest, log
+from coaster_exudyn.app.control import RunProgress, StopRequest, compiled_here, log
 from coaster_exudyn import schema
 from coaster_exudyn.app.inputs import load_track, load_train, resolve_position
 from coaster_exudyn.errors import InputError, SimulationError, read_toml
@@ -56,16 +59,8 @@ from coaster_exudyn.excitation.impulse import Impulse
 
 KINDS = ("soft", "hard", "external")
 CASES = ("normal", "tangential")
-FIGURES = ("max_psd_vs_time", "max_psd_vs_frequency", "g_loads", "envelope", "spectrograms",
-           "track", "ideal_ride", "real_vs_ideal", "wheel_forces", "energy_balance",
-           "relative_vibration", "report", "animation")
-"""Figure names of ``analysis.figures``; the first four are the default.
-
-``relative_vibration``: the vibration as real minus ideal acceleration and the
-paper's high-pass method side by side (``vibration/``,
-:func:`coaster_exudyn.plotting.vibration_plots.write_relative_vibration`);
-``report``: the HTML report of the run (``real/report.html``); ``animation``:
-a 50-frame GIF of the last contact case (``animation.gif``)."""
+from coaster_exudyn.app.figures import (FIGURE_CHOICE_HELP, FIGURES,  # noqa: F401
+                                        SUMMARY_FIGURES, figure_names)
 
 _TOP = {"name", "description", "track", "train", "ride", "window", "contact", "model", "solver",
         "excitation", "analysis"}
@@ -77,7 +72,7 @@ _TABLES = {
     "solver": {"step", "output_step", "settle"},
     "excitation": {"kind", "impulses", "irregularity", "defects"},
     "analysis": {"cutoff_hz", "order", "window_s", "overlap", "figures", "comfort", "envelope",
-                 "bands_hz"},
+                 "bands_hz", "limits", "vibration"},
 }
 _IRREG = {"seed", "ds", "vertical", "lateral"}
 _SPECTRUM = {"kind", "amplitude", "wavelength_min_m", "wavelength_max_m", "omega_c", "omega_r",
@@ -146,7 +141,9 @@ class Scenario:
     defects : tuple of (rail, LocalDefect)
     analysis : dict
         cutoff_hz [Hz], order, window_s [s], overlap, figures, comfort,
-        envelope, bands_hz (list of [lo, hi) [Hz] of the vibration band RMS).
+        envelope (the per-car envelope figure's data), bands_hz (list of
+        [lo, hi) [Hz] of the vibration band RMS), limits (path of the limits
+        table of the assessment, or None for the shipped one).
     source : str
     train_overrides, track_overrides : dict
         Dotted keys of the train and track files replaced for this scenario
@@ -319,7 +316,7 @@ class Scenario:
             defects = tuple(defects)
         # analysis
         a = data.get("analysis", {})
-        figures = a.get("figures", list(FIGURES[:4]))
+        figures = a.get("figures", list(SUMMARY_FIGURES))
         if not isinstance(figures, list) or any(f not in FIGURES for f in figures):
             raise InputError(f"must be a list of {FIGURES}, got {figures!r}", source=src,
                              where="analysis.figures")
@@ -331,11 +328,25 @@ class Scenario:
         from coaster_exudyn.app.metrics import DEFAULT_BANDS_HZ, check_bands
         bands = check_bands(a.get("bands_hz", [list(b) for b in DEFAULT_BANDS_HZ]), src,
                             "analysis.bands_hz")
+        limits_path = None
+        if "limits" in a:
+            if not isinstance(a["limits"], str):
+                raise InputError(f"must be a path string, got {a['limits']!r}", source=src,
+                                 where="analysis.limits")
+            limits_path = Path(a["limits"])
+            limits_path = limits_path if limits_path.is_absolute() else base / limits_path
+            if not limits_path.is_file():
+                raise InputError(f"file not found: {limits_path}", source=src,
+                                 where="analysis.limits")
+            from coaster_exudyn.analysis.assessment import AssessmentLimits
+            AssessmentLimits.from_file(limits_path)       # checked here, named by its file
         analysis = dict(cutoff_hz=_number(a, "cutoff_hz", src, "analysis", 0.5),
                         order=order, window_s=_number(a, "window_s", src, "analysis", 1.0),
                         overlap=overlap, figures=tuple(figures),
                         comfort=_bool(a, "comfort", src, "analysis", True),
-                        envelope=_bool(a, "envelope", src, "analysis", True), bands_hz=bands)
+                        envelope=_bool(a, "envelope", src, "analysis", True), bands_hz=bands,
+                        limits=None if limits_path is None else str(limits_path),
+                        vibration=_vibration_signal(a, src))
         name = data.get("name", Path(source).stem if source else "scenario")
         return cls(name=str(name), track_path=paths["track"], train_path=paths["train"], ride=ride,
                    window=window, cases=cases, step=step, output_step=output_step, settle=settle,
@@ -352,6 +363,14 @@ class Scenario:
             raise InputError(f"must be a finite number > 0 [s], got {duration!r}",
                              source=self.source, where="window.duration")
         return replace(self, window={**self.window, "duration": float(duration)})
+
+    def with_figures(self, choice) -> "Scenario":
+        """The same scenario drawing the figures of a ``--figures`` choice
+        (:func:`coaster_exudyn.app.figures.figure_names`; ``"summary"`` or
+        None: its own ``analysis.figures``)."""
+        from dataclasses import replace
+        names = figure_names(choice, self.analysis["figures"])
+        return replace(self, analysis={**self.analysis, "figures": names})
 
 
 def _spectrum(data, src, where):
@@ -403,6 +422,20 @@ def _defect(data, src, where):
         raise InputError(exc.detail, source=src, where=f"{where}.{exc.where}") from None
     except TypeError as exc:
         raise InputError(str(exc), source=src, where=where) from None
+
+
+VIBRATION_SIGNALS = ("relative", "paper_highpass")
+"""``analysis.vibration``: the signal of the top-level maximum-PSD figures,
+a_rel = real minus ideal g-load (default) or the paper's high-passed g-load
+(``cutoff_hz``, ``order``), :mod:`coaster_exudyn.analysis.vibration`."""
+
+
+def _vibration_signal(a, src):
+    v = a.get("vibration", VIBRATION_SIGNALS[0])
+    if v not in VIBRATION_SIGNALS:
+        raise InputError(f"must be one of {VIBRATION_SIGNALS}, got {v!r}", source=src,
+                         where="analysis.vibration")
+    return v
 
 
 def _window_times(scenario, ride):
@@ -472,6 +505,10 @@ class CaseOutcome:
         Analysis errors (each an InputError message).
     metrics : dict
         Per-case metrics (:func:`coaster_exudyn.app.metrics.case_metrics`).
+    verdict : dict
+        The case's verdict (:meth:`coaster_exudyn.analysis.verdict.Verdict.to_dict`):
+        its real window and the ideal whole ride, with the stall and the
+        case's failures.
     """
 
     case: str
@@ -480,6 +517,13 @@ class CaseOutcome:
     message: str = ""
     errors: list = field(default_factory=list)
     metrics: dict = field(default_factory=dict)
+    verdict: dict = field(default_factory=dict)
+
+    def failures(self) -> list:
+        """Why this case did not run or analyse to the end (empty when it did)."""
+        out = [] if self.status == "ok" else [f"{self.case}: {self.status}"
+                                              + (f": {self.message}" if self.message else "")]
+        return out + [f"{self.case}: {e}" for e in self.errors]
 
     @property
     def ok(self) -> bool:
@@ -501,6 +545,12 @@ class ScenarioResult:
     t_start, duration : float
         Real-run window on the ideal ride's clock [s].
     ideal_ride_message : str
+    stall : str
+        Where and why the ideal ride stalled or rolled back ("" when it did
+        not; :func:`coaster_exudyn.tracks.pointmass.stall_reason`).
+    verdict : dict
+        The run's one verdict (:meth:`coaster_exudyn.analysis.verdict.Verdict.to_dict`):
+        the ideal whole ride and every case's real window.
     cases : dict of str -> CaseOutcome
     files : list of str
         Files written, relative to the directory.
@@ -522,6 +572,8 @@ class ScenarioResult:
     t_start: float = math.nan
     duration: float = math.nan
     ideal_ride_message: str = ""
+    stall: str = ""
+    verdict: dict = field(default_factory=dict)
     cases: dict = field(default_factory=dict)
     files: list = field(default_factory=list)
     parameters: dict = field(default_factory=dict)
@@ -531,9 +583,16 @@ class ScenarioResult:
 
     @property
     def ok(self) -> bool:
-        """Every case ran to the end with all its analyses."""
-        return (not self.interrupted and not self.error and bool(self.cases)
+        """Every case ran to the end with all its analyses (the ride may still
+        FAIL its assessment: :attr:`verdict`)."""
+        return (not self.interrupted and not self.error and not self.stall and bool(self.cases)
                 and all(c.ok for c in self.cases.values()))
+
+    def judgement(self):
+        """The run's :class:`~coaster_exudyn.analysis.verdict.Verdict` from
+        :attr:`verdict` (None before a run has judged it)."""
+        from coaster_exudyn.analysis.verdict import Verdict
+        return Verdict.from_dict(self.verdict) if self.verdict else None
 
     def save(self, directory) -> Path:
         """Write ``summary.json`` into ``directory``."""
@@ -541,8 +600,11 @@ class ScenarioResult:
         d.mkdir(parents=True, exist_ok=True)
         data = {k: getattr(self, k) for k in ("name", "source", "track", "train", "kind",
                                               "t_start", "duration", "ideal_ride_message",
-                                              "files", "parameters", "interrupted", "error")}
+                                              "stall", "verdict", "files", "parameters",
+                                              "interrupted", "error")}
         data["ok"] = self.ok
+        data["partial"] = self.interrupted or any(c.status in ("partial", "interrupted")
+                                                  for c in self.cases.values())
         data["cases"] = {k: vars(c) for k, c in self.cases.items()}
         (d / "summary.json").write_text(json.dumps(data, indent=2, default=_json_default))
         self.directory = str(d)
@@ -557,6 +619,7 @@ class ScenarioResult:
         except (OSError, ValueError) as exc:
             raise InputError(f"no readable summary.json: {exc}", source=d) from None
         data.pop("ok", None)
+        data.pop("partial", None)
         cases = {k: CaseOutcome(**v) for k, v in data.pop("cases", {}).items()}
         return cls(**data, cases=cases, directory=str(d))
 
@@ -593,7 +656,10 @@ def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = No
     stop : StopRequest, optional
         Checked between phases and at every output step of a run; once
         requested the current case is saved as partial (status
-        ``interrupted``) and no further case starts.
+        ``interrupted``), no further case starts and the figures and
+        analyses still to do are skipped. Under its ``catch_sigint`` a
+        Ctrl-C in the ideal ride, the analysis or the figures stops at once
+        (:meth:`StopRequest.interruptible`).
     parameters : dict, optional
         Recorded in the result (a study case's overrides).
 
@@ -601,7 +667,10 @@ def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = No
     -------
     ScenarioResult
         Also saved to ``out_dir/summary.json``. Analysis errors are listed
-        in each case's ``errors`` and make ``ok`` False.
+        in each case's ``errors`` and make ``ok`` False. ``verdict`` is the
+        run's one verdict (:func:`coaster_exudyn.analysis.verdict.judge` of
+        the whole-ride assessment and every case's window, with the stall
+        and the failures); each case holds its own.
 
     Raises
     ------
@@ -612,17 +681,20 @@ def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = No
     -----
     ``real/<case>/``: RideResult (``arrays.npz``, ``metadata.json``, Exudyn
     ``solution.txt``), ``psd/`` maximum-PSD CSVs, ``comfort.csv``,
-    ``envelope.csv``, and with the matching ``analysis.figures``
+    ``assessment.csv`` (every rule at every seat over the window, on the
+    ride's clock), and with the matching ``analysis.figures`` (by default
+    :data:`~coaster_exudyn.app.figures.SUMMARY_FIGURES`; ``Scenario.with_figures``
+    chooses another set, and ``coaster-exudyn plot`` draws any set afterwards)
     ``gloads_real_vs_ideal.png``, ``wheel_forces.png``, ``energy_balance.png``;
     ``figures/max_psd_vs_time.png`` and ``figures/max_psd_vs_frequency.png``
     (all cases side by side), ``figures/g_loads_<case>_car<i>.png``,
     ``figures/g_loads_ideal_car<i>.png``, ``figures/envelope_<case>_car<i>.png``;
-    ``track/`` (figure ``track``); ``ideal/ideal_ride.npz`` and with figure
+    ``track/`` (figure ``track``); ``ideal/ideal_ride.npz``,
+    ``ideal/assessment.csv`` (every rule at every seat over the whole ideal
+    ride) and with figure
     ``ideal_ride`` ``ideal/ideal_ride.png`` and ``ideal/ideal_ride.csv``;
     ``summary.json``.
     """
-    from coaster_exudyn.ideal.dynamics import simulate_ride
-
     if not isinstance(scenario, Scenario):
         scenario = Scenario.from_file(scenario)
     quiet = not progress
@@ -637,39 +709,153 @@ def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = No
                             track=str(scenario.track_path), train=str(scenario.train_path),
                             kind=scenario.kind, parameters=dict(parameters or {}),
                             directory=str(out))
+    try:
+        with stop.interruptible():     # Ctrl-C in Python code raises here (app.control)
+            _run_phases(scenario, track, train, out, quiet, stop, result, files)
+    except KeyboardInterrupt:
+        result.interrupted = True
+        log(quiet, f"{scenario.name}: interrupted; saving what was computed, skipping the rest")
+    result.files = sorted(str(Path(f).relative_to(out)) if Path(f).is_relative_to(out) else str(f)
+                          for f in files) + ["summary.json"]
+    result.save(out)
+    return result
+
+
+def _run_phases(scenario, track, train, out, quiet, stop, result, files):
+    """The phases of :func:`run_scenario`, filling ``result`` and ``files``
+    as they go (so that an interruption keeps what was done)."""
+    from coaster_exudyn.ideal.dynamics import simulate_ride
+    an = scenario.analysis
     if "track" in an["figures"]:
         from coaster_exudyn.plotting.track_plots import write_track_figures
+        log(quiet, f"{scenario.name}: figures: track")
         files += write_track_figures(track, out / "track")
     ride_kw = dict(scenario.ride)
     if not any(k in ride_kw for k in ("laps", "t_end", "s_end")):
         ride_kw["laps" if track.closed else "s_end"] = 1.0 if track.closed else track.length
+    from coaster_exudyn.analysis.assessment import AssessmentLimits
+    limits = AssessmentLimits.from_file(an.get("limits"))
     log(quiet, f"{scenario.name}: ideal ride of {train.name} on {track.name}")
+    wall = time.perf_counter()
     ride = simulate_ride(track, train, **ride_kw)
+    compiled = compiled_here()
+    log(quiet, f"{scenario.name}: ideal ride done in {time.perf_counter() - wall:.1f} s"
+               + (f" (first run: includes compiling {compiled} numba kernels)" if compiled else ""))
     files += _write_ideal(out / "ideal", ride, track, train, "ideal_ride" in an["figures"])
     result.ideal_ride_message = ride.message
-    result.t_start, result.duration = _window_times(scenario, ride)
+    result.stall = stall_text(track, ride)
+    if result.stall:
+        log(quiet, f"{scenario.name}: the ideal ride stalls: {result.stall}")
+    log(quiet, f"{scenario.name}: assessing every seat over the whole ideal ride")
+    assessments, failures = {}, []
+    try:
+        assessments[IDEAL_LABEL] = a_ideal = assess_ideal_ride(track, train, ride, limits)
+        files.append(a_ideal.to_csv(out / "ideal" / "assessment.csv"))
+    except InputError as exc:
+        failures.append(f"whole-ride assessment: {exc}")
+    try:
+        result.t_start, result.duration = _window_times(scenario, ride)
+    except InputError as exc:
+        if not result.stall:
+            raise
+        # the window lies beyond the stall: nothing to run, the stall is the verdict
+        result.error = f"no real run: {exc.detail}"
+        log(quiet, f"{scenario.name}: {result.error}")
     deviation, _ = build_deviation(scenario, track)
     results, psds = {}, {}
-    for case in scenario.cases:
+    for case in (scenario.cases if not result.error else ()):
         if stop.requested:
             result.interrupted = True
             break
-        outcome, res, psd, case_files = _run_case(scenario, case, track, train, ride, deviation,
-                                                  result.t_start, result.duration, out, quiet, stop)
+        try:
+            outcome, res, psd, case_files = _run_case(scenario, case, track, train, ride,
+                                                      deviation, result.t_start, result.duration,
+                                                      out, quiet, stop)
+        except KeyboardInterrupt:     # in its analysis or figures: its saved run is kept
+            saved = (out / "real" / case / "metadata.json").is_file()
+            result.cases[case] = CaseOutcome(case=case, status="interrupted",
+                                             directory=str(Path("real") / case) if saved else "",
+                                             message="interrupted by the user")
+            raise
         result.cases[case] = outcome
         files += case_files
         if outcome.status == "interrupted":
             result.interrupted = True
         if res is not None:
             results[case] = res
+            try:
+                log(quiet, f"{scenario.name}: assessing every seat over the {case} window")
+                assessments[f"real {case}"] = a = assess_real_run(res, train, track,
+                                                                  result.t_start, limits)
+                files.append(a.to_csv(out / outcome.directory / "assessment.csv"))
+            except InputError as exc:
+                outcome.errors.append(f"assessment: {exc}")
         if psd is not None:
             psds[case] = psd
-    files += _scenario_figures(scenario, results, psds, result.t_start, out)
+    if stop.requested:                  # the figures and analyses still to do are skipped
+        result.interrupted = True
+        return
+    files += _scenario_figures(scenario, results, psds, result.t_start, out, track, quiet)
     files += _scenario_outputs(scenario, results, track, train, out, quiet, result)
-    result.files = sorted(str(Path(f).relative_to(out)) if Path(f).is_relative_to(out) else str(f)
-                          for f in files) + ["summary.json"]
-    result.save(out)
-    return result
+    _judge(result, assessments, failures)
+
+
+IDEAL_LABEL = "ideal (whole ride)"
+"""Label of the whole-ride assessment in a verdict (the real windows are
+``"real <case>"``)."""
+
+
+def stall_text(track, ride) -> str:
+    """Where and why the ideal ride stalled or rolled back, "" when it did not."""
+    if not ride.stalled:
+        return ""
+    if ride.stall_s is None:
+        return ride.message or "the ideal ride stalls"
+    from coaster_exudyn.tracks.pointmass import stall_reason
+    s_w = float(track.wrap(ride.stall_s)) if track.closed else float(ride.stall_s)
+    t = f" at t = {ride.stall_t:.2f} s" if ride.stall_t is not None else ""
+    return f"the ideal ride stalls{t}: {stall_reason(track, s_w)}"
+
+
+def assess_ideal_ride(track, train, ride, limits=None):
+    """:func:`coaster_exudyn.analysis.assessment.assess_ideal_ride` (the whole ride judged)."""
+    from coaster_exudyn.analysis.assessment import assess_ideal_ride as assess
+    return assess(track, train, ride, limits)
+
+
+def assess_real_run(res, train, track, t_start, limits=None):
+    """Every seat of a real run's window against every rule, on the ride's
+    clock (times ``t_start`` + the run's own) [s]; the chassis CM of each car
+    for a run saved without seats."""
+    from coaster_exudyn.analysis.assessment import assess_seats, nominal_seat_stations
+    loads = res.seat_loads()
+    if loads is not None:
+        names, acc, head = list(res.seat_names), res.seat_acc, loads.head_sideways()
+        stations = nominal_seat_stations(train, res.s_z)
+    else:
+        names = [f"car{c + 1}.cm" for c in range(res.n_cars)]
+        acc, head = res.car_acc, None
+        stations = nominal_seat_stations(train, res.s_z, seat_x=[float(train.car.com[0])])
+    return assess_seats(np.asarray(res.t, float) + t_start, acc, names, limits,
+                        stations=stations, track=track, head_sideways=head)
+
+
+def _judge(result, assessments, failures):
+    """Each case's verdict (its window and the whole ride) and the run's."""
+    from coaster_exudyn.analysis.verdict import judge, verdict_metrics
+    stall = result.stall or None
+    ideal = {k: v for k, v in assessments.items() if k == IDEAL_LABEL}
+    for case, c in result.cases.items():
+        own = {**ideal, **{k: v for k, v in assessments.items() if k == f"real {case}"}}
+        v = judge(own, stall=stall, failures=tuple(failures + c.failures()))
+        c.verdict = v.to_dict()
+        c.metrics.update(verdict_metrics(v))
+    every = list(failures) + [f for c in result.cases.values() for f in c.failures()]
+    if result.error:
+        every.append(result.error)
+    if result.interrupted:
+        every.append("interrupted")
+    result.verdict = judge(assessments, stall=stall, failures=tuple(every)).to_dict()
 
 
 def _write_ideal(d, ride, track, train, figures):
@@ -677,15 +863,22 @@ def _write_ideal(d, ride, track, train, figures):
     np.savez_compressed(d / "ideal_ride.npz", t=ride.t, s_z=ride.s_z, v=ride.v, a=ride.a)
     files = [d / "ideal_ride.npz"]
     if figures:
-        from coaster_exudyn.ideal.gloads import rigid_train_gloads
-        from coaster_exudyn.plotting.ride_plots import plot_ideal_ride
-        gl = rigid_train_gloads((track, train), ride)
-        files.append(plot_ideal_ride(ride, gl, d / "ideal_ride.png"))
-        header = "t_s,s_z_m,v_m_s,a_m_s2," + ",".join(
-            f"car{c + 1}_{ax}_g" for c in range(train.n_cars) for ax in "xyz")
-        table = np.column_stack([ride.t, ride.s_z, ride.v, ride.a, gl[1].reshape(len(ride.t), -1)])
-        np.savetxt(d / "ideal_ride.csv", table, delimiter=",", header=header, comments="")
-        files.append(d / "ideal_ride.csv")
+        files += _ideal_figures(d, ride, track, train)
+    return files
+
+
+def _ideal_figures(d, ride, track, train):
+    """``ideal_ride.png`` (speed and rigid-train g-loads over the whole ride,
+    track elements named) and its table ``ideal_ride.csv``."""
+    from coaster_exudyn.ideal.gloads import rigid_train_gloads
+    from coaster_exudyn.plotting.ride_plots import plot_ideal_ride
+    gl = rigid_train_gloads((track, train), ride)
+    files = [plot_ideal_ride(ride, gl, d / "ideal_ride.png", track=track)]
+    header = "t_s,s_z_m,v_m_s,a_m_s2," + ",".join(
+        f"car{c + 1}_{ax}_g" for c in range(train.n_cars) for ax in "xyz")
+    table = np.column_stack([ride.t, ride.s_z, ride.v, ride.a, gl[1].reshape(len(ride.t), -1)])
+    np.savetxt(d / "ideal_ride.csv", table, delimiter=",", header=header, comments="")
+    files.append(d / "ideal_ride.csv")
     return files
 
 
@@ -737,6 +930,7 @@ def _run_case(scenario, case, track, train, ride, deviation, t_start, duration, 
         return outcome, None, None, files
     acc = np.asarray(res.car_acc)
     psd = chk = cv = None
+    log(quiet, f"{scenario.name}: analysis of the {case} case")
     try:
         psd = vibration_psd(res.t, acc, cutoff_hz=an["cutoff_hz"], order=an["order"],
                             window_s=min(an["window_s"], float(res.t[-1] - res.t[0])),
@@ -750,30 +944,37 @@ def _run_case(scenario, case, track, train, ride, deviation, t_start, duration, 
             files.append(cv.to_csv(case_dir / "comfort.csv"))
         except InputError as exc:
             outcome.errors.append(f"comfort: {exc}")
-    if an["envelope"]:
+    if an["envelope"] and "envelope" in an["figures"]:
+        # the per-car envelope figure's data only: the verdict is the per-seat
+        # assessment (run_scenario)
         try:
             chk = check_acceleration_envelope(res.t, acc)
-            files.append(chk.to_csv(case_dir / "envelope.csv"))
         except InputError as exc:
             outcome.errors.append(f"envelope: {exc}")
     try:
-        outcome.metrics = case_metrics(res, envelope=chk, comfort=cv,
-                                       bands_hz=an["bands_hz"])
+        outcome.metrics = case_metrics(res, comfort=cv, bands_hz=an["bands_hz"])
     except InputError as exc:
         outcome.errors.append(f"metrics: {exc}")
-    files += _case_figures(an["figures"], case, res, acc, psd, chk, t_start, figs, case_dir)
+    files += _case_figures(an["figures"], case, res, acc, psd, chk, t_start, figs, case_dir,
+                           track, quiet=quiet, label=scenario.name)
     if outcome.errors:
         log(quiet, f"  {case}: " + "; ".join(outcome.errors))
     return outcome, res, psd, files
 
 
-def _case_figures(figures, case, res, acc, psd, chk, t_start, figs, case_dir):
-    """The figures of one contact case that ``figures`` names. Without
-    figures matplotlib is not imported (1 s of a case process's start)."""
+def _case_figures(figures, case, res, acc, psd, chk, t_start, figs, case_dir, track=None,
+                  quiet=True, label=""):
+    """The figures of one contact case that ``figures`` names, every time
+    axis on the ride's clock (``t_start`` + the run's time) with the track's
+    elements named. Without figures matplotlib is not imported (1 s of a
+    case process's start)."""
     if not figures:
         return []
     from coaster_exudyn.plotting import real_plots as rp
     from coaster_exudyn.plotting import vibration_plots as vp
+    from coaster_exudyn.plotting.elements import RideClock
+    log(quiet, f"{label}: figures: {case} contact")
+    clock = RideClock.of_result(res, track)
     files = []
     if chk is not None and "envelope" in figures:
         for car in range(1, res.n_cars + 1):
@@ -782,15 +983,17 @@ def _case_figures(figures, case, res, acc, psd, chk, t_start, figs, case_dir):
         for car in range(res.n_cars):
             files.append(vp.plot_g_loads(res.t + t_start, acc, car,
                                          figs / f"g_loads_{case}_car{car + 1}.png",
-                                         title=f"car {car + 1}: chassis g-loads, {case} contact"))
+                                         title=f"car {car + 1}: chassis g-loads, {case} contact",
+                                         clock=clock))
     if "spectrograms" in figures and psd is not None:
-        files += vp.plot_spectrograms(psd, figs / f"spectrograms_{case}")
+        files += vp.plot_spectrograms(psd, figs / f"spectrograms_{case}", t_offset=t_start)
     if "real_vs_ideal" in figures:
-        files.append(rp.plot_real_vs_ideal_gloads(res, case_dir / "gloads_real_vs_ideal.png"))
+        files.append(rp.plot_real_vs_ideal_gloads(res, case_dir / "gloads_real_vs_ideal.png",
+                                                  track=track))
     if "wheel_forces" in figures:
-        files.append(rp.plot_wheel_forces(res, case_dir / "wheel_forces.png"))
+        files.append(rp.plot_wheel_forces(res, case_dir / "wheel_forces.png", track=track))
     if "energy_balance" in figures:
-        files.append(rp.plot_energy_balance(res, case_dir / "energy_balance.png"))
+        files.append(rp.plot_energy_balance(res, case_dir / "energy_balance.png", track=track))
     return files
 
 
@@ -801,6 +1004,7 @@ def _scenario_outputs(scenario, results, track, train, out, quiet, result):
         return files
     if "relative_vibration" in an["figures"]:
         from coaster_exudyn.plotting.vibration_plots import write_relative_vibration
+        log(quiet, f"{scenario.name}: relative vibration")
         shortest = min(float(r.t[-1] - r.t[0]) for r in results.values())
         try:
             # the bands of the metrics (summary.json), so band_rms.csv holds the same numbers
@@ -812,14 +1016,16 @@ def _scenario_outputs(scenario, results, track, train, out, quiet, result):
         except InputError as exc:
             _flag(result, "relative_vibration", exc, quiet)
     if "report" in an["figures"]:
-        from coaster_exudyn.report import write_report
+        from coaster_exudyn.app.report import write_report
+        log(quiet, f"{scenario.name}: report")
         try:
-            files.append(write_report(out / "real"))
+            files.append(write_report(out / "real", scenario=result))
         except InputError as exc:
             _flag(result, "report", exc, quiet)
     if "animation" in an["figures"]:
         from coaster_exudyn.plotting.animation import render_animation
         case = list(results)[-1]
+        log(quiet, f"{scenario.name}: animation of the {case} case")
         try:
             files.append(render_animation(out / "real" / case, out / "animation.gif", frames=50))
         except InputError as exc:
@@ -834,21 +1040,45 @@ def _flag(result, what, exc, quiet):
     log(quiet, f"  {what}: {exc}")
 
 
-def _scenario_figures(scenario, results, psds, t_start, out):
+def _scenario_figures(scenario, results, psds, t_start, out, track=None, quiet=True):
+    """The figures of all cases together (``figures/``): the ideal g-loads
+    per car and the maximum PSD vs time and vs frequency of every case side
+    by side, of a_rel or the paper's high pass (``analysis.vibration``)."""
     an, figs, files = scenario.analysis, out / "figures", []
-    if not an["figures"]:
+    if not an["figures"] or not results:
         return files                                    # matplotlib not imported
     from coaster_exudyn.plotting import vibration_plots as vp
-    if results and "g_loads" in an["figures"]:
+    from coaster_exudyn.plotting.elements import RideClock
+    log(quiet, f"{scenario.name}: figures: all cases")
+    clock = RideClock.of_result(next(iter(results.values())), track)
+    if "g_loads" in an["figures"]:
         res = next(iter(results.values()))
         ideal = np.asarray(res.car_acc_ideal)
         if np.all(np.isfinite(ideal)):
             for car in range(res.n_cars):
                 files.append(vp.plot_g_loads(res.t + t_start, ideal, car,
                                              figs / f"g_loads_ideal_car{car + 1}.png",
-                                             title=f"car {car + 1}: ideal (rigid-train) g-loads"))
-    if psds and "max_psd_vs_time" in an["figures"]:
-        files.append(vp.plot_max_psd_vs_time(psds, figs / "max_psd_vs_time.png"))
-    if psds and "max_psd_vs_frequency" in an["figures"]:
-        files.append(vp.plot_max_psd_vs_frequency(psds, figs / "max_psd_vs_frequency.png"))
+                                             title=f"car {car + 1}: ideal (rigid-train) g-loads",
+                                             clock=clock))
+    wanted = [w for w in ("max_psd_vs_time", "max_psd_vs_frequency") if w in an["figures"]]
+    if not wanted:
+        return files
+    from coaster_exudyn.analysis.vibration import RelativeVibration
+    shortest = min(float(r.t[-1] - r.t[0]) for r in results.values())
+    signal = an.get("vibration", VIBRATION_SIGNALS[0])
+    try:
+        vib = {case: RelativeVibration.from_result(
+                   r, None, method=signal, element_extents={},
+                   bands=[(f"{lo:g}-{hi:g} Hz", lo, hi) for lo, hi in an["bands_hz"]],
+                   window_s=min(an["window_s"], shortest), overlap=an["overlap"],
+                   cutoff_hz=an["cutoff_hz"], order=an["order"])
+               for case, r in results.items()}
+    except InputError as exc:
+        print(f"  max-PSD figures of {signal}: {exc}", file=sys.stderr, flush=True)
+        return files
+    if "max_psd_vs_time" in wanted:
+        files.append(vp.plot_max_psd_vs_time(vib, figs / "max_psd_vs_time.png", t_offset=t_start,
+                                             clock=clock))
+    if "max_psd_vs_frequency" in wanted:
+        files.append(vp.plot_max_psd_vs_frequency(vib, figs / "max_psd_vs_frequency.png"))
     return files
