@@ -6,7 +6,7 @@ import pytest
 
 from coaster_exudyn.tracks import Track
 from coaster_exudyn.tracks.nl2 import COLUMNS, NL2_TO_WORLD
-from coaster_exudyn.tracks.pointmass import point_mass_ride
+from coaster_exudyn.tracks.pointmass import point_mass_ride, ride_stall
 
 from conftest import ROOT, track_from_file
 
@@ -195,6 +195,8 @@ def test_demo_ride_facts():
     assert -0.5 <= ride.g_normal.min() <= 0.0          # airtime, not ejector-only
     kinds = {d.kind for d in tr.drives}
     assert {"lift", "brake", "station"} <= kinds
+    # the demo gets round: its slowest point is a drive's speed (1 m/s)
+    assert ride_stall(ride, tr) is None and ride.v.min() >= 0.9
 
 
 def test_pointmass_energy_conservation():

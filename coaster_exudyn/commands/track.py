@@ -2,7 +2,9 @@
 
 ``--export-nl2 FILE`` also writes the track as a NoLimits 2 "Export Track
 Spline" CSV (``--nl2-step`` node spacing). A point-mass ride that stops
-before the end is reported with where and why (a warning on stderr).
+anywhere on the track (speed below 0.01 m/s, :func:`~coaster_exudyn.tracks.pointmass.ride_stall`)
+is reported with where (station, element) and why, as a warning on stderr,
+and the exit status is 1 (after the figures are written).
 """
 from __future__ import annotations
 
@@ -24,16 +26,16 @@ def _run(args) -> int:
     ride = point_mass_ride(track, v0=args.v0)
     s_stop = ride_stall(ride, track)
     if s_stop is not None:
-        print(f"warning: point-mass ride from s = 0 at {args.v0:g} m/s: "
-              f"{stall_reason(track, s_stop)}; the g-loads beyond are gravity only",
-              file=sys.stderr)
+        print(f"warning: point-mass ride from s = 0 at {args.v0:g} m/s stalls: "
+              f"{stall_reason(track, s_stop)}; the speeds and g-loads beyond are not "
+              f"a ride (a train would roll back)", file=sys.stderr)
     for key, (val, s) in ride_peaks(ride).items():
         print(f"point mass {key}: {val:.3f} at s = {s:.1f} m")
     for p in write_track_figures(track, Path(args.out), v0=args.v0):
         print(f"wrote {p}")
     if args.export_nl2:
         print(f"wrote {track.to_nl2_csv(args.export_nl2, step=args.nl2_step)}")
-    return 0
+    return 1 if s_stop is not None else 0
 
 
 def add_parser(subparsers):
@@ -41,7 +43,9 @@ def add_parser(subparsers):
                               description="Load a track (.csv NoLimits 2 spline or .toml "
                               "element build or NL2 wrapper), print its facts and point-mass "
                               "g-load peaks, warn where the point-mass ride stalls, and write "
-                              "figures (and, on request, a NoLimits 2 CSV).")
+                              "figures (and, on request, a NoLimits 2 CSV). Exit status 1 "
+                              "if the point-mass ride stalls anywhere (speed below 0.01 m/s "
+                              "outside a speed-0 drive at the end of an open track).")
     p.add_argument("path", help="track file (.csv or .toml)")
     p.add_argument("--out", default="out/track", help="directory for the figures")
     p.add_argument("--v0", type=float, default=1.0, help="point-mass start speed [m/s]")

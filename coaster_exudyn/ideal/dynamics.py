@@ -45,6 +45,20 @@ their constants, are in :mod:`coaster_exudyn.ideal.ride_laws`):
   a drive acts with the share of the train inside its section (front axle
   and cars count equally, each in by a C1 ramp over ``ride_laws.SECTION_RAMP``
   = 0.5 m at the section ends), so the full force needs the whole train in the section.
+
+Stalls end the ride wherever they happen (``IdealRide.stalled``, ``stall_s``,
+``message`` with where and why):
+
+- a stop: the speed falls through ``ride_laws.STALL_SPEED`` = 0.01 m/s
+  (where the smoothed rolling resistance stops being the full value, so
+  the model no longer tells creeping from standing), in the middle of the
+  track as well as at its end, in a drive section as well as outside one (a
+  lift too weak for its slope); a train that later drives would push on is
+  still a stalled train. The only stop that is not a stall is a train held by
+  a speed-0 drive section at the end of an open track (a terminus);
+- a roll-back: the speed falls through 0 (a train that never got going);
+- a start at rest where nothing moves the train (see :func:`simulate_ride`).
+A start below the stall speed that picks up speed is not a stop.
 """
 from __future__ import annotations
 
@@ -254,11 +268,14 @@ class IdealRide:
     drive_work : ndarray (nt,)
         Work done by the drive sections [J] (brakes negative).
     stalled : bool
-        The train stopped or rolled back before the end.
+        The train stalled: its speed fell below ``ride_laws.STALL_SPEED``
+        (0.01 m/s) anywhere on the track, or it rolled back, or it started at
+        rest where nothing moves it (see the module docstring).
     stall_s, stall_t : float or None
-        Where [m] and when [s] (unwrapped s_z).
+        Where [m] and when [s] (unwrapped s_z) of the stall.
     message : str
-        What ended the ride.
+        What ended the ride; for a stall where (time, station) and why
+        (the element and drive section, :func:`~coaster_exudyn.tracks.pointmass.stall_reason`).
     options : dict
         The parameters of the run.
     """
@@ -297,6 +314,23 @@ class IdealRide:
 
 
 # ---------------------------------------------------------------- simulation
+def _stop_verdict(track, t_stop, s_stop, s_track, rolled_back):
+    """(stalled, message) for a ride that ended at a stop event at time
+    ``t_stop`` [s], unwrapped station ``s_stop`` and track station ``s_track``
+    [m]: a stall, unless the train is held at a terminus
+    (:func:`~coaster_exudyn.tracks.pointmass.is_terminus_stop`)."""
+    from ..tracks.pointmass import is_terminus_stop, stall_reason
+
+    if not rolled_back and is_terminus_stop(track, s_track):
+        d = next(d for d in track.drives if d.contains(s_track) and d.speed < laws.STALL_SPEED)
+        return False, (f"stopped by the {d.kind} section {d.name!r} at the end of the track at "
+                       f"t = {t_stop:.3f} s, s_z = {s_stop:.3f} m")
+    how = ("rolled back (speed below 0)" if rolled_back else
+           f"stopped (speed below {laws.STALL_SPEED:g} m/s; it would roll back or stand)")
+    return True, (f"train stalled at t = {t_stop:.3f} s, s_z = {s_stop:.3f} m (track station "
+                  f"{s_track:.3f} m): {how}; {stall_reason(track, s_track)}")
+
+
 def simulate_ride(track, train, *, s_start=0.0, v_start=0.0, t_end=None, s_end=None,
                   laps=None, drives=True, drag=True, rolling_resistance=True,
                   air_density=AIR_DENSITY, drive_speed_band=DRIVE_SPEED_BAND, grid_step=0.25,
@@ -334,8 +368,9 @@ def simulate_ride(track, train, *, s_start=0.0, v_start=0.0, t_end=None, s_end=N
     max_step : float
         Largest solver step [s] (resolves the drive ramps).
     on_stall : {"raise", "flag"}
-        A stop or rollback raises SimulationError (with ``partial_result``) or
-        only sets ``stalled`` and ``message``.
+        A stall (a stop or roll-back anywhere, see the module docstring)
+        raises SimulationError (with ``partial_result``) or only sets
+        ``stalled``, ``stall_s`` and ``message``.
     tables : RideTables, optional
         Reuse a tabulation (same track and train).
 
@@ -407,12 +442,17 @@ def simulate_ride(track, train, *, s_start=0.0, v_start=0.0, t_end=None, s_end=N
         a, q_drive, q_diss = state(s, v)
         return [v, a, q_diss * v, q_drive * v]
 
-    events = []
-
-    def stop_event(t, y):          # v crosses zero downwards: stall or rollback
-        return y[1]
+    # stall events (ride_laws.STALL_SPEED): the speed falls through the stall
+    # speed (a stop, wherever it happens) or through 0 (a roll-back of a train
+    # that never got going); both end the ride
+    def stop_event(t, y):
+        return y[1] - laws.STALL_SPEED
     stop_event.terminal, stop_event.direction = True, -1
-    events.append(stop_event)
+
+    def rollback_event(t, y):
+        return y[1]
+    rollback_event.terminal, rollback_event.direction = True, -1
+    events = [stop_event, rollback_event]
     if s_end is not None:
         def end_event(t, y):
             return y[0] - s_end
@@ -452,19 +492,20 @@ def simulate_ride(track, train, *, s_start=0.0, v_start=0.0, t_end=None, s_end=N
     kinetic = 0.5 * MV[:, 0] * v * v
     stalled = False
     stall_s = stall_t = None
-    stop_hit = sol.status == 1 and len(sol.t_events[0]) > 0
+    stop_hit = sol.status == 1 and (len(sol.t_events[0]) > 0 or len(sol.t_events[1]) > 0)
     if a_start <= 0.0:
         stalled, stall_t, stall_s = True, 0.0, float(s_start)
         message = (f"train at rest at s_z = {s_start:.3f} m (track station {wrap(s_start):.3f} m) "
                    f"and nothing moves it: acceleration {a_start:.3g} m/s^2 at "
                    f"{3.0 * laws.SPEED_EPS:g} m/s (no drive there, no slope down that beats "
                    f"the rolling resistance)")
-    elif stop_hit or (v_start == 0.0 and np.any(v < -1e-9)):
-        stalled = True
-        stall_t = float(sol.t_events[0][0]) if stop_hit else float(t[np.argmax(v < -1e-9)])
-        stall_s = float(sol.sol(stall_t)[0])
-        message = (f"train stalled (speed reached 0, it would roll back) at t = {stall_t:.3f} s, "
-                   f"s_z = {stall_s:.3f} m (track station {wrap(stall_s):.3f} m)")
+    elif stop_hit:
+        rolled_back = len(sol.t_events[1]) > 0
+        stall_t = float(t_final)
+        stall_s = float(sol.y[0, -1])
+        stalled, message = _stop_verdict(track, stall_t, stall_s, wrap(stall_s), rolled_back)
+        if not stalled:
+            stall_s = stall_t = None
     elif s_end is not None and sol.status == 1 and len(sol.t_events[1]) > 0:
         message = f"reached s_end = {s_end:.3f} m at t = {t_final:.3f} s"
     elif sol.status == 1:

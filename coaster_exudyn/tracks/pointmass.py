@@ -17,7 +17,9 @@ The felt specific force is f = a - g with a = v^2 t' + (de/ds) t and
 g = (0, 0, -g0) (DEVELOPERS.md), expressed in the track frame and divided by
 g0: ``g_normal`` = f.n/g0 (1 at rest on level track), ``g_lateral`` =
 f.b/g0 (positive to the left rail), ``g_tangential`` = f.t/g0 (0 in free
-rolling). This is the classic energy method of coaster design, e.g.
+rolling). Where the speed falls below the ride's stall speed (0.01 m/s)
+the mass stops for good (a real train would roll back): :func:`ride_stall`
+reports the first such station, wherever it is. This is the classic energy method of coaster design, e.g.
 Pendrill, "Rollercoaster loop shapes", Physics Education 40 (2005) 517.
 """
 from __future__ import annotations
@@ -142,36 +144,62 @@ def ride_peaks(ride):
     return out
 
 
-def ride_stall(ride, track):
-    """Where a point-mass ride stops for good, or None if it reaches the end.
+def is_terminus_stop(track, s_stop) -> bool:
+    """True if a stop at station ``s_stop`` [m] is meant: inside a drive
+    section whose speed is below :data:`~coaster_exudyn.ideal.ride_laws.STALL_SPEED`
+    and that reaches the end of an open track (a terminus brake or station).
+    Everywhere else a stop is a stall (nothing in the model dispatches a
+    stopped train)."""
+    from ..ideal.ride_laws import STALL_SPEED
 
-    Returns the first station [m] from which the speed stays 0 to the end of
-    the track (a speed-0 station drive at the very end is an intended stop
-    and is not reported).
+    if track.closed:
+        return False
+    return any(d.speed < STALL_SPEED and d.contains(float(s_stop))
+               and d.s_end >= track.length - 1e-6 for d in track.drives)
+
+
+def ride_stall(ride, track):
+    """Where a point-mass ride stalls, or None if it gets round.
+
+    A stall is the first station where the speed is below
+    :data:`~coaster_exudyn.ideal.ride_laws.STALL_SPEED` (0.01 m/s), wherever
+    on the track it is: the energy method keeps v = 0 beyond it (it cannot
+    roll back), but a real train would stop there and roll back, even if a
+    drive further on sets it moving again. Not a stall: a start below that
+    speed that picks up speed (the mass is setting off), and a stop inside a
+    speed-0 drive section at the end of an open track (:func:`is_terminus_stop`).
+
+    Returns
+    -------
+    float or None
+        The station [m] of the stall.
     """
-    moving = ride.v > 0.0
-    if moving[-1] or not moving.any():
-        return None if moving[-1] else float(ride.s[0])
-    i = int(np.nonzero(moving)[0][-1]) + 1
-    s = float(ride.s[min(i, len(ride.s) - 1)])
-    for d in track.drives:
-        if d.speed == 0.0 and d.contains(s) and d.s_end >= track.length - 1e-6:
-            return None
-    return s
+    from ..ideal.ride_laws import STALL_SPEED
+
+    v = np.asarray(ride.v)
+    slow = v < STALL_SPEED
+    if len(v) > 1 and slow[0] and v[1] > v[0]:
+        slow[0] = False
+    if not slow.any():
+        return None
+    s = float(ride.s[int(np.argmax(slow))])
+    return None if is_terminus_stop(track, s) else s
 
 
 def stall_reason(track, s_stop, look_ahead=20.0):
     """Why a ride stops at ``s_stop`` [m]: a sentence for warnings.
 
-    Names the drive section the train stops in, or says there is none and
-    whether the track rises there (the height gained over the next
+    Names the element and the drive section the train stops in, or says
+    there is no drive and whether the track rises there (the height gained over the next
     ``look_ahead`` metres).
     """
     s_stop = float(s_stop)
+    element = track.element_at(track.wrap(s_stop) if track.closed else s_stop)
+    where = f"s = {s_stop:.1f} m" + (f" (element {element!r})" if element else "")
     inside = [d for d in track.drives if d.contains(s_stop)]
     if inside:
         d = inside[0]
-        return (f"the train stops at s = {s_stop:.1f} m inside the {d.kind} section "
+        return (f"the train stops at {where} inside the {d.kind} section "
                 f"{d.name!r} [{d.s_start:.1f}, {d.s_end:.1f}] m (speed {d.speed:g} m/s, "
                 f"force {d.force:g} N)")
     end = min(s_stop + look_ahead, track.length) if not track.closed else s_stop + look_ahead
@@ -185,6 +213,6 @@ def stall_reason(track, s_stop, look_ahead=20.0):
             "no drive section here (drives: " + ", ".join(
                 f"{d.kind} {d.name!r} [{d.s_start:.0f}, {d.s_end:.0f}] m" for d in track.drives)
             + ")")
-    return (f"{what}: the train stops at s = {s_stop:.1f} m {slope} (the track climbs "
+    return (f"{what}: the train stops at {where} {slope} (the track climbs "
             f"{rise:.2f} m over the next {end - s_stop:.0f} m, from z = {z0:.2f} m); "
             "add a lift or launch section, or start faster")
