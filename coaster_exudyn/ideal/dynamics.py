@@ -46,6 +46,10 @@ their constants, are in :mod:`coaster_exudyn.ideal.ride_laws`):
   and cars count equally, each in by a C1 ramp over ``ride_laws.SECTION_RAMP``
   = 0.5 m at the section ends), so the full force needs the whole train in the section.
 
+The equation is integrated in compiled code (:mod:`coaster_exudyn.ideal._ride_kernel`:
+Dormand-Prince 5(4) in t with a quintic Hermite dense output and events),
+on the tables as one piecewise polynomial of plain arrays.
+
 Stalls end the ride wherever they happen (``IdealRide.stalled``, ``stall_s``,
 ``message`` with where and why):
 
@@ -65,92 +69,35 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.integrate import solve_ivp
-from numba import njit
-from scipy.interpolate import BPoly, CubicHermiteSpline, CubicSpline
+from scipy.interpolate import CubicHermiteSpline, CubicSpline, PPoly
 
 from .. import G0
 from ..errors import InputError, SimulationError
+from . import _ride_kernel as kernel
 from . import ride_laws as laws
+from ._ride_kernel import GROUP_COLUMNS  # noqa: F401
+from ._ride_kernel import generalized_forces as _generalized_forces  # noqa: F401
 from .guidance import side_wheel_squeeze, squeeze_side_load
 from .kinematics import body_mass_properties, solve_kinematics
 from .ride_laws import AIR_DENSITY, DRIVE_SPEED_BAND, drive_force  # noqa: F401
 
 _KIND_CODES = laws.DRIVE_KIND_CODES
 
-GROUP_COLUMNS = 6
-"""Columns per group (front axle, cars) of the load table ``RideTables.loads``."""
-
-
-@njit(cache=True)
-def _generalized_forces(row, s, v, ng, length, closed, c_run, c_side, c_up, preload,
-                        rho_half, cd_areas, use_rr, use_drag, starts, ends, speeds, fmax,
-                        codes, dv, ramp_len, speed_eps, load_eps):
-    """(Q_drive, Q_dissipative) [N] at station s, speed v: the laws of
-    :mod:`coaster_exudyn.ideal.ride_laws` summed over the groups and drive
-    sections, compiled for the ODE hot path. ``row`` is the stacked table row
-    [M, V, M', V', 6 per group, car offsets]; ``speed_eps``, ``load_eps``,
-    ``ramp_len`` the smoothing constants of those laws [m/s, N, m]."""
-    q_diss = 0.0
-    if use_rr or use_drag:
-        sg = laws.smooth_sign(v, speed_eps)
-        for g in range(ng):
-            o = 4 + GROUP_COLUMNS * g
-            ratio = row[o + 4]
-            if use_rr:
-                lz = row[o] * v * v + row[o + 1]
-                ly = row[o + 2] * v * v + row[o + 3]
-                f = laws.group_rolling_resistance(lz, ly, row[o + 5], c_run, c_side, c_up,
-                                                  preload, load_eps)
-                q_diss += sg * f * ratio
-            if use_drag:
-                q_diss += laws.aerodynamic_drag(rho_half, cd_areas[g], ratio, v)
-    q_drive = 0.0
-    nsec = starts.shape[0]
-    if nsec > 0:
-        nbod = ng
-        for k in range(nsec):
-            share = 0.0
-            for j in range(nbod):
-                x = s if j == 0 else s + row[4 + GROUP_COLUMNS * ng + j - 1]
-                if closed:
-                    x = x % length
-                share += laws.section_presence(x, starts[k], ends[k], ramp_len)
-            if share == 0.0:
-                continue
-            law = laws.drive_law(codes[k], (speeds[k] - v) / dv)
-            q_drive += share / nbod * fmax[k] * law
-    return q_drive, q_diss
-
 
 # ---------------------------------------------------------------- tables
-class _StackedPPoly:
-    """Several scipy PPoly on the same uniform breakpoints, evaluated together at
-    one scalar s by Horner's rule (the RHS hot path: one small numpy op
-    instead of one scipy call per spline)."""
-
-    def __init__(self, polys):
-        x = polys[0].x
-        order = max(p.c.shape[0] for p in polys)
-        blocks = []
-        for p in polys:
-            c = p.c.reshape(p.c.shape[0], p.c.shape[1], -1)
-            pad = np.zeros((order - c.shape[0],) + c.shape[1:])
-            blocks.append(np.concatenate([pad, c], axis=0))
-        self.c = np.ascontiguousarray(np.concatenate(blocks, axis=2).transpose(1, 0, 2))
-        self.x = x
-        self.x0 = float(x[0])
-        self.h = float(x[1] - x[0])
-        self.n = len(x) - 1
-
-    def __call__(self, s):
-        i = min(max(int((s - self.x0) / self.h), 0), self.n - 1)
-        dx = s - self.x[i]
-        c = self.c[i]
-        out = c[0]
-        for k in range(1, c.shape[0]):
-            out = out * dx + c[k]
-        return out
+def stack_piecewise(polys):
+    """Several scipy PPoly on the same uniform breaks as one piecewise
+    polynomial of plain arrays: (breaks (n + 1,), coefficients (n, order,
+    ncol)), highest power first in x - breaks[i] (lower orders padded with
+    zeros), for :func:`coaster_exudyn.ideal._ride_kernel.table_row`."""
+    order = max(p.c.shape[0] for p in polys)
+    blocks = []
+    for p in polys:
+        c = p.c.reshape(p.c.shape[0], p.c.shape[1], -1)
+        pad = np.zeros((order - c.shape[0],) + c.shape[1:])
+        blocks.append(np.concatenate([pad, c], axis=0))
+    coefficients = np.ascontiguousarray(np.concatenate(blocks, axis=2).transpose(1, 0, 2))
+    return np.ascontiguousarray(polys[0].x, dtype=float), coefficients
 
 
 @dataclass(frozen=True, eq=False)
@@ -158,7 +105,9 @@ class RideTables:
     """Tabulated ideal-system quantities on an s_z grid and their splines.
 
     ``energy`` interpolates (M [kg], V [J]) with exact derivatives (Hermite);
-    ``stacked`` evaluates [M, V, M', V', loads...] at once (hot path).
+    ``breaks`` and ``coefficients`` are the same splines stacked as one
+    piecewise polynomial of plain arrays, columns [M, V, M', V', loads...],
+    that the compiled ride kernel evaluates (:func:`stack_piecewise`).
     ``loads`` interpolates per group (front axle, cars) the columns
     f_n, g_n, f_b, g_b [N per (m/s)^2 and N] of the wheel loads
     load_z = f_n v^2 + g_n, load_y = f_b v^2 + g_b, the group speed ratio
@@ -173,7 +122,8 @@ class RideTables:
     energy: object
     energy_derivative: object
     loads: object
-    stacked: object
+    breaks: np.ndarray
+    coefficients: np.ndarray
     n_groups: int
     length: float
     closed: bool
@@ -240,9 +190,10 @@ def tabulate(track, train, step=0.25, kinematics=None) -> RideTables:
         loads = CubicSpline(s, table, bc_type="periodic")
     else:
         loads = CubicSpline(s, table)
+    breaks, coefficients = stack_piecewise([energy, energy.derivative(), loads])
     return RideTables(s=s, M=M, dM=dM, V=V, dV=dV, energy=energy,
                       energy_derivative=energy.derivative(), loads=loads,
-                      stacked=_StackedPPoly([energy, energy.derivative(), loads]),
+                      breaks=breaks, coefficients=coefficients,
                       n_groups=n_groups, length=L, closed=track.closed,
                       s_min=s_min, s_max=s_max)
 
@@ -314,6 +265,64 @@ class IdealRide:
 
 
 # ---------------------------------------------------------------- simulation
+RTOL = 1e-10
+"""Default relative tolerance of the compiled ride integration [-]. Against
+scipy's DOP853 at rtol 1e-11 on the demo lap: lap time within 1e-9
+relative, s_z(t) within 0.07 mm (tests/test_ideal_compiled.py); 44 000
+right-hand side evaluations (64 000 at 1e-11)."""
+
+ATOL = 1e-9
+"""Default absolute tolerance of the compiled ride integration [SI units of
+each state: m, m/s, J, J]."""
+
+
+def ride_model(tab, train, drives, *, drag=True, rolling_resistance=True,
+               air_density=AIR_DENSITY, drive_speed_band=DRIVE_SPEED_BAND):
+    """The ride's laws and tables as the tuple of plain arrays the compiled
+    kernel takes (:func:`coaster_exudyn.ideal._ride_kernel.ride_rhs`,
+    ``integrate_ride``): (breaks, coefficients, par, ipar, drag areas, drive
+    starts, ends, speeds, forces, kind codes)."""
+    wheel = train.wheel_types
+    c_run, c_side, c_up = (wheel[k].rolling_resistance for k in ("running", "side", "upstop"))
+    per_bogie = {k: sum(wheel[w.type].k * max(wheel[w.type].delta_0, 0.0)
+                        for w in train.bogie_types["left"].wheels if w.type == k)
+                 for k in ("side", "upstop")}
+    # preloads of a group (2 bogies): upstops pull down and the running wheels
+    # carry the same extra load; side wheels press on both sides of the rails
+    preload = (2 * per_bogie["upstop"] * (c_run + c_up) + 2 * per_bogie["side"] * c_side)
+    cd_areas = np.array([0.0] + [train.car.drag_area] * train.n_cars)
+    sections = list(drives)
+    unknown = [d.kind for d in sections if d.kind not in _KIND_CODES]
+    if unknown:
+        raise InputError(f"unknown drive kind {unknown[0]!r}", where="track.drives")
+    par = np.array([tab.length, c_run, c_side, c_up, preload, 0.5 * air_density,
+                    float(drive_speed_band), laws.SECTION_RAMP, laws.SPEED_EPS,
+                    laws.LOAD_EPS], dtype=float)
+    ipar = np.array([tab.n_groups, int(bool(tab.closed)), int(bool(rolling_resistance)),
+                     int(bool(drag))], dtype=np.int64)
+    return (tab.breaks, tab.coefficients, par, ipar, cd_areas,
+            np.array([d.s_start for d in sections], dtype=float),
+            np.array([d.s_end for d in sections], dtype=float),
+            np.array([d.speed for d in sections], dtype=float),
+            np.array([d.force for d in sections], dtype=float),
+            np.array([_KIND_CODES[d.kind] for d in sections], dtype=np.int64))
+
+
+def quintic_hermite(t, s, v, a):
+    """PPoly s(t) through (s, v, a) at the times t: the quintic Hermite
+    interpolant (C2, v = ds/dt and a = dv/dt at every sample), built in
+    closed form on all intervals at once."""
+    h = np.diff(t)
+    s0, v0, a0 = s[:-1], v[:-1], a[:-1]
+    d = s[1:] - s0 - v0 * h - 0.5 * a0 * h * h
+    dv = v[1:] - v0 - a0 * h
+    da = a[1:] - a0
+    c3 = (10.0 * d - 4.0 * dv * h + 0.5 * da * h * h) / h ** 3
+    c4 = (-15.0 * d + 7.0 * dv * h - da * h * h) / h ** 4
+    c5 = (6.0 * d - 3.0 * dv * h + 0.5 * da * h * h) / h ** 5
+    return PPoly(np.stack([c5, c4, c3, 0.5 * a0, v0, s0]), t)
+
+
 def _stop_verdict(track, t_stop, s_stop, s_track, rolled_back):
     """(stalled, message) for a ride that ended at a stop event at time
     ``t_stop`` [s], unwrapped station ``s_stop`` and track station ``s_track``
@@ -334,7 +343,7 @@ def _stop_verdict(track, t_stop, s_stop, s_track, rolled_back):
 def simulate_ride(track, train, *, s_start=0.0, v_start=0.0, t_end=None, s_end=None,
                   laps=None, drives=True, drag=True, rolling_resistance=True,
                   air_density=AIR_DENSITY, drive_speed_band=DRIVE_SPEED_BAND, grid_step=0.25,
-                  dt_out=0.01, rtol=1e-11, atol=1e-10, max_step=0.1, on_stall="raise",
+                  dt_out=0.01, rtol=None, atol=None, max_step=0.1, on_stall="raise",
                   tables=None) -> IdealRide:
     """Integrate the one-DOF ride of the ideal train.
 
@@ -362,9 +371,9 @@ def simulate_ride(track, train, *, s_start=0.0, v_start=0.0, t_end=None, s_end=N
     dt_out : float
         Output sampling [s].
     rtol, atol : float
-        solve_ivp (DOP853) tolerances; the defaults keep the relative drift
-        of T + V over a conservative lap of the demo track below 4e-7 of
-        max T (measured; 2e-6 at rtol 1e-10).
+        Tolerances of the compiled Dormand-Prince 5(4) integration
+        (:mod:`coaster_exudyn.ideal._ride_kernel`), per component of
+        (s, v, W_diss, W_drive) in SI units; default :data:`RTOL`, :data:`ATOL`.
     max_step : float
         Largest solver step [s] (resolves the drive ramps).
     on_stall : {"raise", "flag"}
@@ -395,126 +404,63 @@ def simulate_ride(track, train, *, s_start=0.0, v_start=0.0, t_end=None, s_end=N
                          f"runs forward)", where="s_end")
     if t_end is not None and not t_end > 0.0:
         raise InputError(f"t_end = {t_end!r} s; expected > 0", where="t_end")
+    rtol = RTOL if rtol is None else rtol
+    atol = ATOL if atol is None else atol
     tab = tables if tables is not None else tabulate(track, train, grid_step)
     if not track.closed and not tab.s_min <= s_start <= tab.s_max:
         raise InputError(f"s_start = {s_start} m; the whole train must be on the open "
                          f"track: [{tab.s_min:.4g}, {tab.s_max:.4g}] m", where="s_start")
     L = tab.length
     wrap = (lambda s: s % L) if track.closed else (lambda s: s)
-    wheel = train.wheel_types
-    c_run, c_side, c_up = (wheel[k].rolling_resistance for k in ("running", "side", "upstop"))
-    per_bogie = {k: sum(wheel[w.type].k * max(wheel[w.type].delta_0, 0.0)
-                        for w in train.bogie_types["left"].wheels if w.type == k)
-                 for k in ("side", "upstop")}
-    # preloads of a group (2 bogies): upstops pull down and the running wheels
-    # carry the same extra load; side wheels press on both sides of the rails
-    preload = (2 * per_bogie["upstop"] * (c_run + c_up) + 2 * per_bogie["side"] * c_side)
-    cd_areas = np.array([0.0] + [train.car.drag_area] * train.n_cars)
-    ng = tab.n_groups
-    sections = list(track.drives) if drives else []
-
-    starts = np.array([d.s_start for d in sections], dtype=float)
-    ends = np.array([d.s_end for d in sections], dtype=float)
-    speeds = np.array([d.speed for d in sections], dtype=float)
-    fmax = np.array([d.force for d in sections], dtype=float)
-    unknown = [d.kind for d in sections if d.kind not in _KIND_CODES]
-    if unknown:
-        raise InputError(f"unknown drive kind {unknown[0]!r}", where="track.drives")
-    codes = np.array([_KIND_CODES[d.kind] for d in sections], dtype=np.int64)
-
-    def forces(row, s, v):
-        """(Q_drive, Q_dissipative) [N] from the stacked table row at s."""
-        return _generalized_forces(row, s, v, ng, L, bool(track.closed), c_run, c_side, c_up,
-                                   preload, 0.5 * air_density, cd_areas, bool(rolling_resistance),
-                                   bool(drag), starts, ends, speeds, fmax, codes,
-                                   float(drive_speed_band), laws.SECTION_RAMP,
-                                   laws.SPEED_EPS, laws.LOAD_EPS)
-
-    def state(s, v):
-        """Acceleration a [m/s^2], Q_drive, Q_diss [N] and M [kg] at (s, v)."""
-        row = tab.stacked(wrap(s))
-        q_drive, q_diss = forces(row, wrap(s), v)
-        M, dM, dV = row[0], row[2], row[3]
-        return (q_drive - q_diss - 0.5 * dM * v * v - dV) / M, q_drive, q_diss
-
-    def rhs(t, y):
-        s, v = y[0], y[1]
-        a, q_drive, q_diss = state(s, v)
-        return [v, a, q_diss * v, q_drive * v]
-
-    # stall events (ride_laws.STALL_SPEED): the speed falls through the stall
-    # speed (a stop, wherever it happens) or through 0 (a roll-back of a train
-    # that never got going); both end the ride
-    def stop_event(t, y):
-        return y[1] - laws.STALL_SPEED
-    stop_event.terminal, stop_event.direction = True, -1
-
-    def rollback_event(t, y):
-        return y[1]
-    rollback_event.terminal, rollback_event.direction = True, -1
-    events = [stop_event, rollback_event]
-    if s_end is not None:
-        def end_event(t, y):
-            return y[0] - s_end
-        end_event.terminal, end_event.direction = True, 1
-        events.append(end_event)
-    if not track.closed:
-        def bounds_event(t, y):
-            return min(y[0] - tab.s_min, tab.s_max - y[0])
-        bounds_event.terminal, bounds_event.direction = True, -1
-        events.append(bounds_event)
+    model = ride_model(tab, train, track.drives if drives else (), drag=drag,
+                       rolling_resistance=rolling_resistance, air_density=air_density,
+                       drive_speed_band=drive_speed_band)
     horizon = t_end if t_end is not None else 1e5
     # a train at rest that nothing moves (no drive, no slope that beats its
     # rolling resistance) would never reach a stop event, or creep for the
     # whole horizon where the smoothed resistance vanishes at v = 0: it has
     # stalled at its start. Judged where the resistance is fully developed
     # (3 SPEED_EPS: within 0.5 %), the breakaway a standing train needs.
-    a_start = state(s_start, 3.0 * laws.SPEED_EPS)[0] if v_start == 0.0 else 1.0
+    a_start = (kernel.ride_rhs(float(s_start), 3.0 * laws.SPEED_EPS, model)[0]
+               if v_start == 0.0 else 1.0)
     if a_start <= 0.0:
         horizon = dt_out
-    sol = solve_ivp(rhs, (0.0, horizon), [s_start, v_start, 0.0, 0.0], method="DOP853",
-                    rtol=rtol, atol=atol, max_step=max_step, dense_output=True, events=events)
-    if sol.status == -1:
-        raise SimulationError(f"ideal ride: integration failed at t = {sol.t[-1]:.4g} s, "
-                              f"s_z = {sol.y[0, -1]:.6g} m: {sol.message}")
-    t_final = sol.t[-1]
-    n_out = max(2, int(np.floor(t_final / dt_out + 1e-9)) + 1)
-    t = np.linspace(0.0, (n_out - 1) * dt_out, n_out)
-    if t[-1] < t_final - 1e-12:
-        t = np.append(t, t_final)
-    y = sol.sol(t)
-    y[:, -1] = sol.y[:, -1]
-    s, v = y[0], y[1]
-    a = np.empty_like(s)
-    for i in range(len(t)):
-        a[i] = state(s[i], v[i])[0]
-    MV = tab.energy(wrap(s))
+    closed = bool(track.closed)
+    t, y, a, MV, status, *_ = kernel.integrate_ride(
+        np.array([float(s_start), float(v_start), 0.0, 0.0]), model, float(horizon),
+        float(s_end) if s_end is not None else 0.0, s_end is not None,
+        float(tab.s_min) if not closed else 0.0, float(tab.s_max) if not closed else 0.0,
+        not closed, laws.STALL_SPEED, float(rtol), float(atol), float(max_step), float(dt_out))
+    if status == kernel.FAILED:
+        raise SimulationError(f"ideal ride: integration failed at t = {t[-1]:.4g} s, "
+                              f"s_z = {y[-1, 0]:.6g} m: step size too small")
+    t_final = t[-1]
+    s, v = y[:, 0], y[:, 1]
     kinetic = 0.5 * MV[:, 0] * v * v
     stalled = False
     stall_s = stall_t = None
-    stop_hit = sol.status == 1 and (len(sol.t_events[0]) > 0 or len(sol.t_events[1]) > 0)
     if a_start <= 0.0:
         stalled, stall_t, stall_s = True, 0.0, float(s_start)
         message = (f"train at rest at s_z = {s_start:.3f} m (track station {wrap(s_start):.3f} m) "
                    f"and nothing moves it: acceleration {a_start:.3g} m/s^2 at "
                    f"{3.0 * laws.SPEED_EPS:g} m/s (no drive there, no slope down that beats "
                    f"the rolling resistance)")
-    elif stop_hit:
-        rolled_back = len(sol.t_events[1]) > 0
+    elif status in (kernel.STOP, kernel.ROLLBACK):
         stall_t = float(t_final)
-        stall_s = float(sol.y[0, -1])
-        stalled, message = _stop_verdict(track, stall_t, stall_s, wrap(stall_s), rolled_back)
+        stall_s = float(s[-1])
+        stalled, message = _stop_verdict(track, stall_t, stall_s, wrap(stall_s),
+                                         status == kernel.ROLLBACK)
         if not stalled:
             stall_s = stall_t = None
-    elif s_end is not None and sol.status == 1 and len(sol.t_events[1]) > 0:
+    elif status == kernel.S_END:
         message = f"reached s_end = {s_end:.3f} m at t = {t_final:.3f} s"
-    elif sol.status == 1:
+    elif status == kernel.LEFT_TRACK:
         message = f"left the open track at t = {t_final:.3f} s, s_z = {s[-1]:.3f} m"
     else:
         message = f"reached t_end = {t_final:.3f} s at s_z = {s[-1]:.3f} m"
-    poly = BPoly.from_derivatives(t, np.stack([s, v, a], 1)) if len(t) > 1 else None
+    poly = quintic_hermite(t, s, v, a) if len(t) > 1 else None
     ride = IdealRide(t=t, s_z=s, v=v, a=a, kinetic=kinetic, potential=MV[:, 1],
-                     dissipated=y[2], drive_work=y[3], stalled=stalled, stall_s=stall_s,
+                     dissipated=y[:, 2], drive_work=y[:, 3], stalled=stalled, stall_s=stall_s,
                      stall_t=stall_t, message=message, length=L, closed=track.closed,
                      options=dict(s_start=s_start, v_start=v_start, t_end=t_end, s_end=s_end,
                                   drives=drives, drag=drag, rolling_resistance=rolling_resistance,
