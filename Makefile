@@ -11,8 +11,11 @@ $(PY):
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --upgrade pip
 
+# the warm-up compiles and caches every numba kernel once (coaster_exudyn/warmup.py),
+# so the first run after an install does not pay the compilation
 $(VENV)/.installed: $(PY) pyproject.toml
 	$(PY) -m pip install -e ".[test]"
+	$(PY) -m coaster_exudyn.warmup
 	touch $@
 
 install: $(VENV)/.installed
