@@ -25,6 +25,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 ENTRY_KERNELS = (
+    ("coaster_exudyn.ideal._kernels", "solve_stations"),
     ("coaster_exudyn.ideal._kernels", "solve_train"),
     ("coaster_exudyn.ideal._ride_kernel", "integrate_ride"),
     ("coaster_exudyn.ideal._ride_kernel", "ride_rhs"),
@@ -33,12 +34,14 @@ ENTRY_KERNELS = (
     ("coaster_exudyn.real._state", "energies"),
 )
 """The kernels a run calls from Python (module, name): their cache entries
-hold the kernels they call inline, so these are the ones to check."""
+hold the kernels they call inline, so these are the ones to check
+(``solve_train``, the threaded kinematics, only where numba has threads)."""
 
-COMPILE_SECONDS = 90
-"""About how long the compilation of :data:`ENTRY_KERNELS` takes [s] (the
-warm-up on one core of a 2-core machine under load, rounded up; see the
-report of the commit that added this module)."""
+COMPILE_SECONDS = 120
+"""About how long the compilation of :data:`ENTRY_KERNELS` takes [s] on a
+quiet core (a first run after install spent about 100 s compiling, issue
+26); a loaded machine takes several times that (the warm-up: 550 s at a
+load average of 10-14 on 2 cores)."""
 
 
 def _index_valid(dispatcher) -> bool:
@@ -58,7 +61,11 @@ def _index_valid(dispatcher) -> bool:
 def kernels_cached() -> bool:
     """True if every kernel of :data:`ENTRY_KERNELS` has a valid numba cache
     entry on disk (so a run loads them instead of compiling)."""
+    import numba
+
     for module, name in ENTRY_KERNELS:
+        if name == "solve_train" and numba.get_num_threads() == 1:
+            continue
         try:
             dispatcher = getattr(importlib.import_module(module), name)
         except (ImportError, AttributeError):
@@ -82,6 +89,7 @@ def warm_up(verbose=True) -> float:
     import numpy as np
 
     from .ideal import rigid_train_gloads, simulate_ride
+    from .ideal.kinematics import SERIAL_BELOW, solve_kinematics
     from .real.builder import RealOptions
     from .real.simulate import simulate
     from .tracks import Track
@@ -96,8 +104,15 @@ def warm_up(verbose=True) -> float:
     rail = train.rail
     track = Track.circle(40.0, bank=0.2, gauge=rail.gauge, rail_radius=rail.rail_radius,
                          rail_offset=rail.rail_offset)
-    say("ideal kinematics and ride kernel")
+    say("ideal kinematics, serial and threaded")
+    s = np.linspace(0.0, track.length, SERIAL_BELOW + 8, endpoint=False)
+    solve_kinematics(track, train, s)           # threaded above SERIAL_BELOW stations
+    solve_kinematics(track, train, s[:64])      # serial below
+    say("ride kernel")
     ride = simulate_ride(track, train, s_start=0.0, v_start=10.0, t_end=1.0, drives=False)
+    # from rest: the start check calls the kernel's right-hand side from Python
+    simulate_ride(track, train, s_start=0.0, v_start=0.0, t_end=0.1, drives=False,
+                  on_stall="flag", tables=None)
     rigid_train_gloads((track, train), ride)
     say("contact kernel (0.01 s of the real system)")
     result = simulate(track, train, ride=ride, duration=0.01, progress=False,
