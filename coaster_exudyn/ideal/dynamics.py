@@ -267,9 +267,10 @@ class IdealRide:
 # ---------------------------------------------------------------- simulation
 RTOL = 1e-10
 """Default relative tolerance of the compiled ride integration [-]. Against
-scipy's DOP853 at rtol 1e-11 on the demo lap: lap time within 1e-9
-relative, s_z(t) within 0.07 mm (tests/test_ideal_compiled.py); 44 000
-right-hand side evaluations (64 000 at 1e-11)."""
+scipy's DOP853 at rtol 1e-11 on the demo lap: lap time within 8e-10
+(default train) and 1.3e-8 (long train) relative, s_z(t) within 0.07 mm
+(tests/test_ideal_compiled.py); 44 000 right-hand side evaluations (64 000
+at 1e-11)."""
 
 ATOL = 1e-9
 """Default absolute tolerance of the compiled ride integration [SI units of
