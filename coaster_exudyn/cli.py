@@ -50,12 +50,22 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+_COMPILING = {"run", "ideal", "track", "study", "decay-map", "stability", "plot"}
+"""Commands whose first call of the numba kernels compiles them when their
+cache is missing (no ``make install`` warm-up)."""
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
         parser.print_help()
         return 0
+    if args.command in _COMPILING and not getattr(args, "quiet", False):
+        from .warmup import compile_notice
+        notice = compile_notice()       # a first run after install says why it waits
+        if notice:
+            print(f"coaster-exudyn: {notice}", file=sys.stderr, flush=True)
     try:
         return int(args.func(args) or 0)
     except CoasterError as exc:
