@@ -12,7 +12,7 @@ import pytest
 
 from coaster_exudyn.contact import kernel as K
 from coaster_exudyn.errors import SimulationError
-from coaster_exudyn.real import joints, recorder, statics
+from coaster_exudyn.real import joints, statics
 from coaster_exudyn.real.builder import RealOptions
 from coaster_exudyn.real.drive import Drive
 from coaster_exudyn.real.ride import RideSpline
@@ -173,22 +173,21 @@ def test_failed_static_settle_falls_back_to_the_relaxation(straight, train):
         np.testing.assert_array_equal(fallback[key], reference[key], err_msg=key)
 
 
-def test_failed_settle_names_where(straight, train, monkeypatch):
+def test_failed_settle_names_where(straight, train):
     """Static solve and relaxation both failing: SimulationError naming the
     station, the train file, the start's largest wheel penetration and its
-    largest joint violations with their joints."""
-
-    def broken(*args):
-        raise RuntimeError("no relaxation here")
-
-    monkeypatch.setattr(statics, "_relax", broken)
+    largest joint violations with their joints. The relaxation really fails:
+    one step of 1 s, where Exudyn's factorization of the Newton matrix fails
+    (measured: "matrix is not factorized", also for the undisturbed start,
+    which settles at steps of 0.1 s and 20 ms)."""
     run = RealRun.at_station(straight, train, 20.0, 0.0).build()
     _move_node(run, run.handles.bogie_nodes[3], 1, 0.05)     # car 2's right bogie
     with pytest.warns(RuntimeWarning), pytest.raises(SimulationError) as info:
-        run.settle(static_plans=FAILING_STATIC)
+        run.settle(static_plans=FAILING_STATIC, settle_time=1.0, step=1.0)
     msg = str(info.value)
     assert "s_z = 20.000 m" in msg and "default.toml" in msg
-    assert "no relaxation here" in msg and "largest wheel penetration" in msg
+    assert "the static solve did not converge" in msg and "the dynamic relaxation failed (" in msg
+    assert "largest wheel penetration" in msg
     assert "largest joint violation of the start configuration 50.0 mm (kingpin car 2 right bogie)" in msg
 
 
@@ -281,19 +280,22 @@ def test_settle_method_is_checked(straight, train):
         run.settle(method="dynamic")
 
 
-def test_failed_ideal_comparison_is_flagged(straight, train, monkeypatch):
+def test_failed_ideal_comparison_is_flagged(straight, train):
     """A failure of the rigid-train comparison keeps the real results but is
     not silent: NaN in car_acc_ideal, the reason in the metadata (which makes
-    a scenario case fail, app/scenario.py) and a RuntimeWarning."""
-    from coaster_exudyn.real import simulate as sim
+    a scenario case fail, app/scenario.py) and a RuntimeWarning. The failure
+    comes through RealRun.result's ``ideal_gloads`` hook (simulate() calls
+    result() with the default): the real run and the ideal kinematics share
+    the start's geometry, so no input fails the one and not the other."""
 
     def broken(*args, **kw):
         raise ValueError("no kinematics here")
 
-    monkeypatch.setattr(recorder, "ideal_car_gloads", broken)
+    run = RealRun.along_ride(straight, train, constant_speed_ride(20.0, 0.0), 0.0,
+                             RealOptions(tangential=False)).build().start()
+    run.integrate(0.01)
     with pytest.warns(RuntimeWarning, match="no kinematics here"):
-        r = sim.simulate(straight, train, ride=constant_speed_ride(20.0, 0.0), duration=0.01,
-                         settle=False, progress=False, options=RealOptions(tangential=False))
+        r = run.result(ideal_gloads=broken)
     assert len(r.t) > 0 and np.all(np.isfinite(r.car_acc))
     assert np.all(np.isnan(r.car_acc_ideal))
     assert "no kinematics here" in r.metadata["ideal_gloads_error"]

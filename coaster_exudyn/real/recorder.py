@@ -185,7 +185,14 @@ class Recorder:
         return (f"t = {t:.4f} s, s_z = {s:.3f} m{where}: {body}, {side} bogie, {pos} {wtype} "
                 f"wheel {what}")
 
-    def result(self, ride_v, ride_a, t_start, track, train, metadata, partial, message):
+    def result(self, ride_v, ride_a, t_start, track, train, metadata, partial, message,
+               ideal_gloads=None):
+        """The RideResult of the recorded rows. ``ideal_gloads`` replaces
+        :func:`~coaster_exudyn.real.ride.ideal_car_gloads` (a test and
+        diagnostic hook); if the comparison raises, ``car_acc_ideal`` is NaN,
+        ``metadata["ideal_gloads_error"]`` names the error and a
+        ``RuntimeWarning`` is issued."""
+        ideal_gloads = ideal_gloads or ideal_car_gloads
         r = self.rows
         t = np.array(r["t"])
         n = len(t)
@@ -197,7 +204,7 @@ class Recorder:
         dissipated = (-(np.array(r["wc"]) - r["wc"][0]) - (el - el[0])) if n else np.zeros(0)
         drive_work = (np.array(r["wd"]) - r["wd"][0]) if n else np.zeros(0)
         try:
-            ideal = ideal_car_gloads(track, train, s_z, v, a) if n else np.zeros((0, train.n_cars, 3))
+            ideal = ideal_gloads(track, train, s_z, v, a) if n else np.zeros((0, train.n_cars, 3))
         except Exception as exc:  # the ideal comparison must not lose the real results: flag it
             ideal = np.full((n, train.n_cars, 3), np.nan)
             metadata["ideal_gloads_error"] = f"{type(exc).__name__}: {exc}"

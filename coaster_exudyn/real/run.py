@@ -273,9 +273,16 @@ class RealRun:
         self.phase = "integrated"
         return self
 
-    def result(self):
-        """The :class:`~coaster_exudyn.real.results.RideResult` (also a partial one)."""
+    def result(self, *, ideal_gloads=None):
+        """The :class:`~coaster_exudyn.real.results.RideResult` (also a partial one).
+
+        ``ideal_gloads(track, train, s_z, v, a)``, the rigid-train comparison
+        (:func:`~coaster_exudyn.real.ride.ideal_car_gloads` when None), is a
+        test and diagnostic hook: a function that raises shows how a failed
+        comparison is flagged (:meth:`Recorder.result
+        <coaster_exudyn.real.recorder.Recorder.result>`)."""
         self._require("integrated")
         spline = self.ride
         return self.recorder.result(lambda tt: spline(tt, 1), lambda tt: spline(tt, 2), self.t_start,
-                                    self.track, self.train, self.metadata, self.partial, self.message)
+                                    self.track, self.train, self.metadata, self.partial, self.message,
+                                    ideal_gloads=ideal_gloads)
