@@ -301,19 +301,25 @@ def test_failed_ideal_comparison_is_flagged(straight, train):
     assert "no kinematics here" in r.metadata["ideal_gloads_error"]
 
 
-def test_drive_constraint_follows_the_ride_on_a_curve(train):
+@pytest.mark.parametrize("extrapolated", [True, False])
+def test_drive_constraint_follows_the_ride_on_a_curve(train, extrapolated):
     """The drive is Exudyn's linear coordinate constraint whose row and
     offset the pre-step function rewrites for each step: the front axle
     must sit on the target t_CL^T (x - r_CL(s_z(t))) = 0 at every sample
     (the recorder's residual, from the node's position and the drive's own
     target, not from Exudyn's parameters), on a curve where the tangent
-    turns by 0.5 rad over the run, so a row left at its start would show."""
+    turns by 0.5 rad over the run, so a row left at its start would show.
+    With the extrapolated Newton start its hook writes the target (the
+    pre-step function is off during the solve and the drive's again after),
+    without it the pre-step function does."""
     curve = Track.circle(20.0, bank=0.3, **rail_kw(train))
     ride = constant_speed_ride(5.0, 10.0)
     run = RealRun.along_ride(curve, train, ride).build().settle().start()
-    run.integrate(1.0, SolverOptions(step=1e-3, output_step=2e-3))
+    run.integrate(1.0, SolverOptions(step=1e-3, output_step=2e-3,
+                                     extrapolated_newton_start=extrapolated))
     r = run.result()
     assert not r.partial, r.message
+    run.handles.drive.check_pre_step()      # the drive's pre-step function is back
     # 1e-9 m: Newton's tolerances leave the constraint residual at 1e-13 m
     # (measured 4e-14 m on the demo's first drop); a row and offset one
     # step stale would hold the axle v h = 10 m/s x 1e-3 s = 10 mm behind

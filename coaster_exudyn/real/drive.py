@@ -2,8 +2,10 @@
 
 One scalar constraint t_CL(s_z(t))^T (x_fa - r_CL(s_z(t))) = 0 on the front
 axle node (Exudyn's linear ``ObjectConnectorCoordinateVector``, its row
-and offset rewritten for each step's time by the mbs's pre-step function:
-no Python call in Newton's iterations), so the front axle keeps its
+and offset rewritten for each step's time by the mbs's pre-step function,
+or, in a run with the extrapolated Newton start, by that start's hook at
+each step's first Newton call (one Python call a step instead of two): no
+Python call in Newton's iterations), so the front axle keeps its
 other 5 mobilities relative to the centerline frame. It is a dot product with
 the unit tangent and stays well-posed where t_CL is vertical or upside down
 (tried on a point driven through a vertical loop).
@@ -138,6 +140,18 @@ class Drive:
         self._pre_step = pre_step
         mbs.SetPreStepUserFunction(pre_step)
         return self.object
+
+    @contextmanager
+    def pre_step_off(self):
+        """``with drive.pre_step_off(): ...`` the mbs's pre-step function
+        removed inside (someone else calls :meth:`sync` each step:
+        :class:`~coaster_exudyn.real.solver.NewtonStart`'s ``pre_step``),
+        the drive's again after."""
+        self._mbs.SetPreStepUserFunction(0)
+        try:
+            yield self
+        finally:
+            self._mbs.SetPreStepUserFunction(self._pre_step)
 
     def check_pre_step(self):
         """Raise if the mbs's pre-step function is no longer the drive's

@@ -239,8 +239,14 @@ class RealRun:
         handles.drive.check_pre_step()
         try:
             if solver.extrapolated_newton_start:   # removed in the finally below
-                self.newton_start = NewtonStart(mbs, solver.spectral_radius).install(mbs, ss, train, solver)
-            mbs.SolveDynamic(ss, showHints=False)
+                # the start's hook also writes the drive's target of each
+                # step (no pre-step call: one Python call a step fewer)
+                self.newton_start = NewtonStart(mbs, solver.spectral_radius).install(
+                    mbs, ss, train, solver, pre_step=handles.drive.sync)
+                with handles.drive.pre_step_off():
+                    mbs.SolveDynamic(ss, showHints=False)
+            else:
+                mbs.SolveDynamic(ss, showHints=False)
         except KeyboardInterrupt:
             partial, message = True, "interrupted by the user"
         except Exception as exc:  # Exudyn raises SolverError/RuntimeError on Newton failure

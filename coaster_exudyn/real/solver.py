@@ -205,11 +205,20 @@ class NewtonStart:
         self.a_prev = self.lam_prev = None           # end of the one before
         self.h_last = None
         self.applied = 0
+        self.pre_step = None
 
-    def install(self, mbs, settings, train, options: SolverOptions | None = None):
+    def install(self, mbs, settings, train, options: SolverOptions | None = None, pre_step=None):
         """Make it the mbs's pre-Newton-residual function and set the
         absolute tolerance it needs in ``settings`` (see the class);
-        returns self. Remove it with ``mbs.SetPreNewtonResidualUserFunction(0)``."""
+        returns self. Remove it with ``mbs.SetPreNewtonResidualUserFunction(0)``.
+
+        ``pre_step(t)`` (the drive's :meth:`~coaster_exudyn.real.drive.Drive.sync`),
+        when given, is called at each step attempt's first call (newtonIt 0,
+        t the step's end time, before Exudyn's initial residual), so the
+        mbs's pre-step function can be off during the solve: one Python call
+        a step fewer. Between Exudyn's pre-step call and this one only the
+        predictor runs, which reads no constraint parameter."""
+        self.pre_step = pre_step
         ga = settings.timeIntegration.generalizedAlpha
         rho = self.af / (1.0 - self.af)          # alphaF = rho / (rho + 1)
         if ga.useNewmark or abs(float(ga.spectralRadius) - rho) > 1e-12:
@@ -223,7 +232,11 @@ class NewtonStart:
 
     def __call__(self, mbs, t, newton_it, discontinuous_it):
         # newtonIt 0: after Exudyn's predictor, before its initial residual
-        if newton_it != 0 or discontinuous_it != 0:
+        if newton_it != 0:
+            return
+        if self.pre_step is not None:
+            self.pre_step(t)
+        if discontinuous_it != 0:
             return
         sd, sos, cur = self.sd, _SOS, _CUR
         t0 = sd.GetTime(sos)
