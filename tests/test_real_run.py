@@ -12,7 +12,7 @@ import pytest
 
 from coaster_exudyn.contact import kernel as K
 from coaster_exudyn.errors import SimulationError
-from coaster_exudyn.real import joints, recorder, statics
+from coaster_exudyn.real import joints, statics
 from coaster_exudyn.real.builder import RealOptions
 from coaster_exudyn.real.drive import Drive
 from coaster_exudyn.real.ride import RideSpline
@@ -173,22 +173,21 @@ def test_failed_static_settle_falls_back_to_the_relaxation(straight, train):
         np.testing.assert_array_equal(fallback[key], reference[key], err_msg=key)
 
 
-def test_failed_settle_names_where(straight, train, monkeypatch):
+def test_failed_settle_names_where(straight, train):
     """Static solve and relaxation both failing: SimulationError naming the
     station, the train file, the start's largest wheel penetration and its
-    largest joint violations with their joints."""
-
-    def broken(*args):
-        raise RuntimeError("no relaxation here")
-
-    monkeypatch.setattr(statics, "_relax", broken)
+    largest joint violations with their joints. The relaxation really fails:
+    one step of 1 s, where Exudyn's factorization of the Newton matrix fails
+    (measured: "matrix is not factorized", also for the undisturbed start,
+    which settles at steps of 0.1 s and 20 ms)."""
     run = RealRun.at_station(straight, train, 20.0, 0.0).build()
     _move_node(run, run.handles.bogie_nodes[3], 1, 0.05)     # car 2's right bogie
     with pytest.warns(RuntimeWarning), pytest.raises(SimulationError) as info:
-        run.settle(static_plans=FAILING_STATIC)
+        run.settle(static_plans=FAILING_STATIC, settle_time=1.0, step=1.0)
     msg = str(info.value)
     assert "s_z = 20.000 m" in msg and "default.toml" in msg
-    assert "no relaxation here" in msg and "largest wheel penetration" in msg
+    assert "the static solve did not converge" in msg and "the dynamic relaxation failed (" in msg
+    assert "largest wheel penetration" in msg
     assert "largest joint violation of the start configuration 50.0 mm (kingpin car 2 right bogie)" in msg
 
 
@@ -281,37 +280,46 @@ def test_settle_method_is_checked(straight, train):
         run.settle(method="dynamic")
 
 
-def test_failed_ideal_comparison_is_flagged(straight, train, monkeypatch):
+def test_failed_ideal_comparison_is_flagged(straight, train):
     """A failure of the rigid-train comparison keeps the real results but is
     not silent: NaN in car_acc_ideal, the reason in the metadata (which makes
-    a scenario case fail, app/scenario.py) and a RuntimeWarning."""
-    from coaster_exudyn.real import simulate as sim
+    a scenario case fail, app/scenario.py) and a RuntimeWarning. The failure
+    comes through RealRun.result's ``ideal_gloads`` hook (simulate() calls
+    result() with the default): the real run and the ideal kinematics share
+    the start's geometry, so no input fails the one and not the other."""
 
     def broken(*args, **kw):
         raise ValueError("no kinematics here")
 
-    monkeypatch.setattr(recorder, "ideal_car_gloads", broken)
+    run = RealRun.along_ride(straight, train, constant_speed_ride(20.0, 0.0), 0.0,
+                             RealOptions(tangential=False)).build().start()
+    run.integrate(0.01)
     with pytest.warns(RuntimeWarning, match="no kinematics here"):
-        r = sim.simulate(straight, train, ride=constant_speed_ride(20.0, 0.0), duration=0.01,
-                         settle=False, progress=False, options=RealOptions(tangential=False))
+        r = run.result(ideal_gloads=broken)
     assert len(r.t) > 0 and np.all(np.isfinite(r.car_acc))
     assert np.all(np.isnan(r.car_acc_ideal))
     assert "no kinematics here" in r.metadata["ideal_gloads_error"]
 
 
-def test_drive_constraint_follows_the_ride_on_a_curve(train):
+@pytest.mark.parametrize("extrapolated", [True, False])
+def test_drive_constraint_follows_the_ride_on_a_curve(train, extrapolated):
     """The drive is Exudyn's linear coordinate constraint whose row and
     offset the pre-step function rewrites for each step: the front axle
     must sit on the target t_CL^T (x - r_CL(s_z(t))) = 0 at every sample
     (the recorder's residual, from the node's position and the drive's own
     target, not from Exudyn's parameters), on a curve where the tangent
-    turns by 0.5 rad over the run, so a row left at its start would show."""
+    turns by 0.5 rad over the run, so a row left at its start would show.
+    With the extrapolated Newton start its hook writes the target (the
+    pre-step function is off during the solve and the drive's again after),
+    without it the pre-step function does."""
     curve = Track.circle(20.0, bank=0.3, **rail_kw(train))
     ride = constant_speed_ride(5.0, 10.0)
     run = RealRun.along_ride(curve, train, ride).build().settle().start()
-    run.integrate(1.0, SolverOptions(step=1e-3, output_step=2e-3))
+    run.integrate(1.0, SolverOptions(step=1e-3, output_step=2e-3,
+                                     extrapolated_newton_start=extrapolated))
     r = run.result()
     assert not r.partial, r.message
+    run.handles.drive.check_pre_step()      # the drive's pre-step function is back
     # 1e-9 m: Newton's tolerances leave the constraint residual at 1e-13 m
     # (measured 4e-14 m on the demo's first drop); a row and offset one
     # step stale would hold the axle v h = 10 m/s x 1e-3 s = 10 mm behind

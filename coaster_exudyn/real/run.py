@@ -239,8 +239,14 @@ class RealRun:
         handles.drive.check_pre_step()
         try:
             if solver.extrapolated_newton_start:   # removed in the finally below
-                self.newton_start = NewtonStart(mbs, solver.spectral_radius).install(mbs, ss, train, solver)
-            mbs.SolveDynamic(ss, showHints=False)
+                # the start's hook also writes the drive's target of each
+                # step (no pre-step call: one Python call a step fewer)
+                self.newton_start = NewtonStart(mbs, solver.spectral_radius).install(
+                    mbs, ss, train, solver, pre_step=handles.drive.sync)
+                with handles.drive.pre_step_off():
+                    mbs.SolveDynamic(ss, showHints=False)
+            else:
+                mbs.SolveDynamic(ss, showHints=False)
         except KeyboardInterrupt:
             partial, message = True, "interrupted by the user"
         except Exception as exc:  # Exudyn raises SolverError/RuntimeError on Newton failure
@@ -273,9 +279,16 @@ class RealRun:
         self.phase = "integrated"
         return self
 
-    def result(self):
-        """The :class:`~coaster_exudyn.real.results.RideResult` (also a partial one)."""
+    def result(self, *, ideal_gloads=None):
+        """The :class:`~coaster_exudyn.real.results.RideResult` (also a partial one).
+
+        ``ideal_gloads(track, train, s_z, v, a)``, the rigid-train comparison
+        (:func:`~coaster_exudyn.real.ride.ideal_car_gloads` when None), is a
+        test and diagnostic hook: a function that raises shows how a failed
+        comparison is flagged (:meth:`Recorder.result
+        <coaster_exudyn.real.recorder.Recorder.result>`)."""
         self._require("integrated")
         spline = self.ride
         return self.recorder.result(lambda tt: spline(tt, 1), lambda tt: spline(tt, 2), self.t_start,
-                                    self.track, self.train, self.metadata, self.partial, self.message)
+                                    self.track, self.train, self.metadata, self.partial, self.message,
+                                    ideal_gloads=ideal_gloads)
