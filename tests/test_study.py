@@ -218,7 +218,8 @@ def test_interrupted_cases_are_counted_apart_and_not_listed_as_failed(tmp_path, 
     progress = StudyProgress(total=4, already=1, quiet=False)
     progress.update(dict(index=2, status="interrupted", error="interrupted", wall_time_s=24.0))
     progress.update(dict(index=3, status="failed", error="SimulationError: x", wall_time_s=1.0))
-    lines = capsys.readouterr().err.splitlines()
+    # each line after the wall time since the process started (app.control.log)
+    lines = [line.split("] ", 1)[1] for line in capsys.readouterr().err.splitlines()]
     assert lines == ["study: case 2 interrupted (24 s); 1 done, 1 interrupted, 0 failed, 2 to go",
                      "study: case 3 failed: SimulationError: x (1 s); 1 done, 1 interrupted, "
                      "1 failed, 1 to go"]
