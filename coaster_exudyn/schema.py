@@ -93,6 +93,15 @@ def check_number(value, rng: Range = ANY, source=None, where: str | None = None)
     return value
 
 
+def is_numeric(values) -> bool:
+    """True when every value of a column is a number (not a bool) or None (a
+    row without the key), and one at least is a number: the column of a
+    study table that is plotted or stored as floats."""
+    vals = [v for v in values if v is not None]
+    return bool(vals) and all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                              for v in vals)
+
+
 def check_keys(table, allowed, source=None, where: str = "") -> None:
     """Raise InputError unless ``table`` is a table whose keys are all in ``allowed``."""
     if not isinstance(table, dict):

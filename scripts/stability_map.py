@@ -1,6 +1,8 @@
 """Frozen-configuration stability map along the track (GitHub issue 6, part 5).
 
 Usage: ``python scripts/stability_map.py --out out/stability [--n 12] [--quick]``.
+The model is the train file's (its front-axle bogie mount unless
+``--bogie-mount`` says otherwise).
 
 The ideal ride of the train (one lap, as in ``scripts/scenarios/demo.toml``: drag and
 drives, no rolling resistance) gives the speed and acceleration at each of
@@ -47,9 +49,10 @@ def main(argv=None) -> int:
     p.add_argument("--cases", default="tangential",
                    help="comma list of normal,tangential (creep forces off / on)")
     p.add_argument("--out", type=Path, default=Path("out/stability"), help="output directory")
-    p.add_argument("--rigid-front-axle", action="store_true",
-                   help="both front-axle bogies rigid to it (the paper's model); default: the "
-                        "left one on a pitch joint, as in the demo and scenarios")
+    p.add_argument("--bogie-mount", choices=["pitch_joint", "rigid"], default=None,
+                   help="the front axle's left bogie on a pitch joint, or both bogies rigid to "
+                        "it (the paper's model); default: as the train file's "
+                        "[front_axle] bogie_mount says (models/default.toml: pitch_joint)")
     p.add_argument("--quick", action="store_true",
                    help="smoke test: 2 stations on the first drop (150, 160 m), normal contact")
     args = p.parse_args(argv)
@@ -83,7 +86,8 @@ def main(argv=None) -> int:
             t0 = time.perf_counter()
             s_, zeta, freq = stability_along_track(
                 track, train, ride, s, tangential=(case == "tangential"),
-                options=RealOptions(front_axle_bogie_pitch=not args.rigid_front_axle))
+                options=RealOptions(front_axle_bogie_pitch=(
+                    None if args.bogie_mount is None else args.bogie_mount == "pitch_joint")))
             wall = time.perf_counter() - t0
             columns[f"{case}_least_zeta"] = zeta
             columns[f"{case}_freq_hz"] = freq

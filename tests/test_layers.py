@@ -17,11 +17,9 @@ LAYERS = [
     {"analysis"},
     {"real"},
     {"plotting"},
-    {"app", "perturbation", "report"},
+    {"app", "report"},
     {"commands", "cli", "__main__"},
 ]
-# the one documented exception (DEVELOPERS.md): a table helper
-ALLOWED_UP = {("plotting/study_plots.py", "app")}
 
 
 def _layer(top):
@@ -65,5 +63,5 @@ def test_imports_go_down_the_layers(path):
     own = _layer(_top(path))
     rel = str(path.relative_to(PKG))
     up = sorted({t for t in _targets(path)
-                 if _layer(t) > own and (rel, t) not in ALLOWED_UP})
+                 if _layer(t) > own})
     assert not up, f"{rel} (layer {own}) imports from higher layers: {up}"

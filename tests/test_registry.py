@@ -126,7 +126,7 @@ def test_study_file_validates_and_resolves(path, tmp_path):
 
 @pytest.mark.parametrize("path", DECAY_MAP_FILES, ids=file_id)
 def test_decay_map_file_validates_and_resolves(path):
-    from coaster_exudyn.perturbation import DecayMapConfig
+    from coaster_exudyn.app.decay_map import DecayMapConfig
     cfg = DecayMapConfig.from_file(path)
     track = track_from_file(cfg.track.resolve())
     Train.from_file(cfg.train)

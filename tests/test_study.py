@@ -234,7 +234,7 @@ def test_interrupted_cases_are_counted_apart_and_not_listed_as_failed(tmp_path, 
             index=spec.index, key=spec.key, status=status,
             error="" if status == "done" else status if status == "interrupted" else "boom",
             cases={"tangential": dict(status="ok", metrics={"max_gz_car1_g": 1.0})}))
-    res = collect(study, specs, out, plots=False)
+    res = collect(study, specs, out)
     assert [f["index"] for f in res.failed] == [2]
     assert [(f["index"], f["status"]) for f in res.interrupted] == [(1, "interrupted"),
                                                                     (3, "missing")]

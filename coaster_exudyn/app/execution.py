@@ -1,4 +1,14 @@
-"""Running a study: in this process, on a local process pool, or on Dask.
+"""The one executor of many runs: a study's cases and a decay map's runs, in
+this process, on a local process pool, or on Dask (:func:`execute`).
+
+A job is a picklable description (a study's :class:`coaster_exudyn.app.study.CaseSpec`,
+a decay map's :class:`coaster_exudyn.app.decay_map.RunJob`) with its own
+directory, where its ``case.json`` (:mod:`coaster_exudyn.app.records`) says
+whether it is done; resume, Ctrl-C, progress and the worker pool below are
+the same for both. A pool's workers stay warm: they are forked after this
+process has imported what the jobs need, run the jobs' ``warm`` function
+once (:func:`_init_worker`) and keep what their jobs cache in memory (the
+ideal rides, :mod:`coaster_exudyn.app.cache`) from one job to the next.
 
 Models with Exudyn user functions cannot be pickled, so a worker gets only
 a :class:`coaster_exudyn.app.study.CaseSpec` (file paths and parameters) and
@@ -36,7 +46,6 @@ KeyboardInterrupt inside Exudyn's callbacks would be swallowed anyway).
 """
 from __future__ import annotations
 
-import json
 import os
 import sys
 import time
@@ -44,24 +53,10 @@ import traceback
 from pathlib import Path
 
 from coaster_exudyn.app.control import EXIT_INTERRUPTED, StopRequest, log, write_stop_file
+from coaster_exudyn.app.records import DONE, INTERRUPTED, read_case, write_json
 from coaster_exudyn.app.study import STOP_FILE
 
-DONE = "done"
-INTERRUPTED = "interrupted"
-
-
-def _write_json(path, data):
-    tmp = Path(str(path) + ".tmp")
-    tmp.write_text(json.dumps(data, indent=2, default=str))
-    os.replace(tmp, path)
-
-
-def read_case(directory) -> dict | None:
-    """The ``case.json`` record of a case directory, or None."""
-    try:
-        return json.loads((Path(directory) / "case.json").read_text())
-    except (OSError, ValueError):
-        return None
+_write_json = write_json
 
 
 def run_case(spec, stop: StopRequest | None = None) -> dict:
@@ -72,11 +67,15 @@ def run_case(spec, stop: StopRequest | None = None) -> dict:
     status and metrics, wall time [s].
     """
     from coaster_exudyn import __version__
+    from coaster_exudyn.app import cache
     from coaster_exudyn.app.study import build_scenario
     from coaster_exudyn.app.scenario import run_scenario
     wall0 = time.perf_counter()
     stop = stop or StopRequest(spec.stop_file or None)
     d = Path(spec.directory)
+    # the ideal rides of the study, shared by its cases on disk (and in memory
+    # within this process): <study>/cache beside <study>/cases/<key>
+    cache.use_directory(d.parent.parent / cache.DIRECTORY)
     d.mkdir(parents=True, exist_ok=True)
     record = dict(index=spec.index, key=spec.key, parameters=spec.parameters, axes=spec.axes,
                   version=__version__, status="running", error="", cases={},
@@ -112,14 +111,18 @@ def run_case(spec, stop: StopRequest | None = None) -> dict:
     return record
 
 
-def _init_worker(numba_threads=1):
+def _init_worker(numba_threads=1, warm=None):
     """Pool worker: leave SIGINT to the main process (the stop file stops us);
     use ``numba_threads`` threads for numba's parallel kernels (the workers
-    share the cores; results do not depend on the number of threads)."""
+    share the cores; results do not depend on the number of threads); then
+    ``warm`` = (function, args): what the jobs share, loaded once per
+    worker (imports, files, compiled kernels) instead of in its first job."""
     import signal
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     import numba
     numba.set_num_threads(max(1, min(numba_threads, numba.config.NUMBA_NUM_THREADS)))
+    if warm is not None:
+        warm[0](*warm[1])
 
 
 START_METHOD = os.environ.get("COASTER_EXUDYN_POOL_START") or None
@@ -171,6 +174,7 @@ class _Timeline:
     def __init__(self):
         self.t0 = time.time()
         self.marks = {}
+        self.start_method = ""
 
     def mark(self, name):
         self.marks[name] = round(time.time() - self.t0, 3)
@@ -189,17 +193,17 @@ class _Timeline:
 
 
 class StudyProgress:
-    """Cases done / running / interrupted / failed: a tqdm bar on a terminal,
+    """Jobs (study cases, decay-map runs) done / running / interrupted / failed: a tqdm bar on a terminal,
     else lines. An interrupted case is not a failure: the next start of the
     study runs it again."""
 
-    def __init__(self, total, already, quiet):
-        self.total, self.quiet = total, quiet
+    def __init__(self, total, already, quiet, label="study", unit="case"):
+        self.total, self.quiet, self.label, self.unit = total, quiet, label, unit
         self.done, self.interrupted, self.failed, self.running = already, 0, 0, 0
         self.bar = None
         if not quiet and sys.stderr.isatty():
             from tqdm import tqdm
-            self.bar = tqdm(total=total, initial=already, desc="study", unit="case",
+            self.bar = tqdm(total=total, initial=already, desc=label, unit=unit,
                             file=sys.stderr)
             self._postfix()
 
@@ -224,7 +228,7 @@ class StudyProgress:
             else:
                 error = record["error"] if record["error"] != status else ""
                 left = self.total - self.done - self.interrupted - self.failed
-                log(self.quiet, f"study: case {record['index']} {status}"
+                log(self.quiet, f"{self.label}: {self.unit} {record['index']} {status}"
                                 f"{': ' + error if error else ''} "
                                 f"({record.get('wall_time_s', 0.0):.0f} s); "
                                 f"{self.done} done, {self.interrupted} interrupted, "
@@ -270,42 +274,101 @@ def run_study(study, out_dir, workers=None, dask=None, scheduler=None, quiet=Fal
     specs = study.resolve(out)              # every case validated before any run
     timeline.mark("resolved")
     out.mkdir(parents=True, exist_ok=True)
-    stop_file = out / STOP_FILE
-    stop_file.unlink(missing_ok=True)
     _write_json(out / "study.json", dict(name=study.name, source=study.source,
                                          parameters=study.parameter_names,
                                          cases=[dict(index=s.index, key=s.key, axes=s.axes)
                                                 for s in specs]))
-    todo = [s for s in specs if (read_case(s.directory) or {}).get("status") != DONE]
+    interrupted, backend = execute(specs, run_case, out, workers=workers, dask=dask,
+                                   scheduler=scheduler, quiet=quiet, name=f"study {study.name}",
+                                   figures=any(s.figures for s in specs), timeline=timeline,
+                                   table=True)
+    from coaster_exudyn.app.results import collect
+    result = collect(study, specs, out)
+    timeline.mark("table_written")
+    if plots and result.rows:
+        from coaster_exudyn.plotting.study_plots import plot_metrics_vs_parameters
+        plot_metrics_vs_parameters(result, out / "plots")
+        timeline.mark("plots_written")
+    timeline.write(out / "timeline.json", specs, backend, workers or os.cpu_count() or 1,
+                   timeline.start_method)
+    if interrupted or result.interrupted:
+        code = EXIT_INTERRUPTED
+    else:
+        code = 0 if not result.failed else 1
+    return result, code
+
+
+def execute(jobs, run_one, out_dir, *, workers=None, dask=None, scheduler=None, quiet=False,
+            name="", label="study", unit="case", figures=False, warm=None, timeline=None,
+            table=False):
+    """Run every job not yet done: the one executor of studies and decay maps.
+
+    Parameters
+    ----------
+    jobs : list
+        Picklable, each with ``index``, ``key``, ``directory`` (where its
+        ``case.json`` says whether it is done) and ``stop_file``.
+    run_one : callable
+        ``run_one(job, stop)`` runs a job and returns its record (a
+        module-level function: it is sent to the workers by name).
+    out_dir : path
+        Holds the stop file :data:`coaster_exudyn.app.study.STOP_FILE`.
+    workers, dask, scheduler, quiet
+        As :func:`run_study`.
+    name : str
+        For the first status line (``study creep``, ``decay map x``).
+    label, unit : str
+        The progress output's words for the whole and for one job.
+    figures : bool
+        Whether jobs draw figures (a forking pool loads matplotlib first).
+    warm : (function, args), optional
+        Run once by every worker before its first job (and by this process
+        before a fork, so forked workers inherit it).
+    timeline : _Timeline, optional
+        Marks ``pool_started`` and ``cases_done``; its ``start_method``.
+    table : bool
+        Import the study table's modules while the workers run.
+
+    Returns
+    -------
+    (bool, str)
+        Whether a stop was requested (Ctrl-C), and the backend's name.
+    """
+    timeline = timeline or _Timeline()
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    stop_file = out / STOP_FILE
+    stop_file.unlink(missing_ok=True)
+    todo = [j for j in jobs if (read_case(j.directory) or {}).get("status") != DONE]
     workers = workers or os.cpu_count() or 1
     backend = ("dask " + (scheduler or "local") if (dask or scheduler)
                else "this process" if workers == 1 else f"{workers} processes")
-    log(quiet, f"study {study.name}: {len(specs)} cases, {len(specs) - len(todo)} already done, "
+    log(quiet, f"{name or label}: {len(jobs)} {unit}s, {len(jobs) - len(todo)} already done, "
                f"{len(todo)} to run on {backend}")
     stop = StopRequest()
-    pool, start_method = None, ""
+    pool = None
     progress = None
     try:
         with stop.catch_sigint():
             if todo and not (dask or scheduler) and workers > 1:
                 # before the progress bar (its thread) exists: forked workers
                 # must not inherit a thread's locks
-                pool, start_method = _start_pool(min(workers, len(todo)),
-                                                 figures=any(s.figures for s in todo))
+                pool, timeline.start_method = _start_pool(min(workers, len(todo)),
+                                                          figures=figures, warm=warm)
                 timeline.mark("pool_started")
-            progress = StudyProgress(len(specs), len(specs) - len(todo), quiet)
+            progress = StudyProgress(len(jobs), len(jobs) - len(todo), quiet, label, unit)
             if not todo:
                 pass
             elif dask or scheduler:
-                _run_dask(todo, workers, scheduler, stop, stop_file, progress)
+                _run_dask(todo, run_one, workers, scheduler, stop, stop_file, progress, warm)
             elif workers == 1:
-                for spec in todo:
+                for job in todo:
                     if stop.requested:
                         break
                     progress.update(running=1)
-                    progress.update(run_case(spec, stop), running=0)
+                    progress.update(run_one(job, stop), running=0)
             else:
-                _run_pool(pool, todo, stop, stop_file, progress)
+                _run_pool(pool, todo, run_one, stop, stop_file, progress, table)
     finally:
         if pool is not None:
             pool.shutdown(wait=True, cancel_futures=True)
@@ -313,34 +376,25 @@ def run_study(study, out_dir, workers=None, dask=None, scheduler=None, quiet=Fal
             progress.close()
         stop_file.unlink(missing_ok=True)
     timeline.mark("cases_done")
-    from coaster_exudyn.app.results import collect
-    result = collect(study, specs, out, plots=False)
-    timeline.mark("table_written")
-    if plots and result.rows:
-        from coaster_exudyn.plotting.study_plots import plot_metrics_vs_parameters
-        plot_metrics_vs_parameters(result, out / "plots")
-        timeline.mark("plots_written")
-    timeline.write(out / "timeline.json", specs, backend, workers, start_method)
-    if stop.requested or result.interrupted:
-        code = EXIT_INTERRUPTED
-    else:
-        code = 0 if not result.failed else 1
-    return result, code
+    return stop.requested, backend
 
 
-def _start_pool(workers, figures=True):
+def _start_pool(workers, figures=True, warm=None):
     """(A process pool of ``workers`` started now, its start method); forked
-    after :func:`_preload` (of the plotting modules if ``figures``)."""
+    after :func:`_preload` (of the plotting modules if ``figures``) and
+    ``warm``; each worker then runs ``warm`` itself (:func:`_init_worker`)."""
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor
     method = _start_method()
     if method == "fork":
         _preload(figures)
+        if warm is not None:
+            warm[0](*warm[1])
     # forked workers keep numba to one thread: a parent's threading layer
     # (workqueue) does not survive a fork
     threads = 1 if method == "fork" else (os.cpu_count() or 1) // workers
     ex = ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context(method),
-                             initializer=_init_worker, initargs=(threads,))
+                             initializer=_init_worker, initargs=(threads, warm))
     if method == "fork":
         # a forking pool starts all its workers at the first submit (the
         # manager thread starts after them, so no thread is forked)
@@ -348,10 +402,11 @@ def _start_pool(workers, figures=True):
     return ex, method
 
 
-def _run_pool(ex, todo, stop, stop_file, progress):
+def _run_pool(ex, todo, run_one, stop, stop_file, progress, table=False):
     from concurrent.futures import FIRST_COMPLETED, wait
-    pending = {ex.submit(run_case, spec): spec for spec in todo}
-    _preload_table()
+    pending = {ex.submit(run_one, job): job for job in todo}
+    if table:
+        _preload_table()
     stopping = False
     while pending:
         done, _ = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
@@ -378,7 +433,7 @@ def _outcome(future, spec):
         return rec
 
 
-def _run_dask(todo, workers, scheduler, stop, stop_file, progress):
+def _run_dask(todo, run_one, workers, scheduler, stop, stop_file, progress, warm=None):
     from distributed import Client, LocalCluster
     cluster = None
     if scheduler:
@@ -388,8 +443,10 @@ def _run_dask(todo, workers, scheduler, stop, stop_file, progress):
                                dashboard_address=None)
         client = Client(cluster)
     try:
-        pending = {client.submit(run_case, spec, pure=False, key=f"case-{spec.key}"): spec
-                   for spec in todo}
+        if warm is not None:
+            client.run(warm[0], *warm[1])
+        pending = {client.submit(run_one, job, pure=False, key=f"job-{job.key}"): job
+                   for job in todo}
         stopping = False
         while pending:
             time.sleep(0.2)

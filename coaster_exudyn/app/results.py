@@ -18,6 +18,8 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from coaster_exudyn.schema import is_numeric
+
 
 @dataclass
 class StudyResult:
@@ -110,13 +112,6 @@ class StudyResult:
         return path
 
 
-def is_numeric(values) -> bool:
-    """True when every value is a number or None (a case without the key)."""
-    vals = [v for v in values if v is not None]
-    return bool(vals) and all(isinstance(v, (int, float)) and not isinstance(v, bool)
-                              for v in vals)
-
-
 def _cell(v):
     if isinstance(v, float):
         return repr(v)
@@ -140,9 +135,9 @@ def _var(name: str) -> str:
     return s if s[:1].isalpha() or s[:1] == "_" else f"p_{s}"
 
 
-def collect(study, specs, out_dir, plots=True) -> StudyResult:
+def collect(study, specs, out_dir) -> StudyResult:
     """Gather every case's record into the study table and write it (see module doc)."""
-    from coaster_exudyn.app.execution import DONE, INTERRUPTED, read_case
+    from coaster_exudyn.app.records import DONE, INTERRUPTED, read_case
     from coaster_exudyn.app.study import parameter_unit
     out = Path(out_dir)
     res = StudyResult(name=study.name, parameters=study.parameter_names, directory=str(out),
@@ -165,7 +160,4 @@ def collect(study, specs, out_dir, plots=True) -> StudyResult:
     res.to_netcdf(out / "results.nc")
     lines = [f"case {f['index']} ({f['key']}): {f['status']}: {f['error']}" for f in res.failed]
     (out / "failed.txt").write_text("\n".join(lines) + ("\n" if lines else ""))
-    if plots and res.rows:
-        from coaster_exudyn.plotting.study_plots import plot_metrics_vs_parameters
-        plot_metrics_vs_parameters(res, out / "plots")
     return res

@@ -621,7 +621,7 @@ def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = No
     ``ideal_ride`` ``ideal/ideal_ride.png`` and ``ideal/ideal_ride.csv``;
     ``summary.json``.
     """
-    from coaster_exudyn.ideal.dynamics import simulate_ride
+    from coaster_exudyn.app import cache
 
     if not isinstance(scenario, Scenario):
         scenario = Scenario.from_file(scenario)
@@ -644,7 +644,7 @@ def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = No
     if not any(k in ride_kw for k in ("laps", "t_end", "s_end")):
         ride_kw["laps" if track.closed else "s_end"] = 1.0 if track.closed else track.length
     log(quiet, f"{scenario.name}: ideal ride of {train.name} on {track.name}")
-    ride = simulate_ride(track, train, **ride_kw)
+    ride = cache.ideal_ride(track, train, ride_kw, track_source=(scenario.track_path, scenario.track_overrides))
     files += _write_ideal(out / "ideal", ride, track, train, "ideal_ride" in an["figures"])
     result.ideal_ride_message = ride.message
     result.t_start, result.duration = _window_times(scenario, ride)

@@ -1,12 +1,15 @@
 """``coaster-exudyn decay-map CONFIG.toml --out DIR``: the perturbation-decay map.
 
-Runs :func:`coaster_exudyn.perturbation.run_decay_map` (pulses laterally,
+Runs :func:`coaster_exudyn.app.decay_map.run_decay_map` (pulses laterally,
 vertically and in yaw at stations along a ride section, with and without
-creep, baseline subtracted, decay fitted per car), writes the CSVs
-(``decay_map.csv``, ``decay_regions.csv``, ``decay_flagged.csv``), the
-summary ``decay_summary.txt``, the figure ``decay_map.png`` and the raw runs
-``raw_runs.pkl`` (for re-analysis) into DIR,
-and prints the summary. Exit 1 when any run failed (listed), 2 on bad input.
+creep, baseline subtracted, decay fitted per car) through the same executor
+as a study (local processes, ``--dask local`` or ``--scheduler``; a map
+started again in the same DIR runs only the runs missing; Ctrl-C stops it
+and keeps the runs done, exit 130), writes the CSVs (``decay_map.csv``,
+``decay_regions.csv``, ``decay_flagged.csv``), the summary
+``decay_summary.txt``, the figure ``decay_map.png`` and the raw runs
+``raw_runs.pkl`` (for re-analysis) into DIR, and prints the summary. Exit 1
+when any run failed (listed), 2 on bad input.
 """
 from __future__ import annotations
 
@@ -14,21 +17,27 @@ import sys
 from pathlib import Path
 
 
-def run(config_path, out, *, workers=None, progress=True, overrides=None) -> int:
+def run(config_path, out, *, workers=None, progress=True, overrides=None, dask=None,
+        scheduler=None) -> int:
     """Run the map of a config file (``overrides`` replace its values)."""
-    from ..perturbation import DecayMapConfig, _model_files, run_decay_map
+    from ..app.decay_map import DecayMapConfig, model_files, run_decay_map
     from ..plotting.decay_plots import plot_decay_map
 
     config = DecayMapConfig.from_file(config_path, **(overrides or {}))
     out = Path(out)
-    dm = run_decay_map(config, workers=workers, progress=progress, raw_path=out / "raw_runs.pkl")
+    dm, code = run_decay_map(config, out, workers=workers, dask=dask, scheduler=scheduler,
+                             quiet=not progress)
+    if dm is None:
+        print(f"decay-map: interrupted; the runs done are kept in {out / 'runs'}: run the same "
+              f"command again to resume", file=sys.stderr)
+        return code
     files = dm.to_csv(out)
     lines = dm.summary_lines()
     if dm.failures:
         lines += ["failed runs:"] + [f"  {f}" for f in dm.failures]
     summary = out / "decay_summary.txt"
     summary.write_text("\n".join(lines) + "\n")
-    track, _ = _model_files(str(config.track), str(config.train))
+    track, _ = model_files(str(config.track), str(config.train))
     fig = plot_decay_map(dm, out / "decay_map.png",
                          elements=getattr(track, "element_extents", None))
     for line in lines:
@@ -40,7 +49,7 @@ def run(config_path, out, *, workers=None, progress=True, overrides=None) -> int
         for f in dm.failures:
             print(f"  {f}", file=sys.stderr)
         return 1
-    return 0
+    return code
 
 
 def _run(args) -> int:
@@ -49,7 +58,7 @@ def _run(args) -> int:
     if args.stability:
         overrides["stability"] = True
     return run(args.config, args.out, workers=args.workers, progress=not args.quiet,
-               overrides=overrides)
+               overrides=overrides, dask=args.dask, scheduler=args.scheduler)
 
 
 def add_parser(subparsers):
@@ -58,11 +67,17 @@ def add_parser(subparsers):
         description="Hard-excitation decay map (paper sec. 2.3 b): at stations along a ride "
                     "section, a short pulse laterally, vertically and in yaw, minus the run "
                     "without it; envelope rate, frequency and damping ratio per car, with and "
-                    "without creep, and the creep energy into the relative motion per region.")
+                    "without creep, and the creep energy into the relative motion per region. "
+                    "The runs are kept in OUT/runs: started again, the map runs only those "
+                    "missing.")
     p.add_argument("config", help="decay-map TOML (see scripts/decay_map.toml)")
-    p.add_argument("--out", default="out/decay_map", help="output directory")
+    p.add_argument("--out", default="out/decay_map", help="output directory (resumed if present)")
     p.add_argument("--workers", type=int, default=None,
-                   help="worker processes (default: os.cpu_count())")
+                   help="worker processes (default: one per core; 1: in this process)")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--dask", choices=["local"], default=None,
+                   help="run on a new Dask LocalCluster with --workers workers")
+    g.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler")
     p.add_argument("--track", type=Path, default=None, help="override the config's track file")
     p.add_argument("--train", type=Path, default=None, help="override the config's train file")
     p.add_argument("--s-from", type=float, default=None, help="first station [m]")

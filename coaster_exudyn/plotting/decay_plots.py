@@ -1,4 +1,4 @@
-"""Figure of the perturbation-decay map (:mod:`coaster_exudyn.perturbation`).
+"""Figure of the perturbation-decay map (:mod:`coaster_exudyn.analysis.decay_map`).
 
 One row per impulse direction with the envelope rate sigma [1/s] (left) and
 the equivalent damping ratio zeta [-] (right) against the front-axle
@@ -32,7 +32,7 @@ def plot_decay_map(decay_map, path, elements=None) -> Path:
 
     Parameters
     ----------
-    decay_map : coaster_exudyn.perturbation.DecayMap
+    decay_map : coaster_exudyn.analysis.decay_map.DecayMap
     path : str or Path
         PNG file to write.
     elements : dict, optional

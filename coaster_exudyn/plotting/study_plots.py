@@ -7,7 +7,7 @@ from pathlib import Path
 
 from matplotlib.figure import Figure
 
-from ..app.results import is_numeric
+from ..schema import is_numeric
 
 _UNITS = (("_m_s2", "m/s^2"), ("_hz_g", "g"), ("_g", "g"), ("_n", "N"), ("_m", "m"),
           ("_j", "J"), ("_s", "s"))

@@ -1,13 +1,15 @@
-"""Perturbation-decay map (coaster_exudyn.perturbation): input checks, the
-creep-power definition and a tiny parallel map."""
+"""Perturbation-decay map (coaster_exudyn.app.decay_map, coaster_exudyn.analysis.decay_map):
+input checks, the defaults taken from the train file and simulate, the
+creep-power definition, a tiny map on two worker processes, resumed."""
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
+from coaster_exudyn.analysis.decay_map import analyse, element_at, relative_creep_power
+from coaster_exudyn.app.decay_map import (DecayMapConfig, check_stations, make_tasks,
+                                          run_decay_map, simulate_default)
 from coaster_exudyn.errors import InputError
-from coaster_exudyn.perturbation import (DecayMapConfig, check_stations, element_at,
-                                         relative_creep_power, run_decay_map)
 
 from conftest import ROOT, constant_speed_ride
 
@@ -80,6 +82,25 @@ def test_config_file_errors_name_the_dotted_key(tmp_path):
         DecayMapConfig.from_file(cfg)
 
 
+def test_unset_model_and_step_come_from_the_train_file_and_simulate(tmp_path):
+    """A config without [model] and without run.step / run.output_step
+    overrides nothing: the runs use the train file's bogie mount (None to
+    RealOptions) and simulate's own default steps."""
+    cfg = tmp_path / "map.toml"
+    cfg.write_text('track = "t.toml"\ntrain = "m.toml"\n[stations]\ns_from = 1.0\n'
+                   's_to = 2.0\n')
+    c = DecayMapConfig.from_file(cfg)
+    assert c.front_axle_bogie_pitch is None and c.step is None and c.output_step is None
+    assert c.run_step == simulate_default("step")
+    assert c.run_output_step == simulate_default("output_step")
+    task = make_tasks(c, constant_speed_ride(0.0, 10.0, t_end=10.0))[0]
+    assert task.front_axle_bogie_pitch is None and task.step is None
+    cfg.write_text('track = "t.toml"\ntrain = "m.toml"\n[stations]\ns_from = 1.0\n'
+                   's_to = 2.0\n[model]\nfront_axle_bogie_pitch = false\n[run]\nstep = 5e-4\n')
+    c = DecayMapConfig.from_file(cfg)
+    assert c.front_axle_bogie_pitch is False and c.run_step == 5e-4
+
+
 def test_shipped_config_loads():
     cfg = DecayMapConfig.from_file(ROOT / "scripts" / "decay_map.toml")
     assert cfg.track.resolve() == (ROOT / "tracks" / "demo.toml").resolve()
@@ -122,8 +143,9 @@ def test_tiny_map_in_two_worker_processes(tmp_path):
     cfg = config(tmp_path, directions=("lateral",), cases=("normal",), pre=0.05, post=0.6,
                  f_min=2.0)
     ride = constant_speed_ride(0.0, 10.0, t_end=10.0)
-    dm = run_decay_map(cfg, workers=2, progress=False, ride=ride)
-    assert not dm.failures
+    out = tmp_path / "out"
+    dm, code = run_decay_map(cfg, out, workers=2, quiet=True, ride=ride)
+    assert code == 0 and not dm.failures
     assert len(dm.rows) == 2 * 3                       # 2 stations x 3 cars
     for r in dm.rows:
         assert r["element"] == "approach"
@@ -139,6 +161,14 @@ def test_tiny_map_in_two_worker_processes(tmp_path):
     # free response (only the start position differs); 5 % allows for the
     # Newton tolerance differences of two independent runs
     assert car1[0]["zeta"] == pytest.approx(car1[1]["zeta"], rel=0.05)
+    # started again: every run is found done in out/runs, none runs again,
+    # and the map is the same to the bit (the runs are read back losslessly)
+    runs = sorted((out / "runs").glob("*/case.json"))
+    assert len(runs) == 2 * 2                          # 2 stations x (baseline + lateral)
+    stamps = [p.stat().st_mtime_ns for p in runs]
+    dm2, code2 = run_decay_map(cfg, out, workers=2, quiet=True, ride=ride)
+    assert code2 == 0 and [p.stat().st_mtime_ns for p in runs] == stamps
+    assert dm2.rows == dm.rows
     files = dm.to_csv(tmp_path / "out")
     assert [f.name for f in files] == ["decay_map.csv", "decay_regions.csv", "decay_flagged.csv",
                                       "decay_meta.json"]
@@ -150,13 +180,12 @@ def test_analysis_recovers_a_known_response_on_uneven_samples(tmp_path):
     """analyse() on synthetic runs: the perturbed run is the baseline plus a
     damped sine in car 2's lateral acceleration, sampled on a grid with one
     reduced solver step (off-grid samples), as the recorder writes them."""
-    from coaster_exudyn.perturbation import analyse, make_tasks
     from coaster_exudyn.tracks import Track
     cfg = config(tmp_path, s_from=20.0, s_to=20.0, directions=("lateral",), cases=("tangential",))
     track = Track.from_file(cfg.track)
     tasks = make_tasks(cfg, constant_speed_ride(0.0, 10.0, t_end=10.0))
     assert [t.direction for t in tasks] == [None, "lateral"]
-    t = np.arange(0.0, cfg.pre + cfg.post + 1e-9, cfg.output_step)
+    t = np.arange(0.0, cfg.pre + cfg.post + 1e-9, cfg.run_output_step)
     t_uneven = np.sort(np.concatenate([t, [0.5001, 0.5003]]))
     n_w = 4
 

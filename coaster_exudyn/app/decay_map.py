@@ -1,0 +1,653 @@
+"""Perturbation-decay map runs: the paper's hard excitation (sec. 2.3 b) along a ride.
+
+At stations s_i along a ride section the real train is run twice over the
+same short window: once along the ideal ride alone (the baseline) and once
+with a standard short half-sine pulse (:class:`~coaster_exudyn.excitation.
+impulse.Impulse`) on one body, starting when the ideal front axle reaches
+s_i. Each station is run with and without creep forces (``tangential``
+True / False). :mod:`coaster_exudyn.analysis.decay_map` subtracts the
+baseline and fits the decay per car.
+
+The runs are jobs of the one executor (:func:`coaster_exudyn.app.execution.execute`),
+as a study's cases are: in this process, on a local process pool or on Dask;
+each run writes ``DIR/runs/<key>/`` (``case.json``, ``run.npz``), keyed by a
+hash of its inputs, so a map started again runs only what is missing, and
+Ctrl-C stops it within a fraction of a second (the runs done are kept;
+exit 130). A worker receives file paths, numbers and the ideal ride's arrays
+and builds track, train and model itself (track and train once per process,
+loaded by the pool's initializer).
+
+Configuration file (layout in ``scripts/decay_map.toml``, read by
+:class:`coaster_exudyn.schema.Reader`): ``track``, ``train``, ``[ride]``,
+``[stations]``, ``[impulse]``, ``[run]``, ``[fit]``, ``[model]``,
+``[stability]``. What a file does not set is what the package sets
+elsewhere: the front axle's bogie mount of the train file, the step and
+output step of :func:`coaster_exudyn.real.simulate.simulate`.
+"""
+from __future__ import annotations
+
+import hashlib
+import inspect
+import json
+import math
+import os
+import time
+from dataclasses import asdict, dataclass, replace
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from coaster_exudyn import schema
+from coaster_exudyn.analysis.decay_map import CASES, DIRECTIONS, DecayMap, analyse, \
+    stability_from_csv
+from coaster_exudyn.app.records import DONE, INTERRUPTED, read_case, write_json
+from coaster_exudyn.errors import InputError, read_toml
+from coaster_exudyn.schema import Range
+
+_BODY_AXIS = {"lateral": 1, "vertical": 2, "yaw": 2}  # body axis of force / torque
+
+#: The ranges of the config's numbers (the one statement of what each may be).
+RANGES = {
+    "s_from": Range(unit="[m]"), "s_to": Range(unit="[m]"),
+    "spacing": Range(0.0, 1e4, lo_open=True, unit="[m]"),
+    "force": Range(0.0, 1e6, lo_open=True, unit="[N]"),
+    "torque": Range(0.0, 1e6, lo_open=True, unit="[N m]"),
+    "pulse_duration": Range(0.0, 1.0, lo_open=True, unit="[s]"),
+    "pre": Range(0.0, 1e5, unit="[s]"), "post": Range(0.0, 60.0, lo_open=True, unit="[s]"),
+    "step": Range(0.0, 0.01, lo_open=True, unit="[s]"),
+    "output_step": Range(0.0, 0.1, lo_open=True, unit="[s]"),
+    "fit_delay": Range(0.0, 1e5, unit="[s]"),
+    "f_min": Range(0.0, 1e3, lo_open=True, unit="[Hz]"),
+    "f_max": Range(0.0, 1e4, lo_open=True, unit="[Hz]"),
+    "ride_s_start": Range(0.0, 1e5, unit="[m]"), "ride_v_start": Range(0.0, 1e5, unit="[m/s]"),
+    "ride_laps": Range(0.0, 100.0, lo_open=True, unit="[-]"),
+}
+
+#: File layout: (table, key) -> DecayMapConfig field.
+_FIELDS = {
+    ("stations", "s_from"): "s_from", ("stations", "s_to"): "s_to",
+    ("stations", "spacing"): "spacing",
+    ("impulse", "body"): "body", ("impulse", "directions"): "directions",
+    ("impulse", "force"): "force", ("impulse", "torque"): "torque",
+    ("impulse", "duration"): "pulse_duration",
+    ("run", "cases"): "cases", ("run", "pre"): "pre", ("run", "post"): "post",
+    ("run", "step"): "step", ("run", "output_step"): "output_step",
+    ("fit", "delay"): "fit_delay", ("fit", "f_min"): "f_min", ("fit", "f_max"): "f_max",
+    ("model", "front_axle_bogie_pitch"): "front_axle_bogie_pitch",
+    ("ride", "s_start"): "ride_s_start", ("ride", "v_start"): "ride_v_start",
+    ("ride", "laps"): "ride_laps",
+    ("stability", "enabled"): "stability", ("stability", "csv"): "stability_csv",
+}
+_WHERE = {f: f"{t}.{k}" for (t, k), f in _FIELDS.items()}
+
+
+def simulate_default(name: str):
+    """The default of :func:`coaster_exudyn.real.simulate.simulate`'s keyword ``name``
+    (``step``, ``output_step``): what a run uses when the config does not say."""
+    from coaster_exudyn.real.simulate import simulate
+    return inspect.signature(simulate).parameters[name].default
+
+
+@dataclass(frozen=True)
+class DecayMapConfig:
+    """What to run: stations, pulse, window, fit and model options.
+
+    Attributes
+    ----------
+    track, train : Path
+        Track file (tracks/*.toml or NL2 CSV) and train file (models/*.toml).
+    s_from, s_to : float
+        First and last station of the front axle [m] (both included when
+        ``s_to - s_from`` is a multiple of ``spacing``).
+    spacing : float
+        Distance between stations [m], > 0.
+    directions : tuple of str
+        Any of ``"lateral"``, ``"vertical"``, ``"yaw"``.
+    cases : tuple of str
+        ``"normal"`` (creep forces off) and/or ``"tangential"`` (on).
+    body : str
+        Body that takes the pulse (see :class:`~coaster_exudyn.excitation.impulse.Impulse`).
+    force : float
+        Peak force of the lateral and vertical pulses [N].
+    torque : float
+        Peak torque of the yaw pulse [N m].
+    pulse_duration : float
+        Half-sine length [s].
+    pre, post : float
+        Run time before the pulse starts and after it starts [s].
+    fit_delay : float
+        Time after the end of the pulse before the fit window starts [s].
+    f_min : float
+        Lowest frequency sought by the fit [Hz]; the fit window
+        ``post - pulse_duration - fit_delay`` must be at least ``1 / f_min``.
+    f_max : float
+        Highest frequency sought [Hz]: the dominant mode is the most
+        energetic one with f_min <= f <= f_max (see ``fit_decay``).
+    front_axle_bogie_pitch : bool or None
+        RealOptions: the front axle's left bogie on a pitch joint; None
+        (default): as the train file's ``bogie_mount`` says.
+    step, output_step : float or None
+        Integration step and output sampling of each run [s]; None
+        (default): ``simulate``'s defaults (:func:`simulate_default`).
+    ride_s_start, ride_v_start, ride_laps : float
+        The ideal ride (``simulate_ride``): start station [m], speed [m/s], laps.
+    stability : bool
+        Also compute the frozen-configuration stability map at the stations
+        (``coaster_exudyn.real.linearize.stability_along_track``; slow).
+    stability_csv : Path or None
+        A ``scripts/stability_map.py`` CSV to plot beside the map instead.
+    source : str or None
+        The config file, for error messages.
+    """
+
+    track: Path
+    train: Path
+    s_from: float
+    s_to: float
+    spacing: float = 20.0
+    directions: tuple = DIRECTIONS
+    cases: tuple = CASES
+    body: str = "car1"
+    force: float = 2000.0
+    torque: float = 2000.0
+    pulse_duration: float = 0.02
+    pre: float = 0.3
+    post: float = 1.5
+    fit_delay: float = 0.05
+    f_min: float = 2.0
+    f_max: float = 40.0
+    front_axle_bogie_pitch: bool | None = None
+    step: float | None = None
+    output_step: float | None = None
+    ride_s_start: float = 0.0
+    ride_v_start: float = 1.0
+    ride_laps: float = 1.0
+    stability: bool = False
+    stability_csv: Path | None = None
+    source: str | None = None
+
+    def __post_init__(self):
+        src = self.source
+        object.__setattr__(self, "track", Path(self.track))
+        object.__setattr__(self, "train", Path(self.train))
+        if self.stability_csv is not None:
+            object.__setattr__(self, "stability_csv", Path(self.stability_csv))
+        object.__setattr__(self, "directions", tuple(self.directions))
+        object.__setattr__(self, "cases", tuple(self.cases))
+        for key, rng in RANGES.items():
+            value = getattr(self, key)
+            if value is not None or key not in ("step", "output_step"):
+                schema.check_number(value, rng, src, _WHERE.get(key, key))
+        if self.s_to < self.s_from:
+            raise InputError(f"s_to = {self.s_to} m must be >= s_from = {self.s_from} m",
+                             source=src, where="stations.s_to")
+        if not self.directions or any(d not in DIRECTIONS for d in self.directions):
+            raise InputError(f"must be a non-empty list from {list(DIRECTIONS)}, got "
+                             f"{list(self.directions)}", source=src, where="impulse.directions")
+        if not self.cases or any(c not in CASES for c in self.cases):
+            raise InputError(f"must be a non-empty list from {list(CASES)}, got "
+                             f"{list(self.cases)}", source=src, where="run.cases")
+        if self.front_axle_bogie_pitch is not None and not isinstance(
+                self.front_axle_bogie_pitch, bool):
+            raise InputError(f"expected true or false, got {self.front_axle_bogie_pitch!r}",
+                             source=src, where="model.front_axle_bogie_pitch")
+        if self.run_output_step < self.run_step:
+            raise InputError(f"output_step = {self.run_output_step} s must be >= step = "
+                             f"{self.run_step} s", source=src, where="run.output_step")
+        if self.f_max <= self.f_min:
+            raise InputError(f"f_max = {self.f_max} Hz must be > f_min = {self.f_min} Hz",
+                             source=src, where="fit.f_max")
+        window = self.post - self.pulse_duration - self.fit_delay
+        if window < 1.0 / self.f_min:
+            raise InputError(f"the fit window post - pulse_duration - fit_delay = {window:.4g} s "
+                             f"is shorter than one period of the slowest oscillation sought "
+                             f"(1 / f_min = {1.0 / self.f_min:.4g} s); allowed post >= "
+                             f"{1.0 / self.f_min + self.pulse_duration + self.fit_delay:.4g} s",
+                             source=src, where="run.post")
+        from coaster_exudyn.excitation.impulse import Impulse
+        try:       # checks the body name once, here
+            Impulse(body=self.body, s_position=0.0, duration=self.pulse_duration,
+                    force=(1.0, 0.0, 0.0))
+        except InputError as exc:
+            raise InputError(exc.detail, source=src, where="impulse.body") from None
+
+    @property
+    def run_step(self) -> float:
+        """The integration step of each run [s] (the config's or simulate's)."""
+        return self.step if self.step is not None else simulate_default("step")
+
+    @property
+    def run_output_step(self) -> float:
+        """The output sampling of each run [s] (the config's or simulate's);
+        the analysis resamples every run onto this grid."""
+        return self.output_step if self.output_step is not None else simulate_default("output_step")
+
+    @property
+    def stations(self) -> np.ndarray:
+        """Front-axle stations [m]: s_from, s_from + spacing, ... <= s_to."""
+        n = int(math.floor((self.s_to - self.s_from) / self.spacing + 1e-9)) + 1
+        return self.s_from + self.spacing * np.arange(n)
+
+    @classmethod
+    def from_file(cls, path, **overrides) -> "DecayMapConfig":
+        """Read a decay-map TOML (layout in ``scripts/decay_map.toml``).
+
+        Paths are relative to the file. ``overrides`` (field name -> value,
+        None: keep the file's) replace values from the file.
+        """
+        path = Path(path)
+        data = read_toml(path, "decay-map config")
+        tables = {}
+        for (t, k) in _FIELDS:
+            tables.setdefault(t, set()).add(k)
+        top = schema.Reader(data, "", path, {"name", "description", "track", "train", *tables})
+        kw = {"track": path.parent / top.string("track"),
+              "train": path.parent / top.string("train")}
+        top.raw("name", None)
+        top.raw("description", None)
+        overrides = {k: v for k, v in overrides.items() if v is not None}
+        for t, keys in tables.items():
+            r = schema.Reader(top.raw(t, {}), t, path, keys)
+            for k in sorted(keys):
+                name = _FIELDS[(t, k)]
+                if not r.has(k):
+                    if t == "stations" and k != "spacing" and name not in overrides:
+                        raise r.error("missing key", k)
+                    continue
+                if name in RANGES:
+                    kw[name] = r.number(k, RANGES[name])
+                elif name in ("front_axle_bogie_pitch", "stability"):
+                    kw[name] = r.boolean(k)
+                elif name == "body":
+                    kw[name] = r.string(k)
+                elif name == "stability_csv":
+                    kw[name] = path.parent / r.string(k)
+                else:                                   # directions, cases: lists of names
+                    value = r.raw(k)
+                    if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+                        raise r.error(f"expected a list of names, got {value!r}", k)
+                    kw[name] = tuple(value)
+            r.done()
+        top.done()
+        kw.update(overrides)
+        return cls(**kw, source=str(path))
+
+
+@dataclass(frozen=True)
+class RideArrays:
+    """The ideal ride as plain arrays (picklable), see ``simulate_ride``."""
+
+    t: np.ndarray
+    s_z: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+
+
+@dataclass(frozen=True)
+class RunTask:
+    """One run, as a worker receives it (paths, numbers, arrays only).
+
+    ``front_axle_bogie_pitch``, ``step`` and ``output_step`` None: the
+    train file's mount and simulate's defaults."""
+
+    track: str
+    train: str
+    ride: RideArrays
+    station: float
+    t_start: float
+    duration: float
+    case: str
+    direction: str | None
+    body: str
+    force: float
+    torque: float
+    pulse_duration: float
+    front_axle_bogie_pitch: bool | None
+    step: float | None
+    output_step: float | None
+
+
+@dataclass(frozen=True)
+class RunJob:
+    """A run as a job of :func:`coaster_exudyn.app.execution.execute`."""
+
+    index: int
+    key: str
+    directory: str
+    stop_file: str
+    task: RunTask
+
+
+@lru_cache(maxsize=4)
+def model_files(track_path: str, train_path: str):
+    """(Track, Train) of two files, read once per process."""
+    from coaster_exudyn.tracks import Track
+    from coaster_exudyn.train import Train
+    return Track.from_file(track_path), Train.from_file(train_path)
+
+
+def warm_worker(track_path: str, train_path: str) -> None:
+    """Pool initializer: import the run's modules and read its track and
+    train once, before the first run (see :func:`run_task`)."""
+    import coaster_exudyn.excitation.impulse  # noqa: F401
+    import coaster_exudyn.ideal.kinematics  # noqa: F401
+    import coaster_exudyn.real.simulate  # noqa: F401
+    model_files(track_path, train_path)
+
+
+_BODY_INDEX_PARTS = {"bogie_left": 1, "bogie_right": 2}
+
+
+def body_kinematics_index(body: str) -> int:
+    """Index of a named body in ``KinematicsSolution.body_*`` arrays."""
+    if body == "front_axle":
+        return 0
+    car, _, part = body.partition(".")
+    return 3 * int(car[3:]) + (_BODY_INDEX_PARTS[part] if part else 0)
+
+
+def pulse_vector(track, train, station, body, direction, force, torque):
+    """World-frame peak vector of the pulse: the body's ideal axis at the station.
+
+    Returns
+    -------
+    (3,) ndarray and bool
+        The vector [N or N m] and True for a torque.
+    """
+    from coaster_exudyn.ideal.kinematics import solve_kinematics
+    kin = solve_kinematics(track, train, np.array([float(station)]))
+    R = kin.body_rotation[0, body_kinematics_index(body)]
+    axis = R[:, _BODY_AXIS[direction]]
+    if direction == "yaw":
+        return torque * axis, True
+    return force * axis, False
+
+
+def run_task(task: RunTask, stop=None) -> dict:
+    """Run one real-system window (worker side) and keep what the map needs.
+
+    Parameters
+    ----------
+    task : RunTask
+    stop : StopRequest, optional
+        Checked at every output sample; once requested the run ends (partial).
+
+    Returns
+    -------
+    dict
+        ``t`` (nt,) [s], ``car_acc`` (nt, n_cars, 3) [g], ``creep`` (nt,
+        n_wheels, 4): F_x, F_y [N], slip velocities V s_x, V s_y [m/s];
+        ``wheel_s`` (nt, n_wheels) [m], ``wheel_car`` (n_wheels,),
+        ``t_pulse`` [s] (run time of the pulse start), ``partial``,
+        ``message``, ``wall`` [s].
+    """
+    from coaster_exudyn.contact import kernel as K
+    from coaster_exudyn.errors import SimulationError
+    from coaster_exudyn.excitation.impulse import Impulse
+    from coaster_exudyn.real.builder import RealOptions
+    from coaster_exudyn.real.simulate import _RideSpline, simulate
+
+    wall0 = time.perf_counter()
+    track, train = model_files(task.track, task.train)
+    impulses = []
+    t_pulse = math.nan
+    if task.direction is not None:
+        vec, is_torque = pulse_vector(track, train, task.station, task.body, task.direction,
+                                      task.force, task.torque)
+        kw = {"torque" if is_torque else "force": tuple(float(x) for x in vec)}
+        imp = Impulse(body=task.body, s_position=float(task.station),
+                      duration=task.pulse_duration, name=f"pulse_{task.direction}", **kw)
+        t_pulse = imp.start_time(_RideSpline(task.ride.t, task.ride.s_z), task.t_start)
+        impulses.append(imp)
+    steps = {k: v for k, v in (("step", task.step), ("output_step", task.output_step))
+             if v is not None}
+    callback = None if stop is None else (lambda t, t_end, s_z: not stop.requested)
+    partial, message = False, ""
+    try:
+        r = simulate(track, train, ride=task.ride, t_start=task.t_start, duration=task.duration,
+                     progress=False, impulses=impulses, callback=callback,
+                     options=RealOptions(tangential=(task.case == "tangential"),
+                                         front_axle_bogie_pitch=task.front_axle_bogie_pitch),
+                     **steps)
+    except SimulationError as exc:
+        r = exc.partial_result
+        partial, message = True, str(exc)
+        if r is None:
+            return {"partial": True, "message": message, "wall": time.perf_counter() - wall0}
+    d = r.wheel_diag
+    creep = np.stack([d[:, :, K.D_FX], d[:, :, K.D_FY],
+                      d[:, :, K.D_V] * d[:, :, K.D_SX], d[:, :, K.D_V] * d[:, :, K.D_SY]], axis=-1)
+    return {"t": r.t, "car_acc": r.car_acc, "creep": creep, "wheel_s": d[:, :, K.D_S],
+            "wheel_car": np.array([int(lab[0]) for lab in r.wheel_labels]),
+            "t_pulse": t_pulse, "partial": partial or r.partial,
+            "message": message or r.message, "wall": time.perf_counter() - wall0}
+
+
+_ARRAYS = ("t", "car_acc", "creep", "wheel_s", "wheel_car")
+
+
+def run_job(job: RunJob, stop=None) -> dict:
+    """Run one job and record it in its directory: ``run.npz`` (the arrays of
+    :func:`run_task`) and ``case.json`` (status ``done``, ``failed`` or
+    ``interrupted``, the message, wall time [s])."""
+    from coaster_exudyn.app.control import StopRequest
+    wall0 = time.perf_counter()
+    stop = stop or StopRequest(job.stop_file or None)
+    d = Path(job.directory)
+    d.mkdir(parents=True, exist_ok=True)
+    record = dict(index=job.index, key=job.key, label=label(job.task), status="running",
+                  error="", pid=os.getpid(), started_unix=time.time())
+    write_json(d / "case.json", record)
+    if stop.requested:
+        record.update(status=INTERRUPTED, error="interrupted before the start")
+    else:
+        try:
+            res = run_task(job.task, stop)
+            arrays = {k: res[k] for k in _ARRAYS if k in res}
+            if arrays:
+                tmp = d / "run.tmp.npz"
+                np.savez(tmp, **arrays)
+                os.replace(tmp, d / "run.npz")
+            if stop.requested:
+                record.update(status=INTERRUPTED, error="interrupted")
+            else:
+                # a run the physics stopped early is done: the analysis lists it
+                record.update(status=DONE, partial=bool(res["partial"]), message=res["message"],
+                              t_pulse=res["t_pulse"], run_wall_s=res["wall"])
+        except Exception as exc:   # one failed run, not all
+            record.update(status="failed", error=f"{type(exc).__name__}: {exc}")
+    record["wall_time_s"] = time.perf_counter() - wall0
+    record["finished_unix"] = time.time()
+    write_json(d / "case.json", record)
+    return record
+
+
+def load_run(job: RunJob) -> dict:
+    """A job's run as :func:`run_task` returned it (from its directory)."""
+    rec = read_case(job.directory) or {}
+    if rec.get("status") != DONE:
+        return {"partial": True, "message": rec.get("error") or "not run",
+                "wall": rec.get("wall_time_s", math.nan)}
+    out = {"partial": rec["partial"], "message": rec["message"], "t_pulse": rec["t_pulse"],
+           "wall": rec["run_wall_s"]}
+    path = Path(job.directory) / "run.npz"
+    if path.is_file():
+        with np.load(path) as z:
+            out.update({k: z[k] for k in z.files})
+    elif not out["partial"]:
+        out.update(partial=True, message="run.npz missing")
+    return out
+
+
+def label(task) -> str:
+    """``s = 150.0 m, normal, lateral`` (``baseline`` for the run without pulse)."""
+    return f"s = {task.station:.1f} m, {task.case}, {task.direction or 'baseline'}"
+
+
+def ride_arrays(ride) -> RideArrays:
+    """The picklable arrays of an ideal ride."""
+    t, s, v = (np.asarray(getattr(ride, k), float) for k in ("t", "s_z", "v"))
+    a = getattr(ride, "a", None)
+    return RideArrays(t, s, v, np.gradient(v, t) if a is None else np.asarray(a, float))
+
+
+def check_stations(config, track, ride):
+    """Stations inside the track and the ride's window; InputError otherwise.
+
+    Each run needs ``pre`` seconds of ride before the station and ``post``
+    after it.
+    """
+    s = config.stations
+    src = config.source
+    if not track.closed and (s[0] < 0 or s[-1] > track.length):
+        raise InputError(f"stations [{s[0]:.6g}, {s[-1]:.6g}] m; allowed [0, "
+                         f"{track.length:.6g}] m (the track)", source=src,
+                         where="stations.s_from" if s[0] < 0 else "stations.s_to")
+    rt, rs = np.asarray(ride.t, float), np.asarray(ride.s_z, float)
+    lo = float(np.interp(rt[0] + config.pre, rt, rs))
+    hi = float(np.interp(rt[-1] - config.post, rt, rs))
+    if s[0] < lo - 1e-9 or s[-1] > hi + 1e-9 or hi < lo:
+        raise InputError(f"stations [{s[0]:.6g}, {s[-1]:.6g}] m; allowed [{lo:.6g}, {hi:.6g}] m: "
+                         f"the ideal ride (s_z from {rs[0]:.6g} to {rs[-1]:.6g} m) must cover "
+                         f"pre = {config.pre} s before and post = {config.post} s after each "
+                         f"station", source=src,
+                         where="stations.s_from" if s[0] < lo - 1e-9 else "stations.s_to")
+
+
+def make_tasks(config, ride) -> list:
+    """All runs of the map: per station and case a baseline and one per direction."""
+    rt, rs = np.asarray(ride.t, float), np.asarray(ride.s_z, float)
+    arrays = ride_arrays(ride)
+    tasks = []
+    for s in config.stations:
+        t_s = float(np.interp(s, rs, rt))
+        for case in config.cases:
+            for direction in (None, *config.directions):
+                tasks.append(RunTask(
+                    track=str(config.track), train=str(config.train), ride=arrays,
+                    station=float(s), t_start=t_s - config.pre,
+                    duration=config.pre + config.post, case=case, direction=direction,
+                    body=config.body, force=config.force, torque=config.torque,
+                    pulse_duration=config.pulse_duration,
+                    front_axle_bogie_pitch=config.front_axle_bogie_pitch, step=config.step,
+                    output_step=config.output_step))
+    return tasks
+
+
+def _digest(path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def make_jobs(tasks, out_dir) -> list:
+    """A :class:`RunJob` per task, keyed by a hash of what determines its
+    result: the track and train file contents, the ideal ride's arrays, the
+    task's numbers and the package version."""
+    from coaster_exudyn import __version__
+    out = Path(out_dir)
+    files, jobs = {}, []
+    ride_digest = {}
+    for i, task in enumerate(tasks):
+        for p in (task.track, task.train):
+            if p not in files:
+                files[p] = _digest(p)
+        rid = id(task.ride)
+        if rid not in ride_digest:
+            h = hashlib.sha256()
+            for a in (task.ride.t, task.ride.s_z, task.ride.v, task.ride.a):
+                h.update(np.ascontiguousarray(a, float).tobytes())
+            ride_digest[rid] = h.hexdigest()
+        numbers = {k: v for k, v in asdict(replace(task, ride=None)).items()
+                   if k not in ("track", "train", "ride")}
+        blob = json.dumps(dict(track=files[task.track], train=files[task.train],
+                               ride=ride_digest[rid], task=numbers, version=__version__),
+                          sort_keys=True, default=str)
+        key = hashlib.sha256(blob.encode()).hexdigest()[:16]
+        jobs.append(RunJob(index=i, key=key, directory=str(out / "runs" / key),
+                           stop_file=str(out / ".stop"), task=task))
+    return jobs
+
+
+def _ride_kw(config) -> dict:
+    return dict(s_start=config.ride_s_start, v_start=config.ride_v_start,
+                laps=config.ride_laps, on_stall="flag")
+
+
+def run_decay_map(config: DecayMapConfig, out_dir, *, workers=None, dask=None, scheduler=None,
+                  quiet=False, ride=None):
+    """Build the ideal ride, run every station's runs, fit, collect.
+
+    Parameters
+    ----------
+    config : DecayMapConfig
+    out_dir : path
+        The map's directory: ``runs/<key>/`` per run (resumed when present),
+        ``cache/`` (the ideal ride, :mod:`coaster_exudyn.app.cache`),
+        ``raw_runs.pkl`` (the tasks without the ride and the raw runs, for
+        re-analysis with :func:`coaster_exudyn.analysis.decay_map.analyse`).
+    workers, dask, scheduler, quiet
+        As for a study (:func:`coaster_exudyn.app.execution.execute`):
+        default one local process per core; 1 runs in this process.
+    ride : object with arrays ``t``, ``s_z``, ``v``, ``a``, optional
+        The ideal ride; default ``simulate_ride`` with the config's ride
+        settings (through the cache).
+
+    Returns
+    -------
+    (DecayMap or None, int)
+        The map (None when interrupted) and the exit code: 0 all runs
+        done, 1 some failed, 130 interrupted (run again to resume).
+
+    Raises
+    ------
+    InputError
+        Stations off the track or outside the ideal ride (naming the key and
+        the allowed range).
+    """
+    from coaster_exudyn import __version__
+    from coaster_exudyn.app import cache
+    from coaster_exudyn.app.control import EXIT_INTERRUPTED
+    from coaster_exudyn.app.execution import execute
+
+    wall0 = time.perf_counter()
+    out = Path(out_dir)
+    track, train = model_files(str(config.track), str(config.train))
+    if ride is None:
+        cache.use_directory(out / "cache")
+        ride = cache.ideal_ride(track, train, _ride_kw(config),
+                                track_source=(str(config.track), {}))
+    check_stations(config, track, ride)
+    tasks = make_tasks(config, ride)
+    jobs = make_jobs(tasks, out)
+    out.mkdir(parents=True, exist_ok=True)
+    interrupted, backend = execute(
+        jobs, run_job, out, workers=workers, dask=dask, scheduler=scheduler, quiet=quiet,
+        label="decay map", unit="run",
+        warm=(warm_worker, (str(config.track), str(config.train))))
+    if interrupted:
+        return None, EXIT_INTERRUPTED
+    results = [load_run(j) for j in jobs]
+    import pickle
+    with open(out / "raw_runs.pkl", "wb") as fh:   # the runs in one file, for re-analysis
+        pickle.dump({"tasks": [replace(t, ride=None) for t in tasks], "results": results}, fh)
+    stability = None
+    if config.stability_csv is not None:
+        stability = stability_from_csv(config.stability_csv, config.cases)
+    elif config.stability:
+        from coaster_exudyn.real.builder import RealOptions
+        from coaster_exudyn.real.linearize import stability_along_track
+        stability = {"s": config.stations}
+        for case in config.cases:
+            _, zeta, freq = stability_along_track(
+                track, train, ride, config.stations,
+                options=RealOptions(tangential=(case == "tangential"),
+                                    front_axle_bogie_pitch=config.front_axle_bogie_pitch))
+            stability[f"{case}_least_zeta"] = zeta
+            stability[f"{case}_freq_hz"] = freq
+    meta = {"version": __version__, "config": {k: (str(v) if isinstance(v, Path) else v)
+                                               for k, v in asdict(config).items()},
+            "n_runs": len(tasks), "backend": backend,
+            "wall_s": time.perf_counter() - wall0,
+            "run_wall_s": [float(r.get("wall", math.nan)) for r in results]}
+    dm = analyse(config, track, tasks, results, stability=stability, metadata=meta)
+    return dm, (1 if dm.failures else 0)
