@@ -240,9 +240,9 @@ def _fmt(v):
     return v
 
 
-def _label(task):
-    return (f"s = {task.station:.1f} m, {task.case}, "
-            f"{task.direction or 'baseline'}")
+def run_label(task) -> str:
+    """``s = 150.0 m, normal, lateral`` (``baseline`` for the run without pulse)."""
+    return f"s = {task.station:.1f} m, {task.case}, {task.direction or 'baseline'}"
 
 
 def analyse(config, track, tasks, results, stability=None, metadata=None) -> DecayMap:
@@ -265,7 +265,7 @@ def analyse(config, track, tasks, results, stability=None, metadata=None) -> Dec
     """
 
 
-    failures = [f"{_label(t)}: {r['message']}" for t, r in zip(tasks, results) if r["partial"]]
+    failures = [f"{run_label(t)}: {r['message']}" for t, r in zip(tasks, results) if r["partial"]]
     base = {(t.station, t.case): r for t, r in zip(tasks, results) if t.direction is None}
     rows = []
     ext = getattr(track, "element_extents", None) or {}
@@ -296,7 +296,7 @@ def analyse(config, track, tasks, results, stability=None, metadata=None) -> Dec
                                 window=window, f_min=config.f_min, f_max=config.f_max,
                                 where="fit")
             except InputError as exc:   # e.g. a run cut short: one failed fit, not all
-                failures.append(f"{_label(task)}, car {c + 1}: fit: {exc}")
+                failures.append(f"{run_label(task)}, car {c + 1}: fit: {exc}")
                 continue
             rows.append({"s": task.station, "element": element, "direction": task.direction,
                          "car": c + 1, "case": task.case, "sigma": fit.sigma,

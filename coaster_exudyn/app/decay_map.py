@@ -39,8 +39,8 @@ from pathlib import Path
 import numpy as np
 
 from coaster_exudyn import schema
-from coaster_exudyn.analysis.decay_map import CASES, DIRECTIONS, DecayMap, analyse, \
-    stability_from_csv
+from coaster_exudyn.analysis.decay_map import (CASES, DIRECTIONS, analyse, run_label,
+                                              stability_from_csv)
 from coaster_exudyn.app.records import DONE, INTERRUPTED, read_case, write_json
 from coaster_exudyn.errors import InputError, read_toml
 from coaster_exudyn.schema import Range
@@ -436,7 +436,7 @@ def run_job(job: RunJob, stop=None) -> dict:
     stop = stop or StopRequest(job.stop_file or None)
     d = Path(job.directory)
     d.mkdir(parents=True, exist_ok=True)
-    record = dict(index=job.index, key=job.key, label=label(job.task), status="running",
+    record = dict(index=job.index, key=job.key, label=run_label(job.task), status="running",
                   error="", pid=os.getpid(), started_unix=time.time())
     write_json(d / "case.json", record)
     if stop.requested:
@@ -478,11 +478,6 @@ def load_run(job: RunJob) -> dict:
     elif not out["partial"]:
         out.update(partial=True, message="run.npz missing")
     return out
-
-
-def label(task) -> str:
-    """``s = 150.0 m, normal, lateral`` (``baseline`` for the run without pulse)."""
-    return f"s = {task.station:.1f} m, {task.case}, {task.direction or 'baseline'}"
 
 
 def ride_arrays(ride) -> RideArrays:

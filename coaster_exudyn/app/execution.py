@@ -151,6 +151,7 @@ def _preload(figures=True) -> None:
     import coaster_exudyn.analysis.comfort  # noqa: F401
     import coaster_exudyn.analysis.envelope  # noqa: F401
     import coaster_exudyn.analysis.psd  # noqa: F401
+    import coaster_exudyn.app.cache  # noqa: F401
     import coaster_exudyn.app.metrics  # noqa: F401
     import coaster_exudyn.app.scenario  # noqa: F401
     import coaster_exudyn.ideal.dynamics  # noqa: F401
@@ -281,7 +282,8 @@ def run_study(study, out_dir, workers=None, dask=None, scheduler=None, quiet=Fal
     interrupted, backend = execute(specs, run_case, out, workers=workers, dask=dask,
                                    scheduler=scheduler, quiet=quiet, name=f"study {study.name}",
                                    figures=any(s.figures for s in specs), timeline=timeline,
-                                   table=True)
+                                   table=True,
+                                   warm=(_preload, (any(s.figures for s in specs),)))
     from coaster_exudyn.app.results import collect
     result = collect(study, specs, out)
     timeline.mark("table_written")
