@@ -219,3 +219,24 @@ def test_analysis_recovers_a_known_response_on_uneven_samples(tmp_path):
     # identical creep arrays: no creep power into the relative motion
     assert all(r["creep_energy"] == 0.0 for r in dm.rows)
     assert [r["element"] for r in dm.regions] == ["approach"]
+
+
+def test_a_stopped_run_is_interrupted_not_done_and_reads_back_as_not_run(tmp_path):
+    """Ctrl-C before a run starts: its record says interrupted (the next start
+    runs it), and the analysis would list it as a failure, never use it."""
+    from coaster_exudyn.app.control import StopRequest
+    from coaster_exudyn.app.decay_map import load_run, make_jobs, run_job
+    cfg = config(tmp_path, s_from=20.0, s_to=20.0, directions=("lateral",), cases=("normal",))
+    tasks = make_tasks(cfg, constant_speed_ride(0.0, 10.0, t_end=10.0))
+    jobs = make_jobs(tasks, tmp_path / "out")
+    # the key follows the inputs: another station, another key
+    other = make_jobs(make_tasks(config(tmp_path, s_from=40.0, s_to=40.0,
+                                        directions=("lateral",), cases=("normal",)),
+                                 constant_speed_ride(0.0, 10.0, t_end=10.0)), tmp_path / "out")
+    assert len({j.key for j in jobs + other}) == 4
+    stop = StopRequest()
+    stop.request()
+    rec = run_job(jobs[1], stop)
+    assert rec["status"] == "interrupted"
+    back = load_run(jobs[1])
+    assert back["partial"] and "interrupted" in back["message"]
