@@ -194,9 +194,9 @@ class _Timeline:
 
 
 class StudyProgress:
-    """Jobs (study cases, decay-map runs) done / running / interrupted / failed: a tqdm bar on a terminal,
-    else lines. An interrupted case is not a failure: the next start of the
-    study runs it again."""
+    """Jobs (study cases, decay-map runs) done / running / interrupted / failed:
+    a tqdm bar on a terminal, else lines. An interrupted job is not a
+    failure: the next start runs it again."""
 
     def __init__(self, total, already, quiet, label="study", unit="case"):
         self.total, self.quiet, self.label, self.unit = total, quiet, label, unit
