@@ -17,7 +17,7 @@ LAYERS = [
     {"analysis"},
     {"real"},
     {"plotting"},
-    {"app", "perturbation", "report", "stability"},
+    {"app", "stability"},
     {"commands", "cli", "__main__"},
 ]
 

@@ -695,6 +695,8 @@ def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = No
     ``ideal_ride`` ``ideal/ideal_ride.png`` and ``ideal/ideal_ride.csv``;
     ``summary.json``.
     """
+    from coaster_exudyn.app import cache
+
     if not isinstance(scenario, Scenario):
         scenario = Scenario.from_file(scenario)
     quiet = not progress
@@ -724,7 +726,6 @@ def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = No
 def _run_phases(scenario, track, train, out, quiet, stop, result, files):
     """The phases of :func:`run_scenario`, filling ``result`` and ``files``
     as they go (so that an interruption keeps what was done)."""
-    from coaster_exudyn.ideal.dynamics import simulate_ride
     an = scenario.analysis
     if "track" in an["figures"]:
         from coaster_exudyn.plotting.track_plots import write_track_figures
@@ -737,7 +738,8 @@ def _run_phases(scenario, track, train, out, quiet, stop, result, files):
     limits = AssessmentLimits.from_file(an.get("limits"))
     log(quiet, f"{scenario.name}: ideal ride of {train.name} on {track.name}")
     wall = time.perf_counter()
-    ride = simulate_ride(track, train, **ride_kw)
+    ride = cache.ideal_ride(track, train, ride_kw,
+                            track_source=(scenario.track_path, scenario.track_overrides))
     compiled = compiled_here()
     log(quiet, f"{scenario.name}: ideal ride done in {time.perf_counter() - wall:.1f} s"
                + (f" (first run: includes compiling {compiled} numba kernels)" if compiled else ""))
