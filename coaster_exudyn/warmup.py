@@ -75,10 +75,11 @@ def kernels_cached() -> bool:
     return True
 
 
-def compile_notice() -> str | None:
+def compile_notice(cached: bool | None = None) -> str | None:
     """The line a command prints before its first kernel call when the
-    kernels are not cached, else None."""
-    if kernels_cached():
+    kernels are not cached (``cached``: default :func:`kernels_cached`),
+    else None."""
+    if kernels_cached() if cached is None else cached:
         return None
     return (f"compiling numba kernels (first run after install, about {COMPILE_SECONDS} s; "
             f"`python -m coaster_exudyn.warmup` does it once)")

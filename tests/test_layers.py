@@ -17,7 +17,7 @@ LAYERS = [
     {"analysis"},
     {"real"},
     {"plotting"},
-    {"app", "stability"},
+    {"app", "stability", "warmup"},
     {"commands", "cli", "__main__"},
 ]
 

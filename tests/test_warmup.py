@@ -38,8 +38,6 @@ def test_index_check_follows_numba_cache(tmp_path, monkeypatch):
         sys.modules.pop("warm_probe", None)
 
 
-def test_compile_notice_only_when_not_cached(monkeypatch):
-    monkeypatch.setattr(warmup, "kernels_cached", lambda: True)
-    assert warmup.compile_notice() is None
-    monkeypatch.setattr(warmup, "kernels_cached", lambda: False)
-    assert "compiling numba kernels" in warmup.compile_notice()
+def test_compile_notice_only_when_not_cached():
+    assert warmup.compile_notice(cached=True) is None
+    assert "compiling numba kernels" in warmup.compile_notice(cached=False)

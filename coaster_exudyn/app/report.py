@@ -343,7 +343,7 @@ def _failures_of(summary, cases) -> tuple:
 def _case_axes(run_dir, top) -> str:
     """The study axes' values of the case a run belongs to ("key = value, ...",
     from the nearest ``case.json`` between the run and ``top``), or ""."""
-    from coaster_exudyn.app.execution import read_case
+    from coaster_exudyn.app.records import read_case
     run_dir, top = Path(run_dir).resolve(), Path(top).resolve()
     for d in [run_dir, *run_dir.parents]:
         if (d / "case.json").is_file():

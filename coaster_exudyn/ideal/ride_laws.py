@@ -47,18 +47,10 @@ changes sign (running wheels <-> upstops); 1 N against wheel loads of kN."""
 SPEED_EPS = 0.01
 """Smoothing of sign(v) in the rolling resistance [m/s]: tanh(v / SPEED_EPS),
 so a train rolling back or stopping gets a continuous force; above 0.03 m/s
-it is within 0.5 % of the full value."""
+it is within 0.5 % of the full value. The stall criterion
+(:data:`coaster_exudyn.tracks.pointmass.STALL_SPEED`) is at the same scale."""
 
-STALL_SPEED = SPEED_EPS
-"""Speed below which a moving train has stopped [m/s] (the stall criterion
-of the ideal ride and the point mass): at the scale of :data:`SPEED_EPS`,
-where the smoothed rolling resistance no longer holds its full value, so the
-model cannot tell creeping from standing. A train whose speed falls below it
-has stalled, wherever that happens, unless it is inside a drive section whose
-own speed is below it at the end of an open track (a terminus that is meant
-to stop it); a roll-back (speed < 0) is always a stall. Stopping takes
-v^2 / (2 a) beyond the crossing, well under 1 mm at the deceleration of a
-slope or a brake."""
+from ..tracks.pointmass import STALL_SPEED  # noqa: E402  (the stall criterion, one home)
 
 SECTION_RAMP = 0.5
 """Width of the C1 ramp in and out of a drive section [m]: a body (front

@@ -31,6 +31,17 @@ import numpy as np
 from .. import G0
 from ..errors import InputError
 
+STALL_SPEED = 0.01
+"""Speed below which a moving train has stopped [m/s] (the stall criterion
+of the ideal ride and the point mass): at the scale of :data:`coaster_exudyn.ideal.ride_laws.SPEED_EPS` (0.01 m/s, the smoothing of sign(v) in the rolling resistance),
+where the smoothed rolling resistance no longer holds its full value, so the
+model cannot tell creeping from standing. A train whose speed falls below it
+has stalled, wherever that happens, unless it is inside a drive section whose
+own speed is below it at the end of an open track (a terminus that is meant
+to stop it); a roll-back (speed < 0) is always a stall. Stopping takes
+v^2 / (2 a) beyond the crossing, well under 1 mm at the deceleration of a
+slope or a brake."""
+
 
 class PointMassRide(NamedTuple):
     """Arrays along the stations s [m]: speed [m/s] and g-loads [g]."""
@@ -146,11 +157,10 @@ def ride_peaks(ride):
 
 def is_terminus_stop(track, s_stop) -> bool:
     """True if a stop at station ``s_stop`` [m] is meant: inside a drive
-    section whose speed is below :data:`~coaster_exudyn.ideal.ride_laws.STALL_SPEED`
+    section whose speed is below :data:`STALL_SPEED`
     and that reaches the end of an open track (a terminus brake or station).
     Everywhere else a stop is a stall (nothing in the model dispatches a
     stopped train)."""
-    from ..ideal.ride_laws import STALL_SPEED
 
     if track.closed:
         return False
@@ -162,7 +172,7 @@ def ride_stall(ride, track):
     """Where a point-mass ride stalls, or None if it gets round.
 
     A stall is the first station where the speed is below
-    :data:`~coaster_exudyn.ideal.ride_laws.STALL_SPEED` (0.01 m/s), wherever
+    :data:`STALL_SPEED` (0.01 m/s), wherever
     on the track it is: the energy method keeps v = 0 beyond it (it cannot
     roll back), but a real train would stop there and roll back, even if a
     drive further on sets it moving again. Not a stall: a start below that
@@ -174,7 +184,6 @@ def ride_stall(ride, track):
     float or None
         The station [m] of the stall.
     """
-    from ..ideal.ride_laws import STALL_SPEED
 
     v = np.asarray(ride.v)
     slow = v < STALL_SPEED
