@@ -251,8 +251,33 @@ def knots_from_nl2_csv(path, *, closed=None, step=0.1, name=None, drives=(), clo
     node to its first (both Front vectors and the roll must agree with the gap
     within ``CLOSE_STRAIGHT_DEG``), then reads it as a circuit.
     """
-    from scipy.interpolate import CubicSpline, make_interp_spline
+    from scipy.interpolate import CubicSpline
     path = Path(path)
+    P, U, closed = _nodes(path, closed, close)
+    u, spl, ups = _node_splines(path, P, U, closed)
+    s_nodes = _node_stations(u, spl.derivative(1))
+    L = float(s_nodes[-1])
+    N = max(4, int(math.ceil(L / step)))
+    h = L / N
+    sk = np.arange(N + (0 if closed else 1)) * h
+    uk = _parameters_at_stations(sk, u, s_nodes, spl.derivative(1), L)
+    t, r2, n, n1, w = _frame_from_up(path, sk, uk, spl, ups)
+    if closed:
+        wsp = CubicSpline(np.append(sk, L), np.vstack([w, w[:1]]), bc_type="periodic")
+    else:
+        wsp = CubicSpline(sk, w)
+    w1 = wsp(sk, 1)
+    knots = Knots(h=h, r=spl(uk), r1=t, r2=r2, n=n, n1=n1, w=w, w1=w1, closed=bool(closed))
+    rails = {**DEFAULT_RAILS, **rail_kw}
+    return knots, dict(name=name or path.stem, drives=list(drives), source=str(path), **rails)
+
+
+def _nodes(path, closed, close):
+    """The export's node positions ``P`` and Up vectors ``U``, checked, and
+    whether the track is a circuit: closed by a straight when ``close`` asks,
+    a repeated first node dropped, ``closed = None`` decided from the gap and
+    the kink between the last node and the first; a closed track repeats its
+    first node at the end."""
     tab = read_nl2_table(path)
     P, F, Lf, U = (_vec(tab, k) for k in ("Pos", "Front", "Left", "Up"))
     rows = tab["_row"]
@@ -280,6 +305,14 @@ def knots_from_nl2_csv(path, *, closed=None, step=0.1, name=None, drives=(), clo
                              f"(more than 10 node spacings)", source=path, where="closed")
         P = np.vstack([P, P[:1]])
         U = np.vstack([U, U[:1]])
+    return P, U, closed
+
+
+def _node_splines(path, P, U, closed):
+    """The chord parameter ``u`` [m] of the nodes, the quintic spline of the
+    positions over it and the cubic spline of the Up vectors (both periodic on
+    a circuit)."""
+    from scipy.interpolate import CubicSpline, make_interp_spline
     u = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(P, axis=0), axis=1))])
     bc = "periodic" if closed else None
     try:
@@ -287,30 +320,44 @@ def knots_from_nl2_csv(path, *, closed=None, step=0.1, name=None, drives=(), clo
     except ValueError as exc:
         raise InputError(f"cannot fit a spline through the nodes: {exc}", source=path) from None
     ups = CubicSpline(u, U, bc_type="periodic" if closed else "not-a-knot")
-    d1, d2 = spl.derivative(1), spl.derivative(2)
-    _, wi = quad.gauss_legendre()
+    return u, spl, ups
+
+
+def _node_stations(u, d1):
+    """Arc length [m] of the position spline at each node, by Gauss-Legendre
+    quadrature of its speed ``|d1|`` over each node interval."""
+    _, weights = quad.gauss_legendre()
     du = np.diff(u)
     ug = quad.points_in(u[:-1], du)
-    seg = np.sum(np.linalg.norm(d1(ug.ravel()), axis=1).reshape(ug.shape) * wi, 1) * du / 2
-    s_nodes = np.concatenate([[0.0], np.cumsum(seg)])
-    L = float(s_nodes[-1])
-    N = max(4, int(math.ceil(L / step)))
-    h = L / N
-    sk = np.arange(N + (0 if closed else 1)) * h
-    # Newton on s(u) = sk, started from linear interpolation of the node table
+    seg = np.sum(np.linalg.norm(d1(ug.ravel()), axis=1).reshape(ug.shape) * weights, 1) * du / 2
+    return np.concatenate([[0.0], np.cumsum(seg)])
+
+
+def _parameters_at_stations(sk, u, s_nodes, d1, L):
+    """The spline parameter at each station ``sk`` [m]: Newton on s(u) = sk,
+    started from linear interpolation of the node table."""
+    _, weights = quad.gauss_legendre()
     uk = np.interp(sk, s_nodes, u)
     for _ in range(8):
         j = np.clip(np.searchsorted(u, uk, side="right") - 1, 0, len(u) - 2)
         ua = u[j]
         xg = quad.points_in(ua, uk - ua)
-        part = np.sum(np.linalg.norm(d1(xg.ravel()), axis=1).reshape(xg.shape) * wi, 1)
+        part = np.sum(np.linalg.norm(d1(xg.ravel()), axis=1).reshape(xg.shape) * weights, 1)
         s_of_u = s_nodes[j] + part * (uk - ua) / 2
         speed = np.linalg.norm(d1(uk), axis=1)
         step_u = (s_of_u - sk) / speed
         uk = uk - step_u
         if np.max(np.abs(step_u)) < 1e-13 * max(1.0, L):
             break
-    Pu, Puu = d1(uk), d2(uk)
+    return uk
+
+
+def _frame_from_up(path, sk, uk, spl, ups):
+    """At the stations ``sk`` [m] (spline parameters ``uk``): the unit tangent
+    ``t``, the curvature vector ``r2`` [1/m], the normal ``n`` (the Up vector
+    made normal to the tangent), its derivative ``n1`` along the track [1/m]
+    and the frame's angular rate ``w`` [rad/m] (about t, n and b = n x t)."""
+    Pu, Puu = spl.derivative(1)(uk), spl.derivative(2)(uk)
     sp = np.linalg.norm(Pu, axis=1, keepdims=True)
     t = Pu / sp
     r2 = (Puu - np.sum(Puu * t, 1, keepdims=True) * t) / sp**2
@@ -328,14 +375,7 @@ def knots_from_nl2_csv(path, *, closed=None, step=0.1, name=None, drives=(), clo
     n1 = (dm - np.sum(dm * n, 1, keepdims=True) * n) / mn
     b = np.cross(n, t)
     w = np.stack([-np.sum(n1 * b, 1), -np.sum(r2 * n, 1), np.sum(r2 * b, 1)], 1)
-    if closed:
-        wsp = CubicSpline(np.append(sk, L), np.vstack([w, w[:1]]), bc_type="periodic")
-    else:
-        wsp = CubicSpline(sk, w)
-    w1 = wsp(sk, 1)
-    knots = Knots(h=h, r=spl(uk), r1=t, r2=r2, n=n, n1=n1, w=w, w1=w1, closed=bool(closed))
-    rails = {**DEFAULT_RAILS, **rail_kw}
-    return knots, dict(name=name or path.stem, drives=list(drives), source=str(path), **rails)
+    return t, r2, n, n1, w
 
 
 # --- telemetry recordings --------------------------------------------------------------
