@@ -67,16 +67,8 @@ code evaluates rho_j from the window actually used. The DC and Nyquist bins
 have half these degrees of freedom (real periodogram values); their bounds
 use nu/2.
 
-Per element: the band signals of the band RMS
-(:func:`coaster_exudyn.analysis.signals.dct_band_signals`, basis k at
-k fs / (2 N) Hz; the even extension has no jump at the record ends), an
-exact orthogonal partition: the per-band signals add up to the signal and
-their energies add up to its energy. Each sample of car c is assigned to the
-element that contains the car's station (its central point s_c from the
-ideal kinematics when a train is given, else the front axle's s_z), and the
-band RMS of an element is the RMS of the band signal over those samples. So
-the elements' mean squares weighted by their dwell times (plus the samples
-outside every element) add up to the whole record's band mean square.
+Per element: see :mod:`coaster_exudyn.analysis.element_bands`, an exact
+orthogonal partition of the band RMS by the element under each car.
 
 References
 ----------
@@ -108,8 +100,10 @@ from coaster_exudyn.analysis.signals import (EDGE_TOL, band_mask,  # noqa: F401
                                              overlap_correlation, record_frequencies,
                                              resample_uniform, spectrogram_psd, welch_dof,
                                              welch_psd)
+from coaster_exudyn.analysis.element_bands import (band_rms_by_element,  # noqa: F401
+                                                   car_stations, element_band_rms,
+                                                   element_of_station)
 from coaster_exudyn.errors import InputError
-from coaster_exudyn.tracks.track import element_index
 
 DEFAULT_BANDS = (("0.5-5 Hz", 0.5, 5.0), ("5-20 Hz", 5.0, 20.0),
                  ("20-80 Hz", 20.0, 80.0))
@@ -207,74 +201,6 @@ def check_bands_resolvable(bands, fs_hz: float, df_hz: float) -> None:
                              f"bin at the record's resolution {df_hz:g} Hz (1 / (2 T), "
                              f"T = {0.5 / df_hz:g} s); allowed: hi - lo >= {df_hz:g} Hz "
                              "or a longer record", where=f"bands.{name}")
-
-
-# ---------------------------------------------------- per-element bands
-def element_of_station(stations, extents: dict) -> np.ndarray:
-    """Index into ``list(extents)`` of the element containing each station
-    (the rule of :func:`coaster_exudyn.tracks.track.element_index`: [s0, s1)
-    half-open, overlaps to the element that starts first), -1 outside every
-    element. Stations are not wrapped here (:func:`car_stations` wraps them)."""
-    return element_index(stations, extents)
-
-
-def element_band_rms(band_signals, element_index, n_elements: int):
-    """RMS of each band signal over the samples of each element, per car.
-
-    Parameters
-    ----------
-    band_signals : array_like, shape (n_bands, ns, n_cars, 3)
-    element_index : array_like of int, shape (ns, n_cars)
-        Element of each car at each sample (-1: none).
-    n_elements : int
-
-    Returns
-    -------
-    rms : numpy.ndarray, shape (n_elements, n_bands, n_cars, 3)
-        [unit]; NaN where a car has no sample on the element.
-    samples : numpy.ndarray of int, shape (n_elements, n_cars)
-    """
-    b = np.asarray(band_signals, dtype=float)
-    idx = np.asarray(element_index)
-    n_cars = b.shape[2]
-    rms = np.full((n_elements, b.shape[0], n_cars, 3), np.nan)
-    samples = np.zeros((n_elements, n_cars), dtype=int)
-    for e in range(n_elements):
-        for c in range(n_cars):
-            sel = idx[:, c] == e
-            samples[e, c] = int(sel.sum())
-            if samples[e, c]:
-                rms[e, :, c, :] = np.sqrt(np.mean(b[:, sel, c, :] ** 2, axis=1))
-    return rms, samples
-
-
-def car_stations(result, track, train=None) -> tuple[np.ndarray, str]:
-    """Station of every car at every sample [m], wrapped on closed tracks.
-
-    With ``train`` the ideal kinematics' car central points s_c at the
-    result's s_z; without it the front axle's s_z for every car.
-
-    Returns
-    -------
-    stations : numpy.ndarray, shape (nt, n_cars)
-    kind : str
-        ``"car_central_point"`` or ``"front_axle"``.
-    """
-    s_z = np.asarray(result.s_z, dtype=float)
-    n_cars = np.asarray(result.car_acc).shape[1]
-    if train is None:
-        s = np.repeat(s_z[:, None], n_cars, axis=1)
-        kind = "front_axle"
-    else:
-        from coaster_exudyn.ideal.kinematics import solve_kinematics
-        s = np.asarray(solve_kinematics(track, train, s_z).s_c, dtype=float)
-        if s.shape != (s_z.size, n_cars):
-            raise InputError(f"train has {s.shape[1]} cars, the result {n_cars}",
-                             where="train")
-        kind = "car_central_point"
-    if track.closed:
-        s = np.mod(s, track.length)
-    return s, kind
 
 
 # ------------------------------------------------------------- result
@@ -554,6 +480,32 @@ def relative_vibration(t, acc, *, stations=None, element_extents=None,
         Nyquist or without a bin of the record (``bands.<name>``), bad
         ``method``.
     """
+    bands, acc, t, tu, au, fs, resampled = _uniform_record(
+        t, acc, method, bands, window_s, overlap, cutoff_hz, order, fs_hz)
+    moved = np.moveaxis(au, 0, -1)            # (n_cars, 3, ns)
+    f, tt, p = spectrogram_psd(moved, fs, window, window_s, overlap, axis=-1)
+    welch_f, welch_p, dof, n_seg = welch_psd(moved, fs, window, window_s, overlap, axis=-1)
+    lower, upper = chi2_bounds(welch_p, dof, confidence)
+    edges = [(lo, hi) for _, lo, hi in bands]
+    brms = band_rms(tu, au, edges)            # tu is uniform: used as it is
+
+    names, ext_arr, e_rms, e_samples = band_rms_by_element(
+        element_extents, stations, t, acc.shape[:2], tu if resampled else None, au, fs, edges)
+    params = _parameters(method, window, window_s, overlap, fs, resampled, confidence,
+                         n_seg, dof, bands, station_kind, cutoff_hz, order)
+    return RelativeVibration(
+        method=method, t=tu, signal=au, times=tt + tu[0], frequencies=f, spectrogram=p,
+        max_psd_vs_time=max_psd_vs_time(p), max_psd_vs_frequency=max_psd_vs_frequency(p),
+        welch_frequencies=welch_f, welch_psd=welch_p, welch_lower=lower, welch_upper=upper,
+        welch_dof=dof, bands=bands, band_rms=brms, element_names=names,
+        element_extents=ext_arr, element_band_rms=e_rms, element_samples=e_samples,
+        parameters=params)
+
+
+def _uniform_record(t, acc, method, bands, window_s, overlap, cutoff_hz, order, fs_hz):
+    """The checked inputs of :func:`relative_vibration` and the analysed
+    signal on a uniform clock: (bands, acc, t, tu, au, fs [Hz], resampled),
+    ``au`` high-passed for ``method="paper_highpass"``."""
     if method not in METHODS:
         raise InputError(f"method = {method!r}; allowed: {', '.join(METHODS)}",
                          where="method")
@@ -574,32 +526,12 @@ def relative_vibration(t, acc, *, stations=None, element_extents=None,
     check_bands_resolvable(bands, fs, record_frequencies(tu.size, fs)[1])
     if method == "paper_highpass":
         au = butterworth_highpass(au, cutoff_hz, fs, order=order, axis=0)
+    return bands, acc, t, tu, au, fs, resampled
 
-    moved = np.moveaxis(au, 0, -1)            # (n_cars, 3, ns)
-    f, tt, p = spectrogram_psd(moved, fs, window, window_s, overlap, axis=-1)
-    wf, wp, dof, n_seg = welch_psd(moved, fs, window, window_s, overlap, axis=-1)
-    lower, upper = chi2_bounds(wp, dof, confidence)
-    edges = [(lo, hi) for _, lo, hi in bands]
-    brms = band_rms(tu, au, edges)            # tu is uniform: used as it is
 
-    names, ext_arr = (), np.zeros((0, 2))
-    e_rms = np.zeros((0, len(bands)) + au.shape[1:])
-    e_samples = np.zeros((0, au.shape[1]), dtype=int)
-    if element_extents:
-        if stations is None:
-            raise InputError("element_extents need the stations of the cars",
-                             where="stations")
-        st = np.asarray(stations, dtype=float)
-        if st.shape != acc.shape[:2]:
-            raise InputError(f"stations must have shape {acc.shape[:2]}, got {st.shape}",
-                             where="stations")
-        if resampled:
-            st = np.column_stack([np.interp(tu, t, st[:, c]) for c in range(st.shape[1])])
-        names = tuple(str(k) for k in element_extents)
-        ext_arr = np.array([tuple(map(float, v)) for v in element_extents.values()])
-        idx = element_of_station(st, dict(zip(names, map(tuple, ext_arr))))
-        e_rms, e_samples = element_band_rms(dct_band_signals(au, fs, edges, axis=0),
-                                            idx, len(names))
+def _parameters(method, window, window_s, overlap, fs, resampled, confidence, n_seg, dof,
+                bands, station_kind, cutoff_hz, order):
+    """``RelativeVibration.parameters``: how the analysis was made."""
     params = dict(method=method, signal=("car_acc - car_acc_ideal" if method == "relative"
                                           else f"car_acc high-passed at {cutoff_hz:g} Hz "
                                                f"(Butterworth order {order}, zero phase)"),
@@ -613,10 +545,4 @@ def relative_vibration(t, acc, *, stations=None, element_extents=None,
                            "(coaster_exudyn.analysis.signals.band_rms)")
     if method == "paper_highpass":
         params.update(cutoff_hz=float(cutoff_hz), order=int(order))
-    return RelativeVibration(
-        method=method, t=tu, signal=au, times=tt + tu[0], frequencies=f, spectrogram=p,
-        max_psd_vs_time=max_psd_vs_time(p), max_psd_vs_frequency=max_psd_vs_frequency(p),
-        welch_frequencies=wf, welch_psd=wp, welch_lower=lower, welch_upper=upper,
-        welch_dof=dof, bands=bands, band_rms=brms, element_names=names,
-        element_extents=ext_arr, element_band_rms=e_rms, element_samples=e_samples,
-        parameters=params)
+    return params
