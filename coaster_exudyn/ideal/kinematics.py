@@ -276,27 +276,29 @@ def _raise_status(track, train, s_z, status, s_c, s_start, newton_err, heading, 
     raise AssertionError(f"unhandled kinematics status {np.unique(status)}")  # pragma: no cover
 
 
-def _geometry(train):
-    """The ``geo`` rows of :func:`._kernels.solve_stations` (see ``GEO_ROWS``)."""
+def _body_points(train):
+    """The body-fixed points of :func:`._kernels.solve_stations`, one per
+    ``POINT_*`` row (kingpins, hitches, centres of mass, in body axes [m]), and
+    the straight-track spacing (2,) [m] of cars 1 and 2."""
     _, com, _ = body_mass_properties(train)
     fa, car = train.front_axle, train.car
     K = _kernels
-    geo = np.full((K.GEO_ROWS, 3), np.nan)
+    body_points = np.full((K.N_BODY_POINTS, 3), np.nan)
     for si in range(2):
-        geo[K.GEO_FA_KINGPIN + si] = fa.kingpins[si]
-        geo[K.GEO_FA_BOGIE_COM + si] = com[1 + si]
-        geo[K.GEO_CAR_KINGPIN + si] = car.kingpins[si]
-        geo[K.GEO_CAR_BOGIE_COM + si] = com[4 + si]
-    geo[K.GEO_FA_REAR_HITCH] = fa.rear_hitch
-    geo[K.GEO_FA_COM] = com[0]
-    geo[K.GEO_CAR_FRONT_HITCH] = car.front_hitch
-    geo[K.GEO_CAR_COM] = com[3]
-    geo[K.GEO_CAR_REAR_HITCH] = car.rear_hitch
-    assert np.all(np.isfinite(geo)), "a GEO_* row left unset"
+        body_points[K.POINT_FRONT_AXLE_KINGPIN + si] = fa.kingpins[si]
+        body_points[K.POINT_FRONT_AXLE_BOGIE_COM + si] = com[1 + si]
+        body_points[K.POINT_CAR_KINGPIN + si] = car.kingpins[si]
+        body_points[K.POINT_CAR_BOGIE_COM + si] = com[4 + si]
+    body_points[K.POINT_FRONT_AXLE_REAR_HITCH] = fa.rear_hitch
+    body_points[K.POINT_FRONT_AXLE_COM] = com[0]
+    body_points[K.POINT_CAR_FRONT_HITCH] = car.front_hitch
+    body_points[K.POINT_CAR_COM] = com[3]
+    body_points[K.POINT_CAR_REAR_HITCH] = car.rear_hitch
+    assert np.all(np.isfinite(body_points)), "a POINT_* row left unset"
     # straight-track spacing of car 1 (behind the front axle) and car 2
     h_f = np.linalg.norm(car.front_hitch)
     spacing = np.array([np.linalg.norm(fa.rear_hitch) + h_f, np.linalg.norm(car.rear_hitch) + h_f])
-    return geo, spacing
+    return body_points, spacing
 
 
 def solve_kinematics(track, train, s_z, *, tol=NEWTON_TOL, max_iter=30,
@@ -341,7 +343,7 @@ def solve_kinematics(track, train, s_z, *, tol=NEWTON_TOL, max_iter=30,
     N, nc = len(s_z), train.n_cars
     nb = 3 * (nc + 1)
     lo, hi = (-np.inf, np.inf) if track.closed else (0.0, track.length)
-    geo, spacing = _geometry(train)
+    body_points, spacing = _body_points(train)
 
     P = np.empty((N, nb, 3))
     dP, ddP = np.empty_like(P), np.empty_like(P)
@@ -355,7 +357,7 @@ def solve_kinematics(track, train, s_z, *, tol=NEWTON_TOL, max_iter=30,
     angles = np.empty((N, nc, 2, 2))
     residual = np.empty(N)
     status = np.zeros((N, nc + 1), dtype=np.int32)
-    args = (track.compiled, s_z, geo, spacing, CONTINUATION_STEP, float(lo), float(hi), not track.closed,
+    args = (track.compiled, s_z, body_points, spacing, CONTINUATION_STEP, float(lo), float(hi), not track.closed,
             float(tol), ACCEPT_TOL, int(max_iter), float(np.cos(MAX_CAR_ANGLE)),
             float(MAX_KINGPIN_ANGLE), P, dP, ddP, Rb, Om, dOm, C, dC, ddC, s_c, d_s_c,
             dd_s_c, s_star, angles, residual, newton_err, heading, s_start, status)
