@@ -7,8 +7,9 @@ import numpy as np
 import pytest
 
 from coaster_exudyn.analysis.decay_map import analyse, element_at, relative_creep_power
+from coaster_exudyn.app.decay_map_config import simulate_default
 from coaster_exudyn.app.decay_map import (DecayMapConfig, check_stations, make_tasks,
-                                          run_decay_map, simulate_default)
+                                          run_decay_map)
 from coaster_exudyn.errors import InputError
 
 from conftest import ROOT, constant_speed_ride
