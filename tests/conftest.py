@@ -122,6 +122,7 @@ def demo_track():
 
 @pytest.fixture(scope="session")
 def demo_ride(demo_track, train):
-    """Ideal ride over one lap of the demo track (~20 s to compute)."""
+    """Ideal ride over one lap of the demo track (0.3 s with the compiled
+    kernels; shared because several test files read the same lap)."""
     from coaster_exudyn.ideal.dynamics import simulate_ride
     return simulate_ride(demo_track, train, s_start=0.0, v_start=1.0, laps=1.0, on_stall="flag")

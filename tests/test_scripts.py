@@ -7,13 +7,6 @@ an entry in ``SHORT`` below, so a new script without a short run fails
 backend); ``bench_tracks.py`` runs as a subprocess, to check a command-line
 entry point too.
 
-Four scripts start from the ideal lap of the default train on the demo
-track (``simulate_ride(..., s_start=0, v_start=1, laps=1)``), which costs
-more than the rest of their short run. The ``shared_ride`` fixture hands
-them the session's ride of exactly these arguments (``conftest.demo_ride``;
-the ride is deterministic, so it is the result they would compute); any
-other call goes to the real function.
-
 These are smoke tests of the scripts' plumbing (arguments, inputs, files
 written), not measurements: the benchmarks' numbers at ``--quick`` sizes
 mean nothing. The physics the scripts report is checked by the library's
@@ -27,7 +20,6 @@ import os
 import subprocess
 import sys
 
-import numpy as np
 import pytest
 
 from conftest import ROOT, SCRIPT_FILES, file_id
@@ -45,27 +37,6 @@ def _is_png(p):
 
 
 # -- the short run of each script and what it must leave behind ----------------------
-
-@pytest.fixture
-def shared_ride(monkeypatch, demo_track, train, demo_ride):
-    from coaster_exudyn.ideal import dynamics
-    real = dynamics.simulate_ride
-    probe = np.linspace(0.0, demo_track.length, 101)
-    served = []
-
-    def simulate_ride(track, tr, **kw):
-        kw = dict(kw)
-        kw.pop("on_stall", None)     # the session's ride did not stall: the same either way
-        same = (kw == dict(s_start=0.0, v_start=1.0, laps=1.0) and not demo_ride.stalled
-                and tr.name == train.name and tr.total_mass == train.total_mass
-                and track.length == demo_track.length
-                and np.array_equal(track.position(probe), demo_track.position(probe)))
-        served.append(same)
-        return demo_ride if same else real(track, tr, **kw)
-
-    monkeypatch.setattr(dynamics, "simulate_ride", simulate_ride)
-    return served
-
 
 def _bench(mod, out):
     """A bench module: ``main(out_dir, quick=True)`` returns its dict of numbers."""
@@ -191,11 +162,10 @@ def test_every_script_has_a_short_run():
 
 
 SUBPROCESS = {"bench_tracks"}                     # run as a command, not loaded
-USES_THE_LAP = {"bench_lap", "bench_real", "bench_settle", "bench_step", "stability_map", "step_study"}
 
 
 @pytest.mark.parametrize("path", SCRIPT_FILES, ids=file_id)
-def test_script_runs_headless_with_short_arguments(path, tmp_path, monkeypatch, request):
+def test_script_runs_headless_with_short_arguments(path, tmp_path, monkeypatch):
     if path.stem not in SHORT:
         pytest.fail(f"{path.name} has no short run in tests/test_scripts.py")
     monkeypatch.setenv("MPLBACKEND", "Agg")
@@ -203,10 +173,6 @@ def test_script_runs_headless_with_short_arguments(path, tmp_path, monkeypatch, 
     if path.stem in SUBPROCESS:
         SHORT[path.stem](path, out)
         return
-    served = request.getfixturevalue("shared_ride") if path.stem in USES_THE_LAP else None
     # a fresh copy of the benches' helper module (it caches the ride it computed)
     monkeypatch.delitem(sys.modules, "_benchlib", raising=False)
     SHORT[path.stem](_load(path), out)
-    if served is not None:
-        # premise of the sharing: the script asked for exactly the session's lap
-        assert served and all(served), served
