@@ -5,9 +5,11 @@ g-loads per car, assesses every seat over the whole ride
 (:func:`coaster_exudyn.analysis.assessment.assess_ideal_ride`) and writes
 ``ideal_ride.npz``, ``assessment.csv``, ``summary.json`` (with the verdict)
 and ``ideal_ride.png`` into DIR. A stall or rollback is reported (message,
-``stalled`` in summary.json, figure title, and a warning on stderr that says
-where and why, e.g. "no drive section: the train stops at s = 95.0 m on a
-rising slope"). The verdict line names the worst finding.
+``stalled`` in summary.json, figure title; on the terminal the line of where
+and how the ride ended, and once a warning on stderr that says why, e.g. "no
+drive section: the train stops at s = 95.0 m on a rising slope"). The figure
+names the track's elements along its time axis. The verdict line names the
+worst finding.
 
 Exit status: 0 the ride passes its assessment; 1 the ride stalls or rolls
 back (or the assessment could not be made); 2 bad input; 3 the ride FAILs
@@ -74,12 +76,18 @@ def _run(args) -> int:
                    gloads_max=acc.max(axis=(0, 1)).tolist(), options=ride.options,
                    verdict=verdict.to_dict())
     (out / "summary.json").write_text(json.dumps(summary, indent=2, default=str))
-    fig = plot_ideal_ride(ride, (t, acc), out / "ideal_ride.png")
-    print(f"{train.name} on {track.name}: {ride.message}")
+    fig = plot_ideal_ride(ride, (t, acc), out / "ideal_ride.png", track=track)
+    reason = None
     if ride.stalled and ride.stall_s is not None:
         from ..tracks.pointmass import stall_reason
         s_w = float(track.wrap(ride.stall_s)) if track.closed else float(ride.stall_s)
-        print(f"warning: {stall_reason(track, s_w)}", file=sys.stderr)
+        reason = stall_reason(track, s_w)
+    # the message (summary.json keeps it whole) without the reason, which the
+    # warning line gives once
+    ended = ride.message.removesuffix(f"; {reason}") if reason else ride.message
+    print(f"{train.name} on {track.name}: {ended}")
+    if reason:
+        print(f"warning: {reason}", file=sys.stderr)
     print(f"v_max = {ride.v.max():.2f} m/s; g-loads x/y/z min "
           f"{np.round(acc.min(axis=(0, 1)), 2).tolist()} max {np.round(acc.max(axis=(0, 1)), 2).tolist()} g")
     print(f"wrote {out / 'ideal_ride.npz'}, {out / 'assessment.csv'}, {out / 'summary.json'}, "

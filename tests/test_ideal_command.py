@@ -1,0 +1,31 @@
+"""``coaster-exudyn ideal``: what its terminal lines say about a stall."""
+from __future__ import annotations
+
+import json
+
+from coaster_exudyn import cli
+from coaster_exudyn.errors import EXIT_RUN_FAILED
+
+
+def test_a_stall_reason_is_printed_once_by_the_command(tmp_path, capsys):
+    """A train started at 2 m/s up a rise without drives stops on it: the
+    first line says where and how the ride ended, the warning why, and the
+    reason is not repeated between them (the verdict line, the judgement,
+    says the stall in its own words); summary.json keeps the whole message."""
+    track = tmp_path / "rise.toml"
+    track.write_text('[[elements]]\ntype = "straight"\nlength = 20.0\n'
+                     '[[elements]]\ntype = "valley"\nradius = 20.0\nangle_deg = 20.0\n'
+                     '[[elements]]\ntype = "straight"\nlength = 30.0\n')
+    out = tmp_path / "ideal"
+    rc = cli.main(["ideal", str(track), "--out", str(out), "--s-start", "15", "--v-start", "2"])
+    assert rc == EXIT_RUN_FAILED
+    cap = capsys.readouterr()
+    warnings = [ln for ln in cap.err.splitlines() if ln.startswith("warning: ")]
+    assert len(warnings) == 1 and "rising slope" in warnings[0]
+    reason = warnings[0].removeprefix("warning: ")
+    lines = cap.out.splitlines()
+    assert "train stalled at t = " in lines[0] and reason not in lines[0]
+    # the command's own lines (all but the verdict's) do not say it
+    assert not any(reason in ln for ln in lines if "whole ride:" not in ln)
+    message = json.loads((out / "summary.json").read_text())["message"]
+    assert message.endswith(f"; {reason}") and message.startswith(lines[0].split(": ", 1)[1])
