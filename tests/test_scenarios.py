@@ -221,6 +221,44 @@ def test_figures_none_draws_nothing_and_plot_draws_them_afterwards(tmp_path):
         "gloads_real_vs_ideal.png", "wheel_forces.png"}
 
 
+def _verdict_of_report_and_summary(out):
+    import json
+    page = json.loads((out / "real" / "report.json").read_text())
+    summary = json.loads((out / "summary.json").read_text())["verdict"]
+    return page, summary
+
+
+def test_report_verdict_is_the_summary_verdict_each_assessed_once(tmp_path, monkeypatch):
+    # run_scenario hands its assessments to the report: the page's verdict is
+    # summary.json's (status and worst finding), and nothing is assessed twice
+    from coaster_exudyn.analysis import assessment
+    calls = {"ideal": 0, "seats": 0}
+    ideal, seats = assessment.assess_ideal_ride, assessment.assess_seats
+
+    def count_ideal(*a, **k):
+        calls["ideal"] += 1
+        return ideal(*a, **k)
+
+    def count_seats(*a, **k):
+        calls["seats"] += 1
+        return seats(*a, **k)
+
+    monkeypatch.setattr(assessment, "assess_ideal_ride", count_ideal)
+    monkeypatch.setattr(assessment, "assess_seats", count_seats)
+    track = _straight_track_file(tmp_path)
+    p = tmp_path / "tiny.toml"
+    p.write_text(_scenario_text(track).replace("duration = 1.0", "duration = 0.2"))
+    out = tmp_path / "out"
+    run_scenario(Scenario.from_file(p).with_figures("report"), out, progress=False)
+    page, summary = _verdict_of_report_and_summary(out)
+    assert page["verdict"] == summary["status"] == "pass", summary["line"]
+    assert summary["worst"] is not None and page["worst"] == summary["worst"]
+    assert page["worst_label"] == summary["worst_label"]
+    # the whole ride once and the window once: assess_seats for each (the
+    # whole ride's through assess_ideal_ride), none again by the report
+    assert calls == {"ideal": 1, "seats": 2}
+
+
 def test_scenario_band_rms_csv_and_summary_agree_on_its_bands(tmp_path):
     # the scenario's bands_hz reach band_rms.csv as well as summary.json, and
     # the two hold the same band RMS (summary: the largest over the cars)

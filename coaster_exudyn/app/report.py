@@ -183,8 +183,9 @@ def _representative(names):
     return [names[i] for i in idx]
 
 
-def analyse_case(run_dir, name=None, limits=None) -> CaseReport:
-    """Load a run and compute its assessment, vibration and comfort values."""
+def analyse_case(run_dir, name=None, limits=None, assessment=None) -> CaseReport:
+    """Load a run and compute its assessment (unless ``assessment``, the
+    caller's of the same run, is given), vibration and comfort values."""
     from coaster_exudyn.analysis.assessment import (AssessmentLimits, assess_seats,
                                                     nominal_seat_stations)
     from coaster_exudyn.analysis.comfort import comfort_values
@@ -202,8 +203,8 @@ def analyse_case(run_dir, name=None, limits=None) -> CaseReport:
     # on the ride clock (the ideal ride's, as the whole-ride assessment): the
     # run's t counts from its window's start
     t_ride = np.asarray(result.t, float) + float(result.metadata.get("t_start", 0.0) or 0.0)
-    a = assess_seats(t_ride, acc, names, limits, stations=stations, track=track,
-                     head_sideways=head)
+    a = assessment if assessment is not None else assess_seats(
+        t_ride, acc, names, limits, stations=stations, track=track, head_sideways=head)
     vib = relative_vibration(result.t, acc, ideal) if np.all(np.isfinite(ideal)) else None
     comfort = comfort_values(result.t, acc)
     comfort_vib = (comfort_values(result.t, np.asarray(acc) - np.asarray(ideal))
@@ -288,7 +289,7 @@ def _read_summary(sdir: Path | None, given):
             k: getattr(given, k, None) for k in ("name", "source", "track", "train", "kind",
                                                  "t_start", "duration", "ideal_ride_message",
                                                  "parameters", "interrupted", "error",
-                                                 "stalled")}
+                                                 "stall")}
         if not isinstance(given, dict):
             data["cases"] = {k: vars(c) for k, c in getattr(given, "cases", {}).items()}
         return data, ""
@@ -306,7 +307,10 @@ def _read_summary(sdir: Path | None, given):
 
 
 def _stall_of(summary) -> str | None:
-    """The ideal ride's stall from the summary (``stalled`` or the message)."""
+    """The ideal ride's stall from the summary (``stall``, the run's own text,
+    else ``stalled`` or the message)."""
+    if isinstance(summary.get("stall"), str) and summary["stall"]:
+        return summary["stall"]
     st = summary.get("stalled")
     msg = str(summary.get("ideal_ride_message") or "")
     if isinstance(st, str) and st:
@@ -354,18 +358,22 @@ def _case_axes(run_dir, top) -> str:
     return ""
 
 
-def _build_scenarios(directory: Path, runs, L, given) -> list:
+def _build_scenarios(directory: Path, runs, L, given, assessments=None) -> list:
     from coaster_exudyn.analysis.verdict import judge
     groups: dict = {}
     for r in runs:
         sdir = _scenario_dir(r)
         groups.setdefault(sdir if sdir is not None else r, []).append(r)
+    if len(groups) != 1:
+        assessments = None            # the caller's are of one scenario
     out = []
     for key, rs in groups.items():
         sdir = key if (rs and _scenario_dir(rs[0]) == key) else None
-        cases = [analyse_case(r, r.name if sdir is not None else
-                              (str(r.relative_to(directory)) if r != directory else r.name), L)
-                 for r in rs]
+        names = [r.name if sdir is not None else
+                 (str(r.relative_to(directory)) if r != directory else r.name) for r in rs]
+        given_a = assessments or {}
+        cases = [analyse_case(r, n, L, assessment=given_a.get(f"real {n}"))
+                 for r, n in zip(rs, names)]
         summary, note = _read_summary(sdir, given if len(groups) == 1 else None)
         if sdir is not None:
             name = summary.get("name") or sdir.name
@@ -375,16 +383,25 @@ def _build_scenarios(directory: Path, runs, L, given) -> list:
                             summary_note=note, track=cases[0].track, train=cases[0].train,
                             axes=_case_axes(rs[0], directory))
         ride_file = sdir / "ideal" / "ideal_ride.npz" if sdir is not None else None
+        not_judged = ""               # a saved ride not judged fails the run (as run_scenario)
         if ride_file is not None and ride_file.is_file():
-            try:
-                sc.ideal = ideal_assessment(ride_file, sc.track, sc.train, L)
-            except InputError as exc:
-                sc.ideal_note = f"whole ride not judged: {exc}"
+            if assessments is not None:
+                sc.ideal = assessments.get(IDEAL_LABEL)
+                if sc.ideal is None:
+                    not_judged = "the run could not assess it"
+            else:
+                try:
+                    sc.ideal = ideal_assessment(ride_file, sc.track, sc.train, L)
+                except InputError as exc:
+                    not_judged = str(exc)
+            if not_judged:
+                sc.ideal_note = f"whole ride not judged: {not_judged}"
         else:
             sc.ideal_note = ("whole ride not judged: no saved ideal ride "
                              "(ideal/ideal_ride.npz of a scenario run) next to this run")
         sc.stall = _stall_of(summary)
-        sc.failures = _failures_of(summary, cases)
+        sc.failures = _failures_of(summary, cases) + (
+            (f"whole-ride assessment: {not_judged}",) if not_judged else ())
         sc.verdict = judge(sc.assessments(), stall=sc.stall, failures=sc.failures)
         out.append(sc)
     names = [sc.name for sc in out]
@@ -898,13 +915,14 @@ def _top_html(scenarios, gp_of, verdict, name) -> list:
     return body
 
 
-def write_report(directory, out=None, limits=None, *, scenario=None) -> Path:
+def write_report(directory, out=None, limits=None, *, scenario=None, assessments=None) -> Path:
     """Write the HTML report of a run, a scenario's ``real/`` or a study
     directory; the path of the HTML file (:func:`report_with_verdict`)."""
-    return report_with_verdict(directory, out, limits, scenario=scenario)[0]
+    return report_with_verdict(directory, out, limits, scenario=scenario,
+                               assessments=assessments)[0]
 
 
-def report_with_verdict(directory, out=None, limits=None, *, scenario=None):
+def report_with_verdict(directory, out=None, limits=None, *, scenario=None, assessments=None):
     """Write the HTML report of a run, a scenario's ``real/`` or a study directory.
 
     Parameters
@@ -920,6 +938,14 @@ def report_with_verdict(directory, out=None, limits=None, *, scenario=None):
         The scenario's summary when the caller has it before ``summary.json``
         is written (:func:`coaster_exudyn.app.scenario.run_scenario`); else
         ``summary.json`` is read if it belongs to this run.
+    assessments : dict of str -> SeatAssessment, optional
+        The assessments the caller has already computed of this one
+        scenario, labelled as in its verdict (``"ideal (whole ride)"``,
+        ``"real <case>"``): used instead of assessing the saved files again
+        (the whole ride is the expensive one), so that the page shows the
+        caller's verdict; a case missing from it is assessed from its
+        files, a whole ride missing is not judged (a failure, as the
+        caller's). Ignored for a directory of several scenarios.
 
     Returns
     -------
@@ -933,7 +959,7 @@ def report_with_verdict(directory, out=None, limits=None, *, scenario=None):
     directory = Path(directory)
     runs = find_runs(directory)
     L = limits if isinstance(limits, AssessmentLimits) else AssessmentLimits.from_file(limits)
-    scenarios = _build_scenarios(directory, runs, L, scenario)
+    scenarios = _build_scenarios(directory, runs, L, scenario, assessments)
     now = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     many = len(scenarios) > 1
 
@@ -998,7 +1024,9 @@ def report_with_verdict(directory, out=None, limits=None, *, scenario=None):
     out = directory / "report.html" if out is None else Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(doc, encoding="utf-8")
+    vd = verdict.to_dict()
     summary = dict(verdict=verdict.status, line=verdict.line(), reasons=list(verdict.reasons),
+                   worst=vd["worst"], worst_label=vd["worst_label"],
                    scenarios={sc.name: dict(
                        verdict=sc.verdict.status, failed=sc.verdict.n_failed,
                        assessments={k: sum(1 for f in a.findings if f.passed is False)

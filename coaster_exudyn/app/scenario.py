@@ -796,7 +796,7 @@ def _run_phases(scenario, track, train, out, quiet, stop, result, files):
         result.interrupted = True
         return
     files += _scenario_figures(scenario, results, psds, result.t_start, out, track, quiet)
-    files += _scenario_outputs(scenario, results, track, train, out, quiet, result)
+    files += _scenario_outputs(scenario, results, track, train, out, quiet, result, assessments)
     _judge(result, assessments, failures)
 
 
@@ -997,8 +997,10 @@ def _case_figures(figures, case, res, acc, psd, chk, t_start, figs, case_dir, tr
     return files
 
 
-def _scenario_outputs(scenario, results, track, train, out, quiet, result):
-    """Relative vibration, report and animation of the finished cases."""
+def _scenario_outputs(scenario, results, track, train, out, quiet, result, assessments=None):
+    """Relative vibration, animation and, last, the report of the finished
+    cases (handed this run's ``assessments``: each thing is assessed once and
+    the page's verdict is the run's, unless the report itself fails)."""
     an, files = scenario.analysis, []
     if not results:
         return files
@@ -1015,13 +1017,6 @@ def _scenario_outputs(scenario, results, track, train, out, quiet, result):
                                               order=an["order"])
         except InputError as exc:
             _flag(result, "relative_vibration", exc, quiet)
-    if "report" in an["figures"]:
-        from coaster_exudyn.app.report import write_report
-        log(quiet, f"{scenario.name}: report")
-        try:
-            files.append(write_report(out / "real", scenario=result))
-        except InputError as exc:
-            _flag(result, "report", exc, quiet)
     if "animation" in an["figures"]:
         from coaster_exudyn.plotting.animation import render_animation
         case = list(results)[-1]
@@ -1030,6 +1025,15 @@ def _scenario_outputs(scenario, results, track, train, out, quiet, result):
             files.append(render_animation(out / "real" / case, out / "animation.gif", frames=50))
         except InputError as exc:
             _flag(result, "animation", exc, quiet)
+    if "report" in an["figures"]:
+        # last: every error of the other outputs is among the failures it shows
+        from coaster_exudyn.app.report import write_report
+        log(quiet, f"{scenario.name}: report")
+        try:
+            files.append(write_report(out / "real", limits=an.get("limits"), scenario=result,
+                                      assessments=assessments))
+        except InputError as exc:
+            _flag(result, "report", exc, quiet)
     return files
 
 
