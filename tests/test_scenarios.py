@@ -186,7 +186,8 @@ def test_run_scenario_writes_the_expected_files(tmp_path):
                 "real/normal/psd/max_psd_vs_time.csv", "real/normal/psd/max_psd_vs_frequency.csv",
                 "ideal/ideal_ride.png", "real/normal/gloads_real_vs_ideal.png",
                 "real/normal/wheel_forces.png",
-                "figures/max_psd_vs_time.png", "figures/max_psd_vs_frequency.png"]
+                "figures/max_psd_vs_time.png", "figures/max_psd_vs_frequency.png",
+                "real/report.html"]
     for name in expected:
         assert (out / name).is_file(), name
         assert name in result.files, name
@@ -215,6 +216,11 @@ def test_figures_none_draws_nothing_and_plot_draws_them_afterwards(tmp_path):
     out = tmp_path / "out"
     result = run_scenario(Scenario.from_file(p).with_figures("none"), out, progress=False)
     assert result.ok and not list(out.rglob("*.png"))
+    # no report either, but the verdict all the same: summary.json and the assessments
+    assert not (out / "real" / "report.html").exists()
+    assert ScenarioResult.load(out).verdict["status"] == "pass"
+    for name in ("ideal/assessment.csv", "real/normal/assessment.csv"):
+        assert (out / name).is_file() and name in result.files, name
     from coaster_exudyn.commands.plot import plot
     assert plot(out / "real" / "normal", "summary", quiet=True) == 0   # one run directory
     assert {f.name for f in (out / "real" / "normal").glob("*.png")} == {

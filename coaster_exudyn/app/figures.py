@@ -2,8 +2,10 @@
 
 Figures cost more than a short simulation (a 0.3 s case drew 11 figures in
 12.9 s), so they are a choice: ``none`` (no figure, matplotlib not even
-imported), ``summary`` (the scenario's ``analysis.figures``, by default
-:data:`SUMMARY_FIGURES`) or ``all`` (:data:`FIGURES`). ``run`` draws the
+imported, and no report; the verdict, ``summary.json`` and the
+``assessment.csv`` files, is written all the same), ``summary`` (the
+scenario's ``analysis.figures``, by default :data:`SUMMARY_FIGURES`, the
+report among them) or ``all`` (:data:`FIGURES`). ``run`` draws the
 summary by default; ``study`` and ``decay-map`` draw no per-case figure
 unless asked; ``plot DIR`` draws any set afterwards from the saved arrays.
 A comma-separated list of names chooses exactly those.
@@ -24,20 +26,25 @@ paper's high-pass method side by side (``vibration/``,
 a 50-frame GIF of the last contact case (``animation.gif``)."""
 
 SUMMARY_FIGURES = ("ideal_ride", "real_vs_ideal", "wheel_forces", "max_psd_vs_time",
-                   "max_psd_vs_frequency")
+                   "max_psd_vs_frequency", "report")
 """What a ride engineer looks at first, the default of ``analysis.figures``:
-the whole ideal ride (speed and g-loads per car over the lap), the real
-against the ideal g-loads of each car in the window, the wheel forces by
-wheel group (lift-off, upstop contact) and the vibration (a_rel, maximum PSD
-vs time and vs frequency, all cases side by side). Seven files for a
-two-case scenario."""
+the report to sign (``real/report.html``: the verdict at the top, every
+assessment, the files traced), the whole ideal ride (speed and g-loads per
+car over the lap), the real against the ideal g-loads of each car in the
+window, the wheel forces by wheel group (lift-off, upstop contact) and the
+vibration (a_rel, maximum PSD vs time and vs frequency, all cases side by
+side). Seven figures and the report for a two-case scenario. The verdict
+itself (``summary.json``, the ``assessment.csv`` files) is written whatever
+the figures, also with ``none``."""
 
 FIGURE_SETS = ("none", "summary", "all")
 """The choices of ``--figures`` (or a comma-separated list of names)."""
 
 FIGURE_CHOICE_HELP = ("none | summary | all, or a comma-separated list of figure names "
                       f"({', '.join(FIGURES)}); summary: the scenario's analysis.figures, "
-                      f"by default {', '.join(SUMMARY_FIGURES)}")
+                      f"by default {', '.join(SUMMARY_FIGURES)}; none: no figure and no "
+                      "report (real/report.html), the verdict (summary.json, "
+                      "assessment.csv) is still written")
 
 
 def figure_names(choice, summary) -> tuple:
