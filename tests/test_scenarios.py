@@ -234,9 +234,12 @@ def _verdict_of_report_and_summary(out):
     return page, summary
 
 
-def test_report_verdict_is_the_summary_verdict_each_assessed_once(tmp_path, monkeypatch):
+@pytest.mark.parametrize("strict", [False, True])
+def test_report_verdict_is_the_summary_verdict_each_assessed_once(tmp_path, monkeypatch, strict):
     # run_scenario hands its assessments to the report: the page's verdict is
-    # summary.json's (status and worst finding), and nothing is assessed twice
+    # summary.json's (status and worst finding), and nothing is assessed twice;
+    # strict: the scenario's own limits table (eyeballs down at most 0.9 g: a
+    # rider at rest reads +1 g, so every seat FAILs) reaches the report too
     from coaster_exudyn.analysis import assessment
     calls = {"ideal": 0, "seats": 0}
     ideal, seats = assessment.assess_ideal_ride, assessment.assess_seats
@@ -253,13 +256,23 @@ def test_report_verdict_is_the_summary_verdict_each_assessed_once(tmp_path, monk
     monkeypatch.setattr(assessment, "assess_seats", count_seats)
     track = _straight_track_file(tmp_path)
     p = tmp_path / "tiny.toml"
-    p.write_text(_scenario_text(track).replace("duration = 1.0", "duration = 0.2"))
+    extra = ""
+    if strict:
+        table = assessment.default_limits_path().read_text()
+        old = "limits_g = [6.0, 6.0, 4.0, 4.0, 3.0, 3.0, 2.0, 2.0]"   # [limits.z_plus]
+        assert table.count(old) == 1
+        strict_z = "limits_g = [" + ", ".join(["0.9"] * 8) + "]"
+        (tmp_path / "strict.toml").write_text(table.replace(old, strict_z))
+        extra = 'limits = "strict.toml"'
+    p.write_text(_scenario_text(track, extra=extra).replace("duration = 1.0", "duration = 0.2"))
     out = tmp_path / "out"
     run_scenario(Scenario.from_file(p).with_figures("report"), out, progress=False)
     page, summary = _verdict_of_report_and_summary(out)
-    assert page["verdict"] == summary["status"] == "pass", summary["line"]
+    assert page["verdict"] == summary["status"] == ("FAIL" if strict else "pass"), summary["line"]
     assert summary["worst"] is not None and page["worst"] == summary["worst"]
     assert page["worst_label"] == summary["worst_label"]
+    if strict:                         # the page names the table it applied
+        assert "<code>strict.toml</code>" in (out / "real" / "report.html").read_text()
     # the whole ride once and the window once: assess_seats for each (the
     # whole ride's through assess_ideal_ride), none again by the report
     assert calls == {"ideal": 1, "seats": 2}
