@@ -186,7 +186,8 @@ def test_run_scenario_writes_the_expected_files(tmp_path):
                 "real/normal/psd/max_psd_vs_time.csv", "real/normal/psd/max_psd_vs_frequency.csv",
                 "ideal/ideal_ride.png", "real/normal/gloads_real_vs_ideal.png",
                 "real/normal/wheel_forces.png",
-                "figures/max_psd_vs_time.png", "figures/max_psd_vs_frequency.png"]
+                "figures/max_psd_vs_time.png", "figures/max_psd_vs_frequency.png",
+                "real/report.html"]
     for name in expected:
         assert (out / name).is_file(), name
         assert name in result.files, name
@@ -215,10 +216,66 @@ def test_figures_none_draws_nothing_and_plot_draws_them_afterwards(tmp_path):
     out = tmp_path / "out"
     result = run_scenario(Scenario.from_file(p).with_figures("none"), out, progress=False)
     assert result.ok and not list(out.rglob("*.png"))
+    # no report either, but the verdict all the same: summary.json and the assessments
+    assert not (out / "real" / "report.html").exists()
+    assert ScenarioResult.load(out).verdict["status"] == "pass"
+    for name in ("ideal/assessment.csv", "real/normal/assessment.csv"):
+        assert (out / name).is_file() and name in result.files, name
     from coaster_exudyn.commands.plot import plot
     assert plot(out / "real" / "normal", "summary", quiet=True) == 0   # one run directory
     assert {f.name for f in (out / "real" / "normal").glob("*.png")} == {
         "gloads_real_vs_ideal.png", "wheel_forces.png"}
+
+
+def _verdict_of_report_and_summary(out):
+    import json
+    page = json.loads((out / "real" / "report.json").read_text())
+    summary = json.loads((out / "summary.json").read_text())["verdict"]
+    return page, summary
+
+
+@pytest.mark.parametrize("strict", [False, True])
+def test_report_verdict_is_the_summary_verdict_each_assessed_once(tmp_path, monkeypatch, strict):
+    # run_scenario hands its assessments to the report: the page's verdict is
+    # summary.json's (status and worst finding), and nothing is assessed twice;
+    # strict: the scenario's own limits table (eyeballs down at most 0.9 g: a
+    # rider at rest reads +1 g, so every seat FAILs) reaches the report too
+    from coaster_exudyn.analysis import assessment
+    calls = {"ideal": 0, "seats": 0}
+    ideal, seats = assessment.assess_ideal_ride, assessment.assess_seats
+
+    def count_ideal(*a, **k):
+        calls["ideal"] += 1
+        return ideal(*a, **k)
+
+    def count_seats(*a, **k):
+        calls["seats"] += 1
+        return seats(*a, **k)
+
+    monkeypatch.setattr(assessment, "assess_ideal_ride", count_ideal)
+    monkeypatch.setattr(assessment, "assess_seats", count_seats)
+    track = _straight_track_file(tmp_path)
+    p = tmp_path / "tiny.toml"
+    extra = ""
+    if strict:
+        table = assessment.default_limits_path().read_text()
+        old = "limits_g = [6.0, 6.0, 4.0, 4.0, 3.0, 3.0, 2.0, 2.0]"   # [limits.z_plus]
+        assert table.count(old) == 1
+        strict_z = "limits_g = [" + ", ".join(["0.9"] * 8) + "]"
+        (tmp_path / "strict.toml").write_text(table.replace(old, strict_z))
+        extra = 'limits = "strict.toml"'
+    p.write_text(_scenario_text(track, extra=extra).replace("duration = 1.0", "duration = 0.2"))
+    out = tmp_path / "out"
+    run_scenario(Scenario.from_file(p).with_figures("report"), out, progress=False)
+    page, summary = _verdict_of_report_and_summary(out)
+    assert page["verdict"] == summary["status"] == ("FAIL" if strict else "pass"), summary["line"]
+    assert summary["worst"] is not None and page["worst"] == summary["worst"]
+    assert page["worst_label"] == summary["worst_label"]
+    if strict:                         # the page names the table it applied
+        assert "<code>strict.toml</code>" in (out / "real" / "report.html").read_text()
+    # the whole ride once and the window once: assess_seats for each (the
+    # whole ride's through assess_ideal_ride), none again by the report
+    assert calls == {"ideal": 1, "seats": 2}
 
 
 def test_scenario_band_rms_csv_and_summary_agree_on_its_bands(tmp_path):
