@@ -258,6 +258,9 @@ def _rms_norm(x, scale):
 
 
 # ---------------------------------------------------------------- integrator
+# long: the whole ride is one compiled loop (step, error control, dense output,
+# events); helpers it calls are compiled already, and splitting the loop's body
+# would hand its nine running state arrays through every call
 @njit(cache=True, error_model="numpy")
 def integrate_ride(y_start, model, horizon, s_end, use_s_end, s_lo, s_hi, use_bounds,
                    stall_speed, rtol, atol, max_step, dt_out):
