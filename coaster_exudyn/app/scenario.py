@@ -695,8 +695,6 @@ def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = No
     ``ideal_ride`` ``ideal/ideal_ride.png`` and ``ideal/ideal_ride.csv``;
     ``summary.json``.
     """
-    from coaster_exudyn.app import cache
-
     if not isinstance(scenario, Scenario):
         scenario = Scenario.from_file(scenario)
     quiet = not progress
@@ -726,6 +724,7 @@ def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = No
 def _run_phases(scenario, track, train, out, quiet, stop, result, files):
     """The phases of :func:`run_scenario`, filling ``result`` and ``files``
     as they go (so that an interruption keeps what was done)."""
+    from coaster_exudyn.app import cache
     an = scenario.analysis
     if "track" in an["figures"]:
         from coaster_exudyn.plotting.track_plots import write_track_figures

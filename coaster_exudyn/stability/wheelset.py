@@ -200,7 +200,7 @@ class Wheelset:
 
         The wheelset is one ``ObjectGenericODE2`` (M, D, K as above) integrated
         with the train's integrator: generalized-alpha with the ride's
-        spectral radius and step (``real.simulate.SPECTRAL_RADIUS``,
+        spectral radius and step (``real.solver.SolverOptions``,
         ``DEFAULT_STEP``), so a bias of the integrator's numerical damping on
         the fitted rate would show here too. The impulse is an initial
         lateral velocity (an impulse m * lateral_velocity [N s] at t = 0).
@@ -227,10 +227,11 @@ class Wheelset:
         import exudyn as exu
         import exudyn.itemInterface as eii
 
-        from ..real import simulate as sim
-        step = sim.DEFAULT_STEP if step is None else float(step)
-        output_step = sim.DEFAULT_OUTPUT_STEP if output_step is None else float(output_step)
-        rho = sim.SPECTRAL_RADIUS if spectral_radius is None else float(spectral_radius)
+        from ..real.solver import SolverOptions
+        defaults = SolverOptions()           # the train's integrator settings
+        step = defaults.step if step is None else float(step)
+        output_step = defaults.output_step if output_step is None else float(output_step)
+        rho = defaults.spectral_radius if spectral_radius is None else float(spectral_radius)
         M, D, K = self.matrices(speed)
         SC = exu.SystemContainer()
         mbs = SC.AddSystem()
