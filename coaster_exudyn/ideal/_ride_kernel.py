@@ -331,10 +331,14 @@ def integrate_ride(y_start, model, horizon, s_end, use_s_end, s_lo, s_hi, use_bo
     status = HORIZON
     t_stop = horizon
     k_next = 1
+    # at most one table interval a step: the dense output between step ends
+    # is then as smooth as the tables' own pieces (a step over several
+    # intervals misses a short wiggle of M(s) in its interior output)
+    ds_table = model[0][1] - model[0][0]
     while True:
         if t >= horizon:
             break
-        h = min(h, max_step)
+        h = min(h, max_step, ds_table / max(abs(y[1]), 1e-3))
         last = False
         if t + h >= horizon:
             h = horizon - t
