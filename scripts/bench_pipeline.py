@@ -17,8 +17,9 @@ difference between the two sides' outputs (``summary.json``'s per-case
 metrics; ``decay_map.csv``'s numeric columns), computed over the values
 both sides have.
 
-``quick=True`` (the tests) runs this checkout only, once, on a 0.05 s
-window: a smoke test of the plumbing, not a measurement.
+``quick=True`` (the tests) runs this checkout only, once, on a 0.25 s
+window (the shortest record every assessment rule can judge: the onset
+rate's 0.1 s fit): a smoke test of the plumbing, not a measurement.
 
 Usage: ``python scripts/bench_pipeline.py OUT [--quick] [--base REV] [--rounds N]``.
 """
@@ -150,7 +151,7 @@ def main(out_dir, quick=False, base=BASE, rounds=2) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     result = {"base": base}
     if quick:
-        r = _run(ROOT, ["run", "scripts/scenarios/quick.toml", "--duration", "0.05", "--quiet"],
+        r = _run(ROOT, ["run", "scripts/scenarios/quick.toml", "--duration", "0.25", "--quiet"],
                  out / "quick", out / "quick.log")
         result.update(quick_wall_s=r["wall_s"], quick_status=r["status"],
                       quick_metrics=len(_metrics(out / "quick")))

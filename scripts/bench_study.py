@@ -236,14 +236,14 @@ def main(out_dir, quick=False) -> dict:
     reps = 1 if quick else 3
     # the floor: a lone case against two at once (warmed processes)
     fd = d / "floor"
-    _write(fd, 0.05 if quick else 1.0, quick)
+    _write(fd, 0.25 if quick else 1.0, quick)
     alone_times, together = _floor(fd, reps)
     alone = min(alone_times)
     pair = min(max(ts) for ts in zip(*together))   # both done, per repetition
     res.update(floor_one_s=round(alone, 3), floor_two_s=round(pair, 3),
                floor_two_over_one=round(pair / alone, 3),
                floor_ratio=round(pair / alone / 2, 3))
-    for window, runs in (((0.05, 1),) if quick else ((1.0, 2), (4.0, 2))):
+    for window, runs in (((0.25, 1),) if quick else ((1.0, 2), (4.0, 2))):
         tag = "" if quick else f"_{window:g}s"
         wd = d / f"study{tag}" if tag else d
         _write(wd, window, quick)

@@ -75,7 +75,7 @@ def test_cli_exports_and_warns_on_stall(element_track, tmp_path, capsys):
     csv_path = tmp_path / "layout.csv"
     rc = cli.main(["track", str(_rising_layout(tmp_path)), "--out", str(tmp_path / "fig"),
                    "--export-nl2", str(csv_path)])
-    assert rc == 0
+    assert rc == 1            # a stall anywhere is a failure (exit 1), the export is written
     err = capsys.readouterr().err
     assert "no drive section" in err and "rising slope" in err
     # the stall station is where the energy of a 1 m/s start runs out: the

@@ -92,7 +92,7 @@ def _bench_study(mod, out):
 
 def _bench_pipeline(mod, out):
     res = _bench(mod, out)
-    # the quick run is this checkout's command on a 0.05 s window: it ran and left its metrics
+    # the quick run is this checkout's command on a 0.25 s window: it ran and left its metrics
     assert res["quick_status"] == 0 and res["quick_metrics"] > 0
 
 

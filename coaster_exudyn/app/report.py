@@ -217,16 +217,18 @@ def analyse_case(run_dir, name=None, limits=None, assessment=None) -> CaseReport
 class _SavedRide:
     """The ideal ride as saved (``ideal/ideal_ride.npz``: t, s_z, v, a), with
     the interpolant :func:`coaster_exudyn.ideal.gloads.seat_gloads` asks of it
-    (``ride.t`` and ``ride.at(t)``), the same quintic Hermite as IdealRide's."""
+    (``ride.t`` and ``ride.at(t)``): IdealRide's own quintic Hermite
+    (:func:`coaster_exudyn.ideal.dynamics.quintic_hermite`), so the report
+    judges the ride the run judged."""
 
     def __init__(self, path):
-        from scipy.interpolate import BPoly
+        from coaster_exudyn.ideal.dynamics import quintic_hermite
         with np.load(path) as z:
             self.t, self.s_z, self.v, self.a = (np.asarray(z[k], float)
                                                 for k in ("t", "s_z", "v", "a"))
         if len(self.t) < 2:
             raise InputError("the saved ideal ride has fewer than 2 samples", source=path)
-        self._poly = BPoly.from_derivatives(self.t, np.stack([self.s_z, self.v, self.a], 1))
+        self._poly = quintic_hermite(self.t, self.s_z, self.v, self.a)
 
     def at(self, t):
         tt = np.clip(np.asarray(t, dtype=float), self.t[0], self.t[-1])
@@ -1027,6 +1029,8 @@ def report_with_verdict(directory, out=None, limits=None, *, scenario=None, asse
     vd = verdict.to_dict()
     summary = dict(verdict=verdict.status, line=verdict.line(), reasons=list(verdict.reasons),
                    worst=vd["worst"], worst_label=vd["worst_label"],
+                   # whose assessments the page shows: the run's own, or made here
+                   assessed="by the run" if assessments is not None else "from the saved files",
                    scenarios={sc.name: dict(
                        verdict=sc.verdict.status, failed=sc.verdict.n_failed,
                        assessments={k: sum(1 for f in a.findings if f.passed is False)
