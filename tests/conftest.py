@@ -126,3 +126,21 @@ def demo_ride(demo_track, train):
     kernels; shared because several test files read the same lap)."""
     from coaster_exudyn.ideal.dynamics import simulate_ride
     return simulate_ride(demo_track, train, s_start=0.0, v_start=1.0, laps=1.0, on_stall="flag")
+
+
+def straight_track_toml(name="straight", element="all", length=200.0) -> str:
+    """A level straight as a track file's text (the shortest track a command
+    can ride; 1.1 m gauge, the default train's rail radius)."""
+    return f"""name = "{name}"
+gauge = 1.1
+rail_offset = 0.0
+rail_radius = 0.0254
+closed = false
+[start]
+position = [0.0, 0.0, 2.0]
+heading_deg = 0.0
+[[elements]]
+type = "straight"
+name = "{element}"
+length = {length}
+"""

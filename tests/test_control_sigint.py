@@ -20,23 +20,11 @@ import time
 
 import numpy as np
 
-from conftest import ROOT
+from conftest import ROOT, straight_track_toml
 
 TRAIN = ROOT / "models" / "default.toml"
 
-RUNWAY = """name = "runway"
-gauge = 1.1
-rail_offset = 0.0
-rail_radius = 0.0254
-closed = false
-[start]
-position = [0.0, 0.0, 2.0]
-heading_deg = 0.0
-[[elements]]
-type = "straight"
-name = "runway"
-length = 80.0
-"""
+RUNWAY = straight_track_toml("runway", "runway", 80.0)
 
 HANG_S = 60.0
 """Wait for the exit at most this long [s]: only a hang fails on it (a run

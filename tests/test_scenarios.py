@@ -14,7 +14,7 @@ from coaster_exudyn.app.scenario import Scenario, ScenarioResult, run_scenario
 from coaster_exudyn.tracks import Track
 from coaster_exudyn.train import Train
 
-from conftest import ROOT
+from conftest import ROOT, straight_track_toml
 
 TRAIN = ROOT / "models" / "default.toml"
 DEMO = ROOT / "tracks" / "demo.toml"
@@ -27,19 +27,7 @@ def train():
 
 def _straight_track_file(tmp_path, length=200.0):
     p = tmp_path / "straight.toml"
-    p.write_text(f"""name = "straight"
-gauge = 1.1
-rail_offset = 0.0
-rail_radius = 0.0254
-closed = false
-[start]
-position = [0.0, 0.0, 2.0]
-heading_deg = 0.0
-[[elements]]
-type = "straight"
-name = "all"
-length = {length}
-""")
+    p.write_text(straight_track_toml(length=length))
     return p
 
 

@@ -19,7 +19,7 @@ from coaster_exudyn.cli import main
 from coaster_exudyn.errors import (EXIT_ASSESSMENT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED,
                                    EXIT_OK, EXIT_RUN_FAILED)
 
-from conftest import ROOT
+from conftest import ROOT, straight_track_toml
 
 TRAIN = ROOT / "models" / "default.toml"
 
@@ -106,19 +106,7 @@ def test_worst_tables_per_rule_and_per_seat():
 
 # -- the commands -----------------------------------------------------------------
 
-TRACK = """name = "straight"
-gauge = 1.1
-rail_offset = 0.0
-rail_radius = 0.0254
-closed = false
-[start]
-position = [0.0, 0.0, 2.0]
-heading_deg = 0.0
-[[elements]]
-type = "straight"
-name = "all"
-length = 120.0
-"""
+TRACK = straight_track_toml(length=120.0)
 
 
 def _strict_limits(d):
