@@ -214,27 +214,6 @@ def analyse_case(run_dir, name=None, limits=None, assessment=None) -> CaseReport
 
 
 # ---------------------------------------------------------------- the whole ride
-class _SavedRide:
-    """The ideal ride as saved (``ideal/ideal_ride.npz``: t, s_z, v, a), with
-    the interpolant :func:`coaster_exudyn.ideal.gloads.seat_gloads` asks of it
-    (``ride.t`` and ``ride.at(t)``): IdealRide's own quintic Hermite
-    (:func:`coaster_exudyn.ideal.dynamics.quintic_hermite`), so the report
-    judges the ride the run judged."""
-
-    def __init__(self, path):
-        from coaster_exudyn.ideal.dynamics import quintic_hermite
-        with np.load(path) as z:
-            self.t, self.s_z, self.v, self.a = (np.asarray(z[k], float)
-                                                for k in ("t", "s_z", "v", "a"))
-        if len(self.t) < 2:
-            raise InputError("the saved ideal ride has fewer than 2 samples", source=path)
-        self._poly = quintic_hermite(self.t, self.s_z, self.v, self.a)
-
-    def at(self, t):
-        tt = np.clip(np.asarray(t, dtype=float), self.t[0], self.t[-1])
-        return self._poly(tt), self._poly(tt, 1), self._poly(tt, 2)
-
-
 def ideal_assessment(ride_file, track, train, limits):
     """The whole-ride assessment of every seat of the ideal (rigid) train.
 
@@ -250,7 +229,8 @@ def ideal_assessment(ride_file, track, train, limits):
     sampling) of the ride as saved.
     """
     from coaster_exudyn.analysis.assessment import assess_ideal_ride
-    return assess_ideal_ride(track, train, _SavedRide(ride_file), limits)
+    from coaster_exudyn.ideal.saved import SavedRide
+    return assess_ideal_ride(track, train, SavedRide(ride_file), limits)
 
 
 # ---------------------------------------------------------------- one scenario
@@ -917,6 +897,21 @@ def _top_html(scenarios, gp_of, verdict, name) -> list:
     return body
 
 
+def _write_report_json(path, verdict, scenarios, by_the_run):
+    """``report.json``: the page's verdict, whose assessments it shows (the
+    run's own, or made here from the saved files) and each scenario's counts."""
+    vd = verdict.to_dict()
+    summary = dict(verdict=verdict.status, line=verdict.line(), reasons=list(verdict.reasons),
+                   worst=vd["worst"], worst_label=vd["worst_label"],
+                   assessed="by the run" if by_the_run else "from the saved files",
+                   scenarios={sc.name: dict(
+                       verdict=sc.verdict.status, failed=sc.verdict.n_failed,
+                       assessments={k: sum(1 for f in a.findings if f.passed is False)
+                                    for k, a in sc.assessments().items()})
+                       for sc in scenarios})
+    path.write_text(json.dumps(summary, indent=2, default=str))
+
+
 def write_report(directory, out=None, limits=None, *, scenario=None, assessments=None) -> Path:
     """Write the HTML report of a run, a scenario's ``real/`` or a study
     directory; the path of the HTML file (:func:`report_with_verdict`)."""
@@ -1026,15 +1021,5 @@ def report_with_verdict(directory, out=None, limits=None, *, scenario=None, asse
     out = directory / "report.html" if out is None else Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(doc, encoding="utf-8")
-    vd = verdict.to_dict()
-    summary = dict(verdict=verdict.status, line=verdict.line(), reasons=list(verdict.reasons),
-                   worst=vd["worst"], worst_label=vd["worst_label"],
-                   # whose assessments the page shows: the run's own, or made here
-                   assessed="by the run" if assessments is not None else "from the saved files",
-                   scenarios={sc.name: dict(
-                       verdict=sc.verdict.status, failed=sc.verdict.n_failed,
-                       assessments={k: sum(1 for f in a.findings if f.passed is False)
-                                    for k, a in sc.assessments().items()})
-                       for sc in scenarios})
-    out.with_suffix(".json").write_text(json.dumps(summary, indent=2, default=str))
+    _write_report_json(out.with_suffix(".json"), verdict, scenarios, assessments is not None)
     return out, verdict
