@@ -144,3 +144,24 @@ type = "straight"
 name = "{element}"
 length = {length}
 """
+
+
+STRAIGHT_AND_CURVE_TOML = """
+name = "straight_and_curve"
+gauge = 1.1
+rail_offset = 0.0
+rail_radius = 0.0254
+[[elements]]
+type = "straight"
+name = "approach"
+length = 60.0
+[[elements]]
+type = "curve"
+name = "bend"
+radius = 40.0
+angle_deg = 60.0
+bank_deg = 20.0
+transition = 10.0
+"""
+"""A 60 m straight into a banked 40 m curve: a short open track whose ideal
+ride depends on the train (the cache and decay-map tests)."""

@@ -11,26 +11,10 @@ from coaster_exudyn.app import cache
 from coaster_exudyn.app.inputs import load_train
 from coaster_exudyn.tracks import Track
 
-from conftest import ROOT
+from conftest import ROOT, STRAIGHT_AND_CURVE_TOML
 
 TRAIN = ROOT / "models" / "default.toml"
-TRACK_TOML = """
-name = "straight_and_curve"
-gauge = 1.1
-rail_offset = 0.0
-rail_radius = 0.0254
-[[elements]]
-type = "straight"
-name = "approach"
-length = 60.0
-[[elements]]
-type = "curve"
-name = "bend"
-radius = 40.0
-angle_deg = 60.0
-bank_deg = 20.0
-transition = 10.0
-"""
+TRACK_TOML = STRAIGHT_AND_CURVE_TOML
 # a short ride (about 3 s at 10 m/s, the whole train on the track: s >= 8.5 m)
 # keeps each integration cheap
 RIDE = dict(s_start=10.0, v_start=10.0, s_end=40.0, on_stall="flag")

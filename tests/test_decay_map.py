@@ -12,25 +12,9 @@ from coaster_exudyn.app.decay_map import (DecayMapConfig, check_stations, make_t
                                           run_decay_map)
 from coaster_exudyn.errors import InputError
 
-from conftest import ROOT, constant_speed_ride
+from conftest import ROOT, STRAIGHT_AND_CURVE_TOML, constant_speed_ride
 
-TRACK_TOML = """
-name = "straight_and_curve"
-gauge = 1.1
-rail_offset = 0.0
-rail_radius = 0.0254
-[[elements]]
-type = "straight"
-name = "approach"
-length = 60.0
-[[elements]]
-type = "curve"
-name = "bend"
-radius = 40.0
-angle_deg = 60.0
-bank_deg = 20.0
-transition = 10.0
-"""
+TRACK_TOML = STRAIGHT_AND_CURVE_TOML
 
 
 def config(tmp_path, **kw):

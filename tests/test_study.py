@@ -21,23 +21,11 @@ from coaster_exudyn.app.scenario import ScenarioResult
 from coaster_exudyn.app.study import Study
 from coaster_exudyn.errors import InputError
 
-from conftest import ROOT
+from conftest import ROOT, straight_track_toml
 
 TRAIN = ROOT / "models" / "default.toml"
 
-TRACK_TEXT = """name = "runway"
-gauge = 1.1
-rail_offset = 0.0
-rail_radius = 0.0254
-closed = false
-[start]
-position = [0.0, 0.0, 2.0]
-heading_deg = 0.0
-[[elements]]
-type = "straight"
-name = "runway"
-length = 80.0
-"""
+TRACK_TEXT = straight_track_toml("runway", "runway", 80.0)
 
 
 def _scenario_text(duration=0.2):

@@ -488,64 +488,6 @@ def _worst_rows(sc, prefix=""):
     return rows
 
 
-def _wrap(track, s) -> float:
-    return float(np.mod(s, track.length) if track.closed else np.clip(s, 0.0, track.length))
-
-
-def _findings_map(track, marks, windows) -> object:
-    """Plan and elevation of the track with numbered markers at the stations
-    of ``marks`` ((number, Finding) pairs) and the real runs' sections."""
-    from matplotlib.figure import Figure
-    s = track.stations(0.5)
-    p = np.asarray(track.position(s))
-    fig = Figure(figsize=(12, 4.2))
-    ax1, ax2 = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1, 1.7]})
-    ax1.plot(p[:, 0], p[:, 1], "-", color="0.55", lw=1)
-    ax2.plot(s, p[:, 2], "-", color="0.55", lw=1, label="track (ideal ride: whole track)")
-    for k, (s0, s1) in enumerate(windows):
-        ss = np.linspace(s0, s1, 300)
-        sw = np.mod(ss, track.length) if track.closed else np.clip(ss, 0.0, track.length)
-        q = np.asarray(track.position(sw))
-        ax1.plot(q[:, 0], q[:, 1], "-", color="C0", lw=3, alpha=0.5)
-        ax2.plot(sw, q[:, 2], ".", color="C0", ms=2.5, alpha=0.6,
-                 label="real-run window" if k == 0 else None)
-    # findings within 1 % of the track length of each other share one label
-    clusters = []
-    for n, f in sorted(((n, f) for n, f in marks if np.isfinite(f.station)),
-                       key=lambda m: _wrap(track, m[1].station)):
-        sw = _wrap(track, f.station)
-        if clusters and sw - clusters[-1][0] < 0.01 * track.length:
-            clusters[-1][1].append((n, f))
-        else:
-            clusters.append([sw, [(n, f)]])
-    for k, (sw, group) in enumerate(clusters):
-        q = np.asarray(track.position(np.array([sw])))[0]
-        failing = any(f.passed is False for _, f in group)
-        color = "#b00020" if failing else "#176117"
-        text = ",".join(str(n) for n, _ in sorted(group))
-        off = (6, 10) if k % 2 == 0 else (6, -16)
-        for ax, xy in ((ax1, (q[0], q[1])), (ax2, (sw, q[2]))):
-            ax.plot(*xy, "o", color=color, ms=7, mec="k", mew=0.5, zorder=3)
-            ax.annotate(text, xy, xytext=off, textcoords="offset points", fontsize=9,
-                        color=color, fontweight="bold",
-                        bbox=dict(boxstyle="round,pad=0.15", fc="white", ec=color, lw=0.5,
-                                  alpha=0.85))
-    ax2.plot([], [], "o", color="#b00020", mec="k", label="failing finding (number: table above)")
-    ax2.plot([], [], "o", color="#176117", mec="k", label="passing, least margin")
-    ax1.set_aspect("equal", "datalim")
-    ax1.set_xlabel("x [m]")
-    ax1.set_ylabel("y [m]")
-    ax1.set_title(f"track {track.name}: plan")
-    ax2.set_xlabel("station s [m]")
-    ax2.set_ylabel("height z [m]")
-    ax2.set_title("elevation, worst findings at the seat's station")
-    ax2.legend(fontsize="small", loc="best")
-    for ax in (ax1, ax2):
-        ax.grid(True, alpha=0.3)
-    fig.tight_layout()
-    return fig
-
-
 def _verdict_html(v, title_note="", extra=()) -> str:
     ok = v.status == "pass"
     cls = "v-pass" if ok else "v-fail"
@@ -868,6 +810,7 @@ def _scenario_html(sc, gp, title_level="h2") -> list:
 
 def _top_html(scenarios, gp_of, verdict, name) -> list:
     """Verdict, worst findings, findings map and assessments of the page's top."""
+    from coaster_exudyn.plotting.seat_plots import findings_map_figure
     body = []
     extra = [f"{sc.name + ': ' if len(scenarios) > 1 else ''}ideal ride: "
              f"{sc.summary['ideal_ride_message']}"
@@ -890,7 +833,7 @@ def _top_html(scenarios, gp_of, verdict, name) -> list:
         gp = gp_of(j)
         marks = [(n, f) for n, ((_, f), g) in enumerate(zip(rows, group), 1) if g == j]
         windows = [(float(c.result.s_z[0]), float(c.result.s_z[-1])) for c in sc.cases]
-        body.append(_img(_findings_map(sc.track, marks, windows), f"{gp}findings_map",
+        body.append(_img(findings_map_figure(sc.track, marks, windows), f"{gp}findings_map",
                          f"worst findings on the plan and elevation of {sc.track.name}"))
         body.append(f"<h3>Assessments{': ' + html.escape(sc.name) if len(scenarios) > 1 else ''}"
                     "</h3>" + _assessments_table(f"{gp}assessments", sc))

@@ -32,35 +32,59 @@ def png_bytes(fig: Figure, dpi: int = 90) -> bytes:
     return buf.getvalue()
 
 
-def track_figure(track, s_from=None, s_to=None) -> Figure:
-    """Plan view and elevation of the track, the run's section highlighted.
+def _track_station(track, s) -> float:
+    """Station s [m] on the track: wrapped on a closed one, clipped on an open one."""
+    return float(np.mod(s, track.length) if track.closed else np.clip(s, 0.0, track.length))
 
-    Parameters
-    ----------
-    track : Track
-    s_from, s_to : float, optional
-        Stations [m] of the section the run covers.
-    """
+
+def findings_map_figure(track, marks, windows) -> Figure:
+    """Plan and elevation of the track with numbered markers at the stations
+    of ``marks`` ((number, Finding) pairs: red failing, green passing) and
+    the real runs' sections ``windows`` ((s_from, s_to) [m] pairs)."""
     s = track.stations(0.5)
     p = np.asarray(track.position(s))
-    fig = Figure(figsize=(11, 3.8), layout="constrained")
-    ax1, ax2 = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1, 1.6]})
-    ax1.plot(p[:, 0], p[:, 1], "-", color="0.5", lw=1)
-    ax2.plot(s, p[:, 2], "-", color="0.5", lw=1)
-    if s_from is not None and s_to is not None:
-        ss = np.linspace(s_from, s_to, 400)
-        sw = np.mod(ss, track.length) if track.closed else ss
+    fig = Figure(figsize=(12, 4.2), layout="constrained")
+    ax1, ax2 = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1, 1.7]})
+    ax1.plot(p[:, 0], p[:, 1], "-", color="0.55", lw=1)
+    ax2.plot(s, p[:, 2], "-", color="0.55", lw=1, label="track (ideal ride: whole track)")
+    for k, (s0, s1) in enumerate(windows):
+        ss = np.linspace(s0, s1, 300)
+        sw = np.mod(ss, track.length) if track.closed else np.clip(ss, 0.0, track.length)
         q = np.asarray(track.position(sw))
-        ax1.plot(q[:, 0], q[:, 1], "-", color="C3", lw=2.5, label="this run")
-        ax2.plot(sw, q[:, 2], ".", color="C3", ms=2, label="this run")
-        ax1.legend(fontsize="small")
+        ax1.plot(q[:, 0], q[:, 1], "-", color="C0", lw=3, alpha=0.5)
+        ax2.plot(sw, q[:, 2], ".", color="C0", ms=2.5, alpha=0.6,
+                 label="real-run window" if k == 0 else None)
+    # findings within 1 % of the track length of each other share one label
+    clusters = []
+    for n, f in sorted(((n, f) for n, f in marks if np.isfinite(f.station)),
+                       key=lambda m: _track_station(track, m[1].station)):
+        sw = _track_station(track, f.station)
+        if clusters and sw - clusters[-1][0] < 0.01 * track.length:
+            clusters[-1][1].append((n, f))
+        else:
+            clusters.append([sw, [(n, f)]])
+    for k, (sw, group) in enumerate(clusters):
+        q = np.asarray(track.position(np.array([sw])))[0]
+        failing = any(f.passed is False for _, f in group)
+        color = "#b00020" if failing else "#176117"
+        text = ",".join(str(n) for n, _ in sorted(group))
+        off = (6, 10) if k % 2 == 0 else (6, -16)
+        for ax, xy in ((ax1, (q[0], q[1])), (ax2, (sw, q[2]))):
+            ax.plot(*xy, "o", color=color, ms=7, mec="k", mew=0.5, zorder=3)
+            ax.annotate(text, xy, xytext=off, textcoords="offset points", fontsize=9,
+                        color=color, fontweight="bold",
+                        bbox=dict(boxstyle="round,pad=0.15", fc="white", ec=color, lw=0.5,
+                                  alpha=0.85))
+    ax2.plot([], [], "o", color="#b00020", mec="k", label="failing finding (number: table above)")
+    ax2.plot([], [], "o", color="#176117", mec="k", label="passing, least margin")
     ax1.set_aspect("equal", "datalim")
     ax1.set_xlabel("x [m]")
     ax1.set_ylabel("y [m]")
     ax1.set_title(f"track {track.name}: plan")
     ax2.set_xlabel("station s [m]")
     ax2.set_ylabel("height z [m]")
-    ax2.set_title("elevation")
+    ax2.set_title("elevation, worst findings at the seat's station")
+    ax2.legend(fontsize="small", loc="best")
     for ax in (ax1, ax2):
         ax.grid(True, alpha=0.3)
     return fig

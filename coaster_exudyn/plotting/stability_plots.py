@@ -24,7 +24,7 @@ def plot_speed_sweep(sweep, path, title=None) -> Path:
 
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig, (ax_s, ax_z) = plt.subplots(2, 1, figsize=(12, 7), sharex=True)
+    fig, (ax_s, ax_z) = plt.subplots(2, 1, figsize=(12, 7), sharex=True, layout="constrained")
     least = sweep.least_damped_family
     v = sweep.speeds
     for k, label in enumerate(sweep.labels):
@@ -49,7 +49,6 @@ def plot_speed_sweep(sweep, path, title=None) -> Path:
                 title_fontsize=7)
     ax_s.set_title(title or f"Speed sweep, creep {'on' if sweep.tangential else 'off'}"
                    + ("" if sweep.critical else f": no crossing below {v[-1]:g} m/s"))
-    fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
@@ -71,7 +70,7 @@ def plot_parameter_chart(rows, key, path, unit="", title=None) -> Path:
     except (TypeError, ValueError):
         x = np.arange(len(rows), dtype=float)
         ticks = [str(r.value) for r in rows]
-    fig, (ax_c, ax_s) = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
+    fig, (ax_c, ax_s) = plt.subplots(2, 1, figsize=(8, 7), sharex=True, layout="constrained")
     vc = np.array([r.critical_speed for r in rows])
     top = rows[0].top_speed if rows else float("nan")
     ax_c.plot(x, vc, "o-", color="r")
@@ -97,7 +96,6 @@ def plot_parameter_chart(rows, key, path, unit="", title=None) -> Path:
     for ax in (ax_c, ax_s):
         ax.grid(alpha=0.3)
     ax_c.set_title(title or f"Stability chart: {key}")
-    fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
@@ -122,7 +120,7 @@ def plot_speed_spectra(spectra, classes, path, title=None, unit="g", f_max=None)
 
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig, (ax_f, ax_l) = plt.subplots(1, 2, figsize=(13, 5))
+    fig, (ax_f, ax_l) = plt.subplots(1, 2, figsize=(13, 5), layout="constrained")
     # the class names of stability.spectral (app layer: not imported here)
     marker = {"fixed-frequency": "o", "fixed-wavelength": "s"}
     for k, sp in enumerate(spectra):
@@ -149,7 +147,6 @@ def plot_speed_spectra(spectra, classes, path, title=None, unit="g", f_max=None)
     ax_f.plot([], [], "kx", label="unclassified peak")
     ax_f.legend(fontsize=8)
     fig.suptitle(title or "Temporal or spatial: the same section at several speeds")
-    fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
