@@ -10,7 +10,7 @@ import numpy as np
 from coaster_exudyn.analysis import vibration as vib
 from coaster_exudyn.app.metrics import AXES, case_metrics
 from coaster_exudyn.real.results import RideResult
-from coaster_exudyn.app.report import BANDS_HZ, relative_vibration
+from coaster_exudyn.app.report import BANDS_HZ, seat_vibration
 
 
 def _result():
@@ -53,7 +53,7 @@ def test_summary_csv_and_report_give_the_same_band_rms(tmp_path):
     assert np.all(table > 1e-4)
     np.testing.assert_allclose(table, res.band_rms, rtol=1e-8)        # the CSV's 9 digits
     # the report's table: per seat (here the cars' CM), axis, band
-    _, _, rep = relative_vibration(r.t, r.seat_acc, r.seat_acc_ideal)
+    _, _, rep = seat_vibration(r.t, r.seat_acc, r.seat_acc_ideal)
     np.testing.assert_allclose(np.moveaxis(rep, -1, 0), res.band_rms, rtol=1e-14)
     # summary.json / the study table: the largest over the cars
     m = case_metrics(r, bands_hz=BANDS_HZ)

@@ -12,7 +12,7 @@ import pytest
 from coaster_exudyn import cli
 from coaster_exudyn.ideal import seat_gloads, simulate_ride
 from coaster_exudyn.real.results import RideResult
-from coaster_exudyn.app.report import relative_vibration, write_report
+from coaster_exudyn.app.report import seat_vibration, write_report
 
 from conftest import ROOT
 
@@ -117,7 +117,7 @@ def test_band_rms_of_a_known_vibration():
     real = np.zeros((t.size, 1, 3))
     # on a bin of the record and in the DCT-II basis' phase: no leakage
     real[:, 0, 2] = VIB_G * np.cos(2 * np.pi * VIB_HZ * (t + 0.5 / fs))
-    f, psd, rms = relative_vibration(t, real, np.zeros_like(real))
+    f, psd, rms = seat_vibration(t, real, np.zeros_like(real))
     # a line of amplitude A has r.m.s. A / sqrt 2, all of it in the 5-20 Hz
     # band: round-off only
     assert rms[0, 2, 1] == pytest.approx(VIB_G / np.sqrt(2), rel=1e-12)

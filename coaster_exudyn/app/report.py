@@ -50,12 +50,9 @@ from pathlib import Path
 
 import numpy as np
 
+from coaster_exudyn.app.metrics import DEFAULT_BANDS_HZ as BANDS_HZ  # the package's one band set
 from coaster_exudyn.errors import InputError
 
-BANDS_HZ = ((0.5, 5.0), (5.0, 20.0), (20.0, 80.0))
-"""Frequency bands [Hz] of the vibration r.m.s.: body motion below 5 Hz,
-the 5-20 Hz range of the seated body's resonances, and wheel/track content
-up to 80 Hz."""
 PSD_SEGMENT_S = 1.0
 """[s] Welch segment length of the relative PSD (1 Hz resolution)."""
 IDEAL_LABEL = "ideal (whole ride)"
@@ -120,7 +117,7 @@ def load_run(run_dir):
     return result, objs[0], objs[1]
 
 
-def relative_vibration(t, real, ideal, bands=BANDS_HZ, segment_s=PSD_SEGMENT_S):
+def seat_vibration(t, real, ideal, bands=BANDS_HZ, segment_s=PSD_SEGMENT_S):
     """PSD and band r.m.s. of real minus ideal g-loads (the vibration).
 
     Parameters
@@ -205,7 +202,7 @@ def analyse_case(run_dir, name=None, limits=None, assessment=None) -> CaseReport
     t_ride = np.asarray(result.t, float) + float(result.metadata.get("t_start", 0.0) or 0.0)
     a = assessment if assessment is not None else assess_seats(
         t_ride, acc, names, limits, stations=stations, track=track, head_sideways=head)
-    vib = relative_vibration(result.t, acc, ideal) if np.all(np.isfinite(ideal)) else None
+    vib = seat_vibration(result.t, acc, ideal) if np.all(np.isfinite(ideal)) else None
     comfort = comfort_values(result.t, acc)
     comfort_vib = (comfort_values(result.t, np.asarray(acc) - np.asarray(ideal))
                    if vib is not None else None)
