@@ -14,7 +14,7 @@ _UNITS = (("_m_s2", "m/s^2"), ("_hz_g", "g"), ("_g", "g"), ("_n", "N"), ("_m", "
 
 
 def _unit(metric: str) -> str:
-    if metric.endswith("_rel") or metric in ("envelope_passed", "real_time_factor"):
+    if metric.endswith("_rel") or metric in ("verdict_passed", "findings_failed", "real_time_factor"):
         return "-"
     for suffix, unit in _UNITS:
         if metric.endswith(suffix):
