@@ -40,6 +40,11 @@ ROOT = Path(__file__).resolve().parents[1]
 BASE = "f5c63c3"
 """The last commit before issue 26's work (a case's set-up cost); a later
 round of work sets its own."""
+SAME_INPUTS = ("tracks/demo.toml",)
+"""Input files copied from this checkout into the base's: the demo layout
+changed after :data:`BASE` (issue 25: pull-out transitions 10 -> 16 m, drop
+straight 15.2 -> 12.1 m, block brake 80 -> 25 kN), and the numbers can only be
+compared on the same track. The base reads this file format unchanged."""
 
 
 def _run(tree: Path, args, out: Path, log: Path) -> dict:
@@ -119,7 +124,11 @@ def _base_tree(out: Path, base: str) -> Path | None:
         shutil.rmtree(tree, ignore_errors=True)
     proc = subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(tree), base],
                           capture_output=True, text=True)
-    return tree if proc.returncode == 0 else None
+    if proc.returncode != 0:
+        return None
+    for name in SAME_INPUTS:        # both sides ride the same layout (see SAME_INPUTS)
+        shutil.copyfile(ROOT / name, tree / name)
+    return tree
 
 
 def _ab(name, args, trees, out, rounds, outputs):
@@ -149,7 +158,7 @@ def _ab(name, args, trees, out, rounds, outputs):
 def main(out_dir, quick=False, base=BASE, rounds=2) -> dict:
     out = Path(out_dir) / "bench_pipeline"
     out.mkdir(parents=True, exist_ok=True)
-    result = {"base": base}
+    result = {"base": base, "base_inputs_from_head": list(SAME_INPUTS)}
     if quick:
         r = _run(ROOT, ["run", "scripts/scenarios/quick.toml", "--duration", "0.25", "--quiet"],
                  out / "quick", out / "quick.log")

@@ -96,6 +96,14 @@ def _bench_pipeline(mod, out):
     assert res["quick_status"] == 0 and res["quick_metrics"] > 0
 
 
+def _bench_warmstart(mod, out):
+    res = _bench(mod, out)
+    # the short run went through the timing and the log check (exit 0 or 3: a
+    # 0.25 s window is judged; the notice flag is a bool read from the log)
+    assert res["quick_status"] in (0, 3) and isinstance(res["quick_compiled"], bool)
+    assert (out / "bench_warmstart" / "quick.log").stat().st_size > 0
+
+
 def _bench_tracks(path, out):
     # as a command (its __main__ block: argument parsing, output directory)
     env = dict(os.environ, PYTHONPATH=str(ROOT), MPLBACKEND="Agg")
@@ -151,6 +159,7 @@ SHORT = {
     "bench_settle": _bench_settle,
     "bench_study": _bench_study,
     "bench_tracks": _bench_tracks,
+    "bench_warmstart": _bench_warmstart,
     "creep_curves": _creep_curves,
     "stability_map": _stability_map,
     "step_study": _step_study,
