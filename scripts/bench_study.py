@@ -34,6 +34,19 @@ The pool run's ``DIR/timeline.json`` (see :mod:`coaster_exudyn.app.execution`)
 gives ``timeline_*``: the study resolved, the pool started, the first case
 started, the cases done, the table written [s from the study's start], and
 the idle time at the end, of the last pool run (the last case's end minus the other worker's).
+
+``case_overhead_*`` (issue 26: "a 0.3 s case inside a study, after the
+first: at most 1.5 s wall plus its simulate() time; the first case of a
+fresh study: at most 3x that"): a study of :data:`CASE_CASES` cases of
+0.3 s windows over ``scripts/scenarios/quick.toml`` (both contact cases,
+so two ``simulate()`` runs a case; the grid varies the riders, so two of
+the cases compute their own ideal ride, and the creep law, so two reuse
+one), run serially in a fresh ``python -m coaster_exudyn study`` process.
+A case's overhead is its wall time (``timeline.json``: its ``case.json``
+start to end) minus the ``wall_time_s`` of its ``simulate()`` runs
+(``real/<contact>/metadata.json``): ``first_case_overhead_s`` of the first
+case, ``case_overhead_after_first_s`` the mean over the others (and
+``case_overheads_s`` each), ``case_simulate_s`` their ``simulate()`` times.
 """
 from __future__ import annotations
 
@@ -83,6 +96,18 @@ scenario = "bench.toml"
 "train.wheel_types.*.mu0" = [0.3, 0.6]
 "ride.v_start" = [8.0, 10.0]
 """
+
+
+CASE_STUDY = """name = "case_overhead"
+scenario = "{scenario}"
+[set]
+"window.duration" = {duration}
+[axes]
+"train.car.rider_count" = [0, 4]
+"train.wheel_types.*.mu0" = {mu0}
+"""
+CASE_CASES = 4
+"""Cases of the case-overhead study (2 in ``--quick``)."""
 
 
 def _env():
@@ -229,6 +254,31 @@ def warm_worker(wd):
     print(json.dumps(times))
 
 
+def case_overhead(d, quick=False) -> dict:
+    """The per-case overhead of a serial study in a fresh process (module doc)."""
+    d.mkdir(parents=True, exist_ok=True)
+    scenario = ROOT / "scripts" / "scenarios" / "quick.toml"
+    (d / "study.toml").write_text(CASE_STUDY.format(
+        scenario=scenario.as_posix(), duration=0.05 if quick else 0.3,
+        mu0="[0.6]" if quick else "[0.3, 0.6]"))
+    out = d / "serial"
+    wall = _run_cli(d, out, 1)
+    cases = sorted(json.loads((out / "timeline.json").read_text())["cases"],
+                   key=lambda c: c["start"])
+    keys = {c["index"]: c["key"] for c in json.loads((out / "study.json").read_text())["cases"]}
+    overheads, sims = [], []
+    for c in cases:
+        sim = sum(json.loads(m.read_text())["wall_time_s"]
+                  for m in sorted((out / "cases" / keys[c["index"]] / "real").glob("*/metadata.json")))
+        sims.append(round(sim, 3))
+        overheads.append(round(c["end"] - c["start"] - sim, 3))
+    after = overheads[1:]
+    return {"case_overhead_study_s": round(wall, 2),
+            "first_case_overhead_s": overheads[0],
+            "case_overhead_after_first_s": round(sum(after) / len(after), 3) if after else None,
+            "case_overheads_s": overheads, "case_simulate_s": sims}
+
+
 def main(out_dir, quick=False) -> dict:
     d = Path(out_dir) / "bench_study"
     shutil.rmtree(d, ignore_errors=True)
@@ -264,6 +314,7 @@ def main(out_dir, quick=False) -> dict:
                     f"timeline{tag}": _timeline(wd / "pool2")})
         if window == 1.0:
             res.update(_warm(wd, res["floor_ratio"]))
+    res.update(case_overhead(d / "case_overhead", quick))
     res["load_average_after"] = round(os.getloadavg()[0], 2)
     return res
 

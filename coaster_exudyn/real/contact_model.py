@@ -133,7 +133,8 @@ class ContactArrays:
         self.diag = np.zeros((self.wi.shape[0], K.D_NCOLS))
         # coordinates of the last force evaluation (the state ``diag`` and
         # the warm starts ``s_w`` belong to), and of the last Jacobian's
-        self._q = self._qt = self._jq = self._jqt = None
+        self._q = self._qt = np.zeros(0)
+        self._jq = self._jqt = None
         self._pack = None
         self._evaluated = False
 
@@ -175,6 +176,22 @@ class ContactArrays:
                              self.diag)
         self._evaluated = True
         return f
+
+    @property
+    def evaluated(self) -> bool:
+        """Whether ``diag`` belongs to :attr:`last_q`, :attr:`last_qt`
+        (False before the first :meth:`forces` call and after :meth:`invalidate`)."""
+        return self._evaluated
+
+    @property
+    def last_q(self) -> np.ndarray:
+        """Coordinates of the last :meth:`forces` call (the object's own; do not change)."""
+        return self._q
+
+    @property
+    def last_qt(self) -> np.ndarray:
+        """Velocities of the last :meth:`forces` call (do not change)."""
+        return self._qt
 
     def invalidate(self):
         """Forget the last evaluation (after ``opt`` or ``s_w`` were changed

@@ -17,7 +17,7 @@ import numpy as np
 
 from .. import G0
 from ..contact import kernel as K
-from . import _state
+from . import _record
 from .results import RideResult, attach_seat_loads
 from .ride import ideal_car_gloads
 
@@ -28,24 +28,25 @@ rail: the guide geometry no longer holds and the run stops."""
 
 
 class Recorder:
-    """Post-step recorder of everything the result needs, at output times."""
+    """Post-step recorder of everything the result needs, at output times.
+
+    Its per-step work is compiled (:mod:`~coaster_exudyn.real._record`):
+    one call a step and one more at each output time, into arrays
+    preallocated for the run's duration (grown if a run samples more).
+    """
 
     def __init__(self, mbs, handles, train, ride, t_start, output_step, progress, t_end,
                  open_track_length, callback=None):
         self.mbs, self.h, self.train, self.ride = mbs, handles, train, ride
         self.t_start, self.dt_out, self.progress, self.t_end = t_start, output_step, progress, t_end
-        self.next_out = 0.0
-        self.rows = {k: [] for k in ("t", "car_acc", "diag", "kin", "pot", "el", "wc",
-                                     "lam", "wd", "res")}
-        self.t_prev = None
-        self.p_prev = (0.0, 0.0)
-        self.work_contact = 0.0
-        self.work_drive = 0.0
+        self.sd = sd = mbs.systemData
+        self.st = np.zeros(_record.ST_NCOLS)
+        self.st[_record.ST_T_PREV] = np.nan
+        self.st[_record.ST_DT_OUT] = output_step
         self.contact_calls = 0   # contact evaluations of its own (state not the solver's last)
-        ltg = mbs.systemData.GetObjectLTGODE2(handles.contact_object)
-        self.ltg = np.asarray(ltg, int)
-        self.ae = int(mbs.systemData.GetObjectLTGAE(handles.drive_object)[0])
-        sd = mbs.systemData
+        ltg = sd.GetObjectLTGODE2(handles.contact_object)
+        self.ltg = np.asarray(ltg, np.int64)
+        self.ae = int(sd.GetObjectLTGAE(handles.drive_object)[0])
         # reference coordinates of the body nodes at their system indices
         # (GetODE2CoordinatesTotal() aborted the process here, Exudyn 1.13.6)
         self.body_off = np.array([mbs.GetNodeODE2Index(n) for n in handles.body_nodes], np.int64)
@@ -53,10 +54,10 @@ class Recorder:
         for n, o in zip(handles.body_nodes, self.body_off):
             self.qref_all[o:o + 7] = np.asarray(mbs.GetNodeParameter(n, "referenceCoordinates"), float)
         self.body_mass = np.array([p[0] for p in handles.body_props], float)
-        self.body_com = np.array([np.asarray(p[1], float) for p in handles.body_props])
-        self.body_J = np.array([np.asarray(p[2], float).reshape(9) for p in handles.body_props])
+        self.body_com = np.array([np.asarray(p[1], float) for p in handles.body_props]).reshape(-1, 3)
+        self.body_J = np.array([np.asarray(p[2], float).reshape(9) for p in handles.body_props]).reshape(-1, 9)
         self.car_off = np.array([mbs.GetNodeODE2Index(n) for n in handles.car_nodes], np.int64)
-        self.car_com = np.array([np.asarray(c, float) for c in handles.car_com_local])
+        self.car_com = np.array([np.asarray(c, float) for c in handles.car_com_local]).reshape(-1, 3)
         self.spin_J = train.wheel_table().polar_inertia
         self.wall0 = time.perf_counter()
         self.next_report = 0.0
@@ -68,106 +69,92 @@ class Recorder:
         self.wall_s = 0.0     # wall time in the post-step calls [s]
         # the front axle's translation coordinates: its velocity and position
         # are read off the state vectors (what GetNodeOutput returns: the
-        # coordinates' rates, reference + displacement), 4 us a call less
+        # coordinates' rates, reference + displacement)
         self.fa_off = int(mbs.GetNodeODE2Index(handles.front_axle_node))
         self.fa_ref = np.asarray(mbs.GetNodeParameter(handles.front_axle_node, "referenceCoordinates"),
                                  float)[:3].copy()
-        self.spin_idx = self.ltg[-len(self.spin_J):] if len(self.spin_J) else self.ltg[:0]
+        self.spin_idx = np.ascontiguousarray(self.ltg[-len(self.spin_J):] if len(self.spin_J)
+                                             else self.ltg[:0])
+        self.flag = np.zeros(1, np.int64)
+        self.n = 0               # samples recorded
+        self._allocate(int(np.ceil(t_end / output_step + 1e-9)) + 3)
 
-    def _energies(self, q_all, qt_all):
-        T, V = _state.energies(q_all, qt_all, self.qref_all, self.body_off, self.body_mass,
-                               self.body_com, self.body_J, G0)
-        spin_rates = qt_all[self.spin_idx]
-        return T + 0.5 * float(self.spin_J @ (spin_rates ** 2)), V
+    def _allocate(self, capacity):
+        """The sample arrays for ``capacity`` samples (the first ``n`` kept)."""
+        nc, nw = self.train.n_cars, self.h.contact.n_wheels
+        shapes = dict(t=(), car_acc=(nc, 3), car_omega=(nc, 3), car_alpha=(nc, 3),
+                      diag=(nw, K.D_NCOLS), kin=(), spin=(len(self.spin_idx),), pot=(), el=(),
+                      wc=(), lam=(), wd=(), res=())
+        old = getattr(self, "_out", None)
+        self._out = {k: np.zeros((capacity,) + shp) for k, shp in shapes.items()}
+        if old is not None:
+            for k, a in old.items():
+                self._out[k][:self.n] = a[:self.n]
+        self.capacity = capacity
 
-    def car_acc(self, q_all, qt_all):
-        """Felt CM load of each car [g]; keeps its angular velocity and
-        acceleration (car axes) in ``rows["car_omega"]``, ``rows["car_alpha"]``
-        for the seat loads."""
-        sd = self.mbs.systemData
-        qtt_all = sd.GetODE2Coordinates_tt(copy=False)
-        out = np.empty((self.train.n_cars, 3))
-        omega, alpha = np.empty_like(out), np.empty_like(out)
-        _state.car_motion(q_all, qt_all, qtt_all, self.qref_all, self.car_off,
-                          self.car_com, G0, out, omega, alpha)
-        self.rows.setdefault("car_omega", []).append(omega)
-        self.rows.setdefault("car_alpha", []).append(alpha)
-        return out
+    @property
+    def rows(self) -> dict:
+        """The recorded samples so far: arrays of ``n`` rows by name (views)."""
+        return {k: a[:self.n] for k, a in self._out.items()}
+
+    @property
+    def last_t(self) -> float:
+        """Time of the last sample [s] (0 before the first)."""
+        return float(self._out["t"][self.n - 1]) if self.n else 0.0
 
     def __call__(self, mbs, t):
         # wall time only: the process CPU clock is a system call (measured
         # 0.5 us to several ms on a loaded virtual machine), perf_counter is not
         w0 = time.perf_counter()
         try:
-            return self._step(mbs, t)
+            return self._step(t)
         finally:
             self.wall_s += time.perf_counter() - w0
 
-    def _step(self, mbs, t):
+    def _step(self, t):
         # work of the contact forces and of the drive: integrated every step
         # (the drive force can alternate from step to step after the start;
         # sampling it at the output rate would alias it)
         # views of the current state (copy=False), read within this call only
-        sd = mbs.systemData
-        q_all = sd.GetODE2Coordinates(copy=False)
-        qt_all = sd.GetODE2Coordinates_t(copy=False)
+        sd = self.sd
+        q = sd.GetODE2Coordinates(copy=False)
+        qt = sd.GetODE2Coordinates_t(copy=False)
+        ae = sd.GetAECoordinates(copy=False)
         c = self.h.contact
-        q_c, qt_c = q_all[self.ltg], qt_all[self.ltg]
+        s, r_cl, tt = self.h.drive_point(t)
         # the solver's last contact evaluation is normally at the converged
         # state: its diagnostics are reused if the state is bit for bit the same
-        if not c.evaluated_at(q_c, qt_c):
-            c.forces(q_c, qt_c)
+        code = _record.step(t, q, qt, ae, self.ae, self.ltg, c.last_q, c.last_qt, c.evaluated,
+                            c.diag, tt, self.fa_off, self.st)
+        if code == _record.NEED_CONTACT:
+            c.forces(q[self.ltg], qt[self.ltg])
             self.contact_calls += 1
-        p_contact = float(c.diag[:, K.D_POWER].sum())
-        lam = -float(sd.GetAECoordinates(copy=False)[self.ae])
-        s, r_cl, tt = self.h.drive_point(t)
-        o = self.fa_off
-        # Python floats: the same double arithmetic as numpy scalars, without their overhead
-        v_fa = qt_all[o:o + 3].tolist()
-        p_drive = lam * float(tt[0] * v_fa[0] + tt[1] * v_fa[1] + tt[2] * v_fa[2])
-        if self.t_prev is None:
-            self.t_prev, self.p_prev = t, (p_contact, p_drive)
-        dt = t - self.t_prev
-        self.work_contact += 0.5 * dt * (p_contact + self.p_prev[0])
-        self.work_drive += 0.5 * dt * (p_drive + self.p_prev[1])
-        self.t_prev, self.p_prev = t, (p_contact, p_drive)
-        if t + 1e-12 < self.next_out:
+            code = _record.step(t, q, qt, ae, self.ae, self.ltg, c.last_q, c.last_qt, c.evaluated,
+                                c.diag, tt, self.fa_off, self.st)
+        if code == _record.NO_SAMPLE:
             return True
-        self.next_out += self.dt_out
-        diag = c.diag.copy()
-        x_fa = (self.fa_ref + q_all[o:o + 3]).tolist()
-        T, V = self._energies(q_all, qt_all)
-        r = self.rows
-        r["t"].append(t)
-        r["car_acc"].append(self.car_acc(q_all, qt_all))
-        r["diag"].append(diag)
-        r["kin"].append(T)
-        r["pot"].append(V)
-        r["el"].append(diag[:, K.D_EEL].sum())
-        r["wc"].append(self.work_contact)
-        # Exudyn's constraint force on the coordinates is -C_q^T lambda
-        r["lam"].append(lam)
-        r["wd"].append(self.work_drive)
-        r["res"].append(float(tt[0] * (x_fa[0] - r_cl[0]) + tt[1] * (x_fa[1] - r_cl[1])
-                              + tt[2] * (x_fa[2] - r_cl[2])))
-        # derailment: a wheel far from its rail, or off an open track
-        gap = -diag[:, K.D_DELTA]
-        if not np.isfinite(gap).all():          # a degenerate state: nan/inf forces
-            bad = int(np.argmin(np.isfinite(gap)))
-            self.stop_message = self._wheel_message(t, s, bad, "has a non-finite contact state")
+        if self.n == self.capacity:
+            self._allocate(2 * self.capacity)
+        o = self._out
+        check = _record.sample(
+            self.n, t, q, qt, sd.GetODE2Coordinates_tt(copy=False), c.diag, r_cl, tt, self.fa_off,
+            self.fa_ref, self.spin_idx, self.st, self.qref_all, self.body_off, self.body_mass,
+            self.body_com, self.body_J, self.car_off, self.car_com, G0, DERAIL_LIMIT,
+            -1.0 if self.open_length is None else float(self.open_length),
+            o["t"], o["car_acc"], o["car_omega"], o["car_alpha"], o["diag"], o["kin"], o["spin"],
+            o["pot"], o["el"], o["wc"], o["lam"], o["wd"], o["res"], self.flag)
+        self.n += 1
+        if check != _record.OK:
+            w = int(self.flag[0])
+            if check == _record.NON_FINITE:          # a degenerate state: nan/inf forces
+                what = "has a non-finite contact state"
+            elif check == _record.DERAILED:
+                gap = -float(c.diag[w, K.D_DELTA])
+                what = f"left its rail: gap {gap * 1e3:.1f} mm > {DERAIL_LIMIT * 1e3:.0f} mm"
+            else:
+                what = "ran off the end of the open track"
+            self.stop_message = self._wheel_message(t, s, w, what)
             return False
-        worst = int(np.argmax(gap))
-        if gap[worst] > DERAIL_LIMIT:
-            self.stop_message = self._wheel_message(t, s, worst, f"left its rail: gap {gap[worst] * 1e3:.1f} mm "
-                                                                 f"> {DERAIL_LIMIT * 1e3:.0f} mm")
-            return False
-        if self.open_length is not None:
-            sw = diag[:, K.D_S]
-            bad = np.nonzero((sw < 0.0) | (sw > self.open_length))[0] if (
-                sw.min() < 0.0 or sw.max() > self.open_length) else ()
-            if len(bad):
-                self.stop_message = self._wheel_message(t, s, int(bad[0]), "ran off the end of the open track")
-                return False
         if self.callback is not None and self.callback(t, self.t_end, s) is False:
             self.stop_message = f"t = {t:.4f} s, s_z = {s:.3f} m: stopped on request (interrupted)"
             return False
@@ -177,6 +164,13 @@ class Recorder:
                   f"sim/wall = {t / wall if wall > 0 else 0.0:5.2f}", file=sys.stderr, flush=True)
             self.next_report += max(self.t_end / 20.0, 0.5)
         return True
+
+    def kinetic(self):
+        """Kinetic energy [J] of each sample: the bodies' and the wheels' spin
+        (J_w omega_w^2 / 2 over the rolling coordinates, numpy's dot)."""
+        r = self.rows
+        return np.array([T + 0.5 * float(self.spin_J @ (w ** 2)) for T, w in zip(r["kin"], r["spin"])],
+                        float)
 
     def _wheel_message(self, t, s, w, what):
         car, side, wtype, pos = self.labels[w]
@@ -193,16 +187,16 @@ class Recorder:
         ``metadata["ideal_gloads_error"]`` names the error and a
         ``RuntimeWarning`` is issued."""
         ideal_gloads = ideal_gloads or ideal_car_gloads
-        r = self.rows
-        t = np.array(r["t"])
+        r = {k: a.copy() for k, a in self.rows.items()}
+        t = r["t"]
         n = len(t)
         s_z = np.asarray(self.ride(t_start + t), float) if n else np.zeros(0)
         v = ride_v(t_start + t) if n else np.zeros(0)
         a = ride_a(t_start + t) if n else np.zeros(0)
-        el = np.array(r["el"])
+        el = r["el"]
         # dissipated = -(work of the contact forces) - change of elastic energy
-        dissipated = (-(np.array(r["wc"]) - r["wc"][0]) - (el - el[0])) if n else np.zeros(0)
-        drive_work = (np.array(r["wd"]) - r["wd"][0]) if n else np.zeros(0)
+        dissipated = (-(r["wc"] - r["wc"][0]) - (el - el[0])) if n else np.zeros(0)
+        drive_work = (r["wd"] - r["wd"][0]) if n else np.zeros(0)
         try:
             ideal = ideal_gloads(track, train, s_z, v, a) if n else np.zeros((0, train.n_cars, 3))
         except Exception as exc:  # the ideal comparison must not lose the real results: flag it
@@ -211,16 +205,14 @@ class Recorder:
             warnings.warn(f"rigid-train g-loads (car_acc_ideal) not computed, NaN: {exc}",
                           RuntimeWarning, stacklevel=2)
         result = RideResult(
-            t=t, s_z=s_z, v=np.asarray(v), car_acc=np.array(r["car_acc"]).reshape(n, train.n_cars, 3),
-            car_acc_ideal=ideal, wheel_diag=np.array(r["diag"]).reshape(n, -1, K.D_NCOLS),
-            kinetic=np.array(r["kin"]), potential=np.array(r["pot"]), elastic=el,
-            dissipated=dissipated, drive_work=drive_work, drive_force=np.array(r["lam"]),
-            constraint_residual=np.array(r["res"]), wheel_labels=list(self.labels),
+            t=t, s_z=s_z, v=np.asarray(v), car_acc=r["car_acc"],
+            car_acc_ideal=ideal, wheel_diag=r["diag"],
+            kinetic=self.kinetic(), potential=r["pot"], elastic=el,
+            dissipated=dissipated, drive_work=drive_work, drive_force=r["lam"],
+            constraint_residual=r["res"], wheel_labels=list(self.labels),
             metadata=metadata, partial=partial, message=message)
-        shape = (n, train.n_cars, 3)
         return attach_seat_loads(result, track, train, ride_a(t_start + t) if n else np.zeros(0),
-                                 np.array(r.get("car_omega", [])).reshape(shape),
-                                 np.array(r.get("car_alpha", [])).reshape(shape))
+                                 r["car_omega"], r["car_alpha"])
 
 
 def element_name(track, s):
@@ -243,7 +235,7 @@ def failure_diagnosis(rec, diag_now):
     """What diverged: the wheel whose contact state moved most between the
     last accepted output and the solver's last contact evaluation (the
     failing Newton iterate), with its penetration and force in both."""
-    if not rec.rows["diag"]:
+    if not len(rec.rows["diag"]):
         return "no step was accepted"
     last = rec.rows["diag"][-1]
     now = np.asarray(diag_now)

@@ -250,7 +250,7 @@ class RealRun:
         except KeyboardInterrupt:
             partial, message = True, "interrupted by the user"
         except Exception as exc:  # Exudyn raises SolverError/RuntimeError on Newton failure
-            t_fail = rec.rows["t"][-1] if rec.rows["t"] else 0.0
+            t_fail = rec.last_t
             partial = True
             s_fail = float(spline(t_start + t_fail))
             try:   # the diagnosis must never cost the partial result
@@ -273,7 +273,7 @@ class RealRun:
                 jacobians=int(it.newtonJacobiCount),
                 extrapolated_starts=self.newton_start.applied if self.newton_start is not None else 0)
         metadata["wall_time_s"] = time.perf_counter() - self.wall0
-        metadata["real_time_factor"] = (rec.rows["t"][-1] if rec.rows["t"] else 0.0) / max(
+        metadata["real_time_factor"] = rec.last_t / max(
             metadata["wall_time_s"], 1e-9)
         self.metadata, self.partial, self.message = metadata, partial, message
         self.phase = "integrated"
