@@ -167,8 +167,8 @@ def test_the_graph_sees_relative_absolute_and_function_level_imports():
     graph = import_graph()
     # module level, relative: tracks/track.py imports its knots module
     assert "coaster_exudyn.tracks.knots" in graph["coaster_exudyn.tracks.track"]
-    # absolute ``from coaster_exudyn.x import y`` of a module (app/scenario.py)
-    assert "coaster_exudyn.app.inputs" in graph["coaster_exudyn.app.scenario"]
+    # absolute ``from coaster_exudyn.x import y`` of a module (app/study.py)
+    assert "coaster_exudyn.app.inputs" in graph["coaster_exudyn.app.study"]
     # inside a function: app/inputs.py imports the train package in load_train
     assert "coaster_exudyn.train" in graph["coaster_exudyn.app.inputs"]
 

@@ -318,7 +318,7 @@ def test_bad_duration_option_names_the_option_not_the_file(tmp_path):
 
 def test_duration_override_caps_an_s_window():
     s = Scenario.from_file(ROOT / "scripts" / "scenarios" / "hard_impulse.toml").with_duration(1.0)
-    from coaster_exudyn.app.scenario import _window_times
+    from coaster_exudyn.app.scenario_run import _window_times
     t = np.linspace(0.0, 150.0, 1501)   # reaches 300 m, past s_to
     ride = SimpleNamespace(t=t, s_z=2.0 * t)   # 2 m/s: s_from 130 m at t = 65 s
     t0, dur = _window_times(s, ride)

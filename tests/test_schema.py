@@ -73,15 +73,15 @@ def test_check_keys_needs_a_table():
 
 
 def test_scenario_numbers_state_range_and_unit():
-    """The scenario helpers go through the schema reader: 'must be > 0' became
+    """The scenario file is read by the schema reader: 'must be > 0' became
     the range with its unit."""
-    from coaster_exudyn.app import scenario
+    from coaster_exudyn.app.scenario_file import ScenarioReader
     with pytest.raises(InputError) as err:
-        scenario._number({"step": -1e-3}, "step", "s.toml", "solver")
+        ScenarioReader({"step": -1e-3}, "solver", "s.toml").ranged("step")
     assert err.value.where == "solver.step"
     assert "out of range (0, inf) [s]" in str(err.value)
     with pytest.raises(InputError, match=r"\[0, 1\) \[-\]"):
-        scenario._number({"overlap": 1.0}, "overlap", "s.toml", "analysis")
+        ScenarioReader({"overlap": 1.0}, "analysis", "s.toml").ranged("overlap")
 
 
 def test_limits_table_errors_state_range_and_unit():

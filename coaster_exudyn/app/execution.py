@@ -69,7 +69,7 @@ def run_case(spec, stop: StopRequest | None = None) -> dict:
     from coaster_exudyn import __version__
     from coaster_exudyn.app import cache
     from coaster_exudyn.app.study import build_scenario
-    from coaster_exudyn.app.scenario import run_scenario
+    from coaster_exudyn.app.scenario_run import run_scenario
     wall0 = time.perf_counter()
     stop = stop or StopRequest(spec.stop_file or None)
     d = Path(spec.directory)
@@ -153,7 +153,7 @@ def _preload(figures=True) -> None:
     import coaster_exudyn.analysis.psd  # noqa: F401
     import coaster_exudyn.app.cache  # noqa: F401
     import coaster_exudyn.app.metrics  # noqa: F401
-    import coaster_exudyn.app.scenario  # noqa: F401
+    import coaster_exudyn.app.scenario_run  # noqa: F401
     import coaster_exudyn.ideal.dynamics  # noqa: F401
     import coaster_exudyn.real.simulate  # noqa: F401
     if figures:

@@ -79,11 +79,11 @@ REPLACES = {"window.duration": "window.s_to", "window.s_to": "window.duration"}
 
 def build_scenario(scenario_path, params: dict):
     """The Scenario of one case: the scenario file with ``params`` applied
-    (validated by :meth:`coaster_exudyn.app.scenario.Scenario.from_dict`).
+    (validated by :meth:`coaster_exudyn.app.scenario_file.Scenario.from_dict`).
     A key of :data:`REPLACES` removes its alternative from the file (unless
     ``params`` gives both)."""
     from coaster_exudyn.app.inputs import with_overrides
-    from coaster_exudyn.app.scenario import Scenario
+    from coaster_exudyn.app.scenario_file import Scenario
     path = Path(scenario_path)
     scen, train, track = split_parameters(params)
     data = read_toml(path, "scenario file")
@@ -119,7 +119,7 @@ def parameter_unit(key: str) -> str:
         if len(parts) == 4 and parts[1] == "elements":
             unit = _UNITS.get(parts[3], "")
     else:
-        from coaster_exudyn.app.scenario import RANGES
+        from coaster_exudyn.app.scenario_file import RANGES
         unit = "[m]" if key in _STATIONS else RANGES[key].unit if key in RANGES else ""
     m = re.match(r"\[[^\]]*\]", unit)         # "[-] and kS <= kA" -> "[-]"
     return m.group(0) if m else unit

@@ -38,7 +38,7 @@ def _run(args) -> int:
 
     from ..analysis.assessment import AssessmentLimits, assess_ideal_ride
     from ..analysis.verdict import judge
-    from ..app.scenario import IDEAL_LABEL, stall_text
+    from ..app.scenario_run import IDEAL_LABEL, stall_text
     track = Track.from_file(args.track)
     train = Train.from_file(args.train)
     limits = AssessmentLimits.from_file(args.limits)      # bad input before the ride

@@ -46,7 +46,7 @@ class SavedIdealRide:
 def _scenario_of(summary):
     """The Scenario a saved result was run from (a study case's overrides
     applied), or None when its file is gone."""
-    from ..app.scenario import Scenario
+    from ..app.scenario_file import Scenario
     from ..app.study import build_scenario
     source = summary.get("source", "")
     if not source or not Path(source).is_file():
@@ -59,15 +59,18 @@ def plot_scenario_dir(directory, figures="summary", quiet=False) -> list:
     """Draw the figures of a scenario result directory; return the files."""
     from dataclasses import replace
 
-    from ..app import scenario as sc
     from ..app.control import log
+    from ..app.scenario_figures import ideal_figures, scenario_figures
+    from ..app.scenario_file import Scenario
+    from ..app.scenario_result import ScenarioResult
+    from ..app.scenario_run import scenario_outputs
     from ..real.results import RideResult
     d = Path(directory)
-    result = sc.ScenarioResult.load(d)
+    result = ScenarioResult.load(d)
     summary = json.loads((d / "summary.json").read_text())
     scenario = _scenario_of(summary)
     if scenario is None:    # its file is gone: the saved track and train, default analysis
-        scenario = sc.Scenario.from_dict({"name": result.name, "track": result.track,
+        scenario = Scenario.from_dict({"name": result.name, "track": result.track,
                                           "train": result.train}, source=d / "summary.json")
     track, train = scenario.load_track(), scenario.load_train()
     scenario = scenario.with_figures(figures)
@@ -80,9 +83,9 @@ def plot_scenario_dir(directory, figures="summary", quiet=False) -> list:
     ideal = d / "ideal" / "ideal_ride.npz"
     if "ideal_ride" in names and ideal.is_file():
         log(quiet, f"{result.name}: figures: ideal ride")
-        files += sc._ideal_figures(d / "ideal", SavedIdealRide(ideal, track, train,
-                                                               result.ideal_ride_message),
-                                   track, train)
+        files += ideal_figures(d / "ideal", SavedIdealRide(ideal, track, train,
+                                                           result.ideal_ride_message),
+                               track, train)
     results = {}
     for case, c in result.cases.items():
         if not c.directory or not (d / c.directory / "arrays.npz").is_file():
@@ -93,9 +96,9 @@ def plot_scenario_dir(directory, figures="summary", quiet=False) -> list:
         files += _case_figures_of(scenario, case, res, d, track)
     if results:
         log(quiet, f"{result.name}: figures: all cases")
-        files += sc._scenario_figures(scenario, results, {}, result.t_start, d, track)
+        files += scenario_figures(scenario, results, {}, result.t_start, d, track)
         if "relative_vibration" in names:
-            files += sc._scenario_outputs(replace(scenario, analysis={
+            files += scenario_outputs(replace(scenario, analysis={
                 **scenario.analysis, "figures": ("relative_vibration",)}),
                 results, track, train, d, quiet, result)
     return files
@@ -104,7 +107,7 @@ def plot_scenario_dir(directory, figures="summary", quiet=False) -> list:
 def _case_figures_of(scenario, case, res, d, track):
     """A saved case's figures (the envelope check and PSD recomputed from
     its arrays, as the run computed them)."""
-    from ..app import scenario as sc
+    from ..app.scenario_figures import case_figures
     an = scenario.analysis
     acc = np.asarray(res.car_acc)
     psd = chk = None
@@ -117,26 +120,27 @@ def _case_figures_of(scenario, case, res, d, track):
         from ..analysis.envelope import check_acceleration_envelope
         chk = check_acceleration_envelope(res.t, acc)
     t_start = float(res.metadata.get("t_start", 0.0))
-    return sc._case_figures(an["figures"], case, res, acc, psd, chk, t_start, d / "figures",
-                            d / "real" / case, track)
+    return case_figures(an["figures"], case, res, acc, psd, chk, t_start, d / "figures",
+                        d / "real" / case, track)
 
 
 def plot_run_dir(directory, figures="summary", quiet=False) -> list:
     """Draw the figures of one real-system run directory (its own figures
     only: g-loads real vs ideal, wheel forces, energy balance)."""
-    from ..app import scenario as sc
+    from ..app.figures import SUMMARY_FIGURES, figure_names
     from ..app.inputs import load_track
+    from ..app.scenario_figures import case_figures
     from ..real.results import RideResult
     d = Path(directory)
     res = RideResult.load(d)
     src = res.metadata.get("track_source", "")
     track = load_track(src, {}) if src and Path(src).is_file() else None
-    names = sc.figure_names(figures, sc.SUMMARY_FIGURES)
+    names = figure_names(figures, SUMMARY_FIGURES)
     names = [n for n in names if n in ("real_vs_ideal", "wheel_forces", "energy_balance")]
     case = "tangential" if res.metadata.get("options", {}).get("tangential") else "normal"
     t_start = float(res.metadata.get("t_start", 0.0))
-    return sc._case_figures(tuple(names), case, res, np.asarray(res.car_acc), None, None, t_start,
-                            d / "figures", d, track)
+    return case_figures(tuple(names), case, res, np.asarray(res.car_acc), None, None, t_start,
+                        d / "figures", d, track)
 
 
 def plot(directory, figures="summary", quiet=False) -> int:

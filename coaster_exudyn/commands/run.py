@@ -2,7 +2,7 @@
 
 Runs the ideal ride, the real system for each contact case of the scenario
 and the analysis (paper sect. 3), writing results, CSVs and figures into DIR
-(see :func:`coaster_exudyn.app.scenario.run_scenario`). Every seat is
+(see :func:`coaster_exudyn.app.scenario_run.run_scenario`). Every seat is
 assessed over the whole ideal ride and over each real window; the run's one
 verdict (:mod:`coaster_exudyn.analysis.verdict`) is printed with its worst
 finding (rule, value against limit, seat, time, station, element) and saved
@@ -62,7 +62,8 @@ def print_timings(result, out) -> None:
 def run(scenario_path, out, duration=None, progress=True, timings=False,
         figures="summary") -> int:
     """Load, optionally shorten, run and report a scenario; see the exit status above."""
-    from ..app.scenario import Scenario, run_scenario
+    from ..app.scenario_file import Scenario
+    from ..app.scenario_run import run_scenario
     scenario = Scenario.from_file(scenario_path)
     if duration is not None:
         try:

@@ -1,0 +1,444 @@
+"""The runner of a scenario (:class:`~.scenario_file.Scenario`):
+:func:`run_scenario` rides the train ideally, runs the real system per
+contact case over the window, analyses each case and judges the run into a
+:class:`~.scenario_result.ScenarioResult`.
+
+The analysis is that of the paper's sec. 3: high-passed chassis g-loads,
+their spectrogram PSD with the maximum over frequency vs time (Fig. 4) and
+over time vs frequency (Fig. 5), compared across the contact cases; plus
+g-loads real vs ideal, the acceleration envelope check, the ISO 2631-1
+comfort values, the per-case metrics of :mod:`.metrics` and the per-seat
+assessment of every rule (:mod:`coaster_exudyn.analysis.assessment`), folded
+into one verdict (:mod:`coaster_exudyn.analysis.verdict`).
+"""
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError, SimulationError
+from .control import RunProgress, StopRequest, compiled_here, log
+from .scenario_figures import case_figures, ideal_figures, scenario_figures
+from .scenario_file import Scenario
+from .scenario_result import CaseOutcome, ScenarioResult
+
+IDEAL_LABEL = "ideal (whole ride)"
+"""Label of the whole-ride assessment in a verdict (the real windows are
+``"real <case>"``)."""
+
+
+def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = None,
+                 parameters=None) -> ScenarioResult:
+    """Run a scenario: ideal ride, the real system per contact case, the analysis.
+
+    Parameters
+    ----------
+    scenario : Scenario or path
+    out_dir : path
+        Output directory (created).
+    progress : bool
+        Progress bar (terminal) or lines on stderr.
+    stop : StopRequest, optional
+        Checked between phases and at every output step of a run; once
+        requested the current case is saved as partial (status
+        ``interrupted``), no further case starts and the figures and
+        analyses still to do are skipped. Under its ``catch_sigint`` a
+        Ctrl-C in the ideal ride, the analysis or the figures stops at once
+        (:meth:`StopRequest.interruptible`).
+    parameters : dict, optional
+        Recorded in the result (a study case's overrides).
+
+    Returns
+    -------
+    ScenarioResult
+        Also saved to ``out_dir/summary.json``. Analysis errors are listed
+        in each case's ``errors`` and make ``ok`` False. ``verdict`` is the
+        run's one verdict (:func:`coaster_exudyn.analysis.verdict.judge` of
+        the whole-ride assessment and every case's window, with the stall
+        and the failures); each case holds its own.
+
+    Raises
+    ------
+    InputError
+        The scenario cannot start (bad file, window outside the ride).
+
+    Files
+    -----
+    ``real/<case>/``: RideResult (``arrays.npz``, ``metadata.json``, Exudyn
+    ``solution.txt``), ``psd/`` maximum-PSD CSVs, ``comfort.csv``,
+    ``assessment.csv`` (every rule at every seat over the window, on the
+    ride's clock), and with the matching ``analysis.figures`` (by default
+    :data:`~coaster_exudyn.app.figures.SUMMARY_FIGURES`; ``Scenario.with_figures``
+    chooses another set, and ``coaster-exudyn plot`` draws any set afterwards)
+    ``gloads_real_vs_ideal.png``, ``wheel_forces.png``, ``energy_balance.png``;
+    ``figures/max_psd_vs_time.png`` and ``figures/max_psd_vs_frequency.png``
+    (all cases side by side), ``figures/g_loads_<case>_car<i>.png``,
+    ``figures/g_loads_ideal_car<i>.png``, ``figures/envelope_<case>_car<i>.png``;
+    ``track/`` (figure ``track``); ``ideal/ideal_ride.npz``,
+    ``ideal/assessment.csv`` (every rule at every seat over the whole ideal
+    ride) and with figure
+    ``ideal_ride`` ``ideal/ideal_ride.png`` and ``ideal/ideal_ride.csv``;
+    ``summary.json``.
+    """
+    if not isinstance(scenario, Scenario):
+        scenario = Scenario.from_file(scenario)
+    quiet = not progress
+    stop = stop or StopRequest()
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    files = []
+    track = scenario.load_track()
+    train = scenario.load_train()
+    result = ScenarioResult(name=scenario.name, source=scenario.source,
+                            track=str(scenario.track_path), train=str(scenario.train_path),
+                            kind=scenario.kind, parameters=dict(parameters or {}),
+                            directory=str(out))
+    try:
+        with stop.interruptible():     # Ctrl-C in Python code raises here (app.control)
+            _run_phases(scenario, track, train, out, quiet, stop, result, files)
+    except KeyboardInterrupt:
+        result.interrupted = True
+        log(quiet, f"{scenario.name}: interrupted; saving what was computed, skipping the rest")
+    result.files = sorted(str(Path(f).relative_to(out)) if Path(f).is_relative_to(out) else str(f)
+                          for f in files) + ["summary.json"]
+    result.save(out)
+    return result
+
+
+def _run_phases(scenario, track, train, out, quiet, stop, result, files):
+    """The phases of :func:`run_scenario`, filling ``result`` and ``files``
+    as they go (so that an interruption keeps what was done): the ideal
+    ride, the real window of each case, then (unless stopped) the figures
+    and outputs of all cases and the verdict."""
+    from ..analysis.assessment import AssessmentLimits
+    an = scenario.analysis
+    if "track" in an["figures"]:
+        from ..plotting.track_plots import write_track_figures
+        log(quiet, f"{scenario.name}: figures: track")
+        files += write_track_figures(track, out / "track")
+    limits = AssessmentLimits.from_file(an.get("limits"))
+    ride, assessments, failures = _ideal_phase(scenario, track, train, limits, out, quiet,
+                                               result, files)
+    try:
+        result.t_start, result.duration = _window_times(scenario, ride)
+    except InputError as exc:
+        if not result.stall:
+            raise
+        # the window lies beyond the stall: nothing to run, the stall is the verdict
+        result.error = f"no real run: {exc.detail}"
+        log(quiet, f"{scenario.name}: {result.error}")
+    results, psds = _real_phase(scenario, track, train, ride, limits, out, quiet, stop, result,
+                                files, assessments)
+    if stop.requested:                  # the figures and analyses still to do are skipped
+        result.interrupted = True
+        return
+    files += scenario_figures(scenario, results, psds, result.t_start, out, track, quiet)
+    files += scenario_outputs(scenario, results, track, train, out, quiet, result, assessments)
+    _judge(result, assessments, failures)
+
+
+def _ideal_phase(scenario, track, train, limits, out, quiet, result, files):
+    """The ideal ride (one lap of a closed track or the whole open one
+    unless ``[ride]`` says where to stop; from the study's cache when it
+    holds it), saved under ``ideal/``, its stall and its whole-ride
+    assessment: (ride, assessments, failures)."""
+    from . import cache
+    ride_kw = dict(scenario.ride)
+    if not any(k in ride_kw for k in ("laps", "t_end", "s_end")):
+        ride_kw["laps" if track.closed else "s_end"] = 1.0 if track.closed else track.length
+    log(quiet, f"{scenario.name}: ideal ride of {train.name} on {track.name}")
+    wall = time.perf_counter()
+    ride = cache.ideal_ride(track, train, ride_kw,
+                            track_source=(scenario.track_path, scenario.track_overrides))
+    compiled = compiled_here()
+    log(quiet, f"{scenario.name}: ideal ride done in {time.perf_counter() - wall:.1f} s"
+               + (f" (first run: includes compiling {compiled} numba kernels)" if compiled else ""))
+    files += _write_ideal(out / "ideal", ride, track, train,
+                          "ideal_ride" in scenario.analysis["figures"])
+    result.ideal_ride_message = ride.message
+    result.stall = stall_text(track, ride)
+    if result.stall:
+        log(quiet, f"{scenario.name}: the ideal ride stalls: {result.stall}")
+    log(quiet, f"{scenario.name}: assessing every seat over the whole ideal ride")
+    assessments, failures = {}, []
+    try:
+        assessments[IDEAL_LABEL] = a_ideal = assess_ideal_ride(track, train, ride, limits)
+        files.append(a_ideal.to_csv(out / "ideal" / "assessment.csv"))
+    except InputError as exc:
+        failures.append(f"whole-ride assessment: {exc}")
+    return ride, assessments, failures
+
+
+def _real_phase(scenario, track, train, ride, limits, out, quiet, stop, result, files,
+                assessments):
+    """The real system over the window, one contact case after the other
+    (none when the window could not be placed), each case's outcome in
+    ``result.cases`` and its assessment in ``assessments`` as it finishes;
+    a stop request ends the loop before the next case: (results, psds) of
+    the cases that ran."""
+    deviation, _ = build_deviation(scenario, track)
+    results, psds = {}, {}
+    for case in (scenario.cases if not result.error else ()):
+        if stop.requested:
+            result.interrupted = True
+            break
+        try:
+            outcome, res, psd, case_files = _run_case(scenario, case, track, train, ride,
+                                                      deviation, result.t_start, result.duration,
+                                                      out, quiet, stop)
+        except KeyboardInterrupt:     # in its analysis or figures: its saved run is kept
+            saved = (out / "real" / case / "metadata.json").is_file()
+            result.cases[case] = CaseOutcome(case=case, status="interrupted",
+                                             directory=str(Path("real") / case) if saved else "",
+                                             message="interrupted by the user")
+            raise
+        result.cases[case] = outcome
+        files += case_files
+        if outcome.status == "interrupted":
+            result.interrupted = True
+        if res is not None:
+            results[case] = res
+            try:
+                log(quiet, f"{scenario.name}: assessing every seat over the {case} window")
+                assessments[f"real {case}"] = a = assess_real_run(res, train, track,
+                                                                  result.t_start, limits)
+                files.append(a.to_csv(out / outcome.directory / "assessment.csv"))
+            except InputError as exc:
+                outcome.errors.append(f"assessment: {exc}")
+        if psd is not None:
+            psds[case] = psd
+    return results, psds
+
+
+def stall_text(track, ride) -> str:
+    """Where and why the ideal ride stalled or rolled back, "" when it did not."""
+    if not ride.stalled:
+        return ""
+    if ride.stall_s is None:
+        return ride.message or "the ideal ride stalls"
+    from ..tracks.pointmass import stall_reason
+    s_w = float(track.wrap(ride.stall_s)) if track.closed else float(ride.stall_s)
+    t = f" at t = {ride.stall_t:.2f} s" if ride.stall_t is not None else ""
+    return f"the ideal ride stalls{t}: {stall_reason(track, s_w)}"
+
+
+def assess_ideal_ride(track, train, ride, limits=None):
+    """:func:`coaster_exudyn.analysis.assessment.assess_ideal_ride` (the whole ride judged)."""
+    from ..analysis.assessment import assess_ideal_ride as assess
+    return assess(track, train, ride, limits)
+
+
+def assess_real_run(res, train, track, t_start, limits=None):
+    """Every seat of a real run's window against every rule, on the ride's
+    clock (times ``t_start`` + the run's own) [s]; the chassis CM of each car
+    for a run saved without seats."""
+    from ..analysis.assessment import assess_seats, nominal_seat_stations
+    loads = res.seat_loads()
+    if loads is not None:
+        names, acc, head = list(res.seat_names), res.seat_acc, loads.head_sideways()
+        stations = nominal_seat_stations(train, res.s_z)
+    else:
+        names = [f"car{c + 1}.cm" for c in range(res.n_cars)]
+        acc, head = res.car_acc, None
+        stations = nominal_seat_stations(train, res.s_z, seat_x=[float(train.car.com[0])])
+    return assess_seats(np.asarray(res.t, float) + t_start, acc, names, limits,
+                        stations=stations, track=track, head_sideways=head)
+
+
+def _judge(result, assessments, failures):
+    """Each case's verdict (its window and the whole ride) and the run's."""
+    from ..analysis.verdict import judge, verdict_metrics
+    stall = result.stall or None
+    ideal = {k: v for k, v in assessments.items() if k == IDEAL_LABEL}
+    for case, c in result.cases.items():
+        own = {**ideal, **{k: v for k, v in assessments.items() if k == f"real {case}"}}
+        v = judge(own, stall=stall, failures=tuple(failures + c.failures()))
+        c.verdict = v.to_dict()
+        c.metrics.update(verdict_metrics(v))
+    every = list(failures) + [f for c in result.cases.values() for f in c.failures()]
+    if result.error:
+        every.append(result.error)
+    if result.interrupted:
+        every.append("interrupted")
+    result.verdict = judge(assessments, stall=stall, failures=tuple(every)).to_dict()
+
+
+def _write_ideal(d, ride, track, train, figures):
+    """``ideal_ride.npz`` (t [s], s_z [m], v [m/s], a [m/s^2]) in ``d`` and,
+    with ``figures``, the ideal ride's figure and table: the files."""
+    d.mkdir(parents=True, exist_ok=True)
+    np.savez_compressed(d / "ideal_ride.npz", t=ride.t, s_z=ride.s_z, v=ride.v, a=ride.a)
+    files = [d / "ideal_ride.npz"]
+    if figures:
+        files += ideal_figures(d, ride, track, train)
+    return files
+
+
+def _run_case(scenario, case, track, train, ride, deviation, t_start, duration, out, quiet, stop):
+    """Run and analyse one contact case: (CaseOutcome, RideResult, PSD, files)."""
+    from ..analysis.comfort import comfort_values
+    from ..analysis.envelope import check_acceleration_envelope
+    from ..analysis.psd import vibration_psd
+    from ..real.builder import RealOptions
+    from ..real.simulate import simulate
+    from .metrics import case_metrics
+
+    an = scenario.analysis
+    figs = out / "figures"
+    case_dir = out / "real" / case
+    outcome = CaseOutcome(case=case, directory=str(Path("real") / case))
+    log(quiet, f"{scenario.name}: real system, {case} contact, t = {t_start:.2f} s "
+               f"+ {duration:.2f} s")
+    bar = RunProgress(f"{scenario.name} [{case}]", stop=stop, quiet=quiet)
+    try:
+        res = simulate(track, train, ride=ride, t_start=t_start, duration=duration,
+                       step=scenario.step,
+                       output_step=scenario.output_step, out_dir=case_dir, progress=False,
+                       settle=scenario.settle, deviation=deviation, impulses=scenario.impulses,
+                       options=RealOptions(tangential=(case == "tangential"),
+                                           front_axle_bogie_pitch=scenario.front_axle_bogie_pitch),
+                       callback=bar)
+    except SimulationError as exc:
+        res = exc.partial_result
+        outcome.status = "interrupted" if stop.requested else "partial"
+        outcome.message = str(exc)
+        log(quiet, f"  {case}: {exc}")
+    finally:
+        bar.close()
+    if res is not None and res.metadata.get("ideal_gloads_error"):   # NaN comparison: not ok
+        outcome.errors.append(f"rigid-train g-loads: {res.metadata['ideal_gloads_error']}")
+    files = [case_dir / f for f in ("arrays.npz", "metadata.json", "solution.txt")
+             if (case_dir / f).is_file()]
+    if outcome.status == "interrupted":
+        # stop fast: the partial record is saved; its analysis can be redone from it
+        if res is not None and len(res.t) >= 8:
+            try:
+                outcome.metrics = case_metrics(res, bands_hz=an["bands_hz"])
+            except InputError:
+                pass
+        return outcome, None, None, files
+    if res is None or len(res.t) < 8:
+        outcome.errors.append("too short a record to analyse (fewer than 8 samples)")
+        return outcome, None, None, files
+    acc = np.asarray(res.car_acc)
+    psd = chk = cv = None
+    log(quiet, f"{scenario.name}: analysis of the {case} case")
+    try:
+        psd = vibration_psd(res.t, acc, cutoff_hz=an["cutoff_hz"], order=an["order"],
+                            window_s=min(an["window_s"], float(res.t[-1] - res.t[0])),
+                            overlap=an["overlap"])
+        files += psd.to_csv(case_dir / "psd")
+    except InputError as exc:
+        outcome.errors.append(f"PSD: {exc}")
+    if an["comfort"]:
+        try:
+            cv = comfort_values(res.t, acc)
+            files.append(cv.to_csv(case_dir / "comfort.csv"))
+        except InputError as exc:
+            outcome.errors.append(f"comfort: {exc}")
+    if an["envelope"] and "envelope" in an["figures"]:
+        # the per-car envelope figure's data only: the verdict is the per-seat
+        # assessment (run_scenario)
+        try:
+            chk = check_acceleration_envelope(res.t, acc)
+        except InputError as exc:
+            outcome.errors.append(f"envelope: {exc}")
+    try:
+        outcome.metrics = case_metrics(res, comfort=cv, bands_hz=an["bands_hz"])
+    except InputError as exc:
+        outcome.errors.append(f"metrics: {exc}")
+    files += case_figures(an["figures"], case, res, acc, psd, chk, t_start, figs, case_dir,
+                          track, quiet=quiet, label=scenario.name)
+    if outcome.errors:
+        log(quiet, f"  {case}: " + "; ".join(outcome.errors))
+    return outcome, res, psd, files
+
+
+def scenario_outputs(scenario, results, track, train, out, quiet, result, assessments=None):
+    """Relative vibration, animation and, last, the report of the finished
+    cases (handed this run's ``assessments``: each thing is assessed once and
+    the page's verdict is the run's, unless the report itself fails)."""
+    an, files = scenario.analysis, []
+    if not results:
+        return files
+    if "relative_vibration" in an["figures"]:
+        from ..plotting.vibration_plots import write_relative_vibration
+        log(quiet, f"{scenario.name}: relative vibration")
+        shortest = min(float(r.t[-1] - r.t[0]) for r in results.values())
+        try:
+            # the bands of the metrics (summary.json), so band_rms.csv holds the same numbers
+            bands = [(f"{lo:g}-{hi:g} Hz", lo, hi) for lo, hi in an["bands_hz"]]
+            files += write_relative_vibration(results, track, out / "vibration", train=train,
+                                              bands=bands, window_s=min(an["window_s"], shortest),
+                                              overlap=an["overlap"], cutoff_hz=an["cutoff_hz"],
+                                              order=an["order"])
+        except InputError as exc:
+            _flag(result, "relative_vibration", exc, quiet)
+    if "animation" in an["figures"]:
+        from ..plotting.animation import render_animation
+        case = list(results)[-1]
+        log(quiet, f"{scenario.name}: animation of the {case} case")
+        try:
+            files.append(render_animation(out / "real" / case, out / "animation.gif", frames=50))
+        except InputError as exc:
+            _flag(result, "animation", exc, quiet)
+    if "report" in an["figures"]:
+        # last: every error of the other outputs is among the failures it shows
+        from .report import write_report
+        log(quiet, f"{scenario.name}: report")
+        try:
+            files.append(write_report(out / "real", limits=an.get("limits"), scenario=result,
+                                      assessments=assessments))
+        except InputError as exc:
+            _flag(result, "report", exc, quiet)
+    return files
+
+
+def _flag(result, what, exc, quiet):
+    """An analysis error of the whole scenario: listed on every case, ok False."""
+    for outcome in result.cases.values():
+        outcome.errors.append(f"{what}: {exc}")
+    log(quiet, f"  {what}: {exc}")
+
+
+def _window_times(scenario, ride):
+    """(t_start, duration) [s] on the ride's clock."""
+    w = scenario.window
+    t, s = np.asarray(ride.t, float), np.asarray(ride.s_z, float)
+    if "s_from" in w:
+        def time_at(x, key):
+            k = np.nonzero(s >= x)[0]
+            if not len(k):
+                raise InputError(f"the ideal ride never reaches {x} m (s_z max {s.max():.2f} m)",
+                                 source=scenario.source, where=f"window.{key}")
+            k = int(k[0])
+            if k == 0:
+                return float(t[0])
+            return float(np.interp(x, s[k - 1:k + 1], t[k - 1:k + 1]))
+        t0 = time_at(w["s_from"], "s_from")
+        dur = float(t[-1]) - t0
+        if w.get("s_to") is not None:
+            dur = time_at(w["s_to"], "s_to") - t0
+        if w.get("duration") is not None:   # a duration (or --duration) caps the window
+            dur = min(dur, w["duration"])
+        return t0, dur
+    t0 = w["t_start"]
+    dur = w["duration"] if w["duration"] is not None else float(t[-1]) - t0
+    return t0, dur
+
+
+def build_deviation(scenario, track):
+    """The rail deviation callable of an ``external`` scenario, or None."""
+    if scenario.kind != "external":
+        return None, None
+    from ..excitation.deviation import rail_deviation_function
+    from ..excitation.irregularity import rail_deviations
+    irr = scenario.irregularity
+    left = [d for rail, d in scenario.defects if rail in ("left", "both")]
+    right = [d for rail, d in scenario.defects if rail in ("right", "both")]
+    dev = rail_deviations(track.length + irr["ds"], irr["ds"], irr["vertical"], irr["lateral"],
+                          seed=irr["seed"], defects_left=left, defects_right=right)
+    return rail_deviation_function(track, dev), dev
+
