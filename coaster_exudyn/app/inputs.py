@@ -22,6 +22,20 @@ _TRACK_CACHE: dict = {}
 _TRACK_CACHE_SIZE = 8
 
 
+def split_parameters(params: dict):
+    """(scenario, train, track) overrides of a study case's dotted parameters
+    (``train.<key>``, ``track.<key>``, any other key the scenario file's)."""
+    scen, train, track = {}, {}, {}
+    for k, v in params.items():
+        if k.startswith("train."):
+            train[k[len("train."):]] = v
+        elif k.startswith("track."):
+            track[k[len("track."):]] = v
+        else:
+            scen[k] = v
+    return scen, train, track
+
+
 def load_train(path, overrides: dict | None = None):
     """The train of a model file with dotted-key overrides, validated."""
     from coaster_exudyn.train import Train

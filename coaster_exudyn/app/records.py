@@ -1,15 +1,20 @@
-"""The record of one job of the executor: ``case.json`` in its directory.
+"""The records of saved runs: ``case.json`` of one job of the executor in its
+directory, ``summary.json`` of a scenario run.
 
 A study case and a decay-map run each write one (:func:`write_json`, atomic)
 when they start (status ``running``) and when they end (``done``,
 ``failed`` or ``interrupted``); :func:`read_case` is the one reader of it,
-for the executor (what is left to run), the study table and the decay map.
+for the executor (what is left to run), the study table, the decay map and
+the report. :func:`read_summary` reads a scenario run's ``summary.json``
+(written by :meth:`coaster_exudyn.app.scenario.ScenarioResult.save`).
 """
 from __future__ import annotations
 
 import json
 import os
 from pathlib import Path
+
+from coaster_exudyn.errors import InputError
 
 DONE = "done"
 """Status of a job that ran to its end (a physics stop included)."""
@@ -31,3 +36,13 @@ def read_case(directory) -> dict | None:
         return json.loads((Path(directory) / "case.json").read_text())
     except (OSError, ValueError):
         return None
+
+
+def read_summary(directory) -> dict:
+    """The ``summary.json`` of a scenario run's directory as saved; InputError
+    (naming the directory) when it is missing or not JSON."""
+    d = Path(directory)
+    try:
+        return json.loads((d / "summary.json").read_text())
+    except (OSError, ValueError) as exc:
+        raise InputError(f"no readable summary.json: {exc}", source=d) from None

@@ -41,7 +41,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from coaster_exudyn import __version__, schema
-from coaster_exudyn.app.inputs import POSITION_KEYS
+from coaster_exudyn.app.inputs import POSITION_KEYS, split_parameters
 from coaster_exudyn.errors import InputError, read_toml
 
 _TOP = {"name", "description", "scenario", "set", "axes", "cases"}
@@ -57,19 +57,6 @@ def _flatten(table, prefix=""):
         else:
             out[key] = v
     return out
-
-
-def split_parameters(params: dict):
-    """(scenario, train, track) overrides of a case's dotted parameters."""
-    scen, train, track = {}, {}, {}
-    for k, v in params.items():
-        if k.startswith("train."):
-            train[k[len("train."):]] = v
-        elif k.startswith("track."):
-            track[k[len("track."):]] = v
-        else:
-            scen[k] = v
-    return scen, train, track
 
 
 #: A study key that replaces the base scenario's exclusive alternative: the

@@ -1,0 +1,236 @@
+"""The report's page: its top (verdict, worst findings, findings map,
+assessments), the cases table of a study, traceability, the sections of
+each scenario and the limits applied, written as one self-contained HTML
+file with ``report.json`` (the page's verdict) beside it."""
+from __future__ import annotations
+
+import datetime as _dt
+import html
+import json
+from pathlib import Path
+
+import numpy as np
+
+from .cases import comfort_words
+from .markup import CSS, fmt, img, num, table, verdict_box
+from .reading import find_runs
+from .scenarios import IDEAL_LABEL, build_scenarios
+from .sections import (N_PASSING, N_WORST, assessments_table, case_html, restraint_html,
+                       ride_html, ride_key, rule_tables, worst_rows, worst_table)
+from .trace import limits_html, trace_rows
+
+
+def _scenario_html(sc, gp, title_level="h2") -> list:
+    """Sections of one scenario (without its verdict box)."""
+    body = []
+    if sc.ideal is not None:
+        body.append(f'<{title_level} data-assessment="{html.escape(IDEAL_LABEL)}">'
+                    f"Whole ride, ideal (rigid) train</{title_level}>")
+        body.append(f"<p>Every seat of the rigid train along the whole saved ideal ride "
+                    f"(t = {sc.ideal.t[0]:.2f} to {sc.ideal.t[-1]:.2f} s, from "
+                    f"<code>ideal/ideal_ride.npz</code>, resampled at {1.0 / float(np.median(np.diff(sc.ideal.t))):g} Hz): "
+                    "the design's loads without the real system's vibration.</p>")
+        body.append(rule_tables(sc.ideal, f"{gp}ideal."))
+        body.append("<h4>Restraint-class areas</h4>" + restraint_html(sc.ideal, f"{gp}ideal."))
+    elif sc.ideal_note:
+        body.append(f'<p class="note">{html.escape(sc.ideal_note)}</p>')
+    keys = {ride_key(c) for c in sc.cases}
+    shared = len(sc.cases) > 1 and len(keys) == 1
+    if shared:
+        body.append(f"<{title_level}>Ride of the real-run window</{title_level}>"
+                    f"<p>The same ride for every real run ({', '.join(c.name for c in sc.cases)}"
+                    "): shown once.</p>" + ride_html(sc.cases[0], f"{gp}ride"))
+    for c in sc.cases:
+        rp = gp + (f"{c.name}." if len(sc.cases) > 1 else "")
+        body.append(f'<{title_level} data-case="{html.escape(c.name)}" '
+                    f'data-assessment="{html.escape("real " + c.name)}">'
+                    f"Real run: {html.escape(c.name)}</{title_level}>")
+        body.append(case_html(c, rp, show_ride=not shared))
+    return body
+
+
+def _top_html(scenarios, gp_of, verdict, name) -> list:
+    """Verdict, worst findings, findings map and assessments of the page's top."""
+    from ...plotting.seat_plots import findings_map_figure
+    body = []
+    extra = [f"{sc.name + ': ' if len(scenarios) > 1 else ''}ideal ride: "
+             f"{sc.summary['ideal_ride_message']}"
+             for sc in scenarios if sc.summary.get("ideal_ride_message") and not sc.stall]
+    extra += [sc.ideal_note for sc in scenarios if sc.ideal_note]
+    extra += [f"{sc.name}: {sc.summary_note}" for sc in scenarios if sc.summary_note]
+    body.append(verdict_box(verdict, f" {name}", extra))
+    rows, group = [], []
+    for j, sc in enumerate(scenarios):
+        mine = worst_rows(sc, f"{sc.name}: " if len(scenarios) > 1 else "")
+        rows += mine
+        group += [j] * len(mine)
+    body.append("<h2>Worst findings</h2>"
+                f"<p>Per assessment its failing rules (at most {N_WORST}), or for one that passes "
+                f"the {N_PASSING} rules with the least margin relative to the limit, each at "
+                "its worst seat; margin = distance to the limit, positive passes. Numbers as "
+                "on the track map below; every rule in the per-rule tables further down.</p>")
+    body.append(worst_table("worst", rows))
+    for j, sc in enumerate(scenarios):
+        gp = gp_of(j)
+        marks = [(n, f) for n, ((_, f), g) in enumerate(zip(rows, group), 1) if g == j]
+        windows = [(float(c.result.s_z[0]), float(c.result.s_z[-1])) for c in sc.cases]
+        body.append(img(findings_map_figure(sc.track, marks, windows), f"{gp}findings_map",
+                        f"worst findings on the plan and elevation of {sc.track.name}"))
+        body.append(f"<h3>Assessments{': ' + html.escape(sc.name) if len(scenarios) > 1 else ''}"
+                    "</h3>" + assessments_table(f"{gp}assessments", sc))
+    return body
+
+
+def _write_report_json(path, verdict, scenarios, by_the_run):
+    """``report.json``: the page's verdict, whose assessments it shows (the
+    run's own, or made here from the saved files) and each scenario's counts."""
+    vd = verdict.to_dict()
+    summary = dict(verdict=verdict.status, line=verdict.line(), reasons=list(verdict.reasons),
+                   worst=vd["worst"], worst_label=vd["worst_label"],
+                   assessed="by the run" if by_the_run else "from the saved files",
+                   scenarios={sc.name: dict(
+                       verdict=sc.verdict.status, failed=sc.verdict.n_failed,
+                       assessments={k: sum(1 for f in a.findings if f.passed is False)
+                                    for k, a in sc.assessments().items()})
+                       for sc in scenarios})
+    path.write_text(json.dumps(summary, indent=2, default=str))
+
+
+def _page_verdict(directory, scenarios):
+    """(verdict, title) of the page: one scenario's own, or of a study every
+    case's assessments judged together."""
+    from ...analysis.verdict import judge
+    if len(scenarios) == 1:
+        return scenarios[0].verdict, scenarios[0].name
+    combined = {f"{sc.name}: {k}": a for sc in scenarios for k, a in sc.assessments().items()}
+    stalls = "; ".join(f"{sc.name}: {sc.stall}" for sc in scenarios if sc.stall) or None
+    fails = tuple(f"{sc.name}: {x}" for sc in scenarios for x in sc.failures)
+    return judge(combined, stall=stalls, failures=fails), directory.resolve().name
+
+
+def _subtitle(scenarios, title, L, now) -> str:
+    """The line under the title: scenario or study, track, train, limits, date."""
+    many, sc0 = len(scenarios) > 1, scenarios[0]
+    sub = (f"{'study of ' + str(len(scenarios)) + ' cases' if many else 'scenario ' + html.escape(title)}"
+           f" &middot; track <b>{html.escape(sc0.track.name)}</b> &middot; train "
+           f"<b>{html.escape(sc0.train.name)}</b> &middot; limits "
+           f"<code>{html.escape(Path(L.source).name or 'table')}</code> &middot; written {now}")
+    return f'<p class="sub">{sub}</p>'
+
+
+def _cases_table(scenarios) -> str:
+    """A study's table of its cases: parameters, result, worst finding, comfort."""
+    rows, classes = [], []
+    for sc in scenarios:
+        v, w = sc.verdict, sc.verdict.worst
+        mx = max(float(np.max(c.comfort.total_rms)) for c in sc.cases)
+        rows.append([fmt(sc.name), fmt(sc.axes or "-"),
+                     v.status if v.status != "FAIL" else f"FAIL ({v.n_failed})",
+                     fmt(w.rule if w else "-"), fmt(w.seat if w else "-"),
+                     fmt(w.value if w else None), fmt(w.limit if w else None),
+                     fmt(w.unit if w else ""), num(w.time if w else None, 2),
+                     fmt(w.element if w else "-"), num(mx, 3),
+                     fmt(comfort_words(mx))])
+        classes.append(["", "", "pass" if v.passed else "fail"] + [""] * 9)
+    return "<h2>Cases</h2>\n" + table(
+        "cases", ["case", "parameters", "result", "worst rule", "seat", "value", "limit", "unit",
+                  "t [s]", "element", "max a_v [m/s^2]", "ISO 2631-1 Annex C"], rows, classes)
+
+
+def _case_sections(scenarios, gp_of) -> list:
+    """Each scenario's sections (of a study: under its own heading and verdict)."""
+    many, body = len(scenarios) > 1, []
+    for j, sc in enumerate(scenarios):
+        if many:
+            body.append(f'<h2 data-case="{html.escape(sc.name)}">Case {html.escape(sc.name)}</h2>')
+            if sc.axes:
+                body.append(f'<p class="note">Parameters: {html.escape(sc.axes)}</p>')
+            body.append(verdict_box(sc.verdict, f" {sc.name}"))
+        body += _scenario_html(sc, gp_of(j), "h3" if many else "h2")
+    return body
+
+
+def _limits_section(L) -> list:
+    """The limits applied, with what the shipped table is and is not."""
+    return ["<h2>Limits applied</h2>",
+            f'<p class="note">Limits table <code>{html.escape(Path(L.source).name)}</code>. '
+            "The shipped table holds the ASTM F2291 / EN 13814 figures as practised, from "
+            "secondary sources (Rohde 2024; Cargill 2019), not checked against the "
+            "standards' text; the restraint areas are illustrative. Replace it with the "
+            "edition you must apply.</p>",
+            limits_html(L)]
+
+
+def _document(title, body) -> str:
+    """The whole HTML file: head with the style sheet, then the body's parts."""
+    return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+            f"<title>Ride report {html.escape(title)}</title><style>{CSS}</style>"
+            "</head><body>\n" + "\n".join(body) + "\n</body></html>\n")
+
+
+def write_report(directory, out=None, limits=None, *, scenario=None, assessments=None) -> Path:
+    """Write the HTML report of a run, a scenario's ``real/`` or a study
+    directory; the path of the HTML file (:func:`report_with_verdict`)."""
+    return report_with_verdict(directory, out, limits, scenario=scenario,
+                               assessments=assessments)[0]
+
+
+def report_with_verdict(directory, out=None, limits=None, *, scenario=None, assessments=None):
+    """Write the HTML report of a run, a scenario's ``real/`` or a study directory.
+
+    Parameters
+    ----------
+    directory : str or Path
+        A run directory, the ``real/`` directory of a scenario run, or a
+        study directory with runs below it.
+    out : str or Path, optional
+        Output file; default ``directory / "report.html"``.
+    limits : str, Path or AssessmentLimits, optional
+        Limits table; default the shipped one.
+    scenario : ScenarioResult or dict, optional
+        The scenario's summary when the caller has it before ``summary.json``
+        is written (:func:`coaster_exudyn.app.scenario.run_scenario`); else
+        ``summary.json`` is read if it belongs to this run.
+    assessments : dict of str -> SeatAssessment, optional
+        The assessments the caller has already computed of this one
+        scenario, labelled as in its verdict (``"ideal (whole ride)"``,
+        ``"real <case>"``): used instead of assessing the saved files again
+        (the whole ride is the expensive one), so that the page shows the
+        caller's verdict; a case missing from it is assessed from its
+        files, a whole ride missing is not judged (a failure, as the
+        caller's). Ignored for a directory of several scenarios.
+
+    Returns
+    -------
+    path : Path
+        The HTML file (and ``report.json`` beside it: the verdict).
+    verdict : Verdict
+        The verdict the page shows (:func:`coaster_exudyn.analysis.verdict.judge`).
+    """
+    from ...analysis.assessment import AssessmentLimits
+    directory = Path(directory)
+    runs = find_runs(directory)
+    L = limits if isinstance(limits, AssessmentLimits) else AssessmentLimits.from_file(limits)
+    scenarios = build_scenarios(directory, runs, L, scenario, assessments)
+    now = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    many = len(scenarios) > 1
+
+    def gp_of(j):
+        return f"case{j}." if many else ""
+
+    verdict, title = _page_verdict(directory, scenarios)
+    body = [f"<h1>Ride report: {html.escape(title)}</h1>", _subtitle(scenarios, title, L, now)]
+    body += _top_html(scenarios, gp_of, verdict, "")
+    if many:
+        body.append(_cases_table(scenarios))
+    body.append("<h2>Traceability</h2>")
+    body.append(table("traceability", ["item", "what", "SHA-256 (read now)",
+                                       "SHA-256 (recorded by the run)", "agree"],
+                      trace_rows(scenarios, L, now), None))
+    body += _case_sections(scenarios, gp_of)
+    body += _limits_section(L)
+    out = directory / "report.html" if out is None else Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(_document(title, body), encoding="utf-8")
+    _write_report_json(out.with_suffix(".json"), verdict, scenarios, assessments is not None)
+    return out, verdict
