@@ -95,8 +95,6 @@ def test_the_finder_sees_long_modules_and_functions_and_the_reasoned_kernels():
 # Still to be cut (issue 27 stays open until this is empty): each at most its
 # size when it was listed, so none grows and no other appears.
 NOT_YET_CUT = {
-    "app/report.py": 968,                    # the report: reading, analysis, HTML
-    "app/report.py:report_with_verdict": 104,
     "app/scenario.py": 1090,                 # scenario file, result, runner
     "app/scenario.py:from_dict": 162,
     "ideal/dynamics.py:simulate_ride": 131,

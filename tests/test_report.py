@@ -165,3 +165,52 @@ def test_study_report_names_each_case_by_its_parameters(tmp_path, demo_track, tr
     for mu in (0.3, 0.6):
         assert f"train.wheel_types.*.mu0 = {mu}, ride.v_start = 8.0" in text
     assert "<th>parameters</th>" in text
+
+
+def test_study_case_report_judges_the_track_and_train_with_the_case_overrides(
+        tmp_path, demo_track, train):
+    """A study case's runs were made on its files with its overrides (its
+    ``case.json`` parameters); the report rebuilds that track and train, not
+    the files as they stand (before the fix: the names below were "demo" and
+    "default", the files' own)."""
+    import json
+    case = tmp_path / "study" / "cases" / "aaaa"
+    _synthetic_run(case / "real" / "tangential", demo_track, train, 455.0)
+    params = {"train.train.name": "default_by_the_study", "track.name": "demo_by_the_study"}
+    (case / "case.json").write_text(json.dumps({"key": "aaaa", "parameters": params,
+                                                "axes": params}))
+    (case / "summary.json").write_text(json.dumps({"name": "named", "parameters": params}))
+    for d in (case / "real" / "tangential", case / "real"):    # one run, a scenario's real/
+        text = write_report(d).read_text(encoding="utf-8")
+        assert "track <b>demo_by_the_study</b>" in text, d
+        assert "train <b>default_by_the_study</b>" in text, d
+    # an override the reader refuses is the reader's error, naming the key
+    (case / "case.json").write_text(json.dumps({"parameters": {"train.train.n_cars": -1}}))
+    from coaster_exudyn.errors import InputError
+    with pytest.raises(InputError, match="n_cars"):
+        write_report(case / "real")
+
+
+def test_plot_of_a_scenario_directory_writes_its_report_again(tmp_path, demo_track, train):
+    """``plot DIR`` draws what the chosen set names; the summary set holds the
+    report, so the report is written again from the saved files, with the
+    verdict ``report`` gives (before the fix: no report.html)."""
+    import json
+    from coaster_exudyn.commands.plot import plot
+    d = tmp_path / "scenario"
+    _synthetic_run(d / "real" / "hill", demo_track, train, 455.0)
+    (d / "summary.json").write_text(json.dumps({
+        "name": "synthetic", "track": str(ROOT / "tracks" / "demo.toml"),
+        "train": str(ROOT / "models" / "default.toml"),
+        "cases": {"hill": {"case": "hill", "directory": "real/hill"}}}))
+    assert plot(d, "report", quiet=True) == 0
+    page = d / "real" / "report.html"
+    assert page.is_file()
+    by_plot = json.loads(page.with_suffix(".json").read_text())
+    assert "hill" in page.read_text(encoding="utf-8")
+    page.unlink()
+    # the summary set: its figures and the report
+    assert plot(d, "summary", quiet=True) == 0
+    assert page.is_file() and (d / "real" / "hill" / "gloads_real_vs_ideal.png").is_file()
+    from coaster_exudyn.app.report import report_with_verdict
+    assert report_with_verdict(d / "real", tmp_path / "again.html")[1].line() == by_plot["line"]

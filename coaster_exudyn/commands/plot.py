@@ -5,13 +5,14 @@ again: DIR is a scenario result directory (``summary.json``, as written by
 ``run`` or a study case) or one real-system run directory (``arrays.npz`` +
 ``metadata.json``, e.g. ``DIR/real/normal``). The figures go where ``run``
 writes them. The track (element names on the axes) is read again from the
-files the run names (with a study case's overrides).
+files the run names (with a study case's overrides). When the chosen set
+holds ``report`` (``summary`` and ``all`` do) the report is written again
+too (``real/report.html``, assessed from the saved files), as ``run`` writes it.
 
 Exit status: 0 figures written, 2 bad input (no such result, unknown figure).
 """
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
@@ -43,15 +44,15 @@ class SavedIdealRide:
                 np.interp(t, self.t, self.a))
 
 
-def _scenario_of(summary):
-    """The Scenario a saved result was run from (a study case's overrides
-    applied), or None when its file is gone."""
+def _scenario_of(result):
+    """The Scenario a saved result (a ScenarioResult) was run from (a study
+    case's overrides applied), or None when its file is gone."""
     from ..app.scenario import Scenario
     from ..app.study import build_scenario
-    source = summary.get("source", "")
+    source = result.source
     if not source or not Path(source).is_file():
         return None
-    params = summary.get("parameters") or {}
+    params = result.parameters or {}
     return build_scenario(source, params) if params else Scenario.from_file(source)
 
 
@@ -64,8 +65,7 @@ def plot_scenario_dir(directory, figures="summary", quiet=False) -> list:
     from ..real.results import RideResult
     d = Path(directory)
     result = sc.ScenarioResult.load(d)
-    summary = json.loads((d / "summary.json").read_text())
-    scenario = _scenario_of(summary)
+    scenario = _scenario_of(result)
     if scenario is None:    # its file is gone: the saved track and train, default analysis
         scenario = sc.Scenario.from_dict({"name": result.name, "track": result.track,
                                           "train": result.train}, source=d / "summary.json")
@@ -94,9 +94,12 @@ def plot_scenario_dir(directory, figures="summary", quiet=False) -> list:
     if results:
         log(quiet, f"{result.name}: figures: all cases")
         files += sc._scenario_figures(scenario, results, {}, result.t_start, d, track)
-        if "relative_vibration" in names:
+        # the relative vibration and, last, the report (assessed again from the
+        # saved files); the animation needs the solution file: `animate`
+        outputs = tuple(n for n in ("relative_vibration", "report") if n in names)
+        if outputs:
             files += sc._scenario_outputs(replace(scenario, analysis={
-                **scenario.analysis, "figures": ("relative_vibration",)}),
+                **scenario.analysis, "figures": outputs}),
                 results, track, train, d, quiet, result)
     return files
 
@@ -126,11 +129,13 @@ def plot_run_dir(directory, figures="summary", quiet=False) -> list:
     only: g-loads real vs ideal, wheel forces, energy balance)."""
     from ..app import scenario as sc
     from ..app.inputs import load_track
+    from ..app.report.reading import case_overrides, scenario_dir
     from ..real.results import RideResult
     d = Path(directory)
     res = RideResult.load(d)
     src = res.metadata.get("track_source", "")
-    track = load_track(src, {}) if src and Path(src).is_file() else None
+    _train_overrides, track_overrides = case_overrides(scenario_dir(d.resolve()), {})
+    track = load_track(src, track_overrides) if src and Path(src).is_file() else None
     names = sc.figure_names(figures, sc.SUMMARY_FIGURES)
     names = [n for n in names if n in ("real_vs_ideal", "wheel_forces", "energy_balance")]
     case = "tangential" if res.metadata.get("options", {}).get("tangential") else "normal"
