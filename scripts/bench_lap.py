@@ -52,14 +52,14 @@ def _sample(out, quick=False):
 
 
 def _full(out):
-    from coaster_exudyn.contact import kernel as K
+    from coaster_exudyn.contact import kernel as contact_kernel
     from coaster_exudyn.real.builder import RealOptions
     from coaster_exudyn.real.simulate import simulate
     ride = _benchlib.ride()
     r = simulate(_benchlib.track(), _benchlib.train(), ride=ride, t_start=0.5,
                  duration=float(ride.t[-1]) - 1.0, progress=True,
                  out_dir=out / "lap", options=RealOptions(tangential=True, front_axle_bogie_pitch=True))
-    gap = -r.wheel_diag[:, :, K.D_DELTA]
+    gap = -r.wheel_diag[:, :, contact_kernel.D_DELTA]
     i, w = np.unravel_index(np.argmax(gap), gap.shape)
     return dict(ride_s=float(r.t[-1]), s_end=float(r.s_z[-1]),
                 rtf_simulate=float(r.metadata["real_time_factor"]),

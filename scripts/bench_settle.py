@@ -38,7 +38,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import _benchlib  # noqa: E402
 
-from coaster_exudyn.contact import kernel as K  # noqa: E402
+from coaster_exudyn.contact import kernel as contact_kernel  # noqa: E402
 from coaster_exudyn.real.builder import RealOptions  # noqa: E402
 from coaster_exudyn.real.run import RealRun  # noqa: E402
 from coaster_exudyn.real.statics import SETTLE_METHODS  # noqa: E402
@@ -55,7 +55,7 @@ def _settled_state(run):
     q = np.array(sd.GetODE2Coordinates(configuration=exu.ConfigurationType.Initial))
     ltg = np.asarray(sd.GetObjectLTGODE2(run.handles.contact_object), int)
     run.handles.contact.forces(q[ltg], np.zeros(len(ltg)))
-    return q, run.handles.contact.diag[:, K.D_FN].copy()
+    return q, run.handles.contact.diag[:, contact_kernel.D_FN].copy()
 
 
 def _settle_once(model, t_start, method):

@@ -80,7 +80,7 @@ from coaster_exudyn.analysis.signals import band_mask
 from coaster_exudyn.analysis.vibration import (DEFAULT_BANDS, relative_acceleration,
                                                relative_vibration)
 from coaster_exudyn.app.metrics import band_rms
-from coaster_exudyn.contact import kernel as K
+from coaster_exudyn.contact import kernel as contact_kernel
 from coaster_exudyn.errors import InputError
 from coaster_exudyn.ideal.dynamics import simulate_ride
 from coaster_exudyn.real import simulate as sim
@@ -209,10 +209,10 @@ def _differences(r, ref, run, bands, vref):
     """Errors of run ``r`` against ``ref`` (the reference at r's times) after T_SKIP."""
     sel = r.t >= r.t[0] + T_SKIP
     dg = np.abs(r.car_acc[sel] - ref.car_acc[sel])
-    fn_ref = ref.wheel_diag[sel][:, run, K.D_FN]
-    dfn = np.abs(r.wheel_diag[sel][:, run, K.D_FN] - fn_ref)
-    ft = r.wheel_diag[sel][..., [K.D_FX, K.D_FY]]
-    ft_ref = ref.wheel_diag[sel][..., [K.D_FX, K.D_FY]]
+    fn_ref = ref.wheel_diag[sel][:, run, contact_kernel.D_FN]
+    dfn = np.abs(r.wheel_diag[sel][:, run, contact_kernel.D_FN] - fn_ref)
+    ft = r.wheel_diag[sel][..., [contact_kernel.D_FX, contact_kernel.D_FY]]
+    ft_ref = ref.wheel_diag[sel][..., [contact_kernel.D_FX, contact_kernel.D_FY]]
     dft = np.linalg.norm(ft - ft_ref, axis=-1)
     ft_max = float(np.linalg.norm(ft_ref, axis=-1).max())
     d = dict(max_dg=float(dg.max()), max_dg_x=float(dg[..., 0].max()),

@@ -25,7 +25,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from coaster_exudyn.contact import kernel as K
+from coaster_exudyn.contact import kernel as contact_kernel
 from coaster_exudyn.real.builder import RealOptions
 from coaster_exudyn.real.simulate import simulate
 from coaster_exudyn.tracks import Track
@@ -57,12 +57,12 @@ def _rate_error(contact, q, qt, dt=1e-5):
     d0 = contact.diag.copy()
     warm = contact.s_w.copy()
     contact.forces(q + dt * qt, qt)
-    dp = contact.diag[:, K.D_DELTA].copy()
+    dp = contact.diag[:, contact_kernel.D_DELTA].copy()
     contact.s_w[:] = warm
     contact.forces(q - dt * qt, qt)
-    dm = contact.diag[:, K.D_DELTA].copy()
+    dm = contact.diag[:, contact_kernel.D_DELTA].copy()
     contact.s_w[:] = warm
-    return d0, d0[:, K.D_DELTA_DOT] - (dp - dm) / (2.0 * dt)
+    return d0, d0[:, contact_kernel.D_DELTA_DOT] - (dp - dm) / (2.0 * dt)
 
 
 def test_penetration_rate_is_the_derivative_of_the_penetration(settled, train):
@@ -70,7 +70,7 @@ def test_penetration_rate_is_the_derivative_of_the_penetration(settled, train):
     rng = np.random.default_rng(10)
     for velocities in (qt, random_host_velocities(contact, q, qt, rng)):
         d0, err = _rate_error(contact, q, velocities)
-        loaded = d0[:, K.D_FN] > 0.0
+        loaded = d0[:, contact_kernel.D_FN] > 0.0
         # 1e-6 m/s: central differences over +-10 us carry truncation
         # ~dt^2 delta''' (1e-10 m/s at these speeds) and round-off
         # ~1e-15 m / 1e-5 s = 1e-10 m/s; measured <= 5e-11 m/s. The old
@@ -78,7 +78,7 @@ def test_penetration_rate_is_the_derivative_of_the_penetration(settled, train):
         assert np.abs(err[loaded]).max() < 1e-6, np.abs(err[loaded]).max()
         # the random velocities really move the wheels against their rails
         if velocities is not qt:
-            assert np.abs(d0[loaded, K.D_DELTA_DOT]).max() > 1e-2
+            assert np.abs(d0[loaded, contact_kernel.D_DELTA_DOT]).max() > 1e-2
 
 
 def test_every_wheel_type_is_loaded_on_one_of_the_circles(train):
@@ -91,7 +91,7 @@ def test_every_wheel_type_is_loaded_on_one_of_the_circles(train):
         track = Track.circle(radius, bank=bank, **rail_kw(train))
         _sc, contact, q, qt = _settled_contact(track, train, v)
         contact.forces(q, qt)
-        loaded_types |= set(codes[contact.diag[:, K.D_FN] > 0.0].tolist())
+        loaded_types |= set(codes[contact.diag[:, contact_kernel.D_FN] > 0.0].tolist())
     assert loaded_types == {0, 1, 2}
 
 
@@ -142,8 +142,8 @@ def test_dissipation_never_decreases_and_creep_never_feeds(banked_circle, train,
     # rolling resistance adds ~37 J per step
     assert np.diff(r.dissipated).min() > -1e-2
     assert r.dissipated[-1] > 0.0
-    assert r.wheel_diag[:, :, K.D_PCREEP].max() <= 0.0
-    assert r.wheel_diag[:, :, K.D_PRR].max() <= 0.0
+    assert r.wheel_diag[:, :, contact_kernel.D_PCREEP].max() <= 0.0
+    assert r.wheel_diag[:, :, contact_kernel.D_PRR].max() <= 0.0
     e = r.total_energy()
     # balance to 5e-5 of the kinetic energy (21 J); measured 9 J with creep
     assert np.abs(e - e[0]).max() < 5e-5 * r.kinetic.mean()
@@ -180,4 +180,4 @@ def test_dissipation_never_decreases_under_excitation(banked_circle, train, kind
     r = simulate(banked_circle, train, ride=constant_speed_ride(S0, v), duration=0.6,
                  options=RealOptions(tangential=True), progress=False, **kw)
     assert np.diff(r.dissipated).min() > -1e-2
-    assert r.wheel_diag[:, :, K.D_PCREEP].max() <= 0.0
+    assert r.wheel_diag[:, :, contact_kernel.D_PCREEP].max() <= 0.0

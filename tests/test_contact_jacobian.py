@@ -24,7 +24,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from coaster_exudyn.contact import kernel as K
+from coaster_exudyn.contact import kernel as contact_kernel
 from coaster_exudyn.tracks import Track
 
 from conftest import rail_kw, random_host_velocities, settled_contact
@@ -38,7 +38,7 @@ def state(train):
     SC, c, q, qt = settled_contact(track, train, S0, V, tangential=True)
     rng = np.random.default_rng(7)
     qt = random_host_velocities(c, q, qt, rng)
-    spins = c.wi[:, K.WI_SPIN]
+    spins = c.wheel_links[:, contact_kernel.WHEEL_LINK_SPIN]
     qt[spins] *= 1.0 + rng.normal(0.0, 0.02, len(spins))   # ~2 % slip
     return SC, c, q, qt
 
@@ -75,12 +75,12 @@ def _kernel(c, q, qt, f_q, f_qt):
 def test_the_state_has_creep_in_its_nonlinear_range(state):
     _sc, c, q, qt = state
     _forces(c, q, qt)
-    loaded = c.diag[:, K.D_FN] > 0.0
+    loaded = c.diag[:, contact_kernel.D_FN] > 0.0
     # guards the tests below: loaded running, side and upstop wheels or not,
     # the creepages must be beyond the linear range of Polach's law
     # (measured: 31 wheels loaded, creepage up to 4.7 %)
     assert loaded.sum() >= 16
-    creep = np.hypot(c.diag[loaded, K.D_SX], c.diag[loaded, K.D_SY])
+    creep = np.hypot(c.diag[loaded, contact_kernel.D_SX], c.diag[loaded, contact_kernel.D_SY])
     assert creep.max() > 5e-3, creep.max()
 
 
@@ -101,9 +101,9 @@ TOLERANCE = {False: 2e-3, True: 2e-5}
 def _without_rolling_coordinates(c):
     """The same contact with the wheels of the first bogie without rolling
     coordinates (the kernel's 14-column branch: spin index -1)."""
-    wi = c.wi.copy()
-    wi[c.wi[:, K.WI_BOGIE] == 0, K.WI_SPIN] = -1
-    return dataclasses.replace(c, wi=wi)
+    wheel_links = c.wheel_links.copy()
+    wheel_links[c.wheel_links[:, contact_kernel.WHEEL_LINK_BOGIE] == 0, contact_kernel.WHEEL_LINK_SPIN] = -1
+    return dataclasses.replace(c, wheel_links=wheel_links)
 
 
 @pytest.mark.parametrize("spins", ["all", "bogie0_without"])
@@ -130,7 +130,7 @@ def test_contact_jacobian_matches_central_differences_of_the_forces(state, veloc
     # wheels' rolling coordinates) are exactly zero in the kernel's matrix
     assert np.all(J[~rows] == 0.0)
     # the test sees the rolling coordinates: they have rows of their own
-    spins_used = c.wi[:, K.WI_SPIN][c.wi[:, K.WI_SPIN] >= 0]
+    spins_used = c.wheel_links[:, contact_kernel.WHEEL_LINK_SPIN][c.wheel_links[:, contact_kernel.WHEEL_LINK_SPIN] >= 0]
     assert rows[spins_used].sum() >= 8
 
 

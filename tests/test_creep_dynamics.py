@@ -26,7 +26,7 @@ import exudyn as exu
 import numpy as np
 import pytest
 
-from coaster_exudyn.contact import kernel as K
+from coaster_exudyn.contact import kernel as contact_kernel
 from coaster_exudyn.contact.hertz import combined_elastic_constants, hertz_semi_axes
 from coaster_exudyn.contact.kalker import kalker_coefficients
 from coaster_exudyn.ideal.kinematics import solve_kinematics
@@ -69,7 +69,7 @@ def slip_run(straight, train):
     cfg = exu.ConfigurationType.Initial
     qt = np.array(sd.GetODE2Coordinates_t(configuration=cfg))
     ltg = np.asarray(sd.GetObjectLTGODE2(h.contact_object), int)
-    idx = int(ltg[h.contact.wi[WHEEL, K.WI_SPIN]])   # the wheel's rolling coordinate
+    idx = int(ltg[h.contact.wheel_links[WHEEL, contact_kernel.WHEEL_LINK_SPIN]])   # the wheel's rolling coordinate
     rolling_rate = qt[idx]
     qt[idx] *= 1.0 + SLIP
     sd.SetODE2Coordinates_t(qt, configuration=cfg)
@@ -79,7 +79,7 @@ def slip_run(straight, train):
         q = np.asarray(mbs_.systemData.GetODE2Coordinates())
         v = np.asarray(mbs_.systemData.GetODE2Coordinates_t())
         h.contact.forces(q[ltg], v[ltg])
-        rows.append((t, *h.contact.diag[WHEEL, [K.D_SX, K.D_FN, K.D_V]]))
+        rows.append((t, *h.contact.diag[WHEEL, [contact_kernel.D_SX, contact_kernel.D_FN, contact_kernel.D_V]]))
         return True
 
     mbs.SetPostStepUserFunction(record)

@@ -19,7 +19,7 @@ from coaster_exudyn.contact.kalker import (KALKER_C11, KALKER_C22, KALKER_C23, K
 from coaster_exudyn.contact.rolling_resistance import (
     C_RR_COASTER101_MID, offset_from_coefficient,
     rolling_resistance_torque, rolling_resistance_torques)
-from coaster_exudyn.contact import kernel as K
+from coaster_exudyn.contact import kernel as contact_kernel
 from coaster_exudyn.errors import InputError
 
 # ---------------------------------------------------------------- Kalker
@@ -326,10 +326,10 @@ def test_diagnostics_names_are_the_kernel_columns():
     """Issue 11: the result's column names come from the kernel's D_* columns,
     one name per column, none left out and none twice."""
     from coaster_exudyn.real.results import DIAG_NAMES
-    cols = {v for k, v in vars(K).items() if k.startswith("D_") and k != "D_NCOLS"}
-    assert cols == set(range(K.D_NCOLS))
-    assert len(DIAG_NAMES) == K.D_NCOLS == len(set(DIAG_NAMES))
-    assert DIAG_NAMES[K.D_FN] == "normal_force" and DIAG_NAMES[K.D_DELTA_DOT] == "delta_dot"
+    cols = {v for k, v in vars(contact_kernel).items() if k.startswith("D_") and k != "D_NCOLS"}
+    assert cols == set(range(contact_kernel.D_NCOLS))
+    assert len(DIAG_NAMES) == contact_kernel.D_NCOLS == len(set(DIAG_NAMES))
+    assert DIAG_NAMES[contact_kernel.D_FN] == "normal_force" and DIAG_NAMES[contact_kernel.D_DELTA_DOT] == "delta_dot"
 
 
 def test_wheel_series_fields_are_the_diagnostics_names():

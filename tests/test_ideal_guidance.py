@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from coaster_exudyn.contact import kernel as K
+from coaster_exudyn.contact import kernel as contact_kernel
 from coaster_exudyn.ideal.dynamics import GROUP_COLUMNS, tabulate
 from coaster_exudyn.ideal.guidance import side_wheel_squeeze, squeeze_side_load
 from coaster_exudyn.ideal.kinematics import solve_kinematics
@@ -56,7 +56,7 @@ def test_real_guide_wheels_carry_the_squeeze_standing_on_a_circle(train):
     side = train.wheel_types["side"]
     codes = train.wheel_table().type_code
     labels = r.wheel_labels
-    fn = r.wheel_diag[-50:, :, K.D_FN].mean(axis=0)
+    fn = r.wheel_diag[-50:, :, contact_kernel.D_FN].mean(axis=0)
     for c in range(train.n_cars):
         sel = [i for i, lab in enumerate(labels) if lab[0] == c + 1 and codes[i] == 1]
         expected = 4.0 * side.k * (side.delta_0 + 0.5 * sq[c])

@@ -285,13 +285,13 @@ def _assigned(targets):
 def test_the_scan_finds_each_kind_of_foreign_assignment(tmp_path):
     code = """
 import coaster_exudyn.real.simulate as sim
-from coaster_exudyn.contact import kernel as K
+from coaster_exudyn.contact import kernel as contact_kernel
 from coaster_exudyn import schema
 import coaster_exudyn.tracks.knots
 
 def test_x(monkeypatch):
     sim.STEP = 1.0
-    K.OPT_X += 1
+    contact_kernel.OPT_X += 1
     coaster_exudyn.tracks.knots.DEFAULT_RAILS = {}
     monkeypatch.setattr(schema, "POSITIVE", None)
     monkeypatch.setattr("coaster_exudyn.schema.ANY", None)

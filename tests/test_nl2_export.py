@@ -268,7 +268,7 @@ def test_analytic_roll_csv_rides(tmp_path, train):
     """The NL2 heartline roll ridden by the default train at 17 m/s with
     creep, as the element-built roll of tests/test_twisted_tracks.py."""
     from coaster_exudyn.analysis.filters import butterworth_lowpass
-    from coaster_exudyn.contact import kernel as K
+    from coaster_exudyn.contact import kernel as contact_kernel
     from coaster_exudyn.real.simulate import simulate
     from coaster_exudyn.real.builder import RealOptions
 
@@ -280,7 +280,7 @@ def test_analytic_roll_csv_rides(tmp_path, train):
                  options=RealOptions(tangential=True), progress=False)
     assert not r.partial
     # the same bounds as tests/test_twisted_tracks.py, for the same reasons
-    assert (-r.wheel_diag[:, :, K.D_DELTA]).max() < 5e-3
+    assert (-r.wheel_diag[:, :, contact_kernel.D_DELTA]).max() < 5e-3
     e = r.kinetic + r.potential + r.elastic - r.drive_work + r.dissipated
     assert np.abs(e - e[0]).max() < 1e-4 * r.kinetic.mean()
     fs = 1.0 / (r.t[1] - r.t[0])

@@ -9,7 +9,7 @@ import exudyn as exu
 import numpy as np
 import pytest
 
-from coaster_exudyn.contact import kernel as K
+from coaster_exudyn.contact import kernel as contact_kernel
 from coaster_exudyn.contact.normal import RUNNING
 from coaster_exudyn.real.bodies import euler_parameters
 from coaster_exudyn.real.run import RealRun
@@ -23,7 +23,7 @@ def _rot(axis, angle):
 
 
 def _ep_error(p, R):
-    return np.abs(np.array(K.ep_rotation(*p)).reshape(3, 3) - R).max()
+    return np.abs(np.array(contact_kernel.ep_rotation(*p)).reshape(3, 3) - R).max()
 
 
 def test_euler_parameters_of_every_rotation():
@@ -91,6 +91,6 @@ def test_long_train_settles_statically_at_465(long_train, demo_track):
     init = exu.ConfigurationType.Initial
     c.forces(np.asarray(sd.GetODE2Coordinates(configuration=init))[ltg],
              np.asarray(sd.GetODE2Coordinates_t(configuration=init))[ltg])
-    running = c.wi[:, K.WI_TYPE] == RUNNING
-    delta = c.diag[running, K.D_DELTA]
+    running = c.wheel_links[:, contact_kernel.WHEEL_LINK_TYPE] == RUNNING
+    delta = c.diag[running, contact_kernel.D_DELTA]
     assert np.all(delta > 0.0) and delta.max() < 4e-3

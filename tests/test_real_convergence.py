@@ -24,7 +24,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from coaster_exudyn.contact import kernel as K
+from coaster_exudyn.contact import kernel as contact_kernel
 from coaster_exudyn.real.builder import RealOptions
 from coaster_exudyn.real.simulate import simulate
 from coaster_exudyn.tracks import Track
@@ -49,7 +49,7 @@ def _slope(scales, errors):
 def _running_deflection(r, train, last=0.1):
     run = train.wheel_table().type_code == RUNNING
     late = r.t >= r.t[-1] - last
-    return float(r.wheel_diag[late][:, run, K.D_DELTA].mean())
+    return float(r.wheel_diag[late][:, run, contact_kernel.D_DELTA].mean())
 
 
 @pytest.fixture(scope="module")

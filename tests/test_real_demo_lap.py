@@ -28,7 +28,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from coaster_exudyn.contact import kernel as K
+from coaster_exudyn.contact import kernel as contact_kernel
 from coaster_exudyn.ideal.dynamics import simulate_ride
 from coaster_exudyn.real.builder import RealOptions
 from coaster_exudyn.real.simulate import simulate
@@ -62,7 +62,7 @@ def test_the_run_completes_and_balances_energy(lap):
 
 def test_no_wheel_leaves_its_rail(lap):
     _, r = lap
-    gap = -r.wheel_diag[:, :, K.D_DELTA]
+    gap = -r.wheel_diag[:, :, contact_kernel.D_DELTA]
     # measured 11 mm (left running wheels in the turnaround's bank ramp,
     # where the cars tip onto their upstops); the derailment limit is 20 mm
     assert gap.max() < 0.015
@@ -70,7 +70,7 @@ def test_no_wheel_leaves_its_rail(lap):
 
 def test_running_wheels_lift_only_where_the_ideal_loads_say(lap):
     train, r = lap
-    gap = -r.wheel_diag[:, :, K.D_DELTA]
+    gap = -r.wheel_diag[:, :, contact_kernel.D_DELTA]
     h, gauge = float(train.car.com[2]), float(train.rail.gauge)
     lifted_where_expected = 0
     for w, (car, side, wtype, _pos) in enumerate(r.wheel_labels):

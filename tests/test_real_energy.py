@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from coaster_exudyn.contact import kernel as K
+from coaster_exudyn.contact import kernel as contact_kernel
 from coaster_exudyn.real.simulate import simulate
 from coaster_exudyn.real.builder import RealOptions
 from coaster_exudyn.tracks import Track
@@ -121,7 +121,7 @@ def test_rolling_resistance_is_drive_work(full_straight, train):
     r = full_straight
     wt = train.wheel_table()
     coeff = wt.rolling_offset / wt.radius                 # [-] e/R per wheel
-    resist = (r.wheel_diag[:, :, K.D_FN] * coeff).sum(axis=1)   # [N]
+    resist = (r.wheel_diag[:, :, contact_kernel.D_FN] * coeff).sum(axis=1)   # [N]
     expected = np.trapezoid(resist * r.v, r.t)          # [J] = force * distance
     # 1 %: measured -0.45 % over 0.5 s (-0.17 % over 1 s: the start
     # transient's share halves with twice the distance). Beyond the rolling
@@ -139,7 +139,7 @@ def test_rolling_resistance_is_drive_work(full_straight, train):
 def test_creep_power_is_energy_lost_without_damping(creep_only_straight):
     r = creep_only_straight
     d = r.wheel_diag
-    loss_diag = -np.trapezoid(d[:, :, K.D_PCREEP].sum(axis=1) + d[:, :, K.D_PRR].sum(axis=1), r.t)
+    loss_diag = -np.trapezoid(d[:, :, contact_kernel.D_PCREEP].sum(axis=1) + d[:, :, contact_kernel.D_PRR].sum(axis=1), r.t)
     e = _mechanical(r)
     lost = e[0] - e[-1]
     assert loss_diag > 1e3   # 2.98 kJ over 0.5 s: a real signal
@@ -153,8 +153,8 @@ def test_named_wheel_access(full_straight):
     r = full_straight
     w = r.wheel("car1", "left", "running", "front")
     i = r.wheel_index(1, "left", "running", "front")
-    np.testing.assert_array_equal(w.normal_force, r.wheel_diag[:, i, K.D_FN])
-    np.testing.assert_array_equal(w.delta_dot, r.wheel_diag[:, i, K.D_DELTA_DOT])
+    np.testing.assert_array_equal(w.normal_force, r.wheel_diag[:, i, contact_kernel.D_FN])
+    np.testing.assert_array_equal(w.delta_dot, r.wheel_diag[:, i, contact_kernel.D_DELTA_DOT])
     assert r.wheel(0, "right", "upstop", "rear").label == (0, "right", "upstop", "rear")
     with pytest.raises(KeyError):
         r.wheel("car9", "left", "running", "front")

@@ -10,7 +10,7 @@ from coaster_exudyn.excitation.impulse import Impulse
 from coaster_exudyn.real.results import RideResult
 from coaster_exudyn.real.recorder import failure_diagnosis
 from coaster_exudyn.tracks import Track
-from coaster_exudyn.contact import kernel as K
+from coaster_exudyn.contact import kernel as contact_kernel
 
 from conftest import constant_speed_ride, rail_kw
 
@@ -40,14 +40,14 @@ def test_failure_diagnosis_names_the_wheel_whose_contact_jumped():
     # the solver's last (failing) contact evaluation against the last
     # accepted output: the wheel with the largest change of penetration
     from types import SimpleNamespace
-    last = np.zeros((3, K.D_NCOLS))
+    last = np.zeros((3, contact_kernel.D_NCOLS))
     now = last.copy()
-    now[1, K.D_DELTA] = 1e-4
-    now[2, K.D_DELTA], now[2, K.D_FN] = 4e-3, 5000.0
+    now[1, contact_kernel.D_DELTA] = 1e-4
+    now[2, contact_kernel.D_DELTA], now[2, contact_kernel.D_FN] = 4e-3, 5000.0
     rec = SimpleNamespace(rows={"diag": [last]},
                           labels=[(0, "left", "running", "front"), (1, "left", "side", "rear"),
                                   (2, "right", "upstop", "front")])
     text = failure_diagnosis(rec, now)
     assert "car 2, right bogie, front upstop wheel" in text and "4.000 mm" in text
-    now[0, K.D_DELTA] = np.nan
+    now[0, contact_kernel.D_DELTA] = np.nan
     assert "non-finite" in failure_diagnosis(rec, now) and "front axle" in failure_diagnosis(rec, now)

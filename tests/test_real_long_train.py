@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from coaster_exudyn.contact import kernel as K
+from coaster_exudyn.contact import kernel as contact_kernel
 from coaster_exudyn.real.builder import RealOptions
 from coaster_exudyn.real.simulate import simulate
 
@@ -32,4 +32,4 @@ def test_long_train_runs_the_drop_on_the_rigid_train(long_train, demo_track):
     # measured 5.2 mm, an upstop whose gap is its ~1.7 mm clearance plus the
     # running wheel's compression under the pull-out's 4 g (~4 mm)
     assert np.abs(r.car_acc - r.car_acc_ideal).max() < 0.1
-    assert (-r.wheel_diag[:, :, K.D_DELTA]).max() < 10e-3
+    assert (-r.wheel_diag[:, :, contact_kernel.D_DELTA]).max() < 10e-3

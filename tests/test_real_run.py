@@ -10,7 +10,7 @@ import exudyn as exu
 import numpy as np
 import pytest
 
-from coaster_exudyn.contact import kernel as K
+from coaster_exudyn.contact import kernel as contact_kernel
 from coaster_exudyn.errors import SimulationError
 from coaster_exudyn.real import joints, statics
 from coaster_exudyn.real.builder import RealOptions
@@ -37,7 +37,7 @@ def _settled(run):
     f = h.contact.forces(q[ltg], np.zeros(len(ltg)))
     n_host = len(h.hosts)
     lift = f[:7 * n_host].reshape(n_host, 7)[:, :3].sum(axis=0)
-    return dict(q=q, qt=qt, lam=lam, fn=h.contact.diag[:, K.D_FN].copy(), lift=lift,
+    return dict(q=q, qt=qt, lam=lam, fn=h.contact.diag[:, contact_kernel.D_FN].copy(), lift=lift,
                 spin=q[ltg[-h.contact.n_wheels:]])
 
 
@@ -207,7 +207,7 @@ def _roll_node(run, node, angle):
     q = np.array(sd.GetODE2Coordinates(configuration=INIT))
     o = mbs.GetNodeODE2Index(node)
     p_ref = np.asarray(mbs.GetNodeParameter(node, "referenceCoordinates"), float)[3:7]
-    R = np.array(K.ep_rotation(*(p_ref + q[o + 3:o + 7]))).reshape(3, 3)
+    R = np.array(contact_kernel.ep_rotation(*(p_ref + q[o + 3:o + 7]))).reshape(3, 3)
     c, s_ = np.cos(angle), np.sin(angle)
     p = euler_parameters(R @ np.array([[1.0, 0.0, 0.0], [0.0, c, -s_], [0.0, s_, c]]))
     q[o + 3:o + 7] = p - p_ref

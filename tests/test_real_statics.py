@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from coaster_exudyn import G0
-from coaster_exudyn.contact import kernel as K
+from coaster_exudyn.contact import kernel as contact_kernel
 from coaster_exudyn.real.builder import RealOptions, front_axle_inertia
 from coaster_exudyn.real.simulate import simulate
 
@@ -70,7 +70,7 @@ def _net_vertical(train, fn):
 
 def test_total_vertical_load_is_train_weight(standing, train):
     r, d, _ = standing
-    net = _net_vertical(train, d[:, K.D_FN]).sum()
+    net = _net_vertical(train, d[:, contact_kernel.D_FN]).sum()
     # 0.5 % (the bound): measured 5e-5 %; a lost body or a wrong
     # force sign is a >= 2 % error (lightest body: a bogie of 83 kg of 3714 kg)
     assert net == pytest.approx(train.total_mass * G0, rel=5e-3)
@@ -78,7 +78,7 @@ def test_total_vertical_load_is_train_weight(standing, train):
 
 def test_bogie_loads_follow_statics(standing, train):
     r, d, _ = standing
-    net = _net_vertical(train, d[:, K.D_FN])
+    net = _net_vertical(train, d[:, contact_kernel.D_FN])
     expected = expected_bogie_loads(train)
     assert expected.sum() == pytest.approx(train.total_mass * G0, rel=1e-12)  # the model itself
     # 0.2 %: the statics above neglect the tilt of the bodies on their
@@ -94,7 +94,7 @@ def test_bogie_loads_follow_statics(standing, train):
 def test_car_bogie_front_and_rear_wheels_share_equally(standing, train):
     r, d, _ = standing
     wt = train.wheel_table()
-    fn = d[:, K.D_FN]
+    fn = d[:, contact_kernel.D_FN]
     for b in range(2, train.n_bogies):
         sel = (wt.bogie == b) & (wt.type_code == RUNNING)
         front = fn[sel & (wt.fb_sign > 0)].sum()
@@ -109,7 +109,7 @@ def test_car_bogie_front_and_rear_wheels_share_equally(standing, train):
 def test_side_wheels_balance_and_carry_preload(standing, train):
     r, d, _ = standing
     wt = train.wheel_table()
-    fn = d[:, K.D_FN]
+    fn = d[:, contact_kernel.D_FN]
     side = wt.type_code == SIDE
     preload = wt.k * wt.delta_0
     # 1 % of the 500 N preload (a 10 um lateral offset): measured at most
@@ -132,7 +132,7 @@ def test_side_wheels_balance_and_carry_preload(standing, train):
 def test_upstop_wheels_follow_running_wheel_deflection(standing, train):
     r, d, _ = standing
     wt = train.wheel_table()
-    fn, delta = d[:, K.D_FN], d[:, K.D_DELTA]
+    fn, delta = d[:, contact_kernel.D_FN], d[:, contact_kernel.D_DELTA]
     for w in np.nonzero(wt.type_code == UPSTOP)[0]:
         mate = np.nonzero((wt.bogie == wt.bogie[w]) & (wt.type_code == RUNNING)
                           & (wt.fb_sign == wt.fb_sign[w]))[0][0]
@@ -162,11 +162,11 @@ def test_upstops_stand_clear_at_rest(standing, train):
     wt = train.wheel_table()
     up = wt.type_code == UPSTOP
     run = wt.type_code == RUNNING
-    assert np.all(d[up, K.D_FN] == 0.0)
+    assert np.all(d[up, contact_kernel.D_FN] == 0.0)
     cars = wt.car > 0
     # the numbers the comment states, to their rounding (0.05 mm)
-    delta = d[run & cars, K.D_DELTA]
+    delta = d[run & cars, contact_kernel.D_DELTA]
     assert 1.55e-3 < delta.min() and delta.max() < 2.05e-3
-    clearance = -(d[up, K.D_DELTA] + wt.delta_0[up])
+    clearance = -(d[up, contact_kernel.D_DELTA] + wt.delta_0[up])
     assert 0.55e-3 < clearance[cars[up]].min() and clearance[cars[up]].max() < 1.05e-3
     assert 0.1e-3 < clearance[~cars[up]].min() < 0.2e-3

@@ -17,7 +17,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from coaster_exudyn.contact import kernel as K
+from coaster_exudyn.contact import kernel as contact_kernel
 from coaster_exudyn.errors import InputError, SimulationError
 from coaster_exudyn.real.builder import RealOptions, front_axle_pitch_joint
 from coaster_exudyn.real.results import RideResult
@@ -97,7 +97,7 @@ def test_default_front_axle_follows_the_twist(setup):
     r = simulate(track, train, ride=ride, duration=DURATION, progress=False,
                  options=RealOptions(tangential=False))
     assert r.metadata["options"]["front_axle_bogie_pitch"] is True
-    gap = -r.wheel_diag[:, :, K.D_DELTA]
+    gap = -r.wheel_diag[:, :, contact_kernel.D_DELTA]
     # every wheel stays within 3 mm of its rail: measured 2.3 mm, the upstop
     # clearance (~1.7 mm) plus the upstops' share of the twist; the rigid
     # axle reaches the 20 mm derailment limit here

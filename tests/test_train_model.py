@@ -141,7 +141,7 @@ def test_kernel_contact_constants_are_the_train_files(model):
     """Every law value the contact kernel sees comes from the model file: no
     module constant (hertz's 40 MPa / 0.48 tread, 0.0635 m rail; polach's
     mu0 = 0.4, A = 1) reaches it, and e = c_rr R_w (one rolling resistance)."""
-    from coaster_exudyn.contact import kernel as K
+    from coaster_exudyn.contact import kernel as contact_kernel
     from coaster_exudyn.contact.hertz import combined_elastic_constants
     from coaster_exudyn.contact.polach import REFERENCE_SETS
     from coaster_exudyn.schema import read_extending
@@ -158,17 +158,17 @@ def test_kernel_contact_constants_are_the_train_files(model):
     e_star, g, nu = combined_elastic_constants(mat["tread_youngs_modulus"], mat["tread_poisson_ratio"],
                                                mat["rail_youngs_modulus"], mat["rail_poisson_ratio"])
     # exact: the same floats through the same code, no other source may enter
-    assert ca.opt[K.OPT_RAIL_RADIUS] == rail["rail_radius"]
-    np.testing.assert_array_equal(ca.wf[:, K.WF_ESTAR], e_star)
-    np.testing.assert_array_equal(ca.wf[:, K.WF_G], g)
+    assert ca.opt[contact_kernel.OPT_RAIL_RADIUS] == rail["rail_radius"]
+    np.testing.assert_array_equal(ca.wheel_params[:, contact_kernel.WHEEL_E_STAR], e_star)
+    np.testing.assert_array_equal(ca.wheel_params[:, contact_kernel.WHEEL_SHEAR_MODULUS], g)
     for w, (_, _, kind, _) in enumerate(train.wheel_labels):
         table = raw["wheel_types"][kind]
         base = REFERENCE_SETS[table["polach"]] if "polach" in table else None
-        for key, col in (("mu0", K.WF_MU0), ("A", K.WF_A), ("B", K.WF_B), ("kA", K.WF_KA),
-                         ("kS", K.WF_KS)):
-            assert ca.wf[w, col] == table.get(key, getattr(base, key, None)), (kind, key)
-        assert ca.wf[w, K.WF_K] == table["k"] and ca.wf[w, K.WF_C] == table["c"]
-        assert ca.wf[w, K.WF_ERR] == table["rolling_resistance"] * table["radius"]
+        for key, col in (("mu0", contact_kernel.WHEEL_POLACH_MU0), ("A", contact_kernel.WHEEL_POLACH_A), ("B", contact_kernel.WHEEL_POLACH_B), ("kA", contact_kernel.WHEEL_POLACH_KA),
+                         ("kS", contact_kernel.WHEEL_POLACH_KS)):
+            assert ca.wheel_params[w, col] == table.get(key, getattr(base, key, None)), (kind, key)
+        assert ca.wheel_params[w, contact_kernel.WHEEL_STIFFNESS] == table["k"] and ca.wheel_params[w, contact_kernel.WHEEL_DAMPING] == table["c"]
+        assert ca.wheel_params[w, contact_kernel.WHEEL_ROLLING_OFFSET] == table["rolling_resistance"] * table["radius"]
 
 
 def test_rail_radius_checked_equal_with_file_and_key():

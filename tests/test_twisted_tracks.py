@@ -22,7 +22,7 @@ import numpy as np
 import pytest
 
 from coaster_exudyn.analysis.filters import butterworth_lowpass
-from coaster_exudyn.contact import kernel as K
+from coaster_exudyn.contact import kernel as contact_kernel
 from coaster_exudyn.real.simulate import simulate
 from coaster_exudyn.real.builder import RealOptions
 from coaster_exudyn.tracks import Track
@@ -82,7 +82,7 @@ def test_the_window_is_twisted(case):
 def test_no_failure_and_wheels_on_their_rails(case):
     _, train, _, r = case
     assert not r.partial and r.t[-1] == pytest.approx(DURATION, abs=1e-6)
-    gap = -r.wheel_diag[:, :, K.D_DELTA]
+    gap = -r.wheel_diag[:, :, contact_kernel.D_DELTA]
     # a wheel may stand off by its clearance (upstops ~1.7 mm, plus their
     # share of a rail twist across the bogie's wheelbase): measured 3.5-4.4 mm
     # (an upstop); 5 mm is well below the 20 mm derailment limit and far

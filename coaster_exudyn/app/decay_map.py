@@ -154,7 +154,7 @@ def run_task(task: RunTask, stop=None) -> dict:
         ``t_pulse`` [s] (run time of the pulse start), ``partial``,
         ``message``, ``wall`` [s].
     """
-    from coaster_exudyn.contact import kernel as K
+    from coaster_exudyn.contact import kernel as contact_kernel
     from coaster_exudyn.errors import SimulationError
     from coaster_exudyn.excitation.impulse import Impulse
     from coaster_exudyn.real.builder import RealOptions
@@ -189,9 +189,10 @@ def run_task(task: RunTask, stop=None) -> dict:
         if r is None:
             return {"partial": True, "message": message, "wall": time.perf_counter() - wall0}
     d = r.wheel_diag
-    creep = np.stack([d[:, :, K.D_FX], d[:, :, K.D_FY],
-                      d[:, :, K.D_V] * d[:, :, K.D_SX], d[:, :, K.D_V] * d[:, :, K.D_SY]], axis=-1)
-    return {"t": r.t, "car_acc": r.car_acc, "creep": creep, "wheel_s": d[:, :, K.D_S],
+    creep = np.stack([d[:, :, contact_kernel.D_FX], d[:, :, contact_kernel.D_FY],
+                      d[:, :, contact_kernel.D_V] * d[:, :, contact_kernel.D_SX],
+                      d[:, :, contact_kernel.D_V] * d[:, :, contact_kernel.D_SY]], axis=-1)
+    return {"t": r.t, "car_acc": r.car_acc, "creep": creep, "wheel_s": d[:, :, contact_kernel.D_S],
             "wheel_car": np.array([int(lab[0]) for lab in r.wheel_labels]),
             "t_pulse": t_pulse, "partial": partial or r.partial,
             "message": message or r.message, "wall": time.perf_counter() - wall0}

@@ -102,7 +102,7 @@ def case_metrics(result, comfort=None, bands_hz=DEFAULT_BANDS_HZ, verdict=None) 
     -------
     dict of str -> float
     """
-    from coaster_exudyn.contact import kernel as K
+    from coaster_exudyn.contact import kernel as contact_kernel
     acc = np.asarray(result.car_acc, float)
     n_cars = acc.shape[1]
     m = {}
@@ -126,11 +126,11 @@ def case_metrics(result, comfort=None, bands_hz=DEFAULT_BANDS_HZ, verdict=None) 
         for a, ax in enumerate(AXES):
             m[f"vib_rms_{ax}_{lo:g}_{hi:g}hz_g"] = float(rms[b, :, a].max())
     diag = np.asarray(result.wheel_diag, float)
-    fn = diag[:, :, K.D_FN]
+    fn = diag[:, :, contact_kernel.D_FN]
     running = np.array([lab[2] == "running" for lab in result.wheel_labels])
     m["wheel_force_max_n"] = float(fn.max())
     m["running_wheel_force_min_n"] = float(fn[:, running].min()) if running.any() else math.nan
-    m["wheel_gap_max_m"] = float((-diag[:, :, K.D_DELTA]).max())
+    m["wheel_gap_max_m"] = float((-diag[:, :, contact_kernel.D_DELTA]).max())
     e = result.total_energy()
     drift = float(np.abs(e - e[0]).max())
     m["energy_drift_j"] = drift

@@ -226,9 +226,9 @@ def hertz_semi_axes_array(Q, R_w, R_R, E_star):
     a = np.empty(arrs[0].shape)
     b = np.empty(arrs[0].shape)
     flat = [v.ravel() for v in arrs]
-    af, bf = a.reshape(-1), b.reshape(-1)
-    for i in range(af.size):
-        af[i], bf[i] = hertz_semi_axes(flat[0][i], flat[1][i], flat[2][i], flat[3][i])
+    a_flat, b_flat = a.reshape(-1), b.reshape(-1)
+    for i in range(a_flat.size):
+        a_flat[i], b_flat[i] = hertz_semi_axes(flat[0][i], flat[1][i], flat[2][i], flat[3][i])
     return a, b
 
 

@@ -44,8 +44,8 @@ Geometry (paper section 2.2, Figures 2 and 3)
   with Hertz semi-axes (:mod:`~coaster_exudyn.contact.hertz`) and Kalker's
   coefficients (:mod:`~coaster_exudyn.contact.kalker`); the ellipse's shape
   depends on the radii only, so both are per-wheel constants of the table
-  (``WF_HA``, ``WF_HB``, ``WF_C11``..``WF_C23``) and an evaluation takes
-  one cube root of the normal force.
+  (``WHEEL_HERTZ_A``, ``WHEEL_HERTZ_B``, ``WHEEL_KALKER_C11``..``WHEEL_KALKER_C23``)
+  and an evaluation takes one cube root of the normal force.
 
 Generalized forces
 ------------------
@@ -91,48 +91,55 @@ from .rail_projection import (PROJECTION_TAYLOR_STEP, project_on_rail,  # noqa: 
                               project_wheel_axis, rail_coefficients, rail_eval)
 from .rolling_resistance import rolling_resistance_offset
 
-# columns of the per-wheel float table ``wf``
-WF_CENTER = 0        # 0:3 wheel centre in bogie axes [m]
-WF_AXIS = 3          # 3:6 wheel axis in bogie axes [-]
-WF_RADIUS = 6        # wheel radius R_w [m]
-WF_SIGMA = 7         # normal orientation sign [-]
-WF_FB = 8            # +1 front wheel, -1 rear wheel
-WF_K = 9             # stiffness k
-WF_C = 10            # damping c
-WF_N_OR_D0 = 11      # exponent n (running) or preload delta_0 [m] (side, upstop)
-WF_MU0 = 12          # Polach mu0 [-]
-WF_A = 13            # Polach A = mu_inf/mu0 [-]
-WF_B = 14            # Polach B [s/m]
-WF_KA = 15           # Polach kA [-]
-WF_KS = 16           # Polach kS [-]
-WF_G = 17            # combined shear modulus G [Pa]
-WF_NU = 18           # combined Poisson ratio [-] (build time: WF_C11..WF_C23)
-WF_ESTAR = 19        # effective Hertz modulus E* [Pa] (build time: WF_HA, WF_HB)
-WF_ERR = 20          # rolling resistance offset e [m]
-WF_HA = 21           # Hertz heading semi-axis per cube root of the normal force [m N^-1/3]
-WF_HB = 22           # Hertz lateral semi-axis factor [m N^-1/3]
-WF_C11 = 23          # Kalker's c11 at the wheel's a/b [-]
-WF_C22 = 24          # Kalker's c22 [-]
-WF_C23 = 25          # Kalker's c23 [-]
-WF_NCOLS = 26
+# The kernels' tables: plain numpy arrays, one row per wheel or bogie, built
+# once by ``coaster_exudyn.real.contact_model.contact_arrays`` (wheels come
+# bogie by bogie). Each column constant names what its column holds and its
+# unit; a constant ending in a range (0:3) is the first of three columns.
 
-# columns of the per-wheel int table ``wi``
-WI_BOGIE = 0         # bogie index
-WI_TYPE = 1          # wheel type code (normal.RUNNING, SIDE, UPSTOP)
-WI_SPIN = 2          # index of the rolling coordinate in q (or -1)
-WI_NCOLS = 3
+# ``wheel_params`` (float64, one row per wheel): geometry, contact laws and
+# the per-wheel constants derived from them at build time
+WHEEL_CENTER = 0            # 0:3 wheel centre in bogie axes [m]
+WHEEL_AXIS = 3              # 3:6 wheel axis (unit) in bogie axes [-]
+WHEEL_RADIUS = 6            # wheel radius R_w [m]
+WHEEL_NORMAL_SIGN = 7       # sigma = +-1: n_k points from the rail axis to the wheel centre [-]
+WHEEL_FRONT_REAR = 8        # +1 front wheel, -1 rear wheel of its bogie [-]
+WHEEL_STIFFNESS = 9         # normal stiffness k [N/m^n] (eq. 1, running) or [N/m] (eq. 2)
+WHEEL_DAMPING = 10          # normal damping c [N s/m^n] (eq. 1, running) or [N s/m] (eq. 2)
+WHEEL_EXPONENT = 11         # exponent n of eq. (1) [-] (running wheels; unused by eq. 2)
+WHEEL_PRELOAD = 12          # preload delta_0 of eq. (2) [m] (< 0: a clearance; running wheels 0)
+WHEEL_POLACH_MU0 = 13       # Polach's maximum friction coefficient mu0 [-]
+WHEEL_POLACH_A = 14         # Polach's A = mu_inf/mu0 [-]
+WHEEL_POLACH_B = 15         # Polach's friction decay B [s/m]
+WHEEL_POLACH_KA = 16        # Polach's stiffness reduction kA in the adhesion area [-]
+WHEEL_POLACH_KS = 17        # Polach's stiffness reduction kS in the slip area [-]
+WHEEL_SHEAR_MODULUS = 18    # combined shear modulus G [Pa]
+WHEEL_POISSON_RATIO = 19    # combined Poisson ratio nu [-] (build time: WHEEL_KALKER_*)
+WHEEL_E_STAR = 20           # effective Hertz modulus E* [Pa] (build time: WHEEL_HERTZ_*)
+WHEEL_ROLLING_OFFSET = 21   # rolling-resistance offset e = c_rr R_w of the normal force [m]
+WHEEL_HERTZ_A = 22          # Hertz heading semi-axis per cube root of the normal force [m N^-1/3]
+WHEEL_HERTZ_B = 23          # Hertz lateral semi-axis per cube root of the normal force [m N^-1/3]
+WHEEL_KALKER_C11 = 24       # Kalker's c11 at the wheel's a/b [-]
+WHEEL_KALKER_C22 = 25       # Kalker's c22 at the wheel's a/b [-]
+WHEEL_KALKER_C23 = 26       # Kalker's c23 at the wheel's a/b [-]
+WHEEL_NCOLS = 27
 
-# columns of the per-bogie float table ``bf``
-BF_POS = 0           # 0:3 bogie origin in host axes [m]
-BF_ROT = 3           # 3:12 bogie axes in host axes, row-major 3x3
-BF_RAILPOINT = 12    # 12:15 virtual bogie point in bogie axes [m]
-BF_HALF_WB = 15      # half wheelbase b [m]
-BF_NCOLS = 16
+# ``wheel_links`` (int64, one row per wheel): what the wheel belongs to
+WHEEL_LINK_BOGIE = 0        # row of its bogie in ``bogie_params``/``bogie_links``
+WHEEL_LINK_TYPE = 1         # wheel type code, selects the normal law (normal.RUNNING, SIDE, UPSTOP)
+WHEEL_LINK_SPIN = 2         # index of its rolling coordinate in q (-1: none)
+WHEEL_LINK_NCOLS = 3
 
-# columns of the per-bogie int table ``bi``
-BI_HOST = 0          # host index
-BI_SIDE = 1          # rail: 0 left, 1 right
-BI_NCOLS = 2
+# ``bogie_params`` (float64, one row per bogie): its pose on its host
+BOGIE_POS = 0               # 0:3 bogie origin (kingpin point) in host axes [m]
+BOGIE_ROT = 3               # 3:12 bogie axes in host axes, row-major 3x3 [-]
+BOGIE_RAIL_POINT = 12       # 12:15 virtual bogie point (the paper's s_b point) in bogie axes [m]
+BOGIE_HALF_WHEELBASE = 15   # half wheelbase b [m]
+BOGIE_NCOLS = 16
+
+# ``bogie_links`` (int64, one row per bogie): what the bogie belongs to
+BOGIE_LINK_HOST = 0         # index of its host (front axle, car bogie body) in ``host_off``
+BOGIE_LINK_SIDE = 1         # its rail: 0 left, 1 right [-]
+BOGIE_LINK_NCOLS = 2
 
 # per-wheel diagnostics ``diag`` columns
 D_S = 0              # rail coordinate of the wheel s_w [m]
@@ -220,16 +227,17 @@ def _host_frame(q, qt, qref, o):
 
 
 @njit(cache=True, error_model="numpy")
-def _bogie_frame(x, Rh, bf, b):
+def _bogie_frame(x, Rh, bogie_params, b):
     """World axes and origin of bogie b on its host (x, Rh)."""
-    Rloc = (bf[b, BF_ROT], bf[b, BF_ROT + 1], bf[b, BF_ROT + 2],
-            bf[b, BF_ROT + 3], bf[b, BF_ROT + 4], bf[b, BF_ROT + 5],
-            bf[b, BF_ROT + 6], bf[b, BF_ROT + 7], bf[b, BF_ROT + 8])
-    return _mm(Rh, Rloc), _add(x, _mv(Rh, _row3(bf[b], BF_POS)))
+    r = BOGIE_ROT
+    Rloc = (bogie_params[b, r], bogie_params[b, r + 1], bogie_params[b, r + 2],
+            bogie_params[b, r + 3], bogie_params[b, r + 4], bogie_params[b, r + 5],
+            bogie_params[b, r + 6], bogie_params[b, r + 7], bogie_params[b, r + 8])
+    return _mm(Rh, Rloc), _add(x, _mv(Rh, _row3(bogie_params[b], BOGIE_POS)))
 
 
 @njit(cache=True, error_model="numpy")
-def _wheel_geometry(w, side, Rb, ob, wf, rail, rail_h, length, closed, RR, s0):
+def _wheel_geometry(w, side, Rb, ob, wheel_params, rail, rail_h, length, closed, RR, s0):
     """Where wheel w touches its rail: depends on positions only.
 
     Returns the wheel centre c and axis y, the rail coordinate s_w of the
@@ -237,14 +245,14 @@ def _wheel_geometry(w, side, Rb, ob, wf, rail, rail_h, length, closed, RR, s0):
     penetration delta and the contact point r_k (module docstring,
     Geometry).
     """
-    c = _add(ob, _mv(Rb, _row3(wf[w], WF_CENTER)))
-    y = _mv(Rb, _row3(wf[w], WF_AXIS))
+    c = _add(ob, _mv(Rb, _row3(wheel_params[w], WHEEL_CENTER)))
+    y = _mv(Rb, _row3(wheel_params[w], WHEEL_AXIS))
     # exact projection of the wheel axis on the rail (conservative contact)
     sw, rR, rR1, lam = project_wheel_axis(rail, side, c, y, s0, rail_h, length, closed)
     tR = _scale(rR1, 1.0 / math.sqrt(_dot(rR1, rR1)))
     nraw = _cross(tR, y)
-    n = _scale(nraw, wf[w, WF_SIGMA] / math.sqrt(_dot(nraw, nraw)))
-    Rw = wf[w, WF_RADIUS]
+    n = _scale(nraw, wheel_params[w, WHEEL_NORMAL_SIGN] / math.sqrt(_dot(nraw, nraw)))
+    Rw = wheel_params[w, WHEEL_RADIUS]
     delta = Rw + RR - _dot(_sub(c, rR), n)
     # contact point: on the common perpendicular, R_w from the wheel axis
     rk = _sub(_add(c, _scale(y, lam)), _scale(n, Rw))
@@ -252,7 +260,7 @@ def _wheel_geometry(w, side, Rb, ob, wf, rail, rail_h, length, closed, RR, s0):
 
 
 @njit(cache=True, error_model="numpy")
-def _wheel_load(w, wtype, x, v, G, om, theta_dot, c, y, sw, n, delta, rk, wf, opt, fh,
+def _wheel_load(w, wtype, x, v, G, om, theta_dot, c, y, sw, n, delta, rk, wheel_params, opt, fh,
                 diag, store):
     """Forces of wheel w at its geometry (:func:`_wheel_geometry`) and the
     host's and wheel's velocities: the generalized force on the host is
@@ -267,7 +275,9 @@ def _wheel_load(w, wtype, x, v, G, om, theta_dot, c, y, sw, n, delta, rk, wf, op
     # terms of the moving rail point and normal vanish at the common
     # perpendicular (see project_wheel_axis)
     delta_dot = -_dot(_add(v, _cross(om, _sub(rk, x))), n)
-    FN, eel = normal_force(wtype, delta, delta_dot, wf[w, WF_K], wf[w, WF_C], wf[w, WF_N_OR_D0])
+    FN, eel = normal_force(wtype, delta, delta_dot, wheel_params[w, WHEEL_STIFFNESS],
+                           wheel_params[w, WHEEL_DAMPING], wheel_params[w, WHEEL_EXPONENT],
+                           wheel_params[w, WHEEL_PRELOAD])
     F = _scale(n, FN)
     # moment about the host reference point; the normal force passes the
     # wheel axis, so it has no moment on the rolling coordinate
@@ -285,15 +295,19 @@ def _wheel_load(w, wtype, x, v, G, om, theta_dot, c, y, sw, n, delta, rk, wf, op
         # Hertz ellipse: its shape, and so Kalker's coefficients, depend on
         # the radii alone (per-wheel constants), its size on FN^(1/3)
         q3 = FN ** (1.0 / 3.0)
-        a_h = wf[w, WF_HA] * q3
-        b_l = wf[w, WF_HB] * q3
+        a_h = wheel_params[w, WHEEL_HERTZ_A] * q3
+        b_l = wheel_params[w, WHEEL_HERTZ_B] * q3
         vh_signed = _dot(vc, hdir)
-        fx_c, fy_c = polach_force(FN, sx, sy, psi, vh_signed, a_h, b_l, wf[w, WF_G],
-                                  wf[w, WF_C11], wf[w, WF_C22], wf[w, WF_C23], wf[w, WF_MU0],
-                                  wf[w, WF_A], wf[w, WF_B], wf[w, WF_KA], wf[w, WF_KS])
+        fx_c, fy_c = polach_force(
+            FN, sx, sy, psi, vh_signed, a_h, b_l, wheel_params[w, WHEEL_SHEAR_MODULUS],
+            wheel_params[w, WHEEL_KALKER_C11], wheel_params[w, WHEEL_KALKER_C22],
+            wheel_params[w, WHEEL_KALKER_C23], wheel_params[w, WHEEL_POLACH_MU0],
+            wheel_params[w, WHEEL_POLACH_A], wheel_params[w, WHEEL_POLACH_B],
+            wheel_params[w, WHEEL_POLACH_KA], wheel_params[w, WHEEL_POLACH_KS])
         Ft = _add(_scale(hdir, fx_c), _scale(y, fy_c))
         p_creep = _dot(Ft, vk)
-        off = rolling_resistance_offset(wf[w, WF_ERR], vh_signed, opt[OPT_V_EPS])
+        off = rolling_resistance_offset(wheel_params[w, WHEEL_ROLLING_OFFSET], vh_signed,
+                                        opt[OPT_V_EPS])
         # normal force shifted by off along h: extra moment (off h) x F_N n
         offh = _scale(hdir, off)
         e = _cross(offh, F)
@@ -352,8 +366,8 @@ def drive_point(t, breaks, coefs, frozen, frozen_s, centerline, h, length, close
 
 
 @njit(cache=True, error_model="numpy")
-def contact_forces(q, qt, qref, host_off, bi, bf, wi, wf, rail, rail_h, length, closed,
-                   opt, s_w, diag):
+def contact_forces(q, qt, qref, host_off, bogie_links, bogie_params, wheel_links, wheel_params,
+                   rail, rail_h, length, closed, opt, s_w, diag):
     """Generalized contact forces of all wheels on the GenericODE2 coordinates.
 
     Parameters are the plain arrays of :class:`ContactArrays`; q, qt are the
@@ -363,7 +377,7 @@ def contact_forces(q, qt, qref, host_off, bi, bf, wi, wf, rail, rail_h, length, 
     they carry (wheels come bogie by bogie, :meth:`Train.wheel_table`).
     """
     f = np.zeros(q.shape[0])
-    if wi.shape[0] == 0:
+    if wheel_links.shape[0] == 0:
         return f
     fh = np.zeros(7)
     RR = opt[OPT_RAIL_RADIUS]
@@ -371,25 +385,26 @@ def contact_forces(q, qt, qref, host_off, bi, bf, wi, wf, rail, rail_h, length, 
     h_last = -1
     o = 0
     x, v, Rh, G, om = _host_frame(q, qt, qref, 0)
-    Rb, ob = _bogie_frame(x, Rh, bf, 0)
-    for w in range(wi.shape[0]):
-        b = wi[w, WI_BOGIE]
+    Rb, ob = _bogie_frame(x, Rh, bogie_params, 0)
+    for w in range(wheel_links.shape[0]):
+        b = wheel_links[w, WHEEL_LINK_BOGIE]
         if b != b_last:
-            host = bi[b, BI_HOST]
+            host = bogie_links[b, BOGIE_LINK_HOST]
             if host != h_last:
                 o = host_off[host]
                 x, v, Rh, G, om = _host_frame(q, qt, qref, o)
                 h_last = host
-            Rb, ob = _bogie_frame(x, Rh, bf, b)
+            Rb, ob = _bogie_frame(x, Rh, bogie_params, b)
             b_last = b
-        spin = wi[w, WI_SPIN]
+        spin = wheel_links[w, WHEEL_LINK_SPIN]
         theta_dot = qt[spin] if spin >= 0 else 0.0
-        c, y, sw, n, delta, rk = _wheel_geometry(w, bi[b, BI_SIDE], Rb, ob, wf, rail, rail_h,
-                                                 length, closed, RR, s_w[w])
+        c, y, sw, n, delta, rk = _wheel_geometry(w, bogie_links[b, BOGIE_LINK_SIDE], Rb, ob,
+                                                 wheel_params, rail, rail_h, length, closed, RR,
+                                                 s_w[w])
         s_w[w] = sw
         fh[:] = 0.0
-        ms = _wheel_load(w, wi[w, WI_TYPE], x, v, G, om, theta_dot, c, y, sw, n, delta, rk,
-                         wf, opt, fh, diag, True)
+        ms = _wheel_load(w, wheel_links[w, WHEEL_LINK_TYPE], x, v, G, om, theta_dot, c, y, sw, n,
+                         delta, rk, wheel_params, opt, fh, diag, True)
         for k in range(7):
             f[o + k] += fh[k]
         if spin >= 0:
@@ -397,24 +412,37 @@ def contact_forces(q, qt, qref, host_off, bi, bf, wi, wf, rail, rail_h, length, 
     return f
 
 
-@njit(cache=True, error_model="numpy")
-def _store_geometry(geo, w, c, y, sw, n, delta, rk):
-    """Row w of the Jacobian's geometry table: what :func:`_wheel_geometry`
-    returned, (c, y, s_w, n, delta, r_k) in 14 columns."""
-    row = geo[w]
-    row[0] = c[0]; row[1] = c[1]; row[2] = c[2]
-    row[3] = y[0]; row[4] = y[1]; row[5] = y[2]
-    row[6] = sw
-    row[7] = n[0]; row[8] = n[1]; row[9] = n[2]
-    row[10] = delta
-    row[11] = rk[0]; row[12] = rk[1]; row[13] = rk[2]
+# ``geometry`` (float64, one row per wheel): the Jacobian's scratch copy of
+# what :func:`_wheel_geometry` returned at the unperturbed positions, reused
+# by the velocity columns and as the perturbed projections' warm start
+GEOMETRY_CENTER = 0         # 0:3 wheel centre c_w in world axes [m]
+GEOMETRY_AXIS = 3           # 3:6 wheel axis y_w in world axes [-]
+GEOMETRY_S = 6              # rail coordinate s_w of the projection [m]
+GEOMETRY_NORMAL = 7         # 7:10 contact normal n_k in world axes [-]
+GEOMETRY_DELTA = 10         # penetration delta [m]
+GEOMETRY_POINT = 11         # 11:14 contact point r_k in world axes [m]
+GEOMETRY_NCOLS = 14
 
 
 @njit(cache=True, error_model="numpy")
-def _stored_geometry(geo, w):
+def _store_geometry(geometry, w, c, y, sw, n, delta, rk):
+    """Row w of the Jacobian's ``geometry`` table: what :func:`_wheel_geometry`
+    returned, (c, y, s_w, n, delta, r_k) in the GEOMETRY_* columns."""
+    row = geometry[w]
+    row[GEOMETRY_CENTER] = c[0]; row[GEOMETRY_CENTER + 1] = c[1]; row[GEOMETRY_CENTER + 2] = c[2]
+    row[GEOMETRY_AXIS] = y[0]; row[GEOMETRY_AXIS + 1] = y[1]; row[GEOMETRY_AXIS + 2] = y[2]
+    row[GEOMETRY_S] = sw
+    row[GEOMETRY_NORMAL] = n[0]; row[GEOMETRY_NORMAL + 1] = n[1]; row[GEOMETRY_NORMAL + 2] = n[2]
+    row[GEOMETRY_DELTA] = delta
+    row[GEOMETRY_POINT] = rk[0]; row[GEOMETRY_POINT + 1] = rk[1]; row[GEOMETRY_POINT + 2] = rk[2]
+
+
+@njit(cache=True, error_model="numpy")
+def _stored_geometry(geometry, w):
     """The geometry :func:`_store_geometry` put into row w."""
-    row = geo[w]
-    return _row3(row, 0), _row3(row, 3), row[6], _row3(row, 7), row[10], _row3(row, 11)
+    row = geometry[w]
+    return (_row3(row, GEOMETRY_CENTER), _row3(row, GEOMETRY_AXIS), row[GEOMETRY_S],
+            _row3(row, GEOMETRY_NORMAL), row[GEOMETRY_DELTA], _row3(row, GEOMETRY_POINT))
 
 
 JAC_EPS_Q = 1e-7
@@ -430,8 +458,8 @@ the creepage regularization speed (0.1 m/s)."""
 
 
 @njit(cache=True, error_model="numpy")
-def contact_jacobian(q, qt, qref, host_off, bi, bf, wi, wf, rail, rail_h, length, closed,
-                     opt, s_w, diag, f_q, f_qt, central):
+def contact_jacobian(q, qt, qref, host_off, bogie_links, bogie_params, wheel_links, wheel_params,
+                     rail, rail_h, length, closed, opt, s_w, diag, f_q, f_qt, central):
     """Exudyn's GenericODE2 user Jacobian -f_q df/dq - f_qt df/dqt, dense.
 
     Differences bogie by bogie: a wheel's forces depend only on its host's
@@ -451,31 +479,31 @@ def contact_jacobian(q, qt, qref, host_off, bi, bf, wi, wf, rail, rail_h, length
     The warm starts ``s_w`` and the diagnostics are left as they are.
     """
     n = q.shape[0]
-    nw = wi.shape[0]
+    nw = wheel_links.shape[0]
     RR = opt[OPT_RAIL_RADIUS]
     J = np.zeros((n, n))
     qp = q.copy()
     qtp = qt.copy()
     # per wheel of the current bogie: geometry at q (c, y, s_w, n, delta,
     # r_k) and the unperturbed loads (7 host entries, rolling coordinate)
-    geo = np.empty((nw, 14))
+    geometry = np.empty((nw, GEOMETRY_NCOLS))
     f0 = np.zeros((nw, 8))
     f1 = np.zeros((nw, 8))
     fh = np.zeros(7)
     nsign = 2 if central else 1
     w0 = 0
     while w0 < nw:
-        b = wi[w0, WI_BOGIE]
+        b = wheel_links[w0, WHEEL_LINK_BOGIE]
         w1 = w0 + 1
-        while w1 < nw and wi[w1, WI_BOGIE] == b:
+        while w1 < nw and wheel_links[w1, WHEEL_LINK_BOGIE] == b:
             w1 += 1
-        host = bi[b, BI_HOST]
-        side = bi[b, BI_SIDE]
+        host = bogie_links[b, BOGIE_LINK_HOST]
+        side = bogie_links[b, BOGIE_LINK_SIDE]
         o = host_off[host]
         x, v, Rh, G, om = _host_frame(q, qt, qref, o)
-        Rb, ob = _bogie_frame(x, Rh, bf, b)
-        _unperturbed_wheels(w0, w1, side, Rb, ob, x, v, G, om, qt, wi, wf, rail, rail_h,
-                            length, closed, RR, s_w, opt, diag, geo, f0, fh, central)
+        Rb, ob = _bogie_frame(x, Rh, bogie_params, b)
+        _unperturbed_wheels(w0, w1, side, Rb, ob, x, v, G, om, qt, wheel_links, wheel_params, rail,
+                            rail_h, length, closed, RR, s_w, opt, diag, geometry, f0, fh, central)
         # the host's 14 columns: positions (new geometry), then velocities
         for col in range(14):
             vel = col >= 7
@@ -491,20 +519,20 @@ def contact_jacobian(q, qt, qref, host_off, bi, bf, wi, wf, rail, rail_h, length
                 else:
                     qp[idx] = q[idx] + d
                 xp, vp, Rhp, Gp, omp = _host_frame(qp, qtp, qref, o)
-                Rbp, obp = _bogie_frame(xp, Rhp, bf, b)
+                Rbp, obp = _bogie_frame(xp, Rhp, bogie_params, b)
                 fout = f1 if sgn == 0 else f0
                 for w in range(w0, w1):
-                    spin = wi[w, WI_SPIN]
+                    spin = wheel_links[w, WHEEL_LINK_SPIN]
                     if vel:
-                        c, y, sw, nk, delta, rk = _stored_geometry(geo, w)
+                        c, y, sw, nk, delta, rk = _stored_geometry(geometry, w)
                     else:
-                        c, y, sw, nk, delta, rk = _wheel_geometry(w, side, Rbp, obp, wf, rail,
-                                                                  rail_h, length, closed, RR,
-                                                                  geo[w, 6])
+                        c, y, sw, nk, delta, rk = _wheel_geometry(w, side, Rbp, obp, wheel_params,
+                                                                  rail, rail_h, length, closed, RR,
+                                                                  geometry[w, GEOMETRY_S])
                     fh[:] = 0.0
-                    fout[w, 7] = _wheel_load(w, wi[w, WI_TYPE], xp, vp, Gp, omp,
+                    fout[w, 7] = _wheel_load(w, wheel_links[w, WHEEL_LINK_TYPE], xp, vp, Gp, omp,
                                              qtp[spin] if spin >= 0 else 0.0, c, y, sw, nk,
-                                             delta, rk, wf, opt, fh, diag, False)
+                                             delta, rk, wheel_params, opt, fh, diag, False)
                     fout[w, 0:7] = fh
                 if vel:
                     qtp[idx] = qt[idx]
@@ -514,55 +542,55 @@ def contact_jacobian(q, qt, qref, host_off, bi, bf, wi, wf, rail, rail_h, length
             for w in range(w0, w1):
                 for k in range(7):
                     J[o + k, idx] += scale * (f1[w, k] - f0[w, k])
-                spin = wi[w, WI_SPIN]
+                spin = wheel_links[w, WHEEL_LINK_SPIN]
                 if spin >= 0:
                     J[spin, idx] += scale * (f1[w, 7] - f0[w, 7])
         if f_qt != 0.0:
-            _rolling_rate_columns(J, w0, w1, o, x, v, G, om, qt, wi, wf, opt, diag, geo, f0, f1,
-                                  fh, f_qt, central)
+            _rolling_rate_columns(J, w0, w1, o, x, v, G, om, qt, wheel_links, wheel_params, opt,
+                                  diag, geometry, f0, f1, fh, f_qt, central)
         w0 = w1
     return J
 
 
 @njit(cache=True, error_model="numpy")
-def _unperturbed_wheels(w0, w1, side, Rb, ob, x, v, G, om, qt, wi, wf, rail, rail_h, length,
-                        closed, RR, s_w, opt, diag, geo, f0, fh, central):
+def _unperturbed_wheels(w0, w1, side, Rb, ob, x, v, G, om, qt, wheel_links, wheel_params, rail,
+                        rail_h, length, closed, RR, s_w, opt, diag, geometry, f0, fh, central):
     """The geometry of wheels w0 <= w < w1 (one bogie, frame Rb, ob) at the
-    unperturbed state, stored in ``geo``, and, for forward differences, their
+    unperturbed state, stored in ``geometry``, and, for forward differences, their
     unperturbed loads in f0 (7 host entries, rolling coordinate)."""
     for w in range(w0, w1):
-        c, y, sw, nk, delta, rk = _wheel_geometry(w, side, Rb, ob, wf, rail, rail_h, length,
-                                                  closed, RR, s_w[w])
-        _store_geometry(geo, w, c, y, sw, nk, delta, rk)
+        c, y, sw, nk, delta, rk = _wheel_geometry(w, side, Rb, ob, wheel_params, rail, rail_h,
+                                                  length, closed, RR, s_w[w])
+        _store_geometry(geometry, w, c, y, sw, nk, delta, rk)
         if not central:
-            spin = wi[w, WI_SPIN]
+            spin = wheel_links[w, WHEEL_LINK_SPIN]
             fh[:] = 0.0
-            f0[w, 7] = _wheel_load(w, wi[w, WI_TYPE], x, v, G, om,
+            f0[w, 7] = _wheel_load(w, wheel_links[w, WHEEL_LINK_TYPE], x, v, G, om,
                                    qt[spin] if spin >= 0 else 0.0, c, y, sw, nk, delta,
-                                   rk, wf, opt, fh, diag, False)
+                                   rk, wheel_params, opt, fh, diag, False)
             f0[w, 0:7] = fh
 
 
 @njit(cache=True, error_model="numpy")
-def _rolling_rate_columns(J, w0, w1, o, x, v, G, om, qt, wi, wf, opt, diag, geo, f0, f1, fh,
-                          f_qt, central):
+def _rolling_rate_columns(J, w0, w1, o, x, v, G, om, qt, wheel_links, wheel_params, opt, diag,
+                          geometry, f0, f1, fh, f_qt, central):
     """The columns of the rolling rates of wheels w0 <= w < w1 (one bogie,
     host offset ``o``) in J: each wheel's own loads at the unperturbed host
-    frame (x, v, G, om) and its stored geometry ``geo``; f0, f1, fh scratch
+    frame (x, v, G, om) and its stored geometry ``geometry``; f0, f1, fh scratch
     of :func:`contact_jacobian`."""
     nsign = 2 if central else 1
     scale = -f_qt / (2.0 * JAC_EPS_V) if central else -f_qt / JAC_EPS_V
     for w in range(w0, w1):
-        spin = wi[w, WI_SPIN]
+        spin = wheel_links[w, WHEEL_LINK_SPIN]
         if spin < 0:
             continue
-        c, y, sw, nk, delta, rk = _stored_geometry(geo, w)
+        c, y, sw, nk, delta, rk = _stored_geometry(geometry, w)
         for sgn in range(nsign):
             d = JAC_EPS_V if sgn == 0 else -JAC_EPS_V
             fout = f1 if sgn == 0 else f0
             fh[:] = 0.0
-            fout[w, 7] = _wheel_load(w, wi[w, WI_TYPE], x, v, G, om, qt[spin] + d, c, y,
-                                     sw, nk, delta, rk, wf, opt, fh, diag, False)
+            fout[w, 7] = _wheel_load(w, wheel_links[w, WHEEL_LINK_TYPE], x, v, G, om, qt[spin] + d,
+                                     c, y, sw, nk, delta, rk, wheel_params, opt, fh, diag, False)
             fout[w, 0:7] = fh
         for k in range(7):
             J[o + k, spin] += scale * (f1[w, k] - f0[w, k])

@@ -160,22 +160,23 @@ def absorber_wheel_force(delta, delta_dot, k, c, delta_0):
 
 
 @njit(cache=True, error_model="numpy")
-def normal_force(wheel_type, delta, delta_dot, k, c, exponent_or_preload):
+def normal_force(wheel_type, delta, delta_dot, k, c, exponent, delta_0):
     """Dispatch on the wheel type code: eq. (1) for RUNNING, eq. (2) otherwise.
 
-    ``exponent_or_preload`` is n for running wheels and delta_0 [m] for side
-    and upstop wheels.
+    ``exponent`` n [-] is eq. (1)'s (running wheels), ``delta_0`` [m] eq.
+    (2)'s preload (side and upstop wheels); each law ignores the other's.
     """
     if wheel_type == RUNNING:
-        return running_wheel_force(delta, delta_dot, k, c, exponent_or_preload)
-    return absorber_wheel_force(delta, delta_dot, k, c, exponent_or_preload)
+        return running_wheel_force(delta, delta_dot, k, c, exponent)
+    return absorber_wheel_force(delta, delta_dot, k, c, delta_0)
 
 
-def normal_forces(wheel_type, delta, delta_dot, k, c, exponent_or_preload):
+def normal_forces(wheel_type, delta, delta_dot, k, c, exponent, delta_0):
     """Vectorized :func:`normal_force` on arrays (for tests and plots)."""
     arrays = np.broadcast_arrays(np.asarray(wheel_type), np.asarray(delta, float),
                                  np.asarray(delta_dot, float), np.asarray(k, float),
-                                 np.asarray(c, float), np.asarray(exponent_or_preload, float))
+                                 np.asarray(c, float), np.asarray(exponent, float),
+                                 np.asarray(delta_0, float))
     out_f = np.empty(arrays[0].shape)
     out_e = np.empty(arrays[0].shape)
     for idx in np.ndindex(out_f.shape):

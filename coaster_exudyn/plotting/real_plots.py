@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..contact import kernel as K
+from ..contact import kernel as contact_kernel
 from .elements import RideClock
 from .layout import fixed_layout, top_margin
 
@@ -98,7 +98,7 @@ def plot_wheel_forces(result, path, track=None) -> Path:
     wheel of the group (colour: left/right side, line style: front/rear
     wheel of the bogie), named in the legend."""
     labels = result.wheel_labels
-    F = result.wheel_diag[:, :, K.D_FN] / 1e3
+    F = result.wheel_diag[:, :, contact_kernel.D_FN] / 1e3
     t = ride_time(result)
     groups = wheel_groups(labels)
     bodies = sorted({b for _, b in groups})

@@ -19,7 +19,7 @@ import exudyn as exu
 import numpy as np
 from exudyn.rigidBodyUtilities import RigidBodyInertia
 
-from ..contact import kernel as K
+from ..contact import kernel as contact_kernel
 from ..errors import SimulationError
 from ..train import combine_rigid_parts
 
@@ -143,12 +143,12 @@ def _set_euler_parameters(mbs, node, state: BodyState, name):
     state's rotation (a rotation matrix that is not orthonormal)."""
     R = np.asarray(state.rotation, float)
     p = euler_parameters(R)
-    err = float(np.abs(np.array(K.ep_rotation(*p)).reshape(3, 3) - R).max())
+    err = float(np.abs(np.array(contact_kernel.ep_rotation(*p)).reshape(3, 3) - R).max())
     if not err <= EP_CHECK_TOL:
         raise SimulationError(f"body {name!r}: its initial rotation matrix is not a rotation "
                               f"(Euler parameters reproduce it only to {err:.3g}, "
                               f"more than {EP_CHECK_TOL:g})")
-    G = np.array(K.ep_G(*p)).reshape(3, 4)
+    G = np.array(contact_kernel.ep_G(*p)).reshape(3, 4)
     ref = np.asarray(mbs.GetNodeParameter(node, "referenceCoordinates"), float)
     vel = np.asarray(mbs.GetNodeParameter(node, "initialVelocities"), float)
     mbs.SetNodeParameter(node, "referenceCoordinates", [*map(float, ref[:3]), *map(float, p)])

@@ -35,7 +35,7 @@ import numpy as np
 
 from .. import G0
 from ..errors import InputError
-from ..contact import kernel as K
+from ..contact import kernel as contact_kernel
 from ..contact.normal import RUNNING
 from .bodies import Bodies, BodyState, InitialState, add_bodies, front_axle_inertia
 from .contact_model import ContactArrays, build_contact_arrays
@@ -255,10 +255,10 @@ def add_wheels_and_contact(mbs, track, train, init: InitialState, bodies: Bodies
         # k and c grow; the absorbers' overlap delta_0 shrinks so that their
         # preload force k delta_0 stays that of the train model
         scale = options.contact_stiffness_scale
-        contact.wf[:, K.WF_K] *= scale
-        contact.wf[:, K.WF_C] *= scale
-        absorber = contact.wi[:, K.WI_TYPE] != RUNNING
-        contact.wf[absorber, K.WF_N_OR_D0] /= scale
+        contact.wheel_params[:, contact_kernel.WHEEL_STIFFNESS] *= scale
+        contact.wheel_params[:, contact_kernel.WHEEL_DAMPING] *= scale
+        absorber = contact.wheel_links[:, contact_kernel.WHEEL_LINK_TYPE] != RUNNING
+        contact.wheel_params[absorber, contact_kernel.WHEEL_PRELOAD] /= scale
     qref = np.concatenate([np.asarray(mbs.GetNodeParameter(n, "referenceCoordinates"), float)
                            for n in host_nodes] + [np.zeros(nw)])
     contact.qref = qref

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..contact import kernel as K
+from ..contact import kernel as contact_kernel
 from ..contact.hertz import combined_elastic_constants, hertz_axis_factors
 from ..contact.kalker import kalker_coefficients
 from ..errors import InputError
@@ -87,7 +87,7 @@ def _centerline_table(track, step):
     if track.closed:
         s[-1] = 0.0
     table = np.concatenate([np.asarray(track.position(s, der=d), float) for d in (0, 1, 2)], axis=1)
-    return K.rail_coefficients(table[None], h), float(h)
+    return contact_kernel.rail_coefficients(table[None], h), float(h)
 
 
 def rail_coefficient_table(track, step=RAIL_TABLE_STEP, deviation=None):
@@ -96,7 +96,7 @@ def rail_coefficient_table(track, step=RAIL_TABLE_STEP, deviation=None):
     and step when there are no deviations (:data:`_TABLES`)."""
     def make():
         knots, h = rail_tables(track, step=step, deviation=deviation)
-        return K.rail_coefficients(knots, h), h
+        return contact_kernel.rail_coefficients(knots, h), h
     if deviation is not None:
         return make()
     return _cached(track, ("rails", float(step)), make)
@@ -111,10 +111,18 @@ class ContactArrays:
     wheels follow :meth:`Train.wheel_table` order (bogie ``2 car + side``).
     """
     host_off: np.ndarray
-    bi: np.ndarray
-    bf: np.ndarray
-    wi: np.ndarray
-    wf: np.ndarray
+    bogie_links: np.ndarray
+    """(bogies, BOGIE_LINK_NCOLS) int64: each bogie's host and rail side
+    (columns ``contact.kernel.BOGIE_LINK_*``)."""
+    bogie_params: np.ndarray
+    """(bogies, BOGIE_NCOLS) float64: each bogie's pose on its host, rail
+    point and half wheelbase (columns ``contact.kernel.BOGIE_*``)."""
+    wheel_links: np.ndarray
+    """(wheels, WHEEL_LINK_NCOLS) int64: each wheel's bogie, type code and
+    rolling coordinate (columns ``contact.kernel.WHEEL_LINK_*``)."""
+    wheel_params: np.ndarray
+    """(wheels, WHEEL_NCOLS) float64: each wheel's geometry, contact-law
+    values and build-time constants (columns ``contact.kernel.WHEEL_*``)."""
     rail: np.ndarray
     """(2, N - 1, 6, 3) interval coefficients of both rail axes
     (:func:`~coaster_exudyn.contact.kernel.rail_eval`)."""
@@ -130,7 +138,7 @@ class ContactArrays:
     matrices); forward ones, half the cost, for Newton's iterations."""
 
     def __post_init__(self):
-        self.diag = np.zeros((self.wi.shape[0], K.D_NCOLS))
+        self.diag = np.zeros((self.wheel_links.shape[0], contact_kernel.D_NCOLS))
         # coordinates of the last force evaluation (the state ``diag`` and
         # the warm starts ``s_w`` belong to), and of the last Jacobian's
         self._q = self._qt = self._jq = self._jqt = None
@@ -139,7 +147,7 @@ class ContactArrays:
 
     @property
     def n_wheels(self) -> int:
-        return int(self.wi.shape[0])
+        return int(self.wheel_links.shape[0])
 
     def _load(self, buf, x):
         """x into the float64 buffer ``buf`` (reallocated if the size differs).
@@ -169,10 +177,10 @@ class ContactArrays:
         self._evaluated = False
         self._q = self._load(self._q, q)
         self._qt = self._load(self._qt, qt)
-        f = K.contact_forces(self._q, self._qt, self.qref,
-                             self.host_off, self.bi, self.bf, self.wi, self.wf, self.rail,
-                             self.rail_h, self.length, self.closed, self.opt, self.s_w,
-                             self.diag)
+        f = contact_kernel.contact_forces(
+            self._q, self._qt, self.qref, self.host_off, self.bogie_links, self.bogie_params,
+            self.wheel_links, self.wheel_params, self.rail, self.rail_h, self.length, self.closed,
+            self.opt, self.s_w, self.diag)
         self._evaluated = True
         return f
 
@@ -209,10 +217,10 @@ class ContactArrays:
         differences, central ones while :attr:`central_jacobian` is True."""
         self._jq = self._load(self._jq, q)
         self._jqt = self._load(self._jqt, qt)
-        return K.contact_jacobian(self._jq, self._jqt, self.qref, self.host_off,
-                                  self.bi, self.bf, self.wi, self.wf, self.rail, self.rail_h,
-                                  self.length, self.closed, self.opt, self.s_w, self.diag,
-                                  float(f_q), float(f_qt), bool(self.central_jacobian))
+        return contact_kernel.contact_jacobian(
+            self._jq, self._jqt, self.qref, self.host_off, self.bogie_links, self.bogie_params,
+            self.wheel_links, self.wheel_params, self.rail, self.rail_h, self.length, self.closed,
+            self.opt, self.s_w, self.diag, float(f_q), float(f_qt), bool(self.central_jacobian))
 
 
 def build_contact_arrays(track, train, *, host_of_bogie, bogie_pose_in_host, host_offsets,
@@ -243,33 +251,35 @@ def build_contact_arrays(track, train, *, host_of_bogie, bogie_pose_in_host, hos
     nw = len(wt)
     nb = train.n_bogies
     rail, h = rail_coefficient_table(track, step, deviation)
-    bi = np.zeros((nb, K.BI_NCOLS), np.int64)
-    bf = np.zeros((nb, K.BF_NCOLS))
+    bogie_links = np.zeros((nb, contact_kernel.BOGIE_LINK_NCOLS), np.int64)
+    bogie_params = np.zeros((nb, contact_kernel.BOGIE_NCOLS))
     for b in range(nb):
         side = b % 2
-        bi[b, K.BI_HOST] = host_of_bogie[b]
-        bi[b, K.BI_SIDE] = side
+        bogie_links[b, contact_kernel.BOGIE_LINK_HOST] = host_of_bogie[b]
+        bogie_links[b, contact_kernel.BOGIE_LINK_SIDE] = side
         pos, rot = bogie_pose_in_host[b]
-        bf[b, K.BF_POS:K.BF_POS + 3] = pos
-        bf[b, K.BF_ROT:K.BF_ROT + 9] = np.asarray(rot, float).reshape(9)
+        bogie_params[b, contact_kernel.BOGIE_POS:contact_kernel.BOGIE_POS + 3] = pos
+        bogie_params[b, contact_kernel.BOGIE_ROT:contact_kernel.BOGIE_ROT + 9] = \
+            np.asarray(rot, float).reshape(9)
         sel = np.nonzero(wt.bogie == b)[0]
         if len(sel) == 0:
             raise InputError(f"bogie {b} has no wheels", source=train.source, where="bogie_types")
-        bf[b, K.BF_RAILPOINT:K.BF_RAILPOINT + 3] = wt.rail_point[sel[0]]
-        bf[b, K.BF_HALF_WB] = wt.half_wheelbase[sel[0]]
-    wi = np.zeros((nw, K.WI_NCOLS), np.int64)
-    wf = np.zeros((nw, K.WF_NCOLS))
+        bogie_params[b, contact_kernel.BOGIE_RAIL_POINT:contact_kernel.BOGIE_RAIL_POINT + 3] = \
+            wt.rail_point[sel[0]]
+        bogie_params[b, contact_kernel.BOGIE_HALF_WHEELBASE] = wt.half_wheelbase[sel[0]]
+    wheel_links = np.zeros((nw, contact_kernel.WHEEL_LINK_NCOLS), np.int64)
+    wheel_params = np.zeros((nw, contact_kernel.WHEEL_NCOLS))
     mat = train.materials
     E_star, G, nu = combined_elastic_constants(mat.tread_youngs_modulus, mat.tread_poisson_ratio,
                                                mat.rail_youngs_modulus, mat.rail_poisson_ratio)
     R_R = float(track.rail_radius)
     for w in range(nw):
-        wi[w, K.WI_BOGIE] = wt.bogie[w]
-        wi[w, K.WI_TYPE] = wt.type_code[w]
-        wi[w, K.WI_SPIN] = spin_index[w]
-        wf[w, K.WF_CENTER:K.WF_CENTER + 3] = wt.center[w]
-        wf[w, K.WF_AXIS:K.WF_AXIS + 3] = wt.axis[w]
-        wf[w, K.WF_RADIUS] = wt.radius[w]
+        wheel_links[w, contact_kernel.WHEEL_LINK_BOGIE] = wt.bogie[w]
+        wheel_links[w, contact_kernel.WHEEL_LINK_TYPE] = wt.type_code[w]
+        wheel_links[w, contact_kernel.WHEEL_LINK_SPIN] = spin_index[w]
+        wheel_params[w, contact_kernel.WHEEL_CENTER:contact_kernel.WHEEL_CENTER + 3] = wt.center[w]
+        wheel_params[w, contact_kernel.WHEEL_AXIS:contact_kernel.WHEEL_AXIS + 3] = wt.axis[w]
+        wheel_params[w, contact_kernel.WHEEL_RADIUS] = wt.radius[w]
         # sigma: n_k points from the rail axis to the wheel centre nominally,
         # with the rail axis along the bogie x axis through the rail point
         rel = wt.center[w] - wt.rail_point[w]
@@ -277,36 +287,39 @@ def build_contact_arrays(track, train, *, host_of_bogie, bogie_pose_in_host, hos
         if np.linalg.norm(nraw) < 0.5:
             raise InputError(f"wheel {w} axis {wt.axis[w]} is nearly parallel to the rail",
                              source=train.source, where="bogie_types.wheels.axis")
-        wf[w, K.WF_SIGMA] = 1.0 if rel @ nraw >= 0.0 else -1.0
-        wf[w, K.WF_FB] = wt.fb_sign[w]
-        wf[w, K.WF_K] = wt.k[w]
-        wf[w, K.WF_C] = wt.c[w]
-        wf[w, K.WF_N_OR_D0] = wt.exponent[w] if wt.type_code[w] == 0 else wt.delta_0[w]
-        wf[w, K.WF_MU0] = wt.mu0[w]
-        wf[w, K.WF_A] = wt.A[w]
-        wf[w, K.WF_B] = wt.B[w]
-        wf[w, K.WF_KA] = wt.kA[w]
-        wf[w, K.WF_KS] = wt.kS[w]
-        wf[w, K.WF_G] = G
-        wf[w, K.WF_NU] = nu
-        wf[w, K.WF_ESTAR] = E_star
-        wf[w, K.WF_ERR] = wt.rolling_offset[w]
+        wheel_params[w, contact_kernel.WHEEL_NORMAL_SIGN] = 1.0 if rel @ nraw >= 0.0 else -1.0
+        wheel_params[w, contact_kernel.WHEEL_FRONT_REAR] = wt.fb_sign[w]
+        wheel_params[w, contact_kernel.WHEEL_STIFFNESS] = wt.k[w]
+        wheel_params[w, contact_kernel.WHEEL_DAMPING] = wt.c[w]
+        wheel_params[w, contact_kernel.WHEEL_EXPONENT] = wt.exponent[w]
+        wheel_params[w, contact_kernel.WHEEL_PRELOAD] = wt.delta_0[w]
+        wheel_params[w, contact_kernel.WHEEL_POLACH_MU0] = wt.mu0[w]
+        wheel_params[w, contact_kernel.WHEEL_POLACH_A] = wt.A[w]
+        wheel_params[w, contact_kernel.WHEEL_POLACH_B] = wt.B[w]
+        wheel_params[w, contact_kernel.WHEEL_POLACH_KA] = wt.kA[w]
+        wheel_params[w, contact_kernel.WHEEL_POLACH_KS] = wt.kS[w]
+        wheel_params[w, contact_kernel.WHEEL_SHEAR_MODULUS] = G
+        wheel_params[w, contact_kernel.WHEEL_POISSON_RATIO] = nu
+        wheel_params[w, contact_kernel.WHEEL_E_STAR] = E_star
+        wheel_params[w, contact_kernel.WHEEL_ROLLING_OFFSET] = wt.rolling_offset[w]
         f_a, f_b = hertz_axis_factors(float(wt.radius[w]), R_R, E_star)
-        wf[w, K.WF_HA] = f_a
-        wf[w, K.WF_HB] = f_b
-        wf[w, K.WF_C11:K.WF_C23 + 1] = kalker_coefficients(f_a / f_b, nu)
+        wheel_params[w, contact_kernel.WHEEL_HERTZ_A] = f_a
+        wheel_params[w, contact_kernel.WHEEL_HERTZ_B] = f_b
+        wheel_params[w, contact_kernel.WHEEL_KALKER_C11:contact_kernel.WHEEL_KALKER_C23 + 1] = \
+            kalker_coefficients(f_a / f_b, nu)
     # first warm start of each wheel's rail coordinate: the paper's
     # s_b +- b (the kernel then projects every wheel exactly on its rail)
     s_b0 = np.asarray(s_b0, float)
     s_w0 = s_b0[wt.bogie] + wt.fb_sign * wt.half_wheelbase
     if track.closed:
         s_w0 = np.mod(s_w0, float(track.length))
-    opt = np.zeros(K.OPT_NCOLS)
-    opt[K.OPT_TANGENTIAL] = 1.0 if tangential else 0.0
-    opt[K.OPT_V_EPS] = v_eps
-    opt[K.OPT_RAIL_RADIUS] = R_R
+    opt = np.zeros(contact_kernel.OPT_NCOLS)
+    opt[contact_kernel.OPT_TANGENTIAL] = 1.0 if tangential else 0.0
+    opt[contact_kernel.OPT_V_EPS] = v_eps
+    opt[contact_kernel.OPT_RAIL_RADIUS] = R_R
     return ContactArrays(
         host_off=np.asarray(host_offsets, np.int64),
-        bi=bi, bf=bf, wi=wi, wf=wf, rail=rail, rail_h=h, length=float(track.length),
+        bogie_links=bogie_links, bogie_params=bogie_params, wheel_links=wheel_links,
+        wheel_params=wheel_params, rail=rail, rail_h=h, length=float(track.length),
         closed=bool(track.closed), opt=opt, s_w=s_w0,
         qref=np.zeros(0))

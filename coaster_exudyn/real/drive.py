@@ -23,7 +23,7 @@ from contextlib import contextmanager
 import exudyn.itemInterface as eii
 import numpy as np
 
-from ..contact import kernel as K
+from ..contact import kernel as contact_kernel
 from .contact_model import centerline_table
 
 
@@ -102,7 +102,7 @@ class Drive:
         if t == self._point_t:
             return self._point
         if self.fast:
-            p = K.drive_point(t, self._breaks, self._coefs, self._frozen, self._frozen_s,
+            p = contact_kernel.drive_point(t, self._breaks, self._coefs, self._frozen, self._frozen_s,
                               self._cl, self._cl_h, self._length, self._closed)
         else:
             s = self._frozen_s if self._frozen else float(self.drive_s(t))

@@ -16,7 +16,7 @@ import warnings
 import numpy as np
 
 from .. import G0
-from ..contact import kernel as K
+from ..contact import kernel as contact_kernel
 from . import _state
 from .results import RideResult, attach_seat_loads
 from .ride import ideal_car_gloads
@@ -118,7 +118,7 @@ class Recorder:
         if not c.evaluated_at(q_c, qt_c):
             c.forces(q_c, qt_c)
             self.contact_calls += 1
-        p_contact = float(c.diag[:, K.D_POWER].sum())
+        p_contact = float(c.diag[:, contact_kernel.D_POWER].sum())
         lam = -float(sd.GetAECoordinates(copy=False)[self.ae])
         s, r_cl, tt = self.h.drive_point(t)
         o = self.fa_off
@@ -143,7 +143,7 @@ class Recorder:
         r["diag"].append(diag)
         r["kin"].append(T)
         r["pot"].append(V)
-        r["el"].append(diag[:, K.D_EEL].sum())
+        r["el"].append(diag[:, contact_kernel.D_EEL].sum())
         r["wc"].append(self.work_contact)
         # Exudyn's constraint force on the coordinates is -C_q^T lambda
         r["lam"].append(lam)
@@ -151,7 +151,7 @@ class Recorder:
         r["res"].append(float(tt[0] * (x_fa[0] - r_cl[0]) + tt[1] * (x_fa[1] - r_cl[1])
                               + tt[2] * (x_fa[2] - r_cl[2])))
         # derailment: a wheel far from its rail, or off an open track
-        gap = -diag[:, K.D_DELTA]
+        gap = -diag[:, contact_kernel.D_DELTA]
         if not np.isfinite(gap).all():          # a degenerate state: nan/inf forces
             bad = int(np.argmin(np.isfinite(gap)))
             self.stop_message = self._wheel_message(t, s, bad, "has a non-finite contact state")
@@ -162,7 +162,7 @@ class Recorder:
                                                                  f"> {DERAIL_LIMIT * 1e3:.0f} mm")
             return False
         if self.open_length is not None:
-            sw = diag[:, K.D_S]
+            sw = diag[:, contact_kernel.D_S]
             bad = np.nonzero((sw < 0.0) | (sw > self.open_length))[0] if (
                 sw.min() < 0.0 or sw.max() > self.open_length) else ()
             if len(bad):
@@ -212,7 +212,7 @@ class Recorder:
                           RuntimeWarning, stacklevel=2)
         result = RideResult(
             t=t, s_z=s_z, v=np.asarray(v), car_acc=np.array(r["car_acc"]).reshape(n, train.n_cars, 3),
-            car_acc_ideal=ideal, wheel_diag=np.array(r["diag"]).reshape(n, -1, K.D_NCOLS),
+            car_acc_ideal=ideal, wheel_diag=np.array(r["diag"]).reshape(n, -1, contact_kernel.D_NCOLS),
             kinetic=np.array(r["kin"]), potential=np.array(r["pot"]), elastic=el,
             dissipated=dissipated, drive_work=drive_work, drive_force=np.array(r["lam"]),
             constraint_residual=np.array(r["res"]), wheel_labels=list(self.labels),
@@ -247,7 +247,7 @@ def failure_diagnosis(rec, diag_now):
         return "no step was accepted"
     last = rec.rows["diag"][-1]
     now = np.asarray(diag_now)
-    jump = np.abs(now[:, K.D_DELTA] - last[:, K.D_DELTA])
+    jump = np.abs(now[:, contact_kernel.D_DELTA] - last[:, contact_kernel.D_DELTA])
     if not np.all(np.isfinite(jump)):
         w = int(np.argmin(np.isfinite(jump)))
         what = "a non-finite contact state"
@@ -257,5 +257,5 @@ def failure_diagnosis(rec, diag_now):
     car, side, wtype, pos = rec.labels[w]
     body = "front axle" if car == 0 else f"car {car}"
     return (f"largest contact change: {body}, {side} bogie, {pos} {wtype} wheel: {what} "
-            f"(delta {last[w, K.D_DELTA] * 1e3:.3f} -> {now[w, K.D_DELTA] * 1e3:.3f} mm, "
-            f"F_N {last[w, K.D_FN]:.0f} -> {now[w, K.D_FN]:.0f} N)")
+            f"(delta {last[w, contact_kernel.D_DELTA] * 1e3:.3f} -> {now[w, contact_kernel.D_DELTA] * 1e3:.3f} mm, "
+            f"F_N {last[w, contact_kernel.D_FN]:.0f} -> {now[w, contact_kernel.D_FN]:.0f} N)")

@@ -33,7 +33,7 @@ import exudyn as exu
 import exudyn.itemInterface as eii
 import numpy as np
 
-from ..contact import kernel as K
+from ..contact import kernel as contact_kernel
 from ..errors import InputError
 from .builder import RealOptions
 
@@ -283,23 +283,23 @@ def train_poses(mbs, handles, q) -> TrainPoses:
     car_p, car_R = _node_poses(mbs, handles.car_nodes, q)
     host_p, host_R = _node_poses(mbs, handles.hosts, q)
     c = handles.contact
-    nb = c.bi.shape[0]
-    host = c.bi[:, K.BI_HOST]
-    pos_in_host = c.bf[:, K.BF_POS:K.BF_POS + 3]
-    rot_in_host = c.bf[:, K.BF_ROT:K.BF_ROT + 9].reshape(nb, 3, 3)
+    nb = c.bogie_links.shape[0]
+    host = c.bogie_links[:, contact_kernel.BOGIE_LINK_HOST]
+    pos_in_host = c.bogie_params[:, contact_kernel.BOGIE_POS:contact_kernel.BOGIE_POS + 3]
+    rot_in_host = c.bogie_params[:, contact_kernel.BOGIE_ROT:contact_kernel.BOGIE_ROT + 9].reshape(nb, 3, 3)
     Rh, ph = host_R[:, host], host_p[:, host]
     bog_R = Rh @ rot_in_host[None]
     bog_p = ph + np.einsum("fbij,bj->fbi", Rh, pos_in_host)
-    wb = c.wi[:, K.WI_BOGIE]
-    center = c.wf[:, K.WF_CENTER:K.WF_CENTER + 3]
-    axis = c.wf[:, K.WF_AXIS:K.WF_AXIS + 3]
+    wb = c.wheel_links[:, contact_kernel.WHEEL_LINK_BOGIE]
+    center = c.wheel_params[:, contact_kernel.WHEEL_CENTER:contact_kernel.WHEEL_CENTER + 3]
+    axis = c.wheel_params[:, contact_kernel.WHEEL_AXIS:contact_kernel.WHEEL_AXIS + 3]
     w_center = bog_p[:, wb] + np.einsum("fwij,wj->fwi", bog_R[:, wb], center)
     w_axis = np.einsum("fwij,wj->fwi", bog_R[:, wb], axis)
     w_axis /= np.linalg.norm(w_axis, axis=-1, keepdims=True)
     return TrainPoses(front_axle_position=fa_p[:, 0], front_axle_rotation=fa_R[:, 0],
                       car_position=car_p, car_rotation=car_R, bogie_position=bog_p,
                       bogie_rotation=bog_R, wheel_center=w_center, wheel_axis=w_axis,
-                      wheel_radius=c.wf[:, K.WF_RADIUS].copy(), wheel_type=c.wi[:, K.WI_TYPE].copy(),
+                      wheel_radius=c.wheel_params[:, contact_kernel.WHEEL_RADIUS].copy(), wheel_type=c.wheel_links[:, contact_kernel.WHEEL_LINK_TYPE].copy(),
                       wheel_bogie=wb.copy())
 
 
@@ -430,7 +430,7 @@ def _add_wheel_graphics(run, result) -> float:
     fn = result.wheel_normal_force
     scale = normal_force_scale(fn)
     cmap = colormaps[FORCE_COLORMAP]
-    widths = _wheel_widths(run.train, h.contact.wi[:, K.WI_TYPE])
+    widths = _wheel_widths(run.train, h.contact.wheel_links[:, contact_kernel.WHEEL_LINK_TYPE])
     t_run = np.asarray(result.t, float)
     vis = exu.ConfigurationType.Visualization
 

@@ -14,9 +14,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..contact import kernel as K
+from ..contact import kernel as contact_kernel
 
-DIAG_NAMES = tuple(K.DIAG_COLUMNS[i] for i in range(K.D_NCOLS))
+DIAG_NAMES = tuple(contact_kernel.DIAG_COLUMNS[i] for i in range(contact_kernel.D_NCOLS))
 """Column names of ``wheel_diag`` (the kernel's diagnostics, SI units)."""
 
 _ARRAYS = ("t", "s_z", "v", "car_acc", "car_acc_ideal", "wheel_diag", "kinetic", "potential",
@@ -122,7 +122,7 @@ class RideResult:
     @property
     def wheel_normal_force(self) -> np.ndarray:
         """(nt, n_wheels) [N] normal force of every wheel."""
-        return self.wheel_diag[:, :, K.D_FN]
+        return self.wheel_diag[:, :, contact_kernel.D_FN]
 
     @property
     def n_cars(self) -> int:

@@ -12,13 +12,13 @@ from __future__ import annotations
 import exudyn as exu
 import numpy as np
 
-from ..contact import kernel as K
+from ..contact import kernel as contact_kernel
 
 
 def _ep_G(p):
     """G(p) (3, 4) with omega = G(p) p_t for Euler parameters (world frame),
     the kernel's :func:`~coaster_exudyn.contact.kernel.ep_G` as an array."""
-    return np.array(K.ep_G(float(p[0]), float(p[1]), float(p[2]), float(p[3]))).reshape(3, 4)
+    return np.array(contact_kernel.ep_G(float(p[0]), float(p[1]), float(p[2]), float(p[3]))).reshape(3, 4)
 
 
 def transported_velocities(mbs, handles, q0, q1, v0):

@@ -14,7 +14,7 @@ from contextlib import contextmanager
 import exudyn as exu
 import numpy as np
 
-from ..contact import kernel as K
+from ..contact import kernel as contact_kernel
 from ..errors import InputError, SimulationError
 from . import loads as _loads
 from .joints import joint_violation_phrase
@@ -123,8 +123,8 @@ def settle_static(mbs, handles, s0, settle_time=SETTLE_TIME, step=SETTLE_STEP, l
     # creep forces at standstill hold no load in statics and make the
     # relaxation stiff: normal contact only while settling
     opt = handles.contact.opt
-    tangential = opt[K.OPT_TANGENTIAL]
-    opt[K.OPT_TANGENTIAL] = 0.0
+    tangential = opt[contact_kernel.OPT_TANGENTIAL]
+    opt[contact_kernel.OPT_TANGENTIAL] = 0.0
     sd.SetODE2Coordinates_t(np.zeros_like(v0), configuration=init)
     vectors = None if loads == "gravity" else _loads.load_vectors(handles, loads)
     used = method
@@ -150,7 +150,7 @@ def settle_static(mbs, handles, s0, settle_time=SETTLE_TIME, step=SETTLE_STEP, l
                         + _ideal_penetration(mbs, handles, q0, sw0) + "; "
                         + joint_violation_phrase(mbs, handles)) from exc
     finally:
-        opt[K.OPT_TANGENTIAL] = tangential
+        opt[contact_kernel.OPT_TANGENTIAL] = tangential
         # the settle's last contact evaluation had creep off: not the run's
         handles.contact.invalidate()
     current = exu.ConfigurationType.Current
@@ -213,7 +213,7 @@ def _spin_held_contact(mbs, handles):
     failed. Reset per call, the forces are a function of q alone.
     """
     obj, contact = handles.contact_object, handles.contact
-    spin = np.asarray(contact.wi[:, K.WI_SPIN], np.int64)
+    spin = np.asarray(contact.wheel_links[:, contact_kernel.WHEEL_LINK_SPIN], np.int64)
     spin = spin[spin >= 0]
     k = SPIN_HOLD_STIFFNESS
     sw0 = contact.s_w.copy()
@@ -271,6 +271,6 @@ def _ideal_penetration(mbs, handles, q0, sw0):
     contact = handles.contact
     contact.s_w[:] = sw0
     contact.forces(q0[ltg], np.zeros(len(ltg)))
-    delta = contact.diag[:, K.D_DELTA]
+    delta = contact.diag[:, contact_kernel.D_DELTA]
     w = int(np.nanargmax(np.abs(delta)))
     return f"largest wheel penetration of the start configuration {1e3 * delta[w]:.1f} mm (wheel {w})"
