@@ -99,7 +99,6 @@ NOT_YET_CUT = {
     "app/report.py:report_with_verdict": 104,
     "app/scenario.py": 1090,                 # scenario file, result, runner
     "app/scenario.py:from_dict": 162,
-    "ideal/dynamics.py:simulate_ride": 131,
 }
 
 

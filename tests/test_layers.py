@@ -310,3 +310,76 @@ def test_no_module_global_is_assigned_from_outside_its_module():
     found = [f"{p.relative_to(ROOT)}:{line}: {how} of {module}.{attr}"
              for p in SCANNED for line, module, attr, how in foreign_global_assignments(p)]
     assert not found, "module globals assigned from outside their module:\n" + "\n".join(found)
+
+
+# -- one import style: the package imports itself relatively ----------------------
+# ``from ..errors import InputError``, never ``from coaster_exudyn.errors import
+# InputError``: a module reads the same wherever it sits, and the two styles
+# do not mix by folder. Top-level and function-level imports alike.
+
+ABSOLUTE_IMPORTS_ALLOWED = {
+    # converted by the lead after the merge (issue 27): app/scenario.py and
+    # app/report.py are being cut into modules by other helpers, so the app
+    # layer changes its import style in one step after that
+    "app/cache.py": "converted by the lead after the merge",
+    "app/control.py": "converted by the lead after the merge",
+    "app/decay_map.py": "converted by the lead after the merge",
+    "app/decay_map_config.py": "converted by the lead after the merge",
+    "app/execution.py": "converted by the lead after the merge",
+    "app/inputs.py": "converted by the lead after the merge",
+    "app/metrics.py": "converted by the lead after the merge",
+    "app/report.py": "converted by the lead after the merge",
+    "app/results.py": "converted by the lead after the merge",
+    "app/scenario.py": "converted by the lead after the merge",
+    "app/study.py": "converted by the lead after the merge",
+}
+"""Modules still allowed to import the package absolutely, each with its reason."""
+
+
+def absolute_self_imports(source):
+    """(line, statement) of each import of the package by its absolute name in
+    ``source`` (``from coaster_exudyn... import``, ``import coaster_exudyn...``)."""
+    def own(name):
+        return name == "coaster_exudyn" or name.startswith("coaster_exudyn.")
+    found = []
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.ImportFrom) and node.level == 0 and own(node.module or ""):
+            found.append((node.lineno, f"from {node.module} import ..."))
+        elif isinstance(node, ast.Import):
+            found += [(node.lineno, f"import {a.name}") for a in node.names if own(a.name)]
+    return sorted(found)
+
+
+def test_the_import_style_scan_finds_absolute_imports_at_every_level():
+    code = """
+import numpy as np
+from . import schema
+from ..errors import InputError
+from coaster_exudyn_extra import x      # another package
+import coaster_exudyn.real.simulate as sim
+from coaster_exudyn import G0
+
+def f():
+    from coaster_exudyn.contact import kernel
+    import coaster_exudyn
+"""
+    assert absolute_self_imports(code) == [
+        (6, "import coaster_exudyn.real.simulate"), (7, "from coaster_exudyn import ..."),
+        (10, "from coaster_exudyn.contact import ..."), (11, "import coaster_exudyn")]
+
+
+@pytest.mark.parametrize("path", sorted(PKG.rglob("*.py")),
+                         ids=lambda p: str(p.relative_to(PKG)))
+def test_the_package_imports_itself_relatively(path):
+    rel = path.relative_to(PKG).as_posix()
+    found = absolute_self_imports(path.read_text())
+    if rel in ABSOLUTE_IMPORTS_ALLOWED:
+        pytest.skip(ABSOLUTE_IMPORTS_ALLOWED[rel])
+    assert not found, (f"{rel} imports the package absolutely (use a relative import): "
+                       + "; ".join(f"line {line}: {what}" for line, what in found))
+
+
+def test_every_exception_of_the_import_style_is_still_needed():
+    stale = [rel for rel in ABSOLUTE_IMPORTS_ALLOWED
+             if not (PKG / rel).is_file() or not absolute_self_imports((PKG / rel).read_text())]
+    assert not stale, f"remove from ABSOLUTE_IMPORTS_ALLOWED (now relative or gone): {stale}"

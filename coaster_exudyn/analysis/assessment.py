@@ -66,16 +66,16 @@ import numpy as np
 from scipy.ndimage import minimum_filter1d
 from scipy.signal import savgol_filter
 
-from coaster_exudyn.analysis.filters import assessment_lowpass
-from coaster_exudyn.errors import InputError
+from .filters import assessment_lowpass
+from ..errors import InputError
 
 # the table and the findings have modules of their own; their public names are
 # the assessment's too (``from coaster_exudyn.analysis.assessment import ...``)
-from coaster_exudyn.analysis.findings import (Finding, SeatAssessment,  # noqa: F401
-                                              relative_margin)
-from coaster_exudyn.analysis.limits import (AXES, DIRECTIONS, MAX_DURATION_S,  # noqa: F401
-                                           AssessmentLimits, DirectionLimit, RestraintArea,
-                                           default_limits_path)
+from .findings import (Finding, SeatAssessment,  # noqa: F401
+                       relative_margin)
+from .limits import (AXES, DIRECTIONS, MAX_DURATION_S,  # noqa: F401
+                     AssessmentLimits, DirectionLimit, RestraintArea,
+                     default_limits_path)
 
 
 
@@ -479,7 +479,7 @@ def assess_seats(t, acc, names, limits: AssessmentLimits | None = None, *, stati
         Sample rate below the table's ``assessment.min_sample_rate_hz`` or too
         low for a filter cutoff, bad shapes; names the file and key.
     """
-    from coaster_exudyn.analysis.signals import resample_uniform
+    from .signals import resample_uniform
     L = AssessmentLimits.from_file() if limits is None else limits
     acc = np.asarray(acc, dtype=float)
     if acc.ndim != 3 or acc.shape[2] != 3 or acc.shape[1] != len(names):
@@ -568,7 +568,7 @@ def assess_ideal_ride(track, train, ride, limits=None) -> SeatAssessment:
     SeatAssessment
         Times on the ride's clock [s].
     """
-    from coaster_exudyn.ideal.gloads import seat_gloads
+    from ..ideal.gloads import seat_gloads
     L = AssessmentLimits.from_file() if limits is None else limits
     fs = max(IDEAL_SAMPLE_RATE_HZ, L.min_sample_rate_hz)
     t0, t1 = float(ride.t[0]), float(ride.t[-1])

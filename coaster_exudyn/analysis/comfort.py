@@ -45,8 +45,8 @@ from pathlib import Path
 
 import numpy as np
 
-from coaster_exudyn import G0
-from coaster_exudyn.errors import InputError
+from .. import G0
+from ..errors import InputError
 
 
 @dataclass(frozen=True)
@@ -258,8 +258,8 @@ def comfort_values(t, acc_g, axis_factors=AXIS_FACTORS) -> ComfortResult:
     -------
     ComfortResult
     """
-    from coaster_exudyn.analysis.psd import car_axes_array
-    from coaster_exudyn.analysis.signals import resample_uniform
+    from .psd import car_axes_array
+    from .signals import resample_uniform
     acc_g = car_axes_array(acc_g, "acc_g")
     tu, au = resample_uniform(t, acc_g)
     fs = 1.0 / np.median(np.diff(tu))

@@ -66,8 +66,8 @@ from pathlib import Path
 
 import numpy as np
 
-from coaster_exudyn.analysis.decay import fit_decay
-from coaster_exudyn.errors import InputError
+from .decay import fit_decay
+from ..errors import InputError
 
 DIRECTIONS = ("lateral", "vertical", "yaw")
 """Pulse directions: a force along the body's y or z axis, a torque about z."""

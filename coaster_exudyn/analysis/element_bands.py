@@ -18,9 +18,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from coaster_exudyn.analysis.signals import dct_band_signals
-from coaster_exudyn.errors import InputError
-from coaster_exudyn.tracks.track import element_index
+from .signals import dct_band_signals
+from ..errors import InputError
+from ..tracks.track import element_index
 
 
 def element_of_station(stations, extents: dict) -> np.ndarray:
@@ -79,7 +79,7 @@ def car_stations(result, track, train=None) -> tuple[np.ndarray, str]:
         s = np.repeat(s_z[:, None], n_cars, axis=1)
         kind = "front_axle"
     else:
-        from coaster_exudyn.ideal.kinematics import solve_kinematics
+        from ..ideal.kinematics import solve_kinematics
         s = np.asarray(solve_kinematics(track, train, s_z).s_c, dtype=float)
         if s.shape != (s_z.size, n_cars):
             raise InputError(f"train has {s.shape[1]} cars, the result {n_cars}",

@@ -34,11 +34,11 @@ from pathlib import Path
 
 import numpy as np
 
-from coaster_exudyn.analysis.assessment import (AssessmentLimits, DirectionLimit,  # noqa: F401
-                                                MAX_DURATION_S, default_limits_path, events,
-                                                worst_duration_margin)
-from coaster_exudyn.analysis.filters import assessment_lowpass
-from coaster_exudyn.errors import InputError
+from .assessment import (AssessmentLimits, DirectionLimit,  # noqa: F401
+                         MAX_DURATION_S, default_limits_path, events,
+                         worst_duration_margin)
+from .filters import assessment_lowpass
+from ..errors import InputError
 
 DIRECTIONS = ("x_plus", "x_minus", "y_plus", "y_minus", "z_plus", "z_minus")
 
@@ -186,8 +186,8 @@ def check_acceleration_envelope(t, acc, limits: AccelerationLimits | None = None
     InputError
         Sample rate below the table's ``min_sample_rate_hz``, bad shapes.
     """
-    from coaster_exudyn.analysis.psd import car_axes_array
-    from coaster_exudyn.analysis.signals import resample_uniform
+    from .psd import car_axes_array
+    from .signals import resample_uniform
     limits = AccelerationLimits.from_file() if limits is None else limits
     acc = car_axes_array(acc)
     tu, au = resample_uniform(t, acc)
@@ -236,7 +236,7 @@ def sustained_level(x, dt: float, durations_s, sign: float = 1.0):
     numpy.ndarray
         S(D) [g].
     """
-    from coaster_exudyn.analysis.assessment import _sustained
+    from .assessment import _sustained
     y = sign * np.asarray(x, dtype=float)
     out = []
     for d in np.asarray(durations_s, dtype=float):

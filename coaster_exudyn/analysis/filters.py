@@ -27,7 +27,7 @@ from __future__ import annotations
 import numpy as np
 from scipy import signal
 
-from coaster_exudyn.errors import InputError
+from ..errors import InputError
 
 
 def _design(order: int, cutoff_hz: float, fs_hz: float, btype: str):

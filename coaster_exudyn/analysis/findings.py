@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from coaster_exudyn.analysis.limits import AssessmentLimits
+from .limits import AssessmentLimits
 
 
 @dataclass(frozen=True)

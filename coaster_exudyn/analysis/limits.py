@@ -12,8 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
-from coaster_exudyn import schema
-from coaster_exudyn.errors import InputError, read_toml
+from .. import schema
+from ..errors import InputError, read_toml
 
 
 DIRECTIONS = ("x_plus", "x_minus", "y_plus", "y_minus", "z_plus", "z_minus")
@@ -69,33 +69,6 @@ class DirectionLimit:
     def short_limit(self) -> float:
         """The limit at the shortest assessed duration (the 0.2 s limit) [g]."""
         return float(self.limits_g[0])
-
-
-class _Section:
-    """Reads one table of the limits file; errors name file and dotted key."""
-
-    def __init__(self, data, where, source, allowed):
-        schema.check_keys(data, allowed, source, where)
-        self.data, self.where, self.source = data, where, source
-
-    def number(self, key, default, lo, hi, lo_open=True, unit=""):
-        return schema.check_number(self.data.get(key, default),
-                                   schema.Range(lo, hi, lo_open=lo_open, unit=unit),
-                                   self.source, f"{self.where}.{key}")
-
-    def text(self, key):
-        value = self.data.get(key, "")
-        if not isinstance(value, str):
-            raise InputError(f"expected a string, got {value!r}", source=self.source,
-                             where=f"{self.where}.{key}")
-        return value
-
-    def axes(self, key, default):
-        value = self.data.get(key, default)
-        if not (isinstance(value, list) and all(v in ("x", "y") for v in value)):
-            raise InputError(f"expected a list of 'x' and 'y', got {value!r}",
-                             source=self.source, where=f"{self.where}.{key}")
-        return tuple(value)
 
 
 @dataclass(frozen=True)
@@ -161,124 +134,131 @@ class AssessmentLimits:
     def from_dict(cls, data: dict, source=None) -> "AssessmentLimits":
         """Validate a parsed table (same layout as the TOML file)."""
         src = "" if source is None else str(source)
-        schema.check_keys(data, _SECTIONS, src)
-        a = _Section(data.get("assessment", {}), "assessment", src,
-                     {"lowpass_hz", "lowpass_order", "zero_phase", "min_sample_rate_hz",
-                      "min_duration_s", "level_step_g"})
-        ar = schema.Reader(a.data, "assessment", src)
-        order = ar.integer("lowpass_order", 1, 10, default=4)
-        zero_phase = ar.boolean("zero_phase", default=False)
+        top = schema.Reader(data, "", src, keys=_SECTIONS)
+
+        def section(name, keys):
+            return schema.Reader(top.raw(name, {}), name, src, keys=keys)
+
+        a = section("assessment", {"lowpass_hz", "lowpass_order", "zero_phase",
+                                   "min_sample_rate_hz", "min_duration_s", "level_step_g"})
+        order = a.integer("lowpass_order", 1, 10, default=4)
+        zero_phase = a.boolean("zero_phase", default=False)
         settings = dict(
-            lowpass_hz=a.number("lowpass_hz", 5.0, 0.0, 1e3, unit="[Hz]"),
+            lowpass_hz=a.number("lowpass_hz", _range(0.0, 1e3, "[Hz]"), 5.0),
             lowpass_order=order, zero_phase=zero_phase,
-            min_sample_rate_hz=a.number("min_sample_rate_hz", 150.0, 0.0, 1e6, unit="[Hz]"),
-            min_duration_s=a.number("min_duration_s", 0.2, 0.0, 10.0, unit="[s]"),
-            level_step_g=a.number("level_step_g", 0.1, 0.0, 1.0, unit="[g]"))
-        dirs = _read_directions(data.get("limits", {}), src)
+            min_sample_rate_hz=a.number("min_sample_rate_hz", _range(0.0, 1e6, "[Hz]"), 150.0),
+            min_duration_s=a.number("min_duration_s", _range(0.0, 10.0, "[s]"), 0.2),
+            level_step_g=a.number("level_step_g", _range(0.0, 1.0, "[g]"), 0.1))
+        dirs = _read_directions(top.raw("limits", {}), src)
         sources = {d.direction: d.source for d in dirs}
 
-        c = _Section(data.get("combined", {}), "combined", src, {"pairs", "source"})
-        pairs = c.data.get("pairs", [["x", "z"], ["y", "z"]])
+        c = section("combined", {"pairs", "source"})
+        pairs = c.raw("pairs", [["x", "z"], ["y", "z"]])
         if not (isinstance(pairs, list) and all(
                 isinstance(p, list) and len(p) == 2 and p[0] in AXES and p[1] in AXES
                 and p[0] != p[1] for p in pairs)):
-            raise InputError(f"expected a list of axis pairs like ['x', 'z'], got {pairs!r}",
-                             source=src, where="combined.pairs")
-        sources["combined"] = c.text("source")
-        r = _Section(data.get("reversal", {}), "reversal", src,
-                     {"axes", "window_s", "fraction", "source"})
-        sources["reversal"] = r.text("source")
-        e = _Section(data.get("airtime_exit", {}), "airtime_exit", src,
-                     {"min_airtime_s", "to_g", "min_rise_s", "source"})
-        sources["airtime_exit"] = e.text("source")
-        o = _Section(data.get("onset", {}), "onset", src,
-                     {"window_s", "limit_g_per_s", "advice_g_per_s", "source"})
-        sources["onset"] = o.text("source")
-        rs = _Section(data.get("restraint", {}), "restraint", src,
-                      {"lowpass_hz", "tolerance_g", "areas", "source"})
-        sources["restraint_area"] = rs.text("source")
-        h = _Section(data.get("head", {}), "head", src, {"limit_g", "source"})
-        sources["head_sideways"] = h.text("source")
-        head_limit = h.number("limit_g", 1.0, 0.0, 20.0, unit="[g]") if "limit_g" in h.data else None
+            raise c.error(f"expected a list of axis pairs like ['x', 'z'], got {pairs!r}",
+                          "pairs")
+        sources["combined"] = c.string("source", default="")
+        r = section("reversal", {"axes", "window_s", "fraction", "source"})
+        sources["reversal"] = r.string("source", default="")
+        e = section("airtime_exit", {"min_airtime_s", "to_g", "min_rise_s", "source"})
+        sources["airtime_exit"] = e.string("source", default="")
+        o = section("onset", {"window_s", "limit_g_per_s", "advice_g_per_s", "source"})
+        sources["onset"] = o.string("source", default="")
+        rs = section("restraint", {"lowpass_hz", "tolerance_g", "areas", "source"})
+        sources["restraint_area"] = rs.string("source", default="")
+        h = section("head", {"limit_g", "source"})
+        sources["head_sideways"] = h.string("source", default="")
         settings.update(
             combined_pairs=tuple(tuple(p) for p in pairs),
-            reversal_axes=r.axes("axes", ["x", "y"]),
-            reversal_window_s=r.number("window_s", 0.2, 0.0, 5.0, unit="[s]"),
-            reversal_fraction=r.number("fraction", 0.5, 0.0, 1.0, unit="[-]"),
-            airtime_min_s=e.number("min_airtime_s", 0.2, 0.0, 10.0, unit="[s]"),
-            airtime_to_g=e.number("to_g", 2.0, 0.0, 10.0, unit="[g]"),
-            airtime_min_rise_s=e.number("min_rise_s", 0.133, 0.0, 5.0, unit="[s]"),
-            onset_window_s=o.number("window_s", 0.1, 0.0, 5.0, unit="[s]"),
-            onset_limit_g_per_s=o.number("limit_g_per_s", 10.0, 0.0, 1e3, unit="[g/s]"),
-            onset_advice_g_per_s=o.number("advice_g_per_s", 5.0, 0.0, 1e3, unit="[g/s]"),
-            restraint_lowpass_hz=rs.number("lowpass_hz", 1.0, 0.0, 100.0, unit="[Hz]"),
-            restraint_tolerance_g=rs.number("tolerance_g", 0.05, 0.0, 1.0, lo_open=False, unit="[g]"),
-            restraint_areas=_read_areas(rs.data.get("areas", []), src),
-            head_limit_g=head_limit)
+            reversal_axes=_axes(r, "axes", ["x", "y"]),
+            reversal_window_s=r.number("window_s", _range(0.0, 5.0, "[s]"), 0.2),
+            reversal_fraction=r.number("fraction", _range(0.0, 1.0, "[-]"), 0.5),
+            airtime_min_s=e.number("min_airtime_s", _range(0.0, 10.0, "[s]"), 0.2),
+            airtime_to_g=e.number("to_g", _range(0.0, 10.0, "[g]"), 2.0),
+            airtime_min_rise_s=e.number("min_rise_s", _range(0.0, 5.0, "[s]"), 0.133),
+            onset_window_s=o.number("window_s", _range(0.0, 5.0, "[s]"), 0.1),
+            onset_limit_g_per_s=o.number("limit_g_per_s", _range(0.0, 1e3, "[g/s]"), 10.0),
+            onset_advice_g_per_s=o.number("advice_g_per_s", _range(0.0, 1e3, "[g/s]"), 5.0),
+            restraint_lowpass_hz=rs.number("lowpass_hz", _range(0.0, 100.0, "[Hz]"), 1.0),
+            restraint_tolerance_g=rs.number("tolerance_g",
+                                            _range(0.0, 1.0, "[g]", lo_open=False), 0.05),
+            restraint_areas=_read_areas(rs.raw("areas", []), src),
+            head_limit_g=h.number("limit_g", _range(0.0, 20.0, "[g]"), None))
+        for reader in (top, a, c, r, e, o, rs, h):
+            reader.done()
         return cls(directions=tuple(dirs), sources=sources, source=src, **settings)
 
 
+def _range(lo, hi, unit, lo_open=True):
+    """The allowed interval of a setting of the table: (lo, hi] by default."""
+    return schema.Range(lo, hi, lo_open=lo_open, unit=unit)
+
+
+def _axes(reader, key, default):
+    """A list of seat axes 'x' and 'y' (the reversal rule's)."""
+    value = reader.raw(key, default)
+    if not (isinstance(value, list) and all(v in ("x", "y") for v in value)):
+        raise reader.error(f"expected a list of 'x' and 'y', got {value!r}", key)
+    return tuple(value)
+
+
 def _read_directions(limits, src):
+    """The limit curves of the table ``limits`` (one per direction)."""
     if not isinstance(limits, dict) or not limits:
         raise InputError("no limit curves given", source=src, where="limits")
-    unknown = set(limits) - set(DIRECTIONS)
-    if unknown:
-        raise InputError(f"unknown direction; expected one of {list(DIRECTIONS)}", source=src,
-                         where=f"limits.{sorted(unknown)[0]}")
+    schema.Reader(limits, "limits", src, keys=DIRECTIONS)
     dirs = []
     for name in DIRECTIONS:
         if name not in limits:
             continue
         where = f"limits.{name}"
-        sec = _Section(limits[name], where, src, {"description", "durations_s", "limits_g",
-                                                  "source"})
-        for key in ("durations_s", "limits_g"):
-            if key not in sec.data:
-                raise InputError("missing key", source=src, where=f"{where}.{key}")
+        sec = schema.Reader(limits[name], where, src,
+                            keys={"description", "durations_s", "limits_g", "source"})
+        raw_dur, raw_lim = sec.raw("durations_s"), sec.raw("limits_g")
         try:
-            dur = np.asarray(sec.data["durations_s"], dtype=float)
-            lim = np.asarray(sec.data["limits_g"], dtype=float)
+            dur = np.asarray(raw_dur, dtype=float)
+            lim = np.asarray(raw_lim, dtype=float)
         except (TypeError, ValueError):
-            raise InputError("durations_s and limits_g must be lists of numbers", source=src,
-                             where=where) from None
+            raise sec.error("durations_s and limits_g must be lists of numbers") from None
         if dur.ndim != 1 or dur.size == 0 or dur.size != lim.size:
-            raise InputError(f"durations_s and limits_g must be lists of equal, non-zero "
-                             f"length; got {dur.size} and {lim.size}", source=src, where=where)
+            raise sec.error(f"durations_s and limits_g must be lists of equal, non-zero "
+                            f"length; got {dur.size} and {lim.size}")
         if (not np.all(np.isfinite(dur)) or np.any(dur <= 0) or np.any(np.diff(dur) <= 0)
                 or dur[-1] > MAX_DURATION_S):
-            raise InputError(f"durations must be finite, > 0, strictly increasing and at most "
-                             f"{MAX_DURATION_S:g} s, got {dur.tolist()}", source=src,
-                             where=f"{where}.durations_s")
+            raise sec.error(f"durations must be finite, > 0, strictly increasing and at most "
+                            f"{MAX_DURATION_S:g} s, got {dur.tolist()}", "durations_s")
         sign = 1.0 if name.endswith("plus") else -1.0
         if np.any(~np.isfinite(lim)) or np.any(sign * lim <= 0):
-            raise InputError(f"limits must be finite and {'> 0' if sign > 0 else '< 0'} for "
-                             f"this direction, got {lim.tolist()}", source=src,
-                             where=f"{where}.limits_g")
+            raise sec.error(f"limits must be finite and {'> 0' if sign > 0 else '< 0'} for "
+                            f"this direction, got {lim.tolist()}", "limits_g")
         rise = np.flatnonzero(np.diff(sign * lim) > 0)
         if rise.size:
             i = int(rise[0]) + 1
-            raise InputError(f"limit magnitudes must not increase with duration: "
-                             f"{lim[i - 1]:g} g at {dur[i - 1]:g} s, then {lim[i]:g} g at "
-                             f"{dur[i]:g} s (limits_g[{i}])", source=src,
-                             where=f"{where}.limits_g")
+            raise sec.error(f"limit magnitudes must not increase with duration: "
+                            f"{lim[i - 1]:g} g at {dur[i - 1]:g} s, then {lim[i]:g} g at "
+                            f"{dur[i]:g} s (limits_g[{i}])", "limits_g")
         dirs.append(DirectionLimit(name, tuple(dur.tolist()), tuple(lim.tolist()),
-                                   sec.text("description"), sec.text("source")))
+                                   sec.string("description", default=""),
+                                   sec.string("source", default="")))
+        sec.done()
     return dirs
 
 
 def _read_areas(areas, src):
+    """The areas of the restraint-class diagram (``restraint.areas``)."""
     if not isinstance(areas, list):
         raise InputError("expected a list of areas", source=src, where="restraint.areas")
     out = []
     for i, area in enumerate(areas):
-        where = f"restraint.areas[{i}]"
-        sec = _Section(area, where, src, {"name", "polygon"})
+        sec = schema.Reader(area, f"restraint.areas[{i}]", src, keys={"name", "polygon"})
         try:
-            poly = np.asarray(sec.data.get("polygon"), dtype=float)
+            poly = np.asarray(sec.raw("polygon", None), dtype=float)
         except (TypeError, ValueError):
             poly = np.zeros((0,))
         if poly.ndim != 2 or poly.shape[0] < 3 or poly.shape[1] != 2 or not np.all(np.isfinite(poly)):
-            raise InputError("polygon must list at least 3 points [x_g, z_g]", source=src,
-                             where=f"{where}.polygon")
-        out.append(RestraintArea(str(sec.text("name") or i + 2), poly))
+            raise sec.error("polygon must list at least 3 points [x_g, z_g]", "polygon")
+        out.append(RestraintArea(str(sec.string("name", default="") or i + 2), poly))
+        sec.done()
     return tuple(out)

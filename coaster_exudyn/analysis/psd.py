@@ -40,10 +40,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from coaster_exudyn.analysis.filters import butterworth_highpass
-from coaster_exudyn.analysis.signals import (UNIFORM_RTOL, is_uniform,  # noqa: F401
-                                             resample_uniform, spectrogram_psd)
-from coaster_exudyn.errors import InputError
+from .filters import butterworth_highpass
+from .signals import (UNIFORM_RTOL, is_uniform,  # noqa: F401
+                      resample_uniform, spectrogram_psd)
+from ..errors import InputError
 
 AXES = ("x", "y", "z")
 """Car axes in the order of the last dimension of the g-load arrays."""

@@ -35,7 +35,7 @@ import numpy as np
 from scipy import fft as sfft
 from scipy import signal, stats
 
-from coaster_exudyn.errors import InputError
+from ..errors import InputError
 
 UNIFORM_RTOL = 1e-6
 """Relative spread of time steps below which a grid counts as uniform [-]."""

@@ -34,7 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import linalg
 
-from coaster_exudyn.errors import InputError
+from ..errors import InputError
 
 RIGID_TOL = 1e-6
 """Relative threshold below which an eigenvalue is a rigid-body mode [-]."""

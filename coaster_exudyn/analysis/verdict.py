@@ -26,8 +26,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from coaster_exudyn.analysis.assessment import Finding, relative_margin
-from coaster_exudyn.errors import EXIT_ASSESSMENT_FAILED, EXIT_OK, EXIT_RUN_FAILED
+from .assessment import Finding, relative_margin
+from ..errors import EXIT_ASSESSMENT_FAILED, EXIT_OK, EXIT_RUN_FAILED
 
 STATUSES = ("pass", "FAIL", "stalled", "failed")
 

@@ -91,19 +91,19 @@ from pathlib import Path
 
 import numpy as np
 
-from coaster_exudyn.analysis.filters import butterworth_highpass
-from coaster_exudyn.analysis.psd import (AXES, car_axes_array, max_psd_vs_frequency,
-                                         max_psd_vs_time)
-from coaster_exudyn.analysis.signals import (EDGE_TOL, band_mask,  # noqa: F401
-                                             band_mean_square, band_rms, chi2_bounds,
-                                             dct_band_signals, is_uniform,
-                                             overlap_correlation, record_frequencies,
-                                             resample_uniform, spectrogram_psd, welch_dof,
-                                             welch_psd)
-from coaster_exudyn.analysis.element_bands import (band_rms_by_element,  # noqa: F401
-                                                   car_stations, element_band_rms,
-                                                   element_of_station)
-from coaster_exudyn.errors import InputError
+from .filters import butterworth_highpass
+from .psd import (AXES, car_axes_array, max_psd_vs_frequency,
+                  max_psd_vs_time)
+from .signals import (EDGE_TOL, band_mask,  # noqa: F401
+                      band_mean_square, band_rms, chi2_bounds,
+                      dct_band_signals, is_uniform,
+                      overlap_correlation, record_frequencies,
+                      resample_uniform, spectrogram_psd, welch_dof,
+                      welch_psd)
+from .element_bands import (band_rms_by_element,  # noqa: F401
+                            car_stations, element_band_rms,
+                            element_of_station)
+from ..errors import InputError
 
 DEFAULT_BANDS = (("0.5-5 Hz", 0.5, 5.0), ("5-20 Hz", 5.0, 20.0),
                  ("20-80 Hz", 20.0, 80.0))

@@ -71,8 +71,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from coaster_exudyn.errors import InputError
-from coaster_exudyn.schema import Range, check_number
+from ..errors import InputError
+from ..schema import Range, check_number
 
 _Q_HB = math.pi / 2.0 - 1.0
 

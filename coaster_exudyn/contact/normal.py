@@ -34,8 +34,8 @@ import numpy as np
 
 from numba import njit
 
-from coaster_exudyn.errors import InputError
-from coaster_exudyn.schema import Range, check_number
+from ..errors import InputError
+from ..schema import Range, check_number
 
 RUNNING = 0
 """Wheel type code of running wheels (eq. 1)."""

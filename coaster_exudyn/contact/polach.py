@@ -132,8 +132,8 @@ from typing import Mapping
 import numpy as np
 from numba import njit
 
-from coaster_exudyn.errors import InputError
-from coaster_exudyn.schema import Range, check_keys, check_number
+from ..errors import InputError
+from ..schema import Range, check_keys, check_number
 
 
 #: Allowed values of each parameter (the one statement of them: the train

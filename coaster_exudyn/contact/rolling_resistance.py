@@ -44,7 +44,7 @@ import math
 import numpy as np
 from numba import njit
 
-from coaster_exudyn.schema import Range
+from ..schema import Range
 
 #: Rolling resistance coefficient c_rr = F_rr / F_N [-], middle of
 #: 0.009-0.018 (Coaster101, "Wheel design"): a reference value, no default.

@@ -27,7 +27,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from coaster_exudyn.errors import InputError
+from ..errors import InputError
 
 SEAM_TAPER_M = 5.0
 """Fade length [m] at the seam of a closed track."""

@@ -22,8 +22,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from coaster_exudyn.errors import InputError
-from coaster_exudyn.schema import Range, Reader
+from ..errors import InputError
+from ..schema import Range, Reader
 
 #: The keys of an impulse table.
 KEYS = {"body", "s_position", "duration", "force", "torque", "name"}

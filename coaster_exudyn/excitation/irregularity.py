@@ -46,7 +46,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import integrate
 
-from coaster_exudyn.errors import InputError
+from ..errors import InputError
 
 _KINDS = ("erri", "power_law")
 _GERMAN = {  # (A [m rad]) for Omega_c = 0.8246, Omega_r = 0.0206 rad/m

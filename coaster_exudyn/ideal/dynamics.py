@@ -388,6 +388,40 @@ def simulate_ride(track, train, *, s_start=0.0, v_start=0.0, t_end=None, s_end=N
     -------
     IdealRide
     """
+    s_end = _checked_ride_end(track, s_start, v_start, t_end, s_end, laps, on_stall)
+    rtol = RTOL if rtol is None else rtol
+    atol = ATOL if atol is None else atol
+    tab = tables if tables is not None else tabulate(track, train, grid_step)
+    if not track.closed and not tab.s_min <= s_start <= tab.s_max:
+        raise InputError(f"s_start = {s_start} m; the whole train must be on the open "
+                         f"track: [{tab.s_min:.4g}, {tab.s_max:.4g}] m", where="s_start")
+    model = ride_model(tab, train, track.drives if drives else (), drag=drag,
+                       rolling_resistance=rolling_resistance, air_density=air_density,
+                       drive_speed_band=drive_speed_band)
+    a_start = _breakaway_acceleration(model, s_start, v_start)
+    t, y, a, MV, status = _integrate(track, tab, model, s_start, v_start, t_end, s_end,
+                                     a_start, rtol, atol, max_step, dt_out)
+    s, v = y[:, 0], y[:, 1]
+    stalled, stall_t, stall_s, message = _how_it_ended(track, tab, status, a_start, s_start,
+                                                       t[-1], s[-1], s_end)
+    poly = quintic_hermite(t, s, v, a) if len(t) > 1 else None
+    ride = IdealRide(t=t, s_z=s, v=v, a=a, kinetic=0.5 * MV[:, 0] * v * v, potential=MV[:, 1],
+                     dissipated=y[:, 2], drive_work=y[:, 3], stalled=stalled, stall_s=stall_s,
+                     stall_t=stall_t, message=message, length=tab.length, closed=track.closed,
+                     options=dict(s_start=s_start, v_start=v_start, t_end=t_end, s_end=s_end,
+                                  drives=drives, drag=drag, rolling_resistance=rolling_resistance,
+                                  air_density=air_density, drive_speed_band=drive_speed_band,
+                                  grid_step=grid_step, rtol=rtol, atol=atol,
+                                  train=train.name, track=track.name),
+                     _poly=poly)
+    if stalled and on_stall == "raise":
+        raise SimulationError(f"ideal ride: {message}", partial_result=ride)
+    return ride
+
+
+def _checked_ride_end(track, s_start, v_start, t_end, s_end, laps, on_stall):
+    """Check :func:`simulate_ride`'s start and end arguments; returns s_end
+    [m] (unwrapped; ``laps`` turned into it on a closed track, or None)."""
     if on_stall not in ("raise", "flag"):
         raise InputError(f"on_stall = {on_stall!r}; expected 'raise' or 'flag'", where="on_stall")
     if not v_start >= 0.0:
@@ -405,25 +439,33 @@ def simulate_ride(track, train, *, s_start=0.0, v_start=0.0, t_end=None, s_end=N
                          f"runs forward)", where="s_end")
     if t_end is not None and not t_end > 0.0:
         raise InputError(f"t_end = {t_end!r} s; expected > 0", where="t_end")
-    rtol = RTOL if rtol is None else rtol
-    atol = ATOL if atol is None else atol
-    tab = tables if tables is not None else tabulate(track, train, grid_step)
-    if not track.closed and not tab.s_min <= s_start <= tab.s_max:
-        raise InputError(f"s_start = {s_start} m; the whole train must be on the open "
-                         f"track: [{tab.s_min:.4g}, {tab.s_max:.4g}] m", where="s_start")
-    L = tab.length
-    wrap = (lambda s: s % L) if track.closed else (lambda s: s)
-    model = ride_model(tab, train, track.drives if drives else (), drag=drag,
-                       rolling_resistance=rolling_resistance, air_density=air_density,
-                       drive_speed_band=drive_speed_band)
+    return s_end
+
+
+def _breakaway_acceleration(model, s_start, v_start):
+    """The start's acceleration [m/s^2] as the stall test sees it (1.0 for a
+    moving start).
+
+    A train at rest that nothing moves (no drive, no slope that beats its
+    rolling resistance) would never reach a stop event, or creep for the
+    whole horizon where the smoothed resistance vanishes at v = 0: it has
+    stalled at its start. Judged where the resistance is fully developed
+    (3 SPEED_EPS: within 0.5 %), the breakaway a standing train needs.
+    """
+    if v_start != 0.0:
+        return 1.0
+    return kernel.ride_rhs(float(s_start), 3.0 * laws.SPEED_EPS, model)[0]
+
+
+def _integrate(track, tab, model, s_start, v_start, t_end, s_end, a_start, rtol, atol,
+               max_step, dt_out):
+    """The compiled Dormand-Prince integration of the ride
+    (:func:`coaster_exudyn.ideal._ride_kernel.integrate_ride`): samples t [s],
+    states y (s, v, W_diss, W_drive), accelerations a, generalized mass and
+    potential MV, and the end status; a start that does not break away
+    integrates one output step. Raises SimulationError if the step size
+    collapsed."""
     horizon = t_end if t_end is not None else 1e5
-    # a train at rest that nothing moves (no drive, no slope that beats its
-    # rolling resistance) would never reach a stop event, or creep for the
-    # whole horizon where the smoothed resistance vanishes at v = 0: it has
-    # stalled at its start. Judged where the resistance is fully developed
-    # (3 SPEED_EPS: within 0.5 %), the breakaway a standing train needs.
-    a_start = (kernel.ride_rhs(float(s_start), 3.0 * laws.SPEED_EPS, model)[0]
-               if v_start == 0.0 else 1.0)
     if a_start <= 0.0:
         horizon = dt_out
     closed = bool(track.closed)
@@ -435,9 +477,16 @@ def simulate_ride(track, train, *, s_start=0.0, v_start=0.0, t_end=None, s_end=N
     if status == kernel.FAILED:
         raise SimulationError(f"ideal ride: integration failed at t = {t[-1]:.4g} s, "
                               f"s_z = {y[-1, 0]:.6g} m: step size too small")
-    t_final = t[-1]
-    s, v = y[:, 0], y[:, 1]
-    kinetic = 0.5 * MV[:, 0] * v * v
+    return t, y, a, MV, status
+
+
+def _how_it_ended(track, tab, status, a_start, s_start, t_final, s_final, s_end):
+    """(stalled, stall_t [s], stall_s [m], message) of a ride whose
+    integration ended with ``status`` at time ``t_final`` and station
+    ``s_final`` (unwrapped): a start that never broke away, a stop or
+    roll-back (:func:`_stop_verdict`), or a regular end."""
+    L = tab.length
+    wrap = (lambda s: s % L) if track.closed else (lambda s: s)
     stalled = False
     stall_s = stall_t = None
     if a_start <= 0.0:
@@ -448,7 +497,7 @@ def simulate_ride(track, train, *, s_start=0.0, v_start=0.0, t_end=None, s_end=N
                    f"the rolling resistance)")
     elif status in (kernel.STOP, kernel.ROLLBACK):
         stall_t = float(t_final)
-        stall_s = float(s[-1])
+        stall_s = float(s_final)
         stalled, message = _stop_verdict(track, stall_t, stall_s, wrap(stall_s),
                                          status == kernel.ROLLBACK)
         if not stalled:
@@ -456,19 +505,7 @@ def simulate_ride(track, train, *, s_start=0.0, v_start=0.0, t_end=None, s_end=N
     elif status == kernel.S_END:
         message = f"reached s_end = {s_end:.3f} m at t = {t_final:.3f} s"
     elif status == kernel.LEFT_TRACK:
-        message = f"left the open track at t = {t_final:.3f} s, s_z = {s[-1]:.3f} m"
+        message = f"left the open track at t = {t_final:.3f} s, s_z = {s_final:.3f} m"
     else:
-        message = f"reached t_end = {t_final:.3f} s at s_z = {s[-1]:.3f} m"
-    poly = quintic_hermite(t, s, v, a) if len(t) > 1 else None
-    ride = IdealRide(t=t, s_z=s, v=v, a=a, kinetic=kinetic, potential=MV[:, 1],
-                     dissipated=y[:, 2], drive_work=y[:, 3], stalled=stalled, stall_s=stall_s,
-                     stall_t=stall_t, message=message, length=L, closed=track.closed,
-                     options=dict(s_start=s_start, v_start=v_start, t_end=t_end, s_end=s_end,
-                                  drives=drives, drag=drag, rolling_resistance=rolling_resistance,
-                                  air_density=air_density, drive_speed_band=drive_speed_band,
-                                  grid_step=grid_step, rtol=rtol, atol=atol,
-                                  train=train.name, track=track.name),
-                     _poly=poly)
-    if stalled and on_stall == "raise":
-        raise SimulationError(f"ideal ride: {message}", partial_result=ride)
-    return ride
+        message = f"reached t_end = {t_final:.3f} s at s_z = {s_final:.3f} m"
+    return stalled, stall_t, stall_s, message

@@ -146,7 +146,7 @@ def seat_envelope_figure(assessment, seats) -> Figure:
     (:func:`coaster_exudyn.analysis.envelope.sustained_level`); a seat fails a
     duration limit where its S(D) lies beyond the curve.
     """
-    from coaster_exudyn.analysis.envelope import sustained_level
+    from ..analysis.envelope import sustained_level
     L = assessment.limits
     t = assessment.t
     dt = float(np.median(np.diff(t)))

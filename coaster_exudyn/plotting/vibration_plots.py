@@ -303,7 +303,7 @@ def plot_acceleration_envelope(check, car: int, path) -> Path:
         Car number, 1-based.
     path : str or Path
     """
-    from coaster_exudyn.analysis.envelope import sustained_level
+    from ..analysis.envelope import sustained_level
     dt = float(np.median(np.diff(check.t)))
     t_span = float(check.t[-1] - check.t[0])
     d = np.geomspace(max(dt, 0.01), max(t_span, 2 * dt), 80)
@@ -401,7 +401,7 @@ def write_relative_vibration(results_by_case, track, out_dir, *, train=None,
     """
     import csv
 
-    from coaster_exudyn.analysis import vibration as vib
+    from ..analysis import vibration as vib
     out = Path(out_dir)
     kw = dict(bands=vib.DEFAULT_BANDS if bands is None else bands, window_s=window_s,
               overlap=overlap, confidence=confidence, cutoff_hz=cutoff_hz, order=order)
