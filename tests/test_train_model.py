@@ -142,6 +142,9 @@ def test_kernel_contact_constants_are_the_train_files(model):
     module constant (hertz's 40 MPa / 0.48 tread, 0.0635 m rail; polach's
     mu0 = 0.4, A = 1) reaches it, and e = c_rr R_w (one rolling resistance)."""
     from coaster_exudyn.contact import kernel as contact_kernel
+    from coaster_exudyn.contact.kernel import (
+        WHEEL_DAMPING, WHEEL_EXPONENT, WHEEL_POLACH_A, WHEEL_POLACH_B, WHEEL_POLACH_KA,
+        WHEEL_POLACH_KS, WHEEL_POLACH_MU0, WHEEL_PRELOAD, WHEEL_ROLLING_OFFSET, WHEEL_STIFFNESS)
     from coaster_exudyn.contact.hertz import combined_elastic_constants
     from coaster_exudyn.contact.polach import REFERENCE_SETS
     from coaster_exudyn.schema import read_extending
@@ -164,11 +167,17 @@ def test_kernel_contact_constants_are_the_train_files(model):
     for w, (_, _, kind, _) in enumerate(train.wheel_labels):
         table = raw["wheel_types"][kind]
         base = REFERENCE_SETS[table["polach"]] if "polach" in table else None
-        for key, col in (("mu0", contact_kernel.WHEEL_POLACH_MU0), ("A", contact_kernel.WHEEL_POLACH_A), ("B", contact_kernel.WHEEL_POLACH_B), ("kA", contact_kernel.WHEEL_POLACH_KA),
-                         ("kS", contact_kernel.WHEEL_POLACH_KS)):
+        for key, col in (("mu0", WHEEL_POLACH_MU0), ("A", WHEEL_POLACH_A),
+                         ("B", WHEEL_POLACH_B), ("kA", WHEEL_POLACH_KA),
+                         ("kS", WHEEL_POLACH_KS)):
             assert ca.wheel_params[w, col] == table.get(key, getattr(base, key, None)), (kind, key)
-        assert ca.wheel_params[w, contact_kernel.WHEEL_STIFFNESS] == table["k"] and ca.wheel_params[w, contact_kernel.WHEEL_DAMPING] == table["c"]
-        assert ca.wheel_params[w, contact_kernel.WHEEL_ROLLING_OFFSET] == table["rolling_resistance"] * table["radius"]
+        # each law value in its own column: eq. (1)'s exponent and eq. (2)'s
+        # preload both from the file, whichever law the wheel's type applies
+        for key, col in (("k", WHEEL_STIFFNESS), ("c", WHEEL_DAMPING),
+                         ("exponent", WHEEL_EXPONENT), ("delta_0", WHEEL_PRELOAD)):
+            assert ca.wheel_params[w, col] == table[key], (kind, key)
+        assert (ca.wheel_params[w, WHEEL_ROLLING_OFFSET]
+                == table["rolling_resistance"] * table["radius"])
 
 
 def test_rail_radius_checked_equal_with_file_and_key():

@@ -133,7 +133,7 @@ import numpy as np
 from numba import njit
 
 from ..errors import InputError
-from ..schema import Range, check_keys, check_number
+from ..schema import Range, Reader, check_number
 
 
 #: Allowed values of each parameter (the one statement of them: the train
@@ -206,17 +206,17 @@ class PolachParameters:
         if isinstance(base, str):
             base = reference_set(base, source, where)
         names = [f.name for f in fields(cls)]
-        check_keys(data, names, source, where)
-        kwargs = {n: check_number(data[n], RANGES[n], source, f"{where}.{n}")
-                  for n in names if n in data}
+        r = Reader(dict(data) if isinstance(data, Mapping) else data, where, source, keys=names)
+        kwargs = {n: r.number(n, RANGES[n]) for n in names if r.has(n)}
         for n in names:
             if n in kwargs:
                 continue
             if base is not None:
                 kwargs[n] = getattr(base, n)
             else:
-                raise InputError(f"missing key (a number in {RANGES[n]}, or name a reference "
-                                 f"set: one of {sorted(REFERENCE_SETS)})", source, f"{where}.{n}")
+                raise r.error(f"missing key (a number in {RANGES[n]}, or name a reference "
+                              f"set: one of {sorted(REFERENCE_SETS)})", n)
+        r.done()
         obj = cls.__new__(cls)
         for n in names:
             object.__setattr__(obj, n, kwargs[n])

@@ -111,13 +111,13 @@ class RideResult:
         acc = self.seat_acc_ideal if ideal else self.seat_acc
         if acc is None:
             return None
-        geo = self.metadata.get("seats", {})
+        seats = self.metadata.get("seats", {})
         return SeatLoads(t=self.t, s_z=self.s_z, names=list(self.seat_names), acc=acc,
                          car_omega=self.car_omega_ideal if ideal else self.car_omega,
                          car_alpha=self.car_alpha_ideal if ideal else self.car_alpha,
-                         car_of_seat=np.asarray(geo.get("car_of_seat", []), int),
-                         head_offset=np.asarray(geo.get("head_offset", [0.0, 0.0, 0.0]), float),
-                         seat_rotation=np.asarray(geo.get("seat_rotation", np.eye(3)), float))
+                         car_of_seat=np.asarray(seats.get("car_of_seat", []), int),
+                         head_offset=np.asarray(seats.get("head_offset", [0.0, 0.0, 0.0]), float),
+                         seat_rotation=np.asarray(seats.get("seat_rotation", np.eye(3)), float))
 
     @property
     def wheel_normal_force(self) -> np.ndarray:
