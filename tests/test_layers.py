@@ -285,13 +285,13 @@ def _assigned(targets):
 def test_the_scan_finds_each_kind_of_foreign_assignment(tmp_path):
     code = """
 import coaster_exudyn.real.simulate as sim
-from coaster_exudyn.contact import kernel as K
+from coaster_exudyn.contact import kernel as contact_kernel
 from coaster_exudyn import schema
 import coaster_exudyn.tracks.knots
 
 def test_x(monkeypatch):
     sim.STEP = 1.0
-    K.OPT_X += 1
+    contact_kernel.OPT_X += 1
     coaster_exudyn.tracks.knots.DEFAULT_RAILS = {}
     monkeypatch.setattr(schema, "POSITIVE", None)
     monkeypatch.setattr("coaster_exudyn.schema.ANY", None)
@@ -310,3 +310,51 @@ def test_no_module_global_is_assigned_from_outside_its_module():
     found = [f"{p.relative_to(ROOT)}:{line}: {how} of {module}.{attr}"
              for p in SCANNED for line, module, attr, how in foreign_global_assignments(p)]
     assert not found, "module globals assigned from outside their module:\n" + "\n".join(found)
+
+
+# -- one import style: the package imports itself relatively ----------------------
+# ``from ..errors import InputError``, never ``from coaster_exudyn.errors import
+# InputError``: a module reads the same wherever it sits, and the two styles
+# do not mix by folder. Top-level and function-level imports alike.
+
+
+
+def absolute_self_imports(source):
+    """(line, statement) of each import of the package by its absolute name in
+    ``source`` (``from coaster_exudyn... import``, ``import coaster_exudyn...``)."""
+    def own(name):
+        return name == "coaster_exudyn" or name.startswith("coaster_exudyn.")
+    found = []
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.ImportFrom) and node.level == 0 and own(node.module or ""):
+            found.append((node.lineno, f"from {node.module} import ..."))
+        elif isinstance(node, ast.Import):
+            found += [(node.lineno, f"import {a.name}") for a in node.names if own(a.name)]
+    return sorted(found)
+
+
+def test_the_import_style_scan_finds_absolute_imports_at_every_level():
+    code = """
+import numpy as np
+from . import schema
+from ..errors import InputError
+from coaster_exudyn_extra import x      # another package
+import coaster_exudyn.real.simulate as sim
+from coaster_exudyn import G0
+
+def f():
+    from coaster_exudyn.contact import kernel
+    import coaster_exudyn
+"""
+    assert absolute_self_imports(code) == [
+        (6, "import coaster_exudyn.real.simulate"), (7, "from coaster_exudyn import ..."),
+        (10, "from coaster_exudyn.contact import ..."), (11, "import coaster_exudyn")]
+
+
+@pytest.mark.parametrize("path", sorted(PKG.rglob("*.py")),
+                         ids=lambda p: str(p.relative_to(PKG)))
+def test_the_package_imports_itself_relatively(path):
+    rel = path.relative_to(PKG).as_posix()
+    found = absolute_self_imports(path.read_text())
+    assert not found, (f"{rel} imports the package absolutely (use a relative import): "
+                       + "; ".join(f"line {line}: {what}" for line, what in found))

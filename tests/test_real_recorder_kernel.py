@@ -5,7 +5,7 @@ they grow, and a run's samples are the solver's state at the output times."""
 import numpy as np
 import pytest
 
-from coaster_exudyn.contact import kernel as K
+from coaster_exudyn.contact import kernel as contact_kernel
 from coaster_exudyn.real import _record
 from coaster_exudyn.real.builder import RealOptions
 from coaster_exudyn.real.run import RealRun
@@ -18,8 +18,8 @@ def test_pairwise_sum_is_numpys_bit_for_bit(n):
     # a strided column, as the recorder sums diag[:, D_POWER]; magnitudes
     # over ten decades so that the order of the additions shows in the bits
     rng = np.random.default_rng(n)
-    d = rng.standard_normal((n, K.D_NCOLS)) * 10.0 ** rng.integers(-5, 5, (n, K.D_NCOLS))
-    for col in (K.D_POWER, K.D_EEL):
+    d = rng.standard_normal((n, contact_kernel.D_NCOLS)) * 10.0 ** rng.integers(-5, 5, (n, contact_kernel.D_NCOLS))
+    for col in (contact_kernel.D_POWER, contact_kernel.D_EEL):
         expected = d[:, col].sum()
         got = _record.pairwise_sum(d[:, col], 0, n)
         assert np.float64(got).tobytes() == expected.tobytes(), (n, col, got, expected)
@@ -41,7 +41,7 @@ def test_samples_are_the_state_at_output_times_and_survive_growth(straight, trai
     np.testing.assert_array_equal(rec.rows["diag"][-1], c.diag)
     assert rec.rows["lam"][-1] == -sd.GetAECoordinates()[rec.ae]
     # elastic energy: numpy's sum of the wheels' column
-    assert rec.rows["el"][-1] == c.diag[:, K.D_EEL].sum()
+    assert rec.rows["el"][-1] == c.diag[:, contact_kernel.D_EEL].sum()
     before = {k: v.copy() for k, v in rec.rows.items()}
     rec._allocate(2 * rec.capacity)
     after = rec.rows

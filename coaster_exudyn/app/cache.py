@@ -134,7 +134,7 @@ def ride_key(train, ride_kw: dict, track_source) -> str:
     track_source : (path, dict)
         The track file and the overrides applied to it.
     """
-    from coaster_exudyn import __version__
+    from .. import __version__
     path, overrides = track_source
     blob = json.dumps(dict(track=_file_digest(path), track_overrides=_canonical(overrides or {}),
                            train=_canonical(train), ride=_canonical(dict(ride_kw)),
@@ -175,7 +175,7 @@ def ideal_ride(track, train, ride_kw: dict, *, track_source):
         except Exception:   # a torn or foreign file: compute again (and replace it)
             ride = None
     if ride is None:
-        from coaster_exudyn.ideal.dynamics import simulate_ride
+        from ..ideal.dynamics import simulate_ride
         ride = simulate_ride(track, train, **ride_kw)
         _counts["computed"] += 1
         if path is not None:

@@ -35,7 +35,7 @@ import time
 from contextlib import contextmanager
 from pathlib import Path
 
-from coaster_exudyn.errors import EXIT_INTERRUPTED  # noqa: F401  (its home: errors)
+from ..errors import EXIT_INTERRUPTED  # noqa: F401  (its home: errors)
 
 STOP_POLL_S = 0.2
 """Wall time between two looks at the stop file [s]."""

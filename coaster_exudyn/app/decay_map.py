@@ -37,13 +37,13 @@ from pathlib import Path
 
 import numpy as np
 
-from coaster_exudyn.analysis.decay_map import analyse, run_label, stability_from_csv
-from coaster_exudyn.app.records import DONE, INTERRUPTED, read_case, write_json
-from coaster_exudyn.errors import InputError
+from ..analysis.decay_map import analyse, run_label, stability_from_csv
+from .records import DONE, INTERRUPTED, read_case, write_json
+from ..errors import InputError
 
 _BODY_AXIS = {"lateral": 1, "vertical": 2, "yaw": 2}  # body axis of force / torque
 
-from coaster_exudyn.app.decay_map_config import DecayMapConfig
+from .decay_map_config import DecayMapConfig
 
 
 @dataclass(frozen=True)
@@ -94,17 +94,17 @@ class RunJob:
 @lru_cache(maxsize=4)
 def model_files(track_path: str, train_path: str):
     """(Track, Train) of two files, read once per process."""
-    from coaster_exudyn.tracks import Track
-    from coaster_exudyn.train import Train
+    from ..tracks import Track
+    from ..train import Train
     return Track.from_file(track_path), Train.from_file(train_path)
 
 
 def warm_worker(track_path: str, train_path: str) -> None:
     """Pool initializer: import the run's modules and read its track and
     train once, before the first run (see :func:`run_task`)."""
-    import coaster_exudyn.excitation.impulse  # noqa: F401
-    import coaster_exudyn.ideal.kinematics  # noqa: F401
-    import coaster_exudyn.real.simulate  # noqa: F401
+    from ..excitation import impulse  # noqa: F401
+    from ..ideal import kinematics  # noqa: F401
+    from ..real import simulate  # noqa: F401
     model_files(track_path, train_path)
 
 
@@ -127,7 +127,7 @@ def pulse_vector(track, train, station, body, direction, force, torque):
     (3,) ndarray and bool
         The vector [N or N m] and True for a torque.
     """
-    from coaster_exudyn.ideal.kinematics import solve_kinematics
+    from ..ideal.kinematics import solve_kinematics
     kin = solve_kinematics(track, train, np.array([float(station)]))
     R = kin.body_rotation[0, body_kinematics_index(body)]
     axis = R[:, _BODY_AXIS[direction]]
@@ -154,12 +154,12 @@ def run_task(task: RunTask, stop=None) -> dict:
         ``t_pulse`` [s] (run time of the pulse start), ``partial``,
         ``message``, ``wall`` [s].
     """
-    from coaster_exudyn.contact import kernel as K
-    from coaster_exudyn.errors import SimulationError
-    from coaster_exudyn.excitation.impulse import Impulse
-    from coaster_exudyn.real.builder import RealOptions
-    from coaster_exudyn.real.ride import RideSpline
-    from coaster_exudyn.real.simulate import simulate
+    from ..contact import kernel as contact_kernel
+    from ..errors import SimulationError
+    from ..excitation.impulse import Impulse
+    from ..real.builder import RealOptions
+    from ..real.ride import RideSpline
+    from ..real.simulate import simulate
 
     wall0 = time.perf_counter()
     track, train = model_files(task.track, task.train)
@@ -189,9 +189,10 @@ def run_task(task: RunTask, stop=None) -> dict:
         if r is None:
             return {"partial": True, "message": message, "wall": time.perf_counter() - wall0}
     d = r.wheel_diag
-    creep = np.stack([d[:, :, K.D_FX], d[:, :, K.D_FY],
-                      d[:, :, K.D_V] * d[:, :, K.D_SX], d[:, :, K.D_V] * d[:, :, K.D_SY]], axis=-1)
-    return {"t": r.t, "car_acc": r.car_acc, "creep": creep, "wheel_s": d[:, :, K.D_S],
+    creep = np.stack([d[:, :, contact_kernel.D_FX], d[:, :, contact_kernel.D_FY],
+                      d[:, :, contact_kernel.D_V] * d[:, :, contact_kernel.D_SX],
+                      d[:, :, contact_kernel.D_V] * d[:, :, contact_kernel.D_SY]], axis=-1)
+    return {"t": r.t, "car_acc": r.car_acc, "creep": creep, "wheel_s": d[:, :, contact_kernel.D_S],
             "wheel_car": np.array([int(lab[0]) for lab in r.wheel_labels]),
             "t_pulse": t_pulse, "partial": partial or r.partial,
             "message": message or r.message, "wall": time.perf_counter() - wall0}
@@ -204,7 +205,7 @@ def run_job(job: RunJob, stop=None) -> dict:
     """Run one job and record it in its directory: ``run.npz`` (the arrays of
     :func:`run_task`) and ``case.json`` (status ``done``, ``failed`` or
     ``interrupted``, the message, wall time [s])."""
-    from coaster_exudyn.app.control import StopRequest
+    from .control import StopRequest
     wall0 = time.perf_counter()
     stop = stop or StopRequest(job.stop_file or None)
     d = Path(job.directory)
@@ -311,7 +312,7 @@ def make_jobs(tasks, out_dir) -> list:
     """A :class:`RunJob` per task, keyed by a hash of what determines its
     result: the track and train file contents, the ideal ride's arrays, the
     task's numbers and the package version."""
-    from coaster_exudyn import __version__
+    from .. import __version__
     out = Path(out_dir)
     files, jobs = {}, []
     ride_digest = {}
@@ -372,10 +373,10 @@ def run_decay_map(config: DecayMapConfig, out_dir, *, workers=None, dask=None, s
         Stations off the track or outside the ideal ride (naming the key and
         the allowed range).
     """
-    from coaster_exudyn import __version__
-    from coaster_exudyn.app import cache
-    from coaster_exudyn.app.control import EXIT_INTERRUPTED
-    from coaster_exudyn.app.execution import execute
+    from .. import __version__
+    from . import cache
+    from .control import EXIT_INTERRUPTED
+    from .execution import execute
 
     wall0 = time.perf_counter()
     out = Path(out_dir)
@@ -402,8 +403,8 @@ def run_decay_map(config: DecayMapConfig, out_dir, *, workers=None, dask=None, s
     if config.stability_csv is not None:
         stability = stability_from_csv(config.stability_csv, config.cases)
     elif config.stability:
-        from coaster_exudyn.real.builder import RealOptions
-        from coaster_exudyn.real.linearize import stability_along_track
+        from ..real.builder import RealOptions
+        from ..real.linearize import stability_along_track
         stability = {"s": config.stations}
         for case in config.cases:
             _, zeta, freq = stability_along_track(

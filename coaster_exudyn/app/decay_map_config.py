@@ -10,10 +10,10 @@ from pathlib import Path
 
 import numpy as np
 
-from coaster_exudyn import schema
-from coaster_exudyn.analysis.decay_map import CASES, DIRECTIONS
-from coaster_exudyn.errors import InputError, read_toml
-from coaster_exudyn.schema import Range
+from .. import schema
+from ..analysis.decay_map import CASES, DIRECTIONS
+from ..errors import InputError, read_toml
+from ..schema import Range
 
 
 #: The ranges of the config's numbers (the one statement of what each may be).
@@ -55,7 +55,7 @@ def simulate_default(name: str):
     """What a run of :func:`coaster_exudyn.real.simulate.simulate` uses for
     ``name`` (``step``, ``output_step``) when the config does not say: the
     default of :class:`coaster_exudyn.real.solver.SolverOptions`."""
-    from coaster_exudyn.real.solver import SolverOptions
+    from ..real.solver import SolverOptions
     return getattr(SolverOptions(), name)
 
 
@@ -175,7 +175,7 @@ class DecayMapConfig:
                              f"(1 / f_min = {1.0 / self.f_min:.4g} s); allowed post >= "
                              f"{1.0 / self.f_min + self.pulse_duration + self.fit_delay:.4g} s",
                              source=src, where="run.post")
-        from coaster_exudyn.excitation.impulse import Impulse
+        from ..excitation.impulse import Impulse
         try:       # checks the body name once, here
             Impulse(body=self.body, s_position=0.0, duration=self.pulse_duration,
                     force=(1.0, 0.0, 0.0))

@@ -52,9 +52,9 @@ import time
 import traceback
 from pathlib import Path
 
-from coaster_exudyn.app.control import EXIT_INTERRUPTED, StopRequest, log, write_stop_file
-from coaster_exudyn.app.records import DONE, INTERRUPTED, read_case, write_json
-from coaster_exudyn.app.study import STOP_FILE
+from .control import EXIT_INTERRUPTED, StopRequest, log, write_stop_file
+from .records import DONE, INTERRUPTED, read_case, write_json
+from .study import STOP_FILE
 
 _write_json = write_json
 
@@ -66,10 +66,10 @@ def run_case(spec, stop: StopRequest | None = None) -> dict:
     (``done``, ``failed`` or ``interrupted``), error, per contact case the
     status and metrics, wall time [s].
     """
-    from coaster_exudyn import __version__
-    from coaster_exudyn.app import cache
-    from coaster_exudyn.app.study import build_scenario
-    from coaster_exudyn.app.scenario_run import run_scenario
+    from .. import __version__
+    from . import cache
+    from .study import build_scenario
+    from .scenario_run import run_scenario
     wall0 = time.perf_counter()
     stop = stop or StopRequest(spec.stop_file or None)
     d = Path(spec.directory)
@@ -148,23 +148,23 @@ def _preload(figures=True) -> None:
     """Import in this process what :func:`run_case` imports, so that forked
     workers start with it (a spawned worker imports it itself); the
     plotting modules (matplotlib, 1 s) only if the cases draw ``figures``."""
-    import coaster_exudyn.analysis.comfort  # noqa: F401
-    import coaster_exudyn.analysis.envelope  # noqa: F401
-    import coaster_exudyn.analysis.psd  # noqa: F401
-    import coaster_exudyn.app.cache  # noqa: F401
-    import coaster_exudyn.app.metrics  # noqa: F401
-    import coaster_exudyn.app.scenario_run  # noqa: F401
-    import coaster_exudyn.ideal.dynamics  # noqa: F401
-    import coaster_exudyn.real.simulate  # noqa: F401
+    from ..analysis import comfort  # noqa: F401
+    from ..analysis import envelope  # noqa: F401
+    from ..analysis import psd  # noqa: F401
+    from . import cache  # noqa: F401
+    from . import metrics  # noqa: F401
+    from . import scenario_run  # noqa: F401
+    from ..ideal import dynamics  # noqa: F401
+    from ..real import simulate  # noqa: F401
     if figures:
-        import coaster_exudyn.plotting.real_plots  # noqa: F401
-        import coaster_exudyn.plotting.vibration_plots  # noqa: F401
+        from ..plotting import real_plots  # noqa: F401
+        from ..plotting import vibration_plots  # noqa: F401
 
 
 def _preload_table() -> None:
     """Import what the study table needs (xarray), done by the main process
     while the workers run instead of after them."""
-    import coaster_exudyn.app.results  # noqa: F401
+    from . import results  # noqa: F401
     import xarray  # noqa: F401
     from xarray.backends import ScipyDataStore  # noqa: F401
 
@@ -270,14 +270,14 @@ def run_study(study, out_dir, workers=None, dask=None, scheduler=None, quiet=Fal
         The collected table and the exit code: 0 all cases done, 1 some
         failed, 130 interrupted (some cases interrupted or not run).
     """
-    from coaster_exudyn.app.study import Study
+    from .study import Study
     timeline = _Timeline()
     if not isinstance(study, Study):
         study = Study.from_file(study)
     out = Path(out_dir)
     specs = study.resolve(out)              # every case validated before any run
     from dataclasses import replace
-    from coaster_exudyn.app.figures import figure_names
+    from .figures import figure_names
     specs = [replace(s, figures=figure_names(figures, s.figures)) for s in specs]
     timeline.mark("resolved")
     out.mkdir(parents=True, exist_ok=True)
@@ -290,11 +290,11 @@ def run_study(study, out_dir, workers=None, dask=None, scheduler=None, quiet=Fal
                                    figures=any(s.figures for s in specs), timeline=timeline,
                                    table=True,
                                    warm=(_preload, (any(s.figures for s in specs),)))
-    from coaster_exudyn.app.results import collect
+    from .results import collect
     result = collect(study, specs, out)
     timeline.mark("table_written")
     if plots and result.rows:
-        from coaster_exudyn.plotting.study_plots import plot_metrics_vs_parameters
+        from ..plotting.study_plots import plot_metrics_vs_parameters
         plot_metrics_vs_parameters(result, out / "plots")
         timeline.mark("plots_written")
     timeline.write(out / "timeline.json", specs, backend, workers or os.cpu_count() or 1,

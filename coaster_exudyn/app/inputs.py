@@ -15,8 +15,8 @@ import json
 import re
 from pathlib import Path
 
-from coaster_exudyn.errors import InputError, read_toml
-from coaster_exudyn.schema import set_dotted, split_key, with_overrides  # noqa: F401 (the app's override API)
+from ..errors import InputError, read_toml
+from ..schema import set_dotted, split_key, with_overrides  # noqa: F401 (the app's override API)
 
 _TRACK_CACHE: dict = {}
 _TRACK_CACHE_SIZE = 8
@@ -38,7 +38,7 @@ def split_parameters(params: dict):
 
 def load_train(path, overrides: dict | None = None):
     """The train of a model file with dotted-key overrides, validated."""
-    from coaster_exudyn.train import Train
+    from ..train import Train
     return Train.from_file(path, overrides)
 
 
@@ -51,8 +51,8 @@ def load_track(path, overrides: dict | None = None):
            json.dumps(overrides or {}, sort_keys=True, default=str))
     if key in _TRACK_CACHE:
         return _TRACK_CACHE[key]
-    from coaster_exudyn.tracks import Track
-    from coaster_exudyn.tracks.trackfile import read_track_table
+    from ..tracks import Track
+    from ..tracks.trackfile import read_track_table
     if not overrides:
         track = Track.from_file(path)
     else:

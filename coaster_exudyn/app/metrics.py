@@ -29,7 +29,7 @@ import math
 
 import numpy as np
 
-from coaster_exudyn.errors import InputError
+from ..errors import InputError
 
 DEFAULT_BANDS_HZ = ((0.5, 5.0), (5.0, 20.0), (20.0, 80.0))
 """Vibration bands [Hz]: quasi-static body modes, car bounce/pitch on the
@@ -78,7 +78,7 @@ def band_rms(t, x, bands_hz) -> np.ndarray:
         Band RMS in the unit of ``x``; NaN for a band that holds no bin of
         the record (above fs/2, or narrower than 1 / (2 T)).
     """
-    from coaster_exudyn.analysis import signals
+    from ..analysis import signals
     t = np.asarray(t, float)
     x = np.asarray(x, float)
     if t.ndim != 1 or len(t) < 4 or x.shape[0] != len(t):
@@ -102,7 +102,7 @@ def case_metrics(result, comfort=None, bands_hz=DEFAULT_BANDS_HZ, verdict=None) 
     -------
     dict of str -> float
     """
-    from coaster_exudyn.contact import kernel as K
+    from ..contact import kernel as contact_kernel
     acc = np.asarray(result.car_acc, float)
     n_cars = acc.shape[1]
     m = {}
@@ -111,7 +111,7 @@ def case_metrics(result, comfort=None, bands_hz=DEFAULT_BANDS_HZ, verdict=None) 
             m[f"g_max_car{c + 1}_{ax}"] = float(acc[:, c, a].max())
             m[f"g_min_car{c + 1}_{ax}"] = float(acc[:, c, a].min())
     if verdict is not None:
-        from coaster_exudyn.analysis.verdict import verdict_metrics
+        from ..analysis.verdict import verdict_metrics
         m.update(verdict_metrics(verdict))
     for c in range(n_cars):
         m[f"comfort_total_rms_car{c + 1}_m_s2"] = (math.nan if comfort is None
@@ -126,11 +126,11 @@ def case_metrics(result, comfort=None, bands_hz=DEFAULT_BANDS_HZ, verdict=None) 
         for a, ax in enumerate(AXES):
             m[f"vib_rms_{ax}_{lo:g}_{hi:g}hz_g"] = float(rms[b, :, a].max())
     diag = np.asarray(result.wheel_diag, float)
-    fn = diag[:, :, K.D_FN]
+    fn = diag[:, :, contact_kernel.D_FN]
     running = np.array([lab[2] == "running" for lab in result.wheel_labels])
     m["wheel_force_max_n"] = float(fn.max())
     m["running_wheel_force_min_n"] = float(fn[:, running].min()) if running.any() else math.nan
-    m["wheel_gap_max_m"] = float((-diag[:, :, K.D_DELTA]).max())
+    m["wheel_gap_max_m"] = float((-diag[:, :, contact_kernel.D_DELTA]).max())
     e = result.total_energy()
     drift = float(np.abs(e - e[0]).max())
     m["energy_drift_j"] = drift

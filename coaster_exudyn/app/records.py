@@ -14,7 +14,7 @@ import json
 import os
 from pathlib import Path
 
-from coaster_exudyn.errors import InputError
+from ..errors import InputError
 
 DONE = "done"
 """Status of a job that ran to its end (a physics stop included)."""

@@ -18,7 +18,7 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from coaster_exudyn.schema import is_numeric
+from ..schema import is_numeric
 
 
 @dataclass
@@ -158,7 +158,7 @@ def _verdicts(directory) -> dict:
 def verdict(result: StudyResult):
     """The study's one :class:`~coaster_exudyn.analysis.verdict.Verdict`:
     the gravest of its cases' (a failed or not-run case counts as failed)."""
-    from coaster_exudyn.analysis.verdict import Verdict, combine
+    from ..analysis.verdict import Verdict, combine
     vs = []
     for r in result.verdicts:
         v = Verdict.from_dict(r["verdict"])
@@ -177,8 +177,8 @@ def verdict(result: StudyResult):
 
 def collect(study, specs, out_dir) -> StudyResult:
     """Gather every case's record into the study table and write it (see module doc)."""
-    from coaster_exudyn.app.records import DONE, INTERRUPTED, read_case
-    from coaster_exudyn.app.study import parameter_unit
+    from .records import DONE, INTERRUPTED, read_case
+    from .study import parameter_unit
     out = Path(out_dir)
     res = StudyResult(name=study.name, parameters=study.parameter_names, directory=str(out),
                       units={p: parameter_unit(p) for p in study.parameter_names})

@@ -40,9 +40,9 @@ import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from coaster_exudyn import __version__, schema
-from coaster_exudyn.app.inputs import POSITION_KEYS, split_parameters
-from coaster_exudyn.errors import InputError, read_toml
+from .. import __version__, schema
+from .inputs import POSITION_KEYS, split_parameters
+from ..errors import InputError, read_toml
 
 _TOP = {"name", "description", "scenario", "set", "axes", "cases"}
 
@@ -69,8 +69,8 @@ def build_scenario(scenario_path, params: dict):
     (validated by :meth:`coaster_exudyn.app.scenario_file.Scenario.from_dict`).
     A key of :data:`REPLACES` removes its alternative from the file (unless
     ``params`` gives both)."""
-    from coaster_exudyn.app.inputs import with_overrides
-    from coaster_exudyn.app.scenario_file import Scenario
+    from .inputs import with_overrides
+    from .scenario_file import Scenario
     path = Path(scenario_path)
     scen, train, track = split_parameters(params)
     data = read_toml(path, "scenario file")
@@ -95,18 +95,18 @@ def parameter_unit(key: str) -> str:
     parts = key.split(".")
     unit = ""
     if parts[0] == "train":
-        from coaster_exudyn.contact import normal, polach, rolling_resistance
-        from coaster_exudyn.train import WHEEL_RANGES
+        from ..contact import normal, polach, rolling_resistance
+        from ..train import WHEEL_RANGES
         if len(parts) == 4 and parts[1] == "wheel_types":
             for table in (WHEEL_RANGES, normal.RANGES, rolling_resistance.RANGES, polach.RANGES):
                 if parts[3] in table:
                     unit = table[parts[3]].unit
     elif parts[0] == "track":
-        from coaster_exudyn.tracks.elements import _UNITS
+        from ..tracks.elements import _UNITS
         if len(parts) == 4 and parts[1] == "elements":
             unit = _UNITS.get(parts[3], "")
     else:
-        from coaster_exudyn.app.scenario_file import RANGES
+        from .scenario_file import RANGES
         unit = "[m]" if key in _STATIONS else RANGES[key].unit if key in RANGES else ""
     m = re.match(r"\[[^\]]*\]", unit)         # "[-] and kS <= kA" -> "[-]"
     return m.group(0) if m else unit

@@ -16,7 +16,7 @@ import warnings
 import numpy as np
 
 from .. import G0
-from ..contact import kernel as K
+from ..contact import kernel as contact_kernel
 from . import _record
 from .results import RideResult, attach_seat_loads
 from .ride import ideal_car_gloads
@@ -83,7 +83,7 @@ class Recorder:
         """The sample arrays for ``capacity`` samples (the first ``n`` kept)."""
         nc, nw = self.train.n_cars, self.h.contact.n_wheels
         shapes = dict(t=(), car_acc=(nc, 3), car_omega=(nc, 3), car_alpha=(nc, 3),
-                      diag=(nw, K.D_NCOLS), kin=(), spin=(len(self.spin_idx),), pot=(), el=(),
+                      diag=(nw, contact_kernel.D_NCOLS), kin=(), spin=(len(self.spin_idx),), pot=(), el=(),
                       wc=(), lam=(), wd=(), res=())
         old = getattr(self, "_out", None)
         self._out = {k: np.zeros((capacity,) + shp) for k, shp in shapes.items()}
@@ -149,7 +149,7 @@ class Recorder:
             if check == _record.NON_FINITE:          # a degenerate state: nan/inf forces
                 what = "has a non-finite contact state"
             elif check == _record.DERAILED:
-                gap = -float(c.diag[w, K.D_DELTA])
+                gap = -float(c.diag[w, contact_kernel.D_DELTA])
                 what = f"left its rail: gap {gap * 1e3:.1f} mm > {DERAIL_LIMIT * 1e3:.0f} mm"
             else:
                 what = "ran off the end of the open track"
@@ -239,7 +239,7 @@ def failure_diagnosis(rec, diag_now):
         return "no step was accepted"
     last = rec.rows["diag"][-1]
     now = np.asarray(diag_now)
-    jump = np.abs(now[:, K.D_DELTA] - last[:, K.D_DELTA])
+    jump = np.abs(now[:, contact_kernel.D_DELTA] - last[:, contact_kernel.D_DELTA])
     if not np.all(np.isfinite(jump)):
         w = int(np.argmin(np.isfinite(jump)))
         what = "a non-finite contact state"
@@ -249,5 +249,5 @@ def failure_diagnosis(rec, diag_now):
     car, side, wtype, pos = rec.labels[w]
     body = "front axle" if car == 0 else f"car {car}"
     return (f"largest contact change: {body}, {side} bogie, {pos} {wtype} wheel: {what} "
-            f"(delta {last[w, K.D_DELTA] * 1e3:.3f} -> {now[w, K.D_DELTA] * 1e3:.3f} mm, "
-            f"F_N {last[w, K.D_FN]:.0f} -> {now[w, K.D_FN]:.0f} N)")
+            f"(delta {last[w, contact_kernel.D_DELTA] * 1e3:.3f} -> {now[w, contact_kernel.D_DELTA] * 1e3:.3f} mm, "
+            f"F_N {last[w, contact_kernel.D_FN]:.0f} -> {now[w, contact_kernel.D_FN]:.0f} N)")

@@ -14,9 +14,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..contact import kernel as K
+from ..contact import kernel as contact_kernel
 
-DIAG_NAMES = tuple(K.DIAG_COLUMNS[i] for i in range(K.D_NCOLS))
+DIAG_NAMES = tuple(contact_kernel.DIAG_COLUMNS[i] for i in range(contact_kernel.D_NCOLS))
 """Column names of ``wheel_diag`` (the kernel's diagnostics, SI units)."""
 
 _ARRAYS = ("t", "s_z", "v", "car_acc", "car_acc_ideal", "wheel_diag", "kinetic", "potential",
@@ -111,18 +111,18 @@ class RideResult:
         acc = self.seat_acc_ideal if ideal else self.seat_acc
         if acc is None:
             return None
-        geo = self.metadata.get("seats", {})
+        seats = self.metadata.get("seats", {})
         return SeatLoads(t=self.t, s_z=self.s_z, names=list(self.seat_names), acc=acc,
                          car_omega=self.car_omega_ideal if ideal else self.car_omega,
                          car_alpha=self.car_alpha_ideal if ideal else self.car_alpha,
-                         car_of_seat=np.asarray(geo.get("car_of_seat", []), int),
-                         head_offset=np.asarray(geo.get("head_offset", [0.0, 0.0, 0.0]), float),
-                         seat_rotation=np.asarray(geo.get("seat_rotation", np.eye(3)), float))
+                         car_of_seat=np.asarray(seats.get("car_of_seat", []), int),
+                         head_offset=np.asarray(seats.get("head_offset", [0.0, 0.0, 0.0]), float),
+                         seat_rotation=np.asarray(seats.get("seat_rotation", np.eye(3)), float))
 
     @property
     def wheel_normal_force(self) -> np.ndarray:
         """(nt, n_wheels) [N] normal force of every wheel."""
-        return self.wheel_diag[:, :, K.D_FN]
+        return self.wheel_diag[:, :, contact_kernel.D_FN]
 
     @property
     def n_cars(self) -> int:
