@@ -174,8 +174,62 @@ class CaseSpec:
     figures: tuple = ()
 
 
+def read_grid(data: dict, path):
+    """The ``[set]``, ``[axes]`` or ``[[cases]]`` of a study file (a scenario
+    study or a stability study, :mod:`coaster_exudyn.stability.study`):
+    (fixed, axes, case_list) as :class:`Study` holds them."""
+    if ("axes" in data) == ("cases" in data):
+        raise InputError("give either [axes] (a grid) or [[cases]] (a list)", source=path,
+                         where="axes")
+    fixed = data.get("set", {})
+    if not isinstance(fixed, dict):
+        raise InputError("must be a table of dotted keys", source=path, where="set")
+    fixed = _flatten(fixed)
+    axes, case_list = (), ()
+    if "axes" in data:
+        if not isinstance(data["axes"], dict) or not data["axes"]:
+            raise InputError("must be a non-empty table of dotted key = [values]",
+                             source=path, where="axes")
+        flat = _flatten(data["axes"])
+        for k, v in flat.items():
+            if not isinstance(v, list) or not v:
+                raise InputError(f"an axis is a non-empty list of values, got {v!r}",
+                                 source=path, where=f"axes.{k}")
+            if k in fixed:
+                raise InputError("is both an axis and in [set]", source=path, where=f"axes.{k}")
+        axes = tuple((k, tuple(v)) for k, v in flat.items())
+    else:
+        items = data["cases"]
+        if not isinstance(items, list) or not items or not all(isinstance(c, dict) for c in items):
+            raise InputError("must be a non-empty list of tables ([[cases]])", source=path,
+                             where="cases")
+        case_list = tuple(_flatten(c) for c in items)
+    return fixed, axes, case_list
+
+
+class GridCases:
+    """The cases of a study's grid or list (``axes``, ``case_list``)."""
+
+    def case_axes(self) -> list:
+        """The varied parameters of each case (dotted key -> value)."""
+        if self.axes:
+            keys = [k for k, _ in self.axes]
+            return [dict(zip(keys, combo)) for combo in itertools.product(*(v for _, v in self.axes))]
+        return [dict(c) for c in self.case_list]
+
+    @property
+    def parameter_names(self) -> list:
+        """Every varied key, in file order."""
+        if self.axes:
+            return [k for k, _ in self.axes]
+        names = []
+        for c in self.case_list:
+            names += [k for k in c if k not in names]
+        return names
+
+
 @dataclass(frozen=True)
-class Study:
+class Study(GridCases):
     """A validated study file (see the module docstring).
 
     Attributes
@@ -202,6 +256,11 @@ class Study:
         """Read a study file (structure only; :meth:`resolve` checks the values)."""
         path = Path(path)
         data = read_toml(path, "study file")
+        if "stability" in data:
+            raise InputError("a stability study (a [stability] table instead of a scenario): "
+                             "run it with `coaster-exudyn study` or "
+                             "coaster_exudyn.stability.study.run_stability_study",
+                             source=path, where="stability")
         schema.check_keys(data, _TOP, path)
         if not isinstance(data.get("scenario"), str):
             raise InputError("missing or not a path string", source=path, where="scenario")
@@ -209,51 +268,9 @@ class Study:
         sp = sp if sp.is_absolute() else path.parent / sp
         if not sp.is_file():
             raise InputError(f"scenario file not found: {sp}", source=path, where="scenario")
-        if ("axes" in data) == ("cases" in data):
-            raise InputError("give either [axes] (a grid) or [[cases]] (a list)", source=path,
-                             where="axes")
-        fixed = data.get("set", {})
-        if not isinstance(fixed, dict):
-            raise InputError("must be a table of dotted keys", source=path, where="set")
-        fixed = _flatten(fixed)
-        axes, case_list = (), ()
-        if "axes" in data:
-            if not isinstance(data["axes"], dict) or not data["axes"]:
-                raise InputError("must be a non-empty table of dotted key = [values]",
-                                 source=path, where="axes")
-            flat = _flatten(data["axes"])
-            for k, v in flat.items():
-                if not isinstance(v, list) or not v:
-                    raise InputError(f"an axis is a non-empty list of values, got {v!r}",
-                                     source=path, where=f"axes.{k}")
-                if k in fixed:
-                    raise InputError("is both an axis and in [set]", source=path, where=f"axes.{k}")
-            axes = tuple((k, tuple(v)) for k, v in flat.items())
-        else:
-            items = data["cases"]
-            if not isinstance(items, list) or not items or not all(isinstance(c, dict) for c in items):
-                raise InputError("must be a non-empty list of tables ([[cases]])", source=path,
-                                 where="cases")
-            case_list = tuple(_flatten(c) for c in items)
+        fixed, axes, case_list = read_grid(data, path)
         return cls(name=str(data.get("name", path.stem)), source=str(path), scenario_path=sp,
                    fixed=fixed, axes=axes, case_list=case_list)
-
-    def case_axes(self) -> list:
-        """The varied parameters of each case (dotted key -> value)."""
-        if self.axes:
-            keys = [k for k, _ in self.axes]
-            return [dict(zip(keys, combo)) for combo in itertools.product(*(v for _, v in self.axes))]
-        return [dict(c) for c in self.case_list]
-
-    @property
-    def parameter_names(self) -> list:
-        """Every varied key, in file order."""
-        if self.axes:
-            return [k for k, _ in self.axes]
-        names = []
-        for c in self.case_list:
-            names += [k for k in c if k not in names]
-        return names
 
     def resolve(self, out_dir) -> list:
         """Build and validate every case; a CaseSpec per case.

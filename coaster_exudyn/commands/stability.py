@@ -15,24 +15,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import InputError
-
-
-def parse_speeds(text, where="--speeds"):
-    """``"5:60:5"`` (first:last:step, last included) or ``"10,20,30"`` [m/s]."""
-    import numpy as np
-    try:
-        if ":" in text:
-            a, b, h = (float(x) for x in text.split(":"))
-            if not h > 0:
-                raise InputError(f"step must be > 0 [m/s], got {h:g}", where=where)
-            n = int(np.floor((b - a) / h + 1e-9)) + 1
-            if n < 1:
-                raise InputError(f"empty range {text!r} (first must be <= last)", where=where)
-            return a + h * np.arange(n)
-        return np.array([float(x) for x in text.split(",")])
-    except ValueError:
-        raise InputError(f"expected first:last:step or a comma list of speeds [m/s], got {text!r}",
-                         where=where) from None
+from ..stability.sweep import parse_speeds  # noqa: F401  (the option --speeds)
 
 
 def parse_overrides(items, where="--set"):

@@ -30,6 +30,10 @@ from ..errors import EXIT_ASSESSMENT_FAILED, EXIT_OK, EXIT_RUN_FAILED, EXIT_STAT
 def study(path, out, workers=None, dask=None, scheduler=None, quiet=False,
           plots=True, figures="none") -> int:
     """Run a study file and print where its table is and which cases failed."""
+    from ..stability.study import is_stability_study
+    if is_stability_study(path):
+        return stability_study(path, out, workers=workers, dask=dask, scheduler=scheduler,
+                               quiet=quiet, plots=plots)
     from ..app.execution import run_study
     result, code = run_study(path, out, workers=workers, dask=dask, scheduler=scheduler,
                              quiet=quiet, plots=plots, figures=figures if plots else "none")
@@ -50,6 +54,23 @@ def study(path, out, workers=None, dask=None, scheduler=None, quiet=False,
     if v.status in ("stalled", "failed"):
         return EXIT_RUN_FAILED
     return EXIT_ASSESSMENT_FAILED if v.status == "FAIL" else EXIT_OK
+
+
+def stability_study(path, out, workers=None, dask=None, scheduler=None, quiet=False,
+                    plots=True) -> int:
+    """A stability study (a ``[stability]`` table, :mod:`coaster_exudyn.stability.study`):
+    a speed sweep per case, the table and the stability charts."""
+    from ..stability.study import run_stability_study, summary_lines
+    result, files, code = run_stability_study(path, out, workers=workers, dask=dask,
+                                              scheduler=scheduler, quiet=quiet, plots=plots)
+    for line in summary_lines(result):
+        print(line)
+    print(f"stability study {result.name}: {len(result.rows) - len(result.failed) - len(result.interrupted)} "
+          f"cases done, {len(result.interrupted)} interrupted or not run, {len(result.failed)} failed; "
+          f"table {Path(out) / 'results.csv'}" + "".join(f", {f}" for f in files))
+    if code == 130:
+        print("interrupted: run the same command again to resume")
+    return code
 
 
 def _study(args) -> int:

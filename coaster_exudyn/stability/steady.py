@@ -268,31 +268,44 @@ CHECK_DURATION = 1.8
 """End of the runs [s]: a 1.2 s window, 11 periods of the 9 Hz car modes."""
 
 
-def check_measures(track, train, speed, *, options=None, band=(2.0, 60.0),
-                   kinds=("lateral", "vertical", "yaw", "roll"), t_pulse=CHECK_T_PULSE,
-                   t_fit=CHECK_T_FIT, duration=CHECK_DURATION) -> MeasureCheck:
-    """Measure (1) and measure (2) of the least damped mode at ``speed`` [m/s].
+def impulse_measure(track, train, speed, *, options=None, band=(2.0, 60.0),
+                    kinds=("lateral", "vertical", "yaw", "roll"), t_pulse=CHECK_T_PULSE,
+                    t_fit=CHECK_T_FIT, duration=CHECK_DURATION) -> ImpulseFits:
+    """Measure (2) alone at ``speed`` [m/s]: two runs of the real system.
 
     The pulses of ``kinds`` act on every car at ``t_pulse`` [s] of a
     stationary ride of ``duration`` [s]; the free response is the perturbed
     minus the unperturbed run's a_rel (lateral and vertical, every car),
-    fitted from ``t_fit`` [s] in ``band`` [Hz]. Two runs of the real system.
+    fitted from ``t_fit`` [s] in ``band`` [Hz].
     """
-    import time
-
     from ..real.simulate import simulate
     from .ride import stationary_ride
-    wall0 = time.perf_counter()
-    em = eigen_modes(track, train, speed, options=options)
-    eig = em.least_damped(*band)
     ride = stationary_ride(track, train, speed, duration=duration)
     imps = pulses(kinds, [f"car{c + 1}" for c in range(train.n_cars)], ride.s0 + speed * t_pulse)
     base = simulate(track, train, ride=ride, duration=duration, progress=False, options=options)
     pert = simulate(track, train, ride=ride, duration=duration, progress=False, options=options,
                     impulses=imps)
-    fits = fit_channels(pert.t, a_rel_channels(pert, base), t_from=t_fit, f_min=band[0],
+    return fit_channels(pert.t, a_rel_channels(pert, base), t_from=t_fit, f_min=band[0],
                         f_max=band[1], speed=speed)
+
+
+def fit_channel_of(fits: ImpulseFits, pole: Pole) -> str:
+    """The channel whose fit gave ``pole`` ("" when none)."""
+    return next((k for k, f in fits.fits.items() if f.sigma == pole.sigma), "")
+
+
+def check_measures(track, train, speed, *, options=None, band=(2.0, 60.0),
+                   kinds=("lateral", "vertical", "yaw", "roll"), t_pulse=CHECK_T_PULSE,
+                   t_fit=CHECK_T_FIT, duration=CHECK_DURATION) -> MeasureCheck:
+    """Measure (1) and measure (2) of the least damped mode at ``speed`` [m/s]
+    (:func:`eigen_modes` and :func:`impulse_measure`)."""
+    import time
+    wall0 = time.perf_counter()
+    em = eigen_modes(track, train, speed, options=options)
+    eig = em.least_damped(*band)
+    fits = impulse_measure(track, train, speed, options=options, band=band, kinds=kinds,
+                           t_pulse=t_pulse, t_fit=t_fit, duration=duration)
     fit = fits.least_damped()
-    channel = next((k for k, f in fits.fits.items() if f.sigma == fit.sigma), "")
     label = shape_label(describe_shape(em.shapes[:, eig.index], em.coordinates)) if eig.index >= 0 else ""
-    return MeasureCheck(float(speed), eig, fit, channel, label, time.perf_counter() - wall0, em, fits)
+    return MeasureCheck(float(speed), eig, fit, fit_channel_of(fits, fit), label,
+                        time.perf_counter() - wall0, em, fits)

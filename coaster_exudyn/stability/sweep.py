@@ -114,6 +114,25 @@ class SweepResult:
         return lines
 
 
+def parse_speeds(text, where="--speeds"):
+    """``"5:60:5"`` (first:last:step, last included) or ``"10,20,30"`` [m/s]."""
+    try:
+        if ":" in text:
+            a, b, h = (float(x) for x in text.split(":"))
+            if not h > 0:
+                raise InputError(f"step must be > 0 [m/s], got {h:g}", where=where)
+            n = int(np.floor((b - a) / h + 1e-9)) + 1
+            if n < 1:
+                raise InputError(f"empty range {text!r} (first must be <= last)", where=where)
+            return a + h * np.arange(n)
+        return np.array([float(x) for x in text.split(",")])
+    except InputError:
+        raise
+    except ValueError:
+        raise InputError(f"expected first:last:step or a comma list of speeds [m/s], got {text!r}",
+                         where=where) from None
+
+
 def check_speeds(speeds, track, train, *, duration, where="speeds"):
     """Validate sweep speeds: sorted, in :data:`SPEED_RANGE`, each held by the section.
 
@@ -250,3 +269,44 @@ def speed_sweep(track, train, speeds, *, options=None, tangential=None, f_min=0.
 def _family_shape(poles, shapes, fam, i, k):
     j = int(np.argmin(np.abs(np.asarray(poles[i]) - fam[i, k])))
     return np.asarray(shapes[i])[:, j]
+
+
+def impulse_sweep(track, train, speeds, *, options=None, f_min=2.0, f_max=60.0, bisect=True,
+                  rtol=1e-2, progress=None) -> SweepResult:
+    """Sweep measure (2) alone (:func:`.steady.impulse_measure`, two runs of
+    the real system per speed) over ``speeds`` [m/s].
+
+    One family: the least damped channel fit at each speed (the time-domain
+    fit gives no mode shapes to follow families by; its least damped pole
+    is the one a boundary is about). A sign change of its sigma is bisected
+    with more runs (``rtol`` [-], 1 % by default: every step costs two runs)
+    or, with ``bisect`` false, interpolated linearly.
+    """
+    from .steady import CHECK_DURATION, fit_channel_of, impulse_measure
+    v = check_speeds(speeds, track, train, duration=CHECK_DURATION)
+    band = (max(f_min, 1e-3), f_max)
+    channels = []
+
+    def pole_at(speed):
+        fits = impulse_measure(track, train, float(speed), options=options, band=band)
+        p = fits.least_damped()
+        channels.append(fit_channel_of(fits, p))
+        if progress:
+            progress(f"v = {speed:g} m/s: least damped fit sigma {p.sigma:.4g} 1/s at "
+                     f"{p.frequency:.4g} Hz ({channels[-1] or 'no fit'})")
+        return complex(p.sigma, 2 * math.pi * p.frequency)
+
+    poles = np.array([[pole_at(vi)] for vi in v])
+    label = f"least damped fit ({channels[0] or 'none'} at {v[0]:g} m/s)"
+    tangential = True if options is None else bool(options.tangential)
+    result = SweepResult(v, poles, [label], [], tangential,
+                         dict(f_min=f_min, f_max=f_max, measure="impulse", channels=channels))
+    for lo, hi in sign_changes(v, poles[:, 0].real):
+        i = int(np.searchsorted(v, lo))
+        s0, s1 = poles[i, 0].real, poles[i + 1, 0].real
+        vc = (bisect_critical(lambda s: pole_at(s).real, lo, hi, rtol=rtol, sigma_lo=s0, sigma_hi=s1)
+              if bisect else lo - s0 * (hi - lo) / (s1 - s0))
+        w = (vc - lo) / (hi - lo)
+        f = ((1 - w) * poles[i, 0].imag + w * poles[i + 1, 0].imag) / (2 * math.pi)
+        result.critical.append(dict(family=0, label=label, speed=float(vc), frequency=float(f)))
+    return result
