@@ -116,7 +116,9 @@ def test_scenario_file_validates_and_resolves(path):
 @pytest.mark.parametrize("path", STUDY_FILES, ids=file_id)
 def test_study_file_validates_and_resolves(path, tmp_path):
     from coaster_exudyn.app.study import Study
-    specs = Study.from_file(path).resolve(tmp_path / "out")
+    from coaster_exudyn.stability.study import StabilityStudy, is_stability_study
+    kind = StabilityStudy if is_stability_study(path) else Study
+    specs = kind.from_file(path).resolve(tmp_path / "out")
     # every case is built and validated, each with its own key and directory
     assert specs and len({s.key for s in specs}) == len(specs)
     assert all(s.parameters for s in specs)

@@ -31,6 +31,11 @@ Every case is built through the normal readers (scenario, train, track)
 before the first run: a bad key or value is an :class:`InputError` naming
 the study file, the axis (or the ``set.<key>``), the case and what the
 reader allows.
+
+A study file with a ``[stability]`` table instead of a ``scenario`` is the
+stability case kind: each case a speed sweep of the train's stability
+(:mod:`coaster_exudyn.stability.study`, which shares :func:`read_grid` and
+:class:`GridCases` with this module and runs on the same executor).
 """
 from __future__ import annotations
 

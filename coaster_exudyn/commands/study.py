@@ -7,7 +7,10 @@ per core; ``--workers 1`` runs them in this process), on a new Dask
 ``LocalCluster`` (``--dask local``) or on an existing Dask scheduler
 (``--scheduler tcp://host:port``; the workers must see DIR). Writes
 ``DIR/results.csv``, ``DIR/results.nc``, ``DIR/plots/`` and
-``DIR/failed.txt``.
+``DIR/failed.txt``. A study file with a ``[stability]`` table (a speed
+sweep per case, :mod:`coaster_exudyn.stability.study`) writes each case's
+sweep CSVs, the table and ``DIR/stability_chart_<n>.csv`` and
+``DIR/plots/stability_chart_<n>.png`` per varied parameter.
 
 The table's ``verdict`` column holds each case's one verdict (its window
 and the whole ideal ride); the study's verdict, the gravest of them, is

@@ -107,7 +107,10 @@ def read_settings(table, source, base, where="stability") -> SweepSettings:
     track, train = path("track"), path("train")
     raw = r.raw("speeds")
     if isinstance(raw, str):
-        speeds = parse_speeds(raw, where=r.path("speeds"))
+        try:
+            speeds = parse_speeds(raw, where=r.path("speeds"))
+        except InputError as exc:
+            raise r.error(exc.detail, "speeds") from None
     elif isinstance(raw, list) and raw and all(schema.is_numeric([x]) for x in raw):
         speeds = [float(x) for x in raw]
     else:
@@ -257,9 +260,18 @@ class StabilityStudy(GridCases):
         return specs
 
     def _error(self, exc, i, params):
-        """The error of case ``i`` naming the one key whose value alone is bad."""
-        where = exc.where if exc.where == "stability.speeds" else None
-        shown = params
+        """The error of case ``i`` naming the one key whose value alone is
+        bad, or the ``[stability]`` key when the base settings are."""
+        try:
+            build_case(self.settings, {}, self.source)
+        except InputError as base:
+            inner = ": ".join(p for p in (base.source, base.where)
+                              if p and p != self.source and not p.startswith("stability"))
+            return InputError(f"every case: {inner + ': ' if inner else ''}{base.detail}",
+                              source=self.source,
+                              where=base.where if (base.where or "").startswith("stability")
+                              else "stability")
+        where, shown = None, params
         for k, v in params.items():
             try:
                 build_case(self.settings, {k: v}, self.source)
@@ -485,7 +497,7 @@ def summary_lines(result) -> list:
     import math
     lines = []
     for r in result.rows:
-        desc = ", ".join(f"{p} = {r.get(p)!r}" for p in result.parameters)
+        desc = ", ".join(f"{p} = {r.get(p)!r}" for p in result.parameters if r.get(p) is not None)
         if r["status"] != "done":
             lines.append(f"case {r['case']} ({desc}): {r['status']}: {r['error']}")
             continue
