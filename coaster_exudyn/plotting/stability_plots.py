@@ -84,7 +84,12 @@ def plot_parameter_chart(rows, key, path, unit="", title=None) -> Path:
     ax_c.set_ylabel("critical speed [m/s]")
     ax_s.plot(x, [r.sigma for r in rows], "o-", label="sigma [1/s]")
     ax_z = ax_s.twinx()
-    ax_z.plot(x, [r.zeta for r in rows], "s--", color="C1", label="zeta [-]")
+    z = np.array([r.zeta for r in rows])
+    ax_z.plot(x, z, "s--", color="C1", label="zeta [-]")
+    if np.isfinite(z).any():
+        # from zero (or below): a chart whose values agree to 1e-13 must
+        # not draw their round-off on an offset axis
+        ax_z.set_ylim(1.1 * min(0.0, np.nanmin(z)), 1.1 * max(0.0, np.nanmax(z)) or 1.0)
     ax_s.axhline(0.0, color="k", lw=0.8)
     ax_s.set_ylabel(f"least damped sigma at {top:g} m/s [1/s]")
     ax_z.set_ylabel("its damping ratio zeta [-]")
