@@ -7,7 +7,10 @@ per core; ``--workers 1`` runs them in this process), on a new Dask
 ``LocalCluster`` (``--dask local``) or on an existing Dask scheduler
 (``--scheduler tcp://host:port``; the workers must see DIR). Writes
 ``DIR/results.csv``, ``DIR/results.nc``, ``DIR/plots/`` and
-``DIR/failed.txt``.
+``DIR/failed.txt``. A study file with a ``[stability]`` table (a speed
+sweep per case, :mod:`coaster_exudyn.stability.study`) writes each case's
+sweep CSVs, the table and ``DIR/stability_chart_<n>.csv`` and
+``DIR/plots/stability_chart_<n>.png`` per varied parameter.
 
 The table's ``verdict`` column holds each case's one verdict (its window
 and the whole ideal ride); the study's verdict, the gravest of them, is
@@ -30,6 +33,10 @@ from ..errors import EXIT_ASSESSMENT_FAILED, EXIT_OK, EXIT_RUN_FAILED, EXIT_STAT
 def study(path, out, workers=None, dask=None, scheduler=None, quiet=False,
           plots=True, figures="none") -> int:
     """Run a study file and print where its table is and which cases failed."""
+    from ..stability.study import is_stability_study
+    if is_stability_study(path):
+        return stability_study(path, out, workers=workers, dask=dask, scheduler=scheduler,
+                               quiet=quiet, plots=plots)
     from ..app.execution import run_study
     result, code = run_study(path, out, workers=workers, dask=dask, scheduler=scheduler,
                              quiet=quiet, plots=plots, figures=figures if plots else "none")
@@ -50,6 +57,23 @@ def study(path, out, workers=None, dask=None, scheduler=None, quiet=False,
     if v.status in ("stalled", "failed"):
         return EXIT_RUN_FAILED
     return EXIT_ASSESSMENT_FAILED if v.status == "FAIL" else EXIT_OK
+
+
+def stability_study(path, out, workers=None, dask=None, scheduler=None, quiet=False,
+                    plots=True) -> int:
+    """A stability study (a ``[stability]`` table, :mod:`coaster_exudyn.stability.study`):
+    a speed sweep per case, the table and the stability charts."""
+    from ..stability.study import run_stability_study, summary_lines
+    result, files, code = run_stability_study(path, out, workers=workers, dask=dask,
+                                              scheduler=scheduler, quiet=quiet, plots=plots)
+    for line in summary_lines(result):
+        print(line)
+    print(f"stability study {result.name}: {len(result.rows) - len(result.failed) - len(result.interrupted)} "
+          f"cases done, {len(result.interrupted)} interrupted or not run, {len(result.failed)} failed; "
+          f"table {Path(out) / 'results.csv'}" + "".join(f", {f}" for f in files))
+    if code == 130:
+        print("interrupted: run the same command again to resume")
+    return code
 
 
 def _study(args) -> int:
