@@ -14,8 +14,19 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import pkgutil
 import sys
+
+# numpy's OpenBLAS threads busy-wait ~0.1 s after each threaded call (its
+# THREAD_TIMEOUT): the start's C C^T product of every run left a second
+# core spinning through the first 0.1 s of the solve (0.45 s of CPU for
+# 0.35 s of wall in a 2 s, 3-car run; a study's second worker lost that
+# core). The package's matrices are small: one thread costs no wall time
+# and gives bit-identical results (measured on scripts/scenarios/quick.toml).
+# Set before numpy is imported, for this process and the workers it starts;
+# a value the user set is kept.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from . import __version__
 from .errors import EXIT_BAD_INPUT, EXIT_INTERRUPTED, CoasterError

@@ -223,3 +223,26 @@ def test_study_exits_3_on_fail_with_one_verdict_column(tmp_path, capsys):
     assert float(rows[0]["verdict_passed"]) == 0.0 and float(rows[0]["worst_margin_rel"]) < 0
     # one verdict: no second (per-car envelope) verdict beside it
     assert not any(k.startswith("envelope") for k in rows[0])
+
+
+def test_a_study_case_whose_ideal_ride_stalls_fails_and_says_where_once(tmp_path, capsys):
+    import csv
+    # 0.5 m/s on the level: the real window (0.2 s from the start) runs, the
+    # ideal whole ride stops a few metres on; both contact cases share the stall
+    _scenario(tmp_path, limits=False, v_start=0.5)
+    text = (tmp_path / "tiny.toml").read_text().replace("tangential = false", "tangential = true")
+    (tmp_path / "tiny.toml").write_text(text)
+    (tmp_path / "study.toml").write_text('name = "slow"\nscenario = "tiny.toml"\n'
+                                         '[axes]\n"ride.v_start" = [0.5]\n')
+    rc = main(["study", str(tmp_path / "study.toml"), "--out", str(tmp_path / "s"),
+               "--workers", "1", "--quiet", "--no-plots"])
+    assert rc == EXIT_RUN_FAILED
+    out = capsys.readouterr().out
+    # the case's line names the stall, not an empty reason
+    case_line = next(line for line in out.splitlines() if line.startswith("  case 0 "))
+    assert "failed: stalled: the ideal ride stalls" in case_line, out
+    verdict_line = next(line for line in out.splitlines() if line.startswith("study slow: stalled"))
+    assert verdict_line.count("the ideal ride stalls") == 1, verdict_line
+    with (tmp_path / "s" / "results.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    assert rows and all(r["verdict"] == "stalled" for r in rows)

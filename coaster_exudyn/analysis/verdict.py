@@ -214,7 +214,8 @@ def judge(assessments: dict, *, stall: str | None = None, failures: tuple = ()) 
 def combine(verdicts) -> Verdict:
     """One verdict of several (the cases of a study or a report): the
     gravest status (stalled, failed, FAIL, pass), failed findings summed,
-    the worst finding of the worst, the reasons of all."""
+    the worst finding of the worst, the reasons of all (each once: the
+    contact cases of one design share its stall)."""
     verdicts = list(verdicts)
     if not verdicts:
         return Verdict(False, "failed", None, 0, ("nothing was assessed",))
@@ -222,7 +223,7 @@ def combine(verdicts) -> Verdict:
     status = min((v.status for v in verdicts), key=rank.__getitem__)
     labelled = [(v.worst_label, v.worst) for v in verdicts if v.worst is not None]
     label, worst = _worst(labelled)
-    reasons = tuple(r for v in verdicts for r in v.reasons)
+    reasons = tuple(dict.fromkeys(r for v in verdicts for r in v.reasons))
     return Verdict(status == "pass", status, worst, sum(v.n_failed for v in verdicts), reasons,
                    label)
 

@@ -96,11 +96,14 @@ def run_case(spec, stop: StopRequest | None = None) -> dict:
             record["status"] = "interrupted"
             record["error"] = "interrupted"
         else:
+            # a stalled ideal ride fails the design with every contact case ok
             record["status"] = "failed"
             record["error"] = "; ".join(
-                f"{k}: {c.status}{': ' + c.message if c.message else ''}"
-                + "".join(f"; {e}" for e in c.errors)
-                for k, c in result.cases.items() if not c.ok) or result.error
+                ([f"stalled: {result.stall}"] if result.stall else [])
+                + [f"{k}: {c.status}{': ' + c.message if c.message else ''}"
+                   + "".join(f"; {e}" for e in c.errors)
+                   for k, c in result.cases.items() if not c.ok]
+                + ([result.error] if result.error else []))
     except Exception as exc:  # a failing case must not stop the study
         record["status"] = "failed"
         record["error"] = f"{type(exc).__name__}: {exc}"
