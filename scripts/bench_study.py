@@ -39,7 +39,7 @@ the idle time at the end, of the last pool run (the last case's end minus the ot
 first: at most 1.5 s wall plus its simulate() time; the first case of a
 fresh study: at most 3x that"): a study of :data:`CASE_CASES` cases of
 0.3 s windows over ``scripts/scenarios/quick.toml`` (both contact cases,
-so two ``simulate()`` runs a case; the grid varies the riders, so two of
+so two ``simulate()`` runs a case; the grid varies the rider mass, so two of
 the cases compute their own ideal ride, and the creep law, so two reuse
 one), run serially in a fresh ``python -m coaster_exudyn study`` process.
 A case's overhead is its wall time (``timeline.json``: its ``case.json``
@@ -103,7 +103,7 @@ scenario = "{scenario}"
 [set]
 "window.duration" = {duration}
 [axes]
-"train.car.rider_count" = [0, 4]
+"train.car.rider_mass" = [75.0, 90.0]
 "train.wheel_types.*.mu0" = {mu0}
 """
 CASE_CASES = 4

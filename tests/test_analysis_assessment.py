@@ -191,6 +191,41 @@ def test_point_areas_against_the_shipped_polygons(z, area):
     assert idx[0] == area
 
 
+def test_point_areas_test_the_ring_only_where_it_can_change_the_answer():
+    """:func:`_point_areas` looks around a point (its ring of radius tol)
+    only within 2 tol of an edge; over a cloud of points across and around
+    the shipped polygons it grades every point as the ring test of every
+    point does (written out here with the edge test alone)."""
+    from coaster_exudyn.analysis.assessment import _RING, _inside_by, _point_areas
+    areas, tol = LIMITS.restraint_areas, LIMITS.restraint_tolerance_g
+    rng = np.random.default_rng(7)
+    pts = np.column_stack([rng.uniform(-2.5, 2.5, 4000), rng.uniform(-2.5, 7.0, 4000)])
+    # and points crowded near every edge, where the ring decides
+    for area in areas:
+        poly = np.asarray(area.polygon, float)
+        for k in range(len(poly)):
+            a, b = poly[k], poly[(k + 1) % len(poly)]
+            u = rng.uniform(0, 1, 60)[:, None]
+            pts = np.vstack([pts, a + u * (b - a) + rng.normal(0, tol, (60, 2))])
+    deep = np.zeros(len(pts), int)
+    near = np.zeros(len(pts), int)
+    for k, area in enumerate(areas, start=1):
+        deep = np.where(_inside_by(area.polygon, pts, tol), k, deep)
+    for k in range(len(areas), 0, -1):
+        near = np.where(_inside_by(areas[k - 1].polygon, pts, -tol), k, near)
+    in_area_1 = np.zeros(len(pts), bool)
+    ang = 2.0 * np.pi * np.arange(_RING) / _RING
+    for dx, dz in [(0.0, 0.0)] + [(tol * np.cos(a), tol * np.sin(a)) for a in ang]:
+        in_some = np.zeros(len(pts), bool)
+        for area in areas:
+            in_some |= _inside_by(area.polygon, pts + np.array([dx, dz]), -1e-12)
+        in_area_1 |= ~in_some
+    every_ring = np.where(deep > 0, deep, np.where(in_area_1, 0, near))
+    got = _point_areas(areas, pts, tol)
+    assert len(set(every_ring)) == len(areas) + 1       # the cloud reaches every area
+    np.testing.assert_array_equal(got, every_ring)
+
+
 def test_head_rule_reports_and_checks_a_given_limit():
     head = np.zeros((T.size, 1))
     head[T > 10] = 0.3

@@ -358,9 +358,9 @@ def _onset_rule(seat, i, t, jerk, axis, L, where):
                    f"{jerk[k, ax]:+.2f} g/s over {L.onset_window_s:g} s{advice}")
 
 
-def _inside_by(poly, pts, tol):
-    """True where a point lies inside the polygon more than tol from its edges
-    (tol >= 0), or inside or within -tol of it (tol < 0); even-odd rule."""
+def _inside_and_distance(poly, pts):
+    """Whether each point lies inside the polygon (even-odd rule) and its
+    distance from the polygon's edges."""
     x, y = pts[:, 0], pts[:, 1]
     inside = np.zeros(len(pts), bool)
     dist = np.full(len(pts), np.inf)
@@ -373,6 +373,13 @@ def _inside_by(poly, pts, tol):
         ex, ey = x1 - x0, y1 - y0
         u = np.clip(((x - x0) * ex + (y - y0) * ey) / max(ex * ex + ey * ey, 1e-300), 0.0, 1.0)
         dist = np.minimum(dist, np.hypot(x - x0 - u * ex, y - y0 - u * ey))
+    return inside, dist
+
+
+def _inside_by(poly, pts, tol):
+    """True where a point lies inside the polygon more than tol from its edges
+    (tol >= 0), or inside or within -tol of it (tol < 0); even-odd rule."""
+    inside, dist = _inside_and_distance(poly, pts)
     if tol >= 0:
         return inside & (dist > tol)
     return inside | (dist <= -tol)
@@ -382,6 +389,10 @@ _RING = 32
 """Directions around a point in which :func:`_point_areas` looks for area 1
 within the tolerance (the ring's chord error, 1 - cos(pi/32) = 0.5 % of it)."""
 
+_EDGE = 1e-12
+"""[g] How close to a polygon's edge a point counts as on it (edges count as
+inside, so a shared edge is not area 1)."""
+
 
 def _point_areas(areas, pts, tol):
     """Area index per point (0 = area 1, k = areas[k - 1]): the most demanding
@@ -389,27 +400,41 @@ def _point_areas(areas, pts, tol):
     an area's edge is credited to the least demanding area it lies in or
     near (the diagram's tolerance, not a step up). Area 1 is everything
     outside the polygons: a point outside all of them, or within ``tol`` of
-    where none is (on a ring of radius ``tol``), is credited to area 1."""
+    where none is (on a ring of radius ``tol``), is credited to area 1.
+
+    The ring is tested only for points within ``2 tol`` of some edge: the
+    disc of radius ``tol`` around any other point crosses no edge, so each of
+    its ring points lies in the same polygons as the point itself (the same
+    answer as testing every point, at a thirtieth of the cost over a whole
+    ride)."""
     pts = np.asarray(pts, float)
     n = len(pts)
     deep = np.zeros(n, int)
     near = np.zeros(n, int)
+    in_some = np.zeros(n, bool)
+    closest = np.full(n, np.inf)
+    close = []
     for k, area in enumerate(areas, start=1):
-        deep = np.where(_inside_by(area.polygon, pts, tol), k, deep)
+        inside, dist = _inside_and_distance(area.polygon, pts)
+        deep = np.where(inside & (dist > tol), k, deep)
+        close.append(inside | (dist <= tol))
+        in_some |= inside | (dist <= _EDGE)
+        closest = np.minimum(closest, dist)
     for k in range(len(areas), 0, -1):
-        close = _inside_by(areas[k - 1].polygon, pts, -tol)
-        near = np.where(close, k, near)
-    # area 1 near: the point itself or one at distance tol in none of the
-    # polygons (edges count as inside, so a shared edge is not area 1)
-    ang = 2.0 * np.pi * np.arange(_RING) / _RING
-    offsets = [(0.0, 0.0)] + [(tol * np.cos(a), tol * np.sin(a)) for a in ang]
-    in_area_1 = np.zeros(n, bool)
-    for dx, dz in offsets:
-        q = pts + np.array([dx, dz])
-        in_some = np.zeros(n, bool)
-        for area in areas:
-            in_some |= _inside_by(area.polygon, q, -1e-12)
-        in_area_1 |= ~in_some
+        near = np.where(close[k - 1], k, near)
+    # area 1 near: the point itself or one at distance tol in none of the polygons
+    in_area_1 = ~in_some
+    ring = np.nonzero(closest <= 2.0 * tol)[0]
+    if len(ring):
+        sub = pts[ring]
+        ring_area_1 = np.zeros(len(ring), bool)
+        for a in 2.0 * np.pi * np.arange(_RING) / _RING:
+            q = sub + np.array([tol * np.cos(a), tol * np.sin(a)])
+            q_in_some = np.zeros(len(ring), bool)
+            for area in areas:
+                q_in_some |= _inside_by(area.polygon, q, -_EDGE)
+            ring_area_1 |= ~q_in_some
+        in_area_1[ring] |= ring_area_1
     return np.where(deep > 0, deep, np.where(in_area_1, 0, near))
 
 
