@@ -136,7 +136,8 @@ def _run_cli(d, out, workers):
                            "--no-plots"], env=_env(), capture_output=True, text=True)
     wall = time.perf_counter() - t0
     if proc.returncode != 0:
-        raise RuntimeError(f"study on {workers} worker(s) failed: {proc.stderr[-2000:]}")
+        raise RuntimeError(f"study on {workers} worker(s) failed (exit {proc.returncode}): "
+                           f"{proc.stderr[-2000:]}{proc.stdout[-2000:]}")
     return wall
 
 
@@ -259,7 +260,7 @@ def case_overhead(d, quick=False) -> dict:
     d.mkdir(parents=True, exist_ok=True)
     scenario = ROOT / "scripts" / "scenarios" / "quick.toml"
     (d / "study.toml").write_text(CASE_STUDY.format(
-        scenario=scenario.as_posix(), duration=0.05 if quick else 0.3,
+        scenario=scenario.as_posix(), duration=0.25 if quick else 0.3,
         mu0="[0.6]" if quick else "[0.3, 0.6]"))
     out = d / "serial"
     wall = _run_cli(d, out, 1)

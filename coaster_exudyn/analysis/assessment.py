@@ -402,11 +402,8 @@ def _point_areas(areas, pts, tol):
     outside the polygons: a point outside all of them, or within ``tol`` of
     where none is (on a ring of radius ``tol``), is credited to area 1.
 
-    The ring is tested only for points within ``2 tol`` of some edge: the
-    disc of radius ``tol`` around any other point crosses no edge, so each of
-    its ring points lies in the same polygons as the point itself (the same
-    answer as testing every point, at a thirtieth of the cost over a whole
-    ride)."""
+    The ring is tested only within ``2 tol`` of an edge: elsewhere it lies
+    in the polygons the point does (the same answer, a thirtieth of the cost)."""
     pts = np.asarray(pts, float)
     n = len(pts)
     deep = np.zeros(n, int)
