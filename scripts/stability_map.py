@@ -13,12 +13,14 @@ ratio of its modes and that mode's damped frequency are plotted against s
 (an indicator of self-excitation to set beside the regions of high PSD).
 
 A least damping ratio of -1 at 0 Hz is a real positive eigenvalue: a slow
-divergence of the frozen system (measured on the demo track at 25 m/s in
-the turns, s = 195 and 300 m: rates 0.3-8 1/s, a time constant of 0.1-3 s
-against 60-90 1/s of the contact modes), not an oscillatory instability;
-it comes with or without creep forces and is within what a frozen
-configuration leaves out (the motion itself, dM/dq q'', the turning null
-space), see :mod:`coaster_exudyn.real.linearize`.
+divergence of the frozen system. What those are is measured in
+docs/stability.md ("The frozen map's positive real eigenvalues"): on steady
+curves a missing centrifugal stiffness, which ``--ride-frame`` adds
+(:func:`coaster_exudyn.real.ride_frame.linearize_in_ride_frame`: the ride
+frame's centrifugal and Coriolis terms; exact on constant curvature and
+bank only); in a curvature transition (the demo track's s = 300 m) a soft
+bogie roll made divergent by the frozen state's creep stiffness, which
+stays flagged as a frozen-state artefact to be checked in the time domain.
 
 Writes ``stability_map.png`` (via ``plot_stability_map``) and
 ``stability_map.csv`` (s, v, a, least zeta and its frequency, with and
@@ -53,6 +55,9 @@ def main(argv=None) -> int:
                    help="the front axle's left bogie on a pitch joint, or both bogies rigid to "
                         "it (the paper's model); default: as the train file's "
                         "[front_axle] bogie_mount says (models/default.toml: pitch_joint)")
+    p.add_argument("--ride-frame", action="store_true",
+                   help="add the ride frame's centrifugal stiffness and Coriolis damping "
+                        "(exact on steady curves only; module doc)")
     p.add_argument("--quick", action="store_true",
                    help="smoke test: 2 stations on the first drop (150, 160 m), normal contact")
     args = p.parse_args(argv)
@@ -63,6 +68,7 @@ def main(argv=None) -> int:
     from coaster_exudyn.plotting.vibration_plots import plot_stability_map
     from coaster_exudyn.real.builder import RealOptions
     from coaster_exudyn.real.linearize import _ride_at, stability_along_track
+    from coaster_exudyn.real.ride_frame import ride_frame_map
     from coaster_exudyn.tracks import Track
     from coaster_exudyn.train import Train
 
@@ -84,7 +90,8 @@ def main(argv=None) -> int:
         columns = {"s_m": s, "v_m_s": v, "a_m_s2": a}
         for case in cases:
             t0 = time.perf_counter()
-            s_, zeta, freq = stability_along_track(
+            along = ride_frame_map if args.ride_frame else stability_along_track
+            s_, zeta, freq = along(
                 track, train, ride, s, tangential=(case == "tangential"),
                 options=RealOptions(front_axle_bogie_pitch=(
                     None if args.bogie_mount is None else args.bogie_mount == "pitch_joint")))

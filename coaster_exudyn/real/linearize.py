@@ -328,7 +328,8 @@ def _coordinates(mbs, train, handles):
 
 
 def linearize_at(track, train, s_z, v, a=0.0, tangential=None, options: RealOptions | None = None, *,
-                 settle=True, loads="dalembert", geometric_stiffness=True, kin=None) -> LinearizedSystem:
+                 settle=True, loads="dalembert", geometric_stiffness=True, kin=None,
+                 frame_terms=None) -> LinearizedSystem:
     """Linearize the real system frozen at station s_z moving at speed v.
 
     Parameters
@@ -356,6 +357,11 @@ def linearize_at(track, train, s_z, v, a=0.0, tangential=None, options: RealOpti
         Add d(C_q^T lambda)/dq (module doc, step 5).
     kin : KinematicsSolution, optional
         Ideal kinematics solved at the single station s_z (reused if given).
+    frame_terms : callable, optional
+        ``frame_terms(mbs, handles) -> (K_c, D_c, info)``: stiffness and
+        damping added to K and D before the projection, ``info`` into
+        ``lin.info`` (the ride frame's centrifugal and Coriolis terms,
+        :func:`coaster_exudyn.real.ride_frame.linearize_in_ride_frame`).
 
     Returns
     -------
@@ -378,6 +384,10 @@ def linearize_at(track, train, s_z, v, a=0.0, tangential=None, options: RealOpti
     # K and D are the result here: central differences in the contact's Jacobian
     with handles.contact.central_differences():
         M, K, D, C, K_g = exudyn_linearization(mbs, geometric_stiffness=geometric_stiffness)
+    extra = {}
+    if frame_terms is not None:
+        K_c, D_c, extra = frame_terms(mbs, handles)
+        K, D = K + K_c, D + D_c
     N = constraint_nullspace(C)
     lin = LinearizedSystem(
         M=N @ M @ N.T, D=N @ D @ N.T, K=N @ (K + K_g) @ N.T, basis=N, M_full=M, D_full=D,
@@ -385,7 +395,7 @@ def linearize_at(track, train, s_z, v, a=0.0, tangential=None, options: RealOpti
         s_z=s_z, v=float(v), a=float(a), tangential=bool(tangential))
     lin.info = dict(n_ode2=int(M.shape[0]), n_ae=int(C.shape[0]), rank=int(M.shape[0] - N.shape[0]),
                     settle=bool(settle), loads=loads, geometric_stiffness=bool(geometric_stiffness),
-                    g0=G0)
+                    g0=G0, **extra)
     lin.wall_time_s = time.perf_counter() - wall0
     return lin
 

@@ -164,42 +164,19 @@ def ride_frame_terms(mbs, handles, *, coriolis=True, step=HESSIAN_STEP):
 def linearize_in_ride_frame(track, train, s_z, v, a=0.0, tangential=None, options=None, *,
                             coriolis=True, geometric_stiffness=True, kin=None):
     """:func:`~coaster_exudyn.real.linearize.linearize_at` (settled under the
-    d'Alembert loads) with the ride frame's terms added: K + K_g + K_c, D + D_c.
+    d'Alembert loads) with the ride frame's terms added: K + K_g + K_c,
+    D + D_c (:func:`ride_frame_terms`). ``lin.info`` has ``ride_frame =
+    True``, ``coriolis`` and ``max_centrifugal_force`` [N]."""
+    from .linearize import linearize_at
 
-    The same steps as ``linearize_at``; the one difference is the hunk
-    ``K_full += K_c; D_full += D_c`` before the projection. Returns its
-    :class:`~coaster_exudyn.real.linearize.LinearizedSystem` with
-    ``info["ride_frame"] = True`` and ``info["max_centrifugal_force"]`` [N].
-    """
-    import time
-    from dataclasses import replace
+    def terms(mbs, handles):
+        K_c, D_c, info = ride_frame_terms(mbs, handles, coriolis=coriolis)
+        return K_c, D_c, dict(ride_frame=True, coriolis=bool(coriolis),
+                              max_centrifugal_force=info["max_force"])
 
-    from .builder import RealOptions
-    from .linearize import LinearizedSystem, _coordinates, constraint_nullspace, exudyn_linearization
-    from .run import RealRun
-    wall0 = time.perf_counter()
-    opts = options or RealOptions()
-    if tangential is not None:
-        opts = replace(opts, tangential=bool(tangential))
-    run = RealRun.at_station(track, train, s_z, v, a, opts, kin=kin).build()
-    run.settle("dalembert")
-    run.hold()
-    mbs, handles = run.mbs, run.handles
-    with handles.contact.central_differences():
-        M, K, D, C, K_g = exudyn_linearization(mbs, geometric_stiffness=geometric_stiffness)
-    K_c, D_c, info = ride_frame_terms(mbs, handles, coriolis=coriolis)
-    N = constraint_nullspace(C)
-    lin = LinearizedSystem(
-        M=N @ M @ N.T, D=N @ (D + D_c) @ N.T, K=N @ (K + K_g + K_c) @ N.T, basis=N, M_full=M,
-        D_full=D + D_c, K_full=K + K_c, K_geometric=K_g, constraint_jacobian=C,
-        coordinates=_coordinates(mbs, train, handles), s_z=run.hold_s, v=float(v), a=float(a),
-        tangential=bool(opts.tangential))
-    lin.info = dict(n_ode2=int(M.shape[0]), n_ae=int(C.shape[0]), rank=int(M.shape[0] - N.shape[0]),
-                    settle=True, loads="dalembert", geometric_stiffness=bool(geometric_stiffness),
-                    ride_frame=True, coriolis=bool(coriolis),
-                    max_centrifugal_force=info["max_force"])
-    lin.wall_time_s = time.perf_counter() - wall0
-    return lin
+    return linearize_at(track, train, s_z, v, a, tangential=tangential, options=options,
+                        settle=True, loads="dalembert", geometric_stiffness=geometric_stiffness,
+                        kin=kin, frame_terms=terms)
 
 
 def ride_frame_map(track, train, ride, s_stations, tangential=None, *, options=None, details=None, **kw):
