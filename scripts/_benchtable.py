@@ -2,7 +2,7 @@
 
 Usage: ``python scripts/_benchtable.py [out/bench/bench.json]``; prints the
 tables (end to end and solver only, lap sections, step study, goals of
-issue 13) to stdout. Reads only the JSON that ``scripts/bench.py`` wrote.
+issues 13 and 26) to stdout. Reads only the JSON that ``scripts/bench.py`` wrote.
 """
 from __future__ import annotations
 
@@ -13,6 +13,41 @@ from pathlib import Path
 
 def _f(x, nd=3):
     return "n/a" if x is None else f"{x:.{nd}f}"
+
+
+def _goals_26(b: dict) -> list:
+    """(label, measured, met) of issue 26's goals, from whichever benches ran."""
+    def met(ok):
+        return "n/a" if ok is None else ("yes" if ok else "no")
+    rows = []
+    r = b.get("bench_real", {})
+    for n in (3, 6):
+        if f"rtf_simulate_creep_{n}" in r:
+            wall = r[f"rtf_simulate_creep_{n}"] / r[f"rtf_solver_creep_{n}"]
+            cpu = r.get(f"ratio_simulate_over_solver_cpu_{n}")
+            rows.append((f"`simulate()` end to end >= 0.85 of solver only ({n} cars, creep, 2 s; wall, CPU)",
+                         f"{wall:.2f}, {_f(cpu, 2)}", met(wall >= 0.85)))
+    st = b.get("bench_study", {})
+    if st.get("case_overhead_after_first_s") is not None:
+        rows.append(("0.3 s study case after the first: overhead <= 1.5 s beyond its `simulate()`",
+                     f"{st['case_overhead_after_first_s']:.2f} s",
+                     met(st["case_overhead_after_first_s"] <= 1.5)))
+        sim = st["case_simulate_s"][0]
+        first = st["first_case_overhead_s"] + sim
+        rows.append(("first case of a fresh study <= 3 x (1.5 s + its `simulate()`)",
+                     f"{first:.2f} s against {3 * (1.5 + sim):.2f} s", met(first <= 3 * (1.5 + sim))))
+    p = b.get("bench_pipeline", {})
+    for name, label in (("demo", "`make demo`"), ("decay_map", "`decay-map scripts/decay_map.toml --workers 2`")):
+        if f"{name}_head_over_base" in p:
+            ratio = p[f"{name}_head_over_base"]
+            rows.append((f"{label}: wall <= 0.5 of {p.get('base', 'the base')} (CPU)",
+                         f"{ratio:.2f} ({p[f'{name}_head_over_base_cpu']:.2f}); outputs' largest "
+                         f"relative difference {p.get(f'{name}_max_rel_diff', 'n/a')}", met(ratio <= 0.5)))
+    w = b.get("bench_warmstart", {})
+    if "first_over_second" in w:
+        rows.append(("first run after install <= 1.3 x the second", f"{w['first_over_second']:.2f}",
+                     met(w["first_over_second"] <= 1.3)))
+    return rows
 
 
 def tables(b: dict) -> str:
@@ -76,6 +111,9 @@ def tables(b: dict) -> str:
     for label, value, ok in goals:
         value = _f(value) if isinstance(value, float) else value
         out.append(f"| {label} | {value} | {'yes' if ok else 'no'} |")
+    out += ["", "| goal of issue 26 | measured | met |", "| --- | --- | --- |"]
+    for label, value, ok in _goals_26(b):
+        out.append(f"| {label} | {value} | {ok} |")
     loads = [v.get("load_average_after") for v in b.values() if isinstance(v, dict)]
     loads = [x for x in loads if x is not None]
     if loads:
