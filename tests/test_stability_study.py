@@ -151,3 +151,25 @@ def test_case_key_follows_inputs_not_order(tmp_path):
     # the same parameters with other speeds are other cases (a resume must
     # not take a 2-speed sweep for a 3-speed one); distinct values, distinct keys
     assert {s.key for s in a}.isdisjoint({s.key for s in b}) and len({s.key for s in a}) == 2
+
+
+def test_a_divergence_below_the_band_is_reported_not_hidden(tmp_path, capsys):
+    # guide wheels with 0.5 mm clearance stand off the rail on the straight:
+    # the front axle drifts sideways, a real eigenvalue (measured +3.0 1/s at
+    # 30 m/s, +3.6 at 60), which no family in the 2-60 Hz band shows; with
+    # the file's 0.1 mm preload every eigenvalue is damped and the largest
+    # real part is the band's least damped mode (car 3's roll, -3.6 1/s)
+    study = _study(tmp_path, speeds="[30.0, 60.0]", extra="f_min = 2.0",
+                   axes='"train.wheel_types.side.delta_0" = [-5.0e-4, 1.0e-4]')
+    out = tmp_path / "out"
+    assert main(["study", str(study), "--out", str(out), "--workers", "1"]) == 0
+    clear, preload = _rows(out / "results.csv")
+    assert math.isnan(float(clear["critical_speed_m_s"])) and float(clear["least_sigma_1_s"]) < 0
+    assert float(clear["largest_real_1_s"]) > 1.0 and float(clear["unstable_from_m_s"]) == 30.0
+    assert math.isnan(float(preload["unstable_from_m_s"]))
+    assert float(preload["largest_real_1_s"]) == pytest.approx(float(preload["least_sigma_1_s"]),
+                                                               rel=1e-9)
+    text = capsys.readouterr().out
+    assert text.count("UNSTABLE outside the band: an eigenvalue has Re > 0 from 30 m/s") == 1
+    chart = _rows(out / "stability_chart_0.csv")
+    assert float(chart[0]["unstable_from_m_s"]) == 30.0 and chart[1]["unstable_from_m_s"] == "nan"

@@ -22,6 +22,7 @@ from conftest import ROOT
     ("train.wheel_types.*.k", "[N/m^n]"),
     ("train.wheel_types.*.rolling_offset", "[m]"),
     ("track.elements.3.radius", "[m]"),
+    ("train.car.chassis_mass", "[kg]"),
     ("train.car.rider_count", ""),                    # no Range table: the bare key
     ("excitation.irregularity.seed", ""),
 ])

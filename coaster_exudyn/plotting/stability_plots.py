@@ -56,11 +56,17 @@ def plot_speed_sweep(sweep, path, title=None) -> Path:
 
 def plot_parameter_chart(rows, key, path, unit="", title=None) -> Path:
     """Critical speed [m/s] (top) and the least damped mode's sigma [1/s] and
-    zeta [-] at the sweep's top speed (bottom) against a parameter's values;
-    non-numeric values (named sets) are placed at equal spacing."""
+    zeta [-] at the sweep's top speed (bottom, each point with its
+    frequency) against a parameter's values; non-numeric values (named
+    sets) are placed at equal spacing, values over a decade on a log axis
+    ticked at the values. Where an eigenvalue outside the tracked band is
+    less damped than the band's least damped mode (``row.largest_real``),
+    its real part is drawn too, and the speed from which one is positive
+    (``row.unstable_from``) is marked in the top panel."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import NullFormatter
 
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -73,19 +79,33 @@ def plot_parameter_chart(rows, key, path, unit="", title=None) -> Path:
     fig, (ax_c, ax_s) = plt.subplots(2, 1, figsize=(8, 7), sharex=True, layout="constrained")
     vc = np.array([r.critical_speed for r in rows])
     top = rows[0].top_speed if rows else float("nan")
-    ax_c.plot(x, vc, "o-", color="r")
+    ax_c.plot(x, vc, "o-", color="r",
+              label="critical speed (a mode in the band crosses)" if np.isfinite(vc).any() else None)
     none = ~np.isfinite(vc)
     if none.any():
         # a marker at the top speed for the values without a crossing
         ax_c.plot(x[none], np.full(none.sum(), top), "^", color="0.5",
                   label=f"no crossing below {top:g} m/s")
-        ax_c.legend(fontsize=8, loc="lower right")
+    sigma = np.array([r.sigma for r in rows])
+    big = np.array([getattr(r, "largest_real", np.nan) for r in rows], float)
+    v_un = np.array([getattr(r, "unstable_from", np.nan) for r in rows], float)
+    if np.isfinite(v_un).any():
+        ax_c.plot(x, v_un, "X", color="m", ms=9,
+                  label="unstable from: an eigenvalue outside the band has Re > 0")
+    ax_c.legend(fontsize=8, loc="lower right")
     ax_c.set_ylim(0, top * 1.1)
     ax_c.set_ylabel("critical speed [m/s]")
-    ax_s.plot(x, [r.sigma for r in rows], "o-", label="sigma [1/s]")
+    lines = ax_s.plot(x, sigma, "o-", label="sigma of the least damped mode in the band [1/s]")
+    for xi, si, r in zip(x, sigma, rows):
+        if np.isfinite(si):
+            ax_s.annotate(f"{r.frequency:.1f} Hz", (xi, si), textcoords="offset points",
+                          xytext=(4, 5), fontsize=7, color="C0")
+    if np.any(big > sigma + 1e-6):
+        lines += ax_s.plot(x, big, "x:", color="m", ms=8,
+                           label="largest Re(lambda) of all eigenvalues [1/s]")
     ax_z = ax_s.twinx()
     z = np.array([r.zeta for r in rows])
-    ax_z.plot(x, z, "s--", color="C1", label="zeta [-]")
+    lines += ax_z.plot(x, z, "s--", color="C1", label="its damping ratio zeta [-] (right axis)")
     if np.isfinite(z).any():
         # from zero (or below): a chart whose values agree to 1e-13 must
         # not draw their round-off on an offset axis
@@ -94,13 +114,21 @@ def plot_parameter_chart(rows, key, path, unit="", title=None) -> Path:
     ax_s.set_ylabel(f"least damped sigma at {top:g} m/s [1/s]")
     ax_z.set_ylabel("its damping ratio zeta [-]")
     ax_s.set_xlabel(f"{key}" + (f" [{unit}]" if unit else ""))
+    # below the panels: inside, it hides the points of one of the two axes
+    fig.legend(lines, [ln.get_label() for ln in lines], fontsize=7, loc="outside lower center",
+               ncols=2)
     if ticks is not None:
         ax_s.set_xticks(x, ticks)
     elif len(x) > 2 and np.all(x > 0) and x.max() / x.min() >= 10:
         ax_s.set_xscale("log")      # a chart over decades (stiffness, damping)
+        # ticked at the values: matplotlib's minor labels (3x10^4 4x10^4 ...) collide
+        ax_s.set_xticks(x, [f"{v:g}" for v in x])
+        ax_s.xaxis.set_minor_formatter(NullFormatter())
     for ax in (ax_c, ax_s):
         ax.grid(alpha=0.3)
-    ax_c.set_title(title or f"Stability chart: {key}")
+    for ax in (ax_c, ax_s, ax_z):
+        ax.margins(x=0.08)          # room for the last point's frequency
+    ax_c.set_title(title or f"Stability chart: {key}", fontsize=10)
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path

@@ -28,15 +28,30 @@ class ChartRow:
     frequency: float
     zeta: float
     label: str
+    largest_real: float = math.nan      # of all eigenvalues at the top speed [1/s]
+    unstable_from: float = math.nan     # lowest sweep speed with one > UNSTABLE_TOL [m/s]
+
+
+UNSTABLE_TOL = 1e-6
+"""[1/s]: a real part above it counts as unstable in ``unstable_from``."""
 
 
 def chart_row(value, sweep) -> ChartRow:
-    """The chart's row of one parameter value from its sweep."""
+    """The chart's row of one parameter value from its sweep.
+
+    ``largest_real`` and ``unstable_from`` come from every eigenvalue, in
+    the band or not (``sweep.meta["largest_real_1_s"]``, eigen measure
+    only; nan without it): a divergence below ``f_min`` has no family and
+    no critical speed, but the ride is unstable.
+    """
     k = sweep.least_damped_family
     crit = sorted(sweep.critical, key=lambda c: c["speed"])
+    big = np.asarray(sweep.meta.get("largest_real_1_s", [math.nan] * len(sweep.speeds)), float)
+    above = np.flatnonzero(big > UNSTABLE_TOL)
     return ChartRow(value, crit[0]["speed"] if crit else math.nan, crit[0]["label"] if crit else "",
                     float(sweep.speeds[-1]), float(sweep.sigma[-1, k]), float(sweep.frequency[-1, k]),
-                    float(sweep.zeta[-1, k]), sweep.labels[k])
+                    float(sweep.zeta[-1, k]), sweep.labels[k], float(big[-1]),
+                    float(sweep.speeds[above[0]]) if above.size else math.nan)
 
 
 def parameter_chart(track, train_path, key, values, speeds, *, options=None, progress=None,
@@ -67,10 +82,12 @@ def chart_csv(rows, key, path) -> Path:
     with path.open("w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow([key, "critical_speed_m_s", "critical_mode", "top_speed_m_s", "least_sigma_1_s",
-                    "least_frequency_hz", "least_zeta", "least_damped_mode"])
+                    "least_frequency_hz", "least_zeta", "least_damped_mode", "largest_real_1_s",
+                    "unstable_from_m_s"])
         for r in rows:
             w.writerow([r.value, f"{r.critical_speed:.6g}", r.critical_label, f"{r.top_speed:.6g}",
-                        f"{r.sigma:.6g}", f"{r.frequency:.6g}", f"{r.zeta:.6g}", r.label])
+                        f"{r.sigma:.6g}", f"{r.frequency:.6g}", f"{r.zeta:.6g}", r.label,
+                        f"{r.largest_real:.6g}", f"{r.unstable_from:.6g}"])
     return path
 
 

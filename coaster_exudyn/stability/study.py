@@ -322,7 +322,8 @@ def chart_metrics(sweep) -> dict:
     r = chart_row(None, sweep)
     return dict(critical_speed_m_s=r.critical_speed, critical_mode=r.critical_label,
                 top_speed_m_s=r.top_speed, least_sigma_1_s=r.sigma, least_frequency_hz=r.frequency,
-                least_zeta=r.zeta, least_damped_mode=r.label, n_crossings=len(sweep.critical))
+                least_zeta=r.zeta, least_damped_mode=r.label, n_crossings=len(sweep.critical),
+                largest_real_1_s=r.largest_real, unstable_from_m_s=r.unstable_from)
 
 
 def run_stability_case(spec: StabilityCaseSpec, stop=None) -> dict:
@@ -331,7 +332,7 @@ def run_stability_case(spec: StabilityCaseSpec, stop=None) -> dict:
     Returns the record: index, key, parameters, status (``done``,
     ``failed``, ``interrupted``), error, ``cases`` (the one contact case
     with the chart metrics), wall time [s]. A stop is seen between two
-    speeds (a linearization takes 3-14 s).
+    speeds (a linearization of the default train takes 0.04-0.6 s).
     """
     from ..app.control import StopRequest
     from ..app.records import DONE, INTERRUPTED, write_json
@@ -417,7 +418,9 @@ def write_charts(study, specs, result, out, plots=True) -> list:
             rows.append(ChartRow(s.axes[p], float(r["critical_speed_m_s"]), r["critical_mode"] or "",
                                  float(r["top_speed_m_s"]), float(r["least_sigma_1_s"]),
                                  float(r["least_frequency_hz"]), float(r["least_zeta"]),
-                                 r["least_damped_mode"]))
+                                 r["least_damped_mode"],
+                                 float(r.get("largest_real_1_s", "nan")),
+                                 float(r.get("unstable_from_m_s", "nan"))))
         if not rows:
             continue
         files.append(chart_csv(rows, p, out / f"stability_chart_{n}.csv"))
@@ -507,5 +510,17 @@ def summary_lines(result) -> list:
         lines.append(f"case {r['case']} ({desc}): {crit}; least damped at "
                      f"{float(r['top_speed_m_s']):g} m/s: sigma {float(r['least_sigma_1_s']):.4g} 1/s, "
                      f"{float(r['least_frequency_hz']):.4g} Hz, zeta {float(r['least_zeta']):.4g} "
-                     f"({r['least_damped_mode']})")
+                     f"({r['least_damped_mode']})" + _out_of_band(r))
     return lines
+
+
+def _out_of_band(row) -> str:
+    """The summary's warning when an eigenvalue outside the tracked band
+    (a divergence below f_min) has a positive real part."""
+    import math
+    v0 = float(row.get("unstable_from_m_s", "nan"))
+    if math.isnan(v0):
+        return ""
+    return (f"; UNSTABLE outside the band: an eigenvalue has Re > 0 from {v0:g} m/s "
+            f"(largest Re at {float(row['top_speed_m_s']):g} m/s: "
+            f"{float(row['largest_real_1_s']):+.4g} 1/s)")

@@ -245,6 +245,11 @@ def speed_sweep(track, train, speeds, *, options=None, tangential=None, f_min=0.
         The stationary ride's length [s] the section must hold.
     f_min, f_max, n_families, bisect, rtol, progress
         As :func:`sweep_families`.
+
+    The result's ``meta["largest_real_1_s"]`` is the largest real part of
+    all eigenvalues at each speed of ``speeds`` [1/s], in the band or not
+    (the rigid zeros dropped, :meth:`LinearizedSystem.modes`): a positive
+    one outside the band (a slow divergence) crosses no tracked family.
     """
     v = check_speeds(speeds, track, train, duration=duration)
     state = {}
@@ -254,6 +259,11 @@ def speed_sweep(track, train, speeds, *, options=None, tangential=None, f_min=0.
         state.setdefault("coords", em.coordinates)
         state["tangential"] = em.tangential
         state["wall"] = state.get("wall", 0.0) + em.wall_time_s
+        # every eigenvalue, in the band or not: a divergence below f_min (a
+        # real eigenvalue) is no family but makes the ride unstable
+        lam = np.asarray(em.eigenvalues)
+        state.setdefault("largest_real", {})[float(speed)] = float(lam.real.max()) if lam.size \
+            else math.nan
         return em.eigenvalues, em.shapes
 
     def labels_of(shapes):
@@ -263,6 +273,7 @@ def speed_sweep(track, train, speeds, *, options=None, tangential=None, f_min=0.
                             bisect=bisect, rtol=rtol, progress=progress, labels_of=labels_of)
     result.tangential = state["tangential"]
     result.meta["wall_time_s"] = state["wall"]
+    result.meta["largest_real_1_s"] = [state["largest_real"][float(x)] for x in v]
     return result
 
 

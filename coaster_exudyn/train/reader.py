@@ -53,6 +53,13 @@ def _rng(lo=-math.inf, hi=math.inf, lo_open=False, unit=""):
     return Range(lo, hi, lo_open=lo_open, unit=unit)
 
 
+CAR_RANGES = {
+    "chassis_mass": _rng(0.0, 1e5, lo_open=True, unit="[kg]"),
+    "rider_mass": _rng(0.0, 300.0, unit="[kg]"),
+}
+"""The ``[car]`` masses' ranges (their units label the study charts)."""
+
+
 class TrainReader(Reader):
     """:class:`coaster_exudyn.schema.Reader` with the train file's compound
     values (inertia tensors, unit vectors)."""
@@ -236,10 +243,9 @@ def _read_front_axle(fr: TrainReader, bogie_types: dict, rail: RailSpec) -> Fron
 
 def _read_car(cr: TrainReader, bogie_types: dict, rail: RailSpec) -> CarType:
     """``[car]``: loaded body, hitches, kingpins on the rail axis, drag, seats."""
-    car = CarType(chassis_mass=cr.number("chassis_mass",
-                                         _rng(0.0, 1e5, lo_open=True, unit="[kg]")),
+    car = CarType(chassis_mass=cr.number("chassis_mass", CAR_RANGES["chassis_mass"]),
                   rider_count=cr.integer("rider_count", 0, 40),
-                  rider_mass=cr.number("rider_mass", _rng(0.0, 300.0, unit="[kg]")),
+                  rider_mass=cr.number("rider_mass", CAR_RANGES["rider_mass"]),
                   com=cr.array("com", (3,), _rng(-10.0, 10.0, unit="[m]")),
                   inertia=cr.inertia("inertia"),
                   front_hitch=cr.array("front_hitch", (3,), _rng(-10.0, 10.0, unit="[m]")),
