@@ -19,6 +19,11 @@ import time
 import traceback
 from pathlib import Path
 
+# numpy's BLAS on one thread, as the command line runs it (coaster_exudyn/cli.py:
+# OpenBLAS's idle threads spin a second core for 0.1 s after a threaded call);
+# set before any bench imports numpy
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
 HERE = Path(__file__).resolve().parent
 
 

@@ -41,7 +41,8 @@ m/s). Per train (``_3`` / ``_6`` suffix):
   run's real-time factor with the contact calls' time taken out, the same
   Newton iterations: the bound of any speed-up of the contact alone.
 - ``rtf_simulate_normal``, ``rtf_simulate_creep``: end-to-end real-time
-  factor of ``simulate()`` (ideal start, settling, recording at 500 Hz);
+  factor of ``simulate()`` (ideal start, settling, recording at 500 Hz;
+  the creep run best of ``REPEAT``, one a round beside the solver-only runs);
   ``simulate_timings_creep``: its phases (``metadata["timings"]``, wall and
   CPU); ``ratio_simulate_over_solver_cpu``: the CPU real-time factor of all
   its phases over the solver-only creep run's (one run against the best of
@@ -147,12 +148,16 @@ def main(out_dir="out/bench", quick=False) -> dict:
         t_start = _benchlib.time_at(S_START, model)
         n = train.n_cars
         best = {}
+        e2e = None                     # the best end-to-end creep run: (wall RTF, result, marks)
         for _ in range(REPEAT):        # interleaved: each case sees the same load
             for case in ("normal", "creep", "floor"):
                 r = _solver_only(track, train, ride, t_start, case)
                 if case not in best or r["wall_s"] < best[case]["wall_s"]:
                     best[case] = r
                 best[case]["cpu_best_s"] = min(best[case].get("cpu_best_s", np.inf), r["cpu_s"])
+            rr, m = _benchlib.run_window(t_start, DURATION, model=model, tangential=True)
+            if e2e is None or m["rtf_end_to_end"] > e2e[0]:
+                e2e = (m["rtf_end_to_end"], rr, m)
         for case in ("normal", "creep", "floor"):
             key = "floor" if case == "floor" else f"solver_{case}"
             res[f"rtf_{key}_{n}"] = DURATION / best[case]["wall_s"]
@@ -171,11 +176,13 @@ def main(out_dir="out/bench", quick=False) -> dict:
         # the same run with contact forces and Jacobians free (same Newton
         # iterations): the most any speed-up of the contact itself can give
         res[f"rtf_solver_without_contact_{n}"] = DURATION / max(cr["wall_s"] - cr["call_s"] - cr["jac_s"], 1e-9)
-        for tangential, name in ((False, "normal"), (True, "creep")):
-            r, m = _benchlib.run_window(t_start, DURATION, model=model, tangential=tangential)
-            res[f"rtf_simulate_{name}_{n}"] = m["rtf_end_to_end"]
-            res[f"rtf_stepping_{name}_{n}"] = m["rtf_stepping"]
-            res[f"speed_range_{n}"] = m["speed_range"]
+        r, m = _benchlib.run_window(t_start, DURATION, model=model, tangential=False)
+        res[f"rtf_simulate_normal_{n}"] = m["rtf_end_to_end"]
+        res[f"rtf_stepping_normal_{n}"] = m["rtf_stepping"]
+        _, r, m = e2e                  # the creep run: best of the interleaved rounds
+        res[f"rtf_simulate_creep_{n}"] = m["rtf_end_to_end"]
+        res[f"rtf_stepping_creep_{n}"] = m["rtf_stepping"]
+        res[f"speed_range_{n}"] = m["speed_range"]
         # simulate()'s phases of the creep run (metadata["timings"]) and its
         # whole cost against the solver alone: issue 26's goal is >= 0.85
         timings = r.metadata["timings"]
