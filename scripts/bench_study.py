@@ -37,8 +37,8 @@ the idle time at the end, of the last pool run (the last case's end minus the ot
 
 ``case_overhead_*`` (issue 26: "a 0.3 s case inside a study, after the
 first: at most 1.5 s wall plus its simulate() time; the first case of a
-fresh study: at most 3x that"): a study of :data:`CASE_CASES` cases of
-0.3 s windows over ``scripts/scenarios/quick.toml`` (both contact cases,
+fresh study: at most 3x that"): a study of 4 cases (2 with ``--quick``) of
+0.3 s windows (0.25 s with ``--quick``) over ``scripts/scenarios/quick.toml`` (both contact cases,
 so two ``simulate()`` runs a case; the grid varies the rider mass, so two of
 the cases compute their own ideal ride, and the creep law, so two reuse
 one), run serially in a fresh ``python -m coaster_exudyn study`` process.
@@ -106,10 +106,6 @@ scenario = "{scenario}"
 "train.car.rider_mass" = [75.0, 90.0]
 "train.wheel_types.*.mu0" = {mu0}
 """
-CASE_CASES = 4
-"""Cases of the case-overhead study (2 in ``--quick``)."""
-
-
 def _env():
     env = dict(os.environ, MPLBACKEND="Agg")
     env["PYTHONPATH"] = os.pathsep.join(p for p in (str(ROOT), env.get("PYTHONPATH", "")) if p)

@@ -83,11 +83,12 @@ def _module_name(path):
 MODULES = {_module_name(p): p for p in sorted(PKG.rglob("*.py"))}
 
 
-def _imported_modules(path):
-    """(line, module) for every package module that ``path`` imports."""
+def _imported_modules(path, source=None):
+    """(line, module) for every package module that ``path`` (or ``source``
+    read as the module at ``path``) imports."""
     name = _module_name(path)
     package = name if path.name == "__init__.py" else name.rpartition(".")[0]
-    for node in ast.walk(ast.parse(path.read_text())):
+    for node in ast.walk(ast.parse(path.read_text() if source is None else source)):
         if isinstance(node, ast.Import):
             for a in node.names:
                 if a.name in MODULES:
@@ -167,8 +168,13 @@ def test_the_graph_sees_relative_absolute_and_function_level_imports():
     graph = import_graph()
     # module level, relative: tracks/track.py imports its knots module
     assert "coaster_exudyn.tracks.knots" in graph["coaster_exudyn.tracks.track"]
-    # absolute ``from coaster_exudyn.x import y`` of a module (app/study.py)
-    assert "coaster_exudyn.app.inputs" in graph["coaster_exudyn.app.study"]
+    # absolute imports (the package has none left: a source read as app/study.py)
+    source = ("from coaster_exudyn.app.inputs import load_track\n"
+              "import coaster_exudyn.train.reader\n"
+              "def f():\n    from coaster_exudyn import schema\n")
+    found = {m for _, m in _imported_modules(PKG / "app" / "study.py", source)}
+    assert found == {"coaster_exudyn.app.inputs", "coaster_exudyn.train.reader",
+                     "coaster_exudyn.schema"}, found
     # inside a function: app/inputs.py imports the train package in load_train
     assert "coaster_exudyn.train" in graph["coaster_exudyn.app.inputs"]
 

@@ -23,6 +23,9 @@ def test_pairwise_sum_is_numpys_bit_for_bit(n):
         expected = d[:, col].sum()
         got = _record.pairwise_sum(d[:, col], 0, n)
         assert np.float64(got).tobytes() == expected.tobytes(), (n, col, got, expected)
+    # the sign of a zero sum too: a column of -0.0 (wheels without contact power)
+    z = np.full((n, 2), -0.0)
+    assert np.float64(_record.pairwise_sum(z[:, 0], 0, n)).tobytes() == z[:, 0].sum().tobytes(), n
 
 
 def test_samples_are_the_state_at_output_times_and_survive_growth(straight, train):

@@ -214,3 +214,10 @@ def test_plot_of_a_scenario_directory_writes_its_report_again(tmp_path, demo_tra
     assert page.is_file() and (d / "real" / "hill" / "gloads_real_vs_ideal.png").is_file()
     from coaster_exudyn.app.report import report_with_verdict
     assert report_with_verdict(d / "real", tmp_path / "again.html")[1].line() == by_plot["line"]
+    # a report that fails on the saved files fails the command, even quiet
+    # (before the fix: exit 0 and nothing said), naming the refused key
+    (d / "case.json").write_text(json.dumps({"parameters": {"train.train.n_cars": -1}}))
+    from coaster_exudyn.errors import InputError
+    with pytest.raises(InputError, match="report: .*n_cars"):
+        plot(d, "report", quiet=True)
+    assert cli.main(["plot", str(d), "--figures", "report", "--quiet"]) == 2

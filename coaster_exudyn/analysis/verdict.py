@@ -31,6 +31,11 @@ from ..errors import EXIT_ASSESSMENT_FAILED, EXIT_OK, EXIT_RUN_FAILED
 
 STATUSES = ("pass", "FAIL", "stalled", "failed")
 
+IDEAL_LABEL = "ideal (whole ride)"
+"""The label of the whole ideal ride's assessment among a run's labelled
+assessments (the real windows are ``"real <case>"``; ``run_scenario`` judges
+it under this name, the report finds it by it)."""
+
 EXIT_STATUS = {"pass": EXIT_OK, "FAIL": EXIT_ASSESSMENT_FAILED, "stalled": EXIT_RUN_FAILED,
                "failed": EXIT_RUN_FAILED}
 """Exit status of the commands per verdict status."""

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError
+from .records import read_summary
 
 STATUSES = ("ok", "partial", "interrupted", "failed")
 """Case status: ran to the end with every analysis (``ok``); stopped early
@@ -146,10 +146,7 @@ class ScenarioResult:
     def load(cls, directory) -> "ScenarioResult":
         """Read a saved result (``summary.json``)."""
         d = Path(directory)
-        try:
-            data = json.loads((d / "summary.json").read_text())
-        except (OSError, ValueError) as exc:
-            raise InputError(f"no readable summary.json: {exc}", source=d) from None
+        data = read_summary(d)
         data.pop("ok", None)
         data.pop("partial", None)
         cases = {k: CaseOutcome(**v) for k, v in data.pop("cases", {}).items()}

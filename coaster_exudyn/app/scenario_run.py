@@ -18,15 +18,12 @@ from pathlib import Path
 
 import numpy as np
 
+from ..analysis.verdict import IDEAL_LABEL
 from ..errors import InputError, SimulationError
 from .control import RunProgress, StopRequest, compiled_here, log
 from .scenario_figures import case_figures, ideal_figures, scenario_figures
 from .scenario_file import Scenario
 from .scenario_result import CaseOutcome, ScenarioResult
-
-IDEAL_LABEL = "ideal (whole ride)"
-"""Label of the whole-ride assessment in a verdict (the real windows are
-``"real <case>"``)."""
 
 
 def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = None,

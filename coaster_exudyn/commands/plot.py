@@ -9,7 +9,9 @@ files the run names (with a study case's overrides). When the chosen set
 holds ``report`` (``summary`` and ``all`` do) the report is written again
 too (``real/report.html``, assessed from the saved files), as ``run`` writes it.
 
-Exit status: 0 figures written, 2 bad input (no such result, unknown figure).
+Exit status: 0 figures written, 2 bad input (no such result, unknown figure, or
+an output that fails on the saved files, e.g. the report of a study case whose
+overrides its train file refuses; the other figures are written).
 """
 from __future__ import annotations
 
@@ -101,9 +103,16 @@ def plot_scenario_dir(directory, figures="summary", quiet=False) -> list:
         # saved files); the animation needs the solution file: `animate`
         outputs = tuple(n for n in ("relative_vibration", "report") if n in names)
         if outputs:
+            before = {k: len(c.errors) for k, c in result.cases.items()}
             files += scenario_outputs(replace(scenario, analysis={
                 **scenario.analysis, "figures": outputs}),
                 results, track, train, d, quiet, result)
+            # a failed output (the report, the vibration) fails the command
+            failed = list(dict.fromkeys(e for k, c in result.cases.items()
+                                        for e in c.errors[before[k]:]))
+            if failed:
+                raise InputError("; ".join(failed) + f" (the other {len(files)} figure files "
+                                 f"are written)", source=d)
     return files
 
 

@@ -92,8 +92,9 @@ from .rail_projection import (PROJECTION_TAYLOR_STEP, project_on_rail,  # noqa: 
 from .rolling_resistance import rolling_resistance_offset
 
 # The kernels' tables: plain numpy arrays, one row per wheel or bogie, built
-# once by ``coaster_exudyn.real.contact_model.contact_arrays`` (wheels come
-# bogie by bogie). Each column constant names what its column holds and its
+# by ``coaster_exudyn.real.contact_model.build_contact_arrays`` (wheels come
+# bogie by bogie; ``real.builder`` scales the stiffness, damping and preload
+# columns of a run's options afterwards). Each column constant names what its column holds and its
 # unit; a constant ending in a range (0:3) is the first of three columns.
 
 # ``wheel_params`` (float64, one row per wheel): geometry, contact laws and

@@ -39,7 +39,7 @@ NEED_CONTACT = -1   # the contact's last evaluation is not at this state: evalua
 NO_SAMPLE = 0       # no output at this step
 SAMPLE = 1          # an output time: call sample()
 
-# what sample() returns (>= 0: all is well)
+# what sample() returns (OK: all is well; else the check that stopped the run)
 OK = 0
 NON_FINITE = 1      # a wheel with a non-finite gap (index in flag[0])
 DERAILED = 2        # a wheel's gap above the limit (index in flag[0])
@@ -89,8 +89,10 @@ def pairwise_sum(a, lo, n):
     sum equals ``ndarray.sum`` bit for bit. numpy's recursion is unrolled
     into an explicit stack: numba's on-disk cache of a recursive function
     crashed the process that loaded it (numba 0.6x)."""
+    # + 0.0: numpy's sum starts from +0.0, so a range of -0.0 only sums to
+    # +0.0 (x + 0.0 is x for every other x)
     if n <= 128:
-        return _block_sum(a, lo, n)
+        return _block_sum(a, lo, n) + 0.0
     depth = 130                    # > 2 log2(n): the halves shrink by 2 per level
     f_lo = np.empty(depth, np.int64)
     f_n = np.empty(depth, np.int64)
@@ -119,7 +121,7 @@ def pairwise_sum(a, lo, n):
             vals[nv - 2] = vals[nv - 2] + vals[nv - 1]
             nv -= 1
             top -= 1
-    return vals[0]
+    return vals[0] + 0.0
 
 
 @njit(cache=True, error_model="numpy")

@@ -131,6 +131,8 @@ class Recorder:
             self.contact_calls += 1
             code = _record.step(t, q, qt, ae, self.ae, self.ltg, c.last_q, c.last_qt, c.evaluated,
                                 c.diag, tt, self.fa_off, self.st)
+            if code == _record.NEED_CONTACT:   # forces() keeps q bit for bit: cannot happen
+                raise RuntimeError("the contact's evaluation is not at the recorded state")
         if code == _record.NO_SAMPLE:
             return True
         if self.n == self.capacity:

@@ -9,11 +9,11 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
+from ...analysis.verdict import IDEAL_LABEL
 from ...errors import InputError
 from .cases import analyse_case
 from .reading import case_axes, case_overrides, scenario_dir, scenario_summary
 
-IDEAL_LABEL = "ideal (whole ride)"
 """The whole-ride assessment's label in a verdict (as run_scenario labels it)."""
 
 
