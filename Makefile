@@ -36,3 +36,4 @@ clean:
 # whose kernels others inline (tracks/_compiled.py, contact/*.py), drop it
 clean-numba:
 	find coaster_exudyn -name '*.nbi' -delete -o -name '*.nbc' -delete
+	rm -f $(VENV)/.installed    # so the next install (demo, test) warms the kernels up again
