@@ -180,7 +180,7 @@ def main(out_dir, quick=False, base=BASE, rounds=2) -> dict:
             result.update(demo_max_rel_diff=d, demo_values_compared=n, demo_worst_key=key)
         outputs = {}
         result.update(_ab("decay_map", ["decay-map", "scripts/decay_map.toml", "--workers", "2",
-                                        "--quiet"], trees, out, max(1, rounds // 2), outputs))
+                                        "--quiet"], trees, out, rounds, outputs))
         if "base" in outputs:
             a, b = (outputs[s] / "decay_map.csv" for s in ("head", "base"))
             if a.is_file() and b.is_file():
