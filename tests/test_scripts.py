@@ -121,6 +121,15 @@ def _bench_driver(mod, out):
     assert list(summary) == ["bench_creep"] and summary["bench_creep"]["n_states"] == 1000
 
 
+def _circle_ride(mod, out):
+    assert mod.main(["--quick", "--out", str(out)]) == 0
+    report = json.loads((out / "circle_ride.json").read_text())
+    # one speed: both linearizations and the yaw pulse's time response
+    assert list(report) == ["20"]
+    assert set(report["20"]["linearizations"]) == {"ride_frame", "ride_state"}
+    assert report["20"]["time_domain"]["peak"] > 0.0
+
+
 def _creep_curves(mod, out):
     assert mod.main(["--out", str(out)]) == 0
     assert _is_png(out / "creep_curves.png")
@@ -160,6 +169,7 @@ SHORT = {
     "bench_study": _bench_study,
     "bench_tracks": _bench_tracks,
     "bench_warmstart": _bench_warmstart,
+    "circle_ride": _circle_ride,
     "creep_curves": _creep_curves,
     "stability_map": _stability_map,
     "step_study": _step_study,

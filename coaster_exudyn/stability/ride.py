@@ -6,8 +6,17 @@ equations written relative to the ideal motion, and its stability is that
 of a linear time-invariant system (issue 28). :class:`ConstantSpeedRide` is
 such a ride with the interface :func:`coaster_exudyn.real.simulate.simulate`
 takes (arrays ``t``, ``s_z``, ``v``, ``a``), and :func:`stationary_ride`
-checks that a track section holds it: the whole train on the section at the
-start and the front axle still on it at the end, with a margin.
+checks that a track section holds it: on an open section the whole train on
+it at the start and the front axle still on it at the end, with a margin.
+
+On a closed track of constant curvature and bank (``Track.circle``) the same
+ride is time-invariant in the frame rotating at Omega = v / R about the
+circle's axis, and the ride may wrap around: s_z grows past the track's
+length L and the contact, the drive and the recorder take stations modulo L
+(``tests/test_stability_ride.py`` runs one past its first lap). A closed
+track has no length limit on v x duration; it is the caller's to choose one
+whose curvature is steady (a closed circuit with straights and transitions
+is accepted too, but its ride is then periodic, not time-invariant).
 
 The spline ``simulate`` puts through the ride's samples reproduces a
 straight line to round-off; a ride sampled at three points keeps its second
@@ -98,15 +107,20 @@ def stationary_ride(track, train, speed, *, duration, s_start=None, where="stati
     Parameters
     ----------
     track : Track
-        An open straight (or any open section) of length L [m].
+        An open straight (or any open section) of length L [m], or a closed
+        track (a steady curve such as ``Track.circle``: the ride wraps
+        around, module doc).
     train : Train
     speed : float
-        v [m/s], 0 < v <= (L - s_start - END_MARGIN) / duration.
+        v [m/s]; on an open section 0 < v <= (L - s_start - END_MARGIN) /
+        duration, on a closed track any v > 0.
     duration : float
         Length of the ride [s] (settle plus the perturbed window).
     s_start : float, optional
         Front-axle station at t = 0 [m]; default: the train just on the
-        section (its extent plus :data:`END_MARGIN`).
+        section (its extent plus :data:`END_MARGIN`; on a closed track the
+        same station, which puts the whole train past the seam). On a
+        closed track any finite station in [0, L).
     where : str
         Key prefix for error messages.
 
@@ -120,13 +134,18 @@ def stationary_ride(track, train, speed, *, duration, s_start=None, where="stati
         raise InputError(f"must be a finite speed > 0 [m/s], got {speed!r}", where=f"{where}.speed")
     if not isinstance(duration, (int, float)) or not math.isfinite(duration) or duration <= 0:
         raise InputError(f"must be a finite time > 0 [s], got {duration!r}", where=f"{where}.duration")
-    if track.closed:
-        raise InputError("a stationary ride needs an open section (a straight); the track is closed",
-                         source=getattr(track, "source", None), where=f"{where}.track")
     length = float(track.length)
     extent = train_extent(track, train, min(length, 60.0))
     s_min = extent + END_MARGIN
     s0 = s_min if s_start is None else float(s_start)
+    if track.closed:
+        # no ends to run off: the ride wraps around (module doc)
+        if s_start is None:
+            s0 = s_min % length
+        if not (math.isfinite(s0) and 0.0 <= s0 < length):
+            raise InputError(f"s_start = {s_start!r} m; allowed [0, {length:.2f}) m on the closed "
+                             f"{length:.1f} m track", where=f"{where}.s_start")
+        return ConstantSpeedRide(s0, float(speed), float(duration))
     if not (math.isfinite(s0) and s_min <= s0 < length - END_MARGIN):
         raise InputError(f"s_start = {s_start!r} m; allowed [{s_min:.2f}, {length - END_MARGIN:.2f}) m "
                          f"(the whole train, {extent:.2f} m, on the {length:.1f} m section)",
