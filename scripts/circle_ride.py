@@ -25,8 +25,11 @@ this script prints
    the pulse over 0.5 s, and, in ``--slow-band`` over the rest of the run,
    the slow yaw oscillation (the no-creep case's centrifugal pendulum);
 4. :func:`coaster_exudyn.stability.steady.impulse_measure` with its pulses
-   after ``--settle`` s (each car's a_rel, matrix pencil in ``--band``)
-   against the nearest eigenvalue of 1. and of 2.
+   after ``--settle`` s (each car's a_rel, matrix pencil in ``--band`` over
+   ``--fit-window`` s) against the nearest eigenvalue of 1. and of 2.;
+5. the least damped mode of 1. and 2. in ``--band`` is the front axle's
+   (10.4 Hz), which no car's a_rel shows: a yaw pulse (``--mode-torque``) on
+   ``--mode-body`` after ``--settle`` s, its yaw fitted the same way.
 
 Prints the numbers (``--out``: also ``circle_ride.json``). ``--quick``: one
 speed, short runs, the plumbing only.
@@ -96,6 +99,25 @@ def time_domain(track, train, v, args, opts, band, slow_band):
                 samples=samples)
 
 
+def least_damped_pulse(track, train, v, args, opts, band, lins):
+    """Step 5: a yaw pulse on ``--mode-body`` (the body of the least damped
+    mode, which no car's a_rel shows), its yaw's pencil against both
+    linearizations' least damped mode."""
+    from coaster_exudyn.analysis.decay import fit_decay
+    from coaster_exudyn.stability.circle import yaw_pulse_response
+    t_pulse = args.settle
+    t, _, dyaw = yaw_pulse_response(track, train, v, args.mode_body, torque=args.mode_torque, t_pulse=t_pulse,
+                                    duration=t_pulse + 0.3 + args.fit_window, options=opts)
+    fit = fit_decay(t, dyaw, t_from=t_pulse + 0.3, f_min=band[0], f_max=band[1], where="dyaw")
+    print(f"  yaw pulse {args.mode_torque:g} N m on {args.mode_body} at {t_pulse:g} s, its yaw fitted "
+          f"{t_pulse + 0.3:g} s + {args.fit_window:g} s: {fit.sigma:+.3f} 1/s {fit.frequency:.3f} Hz "
+          f"(energy {fit.energy_fraction:.2f}); least damped "
+          + ", ".join(f"{k} {d['least'][0]:+.3f} 1/s {d['least'][1]:.3f} Hz (d sigma "
+                      f"{fit.sigma / d['least'][0] - 1:+.1%}, d f {fit.frequency / d['least'][1] - 1:+.2%})"
+                      for k, d in lins.items()))
+    return dict(sigma=fit.sigma, f=fit.frequency, energy=fit.energy_fraction)
+
+
 def a_rel_pulses(track, train, v, args, opts, band, lins):
     """Step 4: every channel's fit against the nearest eigenvalue of each linearization."""
     from coaster_exudyn.stability.steady import impulse_measure
@@ -136,8 +158,11 @@ def main(argv=None) -> int:
     p.add_argument("--slow-band", default="0.1,2", help="band of the slow yaw fit [Hz]")
     p.add_argument("--fit-window", type=float, default=1.2,
                    help="step 4's fitted window [s] (1.2: the straight's check)")
+    p.add_argument("--mode-body", default="front_axle",
+                   help="step 5's body: the least damped mode's (the front axle's 10.4 Hz on the circle)")
+    p.add_argument("--mode-torque", type=float, default=50.0, help="step 5's yaw pulse peak [N m]")
     p.add_argument("--no-creep", action="store_true", help="normal contact only")
-    p.add_argument("--no-impulse-measure", action="store_true", help="skip step 4")
+    p.add_argument("--no-impulse-measure", action="store_true", help="skip steps 4 and 5")
     p.add_argument("--out", type=Path, default=None, help="write circle_ride.json there")
     p.add_argument("--quick", action="store_true", help="one speed (20 m/s), 1.5 s runs, no step 4")
     args = p.parse_args(argv)
@@ -180,7 +205,9 @@ def main(argv=None) -> int:
         ns = {k: nearest(d["lam"], s, f) for k, d in lins.items()}
         print(f"    pencil {band[0]:g}-{band[1]:g} Hz: {s:+.3f} 1/s {f:.3f} Hz (energy {e:.2f}); nearest eigenvalue "
               + ", ".join(f"{k} {a:+.3f} 1/s {b:.3f} Hz" for k, (a, b) in ns.items()))
-        if td["slow"] is not None:
+        if td["slow"] is not None and not np.isfinite(td["slow"][0]):
+            print(f"    pencil {slow_band[0]:g}-{slow_band[1]:g} Hz: no mode (the signal is round-off there)")
+        elif td["slow"] is not None:
             s, f, e = td["slow"]
             print(f"    pencil {slow_band[0]:g}-{slow_band[1]:g} Hz: {s:+.2e} 1/s {f:.4f} Hz (energy {e:.2f}); "
                   "nearest eigenvalue " + ", ".join(f"{k} {a:+.2e} 1/s {b:.4f} Hz" for k, (a, b) in
@@ -190,6 +217,7 @@ def main(argv=None) -> int:
                      time_domain=td)
         if not args.no_impulse_measure:
             entry["impulse_measure"] = a_rel_pulses(track, train, v, args, opts, band, lins)
+            entry["least_damped_pulse"] = least_damped_pulse(track, train, v, args, opts, band, lins)
         report[f"{v:g}"] = entry
     if args.out is not None:
         args.out.mkdir(parents=True, exist_ok=True)

@@ -150,3 +150,27 @@ def test_with_creep_the_ride_frames_slow_bogie_yaw_divergence_is_not_in_the_time
     # against that linearization's -53.16 1/s, 41.648 Hz (-0.6 %, +0.5 %)
     assert fast.sigma == pytest.approx(near.real, rel=0.05)
     assert fast.frequency == pytest.approx(near.imag / (2 * math.pi), rel=0.02)
+
+
+def test_the_least_damped_mode_on_the_circle_is_the_front_axles_in_both_measures(circle, train):
+    """20 m/s, creep on: the least damped oscillatory mode (2-60 Hz) of the ride-frame
+    linearization is the front axle's roll, pitch and yaw at 10.4 Hz, which no car's
+    a_rel shows; a 50 N m yaw pulse on the front axle and its yaw's matrix pencil."""
+    from coaster_exudyn.analysis.decay import fit_decay
+    from coaster_exudyn.real.builder import RealOptions
+    from coaster_exudyn.real.ride_frame import linearize_in_ride_frame
+    from coaster_exudyn.stability.circle import yaw_pulse_response
+    from coaster_exudyn.stability.critical import least_damped
+    from coaster_exudyn.stability.steady import describe_shape
+    v, opts = 20.0, RealOptions(tangential=True)
+    lin = linearize_in_ride_frame(circle, train, 50.0, v, options=opts)
+    lam, shapes = lin.modes()
+    eig = least_damped(lam, f_min=2.0, f_max=60.0)
+    assert describe_shape(shapes[:, eig.index], lin.coordinates, top=1)[0][0] == "front_axle"
+    t, _, dyaw = yaw_pulse_response(circle, train, v, "front_axle", torque=50.0, t_pulse=3.0, duration=4.5,
+                                    options=opts)
+    fit = fit_decay(t, dyaw, t_from=3.3, window=1.2, f_min=2.0, f_max=60.0)
+    # measured: eigenvalue -3.640 1/s, 10.416 Hz; fit -3.696 1/s, 10.416 Hz
+    # (energy 0.81): +1.5 % and 0.0 %, the straight's 5 % and 2 %
+    assert fit.sigma == pytest.approx(eig.sigma, rel=0.05)
+    assert fit.frequency == pytest.approx(eig.frequency, rel=0.02)

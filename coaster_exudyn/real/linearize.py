@@ -344,8 +344,10 @@ def linearize_at(track, train, s_z, v, a=0.0, tangential=None, options: RealOpti
         Acceleration d2s_z/dt2 [m/s^2] (for the d'Alembert loads).
     tangential : bool, optional
         Creep forces and rolling resistance in the linearization (the
-        settling itself is always normal-contact only, as in ``simulate``);
-        None: ``options.tangential`` (default True).
+        settling itself is always normal-contact only, as in ``simulate``;
+        on a curve the creep forces then move a ride away from that state,
+        see :mod:`coaster_exudyn.stability.circle`); None:
+        ``options.tangential`` (default True).
     options : RealOptions, optional
         Its ``tangential`` is overridden by the argument when that is given.
     settle : bool

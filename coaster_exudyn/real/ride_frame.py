@@ -36,9 +36,15 @@ the bogie's centre of mass lies 0.01 m off the kingpin axis, and the
 centrifugal pendulum stiffness m (v^2 / R) d = 83 kg x 13.3 m/s^2 x 0.01 m
 = 11 N m/rad is 100 times larger and of the stabilizing sign. With these
 terms no eigenvalue is positive and the bogie yaw is a 0.27 Hz undamped
-oscillation (1.686 rad/s; sqrt((k + m (v^2/R) d) / J) = 1.70). With creep
-forces a slower divergence of the same bogie remains at 20 m/s, +0.030 1/s
-(frozen: +0.102), not explained by these terms.
+oscillation (1.686 rad/s; sqrt((k + m (v^2/R) d) / J) = 1.70), which a
+stationary ride on the circle shows to 0.1 % (0.26855 Hz against 0.26834,
+tests/test_stability_circle.py). With creep forces a slower divergence of
+the same bogie remains at 20 m/s, +0.030 1/s (frozen: +0.102); it is not in
+the time domain: the linearized state (normal-contact settle) is not the
+ride's, whose creep forces yaw that bogie until a guide wheel touches, and
+linearized at the ride's own state
+(:func:`coaster_exudyn.stability.circle.steady_state_linearization`) no
+eigenvalue is near zero.
 
 Units: K_c [N/m, N, N m] and D_c [N s/m, ...] on the ODE2 coordinates of
 the nodes (3 positions, 4 Euler parameters each).
