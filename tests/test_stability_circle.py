@@ -72,8 +72,8 @@ def test_unperturbed_ride_on_the_circle_stays_steady_past_a_lap(lap_run):
     # measured after 2 s: a_rel moves by 2.1e-6 g (normal) and 1.9e-6 g (creep)
     # around its steady offset of 1.9e-3 g (the settled deflections), evenly
     # over the run (1.0-3.0e-6 g in each 2 s window, the seam crossings at
-    # 11.7-12.3 s included): the floor of the rail tables' interpolation and
-    # of the undamped 0.2 Hz bogie yaw the start leaves without creep. With
+    # 11.7-12.3 s included): a floor without a trend (without creep the
+    # start also leaves an undamped 0.2 Hz bogie yaw of ~1e-6 rad). With
     # creep the start transient is 7.4e-5 g after 1 s: the creep forces yaw
     # the bogies into their curve state. 2e-5 g is ten times the floor.
     change = np.abs(a[late] - a[late][0]).max()
@@ -141,8 +141,9 @@ def test_with_creep_the_ride_frames_slow_bogie_yaw_divergence_is_not_in_the_time
     assert peak == pytest.approx(2.16e-6, rel=0.05)
     assert late < 1e-5 * peak
     # the state the ride reached differs from the normal-contact settle: the
-    # creep forces yaw the bogie by 4.7 mrad until its rear guide wheel
-    # touches (467 N); linearized there no eigenvalue is near zero (measured
+    # creep forces yaw the bogie to -4.72 mrad from its ideal heading (+0.40
+    # without creep) and its rear guide wheel touches the rail (467 N; 0.8-1.0 mm
+    # clear, in the settle); linearized there no eigenvalue is near zero (measured
     # largest real part -3.730 1/s, the front axle's 10.43 Hz roll) and the
     # bogie yaws in modes at 19.0 Hz (-12.9 1/s) and 42.3 Hz (-53.6 1/s)
     assert lam_s.real.max() < -1.0
