@@ -175,8 +175,12 @@ def verdict(result: StudyResult):
     return combine(vs)
 
 
-def collect(study, specs, out_dir) -> StudyResult:
-    """Gather every case's record into the study table and write it (see module doc)."""
+def collect(study, specs, out_dir, contact_of=lambda spec: "") -> StudyResult:
+    """Gather every case's record into the study table and write it (see module doc).
+
+    ``contact_of(spec)``: the contact case a row of a case without a record
+    of its cases stands for ("" for a scenario's; a stability study's is its
+    one contact case)."""
     from .records import DONE, INTERRUPTED, read_case
     from .study import parameter_unit
     out = Path(out_dir)
@@ -188,7 +192,7 @@ def collect(study, specs, out_dir) -> StudyResult:
         if status != DONE:
             (res.interrupted if status in (INTERRUPTED, "missing") else res.failed).append(
                 dict(index=spec.index, key=spec.key, status=status, error=rec.get("error", "")))
-        cases = rec.get("cases") or {"": {}}
+        cases = rec.get("cases") or {contact_of(spec): {}}
         judged = _verdicts(spec.directory)
         for contact, c in cases.items():
             v = judged.get(contact, {})

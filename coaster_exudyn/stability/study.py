@@ -54,7 +54,7 @@ import json
 import os
 import time
 import traceback
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 from .. import __version__, schema
@@ -437,31 +437,10 @@ def write_charts(study, specs, result, out, plots=True) -> list:
 
 def collect(study, specs, out_dir):
     """The study table of the cases' records (results.csv, results.nc,
-    failed.txt; :class:`coaster_exudyn.app.results.StudyResult`)."""
-    from ..app.records import DONE, INTERRUPTED, read_case
-    from ..app.results import StudyResult
-    from ..app.study import parameter_unit
-    out = Path(out_dir)
-    res = StudyResult(name=study.name, parameters=study.parameter_names, directory=str(out),
-                      units={p: parameter_unit(p) for p in study.parameter_names})
-    for spec in specs:
-        rec = read_case(spec.directory) or dict(status="missing", error="not run", cases={})
-        status = rec.get("status", "missing")
-        if status != DONE:
-            (res.interrupted if status in (INTERRUPTED, "missing") else res.failed).append(
-                dict(index=spec.index, key=spec.key, status=status, error=rec.get("error", "")))
-        cases = rec.get("cases") or {CONTACT[spec.settings.creep]: {}}
-        for contact, c in cases.items():
-            row = dict(case=spec.index, key=spec.key, contact=contact, status=status, verdict="",
-                       error=rec.get("error", ""))
-            row.update({p: spec.axes.get(p, spec.parameters.get(p)) for p in res.parameters})
-            row.update(c.get("metrics", {}))
-            res.rows.append(row)
-    res.to_csv(out / "results.csv")
-    res.to_netcdf(out / "results.nc")
-    lines = [f"case {f['index']} ({f['key']}): {f['status']}: {f['error']}" for f in res.failed]
-    (out / "failed.txt").write_text("\n".join(lines) + ("\n" if lines else ""))
-    return res
+    failed.txt): :func:`coaster_exudyn.app.results.collect`, a row per case
+    (its one contact case)."""
+    from ..app.results import collect as collect_study
+    return collect_study(study, specs, out_dir, contact_of=lambda spec: CONTACT[spec.settings.creep])
 
 
 def run_stability_study(study, out_dir, *, workers=None, dask=None, scheduler=None, quiet=False,
