@@ -23,6 +23,8 @@ from conftest import ROOT
     ("train.wheel_types.*.rolling_offset", "[m]"),
     ("track.elements.3.radius", "[m]"),
     ("train.car.chassis_mass", "[kg]"),
+    ("train.car.front_hitch.0", "[m]"),               # one entry of a vector
+    ("train.car.inertia.0.0", "[kg m^2]"),
     ("train.car.rider_count", ""),                    # no Range table: the bare key
     ("excitation.irregularity.seed", ""),
 ])

@@ -106,7 +106,7 @@ def parameter_unit(key: str) -> str:
             for table in (WHEEL_RANGES, normal.RANGES, rolling_resistance.RANGES, polach.RANGES):
                 if parts[3] in table:
                     unit = table[parts[3]].unit
-        elif len(parts) == 3 and parts[1] == "car":
+        elif len(parts) >= 3 and parts[1] == "car":     # car.com.0: the entry's unit
             from ..train.reader import CAR_RANGES
             unit = CAR_RANGES[parts[2]].unit if parts[2] in CAR_RANGES else ""
     elif parts[0] == "track":

@@ -53,11 +53,20 @@ def _rng(lo=-math.inf, hi=math.inf, lo_open=False, unit=""):
     return Range(lo, hi, lo_open=lo_open, unit=unit)
 
 
+INERTIA_RANGE = _rng(-1e6, 1e6, unit="[kg m^2]")
+"""Every entry of an inertia tensor (before the tensor's own checks)."""
+
 CAR_RANGES = {
     "chassis_mass": _rng(0.0, 1e5, lo_open=True, unit="[kg]"),
     "rider_mass": _rng(0.0, 300.0, unit="[kg]"),
+    "com": _rng(-10.0, 10.0, unit="[m]"),
+    "inertia": INERTIA_RANGE,
+    "front_hitch": _rng(-10.0, 10.0, unit="[m]"),
+    "rear_hitch": _rng(-10.0, 10.0, unit="[m]"),
+    "kingpins": _rng(-10.0, 10.0, unit="[m]"),
 }
-"""The ``[car]`` masses' ranges (their units label the study charts)."""
+"""The ``[car]`` values' ranges, of every entry of a vector or tensor (their
+units label the study charts, also of one entry: ``car.front_hitch.0``)."""
 
 
 class TrainReader(Reader):
@@ -67,7 +76,7 @@ class TrainReader(Reader):
     def inertia(self, key) -> np.ndarray:
         """A symmetric positive definite (3, 3) inertia tensor [kg m^2] whose
         principal moments satisfy the triangle inequality."""
-        J = self.array(key, (3, 3), _rng(-1e6, 1e6, unit="[kg m^2]"))
+        J = self.array(key, (3, 3), INERTIA_RANGE)
         eig = np.linalg.eigvalsh(0.5 * (J + J.T)) if np.allclose(J, J.T) else None
         if eig is None or eig.min() <= 0.0 or eig.max() > eig.sum() - eig.max() + 1e-9 * eig.sum():
             raise self.error("inertia tensor must be symmetric positive definite and "
@@ -246,11 +255,11 @@ def _read_car(cr: TrainReader, bogie_types: dict, rail: RailSpec) -> CarType:
     car = CarType(chassis_mass=cr.number("chassis_mass", CAR_RANGES["chassis_mass"]),
                   rider_count=cr.integer("rider_count", 0, 40),
                   rider_mass=cr.number("rider_mass", CAR_RANGES["rider_mass"]),
-                  com=cr.array("com", (3,), _rng(-10.0, 10.0, unit="[m]")),
+                  com=cr.array("com", (3,), CAR_RANGES["com"]),
                   inertia=cr.inertia("inertia"),
-                  front_hitch=cr.array("front_hitch", (3,), _rng(-10.0, 10.0, unit="[m]")),
-                  rear_hitch=cr.array("rear_hitch", (3,), _rng(-10.0, 10.0, unit="[m]")),
-                  kingpins=cr.array("kingpins", (2, 3), _rng(-10.0, 10.0, unit="[m]")),
+                  front_hitch=cr.array("front_hitch", (3,), CAR_RANGES["front_hitch"]),
+                  rear_hitch=cr.array("rear_hitch", (3,), CAR_RANGES["rear_hitch"]),
+                  kingpins=cr.array("kingpins", (2, 3), CAR_RANGES["kingpins"]),
                   drag_area=cr.number("drag_area", _rng(0.0, 20.0, unit="[m^2]")),
                   seats=(_read_seats(cr.sub("seats", TABLE_KEYS["seats"]))
                          if "seats" in cr.table else None))
