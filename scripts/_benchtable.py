@@ -15,6 +15,10 @@ def _f(x, nd=3):
     return "n/a" if x is None else f"{x:.{nd}f}"
 
 
+def _g(x):
+    return "n/a" if x is None else f"{x:.2g}"
+
+
 def _goals_26(b: dict) -> list:
     """(label, measured, met) of issue 26's goals, from whichever benches ran."""
     def met(ok):
@@ -42,7 +46,8 @@ def _goals_26(b: dict) -> list:
             ratio = p[f"{name}_head_over_base"]
             rows.append((f"{label}: wall <= 0.5 of {p.get('base', 'the base')} (CPU)",
                          f"{ratio:.2f} ({p[f'{name}_head_over_base_cpu']:.2f}); outputs' largest "
-                         f"relative difference {p.get(f'{name}_max_rel_diff', 'n/a')}", met(ratio <= 0.5)))
+                         f"relative difference {_g(p.get(f'{name}_max_rel_diff'))} "
+                         f"({p.get(f'{name}_worst_key', 'n/a')})", met(ratio <= 0.5)))
     w = b.get("bench_warmstart", {})
     if "first_over_second" in w:
         rows.append(("first run after install <= 1.3 x the second", f"{w['first_over_second']:.2f}",
