@@ -15,6 +15,9 @@ import numpy as np
 from matplotlib.figure import Figure
 
 _STYLE = {"normal": "--", "tangential": "-"}
+_FILLED = {"normal": False, "tangential": True}
+"""Marker fill per case: a dashed line's gaps hide under its markers, so
+the legend tells the cases apart by open and filled markers."""
 _CASE_NAME = {"normal": "normal contact", "tangential": "with creep"}
 
 
@@ -63,10 +66,12 @@ def plot_decay_map(decay_map, path, elements=None) -> Path:
                     continue
                 s = [r["s"] for r in sel]
                 lab = f"car {c}, {_CASE_NAME[case]}"
-                ax_s.plot(s, [r["sigma"] for r in sel], _STYLE[case], marker="o", ms=3,
-                          color=colors[(c - 1) % 10], label=lab)
-                ax_z.plot(s, [r["zeta"] for r in sel], _STYLE[case], marker="o", ms=3,
-                          color=colors[(c - 1) % 10], label=lab)
+                color = colors[(c - 1) % 10]
+                face = color if _FILLED.get(case, True) else "white"
+                ax_s.plot(s, [r["sigma"] for r in sel], _STYLE[case], marker="o", ms=4,
+                          color=color, mfc=face, label=lab)
+                ax_z.plot(s, [r["zeta"] for r in sel], _STYLE[case], marker="o", ms=4,
+                          color=color, mfc=face, label=lab)
         ax_s.axhline(0.0, color="r", lw=0.8)
         ax_z.axhline(0.0, color="r", lw=0.8)
         ax_s.set_ylabel(f"{direction}: sigma [1/s]")
