@@ -221,3 +221,26 @@ def test_plot_of_a_scenario_directory_writes_its_report_again(tmp_path, demo_tra
     with pytest.raises(InputError, match="report: .*n_cars"):
         plot(d, "report", quiet=True)
     assert cli.main(["plot", str(d), "--figures", "report", "--quiet"]) == 2
+
+
+def test_plot_fails_when_the_max_psd_figures_cannot_be_analysed(tmp_path, demo_track, train):
+    """The max-PSD figures analyse a_rel, which needs the ideal g-loads; a
+    saved run without them (NaN: the rigid-train comparison failed) fails
+    the figures, and ``plot`` says so with exit 2 (before the fix: a line
+    on stderr, exit 0; ``run`` listed nothing among the case's errors)."""
+    import json
+    from coaster_exudyn.errors import InputError
+    from coaster_exudyn.commands.plot import plot
+    from coaster_exudyn.real.results import RideResult
+    d = tmp_path / "scenario"
+    _synthetic_run(d / "real" / "hill", demo_track, train, 455.0)
+    res = RideResult.load(d / "real" / "hill")
+    res.car_acc_ideal[:] = np.nan
+    res.save(d / "real" / "hill")
+    (d / "summary.json").write_text(json.dumps({
+        "name": "synthetic", "track": str(ROOT / "tracks" / "demo.toml"),
+        "train": str(ROOT / "models" / "default.toml"),
+        "cases": {"hill": {"case": "hill", "directory": "real/hill"}}}))
+    with pytest.raises(InputError, match="max-PSD figures of .*not finite"):
+        plot(d, "max_psd_vs_time", quiet=True)
+    assert cli.main(["plot", str(d), "--figures", "max_psd_vs_time", "--quiet"]) == 2

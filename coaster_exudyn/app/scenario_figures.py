@@ -64,10 +64,13 @@ def case_figures(figures, case, res, acc, psd, chk, t_start, figs, case_dir, tra
     return files
 
 
-def scenario_figures(scenario, results, psds, t_start, out, track=None, quiet=True):
+def scenario_figures(scenario, results, psds, t_start, out, track=None, quiet=True, errors=None):
     """The figures of all cases together (``figures/``): the ideal g-loads
     per car and the maximum PSD vs time and vs frequency of every case side
-    by side, of a_rel or the paper's high pass (``analysis.vibration``)."""
+    by side, of a_rel or the paper's high pass (``analysis.vibration``).
+    An analysis error of the max-PSD figures goes to ``errors`` as (what,
+    InputError) when a list is given (the caller flags the cases), else to
+    stderr."""
     an, figs, files = scenario.analysis, out / "figures", []
     if not an["figures"] or not results:
         return files                                    # matplotlib not imported
@@ -98,7 +101,10 @@ def scenario_figures(scenario, results, psds, t_start, out, track=None, quiet=Tr
                    cutoff_hz=an["cutoff_hz"], order=an["order"])
                for case, r in results.items()}
     except InputError as exc:
-        print(f"  max-PSD figures of {signal}: {exc}", file=sys.stderr, flush=True)
+        if errors is None:
+            print(f"  max-PSD figures of {signal}: {exc}", file=sys.stderr, flush=True)
+        else:
+            errors.append((f"max-PSD figures of {signal}", exc))
         return files
     if "max_psd_vs_time" in wanted:
         files.append(vp.plot_max_psd_vs_time(vib, figs / "max_psd_vs_time.png", t_offset=t_start,

@@ -131,7 +131,11 @@ def _run_phases(scenario, track, train, out, quiet, stop, result, files):
     if stop.requested:                  # the figures and analyses still to do are skipped
         result.interrupted = True
         return
-    files += scenario_figures(scenario, results, psds, result.t_start, out, track, quiet)
+    figure_errors = []
+    files += scenario_figures(scenario, results, psds, result.t_start, out, track, quiet,
+                              errors=figure_errors)
+    for what, exc in figure_errors:         # on every case: the run is not ok
+        _flag(result, what, exc, quiet)
     files += scenario_outputs(scenario, results, track, train, out, quiet, result, assessments)
     _judge(result, assessments, failures)
 

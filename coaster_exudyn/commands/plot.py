@@ -98,7 +98,9 @@ def plot_scenario_dir(directory, figures="summary", quiet=False) -> list:
         files += _case_figures_of(scenario, case, res, d, track)
     if results:
         log(quiet, f"{result.name}: figures: all cases")
-        files += scenario_figures(scenario, results, {}, result.t_start, d, track)
+        figure_errors = []
+        files += scenario_figures(scenario, results, {}, result.t_start, d, track, quiet,
+                                  errors=figure_errors)
         # the relative vibration and, last, the report (assessed again from the
         # saved files); the animation needs the solution file: `animate`
         outputs = tuple(n for n in ("relative_vibration", "report") if n in names)
@@ -110,9 +112,12 @@ def plot_scenario_dir(directory, figures="summary", quiet=False) -> list:
             # a failed output (the report, the vibration) fails the command
             failed = list(dict.fromkeys(e for k, c in result.cases.items()
                                         for e in c.errors[before[k]:]))
-            if failed:
-                raise InputError("; ".join(failed) + f" (the other {len(files)} figure files "
-                                 f"are written)", source=d)
+        else:
+            failed = []
+        failed = [f"{what}: {exc}" for what, exc in figure_errors] + failed
+        if failed:
+            raise InputError("; ".join(failed) + f" (the other {len(files)} figure files "
+                             f"are written)", source=d)
     return files
 
 
