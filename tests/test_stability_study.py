@@ -75,6 +75,9 @@ def test_two_values_two_speeds_table_sweeps_chart_and_resume(tmp_path, capsys):
     assert [float(r["train.wheel_types.running.c"]) for r in chart] == [5e4, 1e5]
     assert (out / "plots" / "stability_chart_0.png").stat().st_size > 10_000
     assert "no crossing below 30 m/s" in capsys.readouterr().out
+    # `report` of a stability study says where its results are (no rides to report)
+    assert main(["report", str(out)]) == 2
+    assert "a stability study has no rides to report" in capsys.readouterr().err
 
     # resume: a finished case is not run again, a missing one is
     recs = {r["key"]: json.loads((out / "cases" / r["key"] / "case.json").read_text())

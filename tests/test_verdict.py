@@ -164,6 +164,37 @@ def test_run_exits_3_on_fail_and_saves_the_verdict(failed_run, capsys):
     assert not (out / "real" / "normal" / "envelope.csv").exists()
 
 
+def test_a_run_records_its_input_hashes_and_the_report_checks_them(failed_run):
+    """The report you sign traces the files that were run: the run records
+    the SHA-256 of its scenario, track, train and limits files as it read
+    them, and the report checks the files on disk against them (before the
+    fix every row said "not recorded")."""
+    import hashlib
+    import re
+    from coaster_exudyn.app.report import write_report
+    d, out, _ = failed_run
+    recorded = json.loads((out / "summary.json").read_text())["input_hashes"]
+    files = {"scenario": d / "tiny.toml", "track": d / "straight.toml",
+             "train": TRAIN,
+             "limits": d / "strict_limits.toml"}
+    for kind, path in files.items():
+        assert recorded[kind] == hashlib.sha256(open(path, "rb").read()).hexdigest(), kind
+    page = write_report(out / "real", limits=d / "strict_limits.toml").read_text(encoding="utf-8")
+    trace = page[page.index("Traceability"):]
+    for kind in files:
+        row = re.search(rf"<tr><td>{kind}</td>(.*?)</tr>", trace, re.S)
+        assert row and row.group(1).rstrip().endswith("<td>yes</td>"), (kind, row and row.group(1))
+    # a file changed after the run is flagged (a comment only: the same
+    # geometry for the other tests of this run)
+    text = (d / "straight.toml").read_text()
+    (d / "straight.toml").write_text(text + "\n# edited\n")
+    try:
+        page = write_report(out / "real", limits=d / "strict_limits.toml").read_text(encoding="utf-8")
+    finally:
+        (d / "straight.toml").write_text(text)
+    assert "NO: the file changed since the run" in page
+
+
 def test_report_exits_3_on_fail_and_0_on_pass(failed_run, capsys):
     d, out, _ = failed_run
     run_dir = out / "real" / "normal"

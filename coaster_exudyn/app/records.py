@@ -10,6 +10,7 @@ the report. :func:`read_summary` reads a scenario run's ``summary.json``
 """
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 from pathlib import Path
@@ -46,3 +47,11 @@ def read_summary(directory) -> dict:
         return json.loads((d / "summary.json").read_text())
     except (OSError, ValueError) as exc:
         raise InputError(f"no readable summary.json: {exc}", source=d) from None
+
+
+def sha256_file(path) -> str | None:
+    """SHA-256 of a file's bytes (hex), or None when it cannot be read."""
+    try:
+        return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    except (OSError, TypeError):
+        return None

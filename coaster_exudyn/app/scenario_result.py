@@ -92,6 +92,10 @@ class ScenarioResult:
         Stopped on request (Ctrl-C); the cases not started are missing.
     error : str
         Setup error that stopped the run before any case, if any.
+    input_hashes : dict
+        SHA-256 of the input files as the run read them (``scenario``,
+        ``track``, ``train``, ``limits``; the report checks the files on
+        disk against them).
     directory : str
         Where it was saved or loaded.
     """
@@ -111,6 +115,7 @@ class ScenarioResult:
     parameters: dict = field(default_factory=dict)
     interrupted: bool = False
     error: str = ""
+    input_hashes: dict = field(default_factory=dict)
     directory: str = ""
 
     @property
@@ -133,7 +138,7 @@ class ScenarioResult:
         data = {k: getattr(self, k) for k in ("name", "source", "track", "train", "kind",
                                               "t_start", "duration", "ideal_ride_message",
                                               "stall", "verdict", "files", "parameters",
-                                              "interrupted", "error")}
+                                              "interrupted", "error", "input_hashes")}
         data["ok"] = self.ok
         data["partial"] = self.interrupted or any(c.status in ("partial", "interrupted")
                                                   for c in self.cases.values())

@@ -21,6 +21,7 @@ import numpy as np
 from ..analysis.verdict import IDEAL_LABEL
 from ..errors import InputError, SimulationError
 from .control import RunProgress, StopRequest, compiled_here, log
+from .records import sha256_file
 from .scenario_figures import case_figures, ideal_figures, scenario_figures
 from .scenario_file import Scenario
 from .scenario_result import CaseOutcome, ScenarioResult
@@ -91,7 +92,7 @@ def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = No
     result = ScenarioResult(name=scenario.name, source=scenario.source,
                             track=str(scenario.track_path), train=str(scenario.train_path),
                             kind=scenario.kind, parameters=dict(parameters or {}),
-                            directory=str(out))
+                            input_hashes=input_hashes(scenario), directory=str(out))
     try:
         with stop.interruptible():     # Ctrl-C in Python code raises here (app.control)
             _run_phases(scenario, track, train, out, quiet, stop, result, files)
@@ -102,6 +103,16 @@ def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = No
                           for f in files) + ["summary.json"]
     result.save(out)
     return result
+
+
+def input_hashes(scenario) -> dict:
+    """SHA-256 of the files a scenario run reads (scenario, track, train,
+    limits table), as read at its start; None for one that cannot be read."""
+    from ..analysis.limits import default_limits_path
+    limits = scenario.analysis.get("limits") or default_limits_path()
+    return {kind: sha256_file(path) for kind, path in (
+        ("scenario", scenario.source), ("track", scenario.track_path),
+        ("train", scenario.train_path), ("limits", limits))}
 
 
 def _run_phases(scenario, track, train, out, quiet, stop, result, files):

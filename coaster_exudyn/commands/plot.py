@@ -172,7 +172,8 @@ def plot(directory, figures="summary", quiet=False) -> int:
     else:
         raise InputError("not a result directory: no summary.json (a scenario run) and no "
                          "arrays.npz + metadata.json (a real-system run)", source=d)
-    print(f"{len(files)} figure files under {d}")
+    pngs = sum(1 for f in files if str(f).endswith(".png"))
+    print(f"{pngs} figures ({len(files)} files with their CSV tables and the report) under {d}")
     return 0
 
 

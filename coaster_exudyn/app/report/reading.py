@@ -20,7 +20,8 @@ from ..inputs import load_track, load_train, split_parameters
 from ..records import read_case, read_summary
 
 _SUMMARY_KEYS = ("name", "source", "track", "train", "kind", "t_start", "duration",
-                 "ideal_ride_message", "parameters", "interrupted", "error", "stall")
+                 "ideal_ride_message", "parameters", "interrupted", "error", "stall",
+                 "input_hashes")
 """What the report reads of a :class:`~coaster_exudyn.app.scenario.ScenarioResult`
 handed to it (as ``summary.json`` holds them)."""
 
@@ -32,9 +33,22 @@ def find_runs(directory) -> list[Path]:
         return [d]
     runs = sorted(p.parent for p in d.rglob("metadata.json") if (p.parent / "arrays.npz").is_file())
     if not runs:
+        if _is_stability_study(d):
+            raise InputError("a stability study has no rides to report: its results are "
+                             "results.csv, the cases' stability_sweep.csv and the charts "
+                             "(stability_chart_*.csv, plots/)", source=d)
         raise InputError("no run found (a directory with arrays.npz and metadata.json, or "
                          "subdirectories holding such runs)", source=d)
     return runs
+
+
+def _is_stability_study(d) -> bool:
+    """Whether ``d`` holds a stability study's results (its ``study.json``)."""
+    import json
+    try:
+        return json.loads((Path(d) / "study.json").read_text()).get("kind") == "stability"
+    except (OSError, ValueError, AttributeError):
+        return False
 
 
 def load_run(run_dir, train_overrides=None, track_overrides=None):

@@ -5,19 +5,11 @@ recorded), and the limits table with its sources."""
 from __future__ import annotations
 
 import datetime as _dt
-import hashlib
 import html
 from pathlib import Path
 
+from ..records import sha256_file
 from .markup import fmt, table
-
-
-def sha256_file(path) -> str | None:
-    """SHA-256 of a file's bytes (hex), or None when it cannot be read."""
-    try:
-        return hashlib.sha256(Path(path).read_bytes()).hexdigest()
-    except (OSError, TypeError):
-        return None
 
 
 def _recorded_hash(meta: dict, summary: dict, kind: str):
@@ -92,8 +84,10 @@ def trace_rows(scenarios, L, now) -> list:
             add(kind, html.escape(str(meta.get(kind, "?"))), meta.get(f"{kind}_source"),
                 _recorded_hash(meta, sc.summary, kind))
     shipped = Path(L.source).resolve() == default_limits_path().resolve() if L.source else False
+    recorded = {_recorded_hash(sc.cases[0].result.metadata, sc.summary, "limits") for sc in scenarios}
+    recorded.discard(None)
     add("limits", "the shipped practised table" if shipped else "the user's table",
-        L.source or None, None)
+        L.source or None, recorded.pop() if len(recorded) == 1 else None)
     return rows
 
 
