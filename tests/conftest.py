@@ -116,6 +116,12 @@ def straight(train):
 
 
 @pytest.fixture(scope="session")
+def shipped_straight():
+    """``tracks/straight.toml``: the 400 m level straight of the stationary rides."""
+    return Track.from_file(ROOT / "tracks" / "straight.toml")
+
+
+@pytest.fixture(scope="session")
 def demo_track():
     return track_from_file(ROOT / "tracks" / "demo.toml")
 

@@ -12,12 +12,10 @@ import math
 
 import numpy as np
 import pytest
-from conftest import ROOT
 
 from coaster_exudyn.errors import InputError
 from coaster_exudyn.stability.ride import END_MARGIN, stationary_ride, train_extent
 from coaster_exudyn.tracks.track import Track
-from coaster_exudyn.train import Train
 
 RADIUS = 30.0
 BODY = "car2.bogie_right"
@@ -26,11 +24,6 @@ BODY = "car2.bogie_right"
 @pytest.fixture(scope="module")
 def circle():
     return Track.circle(RADIUS)
-
-
-@pytest.fixture(scope="module")
-def train():
-    return Train.from_file(ROOT / "models" / "default.toml")
 
 
 def test_a_closed_track_takes_any_duration_and_keeps_the_other_checks(circle, train):

@@ -6,26 +6,13 @@ a_rel below 1e-4 g after the settle), with and without creep.
 """
 import numpy as np
 import pytest
-from conftest import ROOT
 
 from coaster_exudyn.errors import InputError
 from coaster_exudyn.stability.ride import END_MARGIN, ConstantSpeedRide, stationary_ride
-from coaster_exudyn.tracks.track import Track
-from coaster_exudyn.train import Train
 
 SPEED = 20.0          # m/s
 SETTLE = 1.0          # s of ride before the steady state is judged
 DURATION = 1.5        # s
-
-
-@pytest.fixture(scope="module")
-def straight():
-    return Track.from_file(ROOT / "tracks" / "straight.toml")
-
-
-@pytest.fixture(scope="module")
-def train():
-    return Train.from_file(ROOT / "models" / "default.toml")
 
 
 def test_constant_speed_ride_is_exactly_linear():
@@ -39,26 +26,26 @@ def test_constant_speed_ride_is_exactly_linear():
     assert ride.time_at(13.0 + SPEED) == pytest.approx(1.0)
 
 
-def test_bad_input_names_the_key_and_range(straight, train):
+def test_bad_input_names_the_key_and_range(shipped_straight, train):
     with pytest.raises(InputError, match=r"speed.*> 0"):
-        stationary_ride(straight, train, -5.0, duration=DURATION)
+        stationary_ride(shipped_straight, train, -5.0, duration=DURATION)
     # 400 m at 2 s allows about (400 - 13 - 5) / 2 = 191 m/s; 300 m/s is too fast
     with pytest.raises(InputError, match=r"stationary\.speed.*allows \(0, 19[0-9]\.[0-9]+\] m/s"):
-        stationary_ride(straight, train, 300.0, duration=2.0)
+        stationary_ride(shipped_straight, train, 300.0, duration=2.0)
     with pytest.raises(InputError, match="s_start"):
-        stationary_ride(straight, train, SPEED, duration=DURATION, s_start=1.0)
-    ride = stationary_ride(straight, train, SPEED, duration=DURATION)
+        stationary_ride(shipped_straight, train, SPEED, duration=DURATION, s_start=1.0)
+    ride = stationary_ride(shipped_straight, train, SPEED, duration=DURATION)
     # the whole train on the section at the start, the front 5 m before its end at the end
     assert ride.s0 >= END_MARGIN
-    assert ride.s0 + SPEED * DURATION <= straight.length - END_MARGIN
+    assert ride.s0 + SPEED * DURATION <= shipped_straight.length - END_MARGIN
 
 
 @pytest.fixture(scope="module", params=[False, True], ids=["normal", "creep"])
-def steady_run(request, straight, train):
+def steady_run(request, shipped_straight, train):
     from coaster_exudyn.real.builder import RealOptions
     from coaster_exudyn.real.simulate import simulate
-    ride = stationary_ride(straight, train, SPEED, duration=DURATION)
-    return simulate(straight, train, ride=ride, duration=DURATION, progress=False,
+    ride = stationary_ride(shipped_straight, train, SPEED, duration=DURATION)
+    return simulate(shipped_straight, train, ride=ride, duration=DURATION, progress=False,
                     options=RealOptions(tangential=request.param))
 
 

@@ -12,33 +12,20 @@ import math
 
 import numpy as np
 import pytest
-from conftest import ROOT
 
 from coaster_exudyn.stability.steady import check_measures, describe_shape
-from coaster_exudyn.tracks.track import Track
-from coaster_exudyn.train import Train
 
 SPEEDS = (10.0, 20.0, 35.0)     # m/s
 BAND = (2.0, 60.0)              # Hz: car and bogie modes; below 2 Hz there is none
 
 
-@pytest.fixture(scope="module")
-def straight():
-    return Track.from_file(ROOT / "tracks" / "straight.toml")
-
-
-@pytest.fixture(scope="module")
-def train():
-    return Train.from_file(ROOT / "models" / "default.toml")
-
-
 @pytest.fixture(scope="module", params=SPEEDS, ids=lambda v: f"{v:g}m_s")
-def measures(request, straight, train):
+def measures(request, shipped_straight, train):
     from coaster_exudyn.real.builder import RealOptions
     v = request.param
     opts = RealOptions(tangential=True)
     # the check's defaults: pulses at 0.3 s, fit from 0.6 to 1.8 s
-    check = check_measures(straight, train, v, options=opts, band=BAND)
+    check = check_measures(shipped_straight, train, v, options=opts, band=BAND)
     return v, check.modes, check
 
 
