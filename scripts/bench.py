@@ -19,10 +19,10 @@ import time
 import traceback
 from pathlib import Path
 
-# numpy's BLAS on one thread, as the command line runs it (coaster_exudyn/cli.py:
-# OpenBLAS's idle threads spin a second core for 0.1 s after a threaded call);
-# set before any bench imports numpy
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+# the command line's process settings (numpy's BLAS on one thread, set when
+# coaster_exudyn.cli is imported): the benches run as a user's command does;
+# imported before any bench imports numpy
+import coaster_exudyn.cli  # noqa: E402,F401
 
 HERE = Path(__file__).resolve().parent
 

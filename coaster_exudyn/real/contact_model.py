@@ -172,7 +172,7 @@ class ContactArrays:
     def forces(self, q, qt):
         """Generalized forces for GenericODE2 displacement coordinates q, qt.
 
-        Keeps a copy of q and qt (see :meth:`evaluated_at`); ``diag`` and
+        Keeps a copy of q and qt (:attr:`last_q`, :attr:`last_qt`); ``diag`` and
         the warm starts ``s_w`` then belong to that state.
         """
         self._evaluated = False
@@ -203,20 +203,9 @@ class ContactArrays:
 
     def invalidate(self):
         """Forget the last evaluation (after ``opt`` or ``s_w`` were changed
-        from outside, e.g. by the settle): :meth:`evaluated_at` is False
+        from outside, e.g. by the settle): :attr:`evaluated` is False
         until the next :meth:`forces` call."""
         self._evaluated = False
-
-    def evaluated_at(self, q, qt) -> bool:
-        """True if the last :meth:`forces` call was at exactly (bit for bit)
-        these q, qt (float64 arrays): ``diag`` is then that state's, and a
-        new call would return the same values and leave ``s_w`` as it is
-        (the warm start is already the projection's converged point)."""
-        if not self._evaluated:
-            return False
-        q = np.ascontiguousarray(q, float)
-        qt = np.ascontiguousarray(qt, float)
-        return q.tobytes() == self._q.tobytes() and qt.tobytes() == self._qt.tobytes()
 
     @contextmanager
     def central_differences(self):
