@@ -403,7 +403,8 @@ def _point_areas(areas, pts, tol):
     where none is (on a ring of radius ``tol``), is credited to area 1.
 
     The ring is tested only within ``2 tol`` of an edge: elsewhere it lies
-    in the polygons the point does (the same answer, a thirtieth of the cost)."""
+    in the polygons the point does (the same answer; a demo lap's whole-ride
+    assessment 2.4 -> 0.9 s)."""
     pts = np.asarray(pts, float)
     n = len(pts)
     deep = np.zeros(n, int)
