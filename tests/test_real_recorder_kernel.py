@@ -37,6 +37,7 @@ def test_samples_are_the_state_at_output_times_and_survive_growth(straight, trai
     run.settle().start().integrate(0.02)
     rec, sd = run.recorder, run.mbs.systemData
     assert rec.n == 11                      # t = 0, 0.002, ..., 0.02 at the 2 ms output step
+    # the solver's times are sums of 1e-3 s steps: round-off of ~1e-15 s, far below 1e-12 s
     np.testing.assert_allclose(rec.rows["t"], np.arange(11) * 2e-3, atol=1e-12)
     # the last step is an output step: its row is the final state
     c = run.handles.contact
