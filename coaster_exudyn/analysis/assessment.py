@@ -130,12 +130,11 @@ class _Where:
         return s, self.element(s)
 
     def element(self, s):
-        if self.track is not None and getattr(self.track, "closed", False):
-            s = s % self.track.length
-        for name, (s0, s1) in self.extents.items():
-            if s0 - 1e-9 <= s <= s1 + 1e-9:
-                return name
-        return ""
+        """The element at station s (the rule of ``tracks.track.element_index``)."""
+        from ..tracks.track import element_index
+        period = self.track.length if getattr(self.track, "closed", False) else None
+        i = int(element_index(float(s), self.extents, period))
+        return list(self.extents)[i] if i >= 0 else ""
 
 
 def nominal_seat_stations(train, s_z, seat_x=None):

@@ -22,30 +22,6 @@ import numpy as np
 from ..errors import InputError
 
 
-class SavedIdealRide:
-    """The ideal ride as ``ideal/ideal_ride.npz`` holds it (t, s_z, v, a),
-    with what the ride figure and the rigid-train g-loads read of an
-    :class:`~coaster_exudyn.ideal.dynamics.IdealRide`."""
-
-    def __init__(self, path, track, train, message=""):
-        with np.load(path) as z:
-            self.t, self.s_z, self.v, self.a = (np.asarray(z[k], float) for k in ("t", "s_z", "v", "a"))
-        self.length, self.closed = float(track.length), bool(track.closed)
-        self.message = message
-        self.stalled = "stall" in message.lower()
-        self.stall_s = float(self.s_z[-1]) if self.stalled else None
-        self.options = dict(train=train.name, track=track.name)
-
-    @property
-    def s_z_wrapped(self):
-        return np.mod(self.s_z, self.length) if self.closed else self.s_z
-
-    def at(self, t):
-        t = np.asarray(t, float)
-        return (np.interp(t, self.t, self.s_z), np.interp(t, self.t, self.v),
-                np.interp(t, self.t, self.a))
-
-
 def _scenario_of(result):
     """The Scenario a saved result (a ScenarioResult) was run from (a study
     case's overrides applied), or None when its file is gone."""
@@ -67,6 +43,7 @@ def plot_scenario_dir(directory, figures="summary", quiet=False) -> list:
     from ..app.scenario_file import Scenario
     from ..app.scenario_result import ScenarioResult
     from ..app.scenario_run import scenario_outputs
+    from ..ideal.saved import SavedRide
     from ..real.results import RideResult
     d = Path(directory)
     result = ScenarioResult.load(d)
@@ -85,8 +62,8 @@ def plot_scenario_dir(directory, figures="summary", quiet=False) -> list:
     ideal = d / "ideal" / "ideal_ride.npz"
     if "ideal_ride" in names and ideal.is_file():
         log(quiet, f"{result.name}: figures: ideal ride")
-        files += ideal_figures(d / "ideal", SavedIdealRide(ideal, track, train,
-                                                           result.ideal_ride_message),
+        files += ideal_figures(d / "ideal", SavedRide(ideal, track, train, result.ideal_ride_message,
+                                                      stalled=bool(result.stall)),
                                track, train)
     results = {}
     for case, c in result.cases.items():

@@ -43,13 +43,9 @@ def element_runs(x, s, extents, period=None):
     s = np.asarray(s, float)
     if not extents or len(x) == 0:
         return []
-    if period:
-        s = np.mod(s, period)
+    from ..tracks.track import element_index
     names = list(extents)
-    lo = np.array([extents[n][0] for n in names], float)
-    hi = np.array([extents[n][1] for n in names], float)
-    inside = (s[:, None] >= lo[None, :]) & (s[:, None] < hi[None, :])
-    idx = np.where(inside.any(axis=1), np.argmax(inside, axis=1), -1)
+    idx = element_index(s, extents, period or None)
     change = np.flatnonzero(np.diff(idx)) + 1
     starts = np.concatenate(([0], change))
     ends = np.concatenate((change, [len(x)]))
