@@ -90,6 +90,19 @@ def test_chart_of_running_wheel_damping(tmp_path):
     assert (tmp_path / "sweep_00.csv").exists() and (tmp_path / "sweep_01.csv").exists()
 
 
+def test_chart_applies_the_set_overrides_to_every_value(tmp_path):
+    # --set beside --vary: with the guide wheels 0.5 mm clear of the rail the
+    # straight ride diverges through a real eigenvalue (docs/stability.md:
+    # +0.96 / +2.99 / +3.59 1/s at 6 / 30 / 60 m/s), preloaded (the file) it
+    # does not; before the fix the chart checked --set and then ignored it
+    rc = main(["stability", "--track", TRACK, "--train", TRAIN, "--speeds", "20,40", "--no-bisect",
+               "--f-min", "2", "--vary", "wheel_types.running.c=5e4,1e5",
+               "--set", "wheel_types.side.delta_0=-5e-4", "--out", str(tmp_path), "--quiet"])
+    assert rc == 0
+    rows = list(csv.DictReader((tmp_path / "stability_chart.csv").open()))
+    assert all(float(r["largest_real_1_s"]) > 0.5 for r in rows), rows
+
+
 def test_vary_needs_two_values():
     from coaster_exudyn.commands.stability import parse_vary
     assert parse_vary('car.com=[0.6, 0.0, 0.6],[0.5, 0.0, 0.6]') == (

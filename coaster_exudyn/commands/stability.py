@@ -132,7 +132,7 @@ def run_chart(track_path, train_path, key, values, speeds, out, *, tangential=Tr
     rows, _ = parameter_chart(track, train_path, key, values, speeds,
                               options=RealOptions(tangential=tangential), progress=say,
                               sweep_dir=out, f_min=f_min, f_max=f_max, duration=duration,
-                              bisect=bisect)
+                              bisect=bisect, overrides=overrides)
     csv_path = chart_csv(rows, key, out / "stability_chart.csv")
     fig = plot_parameter_chart(rows, key, out / "stability_chart.png",
                                title=f"{Path(train_path).stem} on {Path(track_path).stem}, creep "

@@ -55,8 +55,10 @@ def chart_row(value, sweep) -> ChartRow:
 
 
 def parameter_chart(track, train_path, key, values, speeds, *, options=None, progress=None,
-                    sweep_dir=None, **sweep_kw):
+                    sweep_dir=None, overrides=None, **sweep_kw):
     """One sweep per value of ``key``; returns (rows, sweeps).
+
+    ``overrides``: other train-file keys set for every value (``--set``).
 
     ``sweep_dir``: each value's sweep CSV is written there as it finishes
     (nothing computed is lost when a later value fails or is interrupted).
@@ -65,7 +67,7 @@ def parameter_chart(track, train_path, key, values, speeds, *, options=None, pro
     from .sweep import speed_sweep
     rows, sweeps = [], []
     for i, value in enumerate(values):
-        train = load_train(train_path, {key: value})
+        train = load_train(train_path, {**(overrides or {}), key: value})
         if progress:
             progress(f"{key} = {value!r} ({i + 1}/{len(values)})")
         sweep = speed_sweep(track, train, speeds, options=options, progress=progress, **sweep_kw)
