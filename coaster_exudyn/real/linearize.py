@@ -382,7 +382,21 @@ def linearize_at(track, train, s_z, v, a=0.0, tangential=None, options: RealOpti
         # gravity loads of options.gravity are in force again afterwards
         run.settle(loads)
     run.hold()
-    s_z, mbs, handles = run.hold_s, run.mbs, run.handles
+    lin = linearize_held(run.mbs, run.handles, train, run.hold_s, v, a, tangential,
+                         geometric_stiffness=geometric_stiffness, frame_terms=frame_terms)
+    lin.info.update(settle=bool(settle), loads=loads, g0=G0)
+    lin.wall_time_s = time.perf_counter() - wall0
+    return lin
+
+
+def linearize_held(mbs, handles, train, s_z, v, a, tangential, *, geometric_stiffness=True,
+                   frame_terms=None) -> LinearizedSystem:
+    """The linearized system of a built model whose drive is held at s_z
+    and whose initial state is the one to linearize about: Exudyn's M, K, D
+    and C with the contact's central differences, ``frame_terms`` (as
+    :func:`linearize_at`) and the geometric stiffness added, projected onto
+    the constraints' null space. ``info`` holds the sizes and the frame
+    terms' own."""
     # K and D are the result here: central differences in the contact's Jacobian
     with handles.contact.central_differences():
         M, K, D, C, K_g = exudyn_linearization(mbs, geometric_stiffness=geometric_stiffness)
@@ -394,11 +408,9 @@ def linearize_at(track, train, s_z, v, a=0.0, tangential=None, options: RealOpti
     lin = LinearizedSystem(
         M=N @ M @ N.T, D=N @ D @ N.T, K=N @ (K + K_g) @ N.T, basis=N, M_full=M, D_full=D,
         K_full=K, K_geometric=K_g, constraint_jacobian=C, coordinates=_coordinates(mbs, train, handles),
-        s_z=s_z, v=float(v), a=float(a), tangential=bool(tangential))
+        s_z=float(s_z), v=float(v), a=float(a), tangential=bool(tangential))
     lin.info = dict(n_ode2=int(M.shape[0]), n_ae=int(C.shape[0]), rank=int(M.shape[0] - N.shape[0]),
-                    settle=bool(settle), loads=loads, geometric_stiffness=bool(geometric_stiffness),
-                    g0=G0, **extra)
-    lin.wall_time_s = time.perf_counter() - wall0
+                    geometric_stiffness=bool(geometric_stiffness), **extra)
     return lin
 
 

@@ -167,6 +167,17 @@ def ride_frame_terms(mbs, handles, *, coriolis=True, step=HESSIAN_STEP):
     return K_c, D_c, dict(max_force=max_force)
 
 
+def ride_frame_terms_of(coriolis=True):
+    """The ``frame_terms`` of :func:`~coaster_exudyn.real.linearize.linearize_at`
+    that add the ride frame's centrifugal stiffness and (with ``coriolis``)
+    its Coriolis damping (:func:`ride_frame_terms`)."""
+    def terms(mbs, handles):
+        K_c, D_c, info = ride_frame_terms(mbs, handles, coriolis=coriolis)
+        return K_c, D_c, dict(ride_frame=True, coriolis=bool(coriolis),
+                              max_centrifugal_force=info["max_force"])
+    return terms
+
+
 def linearize_in_ride_frame(track, train, s_z, v, a=0.0, tangential=None, options=None, *,
                             coriolis=True, geometric_stiffness=True, kin=None):
     """:func:`~coaster_exudyn.real.linearize.linearize_at` (settled under the
@@ -174,33 +185,18 @@ def linearize_in_ride_frame(track, train, s_z, v, a=0.0, tangential=None, option
     D + D_c (:func:`ride_frame_terms`). ``lin.info`` has ``ride_frame =
     True``, ``coriolis`` and ``max_centrifugal_force`` [N]."""
     from .linearize import linearize_at
-
-    def terms(mbs, handles):
-        K_c, D_c, info = ride_frame_terms(mbs, handles, coriolis=coriolis)
-        return K_c, D_c, dict(ride_frame=True, coriolis=bool(coriolis),
-                              max_centrifugal_force=info["max_force"])
-
     return linearize_at(track, train, s_z, v, a, tangential=tangential, options=options,
                         settle=True, loads="dalembert", geometric_stiffness=geometric_stiffness,
-                        kin=kin, frame_terms=terms)
+                        kin=kin, frame_terms=ride_frame_terms_of(coriolis))
 
 
-def ride_frame_map(track, train, ride, s_stations, tangential=None, *, options=None, details=None, **kw):
-    """:func:`~coaster_exudyn.real.linearize.stability_along_track` with
-    :func:`linearize_in_ride_frame` at each station: (s, least zeta, its
-    frequency [Hz]). Along a general ride each body's osculating rotation
-    stands for the ride frame (module doc)."""
-    from ..analysis.stability import stability_map
-    from .linearize import _ride_at
-    s = np.asarray(s_stations, float).ravel()
-    v, a = _ride_at(ride, s)
-    speed = dict(zip(s.tolist(), zip(v.tolist(), a.tolist())))
-
-    def matrices(si):
-        vi, ai = speed[float(si)]
-        lin = linearize_in_ride_frame(track, train, si, vi, ai, tangential=tangential, options=options, **kw)
-        if details is not None:
-            details.append(lin)
-        return lin.M, lin.D, lin.K
-
-    return stability_map(s, matrices)
+def ride_frame_map(track, train, ride, s_stations, tangential=None, *, options=None, details=None,
+                   coriolis=True, **kw):
+    """:func:`~coaster_exudyn.real.linearize.stability_along_track` with the
+    ride frame's terms at each station (:func:`linearize_in_ride_frame`): (s,
+    least zeta, its frequency [Hz]). Along a general ride each body's
+    osculating rotation stands for the ride frame (module doc)."""
+    from .linearize import stability_along_track
+    return stability_along_track(track, train, ride, s_stations, tangential, options=options,
+                                 details=details, settle=True, loads="dalembert",
+                                 frame_terms=ride_frame_terms_of(coriolis), **kw)

@@ -156,8 +156,8 @@ def ride_state_linearization(run, v, *, ride_frame=True, geometric_stiffness=Tru
 
     import exudyn as exu
 
-    from ..real.linearize import LinearizedSystem, _coordinates, constraint_nullspace, exudyn_linearization
-    from ..real.ride_frame import ride_frame_terms
+    from ..real.linearize import linearize_held
+    from ..real.ride_frame import ride_frame_terms_of
     if run.phase != "integrated" or run.partial:
         raise InputError(f"the run must have integrated to its end (phase {run.phase!r}, "
                          f"{run.message or 'not partial'})", where="run")
@@ -171,21 +171,10 @@ def ride_state_linearization(run, v, *, ride_frame=True, geometric_stiffness=Tru
     t_end = float(run.recorder.last_t)
     s_z = float(run.ride(run.t_start + t_end))
     handles.drive.freeze(s_z)
-    with handles.contact.central_differences():
-        M, K, D, C, K_g = exudyn_linearization(mbs, geometric_stiffness=geometric_stiffness)
-    extra = {}
-    if ride_frame:
-        K_c, D_c, info = ride_frame_terms(mbs, handles)
-        K, D = K + K_c, D + D_c
-        extra["max_centrifugal_force"] = info["max_force"]
-    N = constraint_nullspace(C)
-    lin = LinearizedSystem(
-        M=N @ M @ N.T, D=N @ D @ N.T, K=N @ (K + K_g) @ N.T, basis=N, M_full=M, D_full=D, K_full=K,
-        K_geometric=K_g, constraint_jacobian=C, coordinates=_coordinates(mbs, run.train, handles),
-        s_z=s_z, v=float(v), a=0.0, tangential=bool(run.options.tangential))
-    lin.info = dict(ride_state=True, t=t_end, ride_frame=bool(ride_frame), n_ode2=int(M.shape[0]),
-                    n_ae=int(C.shape[0]), rank=int(M.shape[0] - N.shape[0]),
-                    geometric_stiffness=bool(geometric_stiffness), **extra)
+    lin = linearize_held(mbs, handles, run.train, s_z, v, 0.0, run.options.tangential,
+                         geometric_stiffness=geometric_stiffness,
+                         frame_terms=ride_frame_terms_of() if ride_frame else None)
+    lin.info.update(ride_state=True, t=t_end, ride_frame=bool(ride_frame))
     lin.wall_time_s = time.perf_counter() - wall0
     return lin
 
