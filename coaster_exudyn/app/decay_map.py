@@ -108,17 +108,6 @@ def warm_worker(track_path: str, train_path: str) -> None:
     model_files(track_path, train_path)
 
 
-_BODY_INDEX_PARTS = {"bogie_left": 1, "bogie_right": 2}
-
-
-def body_kinematics_index(body: str) -> int:
-    """Index of a named body in ``KinematicsSolution.body_*`` arrays."""
-    if body == "front_axle":
-        return 0
-    car, _, part = body.partition(".")
-    return 3 * int(car[3:]) + (_BODY_INDEX_PARTS[part] if part else 0)
-
-
 def pulse_vector(track, train, station, body, direction, force, torque):
     """World-frame peak vector of the pulse: the body's ideal axis at the station.
 
@@ -127,9 +116,9 @@ def pulse_vector(track, train, station, body, direction, force, torque):
     (3,) ndarray and bool
         The vector [N or N m] and True for a torque.
     """
-    from ..ideal.kinematics import solve_kinematics
+    from ..ideal.kinematics import body_index, solve_kinematics
     kin = solve_kinematics(track, train, np.array([float(station)]))
-    R = kin.body_rotation[0, body_kinematics_index(body)]
+    R = kin.body_rotation[0, body_index(body)]
     axis = R[:, _BODY_AXIS[direction]]
     if direction == "yaw":
         return torque * axis, True

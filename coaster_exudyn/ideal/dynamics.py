@@ -190,9 +190,10 @@ def tabulate(track, train, step=0.25, kinematics=None) -> RideTables:
         loads = CubicSpline(s, table, bc_type="periodic")
     else:
         loads = CubicSpline(s, table)
-    breaks, coefficients = stack_piecewise([energy, energy.derivative(), loads])
+    energy_derivative = energy.derivative()
+    breaks, coefficients = stack_piecewise([energy, energy_derivative, loads])
     return RideTables(s=s, M=M, dM=dM, V=V, dV=dV, energy=energy,
-                      energy_derivative=energy.derivative(), loads=loads,
+                      energy_derivative=energy_derivative, loads=loads,
                       breaks=breaks, coefficients=coefficients,
                       n_groups=n_groups, length=L, closed=track.closed,
                       s_min=s_min, s_max=s_max)

@@ -96,6 +96,20 @@ class BodyStates:
     com_acceleration: np.ndarray      # (nb, 3) [m/s^2]
 
 
+def body_index(body: str) -> int:
+    """Index of a named body in the body order of :class:`KinematicsSolution`
+    (``body_*`` arrays): 0 ``front_axle``, 3 c ``car<c>``, 3 c + 1 and
+    3 c + 2 its ``car<c>.bogie_left`` and ``car<c>.bogie_right``."""
+    if body == "front_axle":
+        return 0
+    car, _, part = body.partition(".")
+    parts = {"": 0, "bogie_left": 1, "bogie_right": 2}
+    if not (car.startswith("car") and car[3:].isdigit() and part in parts):
+        raise InputError(f"expected 'front_axle', 'carN' or 'carN.bogie_left/right', got {body!r}",
+                         where="body")
+    return 3 * int(car[3:]) + parts[part]
+
+
 @dataclass(frozen=True, eq=False)
 class KinematicsSolution:
     """Ideal-system configuration and its s_z-derivatives at N stations.

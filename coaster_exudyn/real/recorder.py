@@ -213,8 +213,7 @@ class Recorder:
             dissipated=dissipated, drive_work=drive_work, drive_force=r["lam"],
             constraint_residual=r["res"], wheel_labels=list(self.labels),
             metadata=metadata, partial=partial, message=message)
-        return attach_seat_loads(result, track, train, ride_a(t_start + t) if n else np.zeros(0),
-                                 r["car_omega"], r["car_alpha"])
+        return attach_seat_loads(result, track, train, a, r["car_omega"], r["car_alpha"])
 
 
 def element_name(track, s):

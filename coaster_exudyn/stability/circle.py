@@ -71,19 +71,6 @@ class BodyProbe:
         return np.asarray(self._R[body], float)
 
 
-def ideal_body_index(body) -> int:
-    """Index of ``body`` in the ideal kinematics' body order: 0 the front
-    axle, 3 c car c, 3 c + 1 and 3 c + 2 its left and right bogies."""
-    if body == "front_axle":
-        return 0
-    car, _, part = body.partition(".")
-    parts = {"": 0, "bogie_left": 1, "bogie_right": 2}
-    if not (car.startswith("car") and car[3:].isdigit() and part in parts):
-        raise InputError(f"expected 'front_axle', 'carN' or 'carN.bogie_left/right', got {body!r}",
-                         where="body")
-    return 3 * int(car[3:]) + parts[part]
-
-
 def relative_yaw(track, train, probe, body, *, dt=None):
     """(t, yaw) [s, rad]: the body's small rotation about its ideal z axis
     relative to its ideal motion, R_rel = R_ideal^T R, yaw = (R_rel[1, 0] -
@@ -95,11 +82,11 @@ def relative_yaw(track, train, probe, body, *, dt=None):
     [s] the yaw is interpolated onto the uniform grid 0, dt, ... (what
     :func:`~coaster_exudyn.analysis.decay.fit_decay` needs).
     """
-    from ..ideal.kinematics import solve_kinematics
+    from ..ideal.kinematics import body_index, solve_kinematics
     t = np.asarray(probe.t, float)
     s = np.asarray(probe.s, float)
     kin = solve_kinematics(track, train, track.wrap(s) if track.closed else s)
-    Ri = kin.body_rotation[:, ideal_body_index(body)]
+    Ri = kin.body_rotation[:, body_index(body)]
     Rrel = np.einsum("nji,njk->nik", Ri, probe.R(body))
     yaw = 0.5 * (Rrel[:, 1, 0] - Rrel[:, 0, 1])
     if dt is None:

@@ -203,7 +203,7 @@ def stall_reason(track, s_stop, look_ahead=20.0):
     ``look_ahead`` metres).
     """
     s_stop = float(s_stop)
-    element = track.element_at(track.wrap(s_stop) if track.closed else s_stop)
+    element = track.element_at(s_stop)                  # wrapped on a closed track
     where = f"s = {s_stop:.1f} m" + (f" (element {element!r})" if element else "")
     inside = [d for d in track.drives if d.contains(s_stop)]
     if inside:
