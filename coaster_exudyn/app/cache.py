@@ -38,6 +38,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .records import file_digest
+
 DIRECTORY = "cache"
 """Name of the cache directory inside a study's or decay map's directory."""
 
@@ -111,16 +113,6 @@ def _code_digest() -> str:
     return _code[0]
 
 
-_file_digests: dict = {}
-
-
-def _file_digest(path) -> str:
-    p = Path(path).resolve()
-    stat = p.stat()
-    key = (str(p), stat.st_mtime_ns, stat.st_size)
-    if key not in _file_digests:
-        _file_digests[key] = hashlib.sha256(p.read_bytes()).hexdigest()
-    return _file_digests[key]
 
 
 def ride_key(train, ride_kw: dict, track_source) -> str:
@@ -136,7 +128,7 @@ def ride_key(train, ride_kw: dict, track_source) -> str:
     """
     from .. import __version__
     path, overrides = track_source
-    blob = json.dumps(dict(track=_file_digest(path), track_overrides=_canonical(overrides or {}),
+    blob = json.dumps(dict(track=file_digest(path), track_overrides=_canonical(overrides or {}),
                            train=_canonical(train), ride=_canonical(dict(ride_kw)),
                            version=__version__, code=_code_digest()),
                       sort_keys=True)

@@ -38,7 +38,7 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis.decay_map import analyse, run_label, stability_from_csv
-from .records import DONE, INTERRUPTED, read_case, write_json
+from .records import DONE, INTERRUPTED, file_digest, read_case, write_json
 from ..errors import InputError
 
 _BODY_AXIS = {"lateral": 1, "vertical": 2, "yaw": 2}  # body axis of force / torque
@@ -293,10 +293,6 @@ def make_tasks(config, ride) -> list:
     return tasks
 
 
-def _digest(path) -> str:
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
-
-
 def make_jobs(tasks, out_dir) -> list:
     """A :class:`RunJob` per task, keyed by a hash of what determines its
     result: the track and train file contents, the ideal ride's arrays, the
@@ -308,7 +304,7 @@ def make_jobs(tasks, out_dir) -> list:
     for i, task in enumerate(tasks):
         for p in (task.track, task.train):
             if p not in files:
-                files[p] = _digest(p)
+                files[p] = file_digest(p)
         rid = id(task.ride)
         if rid not in ride_digest:
             h = hashlib.sha256()

@@ -49,9 +49,25 @@ def read_summary(directory) -> dict:
         raise InputError(f"no readable summary.json: {exc}", source=d) from None
 
 
+_file_digests: dict = {}
+
+
+def file_digest(path) -> str:
+    """SHA-256 of a file's bytes (hex), kept per (path, mtime, size) for the
+    process: the one content hash of the keys (study cases, decay-map runs,
+    the ideal-ride cache) and of a run's recorded inputs. OSError when the
+    file cannot be read."""
+    p = Path(path).resolve()
+    stat = p.stat()
+    key = (str(p), stat.st_mtime_ns, stat.st_size)
+    if key not in _file_digests:
+        _file_digests[key] = hashlib.sha256(p.read_bytes()).hexdigest()
+    return _file_digests[key]
+
+
 def sha256_file(path) -> str | None:
-    """SHA-256 of a file's bytes (hex), or None when it cannot be read."""
+    """:func:`file_digest`, or None when the file cannot be read."""
     try:
-        return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+        return file_digest(path)
     except (OSError, TypeError):
         return None

@@ -47,6 +47,7 @@ from pathlib import Path
 
 from .. import __version__, schema
 from .inputs import POSITION_KEYS, split_parameters
+from .records import file_digest
 from ..errors import InputError, read_toml
 
 _TOP = {"name", "description", "scenario", "set", "axes", "cases"}
@@ -120,16 +121,12 @@ def parameter_unit(key: str) -> str:
     return m.group(0) if m else unit
 
 
-def _file_digest(path) -> str:
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
-
-
 def case_key(scenario, params: dict) -> str:
     """Hash of what determines a case's result: the contents of its scenario,
     train and track files, its parameters and the package version."""
-    blob = json.dumps(dict(scenario=_file_digest(scenario.source),
-                           train=_file_digest(scenario.train_path),
-                           track=_file_digest(scenario.track_path),
+    blob = json.dumps(dict(scenario=file_digest(scenario.source),
+                           train=file_digest(scenario.train_path),
+                           track=file_digest(scenario.track_path),
                            parameters=params, version=__version__),
                       sort_keys=True, default=str)
     return hashlib.sha256(blob.encode()).hexdigest()[:16]

@@ -58,6 +58,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 from .. import __version__, schema
+from ..app.records import file_digest
 from ..app.study import STOP_FILE, GridCases, read_grid
 from ..errors import InputError, read_toml
 
@@ -161,14 +162,10 @@ class StabilityCaseSpec:
     figures: tuple = ()
 
 
-def _digest(path) -> str:
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
-
-
 def case_key(settings: SweepSettings, params: dict) -> str:
     """Hash of what determines a case's result: the track and train files'
     contents, the settings, the parameters and the package version."""
-    blob = json.dumps(dict(track=_digest(settings.track), train=_digest(settings.train),
+    blob = json.dumps(dict(track=file_digest(settings.track), train=file_digest(settings.train),
                            settings={k: v for k, v in asdict(settings).items()
                                      if k not in ("track", "train")},
                            parameters=params, version=__version__), sort_keys=True, default=str)
