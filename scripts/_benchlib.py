@@ -184,3 +184,23 @@ def parse_bench_args(doc, argv=None, full=False):
     if full:
         p.add_argument("--full", action="store_true", help="the long form (see the docstring)")
     return p.parse_args(argv)
+
+
+def timed_process(tree: Path, args, log: Path) -> dict:
+    """One fresh ``python ARGS`` in the checkout ``tree`` (its package first
+    on the path, Agg figures), output to ``log``: wall time, CPU time of the
+    process and its children (``resource.getrusage``), exit status."""
+    import os
+    import resource
+    import subprocess
+    import sys
+    env = dict(os.environ, PYTHONPATH=str(tree), MPLBACKEND="Agg")
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    with open(log, "w") as fh:
+        proc = subprocess.run([sys.executable, *args], cwd=tree, env=env,
+                              stdout=fh, stderr=subprocess.STDOUT)
+    wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return {"wall_s": wall, "cpu_s": cpu, "status": proc.returncode}

@@ -28,13 +28,13 @@ from __future__ import annotations
 import csv
 import json
 import math
-import os
-import resource
 import shutil
 import subprocess
 import sys
-import time
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _benchlib import timed_process  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 BASE = "f5c63c3"
@@ -48,17 +48,8 @@ compared on the same track. The base reads this file format unchanged."""
 
 
 def _run(tree: Path, args, out: Path, log: Path) -> dict:
-    """One fresh ``python -m coaster_exudyn ARGS`` from ``tree``: wall, CPU, exit status."""
-    env = dict(os.environ, PYTHONPATH=str(tree), MPLBACKEND="Agg")
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    t0 = time.perf_counter()
-    with open(log, "w") as fh:
-        proc = subprocess.run([sys.executable, "-m", "coaster_exudyn", *args, "--out", str(out)],
-                              cwd=tree, env=env, stdout=fh, stderr=subprocess.STDOUT)
-    wall = time.perf_counter() - t0
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    return {"wall_s": wall, "cpu_s": cpu, "status": proc.returncode}
+    """One fresh ``python -m coaster_exudyn ARGS --out OUT`` from ``tree``: wall, CPU, exit status."""
+    return timed_process(tree, ["-m", "coaster_exudyn", *args, "--out", str(out)], log)
 
 
 def _numbers(obj, prefix=""):

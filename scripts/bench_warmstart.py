@@ -21,30 +21,16 @@ Usage: ``python scripts/bench_warmstart.py OUT``.
 from __future__ import annotations
 
 import json
-import os
-import resource
 import shutil
 import subprocess
 import sys
-import time
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _benchlib import timed_process  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 RUN = ["run", "scripts/scenarios/quick.toml", "--duration", "0.3"]   # not --quiet: the compile notice
-
-
-def _timed(tree: Path, args, log: Path) -> dict:
-    """One fresh ``python ARGS`` in ``tree``: wall, CPU (children), exit status."""
-    env = dict(os.environ, PYTHONPATH=str(tree), MPLBACKEND="Agg")
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    t0 = time.perf_counter()
-    with open(log, "w") as fh:
-        proc = subprocess.run([sys.executable, *args], cwd=tree, env=env,
-                              stdout=fh, stderr=subprocess.STDOUT)
-    wall = time.perf_counter() - t0
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    return {"wall_s": wall, "cpu_s": cpu, "status": proc.returncode}
 
 
 def main(out_dir, quick=False) -> dict:
@@ -52,7 +38,7 @@ def main(out_dir, quick=False) -> dict:
     shutil.rmtree(out, ignore_errors=True)
     out.mkdir(parents=True)
     if quick:
-        r = _timed(ROOT, ["-m", "coaster_exudyn", *RUN[:2], "--duration", "0.25",
+        r = timed_process(ROOT, ["-m", "coaster_exudyn", *RUN[:2], "--duration", "0.25",
                           "--out", str(out / "quick")], out / "quick.log")
         return {"quick_status": r["status"], "quick_wall_s": r["wall_s"],
                 "quick_compiled": "compiling" in (out / "quick.log").read_text().lower()}
@@ -63,12 +49,12 @@ def main(out_dir, quick=False) -> dict:
         return {"skipped": f"git worktree failed: {proc.stderr.strip()}"}
     try:
         res = {"run": " ".join(RUN)}
-        warm = _timed(tree, ["-m", "coaster_exudyn.warmup"], out / "warmup.log")
+        warm = timed_process(tree, ["-m", "coaster_exudyn.warmup"], out / "warmup.log")
         res.update(warmup_wall_s=warm["wall_s"], warmup_status=warm["status"])
         runs = []
         for i in range(2):
             d = out / f"run{i}"
-            runs.append(_timed(tree, ["-m", "coaster_exudyn", *RUN, "--out", str(d)],
+            runs.append(timed_process(tree, ["-m", "coaster_exudyn", *RUN, "--out", str(d)],
                                out / f"run{i}.log"))
         first, second = runs
         res.update(first_wall_s=first["wall_s"], second_wall_s=second["wall_s"],
