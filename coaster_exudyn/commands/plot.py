@@ -113,7 +113,7 @@ def _case_figures_of(scenario, case, res, d, track):
     if "envelope" in an["figures"] and an.get("envelope", True):
         from ..analysis.envelope import check_acceleration_envelope
         chk = check_acceleration_envelope(res.t, acc)
-    t_start = float(res.metadata.get("t_start", 0.0))
+    t_start = res.t_start
     return case_figures(an["figures"], case, res, acc, psd, chk, t_start, d / "figures",
                         d / "real" / case, track)
 
@@ -134,7 +134,7 @@ def plot_run_dir(directory, figures="summary", quiet=False) -> list:
     names = figure_names(figures, SUMMARY_FIGURES)
     names = [n for n in names if n in ("real_vs_ideal", "wheel_forces", "energy_balance")]
     case = "tangential" if res.metadata.get("options", {}).get("tangential") else "normal"
-    t_start = float(res.metadata.get("t_start", 0.0))
+    t_start = res.t_start
     return case_figures(tuple(names), case, res, np.asarray(res.car_acc), None, None, t_start,
                         d / "figures", d, track)
 

@@ -142,9 +142,7 @@ class RideClock:
         extents, period = track_extents(track)
         if not extents:
             return None
-        meta = getattr(result, "metadata", None) or {}
-        t = np.asarray(result.t, float) + float(meta.get("t_start", 0.0))
-        return cls(t, result.s_z, extents, period)
+        return cls(result.ride_time, result.s_z, extents, period)
 
     def label(self, axes_column):
         """Shade and name the elements on a column of panels sharing t."""

@@ -31,7 +31,7 @@ def _save(fig, path) -> Path:
 
 def ride_time(result) -> np.ndarray:
     """The result's sample times on the ideal ride's clock [s]."""
-    return np.asarray(result.t, float) + float(result.metadata.get("t_start", 0.0))
+    return result.ride_time
 
 
 def _elements(axes_column, result, track):

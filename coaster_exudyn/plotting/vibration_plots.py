@@ -438,7 +438,7 @@ def write_relative_vibration(results_by_case, track, out_dir, *, train=None,
     from .elements import RideClock
     res0 = next(iter(dict(results_by_case).values()))
     meta = getattr(res0, "metadata", None) or {}
-    t0 = float(meta.get("t_start", 0.0))
+    t0 = res0.t_start if meta else 0.0
     clock = RideClock.of_result(res0, track) if meta else None
     files.append(plot_max_psd_vs_time(rel, out / "max_psd_vs_time_relative.png",
                                       t_offset=t0, clock=clock))

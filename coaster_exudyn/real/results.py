@@ -125,6 +125,16 @@ class RideResult:
         return self.wheel_diag[:, :, contact_kernel.D_FN]
 
     @property
+    def t_start(self) -> float:
+        """Start of the run on the ideal ride's clock [s] (``metadata["t_start"]``, 0 if not recorded)."""
+        return float(self.metadata.get("t_start", 0.0) or 0.0)
+
+    @property
+    def ride_time(self) -> np.ndarray:
+        """The sample times on the ideal ride's clock [s]: ``t`` + :attr:`t_start`."""
+        return np.asarray(self.t, float) + self.t_start
+
+    @property
     def n_cars(self) -> int:
         return int(self.car_acc.shape[1])
 

@@ -116,7 +116,7 @@ def analyse_case(run_dir, name=None, limits=None, assessment=None, train_overrid
         stations = nominal_seat_stations(train, result.s_z, seat_x=[float(train.car.com[0])])
     # on the ride clock (the ideal ride's, as the whole-ride assessment): the
     # run's t counts from its window's start
-    t_ride = np.asarray(result.t, float) + float(result.metadata.get("t_start", 0.0) or 0.0)
+    t_ride = result.ride_time
     a = assessment if assessment is not None else assess_seats(
         t_ride, acc, names, limits, stations=stations, track=track, head_sideways=head)
     vib = seat_vibration(result.t, acc, ideal) if np.all(np.isfinite(ideal)) else None

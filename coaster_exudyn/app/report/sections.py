@@ -151,8 +151,7 @@ def ride_html(case, key) -> str:
     r, track = case.result, case.track
     sw = np.mod(r.s_z, track.length) if track.closed else r.s_z
     height = np.asarray(track.position(sw))[:, 2]
-    t0 = float(r.metadata.get("t_start", 0.0) or 0.0)      # to the ride clock
-    return img(sp.ride_figure(r.t + t0, r.v, height), key,
+    return img(sp.ride_figure(r.ride_time, r.v, height), key,
                "speed and height of the real-run window (ride clock)")
 
 
