@@ -138,13 +138,7 @@ def run_chart(track_path, train_path, key, values, speeds, out, *, tangential=Tr
                                title=f"{Path(train_path).stem} on {Path(track_path).stem}, creep "
                                      f"{'on' if tangential else 'off'}: {key}")
     for r in rows:
-        crit = f"critical {r.critical_speed:.4g} m/s ({r.critical_label})" if r.critical_speed == r.critical_speed \
-            else f"no crossing below {r.top_speed:g} m/s"
-        print(f"{key} = {r.value!r}: {crit}; least damped at {r.top_speed:g} m/s: sigma {r.sigma:.4g} 1/s, "
-              f"{r.frequency:.4g} Hz, zeta {r.zeta:.4g} ({r.label})"
-              + (f"; UNSTABLE outside the band: an eigenvalue has Re > 0 from {r.unstable_from:g} m/s "
-                 f"(largest Re at {r.top_speed:g} m/s: {r.largest_real:+.4g} 1/s)"
-                 if r.unstable_from == r.unstable_from else ""))
+        print(f"{key} = {r.value!r}: {r.summary()}")
     print(f"wrote {csv_path}, {fig}")
     return 0
 

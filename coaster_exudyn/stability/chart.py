@@ -31,6 +31,38 @@ class ChartRow:
     largest_real: float = math.nan      # of all eigenvalues at the top speed [1/s]
     unstable_from: float = math.nan     # lowest sweep speed with one > UNSTABLE_TOL [m/s]
 
+    _METRICS = dict(critical_speed="critical_speed_m_s", critical_label="critical_mode",
+                    top_speed="top_speed_m_s", sigma="least_sigma_1_s",
+                    frequency="least_frequency_hz", zeta="least_zeta", label="least_damped_mode",
+                    largest_real="largest_real_1_s", unstable_from="unstable_from_m_s")
+
+    def metrics(self) -> dict:
+        """The row as a study case's metrics (the study table's columns)."""
+        return {col: getattr(self, f) for f, col in self._METRICS.items()}
+
+    @classmethod
+    def from_metrics(cls, value, m) -> "ChartRow":
+        """The row of ``value`` from a case's metrics (numbers may be text, as in a CSV)."""
+        def num(col):
+            return float(m.get(col, "nan"))
+        return cls(value, num("critical_speed_m_s"), m.get("critical_mode") or "",
+                   num("top_speed_m_s"), num("least_sigma_1_s"), num("least_frequency_hz"),
+                   num("least_zeta"), m.get("least_damped_mode", ""), num("largest_real_1_s"),
+                   num("unstable_from_m_s"))
+
+    def summary(self) -> str:
+        """One line: the critical speed or none, the least damped mode at the
+        top speed, and a divergence outside the tracked band."""
+        crit = (f"critical speed {self.critical_speed:.4g} m/s ({self.critical_label})"
+                if not math.isnan(self.critical_speed) else f"no crossing below {self.top_speed:g} m/s")
+        out = (f"{crit}; least damped at {self.top_speed:g} m/s: sigma {self.sigma:.4g} 1/s, "
+               f"{self.frequency:.4g} Hz, zeta {self.zeta:.4g} ({self.label})")
+        if not math.isnan(self.unstable_from):
+            out += (f"; UNSTABLE outside the band: an eigenvalue has Re > 0 from "
+                    f"{self.unstable_from:g} m/s (largest Re at {self.top_speed:g} m/s: "
+                    f"{self.largest_real:+.4g} 1/s)")
+        return out
+
 
 UNSTABLE_TOL = 1e-6
 """[1/s]: a real part above it counts as unstable in ``unstable_from``."""

@@ -316,11 +316,7 @@ def sweep_case(track, train, settings: SweepSettings, progress=None):
 def chart_metrics(sweep) -> dict:
     """The chart row of a sweep as the case's metrics (study table columns)."""
     from .chart import chart_row
-    r = chart_row(None, sweep)
-    return dict(critical_speed_m_s=r.critical_speed, critical_mode=r.critical_label,
-                top_speed_m_s=r.top_speed, least_sigma_1_s=r.sigma, least_frequency_hz=r.frequency,
-                least_zeta=r.zeta, least_damped_mode=r.label, n_crossings=len(sweep.critical),
-                largest_real_1_s=r.largest_real, unstable_from_m_s=r.unstable_from)
+    return dict(chart_row(None, sweep).metrics(), n_crossings=len(sweep.critical))
 
 
 def run_stability_case(spec: StabilityCaseSpec, stop=None) -> dict:
@@ -412,12 +408,7 @@ def write_charts(study, specs, result, out, plots=True) -> list:
             r = rows_of.get(s.index)
             if r is None:
                 continue
-            rows.append(ChartRow(s.axes[p], float(r["critical_speed_m_s"]), r["critical_mode"] or "",
-                                 float(r["top_speed_m_s"]), float(r["least_sigma_1_s"]),
-                                 float(r["least_frequency_hz"]), float(r["least_zeta"]),
-                                 r["least_damped_mode"],
-                                 float(r.get("largest_real_1_s", "nan")),
-                                 float(r.get("unstable_from_m_s", "nan"))))
+            rows.append(ChartRow.from_metrics(s.axes[p], r))
         if not rows:
             continue
         files.append(chart_csv(rows, p, out / f"stability_chart_{n}.csv"))
@@ -472,31 +463,13 @@ def run_stability_study(study, out_dir, *, workers=None, dask=None, scheduler=No
 
 
 def summary_lines(result) -> list:
-    """One line per case: its parameters and its chart row."""
-    import math
+    """One line per case: its parameters and its chart row (:meth:`ChartRow.summary`)."""
+    from .chart import ChartRow
     lines = []
     for r in result.rows:
         desc = ", ".join(f"{p} = {r.get(p)!r}" for p in result.parameters if r.get(p) is not None)
         if r["status"] != "done":
             lines.append(f"case {r['case']} ({desc}): {r['status']}: {r['error']}")
             continue
-        vc = float(r["critical_speed_m_s"])
-        crit = (f"critical speed {vc:.4g} m/s ({r['critical_mode']})" if not math.isnan(vc)
-                else f"no crossing below {float(r['top_speed_m_s']):g} m/s")
-        lines.append(f"case {r['case']} ({desc}): {crit}; least damped at "
-                     f"{float(r['top_speed_m_s']):g} m/s: sigma {float(r['least_sigma_1_s']):.4g} 1/s, "
-                     f"{float(r['least_frequency_hz']):.4g} Hz, zeta {float(r['least_zeta']):.4g} "
-                     f"({r['least_damped_mode']})" + _out_of_band(r))
+        lines.append(f"case {r['case']} ({desc}): {ChartRow.from_metrics(None, r).summary()}")
     return lines
-
-
-def _out_of_band(row) -> str:
-    """The summary's warning when an eigenvalue outside the tracked band
-    (a divergence below f_min) has a positive real part."""
-    import math
-    v0 = float(row.get("unstable_from_m_s", "nan"))
-    if math.isnan(v0):
-        return ""
-    return (f"; UNSTABLE outside the band: an eigenvalue has Re > 0 from {v0:g} m/s "
-            f"(largest Re at {float(row['top_speed_m_s']):g} m/s: "
-            f"{float(row['largest_real_1_s']):+.4g} 1/s)")
