@@ -256,11 +256,17 @@ def _solve_statics(mbs, handles, plans=None):
             load_steps = plan[0]
             sd.SetODE2Coordinates(q0, configuration=init)
             handles.contact.s_w[:] = sw0
+            # Exudyn prints a page of "STATIC SOLVER FAILED" hints on a failed
+            # plan; the settle reports the failure itself (the next plan, the
+            # relaxation's warning or the error naming the station)
+            exu.SetWriteToConsole(False)
             try:
                 mbs.SolveStatic(_static_settings(*plan), showHints=False)
                 return None
             except Exception as exc:   # Exudyn raises SolverError on Newton failure
                 error = f"{load_steps} load steps: {exc}"
+            finally:
+                exu.SetWriteToConsole(True)
     return error
 
 
