@@ -329,11 +329,11 @@ def _stop_verdict(track, t_stop, s_stop, s_track, rolled_back):
     """(stalled, message) for a ride that ended at a stop event at time
     ``t_stop`` [s], unwrapped station ``s_stop`` and track station ``s_track``
     [m]: a stall, unless the train is held at a terminus
-    (:func:`~coaster_exudyn.tracks.pointmass.is_terminus_stop`)."""
-    from ..tracks.pointmass import is_terminus_stop, stall_reason
+    (:func:`~coaster_exudyn.tracks.pointmass.terminus_section`)."""
+    from ..tracks.pointmass import stall_reason, terminus_section
 
-    if not rolled_back and is_terminus_stop(track, s_track):
-        d = next(d for d in track.drives if d.contains(s_track) and d.speed < laws.STALL_SPEED)
+    d = None if rolled_back else terminus_section(track, s_track)
+    if d is not None:
         return False, (f"stopped by the {d.kind} section {d.name!r} at the end of the track at "
                        f"t = {t_stop:.3f} s, s_z = {s_stop:.3f} m")
     how = ("rolled back (speed below 0)" if rolled_back else

@@ -155,17 +155,21 @@ def ride_peaks(ride):
     return out
 
 
-def is_terminus_stop(track, s_stop) -> bool:
-    """True if a stop at station ``s_stop`` [m] is meant: inside a drive
-    section whose speed is below :data:`STALL_SPEED`
-    and that reaches the end of an open track (a terminus brake or station).
-    Everywhere else a stop is a stall (nothing in the model dispatches a
-    stopped train)."""
-
+def terminus_section(track, s_stop):
+    """The drive section that holds a train stopped at station ``s_stop``
+    [m] on purpose, or None: one whose speed is below :data:`STALL_SPEED`
+    and that reaches the end of an open track (a terminus brake or
+    station). Everywhere else a stop is a stall (nothing in the model
+    dispatches a stopped train)."""
     if track.closed:
-        return False
-    return any(d.speed < STALL_SPEED and d.contains(float(s_stop))
-               and d.s_end >= track.length - 1e-6 for d in track.drives)
+        return None
+    return next((d for d in track.drives if d.speed < STALL_SPEED and d.contains(float(s_stop))
+                 and d.s_end >= track.length - 1e-6), None)
+
+
+def is_terminus_stop(track, s_stop) -> bool:
+    """True if a stop at ``s_stop`` [m] is meant (:func:`terminus_section`)."""
+    return terminus_section(track, s_stop) is not None
 
 
 def ride_stall(ride, track):
