@@ -100,11 +100,9 @@ class SeatAssessment:
         raise KeyError(f"no finding {rule!r} for seat {seat!r}")
 
     def worst(self) -> Finding | None:
-        """The checked finding with the smallest margin relative to its limit."""
-        checked = [f for f in self.findings if f.passed is not None and np.isfinite(f.margin)]
-        if not checked:
-            return None
-        return min(checked, key=relative_margin)
+        """The worst finding (:func:`worst_labelled`): a failed one first,
+        else the checked one with the smallest margin relative to its limit."""
+        return worst_labelled([("", f) for f in self.findings])[1]
 
     def to_csv(self, path) -> Path:
         path = Path(path)
@@ -125,3 +123,15 @@ def relative_margin(f: Finding) -> float:
     none): how the worst finding of different rules and units is chosen."""
     scale = abs(f.limit) if np.isfinite(f.limit) and f.limit != 0 else 1.0
     return f.margin / scale
+
+
+def worst_labelled(labelled):
+    """(label, finding) of the worst of (label, Finding) pairs: a failed one
+    first, else the checked one closest to its limit (smallest margin
+    relative to it); ("", None) when none is checked. The one rule of the
+    verdict, the report and the tables of worst findings."""
+    checked = [(lab, f) for lab, f in labelled if f.passed is not None and math.isfinite(f.margin)]
+    pool = [(lab, f) for lab, f in checked if f.passed is False] or checked
+    if not pool:
+        return "", None
+    return min(pool, key=lambda p: relative_margin(p[1]))

@@ -27,6 +27,7 @@ import math
 from dataclasses import dataclass
 
 from .assessment import Finding, relative_margin
+from .findings import worst_labelled
 from ..errors import EXIT_ASSESSMENT_FAILED, EXIT_OK, EXIT_RUN_FAILED
 
 STATUSES = ("pass", "FAIL", "stalled", "failed")
@@ -170,17 +171,6 @@ def _findings(assessment):
     return list(getattr(assessment, "findings", assessment))
 
 
-def _worst(labelled):
-    """(label, finding) of the worst: a failed one first, else the closest checked."""
-    checked = [(lab, f) for lab, f in labelled
-               if f.passed is not None and math.isfinite(f.margin)]
-    failed = [(lab, f) for lab, f in checked if f.passed is False]
-    pool = failed or checked
-    if not pool:
-        return "", None
-    return min(pool, key=lambda p: relative_margin(p[1]))
-
-
 def judge(assessments: dict, *, stall: str | None = None, failures: tuple = ()) -> Verdict:
     """The one verdict of a run.
 
@@ -201,7 +191,7 @@ def judge(assessments: dict, *, stall: str | None = None, failures: tuple = ()) 
     """
     labelled = [(lab, f) for lab, a in assessments.items() for f in _findings(a)]
     n_failed = sum(1 for _, f in labelled if f.passed is False)
-    label, worst = _worst(labelled)
+    label, worst = worst_labelled(labelled)
     reasons = tuple(([stall] if stall else []) + [str(x) for x in failures if x])
     if stall:
         status = "stalled"
@@ -227,7 +217,7 @@ def combine(verdicts) -> Verdict:
     rank = {"stalled": 0, "failed": 1, "FAIL": 2, "pass": 3}
     status = min((v.status for v in verdicts), key=rank.__getitem__)
     labelled = [(v.worst_label, v.worst) for v in verdicts if v.worst is not None]
-    label, worst = _worst(labelled)
+    label, worst = worst_labelled(labelled)
     reasons = tuple(dict.fromkeys(r for v in verdicts for r in v.reasons))
     return Verdict(status == "pass", status, worst, sum(v.n_failed for v in verdicts), reasons,
                    label)
@@ -256,7 +246,7 @@ def _worst_by(assessment, key) -> list:
         groups.setdefault(key(f), []).append(f)
     out = []
     for fs in groups.values():
-        _, w = _worst([("", f) for f in fs])
+        _, w = worst_labelled([("", f) for f in fs])
         out.append(w if w is not None else fs[0])
 
     def order(f):
