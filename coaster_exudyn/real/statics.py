@@ -259,14 +259,14 @@ def _solve_statics(mbs, handles, plans=None):
             # Exudyn prints a page of "STATIC SOLVER FAILED" hints on a failed
             # plan; the settle reports the failure itself (the next plan, the
             # relaxation's warning or the error naming the station)
-            exu.SetWriteToConsole(False)
+            printing, exu.config.printToConsole = exu.config.printToConsole, False
             try:
                 mbs.SolveStatic(_static_settings(*plan), showHints=False)
                 return None
             except Exception as exc:   # Exudyn raises SolverError on Newton failure
                 error = f"{load_steps} load steps: {exc}"
             finally:
-                exu.SetWriteToConsole(True)
+                exu.config.printToConsole = printing
     return error
 
 

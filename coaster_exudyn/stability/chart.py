@@ -123,11 +123,3 @@ def chart_csv(rows, key, path) -> Path:
                         f"{r.sigma:.6g}", f"{r.frequency:.6g}", f"{r.zeta:.6g}", r.label,
                         f"{r.largest_real:.6g}", f"{r.unstable_from:.6g}"])
     return path
-
-
-def numeric_values(rows):
-    """The rows' values as floats, or None when one is not a number."""
-    try:
-        return np.array([float(r.value) for r in rows])
-    except (TypeError, ValueError):
-        return None
