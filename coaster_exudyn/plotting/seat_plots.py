@@ -1,7 +1,9 @@
 """Figures of the per-seat assessment and the ride report.
 
 Each function builds a ``matplotlib.figure.Figure`` without pyplot (no window
-can open, the user's backend is untouched); :func:`save` writes one to a
+can open, the user's backend is untouched), with fixed margins
+(:func:`.layout.fixed_layout`: a constrained layout was 60 % of the report's
+drawing); :func:`save` writes one to a
 file and :func:`png_bytes` renders it for embedding (the HTML report). Every
 axis is labelled with its unit.
 """
@@ -12,6 +14,8 @@ from pathlib import Path
 
 import numpy as np
 from matplotlib.figure import Figure
+
+from .layout import fixed_layout
 
 _AXES = "xyz"
 _AXIS_NAME = {"x": "longitudinal x", "y": "lateral y", "z": "vertical z"}
@@ -43,8 +47,9 @@ def findings_map_figure(track, marks, windows) -> Figure:
     the real runs' sections ``windows`` ((s_from, s_to) [m] pairs)."""
     s = track.stations(0.5)
     p = np.asarray(track.position(s))
-    fig = Figure(figsize=(12, 4.2), layout="constrained")
+    fig = Figure(figsize=(12, 4.2))
     ax1, ax2 = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1, 1.7]})
+    fixed_layout(fig, top=0.35, wspace=0.2)
     ax1.plot(p[:, 0], p[:, 1], "-", color="0.55", lw=1)
     ax2.plot(s, p[:, 2], "-", color="0.55", lw=1, label="track (ideal ride: whole track)")
     for k, (s0, s1) in enumerate(windows):
@@ -92,8 +97,9 @@ def findings_map_figure(track, marks, windows) -> Figure:
 
 def ride_figure(t, v, height) -> Figure:
     """Speed and front-axle height against time."""
-    fig = Figure(figsize=(11, 3.2), layout="constrained")
+    fig = Figure(figsize=(11, 3.2))
     ax1, ax2 = fig.subplots(1, 2)
+    fixed_layout(fig, top=0.15, left=0.75, wspace=0.22)
     ax1.plot(t, v, "-", lw=1.2)
     ax1.set_ylabel("speed v [m/s]")
     ax2.plot(t, height, "-", lw=1.2)
@@ -118,8 +124,9 @@ def seat_traces_figure(assessment, seats, title="") -> Figure:
         Seat names to draw.
     """
     L = assessment.limits
-    fig = Figure(figsize=(11, 7.5), layout="constrained")
+    fig = Figure(figsize=(11, 7.5))
     axs = fig.subplots(3, 1, sharex=True)
+    fixed_layout(fig, top=0.35, hspace=0.12)
     for j, axis in enumerate(_AXES):
         ax = axs[2 - j]
         for name in seats:
@@ -152,8 +159,9 @@ def seat_envelope_figure(assessment, seats) -> Figure:
     dt = float(np.median(np.diff(t)))
     span = max(float(t[-1] - t[0]), 2 * dt)
     d = np.geomspace(L.min_duration_s, max(span, L.min_duration_s * 1.01), 60)
-    fig = Figure(figsize=(13, 4), layout="constrained")
+    fig = Figure(figsize=(13, 4))
     axs = fig.subplots(1, 3)
+    fixed_layout(fig, top=0.45, wspace=0.3)
     for j, axis in enumerate(_AXES):
         ax = axs[j]
         for lim in L.directions:
@@ -178,8 +186,9 @@ def seat_envelope_figure(assessment, seats) -> Figure:
 def restraint_figure(assessment, seats) -> Figure:
     """The 1 Hz (x, z) traces of the seats over the restraint-class areas."""
     L = assessment.limits
-    fig = Figure(figsize=(6.5, 5), layout="constrained")
+    fig = Figure(figsize=(6.5, 5))
     ax = fig.subplots()
+    fixed_layout(fig, top=0.35, left=0.8)
     for k, area in enumerate(L.restraint_areas):
         poly = np.vstack([area.polygon, area.polygon[:1]])
         ax.fill(poly[:, 0], poly[:, 1], alpha=0.12, color=f"C{k}")
@@ -206,8 +215,9 @@ def relative_psd_figure(f, psd, names) -> Figure:
     psd : ndarray (n_seats, 3, nf) [g^2/Hz]
     names : list of str
     """
-    fig = Figure(figsize=(11, 3.8), layout="constrained")
+    fig = Figure(figsize=(11, 3.8))
     axs = fig.subplots(1, 2, sharey=True)
+    fixed_layout(fig, top=0.35, left=0.9, wspace=0.06)
     for ax, j in zip(axs, (1, 2)):
         for i, name in enumerate(names):
             ax.loglog(f[1:], np.maximum(psd[i, j, 1:], 1e-14), lw=0.9, label=name)
