@@ -125,16 +125,23 @@ def test_sigint_in_the_solve(tmp_path):
 
 
 def test_sigint_in_the_figures(tmp_path):
+    # the command draws on a second process while the run goes on
+    # (app.drawing); the animation keeps it drawing after the main process
+    # has written the report, so the signal comes while the run waits for it
     out = tmp_path / "out"
     p = _scenario(tmp_path)
-    rc, err, _ = _interrupt(p, out, "figures: normal contact", "--figures",
-                            "real_vs_ideal,wheel_forces,energy_balance,max_psd_vs_time,report")
+    rc, err, _ = _interrupt(p, out, "figures: waiting for", "--figures",
+                            "real_vs_ideal,wheel_forces,energy_balance,max_psd_vs_time,"
+                            "animation,report")
     assert rc == 130, err
     s = _summary(out)
     # the run itself is complete and kept; the result is partial (figures missing)
     assert s["interrupted"] and s["partial"]
     meta = json.loads((out / "real" / "normal" / "metadata.json").read_text())
     assert meta["partial"] is False
-    # the figures of all cases and the report come after the case's figures: skipped
-    assert "figures: all cases" not in err and ": report" not in err, err
-    assert not (out / "figures" / "max_psd_vs_time.png").exists()
+    # what the summary lists was written; the drawing still to do was not
+    for name in s["files"]:
+        assert (out / name).is_file(), name
+    assert "animation.gif" not in s["files"]
+    time.sleep(3.0)        # longer than the animation would take: the drawing process is gone
+    assert not (out / "animation.gif").exists()

@@ -2,7 +2,10 @@
 :func:`coaster_exudyn.app.scenario_run.run_scenario` as it runs, and by
 ``coaster-exudyn plot`` afterwards from the saved arrays): the ideal ride's,
 each contact case's and all cases' side by side. Matplotlib is imported only
-when a figure is drawn."""
+when a figure is drawn. Each function here is a job of
+:class:`~.drawing.Drawer` (the ``run`` command draws them on a second
+process): module-level, picklable arguments, returning the files written
+(and, for :func:`scenario_figures_job`, the analysis errors)."""
 from __future__ import annotations
 
 import sys
@@ -12,6 +15,12 @@ import numpy as np
 from ..errors import InputError
 from .control import log
 from .scenario_file import VIBRATION_SIGNALS
+
+
+def track_figures(track, d):
+    """The track's figures in ``d`` (:func:`~coaster_exudyn.plotting.track_plots.write_track_figures`)."""
+    from ..plotting.track_plots import write_track_figures
+    return write_track_figures(track, d)
 
 
 def ideal_figures(d, ride, track, train):
@@ -62,6 +71,35 @@ def case_figures(figures, case, res, acc, psd, chk, t_start, figs, case_dir, tra
     if "energy_balance" in figures:
         files.append(rp.plot_energy_balance(res, case_dir / "energy_balance.png", track=track))
     return files
+
+
+def scenario_figures_job(scenario, results, psds, t_start, out, track=None):
+    """:func:`scenario_figures` as a drawing job: (files, errors)."""
+    errors = []
+    files = scenario_figures(scenario, results, psds, t_start, out, track, quiet=True,
+                             errors=errors)
+    return files, errors
+
+
+def relative_vibration_files(scenario, results, track, train, d):
+    """The vibration as real minus ideal and by the paper's high pass under
+    ``d`` (CSV and figures, :func:`~coaster_exudyn.plotting.vibration_plots.
+    write_relative_vibration`), with the bands of the metrics (so that
+    ``band_rms.csv`` holds the numbers of ``summary.json``)."""
+    from ..plotting.vibration_plots import write_relative_vibration
+    an = scenario.analysis
+    shortest = min(float(r.t[-1] - r.t[0]) for r in results.values())
+    bands = [(f"{lo:g}-{hi:g} Hz", lo, hi) for lo, hi in an["bands_hz"]]
+    return write_relative_vibration(results, track, d, train=train, bands=bands,
+                                    window_s=min(an["window_s"], shortest),
+                                    overlap=an["overlap"], cutoff_hz=an["cutoff_hz"],
+                                    order=an["order"])
+
+
+def animation_file(run_dir, path, frames=50):
+    """A saved case's animation (:func:`~coaster_exudyn.plotting.animation.render_animation`)."""
+    from ..plotting.animation import render_animation
+    return [render_animation(run_dir, path, frames=frames)]
 
 
 def scenario_figures(scenario, results, psds, t_start, out, track=None, quiet=True, errors=None):

@@ -20,15 +20,16 @@ import numpy as np
 
 from ..analysis.verdict import IDEAL_LABEL
 from ..errors import InputError, SimulationError
+from . import scenario_figures as jobs
 from .control import RunProgress, StopRequest, compiled_here, log
+from .drawing import Drawer
 from .records import sha256_file
-from .scenario_figures import case_figures, ideal_figures, scenario_figures
 from .scenario_file import Scenario
 from .scenario_result import CaseOutcome, ScenarioResult
 
 
 def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = None,
-                 parameters=None) -> ScenarioResult:
+                 parameters=None, background_figures=False) -> ScenarioResult:
     """Run a scenario: ideal ride, the real system per contact case, the analysis.
 
     Parameters
@@ -47,6 +48,12 @@ def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = No
         (:meth:`StopRequest.interruptible`).
     parameters : dict, optional
         Recorded in the result (a study case's overrides).
+    background_figures : bool
+        Draw the figures on a second process while the run goes on
+        (:class:`~.drawing.Drawer`; the ``run`` command does): the report is
+        written here, and again at the end if a figure job failed after it
+        (so that it lists the failure). False: each figure when its data
+        are ready, in this process.
 
     Returns
     -------
@@ -93,14 +100,17 @@ def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = No
                             track=str(scenario.track_path), train=str(scenario.train_path),
                             kind=scenario.kind, parameters=dict(parameters or {}),
                             input_hashes=input_hashes(scenario), directory=str(out))
+    background = bool(background_figures and scenario.analysis["figures"])
     try:
-        with stop.interruptible():     # Ctrl-C in Python code raises here (app.control)
-            _run_phases(scenario, track, train, out, quiet, stop, result, files)
+        # Ctrl-C in Python code raises here (app.control); the drawing
+        # process ends with the block (at once when interrupted)
+        with stop.interruptible(), Drawer(background) as drawer:
+            _run_phases(scenario, track, train, out, quiet, stop, result, files, drawer)
     except KeyboardInterrupt:
         result.interrupted = True
         log(quiet, f"{scenario.name}: interrupted; saving what was computed, skipping the rest")
-    result.files = sorted(str(Path(f).relative_to(out)) if Path(f).is_relative_to(out) else str(f)
-                          for f in files) + ["summary.json"]
+    result.files = sorted({str(Path(f).relative_to(out)) if Path(f).is_relative_to(out)
+                           else str(f) for f in files}) + ["summary.json"]
     result.save(out)
     return result
 
@@ -115,20 +125,21 @@ def input_hashes(scenario) -> dict:
         ("train", scenario.train_path), ("limits", limits))}
 
 
-def _run_phases(scenario, track, train, out, quiet, stop, result, files):
+def _run_phases(scenario, track, train, out, quiet, stop, result, files, drawer=None):
     """The phases of :func:`run_scenario`, filling ``result`` and ``files``
     as they go (so that an interruption keeps what was done): the ideal
     ride, the real window of each case, then (unless stopped) the figures
-    and outputs of all cases and the verdict."""
+    and outputs of all cases and the verdict. The figures are jobs of
+    ``drawer`` (:class:`~.drawing.Drawer`, here when None)."""
     from ..analysis.assessment import AssessmentLimits
     an = scenario.analysis
+    drawer = drawer or Drawer()
     if "track" in an["figures"]:
-        from ..plotting.track_plots import write_track_figures
         log(quiet, f"{scenario.name}: figures: track")
-        files += write_track_figures(track, out / "track")
+        files += drawer.draw("track figures", jobs.track_figures, track, out / "track")
     limits = AssessmentLimits.from_file(an.get("limits"))
     ride, assessments, failures = _ideal_phase(scenario, track, train, limits, out, quiet,
-                                               result, files)
+                                               result, files, drawer)
     try:
         result.t_start, result.duration = _window_times(scenario, ride)
     except InputError as exc:
@@ -138,20 +149,32 @@ def _run_phases(scenario, track, train, out, quiet, stop, result, files):
         result.error = f"no real run: {exc.detail}"
         log(quiet, f"{scenario.name}: {result.error}")
     results, psds = _real_phase(scenario, track, train, ride, limits, out, quiet, stop, result,
-                                files, assessments)
+                                files, assessments, drawer)
     if stop.requested:                  # the figures and analyses still to do are skipped
         result.interrupted = True
         return
-    figure_errors = []
-    files += scenario_figures(scenario, results, psds, result.t_start, out, track, quiet,
-                              errors=figure_errors)
-    for what, exc in figure_errors:         # on every case: the run is not ok
+    if an["figures"] and results:
+        log(quiet, f"{scenario.name}: figures: all cases")
+        files += drawer.draw("figures of all cases", jobs.scenario_figures_job, scenario,
+                             results, psds, result.t_start, out, track)
+    files += scenario_outputs(scenario, results, track, train, out, quiet, result, assessments,
+                              drawer=drawer)
+    more, errors = drawer.finish(stop, on_wait=lambda n: log(
+        quiet, f"{scenario.name}: figures: waiting for {n} drawing job(s) on the second process"))
+    files += more
+    if stop.requested:
+        result.interrupted = True
+        return
+    for what, exc in errors:         # on every case: the run is not ok
         _flag(result, what, exc, quiet)
-    files += scenario_outputs(scenario, results, track, train, out, quiet, result, assessments)
+    if errors and drawer.background and "report" in an["figures"]:
+        # the report was written before these failures came back: again, with them
+        files += scenario_outputs(scenario, results, track, train, out, quiet, result,
+                                  assessments, only=("report",))
     _judge(result, assessments, failures)
 
 
-def _ideal_phase(scenario, track, train, limits, out, quiet, result, files):
+def _ideal_phase(scenario, track, train, limits, out, quiet, result, files, drawer):
     """The ideal ride (one lap of a closed track or the whole open one
     unless ``[ride]`` says where to stop; from the study's cache when it
     holds it), saved under ``ideal/``, its stall and its whole-ride
@@ -168,7 +191,7 @@ def _ideal_phase(scenario, track, train, limits, out, quiet, result, files):
     log(quiet, f"{scenario.name}: ideal ride done in {time.perf_counter() - wall:.1f} s"
                + (f" (first run: includes compiling {compiled} numba kernels)" if compiled else ""))
     files += _write_ideal(out / "ideal", ride, track, train,
-                          "ideal_ride" in scenario.analysis["figures"])
+                          "ideal_ride" in scenario.analysis["figures"], drawer)
     result.ideal_ride_message = ride.message
     result.stall = stall_text(track, ride)
     if result.stall:
@@ -184,7 +207,7 @@ def _ideal_phase(scenario, track, train, limits, out, quiet, result, files):
 
 
 def _real_phase(scenario, track, train, ride, limits, out, quiet, stop, result, files,
-                assessments):
+                assessments, drawer):
     """The real system over the window, one contact case after the other
     (none when the window could not be placed), each case's outcome in
     ``result.cases`` and its assessment in ``assessments`` as it finishes;
@@ -199,7 +222,7 @@ def _real_phase(scenario, track, train, ride, limits, out, quiet, stop, result, 
         try:
             outcome, res, psd, case_files = _run_case(scenario, case, track, train, ride,
                                                       deviation, result.t_start, result.duration,
-                                                      out, quiet, stop)
+                                                      out, quiet, stop, drawer)
         except KeyboardInterrupt:     # in its analysis or figures: its saved run is kept
             saved = (out / "real" / case / "metadata.json").is_file()
             result.cases[case] = CaseOutcome(case=case, status="interrupted",
@@ -277,18 +300,20 @@ def _judge(result, assessments, failures):
     result.verdict = judge(assessments, stall=stall, failures=tuple(every)).to_dict()
 
 
-def _write_ideal(d, ride, track, train, figures):
+def _write_ideal(d, ride, track, train, figures, drawer):
     """``ideal_ride.npz`` (t [s], s_z [m], v [m/s], a [m/s^2]) in ``d`` and,
-    with ``figures``, the ideal ride's figure and table: the files."""
+    with ``figures``, the ideal ride's figure and table (a job of
+    ``drawer``): the files."""
     d.mkdir(parents=True, exist_ok=True)
     np.savez_compressed(d / "ideal_ride.npz", t=ride.t, s_z=ride.s_z, v=ride.v, a=ride.a)
     files = [d / "ideal_ride.npz"]
     if figures:
-        files += ideal_figures(d, ride, track, train)
+        files += drawer.draw("ideal ride figure", jobs.ideal_figures, d, ride, track, train)
     return files
 
 
-def _run_case(scenario, case, track, train, ride, deviation, t_start, duration, out, quiet, stop):
+def _run_case(scenario, case, track, train, ride, deviation, t_start, duration, out, quiet, stop,
+              drawer):
     """Run and analyse one contact case: (CaseOutcome, RideResult, PSD, files)."""
     from ..analysis.comfort import comfort_values
     from ..analysis.envelope import check_acceleration_envelope
@@ -361,42 +386,45 @@ def _run_case(scenario, case, track, train, ride, deviation, t_start, duration, 
         outcome.metrics = case_metrics(res, comfort=cv, bands_hz=an["bands_hz"])
     except InputError as exc:
         outcome.errors.append(f"metrics: {exc}")
-    files += case_figures(an["figures"], case, res, acc, psd, chk, t_start, figs, case_dir,
-                          track, quiet=quiet, label=scenario.name)
+    if an["figures"]:
+        log(quiet, f"{scenario.name}: figures: {case} contact"
+                   + (" (on the second process)" if drawer.background else ""))
+        files += drawer.draw(f"figures of the {case} case", jobs.case_figures, an["figures"],
+                             case, res, acc, psd, chk, t_start, figs, case_dir, track)
     if outcome.errors:
         log(quiet, f"  {case}: " + "; ".join(outcome.errors))
     return outcome, res, psd, files
 
 
-def scenario_outputs(scenario, results, track, train, out, quiet, result, assessments=None):
+def scenario_outputs(scenario, results, track, train, out, quiet, result, assessments=None,
+                     drawer=None, only=None):
     """Relative vibration, animation and, last, the report of the finished
     cases (handed this run's ``assessments``: each thing is assessed once and
-    the page's verdict is the run's, unless the report itself fails)."""
+    the page's verdict is the run's, unless the report itself fails).
+
+    The vibration and the animation are jobs of ``drawer`` (here when None);
+    the report is written here, after the failures of the jobs finished so
+    far are listed on the cases. ``only``: the names of these outputs to make."""
     an, files = scenario.analysis, []
+    wanted = [n for n in an["figures"] if only is None or n in only]
     if not results:
         return files
-    if "relative_vibration" in an["figures"]:
-        from ..plotting.vibration_plots import write_relative_vibration
+    own = drawer is None
+    drawer = drawer or Drawer()
+    if "relative_vibration" in wanted:
         log(quiet, f"{scenario.name}: relative vibration")
-        shortest = min(float(r.t[-1] - r.t[0]) for r in results.values())
-        try:
-            # the bands of the metrics (summary.json), so band_rms.csv holds the same numbers
-            bands = [(f"{lo:g}-{hi:g} Hz", lo, hi) for lo, hi in an["bands_hz"]]
-            files += write_relative_vibration(results, track, out / "vibration", train=train,
-                                              bands=bands, window_s=min(an["window_s"], shortest),
-                                              overlap=an["overlap"], cutoff_hz=an["cutoff_hz"],
-                                              order=an["order"])
-        except InputError as exc:
-            _flag(result, "relative_vibration", exc, quiet)
-    if "animation" in an["figures"]:
-        from ..plotting.animation import render_animation
+        files += drawer.draw("relative_vibration", jobs.relative_vibration_files, scenario,
+                             results, track, train, out / "vibration")
+    if "animation" in wanted:
         case = list(results)[-1]
         log(quiet, f"{scenario.name}: animation of the {case} case")
-        try:
-            files.append(render_animation(out / "real" / case, out / "animation.gif", frames=50))
-        except InputError as exc:
-            _flag(result, "animation", exc, quiet)
-    if "report" in an["figures"]:
+        files += drawer.draw("animation", jobs.animation_file, out / "real" / case,
+                             out / "animation.gif")
+    for what, exc in drawer.errors():       # before the report: it lists them
+        _flag(result, what, exc, quiet)
+    if own:
+        drawer.close()
+    if "report" in wanted:
         # last: every error of the other outputs is among the failures it shows
         from .report import write_report
         log(quiet, f"{scenario.name}: report")
@@ -409,10 +437,13 @@ def scenario_outputs(scenario, results, track, train, out, quiet, result, assess
 
 
 def _flag(result, what, exc, quiet):
-    """An analysis error of the whole scenario: listed on every case, ok False."""
+    """An analysis error of the whole scenario: listed on every case (once:
+    a report written again may fail again), ok False."""
+    text = f"{what}: {exc}"
     for outcome in result.cases.values():
-        outcome.errors.append(f"{what}: {exc}")
-    log(quiet, f"  {what}: {exc}")
+        if text not in outcome.errors:
+            outcome.errors.append(text)
+    log(quiet, f"  {text}")
 
 
 def _window_times(scenario, ride):

@@ -73,7 +73,9 @@ def run(scenario_path, out, duration=None, progress=True, timings=False,
     scenario = scenario.with_figures(figures)
     stop = StopRequest()
     with stop.catch_sigint():
-        result = run_scenario(scenario, out, progress=progress, stop=stop)
+        # the figures on the second core while the cases run (app.drawing)
+        result = run_scenario(scenario, out, progress=progress, stop=stop,
+                              background_figures=True)
     report(result, out)
     if timings:
         print_timings(result, out)

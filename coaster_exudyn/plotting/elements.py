@@ -94,7 +94,24 @@ def label_elements(ax, x, s, extents, period=None, *, names=True, fontsize=7):
                        rotation=90 if many else 0)
         top.tick_params(axis="x", length=0, pad=2)
         top.set_xlabel("track element", fontsize=fontsize)
+        _title_above(ax, [n for _, n in named], fontsize, upright=many)
     return runs
+
+
+def _title_above(ax, names, fontsize, upright):
+    """Put the panel's title (now or later) a fixed distance above the
+    element names: matplotlib would otherwise measure the names' extent at
+    every draw to place it (about half the drawing time of a two-panel
+    max-PSD figure). The height is estimated from the text: a character is
+    at most 0.62 em wide in the default sans-serif, a line 1.25 em high."""
+    from matplotlib import rcParams
+    line = 1.25 * fontsize
+    names_pt = (0.62 * fontsize * max((len(n) for n in names), default=0) if upright
+                else line)
+    label_pt = line + float(rcParams["xtick.major.pad"]) + float(rcParams["axes.labelpad"])
+    pad = float(rcParams["axes.titlepad"]) + names_pt + 2.0 + label_pt
+    ax.set_title(ax.get_title(), y=1.0, pad=pad, fontsize=ax.title.get_fontsize(),
+                 fontweight=ax.title.get_fontweight())
 
 
 def label_column(axes, x, s, extents, period=None):

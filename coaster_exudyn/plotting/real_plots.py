@@ -115,7 +115,7 @@ def plot_wheel_forces(result, path, track=None) -> Path:
                 handles.setdefault(f"{side} {pos} wheel", line)
             ax.grid(alpha=0.3)
             if r == 0:
-                ax.set_title(_body_name(body), fontsize="medium")
+                ax.set_title(_body_name(body), fontsize="medium", y=1.0)
             if c == 0:
                 ax.set_ylabel(f"{wtype} wheels F_N [kN]")
     named = 0

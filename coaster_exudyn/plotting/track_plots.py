@@ -135,8 +135,8 @@ def write_track_figures(track, out_dir, *, v0=1.0, step=0.5):
     a2.legend()
     for a in (a1, a2):
         a.grid(alpha=0.3)
-    _name_elements([a1, a2], ride.s, track)
     a1.set_title("point-mass ride (no friction, drives as speed rules)")
+    _name_elements([a1, a2], ride.s, track)   # after the title: it sets the title's pad
     paths.append(out / f"{tag}_pointmass.png")
     fig.savefig(paths[-1], dpi=120)
     return paths

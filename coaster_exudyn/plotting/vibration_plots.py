@@ -42,6 +42,8 @@ def _subplots(nrows, ncols, **kw):
 
 
 def _save(fig, path) -> Path:
+    # panel titles are set with y=1.0: matplotlib would otherwise measure the
+    # ticks of every shared (label-less) x axis at each draw to place them
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120)
@@ -70,7 +72,7 @@ def _max_psd_figure(results_by_case, path, which: str, axes, t_offset=0.0, clock
                             lw=1.0, marker="o" if len(x) < 5 else None, ms=4)
             ax.set_ylabel(f"max PSD {axis} [g$^2$/Hz]")
             ax.set_title(f"{label + ': ' if label else ''}{_signal_name(res)}, "
-                         f"{_AXIS_NAME[axis]}")
+                         f"{_AXIS_NAME[axis]}", y=1.0)
             ax.grid(True, which="both", alpha=0.3)
         grid[-1, col].set_xlabel("ride time t [s]" if which == "time"
                                  else "frequency f [Hz]")
@@ -126,7 +128,7 @@ def plot_spectrogram(result, car: int, path, axes=("y", "z"), t_offset=0.0) -> P
                              shading="nearest", cmap="viridis")
         fig.colorbar(mesh, ax=ax, label=f"log10 PSD {axis} [log10(g$^2$/Hz)]")
         ax.set_ylabel("frequency f [Hz]")
-        ax.set_title(f"car {car + 1}: {_AXIS_NAME[axis]}")
+        ax.set_title(f"car {car + 1}: {_AXIS_NAME[axis]}", y=1.0)
     grid[-1, 0].set_xlabel("ride time t [s]")
     return _save(fig, path)
 
@@ -166,7 +168,7 @@ def plot_welch_psd(results_by_case, path, axes=("y", "z")) -> Path:
                                 color=line.get_color(), alpha=0.2, lw=0)
             ax.set_ylabel(f"PSD {axis} [g$^2$/Hz]")
             ax.set_title(f"{label + ': ' if label else ''}Welch PSD of {_signal_name(res)}, "
-                         f"{_AXIS_NAME[axis]} ({level:.0%} band)")
+                         f"{_AXIS_NAME[axis]} ({level:.0%} band)", y=1.0)
             ax.grid(True, which="both", alpha=0.3)
         grid[-1, col].set_xlabel("frequency f [Hz]")
     grid[0, 0].legend(fontsize="small", ncol=2)
@@ -195,7 +197,7 @@ def plot_band_rms(results_by_case, path) -> Path:
                    res.band_rms[b].reshape(-1) * 1e3, width, label=label or None)
         ax.set_xticks(x, labels, rotation=90, fontsize="small")
         ax.set_ylabel("band RMS [mg]")
-        ax.set_title(f"{_signal_name(first)}, [{lo:g}, {hi:g}) Hz")
+        ax.set_title(f"{_signal_name(first)}, [{lo:g}, {hi:g}) Hz", y=1.0)
         ax.grid(True, axis="y", alpha=0.3)
     if any(cases):
         grid[0, 0].legend(fontsize="small")
@@ -243,7 +245,7 @@ def plot_element_band_rms(results_by_case, path, axis: str = "z") -> Path:
                         bar.set_alpha(0.45)
             ax.set_ylabel(f"RMS {axis} [mg]")
             ax.set_title(f"{label + ': ' if label else ''}{_signal_name(res)}, "
-                         f"{_AXIS_NAME[axis]}, [{lo:g}, {hi:g}) Hz", fontsize="medium")
+                         f"{_AXIS_NAME[axis]}, [{lo:g}, {hi:g}) Hz", fontsize="medium", y=1.0)
             ax.grid(True, axis="y", alpha=0.3)
         grid[-1, col].set_xticks(x, names, rotation=45, ha="right")
         grid[-1, col].set_xlabel("track element")
@@ -265,7 +267,7 @@ def plot_g_loads(t, acc, car: int, path, title: str = "", clock=None) -> Path:
         ax.plot(t, acc[:, car, j], lw=0.9, label=axis)
     ax.set_xlabel("ride time t [s]")
     ax.set_ylabel("g-load [g]")
-    ax.set_title(title or f"car {car + 1}: chassis g-loads")
+    ax.set_title(title or f"car {car + 1}: chassis g-loads", y=1.0)
     ax.grid(True, alpha=0.3)
     ax.legend()
     named = len(clock.label([ax])) if clock is not None else 0
@@ -325,7 +327,7 @@ def plot_acceleration_envelope(check, car: int, path) -> Path:
         ax.set_xscale("log")
         ax.set_xlabel("excursion duration [s]")
         ax.set_ylabel(f"sustained g-load {axis} [g]")
-        ax.set_title(f"car {car}: {_AXIS_NAME[axis]}")
+        ax.set_title(f"car {car}: {_AXIS_NAME[axis]}", y=1.0)
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize="small")
     return _save(fig, path)

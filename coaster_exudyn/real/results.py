@@ -176,7 +176,9 @@ class RideResult:
         d.mkdir(parents=True, exist_ok=True)
         arrays = {k: getattr(self, k) for k in _ARRAYS}
         arrays.update({k: getattr(self, k) for k in _SEAT_ARRAYS if getattr(self, k) is not None})
-        np.savez_compressed(d / "arrays.npz", **arrays)
+        # uncompressed: 16 MB against 11.8 MB for 5 s of 3 cars, but 0.03 s
+        # against 0.33 s to write (a case of the demo; a 0.3 s study case)
+        np.savez(d / "arrays.npz", **arrays)
         return self.save_metadata(d)
 
     def save_metadata(self, directory) -> Path:

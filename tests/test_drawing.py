@@ -1,0 +1,144 @@
+"""Figures drawn on a second process (``app.drawing.Drawer``, the ``run``
+command): the same files and numbers as drawn in the run's own process, a
+failing figure job an error of the run (listed, the other figures kept), and
+a drawing that ends at once when the run is stopped."""
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+import pytest
+
+from coaster_exudyn.app.drawing import Drawer
+from coaster_exudyn.app.scenario_file import Scenario
+from coaster_exudyn.app.scenario_run import run_scenario
+
+from conftest import ROOT, straight_track_toml
+
+TRAIN = ROOT / "models" / "default.toml"
+
+
+# -- jobs (module level: the drawing process imports this module to run them) --
+
+def write_text(path, text):
+    Path(path).write_text(text)
+    return [Path(path)]
+
+
+def fail(message):
+    raise ValueError(message)
+
+
+def sleep_then_write(path, seconds):
+    time.sleep(seconds)
+    return write_text(path, "late")
+
+
+def files_and_errors(path):
+    from coaster_exudyn.errors import InputError
+    return write_text(path, "x"), [("max-PSD figures", InputError("too short a record"))]
+
+
+@pytest.mark.parametrize("background", [False, True])
+def test_a_failing_job_is_an_error_not_the_end_of_the_drawing(tmp_path, background):
+    with Drawer(background) as drawer:
+        here = []
+        here += drawer.draw("first", write_text, tmp_path / "a.txt", "a")
+        here += drawer.draw("the broken figure", fail, "no data")
+        here += drawer.draw("third", files_and_errors, tmp_path / "c.txt")
+        files, errors = drawer.finish()
+    # here: the files at once; there: with finish (the same list either way)
+    assert sorted(map(str, here + files)) == sorted(str(tmp_path / n) for n in ("a.txt", "c.txt"))
+    assert [w for w, _ in errors] == ["the broken figure", "max-PSD figures"]
+    assert "ValueError: no data" in str(errors[0][1])
+    assert str(errors[1][1]) == "too short a record"     # an input error's own words
+    assert (tmp_path / "a.txt").read_text() == "a"
+
+
+def test_close_ends_the_drawing_without_waiting_for_its_jobs(tmp_path):
+    drawer = Drawer(background=True)
+    drawer.draw("slow", sleep_then_write, tmp_path / "slow.txt", 30.0)
+    drawer.draw("queued", write_text, tmp_path / "queued.txt", "q")
+    proc = drawer._proc
+    t0 = time.perf_counter()
+    drawer.close()
+    # the job's own 30 s were not waited for (a correctness bound, not a timing goal)
+    assert time.perf_counter() - t0 < 15.0
+    assert not proc.is_alive()
+    time.sleep(0.5)
+    assert not (tmp_path / "slow.txt").exists() and not (tmp_path / "queued.txt").exists()
+    assert drawer.finish() == ([], [])                  # nothing pending any more
+
+
+class _Stop:
+    requested = True
+
+
+def test_a_stop_while_waiting_ends_the_drawing(tmp_path):
+    drawer = Drawer(background=True)
+    drawer.draw("slow", sleep_then_write, tmp_path / "slow.txt", 30.0)
+    waited = []
+    files, errors = drawer.finish(_Stop(), on_wait=waited.append)
+    assert files == [] and errors == [] and waited == [1]
+    assert drawer._proc is None and not (tmp_path / "slow.txt").exists()
+
+
+def _scenario(tmp_path, figures, extra=""):
+    (tmp_path / "straight.toml").write_text(straight_track_toml(length=200.0))
+    p = tmp_path / "tiny.toml"
+    p.write_text(f"""name = "tiny"
+track = "straight.toml"
+train = "{TRAIN}"
+[ride]
+s_start = 20.0
+v_start = 10.0
+[window]
+t_start = 0.0
+duration = 0.5
+[contact]
+cases = ["normal", "tangential"]
+[analysis]
+window_s = 0.25
+figures = {json.dumps(figures)}
+{extra}
+""")
+    return Scenario.from_file(p)
+
+
+def test_drawn_on_the_second_process_the_same_files_and_numbers(tmp_path):
+    figures = ["ideal_ride", "real_vs_ideal", "wheel_forces", "energy_balance", "g_loads",
+               "max_psd_vs_time", "max_psd_vs_frequency", "relative_vibration", "report"]
+    sc = _scenario(tmp_path, figures)
+    here = run_scenario(sc, tmp_path / "here", progress=False)
+    there = run_scenario(sc, tmp_path / "there", progress=False, background_figures=True)
+    assert here.files == there.files and len(here.files) > 30
+    for name in there.files:
+        assert (tmp_path / "there" / name).is_file(), name
+    assert there.ok and there.verdict == here.verdict
+
+    def numbers(result):   # the run's own wall time and speed differ, nothing else
+        return {c: {k: v for k, v in o.metrics.items()
+                    if k not in ("wall_time_s", "real_time_factor")}
+                for c, o in result.cases.items()}
+    assert numbers(there) == numbers(here)
+    # the vibration's CSV tables (results, not only figures) are the same numbers
+    for name in [f for f in here.files if f.endswith(".csv")]:
+        assert (tmp_path / "there" / name).read_text() == (tmp_path / "here" / name).read_text(), name
+
+
+def test_a_figure_that_fails_on_the_second_process_fails_the_run(tmp_path):
+    # a band beyond the records' Nyquist frequency (250 Hz at the 2 ms
+    # output step): the max-PSD figures' vibration cannot hold it, an
+    # analysis error inside a figure job; the run lists it and is not ok
+    sc = _scenario(tmp_path, ["max_psd_vs_time", "report"], "bands_hz = [[0.5, 260.0]]")
+    res = run_scenario(sc, tmp_path / "out", progress=False, background_figures=True)
+    assert not res.ok
+    for case in res.cases.values():    # on every case, once
+        assert [e for e in case.errors if e.startswith("max-PSD figures")] == \
+            [e for e in case.errors if "260 Hz" in e], case.errors
+        assert len([e for e in case.errors if e.startswith("max-PSD figures")]) == 1
+    assert res.files.count("real/report.html") == 1
+    # the report was written again after the failure came back: it shows it
+    html = (tmp_path / "out" / "real" / "report.html").read_text()
+    assert "max-PSD figures" in html
