@@ -68,6 +68,7 @@ import numpy as np
 
 from .decay import fit_decay
 from ..errors import InputError
+from ..tracks.track import element_index
 
 DIRECTIONS = ("lateral", "vertical", "yaw")
 """Pulse directions: a force along the body's y or z axis, a torque about z."""
@@ -93,7 +94,15 @@ def element_at(track, s) -> np.ndarray:
 
 
 def _resampled(run: dict, t) -> dict:
-    """A run's time series linearly interpolated onto the times ``t`` [s]."""
+    """A run's time series linearly interpolated onto the times ``t`` [s]
+    (cut, not interpolated, when its samples are those times: ``np.interp``
+    returns a sample itself at its own time, so the result is the same)."""
+    rt = np.asarray(run["t"])
+    if len(rt) >= len(t) and np.array_equal(rt[:len(t)], t):
+        n = len(t)
+        return {**run, "t": t, "car_acc": run["car_acc"][:n], "creep": run["creep"][:n],
+                "wheel_s": run["wheel_s"][:n]}
+
     def interp(a):
         flat = a.reshape(len(run["t"]), -1)
         return np.stack([np.interp(t, run["t"], col) for col in flat.T], axis=1).reshape(
@@ -269,6 +278,7 @@ def analyse(config, track, tasks, results, stability=None, metadata=None) -> Dec
     base = {(t.station, t.case): r for t, r in zip(tasks, results) if t.direction is None}
     rows = []
     ext = getattr(track, "element_extents", None) or {}
+    labels = list(ext) + [""]            # element_index's -1 (no element): ""
     region_e = {}
     for task, res in zip(tasks, results):
         if task.direction is None:
@@ -303,12 +313,14 @@ def analyse(config, track, tasks, results, stability=None, metadata=None) -> Dec
                          "frequency": fit.frequency, "zeta": fit.zeta, "growing": fit.growing,
                          "energy_fraction": fit.energy_fraction, "rms": fit.rms,
                          "creep_energy": float(np.sum(e_wheel[res["wheel_car"] == c + 1]))})
-        # per region: each wheel's samples on the element it is on
-        names = element_at(track, res["wheel_s"][:n][after].ravel())
+        # per region: each wheel's samples on the element it is on (by index,
+        # the elements in the order of their names: 0.25 s less than by name)
+        idx = element_index(res["wheel_s"][:n][after].ravel(), ext,
+                            track.length if track.closed else None)
         e = (p_rel[after] * dt).ravel()
-        for name in np.unique(names):
-            key = (name, task.direction, task.case)
-            region_e[key] = region_e.get(key, 0.0) + float(np.sum(e[names == name]))
+        for k in sorted(np.unique(idx).tolist(), key=lambda k: labels[k]):
+            key = (labels[k], task.direction, task.case)
+            region_e[key] = region_e.get(key, 0.0) + float(np.sum(e[idx == k]))
     regions = []
     for (name, direction, case), energy in sorted(
             region_e.items(), key=lambda kv: (ext.get(kv[0][0], (math.inf,))[0], kv[0][1:])):

@@ -336,9 +336,9 @@ def run_decay_map(config: DecayMapConfig, out_dir, *, workers=None, dask=None, s
     config : DecayMapConfig
     out_dir : path
         The map's directory: ``runs/<key>/`` per run (resumed when present),
-        ``cache/`` (the ideal ride, :mod:`coaster_exudyn.app.cache`),
-        ``raw_runs.pkl`` (the tasks without the ride and the raw runs, for
-        re-analysis with :func:`coaster_exudyn.analysis.decay_map.analyse`).
+        ``cache/`` (the ideal ride, :mod:`coaster_exudyn.app.cache`). The
+        same call again loads the runs done and analyses them
+        (:func:`coaster_exudyn.analysis.decay_map.analyse`) without running them.
     workers, dask, scheduler, quiet
         As for a study (:func:`coaster_exudyn.app.execution.execute`):
         default one local process per core; 1 runs in this process.
@@ -380,10 +380,9 @@ def run_decay_map(config: DecayMapConfig, out_dir, *, workers=None, dask=None, s
         warm=(warm_worker, (str(config.track), str(config.train))))
     if interrupted:
         return None, EXIT_INTERRUPTED
+    # the runs stay in runs/<key>/: the same command again re-analyses them
+    # without running them (a copy of all in one file was 108 MB for 72 runs)
     results = [load_run(j) for j in jobs]
-    import pickle
-    with open(out / "raw_runs.pkl", "wb") as fh:   # the runs in one file, for re-analysis
-        pickle.dump({"tasks": [replace(t, ride=None) for t in tasks], "results": results}, fh)
     stability = None
     if config.stability_csv is not None:
         stability = stability_from_csv(config.stability_csv, config.cases)

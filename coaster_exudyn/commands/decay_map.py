@@ -7,9 +7,10 @@ as a study (local processes, ``--dask local`` or ``--scheduler``; a map
 started again in the same DIR runs only the runs missing; Ctrl-C stops it
 and keeps the runs done, exit 130), writes the CSVs (``decay_map.csv``,
 ``decay_regions.csv``, ``decay_flagged.csv``), the summary
-``decay_summary.txt``, the figure ``decay_map.png`` and the raw runs
-``raw_runs.pkl`` (for re-analysis) into DIR, and prints the summary. Exit 1
-when any run failed (listed), 2 on bad input.
+``decay_summary.txt`` and the figure ``decay_map.png`` into DIR (the runs
+in ``DIR/runs/``: the command again re-analyses them without running
+them), and prints the summary. Exit 1 when any run failed (listed), 2 on
+bad input.
 """
 from __future__ import annotations
 
