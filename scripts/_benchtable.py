@@ -48,6 +48,12 @@ def _goals_26(b: dict) -> list:
                          f"{ratio:.2f} ({p[f'{name}_head_over_base_cpu']:.2f}); outputs' largest "
                          f"relative difference {_g(p.get(f'{name}_max_rel_diff'))} "
                          f"({p.get(f'{name}_worst_key', 'n/a')})", met(ratio <= 0.5)))
+    if "demo_head_all_over_base" in p:
+        ratio = p["demo_head_all_over_base"]
+        rows.append((f"`make demo` with `--figures all` (the base's figure set) against "
+                     f"{p.get('base', 'the base')} (CPU)",
+                     f"{ratio:.2f} ({p['demo_head_all_over_base_cpu']:.2f})",
+                     "(not a goal)"))
     w = b.get("bench_warmstart", {})
     if "first_over_second" in w:
         rows.append(("first run after install <= 1.3 x the second", f"{w['first_over_second']:.2f}",

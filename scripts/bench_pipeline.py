@@ -9,7 +9,9 @@ alternating A, B, B, A so that a drift of the machine's speed (it moves by
 up to 1.8x within an hour) falls on both. Each run's wall time and CPU time
 (the process and its children, ``resource.getrusage``) are recorded;
 ``*_head_over_base`` is the ratio of the means (the goals: at most 0.5 for
-both commands). One untimed run per side first compiles numba's kernels
+both commands). The demo is also run with ``--figures all``
+(``demo_head_all_over_base``): this checkout's demo draws the summary set,
+the base's drew all 36 figures and the animation. One untimed run per side first compiles numba's kernels
 into that checkout's cache (what ``make install`` does for a user).
 
 The numbers must stay: ``*_max_rel_diff`` is the largest relative
@@ -122,10 +124,17 @@ def _base_tree(out: Path, base: str) -> Path | None:
     return tree
 
 
-def _ab(name, args, trees, out, rounds, outputs):
-    """Warm-up per side, then rounds of A B B A; returns the timing dict of ``name``."""
+def _ab(name, args, trees, out, rounds, outputs, side_args=None):
+    """Warm-up per checkout, then rounds of A B B A (A B C C B A for three
+    sides); returns the timing dict of ``name``. ``side_args``: more
+    arguments of one side (a side may be the same checkout run otherwise)."""
     res = {}
+    side_args = side_args or {}
+    warmed = set()
     for side, tree in trees.items():                   # compile numba into each side's cache
+        if tree in warmed:
+            continue
+        warmed.add(tree)
         _run(tree, args, out / f"{name}_{side}_warm", out / f"{name}_{side}_warm.log")
     times = {side: [] for side in trees}
     order = []
@@ -134,15 +143,21 @@ def _ab(name, args, trees, out, rounds, outputs):
     for i, side in enumerate(order):
         d = out / f"{name}_{side}_{i}"
         shutil.rmtree(d, ignore_errors=True)
-        times[side].append(_run(trees[side], args, d, out / f"{name}_{side}_{i}.log"))
+        times[side].append(_run(trees[side], [*args, *side_args.get(side, ())], d,
+                                out / f"{name}_{side}_{i}.log"))
         outputs[side] = d
     for side, runs in times.items():
         res[f"{name}_{side}_wall_s"] = sum(r["wall_s"] for r in runs) / len(runs)
         res[f"{name}_{side}_cpu_s"] = sum(r["cpu_s"] for r in runs) / len(runs)
         res[f"{name}_{side}_status"] = [r["status"] for r in runs]
     if "base" in trees:
-        res[f"{name}_head_over_base"] = res[f"{name}_head_wall_s"] / res[f"{name}_base_wall_s"]
-        res[f"{name}_head_over_base_cpu"] = res[f"{name}_head_cpu_s"] / res[f"{name}_base_cpu_s"]
+        for side in trees:
+            if side == "base":
+                continue
+            tag = "head" if side == "head" else side
+            res[f"{name}_{tag}_over_base"] = res[f"{name}_{side}_wall_s"] / res[f"{name}_base_wall_s"]
+            res[f"{name}_{tag}_over_base_cpu"] = (res[f"{name}_{side}_cpu_s"]
+                                                 / res[f"{name}_base_cpu_s"])
     return res
 
 
@@ -164,8 +179,13 @@ def main(out_dir, quick=False, base=BASE, rounds=2) -> dict:
         trees["base"] = tree
     try:
         outputs = {}
+        # this checkout's demo draws its summary set; the base drew all 36
+        # figures and the animation: "head_all" is this checkout with them all
+        demo_trees = {"head": ROOT, "head_all": ROOT, **{k: v for k, v in trees.items()
+                                                         if k != "head"}}
         result.update(_ab("demo", ["run", "scripts/scenarios/demo.toml", "--quiet"],
-                          trees, out, rounds, outputs))
+                          demo_trees, out, rounds, outputs,
+                          side_args={"head_all": ["--figures", "all"]}))
         if "base" in outputs:
             d, n, key = _max_rel_diff(_metrics(outputs["head"]), _metrics(outputs["base"]))
             result.update(demo_max_rel_diff=d, demo_values_compared=n, demo_worst_key=key)
