@@ -2,5 +2,5 @@ import sys
 
 from .cli import main
 
-if __name__ == "__main__":   # not when a spawned process (app.drawing) imports it again
+if __name__ == "__main__":
     sys.exit(main())

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -124,6 +125,37 @@ def test_sigint_in_the_solve(tmp_path):
     assert "analysis of" not in err, err
 
 
+def _drawing_pid(err) -> int:
+    """The drawing process's id from the run's progress line."""
+    m = re.search(r"drawn on a second process \(pid (\d+)\)", err)
+    assert m, err
+    return int(m.group(1))
+
+
+def _gone(pid, wait=5.0) -> bool:
+    """Whether process ``pid`` has ended (waiting at most ``wait`` s: the
+    drawing process may take a moment to unwind after its parent exits)."""
+    t0 = time.perf_counter()
+    while True:
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            return True
+        if time.perf_counter() - t0 > wait:
+            return False
+        time.sleep(0.05)
+
+
+def _files_listed_and_whole(out, s):
+    """What the summary lists was written; every figure written is listed
+    (none lost by the interruption); no figure cut short (``*.part.*``)."""
+    for name in s["files"]:
+        assert (out / name).is_file(), name
+    written = {str(p.relative_to(out)) for p in out.rglob("*") if p.suffix in (".png", ".gif")}
+    assert written <= set(s["files"]), written - set(s["files"])
+    assert not list(out.rglob("*.part.*"))
+
+
 def test_sigint_in_the_figures(tmp_path):
     # the command draws on a second process while the run goes on
     # (app.drawing); the animation keeps it drawing after the main process
@@ -139,9 +171,20 @@ def test_sigint_in_the_figures(tmp_path):
     assert s["interrupted"] and s["partial"]
     meta = json.loads((out / "real" / "normal" / "metadata.json").read_text())
     assert meta["partial"] is False
-    # what the summary lists was written; the drawing still to do was not
-    for name in s["files"]:
-        assert (out / name).is_file(), name
-    assert "animation.gif" not in s["files"]
-    time.sleep(3.0)        # longer than the animation would take: the drawing process is gone
-    assert not (out / "animation.gif").exists()
+    assert _gone(_drawing_pid(err))                 # the drawing ended with the run
+    _files_listed_and_whole(out, s)
+    assert "animation.gif" not in s["files"] and not (out / "animation.gif").exists()
+
+
+def test_sigint_in_the_solve_ends_the_drawing_too(tmp_path):
+    # figures drawn on the second process while the case runs: the ideal
+    # ride's and the track's, queued before the solve
+    out = tmp_path / "out"
+    rc, err, _ = _interrupt(_scenario(tmp_path, duration=4.0), out, "/ 4.000 s", "--figures",
+                            "track,ideal_ride,real_vs_ideal,report")
+    assert rc == 130, err
+    s = _summary(out)
+    assert s["interrupted"] and s["cases"]["normal"]["status"] == "interrupted"
+    assert _gone(_drawing_pid(err))
+    _files_listed_and_whole(out, s)
+    assert not (out / "real" / "normal" / "gloads_real_vs_ideal.png").exists()   # not started

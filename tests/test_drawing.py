@@ -5,6 +5,7 @@ a drawing that ends at once when the run is stopped."""
 from __future__ import annotations
 
 import json
+import os
 import time
 from pathlib import Path
 
@@ -31,8 +32,24 @@ def fail(message):
 
 
 def sleep_then_write(path, seconds):
+    Path(f"{path}.started").write_text("")
     time.sleep(seconds)
     return write_text(path, "late")
+
+
+def _alive(pid) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    return True
+
+
+def _wait_for(path, timeout=60.0):
+    t0 = time.perf_counter()
+    while not Path(path).exists():
+        assert time.perf_counter() - t0 < timeout, f"{path} never appeared"
+        time.sleep(0.05)
 
 
 def files_and_errors(path):
@@ -42,32 +59,43 @@ def files_and_errors(path):
 
 @pytest.mark.parametrize("background", [False, True])
 def test_a_failing_job_is_an_error_not_the_end_of_the_drawing(tmp_path, background):
-    with Drawer(background) as drawer:
+    drawer = Drawer(background)
+    try:
         here = []
         here += drawer.draw("first", write_text, tmp_path / "a.txt", "a")
         here += drawer.draw("the broken figure", fail, "no data")
+        here += drawer.draw("not picklable", write_text, tmp_path / "b.txt", lambda: 0)
         here += drawer.draw("third", files_and_errors, tmp_path / "c.txt")
         files, errors = drawer.finish()
+    finally:
+        assert drawer.close() == []        # nothing finished that finish did not return
     # here: the files at once; there: with finish (the same list either way)
     assert sorted(map(str, here + files)) == sorted(str(tmp_path / n) for n in ("a.txt", "c.txt"))
-    assert [w for w, _ in errors] == ["the broken figure", "max-PSD figures"]
-    assert "ValueError: no data" in str(errors[0][1])
-    assert str(errors[1][1]) == "too short a record"     # an input error's own words
+    by_what = dict(errors)
+    assert sorted(by_what) == ["max-PSD figures", "not picklable", "the broken figure"]
+    assert "ValueError: no data" in str(by_what["the broken figure"])
+    assert str(by_what["max-PSD figures"]) == "too short a record"   # an input error's own words
+    if background:   # here a lambda is only an argument; there it cannot be sent
+        assert "cannot be sent to the drawing process" in str(by_what["not picklable"])
+        assert not (tmp_path / "b.txt").exists()
     assert (tmp_path / "a.txt").read_text() == "a"
 
 
 def test_close_ends_the_drawing_without_waiting_for_its_jobs(tmp_path):
     drawer = Drawer(background=True)
+    drawer.draw("done", write_text, tmp_path / "done.txt", "d")
     drawer.draw("slow", sleep_then_write, tmp_path / "slow.txt", 30.0)
     drawer.draw("queued", write_text, tmp_path / "queued.txt", "q")
-    proc = drawer._proc
+    pid = drawer.pid
+    _wait_for(tmp_path / "slow.txt.started")        # the slow job is running
     t0 = time.perf_counter()
-    drawer.close()
+    finished = drawer.close()
     # the job's own 30 s were not waited for (a correctness bound, not a timing goal)
     assert time.perf_counter() - t0 < 15.0
-    assert not proc.is_alive()
+    assert not _alive(pid)
     time.sleep(0.5)
     assert not (tmp_path / "slow.txt").exists() and not (tmp_path / "queued.txt").exists()
+    assert finished == [str(tmp_path / "done.txt")]    # what was finished is kept
     assert drawer.finish() == ([], [])                  # nothing pending any more
 
 
@@ -78,10 +106,11 @@ class _Stop:
 def test_a_stop_while_waiting_ends_the_drawing(tmp_path):
     drawer = Drawer(background=True)
     drawer.draw("slow", sleep_then_write, tmp_path / "slow.txt", 30.0)
+    _wait_for(tmp_path / "slow.txt.started")
     waited = []
     files, errors = drawer.finish(_Stop(), on_wait=waited.append)
     assert files == [] and errors == [] and waited == [1]
-    assert drawer._proc is None and not (tmp_path / "slow.txt").exists()
+    assert drawer.pid is None and not (tmp_path / "slow.txt").exists()
 
 
 def _scenario(tmp_path, figures, extra=""):

@@ -100,15 +100,21 @@ def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = No
                             track=str(scenario.track_path), train=str(scenario.train_path),
                             kind=scenario.kind, parameters=dict(parameters or {}),
                             input_hashes=input_hashes(scenario), directory=str(out))
-    background = bool(background_figures and scenario.analysis["figures"])
+    # a drawing process only for figures (the report is drawn here)
+    background = bool(background_figures and set(scenario.analysis["figures"]) - {"report"})
+    drawer = Drawer(background)
+    if drawer.background:
+        log(quiet, f"{scenario.name}: figures: drawn on a second process (pid {drawer.pid})")
     try:
-        # Ctrl-C in Python code raises here (app.control); the drawing
-        # process ends with the block (at once when interrupted)
-        with stop.interruptible(), Drawer(background) as drawer:
+        with stop.interruptible():     # Ctrl-C in Python code raises here (app.control)
             _run_phases(scenario, track, train, out, quiet, stop, result, files, drawer)
     except KeyboardInterrupt:
         result.interrupted = True
         log(quiet, f"{scenario.name}: interrupted; saving what was computed, skipping the rest")
+    finally:
+        # the drawing ends (at once when interrupted: what is still queued is
+        # not drawn); the figures it finished are listed
+        files += drawer.close()
     result.files = sorted({str(Path(f).relative_to(out)) if Path(f).is_relative_to(out)
                            else str(f) for f in files}) + ["summary.json"]
     result.save(out)
@@ -152,6 +158,7 @@ def _run_phases(scenario, track, train, out, quiet, stop, result, files, drawer=
                                 files, assessments, drawer)
     if stop.requested:                  # the figures and analyses still to do are skipped
         result.interrupted = True
+        files += drawer.finish(stop)[0]     # the drawing ends now; its finished figures
         return
     if an["figures"] and results:
         log(quiet, f"{scenario.name}: figures: all cases")
@@ -168,9 +175,13 @@ def _run_phases(scenario, track, train, out, quiet, stop, result, files, drawer=
     for what, exc in errors:         # on every case: the run is not ok
         _flag(result, what, exc, quiet)
     if errors and drawer.background and "report" in an["figures"]:
-        # the report was written before these failures came back: again, with them
+        # the report was written before these failures came back: again, with
+        # them (a report that fails again is listed once)
+        before = {k: list(c.errors) for k, c in result.cases.items()}
         files += scenario_outputs(scenario, results, track, train, out, quiet, result,
                                   assessments, only=("report",))
+        for k, c in result.cases.items():
+            c.errors = before[k] + [e for e in c.errors[len(before[k]):] if e not in before[k]]
     _judge(result, assessments, failures)
 
 
@@ -423,7 +434,7 @@ def scenario_outputs(scenario, results, track, train, out, quiet, result, assess
     for what, exc in drawer.errors():       # before the report: it lists them
         _flag(result, what, exc, quiet)
     if own:
-        drawer.close()
+        files += drawer.close()
     if "report" in wanted:
         # last: every error of the other outputs is among the failures it shows
         from .report import write_report
@@ -437,13 +448,10 @@ def scenario_outputs(scenario, results, track, train, out, quiet, result, assess
 
 
 def _flag(result, what, exc, quiet):
-    """An analysis error of the whole scenario: listed on every case (once:
-    a report written again may fail again), ok False."""
-    text = f"{what}: {exc}"
+    """An analysis error of the whole scenario: listed on every case, ok False."""
     for outcome in result.cases.values():
-        if text not in outcome.errors:
-            outcome.errors.append(text)
-    log(quiet, f"  {text}")
+        outcome.errors.append(f"{what}: {exc}")
+    log(quiet, f"  {what}: {exc}")
 
 
 def _window_times(scenario, ride):

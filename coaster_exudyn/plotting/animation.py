@@ -403,34 +403,36 @@ def render_animation(run_dir, out_path, frames=None, follow="car1", fps=25.0, si
     out, size = _check_options(out_path, frames, fps, size)
     t0 = time.perf_counter()
     scene = prepare_scene(run_dir, frames=frames, follow=follow, fps=fps, size=size, run=run)
-    out.parent.mkdir(parents=True, exist_ok=True)
+    from .layout import written_whole
     n, t_render = 0, 0.0
-    if out.suffix.lower() == ".mp4":
-        writer = iio.get_writer(out, format="FFMPEG", mode="I", fps=float(fps), codec="libx264",
-                                pixelformat="yuv420p", quality=7, macro_block_size=2)
-    else:
-        from PIL import Image
-        images = []
-    try:
-        for i in range(len(scene.rows)):
-            ta = time.perf_counter()
-            img = scene.draw(i)
-            t_render += time.perf_counter() - ta
-            if out.suffix.lower() == ".mp4":
-                writer.append_data(img)
-            else:
-                images.append(Image.fromarray(img).quantize(colors=128, method=Image.Quantize.MEDIANCUT,
-                                                            dither=Image.Dither.NONE))
-            n += 1
-            if progress and n % 10 == 0:
-                print(f"  animation: {n} frames, {t_render / n:.3f} s per frame", file=sys.stderr,
-                      flush=True)
-    finally:
+    with written_whole(out) as tmp:      # the file appears whole or not at all
         if out.suffix.lower() == ".mp4":
-            writer.close()
-    if out.suffix.lower() == ".gif":
-        images[0].save(out, save_all=True, append_images=images[1:], loop=0,
-                       duration=int(round(1000.0 / fps)), optimize=True, disposal=1)
+            writer = iio.get_writer(tmp, format="FFMPEG", mode="I", fps=float(fps),
+                                    codec="libx264", pixelformat="yuv420p", quality=7,
+                                    macro_block_size=2)
+        else:
+            from PIL import Image
+            images = []
+        try:
+            for i in range(len(scene.rows)):
+                ta = time.perf_counter()
+                img = scene.draw(i)
+                t_render += time.perf_counter() - ta
+                if out.suffix.lower() == ".mp4":
+                    writer.append_data(img)
+                else:
+                    images.append(Image.fromarray(img).quantize(
+                        colors=128, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE))
+                n += 1
+                if progress and n % 10 == 0:
+                    print(f"  animation: {n} frames, {t_render / n:.3f} s per frame",
+                          file=sys.stderr, flush=True)
+        finally:
+            if out.suffix.lower() == ".mp4":
+                writer.close()
+        if out.suffix.lower() == ".gif":
+            images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:], loop=0,
+                           duration=int(round(1000.0 / fps)), optimize=True, disposal=1)
     total = time.perf_counter() - t0
     if stats:
         return AnimationStats(path=out, n_frames=n, size=size, render_s_per_frame=t_render / max(n, 1),

@@ -111,5 +111,6 @@ def plot_decay_map(decay_map, path, elements=None) -> Path:
                  f"half-sine ({cfg.force:g} N / {cfg.torque:g} N m)", fontsize=10)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
+    from .layout import save_figure
+    save_figure(fig, path, dpi=120)
     return path

@@ -8,6 +8,10 @@ margins instead, sized for their titles and the element names on top
 """
 from __future__ import annotations
 
+import os
+from contextlib import contextmanager
+from pathlib import Path
+
 
 def fixed_layout(fig, *, top, bottom=0.55, left=0.85, right=0.15, hspace=0.25, wspace=0.3):
     """Set the subplot margins of ``fig`` from inches (``hspace``/``wspace``
@@ -22,3 +26,47 @@ def top_margin(n_named, titled=False, suptitle=True) -> float:
     ``n_named`` element names (upright when there are more than six)."""
     names = 0.0 if not n_named else (1.1 if n_named > 6 else 0.5)
     return (0.45 if suptitle else 0.1) + (0.3 if titled else 0.0) + names
+
+
+_recorders: list = []
+"""The lists of :func:`files_written` blocks open in this process (innermost last)."""
+
+
+@contextmanager
+def files_written():
+    """``with files_written() as paths:``: ``paths`` collects every file that
+    :func:`written_whole` completes inside the block, in this process (the
+    drawing process lists a job's figures with it, also of a job cut short)."""
+    paths = []
+    _recorders.append(paths)
+    try:
+        yield paths
+    finally:
+        _recorders.remove(paths)
+
+
+@contextmanager
+def written_whole(path):
+    """``with written_whole(path) as tmp: write tmp``: the file appears under
+    ``path`` only when complete (written to ``NAME.part.EXT`` beside it, then
+    renamed; removed when the writing fails or is interrupted, e.g. by the
+    end of the drawing process). Yields the temporary path."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f"{path.stem}.part{path.suffix}")
+    try:
+        yield tmp
+        os.replace(tmp, path)
+        for paths in _recorders:
+            paths.append(path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+def save_figure(fig, path, dpi) -> Path:
+    """Write ``fig`` to ``path`` (format from its suffix), whole or not at all
+    (:func:`written_whole`); returns the path."""
+    with written_whole(path) as tmp:
+        fig.savefig(tmp, dpi=dpi)
+    return Path(path)

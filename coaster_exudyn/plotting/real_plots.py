@@ -14,7 +14,7 @@ from matplotlib.figure import Figure
 
 from ..contact import kernel as contact_kernel
 from .elements import RideClock
-from .layout import fixed_layout, top_margin
+from .layout import fixed_layout, save_figure, top_margin
 
 _AXES = ("x (forward)", "y (left)", "z (up)")
 WHEEL_TYPES = ("running", "side", "upstop")
@@ -23,10 +23,7 @@ _POSITION_STYLE = {"front": "-", "rear": "--"}
 
 
 def _save(fig, path) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    return path
+    return save_figure(fig, path, dpi=120)
 
 
 def ride_time(result) -> np.ndarray:

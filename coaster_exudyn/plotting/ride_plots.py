@@ -51,11 +51,10 @@ def plot_ideal_ride(ride, gloads, path, track=None):
     axes[0].grid(True, alpha=0.3)
     axes[-1].set_xlabel("ride time t [s]")
     from .elements import label_column, track_extents
-    from .layout import fixed_layout, top_margin
+    from .layout import fixed_layout, save_figure, top_margin
     extents, period = track_extents(track)
     named = len(label_column(axes, ride.t, ride.s_z, extents, period)) if extents else 0
     # fixed margins (a constrained layout measured every element name at each draw)
     fixed_layout(fig, top=top_margin(named, titled=True, suptitle=False), left=0.8, right=0.8,
                  hspace=0.12)
-    fig.savefig(path, dpi=110)
-    return path
+    return save_figure(fig, path, dpi=110)

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from .layout import fixed_layout
+from .layout import fixed_layout, save_figure
 
 _AXES = "xyz"
 _AXIS_NAME = {"x": "longitudinal x", "y": "lateral y", "z": "vertical z"}
@@ -23,10 +23,7 @@ _AXIS_NAME = {"x": "longitudinal x", "y": "lateral y", "z": "vertical z"}
 
 def save(fig: Figure, path) -> Path:
     """Write ``fig`` as PNG to ``path`` (parents created)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    return path
+    return save_figure(fig, path, dpi=110)
 
 
 def png_bytes(fig: Figure, dpi: int = 90) -> bytes:

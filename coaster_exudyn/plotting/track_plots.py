@@ -13,6 +13,7 @@ from matplotlib.figure import Figure
 
 from ..tracks.pointmass import point_mass_ride
 from .elements import label_column, track_extents
+from .layout import save_figure
 
 DRIVE_COLORS = {"lift": "tab:green", "launch": "tab:purple", "brake": "tab:red",
                 "station": "tab:gray"}
@@ -88,7 +89,7 @@ def write_track_figures(track, out_dir, *, v0=1.0, step=0.5):
     ax.legend(loc="upper left")
     ax.set_title(f"{tag}: {track.length:.1f} m, {'closed' if track.closed else 'open'}")
     paths.append(out / f"{tag}_3d.png")
-    fig.savefig(paths[-1], dpi=120)
+    save_figure(fig, paths[-1], dpi=120)
 
     fig = _fig(figsize=(10, 6.5))
     a1, a2 = fig.subplots(2, 1, sharex=True)
@@ -104,7 +105,7 @@ def write_track_figures(track, out_dir, *, v0=1.0, step=0.5):
         a.grid(alpha=0.3)
     _name_elements([a1, a2], s, track)
     paths.append(out / f"{tag}_elevation_bank.png")
-    fig.savefig(paths[-1], dpi=120)
+    save_figure(fig, paths[-1], dpi=120)
 
     fig = _fig(figsize=(10, 4))
     ax = fig.subplots()
@@ -118,7 +119,7 @@ def write_track_figures(track, out_dir, *, v0=1.0, step=0.5):
     ax.grid(alpha=0.3)
     _name_elements([ax], s, track)
     paths.append(out / f"{tag}_curvature.png")
-    fig.savefig(paths[-1], dpi=120)
+    save_figure(fig, paths[-1], dpi=120)
 
     ride = point_mass_ride(track, v0=v0, step=step)
     fig = _fig(figsize=(10, 7))
@@ -138,5 +139,5 @@ def write_track_figures(track, out_dir, *, v0=1.0, step=0.5):
     a1.set_title("point-mass ride (no friction, drives as speed rules)")
     _name_elements([a1, a2], ride.s, track)   # after the title: it sets the title's pad
     paths.append(out / f"{tag}_pointmass.png")
-    fig.savefig(paths[-1], dpi=120)
+    save_figure(fig, paths[-1], dpi=120)
     return paths

@@ -44,10 +44,8 @@ def _subplots(nrows, ncols, **kw):
 def _save(fig, path) -> Path:
     # panel titles are set with y=1.0: matplotlib would otherwise measure the
     # ticks of every shared (label-less) x axis at each draw to place them
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    return path
+    from .layout import save_figure
+    return save_figure(fig, path, dpi=120)
 
 
 def _signal_name(res) -> str:
