@@ -171,3 +171,15 @@ def test_a_figure_that_fails_on_the_second_process_fails_the_run(tmp_path):
     # the report was written again after the failure came back: it shows it
     html = (tmp_path / "out" / "real" / "report.html").read_text()
     assert "max-PSD figures" in html
+
+
+def test_plot_fails_on_an_output_that_fails_again(tmp_path):
+    # the run's summary already lists the failure: plot must still exit 2
+    # (it told a failure by the errors its outputs added, and a repeated one
+    # added none while the errors were listed once)
+    from coaster_exudyn import cli
+    sc = _scenario(tmp_path, ["relative_vibration"], "bands_hz = [[0.5, 260.0]]")
+    res = run_scenario(sc, tmp_path / "out", progress=False, background_figures=True)
+    assert any(e.startswith("relative_vibration") for e in res.cases["normal"].errors)
+    assert cli.main(["plot", str(tmp_path / "out"), "--figures", "relative_vibration",
+                     "--quiet"]) == 2
