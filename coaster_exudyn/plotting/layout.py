@@ -21,10 +21,15 @@ def fixed_layout(fig, *, top, bottom=0.55, left=0.85, right=0.15, hspace=0.25, w
                         top=1.0 - top / h, hspace=hspace, wspace=wspace)
 
 
-def top_margin(n_named, titled=False, suptitle=True) -> float:
-    """Inches above the top panels for the suptitle, a panel title and
-    ``n_named`` element names (upright when there are more than six)."""
-    names = 0.0 if not n_named else (1.1 if n_named > 6 else 0.5)
+def top_margin(named, titled=False, suptitle=True) -> float:
+    """Inches above the top panels for the suptitle, a panel title and the
+    element names ``named`` (the spans :func:`.elements.label_elements`
+    drew, (name, start, end) each; upright when there are more than six, as
+    tall as the longest name at 7 pt, 0.62 em a character)."""
+    names = 0.0
+    if named:
+        longest = max(len(n) for n, _, _ in named)
+        names = max(1.1, 0.26 + 0.62 * 7.0 * longest / 72.0) if len(named) > 6 else 0.5
     return (0.45 if suptitle else 0.1) + (0.3 if titled else 0.0) + names
 
 

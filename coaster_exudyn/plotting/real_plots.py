@@ -32,9 +32,9 @@ def ride_time(result) -> np.ndarray:
 
 
 def _elements(axes_column, result, track):
-    """Name the elements on a column of panels; the number of spans named."""
+    """Name the elements on a column of panels; the spans named."""
     clock = RideClock.of_result(result, track)
-    return len(clock.label(axes_column)) if clock is not None else 0
+    return clock.label(axes_column) if clock is not None else []
 
 
 def _contact_name(result) -> str:
@@ -55,7 +55,7 @@ def plot_real_vs_ideal_gloads(result, path, track=None) -> Path:
             ax.plot(t, result.car_acc_ideal[:, c, k], lw=1.2, ls="--", label="ideal (rigid)")
             ax.set_ylabel(f"car {c + 1} {_AXES[k]} [g]")
             ax.grid(alpha=0.3)
-    named = 0
+    named = []
     for k in range(3):
         axs[-1, k].set_xlabel("ride time t [s]")
         named = _elements(axs[:, k], result, track)
@@ -115,7 +115,7 @@ def plot_wheel_forces(result, path, track=None) -> Path:
                 ax.set_title(_body_name(body), fontsize="medium", y=1.0)
             if c == 0:
                 ax.set_ylabel(f"{wtype} wheels F_N [kN]")
-    named = 0
+    named = []
     for c in range(len(bodies)):
         axs[-1, c].set_xlabel("ride time t [s]")
         named = _elements(axs[:, c], result, track)

@@ -53,7 +53,7 @@ def plot_ideal_ride(ride, gloads, path, track=None):
     from .elements import label_column, track_extents
     from .layout import fixed_layout, save_figure, top_margin
     extents, period = track_extents(track)
-    named = len(label_column(axes, ride.t, ride.s_z, extents, period)) if extents else 0
+    named = label_column(axes, ride.t, ride.s_z, extents, period) if extents else []
     # fixed margins (a constrained layout measured every element name at each draw)
     fixed_layout(fig, top=top_margin(named, titled=True, suptitle=False), left=0.8, right=0.8,
                  hspace=0.12)

@@ -74,9 +74,9 @@ def _max_psd_figure(results_by_case, path, which: str, axes, t_offset=0.0, clock
             ax.grid(True, which="both", alpha=0.3)
         grid[-1, col].set_xlabel("ride time t [s]" if which == "time"
                                  else "frequency f [Hz]")
-        named = 0
+        named = []
         if which == "time" and clock is not None:
-            named = len(clock.label(grid[:, col]))
+            named = clock.label(grid[:, col])
     grid[0, 0].legend(fontsize="small", ncol=2)
     from .layout import fixed_layout, top_margin
     fixed_layout(fig, top=top_margin(named, titled=True, suptitle=False), left=0.95,
@@ -268,7 +268,7 @@ def plot_g_loads(t, acc, car: int, path, title: str = "", clock=None) -> Path:
     ax.set_title(title or f"car {car + 1}: chassis g-loads", y=1.0)
     ax.grid(True, alpha=0.3)
     ax.legend()
-    named = len(clock.label([ax])) if clock is not None else 0
+    named = clock.label([ax]) if clock is not None else []
     from .layout import fixed_layout, top_margin
     fixed_layout(fig, top=top_margin(named, titled=True, suptitle=False), left=0.8,
                  right=0.2)
