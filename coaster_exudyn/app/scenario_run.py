@@ -413,24 +413,31 @@ def scenario_outputs(scenario, results, track, train, out, quiet, result, assess
     cases (handed this run's ``assessments``: each thing is assessed once and
     the page's verdict is the run's, unless the report itself fails).
 
-    The vibration and the animation are jobs of ``drawer`` (here when None);
-    the report is written here, after the failures of the jobs finished so
-    far are listed on the cases. ``only``: the names of these outputs to make."""
+    The animation is a job of ``drawer`` (here when None); the vibration
+    and the report are made here (while a drawing process draws the
+    animation and what else it has queued: they are the longest jobs of a
+    run with every figure, one for each core), the report after the
+    failures of the jobs finished so far are listed on the cases. ``only``:
+    the names of these outputs to make."""
     an, files = scenario.analysis, []
     wanted = [n for n in an["figures"] if only is None or n in only]
     if not results:
         return files
     own = drawer is None
     drawer = drawer or Drawer()
-    if "relative_vibration" in wanted:
-        log(quiet, f"{scenario.name}: relative vibration")
-        files += drawer.draw("relative_vibration", jobs.relative_vibration_files, scenario,
-                             results, track, train, out / "vibration")
-    if "animation" in wanted:
+    here = Drawer() if drawer.background else drawer
+    if "animation" in wanted:      # first: the drawing process starts on it at once
         case = list(results)[-1]
         log(quiet, f"{scenario.name}: animation of the {case} case")
         files += drawer.draw("animation", jobs.animation_file, out / "real" / case,
                              out / "animation.gif")
+    if "relative_vibration" in wanted:
+        log(quiet, f"{scenario.name}: relative vibration")
+        files += here.draw("relative_vibration", jobs.relative_vibration_files, scenario,
+                           results, track, train, out / "vibration")
+        if here is not drawer:
+            for what, exc in here.errors():
+                _flag(result, what, exc, quiet)
     for what, exc in drawer.errors():       # before the report: it lists them
         _flag(result, what, exc, quiet)
     if own:

@@ -34,12 +34,16 @@ def _scenario_of(result):
     return build_scenario(source, params) if params else Scenario.from_file(source)
 
 
-def plot_scenario_dir(directory, figures="summary", quiet=False) -> list:
-    """Draw the figures of a scenario result directory; return the files."""
+def plot_scenario_dir(directory, figures="summary", quiet=False, background=False) -> list:
+    """Draw the figures of a scenario result directory; return the files.
+
+    ``background``: the figures on a second process (``app.drawing``), the
+    vibration and the report here at the same time (the ``plot`` command)."""
     from dataclasses import replace
 
     from ..app.control import log
-    from ..app.scenario_figures import ideal_figures, scenario_figures
+    from ..app.drawing import Drawer
+    from ..app.scenario_figures import ideal_figures, scenario_figures_job, track_figures
     from ..app.scenario_file import Scenario
     from ..app.scenario_result import ScenarioResult
     from ..app.scenario_run import scenario_outputs
@@ -55,46 +59,50 @@ def plot_scenario_dir(directory, figures="summary", quiet=False) -> list:
     scenario = scenario.with_figures(figures)
     names = scenario.analysis["figures"]
     files = []
-    if "track" in names:
-        from ..plotting.track_plots import write_track_figures
-        log(quiet, f"{result.name}: figures: track")
-        files += write_track_figures(track, d / "track")
-    ideal = d / "ideal" / "ideal_ride.npz"
-    if "ideal_ride" in names and ideal.is_file():
-        log(quiet, f"{result.name}: figures: ideal ride")
-        files += ideal_figures(d / "ideal", SavedRide(ideal, track, train, result.ideal_ride_message,
-                                                      stalled=bool(result.stall)),
-                               track, train)
-    results = {}
-    for case, c in result.cases.items():
-        if not c.directory or not (d / c.directory / "arrays.npz").is_file():
-            continue
-        res = RideResult.load(d / c.directory)
-        results[case] = res
-        log(quiet, f"{result.name}: figures: {case} contact")
-        files += _case_figures_of(scenario, case, res, d, track)
-    if results:
-        log(quiet, f"{result.name}: figures: all cases")
-        figure_errors = []
-        files += scenario_figures(scenario, results, {}, result.t_start, d, track, quiet,
-                                  errors=figure_errors)
-        # the relative vibration and, last, the report (assessed again from the
-        # saved files); the animation needs the solution file: `animate`
-        outputs = tuple(n for n in ("relative_vibration", "report") if n in names)
-        if outputs:
-            before = {k: len(c.errors) for k, c in result.cases.items()}
-            files += scenario_outputs(replace(scenario, analysis={
-                **scenario.analysis, "figures": outputs}),
-                results, track, train, d, quiet, result)
-            # a failed output (the report, the vibration) fails the command
-            failed = list(dict.fromkeys(e for k, c in result.cases.items()
-                                        for e in c.errors[before[k]:]))
-        else:
-            failed = []
-        failed = [f"{what}: {exc}" for what, exc in figure_errors] + failed
-        if failed:
-            raise InputError("; ".join(failed) + f" (the other {len(files)} figure files "
-                             f"are written)", source=d)
+    drawer = Drawer(background and bool(set(names) - {"report", "relative_vibration"}))
+    try:
+        if "track" in names:
+            log(quiet, f"{result.name}: figures: track")
+            files += drawer.draw("track figures", track_figures, track, d / "track")
+        ideal = d / "ideal" / "ideal_ride.npz"
+        if "ideal_ride" in names and ideal.is_file():
+            log(quiet, f"{result.name}: figures: ideal ride")
+            files += drawer.draw("ideal ride figure", ideal_figures, d / "ideal", SavedRide(
+                ideal, track, train, result.ideal_ride_message, stalled=bool(result.stall)),
+                track, train)
+        results = {}
+        for case, c in result.cases.items():
+            if not c.directory or not (d / c.directory / "arrays.npz").is_file():
+                continue
+            res = RideResult.load(d / c.directory)
+            results[case] = res
+            log(quiet, f"{result.name}: figures: {case} contact")
+            files += drawer.draw(f"figures of the {case} case", _case_figures_of, scenario,
+                                 case, res, d, track)
+        failed = []
+        if results:
+            log(quiet, f"{result.name}: figures: all cases")
+            files += drawer.draw("figures of all cases", scenario_figures_job, scenario,
+                                 results, {}, result.t_start, d, track)
+            # the relative vibration and, last, the report (assessed again from the
+            # saved files); the animation needs the solution file: `animate`
+            outputs = tuple(n for n in ("relative_vibration", "report") if n in names)
+            if outputs:
+                before = {k: len(c.errors) for k, c in result.cases.items()}
+                files += scenario_outputs(replace(scenario, analysis={
+                    **scenario.analysis, "figures": outputs}),
+                    results, track, train, d, quiet, result, drawer=drawer)
+                # a failed output (the report, the vibration) fails the command
+                failed = list(dict.fromkeys(e for k, c in result.cases.items()
+                                            for e in c.errors[before[k]:]))
+        more, errors = drawer.finish()
+        files += more
+        failed = [f"{what}: {exc}" for what, exc in errors] + failed
+    finally:
+        files += drawer.close()
+    if failed:
+        raise InputError("; ".join(dict.fromkeys(failed)) + f" (the other {len(files)} figure "
+                         f"files are written)", source=d)
     return files
 
 
@@ -143,7 +151,8 @@ def plot(directory, figures="summary", quiet=False) -> int:
     """Draw the figures of a saved result directory; see the exit status above."""
     d = Path(directory)
     if (d / "summary.json").is_file():
-        files = plot_scenario_dir(d, figures, quiet)
+        # the figures on a second process, the vibration and the report here
+        files = plot_scenario_dir(d, figures, quiet, background=True)
     elif (d / "arrays.npz").is_file() and (d / "metadata.json").is_file():
         files = plot_run_dir(d, figures, quiet)
     else:
