@@ -174,6 +174,11 @@ def test_sigint_in_the_figures(tmp_path):
     assert _gone(_drawing_pid(err))                 # the drawing ended with the run
     _files_listed_and_whole(out, s)
     assert "animation.gif" not in s["files"] and not (out / "animation.gif").exists()
+    # the report was written before the interrupt: not kept, it would say pass
+    # beside a summary that says interrupted
+    assert not list((out / "real").glob("report*")), list((out / "real").glob("report*"))
+    # the verdict of what was judged, failed by the interruption
+    assert s["verdict"]["status"] != "pass" and "interrupted" in s["verdict"]["line"], s["verdict"]
 
 
 def test_sigint_in_the_solve_ends_the_drawing_too(tmp_path):

@@ -13,6 +13,7 @@ into one verdict (:mod:`coaster_exudyn.analysis.verdict`).
 """
 from __future__ import annotations
 
+import os
 import time
 from pathlib import Path
 
@@ -105,9 +106,13 @@ def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = No
     drawer = Drawer(background)
     if drawer.background:
         log(quiet, f"{scenario.name}: figures: drawn on a second process (pid {drawer.pid})")
+    # a report left by an earlier run in this directory would contradict this one
+    for name in (REPORT, REPORT.with_suffix(".json")):
+        (out / name).unlink(missing_ok=True)
+    judged = {}                       # the assessments and failures so far (_run_phases)
     try:
         with stop.interruptible():     # Ctrl-C in Python code raises here (app.control)
-            _run_phases(scenario, track, train, out, quiet, stop, result, files, drawer)
+            _run_phases(scenario, track, train, out, quiet, stop, result, files, drawer, judged)
     except KeyboardInterrupt:
         result.interrupted = True
         log(quiet, f"{scenario.name}: interrupted; saving what was computed, skipping the rest")
@@ -115,10 +120,27 @@ def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = No
         # the drawing ends (at once when interrupted: what is still queued is
         # not drawn); the figures it finished are listed
         files += drawer.close()
+    if result.interrupted:
+        # the verdict of what was judged, failed by the interruption; the
+        # report, written before the run was complete, is not kept
+        _judge(result, judged.get("assessments", {}), judged.get("failures", []))
+        part = [out / _part(REPORT), out / _part(REPORT).with_suffix(".json")]
+        for p in part:
+            p.unlink(missing_ok=True)
+        files[:] = [f for f in files if Path(f) not in part]
     result.files = sorted({str(Path(f).relative_to(out)) if Path(f).is_relative_to(out)
                            else str(f) for f in files}) + ["summary.json"]
     result.save(out)
     return result
+
+
+REPORT = Path("real") / "report.html"
+"""The run's report (and ``report.json`` beside it), relative to its directory."""
+
+
+def _part(path: Path) -> Path:
+    """Where the report is written until the run is complete (then renamed)."""
+    return path.with_name(f"{path.stem}.part{path.suffix}")
 
 
 def input_hashes(scenario) -> dict:
@@ -131,21 +153,27 @@ def input_hashes(scenario) -> dict:
         ("train", scenario.train_path), ("limits", limits))}
 
 
-def _run_phases(scenario, track, train, out, quiet, stop, result, files, drawer=None):
+def _run_phases(scenario, track, train, out, quiet, stop, result, files, drawer=None,
+                judged=None):
     """The phases of :func:`run_scenario`, filling ``result`` and ``files``
     as they go (so that an interruption keeps what was done): the ideal
     ride, the real window of each case, then (unless stopped) the figures
     and outputs of all cases and the verdict. The figures are jobs of
-    ``drawer`` (:class:`~.drawing.Drawer`, here when None)."""
+    ``drawer`` (:class:`~.drawing.Drawer`, here when None); ``judged``
+    receives the assessments and failures as they are made. The report is
+    written as ``real/report.part.html`` and renamed when the run is
+    complete, so that an interrupted run leaves none."""
     from ..analysis.assessment import AssessmentLimits
     an = scenario.analysis
     drawer = drawer or Drawer()
+    judged = {} if judged is None else judged
     if "track" in an["figures"]:
         log(quiet, f"{scenario.name}: figures: track")
         files += drawer.draw("track figures", jobs.track_figures, track, out / "track")
     limits = AssessmentLimits.from_file(an.get("limits"))
     ride, assessments, failures = _ideal_phase(scenario, track, train, limits, out, quiet,
                                                result, files, drawer)
+    judged.update(assessments=assessments, failures=failures)
     try:
         result.t_start, result.duration = _window_times(scenario, ride)
     except InputError as exc:
@@ -165,7 +193,7 @@ def _run_phases(scenario, track, train, out, quiet, stop, result, files, drawer=
         files += drawer.draw("figures of all cases", jobs.scenario_figures_job, scenario,
                              results, psds, result.t_start, out, track)
     files += scenario_outputs(scenario, results, track, train, out, quiet, result, assessments,
-                              drawer=drawer)
+                              drawer=drawer, report=out / _part(REPORT))
     more, errors = drawer.finish(stop, on_wait=lambda n: log(
         quiet, f"{scenario.name}: figures: waiting for {n} drawing job(s) on the second process"))
     files += more
@@ -179,10 +207,16 @@ def _run_phases(scenario, track, train, out, quiet, stop, result, files, drawer=
         # them (a report that fails again is listed once)
         before = {k: list(c.errors) for k, c in result.cases.items()}
         files += scenario_outputs(scenario, results, track, train, out, quiet, result,
-                                  assessments, only=("report",))
+                                  assessments, only=("report",), report=out / _part(REPORT))
         for k, c in result.cases.items():
             c.errors = before[k] + [e for e in c.errors[len(before[k]):] if e not in before[k]]
     _judge(result, assessments, failures)
+    part = out / _part(REPORT)
+    if part.is_file():                 # complete: the report under its name
+        os.replace(part, out / REPORT)
+        os.replace(part.with_suffix(".json"), (out / REPORT).with_suffix(".json"))
+        files[:] = [f for f in files if Path(f) != part]
+        files += [out / REPORT, (out / REPORT).with_suffix(".json")]
 
 
 def _ideal_phase(scenario, track, train, limits, out, quiet, result, files, drawer):
@@ -253,6 +287,10 @@ def _real_phase(scenario, track, train, ride, limits, out, quiet, stop, result, 
                 files.append(a.to_csv(out / outcome.directory / "assessment.csv"))
             except InputError as exc:
                 outcome.errors.append(f"assessment: {exc}")
+            except KeyboardInterrupt:    # its run is kept; it is not judged
+                outcome.status = "interrupted"
+                outcome.message = "interrupted in its assessment"
+                raise
         if psd is not None:
             psds[case] = psd
     return results, psds
@@ -408,7 +446,7 @@ def _run_case(scenario, case, track, train, ride, deviation, t_start, duration, 
 
 
 def scenario_outputs(scenario, results, track, train, out, quiet, result, assessments=None,
-                     drawer=None, only=None):
+                     drawer=None, only=None, report=None):
     """Relative vibration, animation and, last, the report of the finished
     cases (handed this run's ``assessments``: each thing is assessed once and
     the page's verdict is the run's, unless the report itself fails).
@@ -418,7 +456,8 @@ def scenario_outputs(scenario, results, track, train, out, quiet, result, assess
     animation and what else it has queued: they are the longest jobs of a
     run with every figure, one for each core), the report after the
     failures of the jobs finished so far are listed on the cases. ``only``:
-    the names of these outputs to make."""
+    the names of these outputs to make; ``report``: the report's file
+    (default ``real/report.html``)."""
     an, files = scenario.analysis, []
     wanted = [n for n in an["figures"] if only is None or n in only]
     if not results:
@@ -447,8 +486,8 @@ def scenario_outputs(scenario, results, track, train, out, quiet, result, assess
         from .report import write_report
         log(quiet, f"{scenario.name}: report")
         try:
-            files.append(write_report(out / "real", limits=an.get("limits"), scenario=result,
-                                      assessments=assessments))
+            files.append(write_report(out / "real", report, limits=an.get("limits"),
+                                      scenario=result, assessments=assessments))
         except InputError as exc:
             _flag(result, "report", exc, quiet)
     return files

@@ -22,7 +22,7 @@ from ..app.control import StopRequest, compiled_here
 from ..errors import EXIT_INTERRUPTED, EXIT_STATUS_HELP, InputError
 
 
-def report(result, out) -> None:
+def report(result, out, cases=()) -> None:
     """Print the status of each case, the verdict line and where the files are."""
     for case, c in result.cases.items():
         status = c.status if c.status == "ok" else f"{c.status}: {c.message}"
@@ -36,7 +36,9 @@ def report(result, out) -> None:
         for err in c.errors:
             print(f"{result.name} [{case}]: error: {err}")
     if result.interrupted:
-        print(f"{result.name}: interrupted; the cases not started are missing")
+        missing = [c for c in cases if c not in result.cases]
+        print(f"{result.name}: interrupted; no report, and the figures and analyses still to "
+              f"do are skipped" + (f"; cases not started: {', '.join(missing)}" if missing else ""))
     figs = [f for f in result.files if f.endswith(".png")]
     print(f"window t = {result.t_start:.2f} s + {result.duration:.2f} s; "
           f"{len(figs)} figures under {Path(out)}; summary {Path(out) / 'summary.json'}")
@@ -76,7 +78,7 @@ def run(scenario_path, out, duration=None, progress=True, timings=False,
         # the figures on the second core while the cases run (app.drawing)
         result = run_scenario(scenario, out, progress=progress, stop=stop,
                               background_figures=True)
-    report(result, out)
+    report(result, out, cases=scenario.cases)
     if timings:
         print_timings(result, out)
     if result.interrupted:
