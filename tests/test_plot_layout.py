@@ -13,20 +13,21 @@ from coaster_exudyn.plotting.elements import RideClock
 
 
 @pytest.mark.parametrize("name_length", [5, 14, 40])
-def test_title_and_element_names_inside_the_figure(tmp_path, name_length, monkeypatch):
-    from coaster_exudyn.plotting import vibration_plots as vp
-    figures = []
-    monkeypatch.setattr(vp, "_save", lambda fig, path: figures.append(fig) or path)
+def test_title_and_element_names_inside_the_figure(name_length):
+    # a panel as the per-case figures build it: a title, the element names on
+    # top (eight: upright), fixed margins from top_margin
+    from matplotlib.figure import Figure
     t = np.linspace(0.0, 10.0, 501)
-    names = [f"e{k}_".ljust(name_length, "x") for k in range(8)]      # 8 > 6: upright
+    names = [f"e{k}_".ljust(name_length, "x") for k in range(8)]
     extents = {n: (10.0 * k, 10.0 * (k + 1)) for k, n in enumerate(names)}
-    clock = RideClock(t, 8.0 * t, extents)
-    acc = np.zeros((len(t), 1, 3))
-    vp.plot_g_loads(t, acc, 0, tmp_path / "g.png", title="car 1: chassis g-loads", clock=clock)
-    fig = figures[0]
+    fig = Figure(figsize=(11, 4.5))
+    ax = fig.subplots()
+    ax.plot(t, np.sin(t))
+    ax.set_title("car 1: chassis g-loads", y=1.0)
+    named = RideClock(t, 8.0 * t, extents).label([ax])
+    layout.fixed_layout(fig, top=layout.top_margin(named, titled=True, suptitle=False))
     FigureCanvasAgg(fig).draw()
     r = fig.canvas.get_renderer()
-    ax = fig.axes[0]
     title = ax.title.get_window_extent(r)
     top_axis = ax.child_axes[0].xaxis.get_tightbbox(r)      # names and "track element"
     assert title.y1 <= fig.bbox.y1 + 0.5, (title, fig.bbox)  # half a pixel: round-off

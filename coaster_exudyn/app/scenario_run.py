@@ -121,17 +121,22 @@ def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = No
         # not drawn); the figures it finished are listed
         files += drawer.close()
     if result.interrupted:
-        # the verdict of what was judged, failed by the interruption; the
-        # report, written before the run was complete, is not kept
-        _judge(result, judged.get("assessments", {}), judged.get("failures", []))
-        part = [out / _part(REPORT), out / _part(REPORT).with_suffix(".json")]
-        for p in part:
-            p.unlink(missing_ok=True)
-        files[:] = [f for f in files if Path(f) not in part]
+        _interrupted(result, judged, out, files)
     result.files = sorted({str(Path(f).relative_to(out)) if Path(f).is_relative_to(out)
                            else str(f) for f in files}) + ["summary.json"]
     result.save(out)
     return result
+
+
+def _interrupted(result, judged, out, files):
+    """After an interruption: the verdict of what was judged, failed by the
+    interruption; the report, written before the run was complete, is not
+    kept."""
+    _judge(result, judged.get("assessments", {}), judged.get("failures", []))
+    part = [out / _part(REPORT), out / _part(REPORT).with_suffix(".json")]
+    for p in part:
+        p.unlink(missing_ok=True)
+    files[:] = [f for f in files if Path(f) not in part]
 
 
 REPORT = Path("real") / "report.html"
