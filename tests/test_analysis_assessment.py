@@ -388,3 +388,18 @@ def test_airtime_from_the_record_start_is_cut():
     f = finding(trace(z=z), "airtime_exit")
     assert not f.passed and f.cut and "record's start" in f.detail
     assert f.value == pytest.approx(0.125, abs=1e-9)
+
+
+def test_worst_restraint_area_is_the_most_demanding_seat():
+    # README walk: the report's "worst case per rule" showed the first seat
+    # (area 1, none) while six seats reached area 2. Three seats: area 1
+    # (z = 0.5 g all along), area 2 (a dip to 0 g), area 3 (a dip to -0.4 g)
+    from coaster_exudyn.analysis.verdict import worst_by_rule
+    acc = np.concatenate([trace(z=trapezoid(0.5, 2.0, base=0.5)),
+                          trace(z=trapezoid(0.0, 2.0, base=0.5)),
+                          trace(z=trapezoid(-0.4, 2.0, base=0.5))], axis=1)
+    a = assess_seats(T, acc, ["a", "b", "c"], LIMITS, filter_signal=False)
+    assert [a.restraint_area[s] for s in "abc"] == ["1", LIMITS.restraint_areas[0].name,
+                                                    LIMITS.restraint_areas[1].name]
+    worst = next(f for f in worst_by_rule(a) if f.rule == "restraint_area")
+    assert worst.seat == "c" and worst.value == 2.0, worst

@@ -225,8 +225,9 @@ def combine(verdicts) -> Verdict:
 
 def worst_by_rule(assessment) -> list:
     """The worst finding of each rule over all seats (a failed one first,
-    else the checked one closest to its limit, else the rule's first finding
-    when it only reports), ordered by relative margin, least first.
+    else the checked one closest to its limit, else, when the rule only
+    reports, the finding of the largest value: the most demanding restraint
+    area), ordered by relative margin, least first.
 
     Parameters
     ----------
@@ -247,7 +248,12 @@ def _worst_by(assessment, key) -> list:
     out = []
     for fs in groups.values():
         _, w = worst_labelled([("", f) for f in fs])
-        out.append(w if w is not None else fs[0])
+        if w is None:
+            # a rule that only reports: its largest value (the restraint area's
+            # rank, the head's roll g-load without a limit), not the first seat
+            finite = [f for f in fs if math.isfinite(f.value)]
+            w = max(finite, key=lambda f: abs(f.value)) if finite else fs[0]
+        out.append(w)
 
     def order(f):
         if f.passed is None or not math.isfinite(f.margin):

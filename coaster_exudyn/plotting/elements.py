@@ -84,18 +84,34 @@ def label_elements(ax, x, s, extents, period=None, *, names=True, fontsize=7):
         ax.axvline(a, **BOUNDARY_STYLE)
     if names:
         top = ax.secondary_xaxis("top")
-        # names written upright when there are many; a span narrower than
-        # 1.2 % of the axis (about a line of text) would overprint its neighbours
+        # names written upright when there are many; a name that would
+        # overprint one already placed is left out, the longer spans placed first
         many = len(runs) > 6
-        span = float(np.nanmax(x) - np.nanmin(x)) or 1.0
-        named = [(0.5 * (a + b), n) for n, a, b in runs
-                 if not many or b - a > 0.012 * span]
+        named = _placed_names(ax, x, runs, fontsize, upright=many)
         top.set_xticks([m for m, _ in named], [n for _, n in named], fontsize=fontsize,
                        rotation=90 if many else 0)
         top.tick_params(axis="x", length=0, pad=2)
         top.set_xlabel("track element", fontsize=fontsize)
         _title_above(ax, [n for _, n in named], fontsize, upright=many)
     return runs
+
+
+def _placed_names(ax, x, runs, fontsize, upright):
+    """(position, name) of the spans whose names fit without overprinting:
+    each name's width estimated from its text (0.62 em a character, a line
+    1.25 em when upright) against the axes' width on the figure, the spans
+    taken longest first, a name kept when it clears every kept one by
+    3 pt. Sorted by position."""
+    span = float(np.nanmax(x) - np.nanmin(x)) or 1.0
+    width_pt = ax.figure.get_size_inches()[0] * 72.0 * ax.get_position().width
+    per_pt = span / max(width_pt, 1.0)                 # data units per point
+    placed = []
+    for n, a, b in sorted(runs, key=lambda r: -(r[2] - r[1])):
+        half = 0.5 * (1.25 * fontsize if upright else 0.62 * fontsize * len(n)) * per_pt
+        m = 0.5 * (a + b)
+        if all(abs(m - pm) >= half + ph + 3.0 * per_pt for pm, ph, _ in placed):
+            placed.append((m, half, n))
+    return sorted((m, n) for m, _, n in placed)
 
 
 def _title_above(ax, names, fontsize, upright):
