@@ -439,8 +439,7 @@ def _restraint_rule(seat, i, t, acc1, L, where):
     pts = acc1[:, [0, 2]]
     idx = _point_areas(L.restraint_areas, pts, L.restraint_tolerance_g)
     k = int(np.argmax(idx))
-    # value: the rank of the most demanding area reached (the table's order,
-    # 1 for its first area; 0 for none), so that the worst seat is the largest
+    # value: the rank of the area reached (the table's order; 0: none), the worst seat's largest
     if idx[k] == 0:
         return "1", Finding(seat, "restraint_area", None, math.nan, "", 0.0,
                             detail="stays in area 1 (in none of the table's areas)")
