@@ -84,9 +84,11 @@ def plot_scenario_dir(directory, figures="summary", quiet=False, background=Fals
             log(quiet, f"{result.name}: figures: all cases")
             files += drawer.draw("figures of all cases", scenario_figures_job, scenario,
                                  results, {}, result.t_start, d, track)
-            # the relative vibration and, last, the report (assessed again from the
-            # saved files); the animation needs the solution file: `animate`
-            outputs = tuple(n for n in ("relative_vibration", "report") if n in names)
+            # the animation (of the last case, from its solution file), the
+            # relative vibration and, last, the report (assessed again from the
+            # saved files)
+            outputs = tuple(n for n in ("animation", "relative_vibration", "report")
+                            if n in names)
             if outputs:
                 before = {k: len(c.errors) for k, c in result.cases.items()}
                 files += scenario_outputs(replace(scenario, analysis={

@@ -327,7 +327,9 @@ class _Scene:
         self.ax.set_zlim(c[2] - L, c[2] + L)
         self.ax.view_init(elev=CAMERA_ELEVATION, azim=float(self.azim[i]))
         element = self._element_at(self.s_z[i])
-        self.label.set_text(f"t = {self.times[i]:6.3f} s   v = {self.v[i]:5.2f} m/s   "
+        # the ride's clock, as every figure and the report (the run's own plus its start)
+        t_ride = self.times[i] + float(self.result.metadata.get("t_start", 0.0))
+        self.label.set_text(f"t = {t_ride:6.3f} s   v = {self.v[i]:5.2f} m/s   "
                             f"s_z = {self.s_z[i]:7.2f} m" + (f"   {element}" if element else ""))
         self.canvas.draw()
         img = np.asarray(self.canvas.buffer_rgba())[:, :, :3].copy()
