@@ -154,6 +154,14 @@ def test_tiny_map_in_two_worker_processes(tmp_path):
     dm2, code2 = run_decay_map(cfg, out, workers=2, quiet=True, ride=ride)
     assert code2 == 0 and [p.stat().st_mtime_ns for p in runs] == stamps
     assert dm2.rows == dm.rows
+    # the runs' phases of simulate(), summed (decay-map --timings): every run's
+    # phases are inside its own wall time, and a resumed map reads them back
+    # from the runs' records
+    phases = dm.metadata["run_phases"]
+    assert {"build", "settle", "integrate", "record"} <= set(phases), phases
+    assert 0 < phases["integrate"]["wall_s"]
+    assert sum(p["wall_s"] for p in phases.values()) <= sum(dm.metadata["run_wall_s"])
+    assert dm2.metadata["run_phases"] == phases
     files = dm.to_csv(tmp_path / "out")
     assert [f.name for f in files] == ["decay_map.csv", "decay_regions.csv", "decay_flagged.csv",
                                       "decay_meta.json"]

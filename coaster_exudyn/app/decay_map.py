@@ -184,7 +184,8 @@ def run_task(task: RunTask, stop=None) -> dict:
     return {"t": r.t, "car_acc": r.car_acc, "creep": creep, "wheel_s": d[:, :, contact_kernel.D_S],
             "wheel_car": np.array([int(lab[0]) for lab in r.wheel_labels]),
             "t_pulse": t_pulse, "partial": partial or r.partial,
-            "message": message or r.message, "wall": time.perf_counter() - wall0}
+            "message": message or r.message, "wall": time.perf_counter() - wall0,
+            "timings": r.metadata.get("timings")}
 
 
 _ARRAYS = ("t", "car_acc", "creep", "wheel_s", "wheel_car")
@@ -217,7 +218,8 @@ def run_job(job: RunJob, stop=None) -> dict:
             else:
                 # a run the physics stopped early is done: the analysis lists it
                 record.update(status=DONE, partial=bool(res["partial"]), message=res["message"],
-                              t_pulse=res["t_pulse"], run_wall_s=res["wall"])
+                              t_pulse=res["t_pulse"], run_wall_s=res["wall"],
+                              timings=res.get("timings"))
         except Exception as exc:   # one failed run, not all
             record.update(status="failed", error=f"{type(exc).__name__}: {exc}")
     record["wall_time_s"] = time.perf_counter() - wall0
@@ -233,7 +235,7 @@ def load_run(job: RunJob) -> dict:
         return {"partial": True, "message": rec.get("error") or "not run",
                 "wall": rec.get("wall_time_s", math.nan)}
     out = {"partial": rec["partial"], "message": rec["message"], "t_pulse": rec["t_pulse"],
-           "wall": rec["run_wall_s"]}
+           "wall": rec["run_wall_s"], "timings": rec.get("timings")}
     path = Path(job.directory) / "run.npz"
     if path.is_file():
         with np.load(path) as z:
@@ -241,6 +243,20 @@ def load_run(job: RunJob) -> dict:
     elif not out["partial"]:
         out.update(partial=True, message="run.npz missing")
     return out
+
+
+def summed_timings(results) -> dict:
+    """The phases of ``simulate()`` (``metadata["timings"]``: wall and CPU
+    time [s]) summed over the runs that recorded them: what the map's
+    simulated seconds cost inside the workers, the solver (``integrate``)
+    against the rest."""
+    total: dict = {}
+    for r in results:
+        for phase, t in (r.get("timings") or {}).items():
+            acc = total.setdefault(phase, {"wall_s": 0.0, "cpu_s": 0.0})
+            acc["wall_s"] += float(t["wall_s"])
+            acc["cpu_s"] += float(t["cpu_s"])
+    return total
 
 
 def ride_arrays(ride) -> RideArrays:
@@ -401,6 +417,7 @@ def run_decay_map(config: DecayMapConfig, out_dir, *, workers=None, dask=None, s
                                                for k, v in asdict(config).items()},
             "n_runs": len(tasks), "backend": backend,
             "wall_s": time.perf_counter() - wall0,
-            "run_wall_s": [float(r.get("wall", math.nan)) for r in results]}
+            "run_wall_s": [float(r.get("wall", math.nan)) for r in results],
+            "run_phases": summed_timings(results)}
     dm = analyse(config, track, tasks, results, stability=stability, metadata=meta)
     return dm, (1 if dm.failures else 0)

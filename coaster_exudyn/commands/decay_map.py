@@ -19,9 +19,10 @@ from pathlib import Path
 
 
 def run(config_path, out, *, workers=None, progress=True, overrides=None, dask=None,
-        scheduler=None, figures="summary") -> int:
+        scheduler=None, figures="summary", timings=False) -> int:
     """Run the map of a config file (``overrides`` replace its values);
-    ``figures="none"`` skips the map figure (its runs draw none)."""
+    ``figures="none"`` skips the map figure (its runs draw none);
+    ``timings`` prints the runs' phases of ``simulate()`` summed."""
     from ..app.decay_map import DecayMapConfig, model_files, run_decay_map
     from ..plotting.decay_plots import plot_decay_map
 
@@ -44,6 +45,12 @@ def run(config_path, out, *, workers=None, progress=True, overrides=None, dask=N
         dm, out / "decay_map.png", elements=getattr(track, "element_extents", None))
     for line in lines:
         print(line)
+    phases = dm.metadata.get("run_phases")
+    if timings and phases:
+        from ..real.timings import format_timings
+        print(f"the runs' phases of simulate(), summed over the {dm.metadata['n_runs']} runs "
+              f"(each in its worker; a run resumed from an earlier call counts as recorded):")
+        print(format_timings(phases, dm.metadata["n_runs"] * (config.pre + config.post)))
     print(f"{dm.metadata['n_runs']} runs in {dm.metadata['wall_s']:.0f} s wall; wrote "
           f"{', '.join(str(p) for p in [*files, summary, fig] if p is not None)}")
     if dm.failures:
@@ -61,7 +68,7 @@ def _run(args) -> int:
         overrides["stability"] = True
     return run(args.config, args.out, workers=args.workers, progress=not args.quiet,
                overrides=overrides, dask=args.dask, scheduler=args.scheduler,
-               figures=args.figures)
+               figures=args.figures, timings=args.timings)
 
 
 def add_parser(subparsers):
@@ -89,6 +96,10 @@ def add_parser(subparsers):
     p.add_argument("--stability", action="store_true",
                    help="also compute the frozen-configuration stability map (slow)")
     p.add_argument("--quiet", action="store_true", help="no progress line")
+    p.add_argument("--timings", action="store_true",
+                   help="print the runs' phases of simulate() (build, settle, start, "
+                        "integrate, record, result, save) summed over the runs: the solver "
+                        "against the rest")
     p.add_argument("--figures", choices=["none", "summary", "all"], default="summary",
                    help="the map figure decay_map.png (summary, all) or none; its runs "
                         "draw no figures")
