@@ -54,7 +54,8 @@ def case_figures(figures, case, res, acc, psd, chk, t_start, figs, case_dir, tra
     files = []
     if chk is not None and "envelope" in figures:
         for car in range(1, res.n_cars + 1):
-            files.append(vp.plot_acceleration_envelope(chk, car, figs / f"envelope_{case}_car{car}.png"))
+            files.append(vp.plot_acceleration_envelope(chk, car, figs / f"envelope_{case}_car{car}.png",
+                                                       case=case))
     if "g_loads" in figures:
         for car in range(res.n_cars):
             files.append(vp.plot_g_loads(res.t + t_start, acc, car,

@@ -176,4 +176,5 @@ def plot_energy_balance(result, path, track=None) -> Path:
     ax2.set_title("T + V + E_el + D - W_drive minus its value at t_ref" + note,
                   fontsize="small", wrap=True)
     _elements([ax1, ax2], result, track)
+    fig.suptitle(f"Energy balance, {_contact_name(result)} contact")
     return _save(fig, path)

@@ -36,7 +36,10 @@ def plot_ideal_ride(ride, gloads, path, track=None):
     ax.plot(ride.t, ride.v, color="k", lw=1.2, label="v = ds_z/dt")
     ax.set_ylabel("speed [m/s]")
     ax2 = ax.twinx()
-    ax2.plot(ride.t, ride.s_z_wrapped, color="tab:blue", lw=0.8, alpha=0.6)
+    # no line down to 0 where a closed track's lap ends (a gap at the wrap)
+    s_w = np.array(ride.s_z_wrapped, float)
+    s_w[1:][np.diff(s_w) < -0.5 * np.nanmax(s_w)] = np.nan
+    ax2.plot(ride.t, s_w, color="tab:blue", lw=0.8, alpha=0.6)
     ax2.set_ylabel("s_z [m]", color="tab:blue")
     title = f"ideal ride: {ride.options.get('train', '')} on {ride.options.get('track', '')}"
     if ride.stalled:

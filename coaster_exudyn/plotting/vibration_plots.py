@@ -287,7 +287,7 @@ def envelope_curve(lim, durations):
     return x, np.asarray(lim.allowed(x), float)
 
 
-def plot_acceleration_envelope(check, car: int, path) -> Path:
+def plot_acceleration_envelope(check, car: int, path, case: str = "") -> Path:
     """Sustained g-load vs duration of one car (1-based) against the envelope.
 
     For each direction of the table the limit curve (allowed g-load vs
@@ -302,6 +302,8 @@ def plot_acceleration_envelope(check, car: int, path) -> Path:
     car : int
         Car number, 1-based.
     path : str or Path
+    case : str, optional
+        The contact case, named in the title.
     """
     from ..analysis.envelope import sustained_level
     dt = float(np.median(np.diff(check.t)))
@@ -328,6 +330,8 @@ def plot_acceleration_envelope(check, car: int, path) -> Path:
         ax.set_title(f"car {car}: {_AXIS_NAME[axis]}", y=1.0)
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize="small")
+    fig.suptitle(f"car {car}: sustained g-load against the envelope"
+                 + (f", {case} contact" if case else ""))
     return _save(fig, path)
 
 
