@@ -402,4 +402,5 @@ def test_worst_restraint_area_is_the_most_demanding_seat():
     assert [a.restraint_area[s] for s in "abc"] == ["1", LIMITS.restraint_areas[0].name,
                                                     LIMITS.restraint_areas[1].name]
     worst = next(f for f in worst_by_rule(a) if f.rule == "restraint_area")
-    assert worst.seat == "c" and worst.value == 2.0, worst
+    # its value: 1 + the area's rank, the area's number for the shipped table
+    assert worst.seat == "c" and worst.value == 3.0 == float(a.restraint_area["c"]), worst

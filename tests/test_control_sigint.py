@@ -193,3 +193,16 @@ def test_sigint_in_the_solve_ends_the_drawing_too(tmp_path):
     assert _gone(_drawing_pid(err))
     _files_listed_and_whole(out, s)
     assert not (out / "real" / "normal" / "gloads_real_vs_ideal.png").exists()   # not started
+
+
+def test_sigint_in_the_relative_vibration_lists_what_it_wrote(tmp_path):
+    # the vibration is written by the run's own process (the drawing process
+    # takes the other figures): what it wrote before the signal is listed
+    out = tmp_path / "out"
+    rc, err, _ = _interrupt(_scenario(tmp_path, duration=1.0), out, ": relative vibration",
+                            "--figures", "relative_vibration,report")
+    assert rc == 130, err
+    s = _summary(out)
+    assert s["interrupted"] and s["partial"]
+    _files_listed_and_whole(out, s)
+    assert not list((out / "real").glob("report*"))

@@ -183,3 +183,22 @@ def test_plot_fails_on_an_output_that_fails_again(tmp_path):
     assert any(e.startswith("relative_vibration") for e in res.cases["normal"].errors)
     assert cli.main(["plot", str(tmp_path / "out"), "--figures", "relative_vibration",
                      "--quiet"]) == 2
+
+
+def test_a_report_left_by_an_earlier_run_is_not_this_runs(tmp_path):
+    # a run killed between writing its report and renaming it leaves
+    # report.part.*; an earlier run leaves report.html: neither may pass for
+    # the report of a run that writes none, nor survive one that writes its own
+    real = tmp_path / "out" / "real"
+    real.mkdir(parents=True)
+    for name in ("report.html", "report.json", "report.part.html", "report.part.json"):
+        (real / name).write_text("STALE")
+    sc = _scenario(tmp_path, [])
+    res = run_scenario(sc, tmp_path / "out", progress=False)
+    assert not list(real.glob("report*")) and not any("report" in f for f in res.files)
+    for name in ("report.html", "report.part.html", "report.part.json"):
+        (real / name).write_text("STALE")
+    res = run_scenario(sc.with_figures("report"), tmp_path / "out", progress=False)
+    assert sorted(p.name for p in real.glob("report*")) == ["report.html", "report.json"]
+    assert "STALE" not in (real / "report.html").read_text()
+    assert {"real/report.html", "real/report.json"} <= set(res.files)

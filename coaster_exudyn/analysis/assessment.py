@@ -439,13 +439,13 @@ def _restraint_rule(seat, i, t, acc1, L, where):
     pts = acc1[:, [0, 2]]
     idx = _point_areas(L.restraint_areas, pts, L.restraint_tolerance_g)
     k = int(np.argmax(idx))
-    # value: the rank of the area reached (the table's order; 0: none), the worst seat's largest
+    # value: 1 + the rank of the area reached in the table (1: none), the worst seat's largest
     if idx[k] == 0:
-        return "1", Finding(seat, "restraint_area", None, math.nan, "", 0.0,
+        return "1", Finding(seat, "restraint_area", None, math.nan, "", 1.0,
                             detail="stays in area 1 (in none of the table's areas)")
     name = L.restraint_areas[idx[k] - 1].name
     s, el = where(i, t[k])
-    return name, Finding(seat, "restraint_area", None, math.nan, "", float(idx[k]), math.nan,
+    return name, Finding(seat, "restraint_area", None, math.nan, "", float(idx[k] + 1), math.nan,
                          float(t[k]), s, el, f"reaches area {name} (x {pts[k, 0]:+.2f} g, "
                                              f"z {pts[k, 1]:+.2f} g, 1 Hz)")
 

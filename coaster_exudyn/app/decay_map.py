@@ -418,6 +418,7 @@ def run_decay_map(config: DecayMapConfig, out_dir, *, workers=None, dask=None, s
             "n_runs": len(tasks), "backend": backend,
             "wall_s": time.perf_counter() - wall0,
             "run_wall_s": [float(r.get("wall", math.nan)) for r in results],
-            "run_phases": summed_timings(results)}
+            "run_phases": summed_timings(results),
+            "run_phases_runs": sum(1 for r in results if r.get("timings"))}
     dm = analyse(config, track, tasks, results, stability=stability, metadata=meta)
     return dm, (1 if dm.failures else 0)

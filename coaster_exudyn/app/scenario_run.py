@@ -23,6 +23,7 @@ from ..analysis.verdict import IDEAL_LABEL
 from ..errors import InputError, SimulationError
 from . import scenario_figures as jobs
 from .control import RunProgress, StopRequest, compiled_here, log
+from ..plotting.layout import files_written
 from .drawing import Drawer
 from .records import sha256_file
 from .scenario_file import Scenario
@@ -101,21 +102,22 @@ def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = No
                             track=str(scenario.track_path), train=str(scenario.train_path),
                             kind=scenario.kind, parameters=dict(parameters or {}),
                             input_hashes=input_hashes(scenario), directory=str(out))
-    # a drawing process only for figures (the report is drawn here)
-    background = bool(background_figures and set(scenario.analysis["figures"]) - {"report"})
+    _clear_reports(out)
+    # a drawing process only for figures (the report and the vibration are made here)
+    background = bool(background_figures
+                      and set(scenario.analysis["figures"]) - {"report", "relative_vibration"})
     drawer = Drawer(background)
     if drawer.background:
         log(quiet, f"{scenario.name}: figures: drawn on a second process (pid {drawer.pid})")
-    # a report left by an earlier run in this directory would contradict this one
-    for name in (REPORT, REPORT.with_suffix(".json")):
-        (out / name).unlink(missing_ok=True)
     judged = {}                       # the assessments and failures so far (_run_phases)
     try:
-        with stop.interruptible():     # Ctrl-C in Python code raises here (app.control)
+        # the figures this process writes are listed also when interrupted
+        with stop.interruptible(), files_written() as drawn_here:
             _run_phases(scenario, track, train, out, quiet, stop, result, files, drawer, judged)
     except KeyboardInterrupt:
         result.interrupted = True
         log(quiet, f"{scenario.name}: interrupted; saving what was computed, skipping the rest")
+        files += drawn_here
     finally:
         # the drawing ends (at once when interrupted: what is still queued is
         # not drawn); the figures it finished are listed
@@ -126,6 +128,14 @@ def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = No
                            else str(f) for f in files}) + ["summary.json"]
     result.save(out)
     return result
+
+
+def _clear_reports(out):
+    """Remove a report left by an earlier run in ``out`` (or its part, of a
+    run killed before its end): it would contradict this run."""
+    for name in (REPORT, _part(REPORT)):
+        (out / name).unlink(missing_ok=True)
+        (out / name).with_suffix(".json").unlink(missing_ok=True)
 
 
 def _interrupted(result, judged, out, files):
@@ -217,11 +227,14 @@ def _run_phases(scenario, track, train, out, quiet, stop, result, files, drawer=
             c.errors = before[k] + [e for e in c.errors[len(before[k]):] if e not in before[k]]
     _judge(result, assessments, failures)
     part = out / _part(REPORT)
-    if part.is_file():                 # complete: the report under its name
+    written = part in [Path(f) for f in files] and part.is_file()   # by this run, its last write
+    files[:] = [f for f in files if Path(f) != part]
+    if written:                         # complete: the report under its name
         os.replace(part, out / REPORT)
-        os.replace(part.with_suffix(".json"), (out / REPORT).with_suffix(".json"))
-        files[:] = [f for f in files if Path(f) != part]
-        files += [out / REPORT, (out / REPORT).with_suffix(".json")]
+        files.append(out / REPORT)
+        if part.with_suffix(".json").is_file():
+            os.replace(part.with_suffix(".json"), (out / REPORT).with_suffix(".json"))
+            files.append((out / REPORT).with_suffix(".json"))
 
 
 def _ideal_phase(scenario, track, train, limits, out, quiet, result, files, drawer):
@@ -451,7 +464,7 @@ def _run_case(scenario, case, track, train, ride, deviation, t_start, duration, 
 
 
 def scenario_outputs(scenario, results, track, train, out, quiet, result, assessments=None,
-                     drawer=None, only=None, report=None):
+                     drawer=None, only=None, report=None, flag_drawn=True):
     """Relative vibration, animation and, last, the report of the finished
     cases (handed this run's ``assessments``: each thing is assessed once and
     the page's verdict is the run's, unless the report itself fails).
@@ -462,7 +475,9 @@ def scenario_outputs(scenario, results, track, train, out, quiet, result, assess
     run with every figure, one for each core), the report after the
     failures of the jobs finished so far are listed on the cases. ``only``:
     the names of these outputs to make; ``report``: the report's file
-    (default ``real/report.html``)."""
+    (default ``real/report.html``). ``flag_drawn`` False leaves the errors
+    of ``drawer``'s jobs to its caller (``plot``: figure errors are not the
+    saved run's, and the report must not depend on which job finished first)."""
     an, files = scenario.analysis, []
     wanted = [n for n in an["figures"] if only is None or n in only]
     if not results:
@@ -482,7 +497,7 @@ def scenario_outputs(scenario, results, track, train, out, quiet, result, assess
         if here is not drawer:
             for what, exc in here.errors():
                 _flag(result, what, exc, quiet)
-    for what, exc in drawer.errors():       # before the report: it lists them
+    for what, exc in (drawer.errors() if flag_drawn else ()):   # before the report
         _flag(result, what, exc, quiet)
     if own:
         files += drawer.close()
@@ -490,6 +505,9 @@ def scenario_outputs(scenario, results, track, train, out, quiet, result, assess
         # last: every error of the other outputs is among the failures it shows
         from .report import write_report
         log(quiet, f"{scenario.name}: report")
+        if report is not None:      # a write that fails leaves no earlier one in its place
+            Path(report).unlink(missing_ok=True)
+            Path(report).with_suffix(".json").unlink(missing_ok=True)
         try:
             files.append(write_report(out / "real", report, limits=an.get("limits"),
                                       scenario=result, assessments=assessments))

@@ -48,9 +48,10 @@ def run(config_path, out, *, workers=None, progress=True, overrides=None, dask=N
     phases = dm.metadata.get("run_phases")
     if timings and phases:
         from ..real.timings import format_timings
-        print(f"the runs' phases of simulate(), summed over the {dm.metadata['n_runs']} runs "
-              f"(each in its worker; a run resumed from an earlier call counts as recorded):")
-        print(format_timings(phases, dm.metadata["n_runs"] * (config.pre + config.post)))
+        n = dm.metadata.get("run_phases_runs", dm.metadata["n_runs"])
+        print(f"the runs' phases of simulate(), summed over the {n} of {dm.metadata['n_runs']} "
+              f"runs that recorded them (each in its worker):")
+        print(format_timings(phases, n * (config.pre + config.post)))
     print(f"{dm.metadata['n_runs']} runs in {dm.metadata['wall_s']:.0f} s wall; wrote "
           f"{', '.join(str(p) for p in [*files, summary, fig] if p is not None)}")
     if dm.failures:

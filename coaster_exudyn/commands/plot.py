@@ -93,7 +93,7 @@ def plot_scenario_dir(directory, figures="summary", quiet=False, background=Fals
                 before = {k: len(c.errors) for k, c in result.cases.items()}
                 files += scenario_outputs(replace(scenario, analysis={
                     **scenario.analysis, "figures": outputs}),
-                    results, track, train, d, quiet, result, drawer=drawer)
+                    results, track, train, d, quiet, result, drawer=drawer, flag_drawn=False)
                 # a failed output (the report, the vibration) fails the command
                 failed = list(dict.fromkeys(e for k, c in result.cases.items()
                                             for e in c.errors[before[k]:]))

@@ -86,7 +86,7 @@ def failures_of(summary, cases) -> tuple:
     if summary.get("error"):
         out.append(f"scenario: {summary['error']}")
     if summary.get("interrupted"):
-        out.append("scenario: interrupted before all cases ran")
+        out.append("scenario: interrupted (what was still to do when it stopped is missing)")
     seen = set()
     for name, c in (summary.get("cases") or {}).items():
         if c.get("status", "ok") != "ok":
