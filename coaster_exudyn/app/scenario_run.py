@@ -138,6 +138,20 @@ def _clear_reports(out):
         (out / name).with_suffix(".json").unlink(missing_ok=True)
 
 
+def _publish_report(out, files):
+    """The complete run's report under its name: the part this run wrote
+    last (listed in ``files``), renamed with its JSON."""
+    part = out / _part(REPORT)
+    written = part in [Path(f) for f in files] and part.is_file()
+    files[:] = [f for f in files if Path(f) != part]
+    if written:
+        os.replace(part, out / REPORT)
+        files.append(out / REPORT)
+        if part.with_suffix(".json").is_file():
+            os.replace(part.with_suffix(".json"), (out / REPORT).with_suffix(".json"))
+            files.append((out / REPORT).with_suffix(".json"))
+
+
 def _interrupted(result, judged, out, files):
     """After an interruption: the verdict of what was judged, failed by the
     interruption; the report, written before the run was complete, is not
@@ -226,15 +240,7 @@ def _run_phases(scenario, track, train, out, quiet, stop, result, files, drawer=
         for k, c in result.cases.items():
             c.errors = before[k] + [e for e in c.errors[len(before[k]):] if e not in before[k]]
     _judge(result, assessments, failures)
-    part = out / _part(REPORT)
-    written = part in [Path(f) for f in files] and part.is_file()   # by this run, its last write
-    files[:] = [f for f in files if Path(f) != part]
-    if written:                         # complete: the report under its name
-        os.replace(part, out / REPORT)
-        files.append(out / REPORT)
-        if part.with_suffix(".json").is_file():
-            os.replace(part.with_suffix(".json"), (out / REPORT).with_suffix(".json"))
-            files.append((out / REPORT).with_suffix(".json"))
+    _publish_report(out, files)
 
 
 def _ideal_phase(scenario, track, train, limits, out, quiet, result, files, drawer):
@@ -484,7 +490,6 @@ def scenario_outputs(scenario, results, track, train, out, quiet, result, assess
         return files
     own = drawer is None
     drawer = drawer or Drawer()
-    here = Drawer() if drawer.background else drawer
     if "animation" in wanted:      # first: the drawing process starts on it at once
         case = list(results)[-1]
         log(quiet, f"{scenario.name}: animation of the {case} case")
@@ -492,11 +497,11 @@ def scenario_outputs(scenario, results, track, train, out, quiet, result, assess
                              out / "animation.gif")
     if "relative_vibration" in wanted:
         log(quiet, f"{scenario.name}: relative vibration")
+        here = Drawer()             # in this process, whatever ``drawer`` is
         files += here.draw("relative_vibration", jobs.relative_vibration_files, scenario,
                            results, track, train, out / "vibration")
-        if here is not drawer:
-            for what, exc in here.errors():
-                _flag(result, what, exc, quiet)
+        for what, exc in here.errors():
+            _flag(result, what, exc, quiet)
     for what, exc in (drawer.errors() if flag_drawn else ()):   # before the report
         _flag(result, what, exc, quiet)
     if own:

@@ -109,8 +109,5 @@ def plot_decay_map(decay_map, path, elements=None) -> Path:
         top.set_xticks([m for m, _ in mids], [n for _, n in mids], fontsize=7, rotation=30)
     fig.suptitle(f"perturbation-decay map: pulse on {cfg.body}, {cfg.pulse_duration * 1e3:.0f} ms "
                  f"half-sine ({cfg.force:g} N / {cfg.torque:g} N m)", fontsize=10)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     from .layout import save_figure
-    save_figure(fig, path, dpi=120)
-    return path
+    return save_figure(fig, path, dpi=120)

@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .layout import LINE_EM, NAME_PT, text_width_pt
+
 BOUNDARY_STYLE = dict(color="0.55", lw=0.6, ls=":", zorder=0.5)
 """Line at every element boundary (thin, dotted, under the data; colour
 bands stay free for the drive sections)."""
@@ -58,7 +60,7 @@ def element_runs(x, s, extents, period=None):
     return runs
 
 
-def label_elements(ax, x, s, extents, period=None, *, names=True, fontsize=7):
+def label_elements(ax, x, s, extents, period=None, *, names=True, fontsize=NAME_PT):
     """Mark the element boundaries on ``ax`` and name the elements on top.
 
     Parameters
@@ -98,8 +100,8 @@ def label_elements(ax, x, s, extents, period=None, *, names=True, fontsize=7):
 
 def _placed_names(ax, x, runs, fontsize, upright):
     """(position, name) of the spans whose names fit without overprinting:
-    each name's width estimated from its text (0.62 em a character, a line
-    1.25 em when upright) against the axes' width on the figure, the spans
+    each name's width estimated from its text (:func:`.layout.text_width_pt`;
+    a line when upright) against the axes' width on the figure, the spans
     taken longest first, a name kept when it clears every kept one by
     3 pt. Sorted by position."""
     span = float(np.nanmax(x) - np.nanmin(x)) or 1.0
@@ -107,7 +109,7 @@ def _placed_names(ax, x, runs, fontsize, upright):
     per_pt = span / max(width_pt, 1.0)                 # data units per point
     placed = []
     for n, a, b in sorted(runs, key=lambda r: -(r[2] - r[1])):
-        half = 0.5 * (1.25 * fontsize if upright else 0.62 * fontsize * len(n)) * per_pt
+        half = 0.5 * (LINE_EM * fontsize if upright else text_width_pt(n, fontsize)) * per_pt
         m = 0.5 * (a + b)
         if all(abs(m - pm) >= half + ph + 3.0 * per_pt for pm, ph, _ in placed):
             placed.append((m, half, n))
@@ -118,11 +120,11 @@ def _title_above(ax, names, fontsize, upright):
     """Put the panel's title (now or later) a fixed distance above the
     element names: matplotlib would otherwise measure the names' extent at
     every draw to place it (about half the drawing time of a two-panel
-    max-PSD figure). The height is estimated from the text: a character is
-    at most 0.62 em wide in the default sans-serif, a line 1.25 em high."""
+    max-PSD figure). The height is estimated from the text
+    (:func:`.layout.text_width_pt`, :data:`.layout.LINE_EM`)."""
     from matplotlib import rcParams
-    line = 1.25 * fontsize
-    names_pt = (0.62 * fontsize * max((len(n) for n in names), default=0) if upright
+    line = LINE_EM * fontsize
+    names_pt = (max((text_width_pt(n, fontsize) for n in names), default=0.0) if upright
                 else line)
     label_pt = line + float(rcParams["xtick.major.pad"]) + float(rcParams["axes.labelpad"])
     pad = float(rcParams["axes.titlepad"]) + names_pt + 2.0 + label_pt

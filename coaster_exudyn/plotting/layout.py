@@ -21,15 +21,31 @@ def fixed_layout(fig, *, top, bottom=0.55, left=0.85, right=0.15, hspace=0.25, w
                         top=1.0 - top / h, hspace=hspace, wspace=wspace)
 
 
+CHAR_EM = 0.62
+"""The widest character of the default sans-serif, in em: the estimate of a
+text's width without a renderer (no layout engine measures it)."""
+
+LINE_EM = 1.25
+"""A line of text's height, in em."""
+
+NAME_PT = 7.0
+"""Font size of the element names along the top axis [pt]."""
+
+
+def text_width_pt(text, fontsize=NAME_PT) -> float:
+    """Estimated width of ``text`` at ``fontsize`` [pt] (at most; :data:`CHAR_EM`)."""
+    return CHAR_EM * fontsize * len(text)
+
+
 def top_margin(named, titled=False, suptitle=True) -> float:
     """Inches above the top panels for the suptitle, a panel title and the
     element names ``named`` (the spans :func:`.elements.label_elements`
     drew, (name, start, end) each; upright when there are more than six, as
-    tall as the longest name at 7 pt, 0.62 em a character)."""
+    tall as the longest name, :func:`text_width_pt`)."""
     names = 0.0
     if named:
-        longest = max(len(n) for n, _, _ in named)
-        names = max(1.1, 0.26 + 0.62 * 7.0 * longest / 72.0) if len(named) > 6 else 0.5
+        longest = max(text_width_pt(n) for n, _, _ in named)
+        names = max(1.1, 0.26 + longest / 72.0) if len(named) > 6 else 0.5
     return (0.45 if suptitle else 0.1) + (0.3 if titled else 0.0) + names
 
 

@@ -1,7 +1,6 @@
 """Figures of the ideal (one-DOF) ride, written to files (Agg, never a window)."""
 from __future__ import annotations
 
-from pathlib import Path
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -27,8 +26,6 @@ def plot_ideal_ride(ride, gloads, path, track=None):
     Path
     """
     t_g, acc = gloads
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     fig = Figure(figsize=(10, 10))
     FigureCanvasAgg(fig)
     axes = fig.subplots(4, 1, sharex=True)

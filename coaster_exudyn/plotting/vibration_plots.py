@@ -35,6 +35,8 @@ def _cases(results_by_case):
 
 
 def _subplots(nrows, ncols, **kw):
+    # the panels' titles are set with y=1.0: matplotlib would otherwise
+    # measure the ticks of every shared (label-less) x axis at each draw
     figsize = kw.pop("figsize")
     fixed = kw.pop("fixed", False)      # margins set by the caller (.layout)
     fig = Figure(figsize=figsize, layout=None if fixed else "constrained")
@@ -42,8 +44,6 @@ def _subplots(nrows, ncols, **kw):
 
 
 def _save(fig, path) -> Path:
-    # panel titles are set with y=1.0: matplotlib would otherwise measure the
-    # ticks of every shared (label-less) x axis at each draw to place them
     from .layout import save_figure
     return save_figure(fig, path, dpi=120)
 
