@@ -4,9 +4,10 @@ False: a library call, a study case), or on one second process (the
 ``run`` command), so that the second core draws a finished case's figures
 while the next case is simulated and the report is written.
 
-Measured (``make demo``, 2 cores): the drawing of the demo's summary set is
-about 4.5 s of its 9.5 s, the solver and the analysis the rest; on the
-second process only the report's images stay on the main path (8.0 s).
+Measured (``make demo``, 2 cores): drawn in one process its summary set
+took 9.5 s, about 4.5 s of it drawing; with the second process 7.4 s
+(``make bench``), the report's images the only drawing left on the main
+path.
 
 A job is a module-level function and its arguments, pickled here (a 5 s
 case's arrays are 16 MB, ~20 ms; a job that cannot be pickled is an error

@@ -118,9 +118,10 @@ def _placed_names(ax, x, runs, fontsize, upright):
 
 def _title_above(ax, names, fontsize, upright):
     """Put the panel's title (now or later) a fixed distance above the
-    element names: matplotlib would otherwise measure the names' extent at
-    every draw to place it (about half the drawing time of a two-panel
-    max-PSD figure). The height is estimated from the text
+    element names: matplotlib would otherwise measure the names' and the
+    shared axes' ticks at every draw to place it (0.68 of 1.55 s under
+    cProfile for the two max-PSD figures; with fixed titles they took 0.71
+    instead of 0.81 s: most of that work moved to the draw). The height is estimated from the text
     (:func:`.layout.text_width_pt`, :data:`.layout.LINE_EM`)."""
     from matplotlib import rcParams
     line = LINE_EM * fontsize
