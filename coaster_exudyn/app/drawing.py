@@ -1,7 +1,7 @@
 """Figures drawn while the run goes on: a :class:`Drawer` runs the figure
 jobs of a scenario run either here, one after the other (``background``
 False: a library call, a study case), or on one second process (the
-``run`` command), so that the second core draws a finished case's figures
+``run`` and ``plot`` commands), so that the second core draws a finished case's figures
 while the next case is simulated and the report is written.
 
 Measured (``make demo``, 2 cores): drawn in one process its summary set
