@@ -147,35 +147,71 @@ class Impulse:
         t_hit = brentq(lambda x: float(ride_spline(x)) - target, tt[k - 1], tt[k], xtol=1e-9)
         return t_hit - t0
 
-    def add_to(self, mbs, handles, ride_spline, t_start, track_length=None) -> int:
-        """Add one Exudyn load (with a Python user function) for this pulse.
+    def add_to(self, mbs, handles, ride_spline, t_start, track_length=None) -> "PulseLoad":
+        """Add this pulse's Exudyn load to a system being built.
 
-        The load is zero while the drive is frozen (``handles.drive.frozen``:
-        the system is being settled), so a pulse early in the run cannot fire
-        during the static pre-set.
-
-        Returns
-        -------
-        int
-            The load number.
+        The load is a constant world-frame vector (no Python user function:
+        no Python call in Newton's iterations) that the returned
+        :class:`PulseLoad`, called at each step's start, sets to the pulse's
+        value at the step's time. It stays zero while the drive is frozen
+        (``handles.drive.frozen``: the system is being settled), so a pulse
+        early in the run cannot fire during the static pre-set, and while
+        the handle is not :attr:`PulseLoad.armed` (a dormant pulse that a
+        run can be branched into, :mod:`coaster_exudyn.app.decay_group`).
         """
         import exudyn.itemInterface as eii
 
         body = self.body_number(handles)
         marker = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=body, localPosition=[0.0, 0.0, 0.0]))
-        t_imp = self.start_time(ride_spline, t_start, track_length)
-        T = float(self.duration)
-        peak = np.asarray(self.force if self.force is not None else self.torque, float)
-        peak_list = peak.tolist()
-        zero = [0.0, 0.0, 0.0]
-        drive = handles.drive
-
-        def pulse(mbs_, t, load):
-            if drive.frozen or not (t_imp <= t < t_imp + T):
-                return zero
-            f = math.sin(math.pi * (t - t_imp) / T)
-            return [f * peak_list[0], f * peak_list[1], f * peak_list[2]]
-
         cls = eii.LoadForceVector if self.force is not None else eii.LoadTorqueVector
-        return mbs.AddLoad(cls(markerNumber=marker, loadVector=zero, bodyFixed=False,
-                               loadVectorUserFunction=pulse, name=self.name))
+        load = mbs.AddLoad(cls(markerNumber=marker, loadVector=[0.0, 0.0, 0.0], bodyFixed=False,
+                               name=self.name))
+        peak = self.force if self.force is not None else self.torque
+        return PulseLoad(mbs, load, self.start_time(ride_spline, t_start, track_length),
+                         float(self.duration), peak, handles.drive)
+
+
+class PulseLoad:
+    """An :class:`Impulse` in a built system: its load and the step function
+    that writes the load's vector.
+
+    Called as ``pulse(t)`` at the start of each step (t the step's end time
+    on the run's clock [s], :meth:`coaster_exudyn.real.run.RealRun.integrate`),
+    it sets F0 sin(pi (t - t_imp) / T) inside the pulse and zero after it:
+    the value a load user function evaluated at the step's time would
+    return (Exudyn evaluates loads at the step's end time in every Newton
+    iteration), with the same floating-point operations, so the run is the
+    same to the bit (``tests/test_decay_map.py``).
+
+    Attributes
+    ----------
+    load : int
+        Exudyn load number.
+    t_imp : float
+        Run time of the pulse's start [s].
+    armed : bool
+        False: the load stays zero (a dormant pulse); :meth:`arm` turns it on.
+    """
+
+    def __init__(self, mbs, load, t_imp, duration, peak, drive, armed=True):
+        self.mbs, self.load = mbs, int(load)
+        self.t_imp, self.duration = float(t_imp), float(duration)
+        self.peak = [float(x) for x in peak]
+        self.drive = drive
+        self.armed = bool(armed)
+        self._on = False            # the load's vector is not zero
+
+    def arm(self):
+        """Turn a dormant pulse on (from the next step's start)."""
+        self.armed = True
+
+    def __call__(self, t):
+        t_imp, T = self.t_imp, self.duration
+        if self.armed and not self.drive.frozen and t_imp <= t < t_imp + T:
+            f = math.sin(math.pi * (t - t_imp) / T)
+            p = self.peak
+            self.mbs.SetLoadParameter(self.load, "loadVector", [f * p[0], f * p[1], f * p[2]])
+            self._on = True
+        elif self._on:
+            self.mbs.SetLoadParameter(self.load, "loadVector", [0.0, 0.0, 0.0])
+            self._on = False

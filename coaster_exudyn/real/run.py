@@ -43,7 +43,7 @@ from .bodies import InitialState
 from .builder import RealOptions, build_real_system, front_axle_pitch_joint
 from .recorder import Recorder, element_phrase, failure_diagnosis
 from .ride import RideSpline, initial_state
-from .solver import NewtonStart, SolverOptions, ride_settings
+from .solver import NewtonStart, SolverOptions, StepStart, ride_settings, step_start
 from .start import project_velocities, set_initial_accelerations
 from .statics import SETTLE_STEP, SETTLE_TIME, settle_static
 
@@ -91,6 +91,7 @@ class RealRun:
         self.track, self.train, self.init, self.drive_s = track, train, init, drive_s
         self.hold_s = float(hold_s)
         self.deviation, self.impulses = deviation, tuple(impulses)
+        self.pulse_loads = []            # the impulses' PulseLoad handles once built
         self.ride, self.t_start = ride, float(t_start)
         self.graphics = graphics
         self.phase = "new"
@@ -158,8 +159,8 @@ class RealRun:
                                          graphics=self.graphics)
         if self.impulses and self.ride is None:
             raise InputError("impulses need a ride to place them", where="impulses")
-        for imp in self.impulses:
-            imp.add_to(self.mbs, self.handles, self.ride, self.t_start)
+        self.pulse_loads = [imp.add_to(self.mbs, self.handles, self.ride, self.t_start)
+                            for imp in self.impulses]
         if before_assemble is not None:
             before_assemble(self)
         self.mbs.Assemble()
@@ -199,11 +200,17 @@ class RealRun:
         return self
 
     def integrate(self, duration, solver: SolverOptions | None = None, *, out_dir=None, progress=False,
-                  callback=None):
+                  callback=None, step_hook=None):
         """Integrate ``duration`` [s] with the recorder as ``solver`` says
         (:class:`~coaster_exudyn.real.solver.SolverOptions`, the defaults when
         None); keeps ``partial`` and ``message`` (Newton failure, derailment,
-        interruption) instead of raising."""
+        interruption) instead of raising.
+
+        ``step_hook(t)``, when given, is called at each step attempt's start
+        (t the step's end time [s] on the run's clock), after the drive's
+        target is written and before the impulses' loads are (so a hook may
+        arm a dormant one for this step) and Exudyn's first residual of the
+        step."""
         solver = solver or SolverOptions()
         step, output_step = solver.step, solver.output_step
         self._require("started")
@@ -237,15 +244,18 @@ class RealRun:
         # the constraint holds t = 0's target (written by add_to, freeze and
         # release); the drive's pre-step function writes each step's
         handles.drive.check_pre_step()
+        hooks = [h for h in (step_hook, *self.pulse_loads) if h is not None]
         try:
             if solver.extrapolated_newton_start:   # removed in the finally below
                 # the start's hook also writes the drive's target of each
                 # step (no pre-step call: one Python call a step fewer)
                 self.newton_start = NewtonStart(mbs, solver.spectral_radius).install(
-                    mbs, ss, train, solver, pre_step=handles.drive.sync)
+                    mbs, ss, train, solver, pre_step=step_start(handles.drive.sync, *hooks))
                 with handles.drive.pre_step_off():
                     mbs.SolveDynamic(ss, showHints=False)
             else:
+                if hooks:   # the drive keeps Exudyn's pre-step function
+                    mbs.SetPreNewtonResidualUserFunction(StepStart(step_start(*hooks)))
                 mbs.SolveDynamic(ss, showHints=False)
         except KeyboardInterrupt:
             partial, message = True, "interrupted by the user"

@@ -58,22 +58,21 @@ from .timings import PhaseTimes
 def simulate(track, train, *, ride=None, t_start=0.0, duration=None, tangential=None,
              step=None, output_step=None, options: RealOptions | None = None,
              solver: SolverOptions | None = None, out_dir=None, progress=True, settle=True,
-             deviation=None, impulses=(), ride_kwargs=None, callback=None) -> RideResult:
+             deviation=None, impulses=(), ride_kwargs=None, callback=None,
+             step_hook=None) -> RideResult:
     """Ideal ride, then the real system driven along it.
 
     Parameters
     ----------
     track, train : Track, Train
     ride : object with arrays ``t``, ``s_z``, ``v`` (and optionally ``a``), optional
-        The ideal ride s_z(t); computed by
-        :func:`coaster_exudyn.ideal.dynamics.simulate_ride` when None.
+        The ideal ride s_z(t); ``ideal.dynamics.simulate_ride``'s when None.
     t_start : float
         Start time of the real run on the ride's clock [s].
     duration : float
         Simulated time [s]; default to the end of the ride.
     tangential : bool, optional
-        Deprecated: give ``options=RealOptions(tangential=...)``. If given,
-        it overrides ``options.tangential`` (with a ``DeprecationWarning``).
+        Deprecated (a warning): overrides ``options.tangential``.
     step, output_step : float, optional
         Integration step and output sampling [s]; given, they replace
         ``solver.step`` and ``solver.output_step``.
@@ -81,15 +80,11 @@ def simulate(track, train, *, ride=None, t_start=0.0, duration=None, tangential=
         Modelling options; ``options.tangential``: creep forces and rolling
         resistance on (default) or normal contact only.
     solver : SolverOptions, optional
-        How it is integrated (step, output step, Newton tolerances and
-        start, spectral radius); the defaults when None. Recorded in
-        ``metadata["solver"]``.
+        How it is integrated (the defaults when None), in ``metadata["solver"]``.
     out_dir : path, optional
         Save the result there (also a partial one) with the Exudyn solution file.
-    progress : bool
-        Print progress lines to stderr.
-    settle : bool
-        Pre-set the static wheel deflections before the start.
+    progress, settle : bool
+        Print progress lines to stderr; pre-set the static wheel deflections.
     deviation : callable, optional
         Rail deviations (external excitation), see ``rail_tables``.
     impulses : sequence of excitation.Impulse, optional
@@ -98,14 +93,17 @@ def simulate(track, train, *, ride=None, t_start=0.0, duration=None, tangential=
         ``callback(t, duration, s_z)`` at every output time (t, duration [s],
         s_z [m]), e.g. a progress bar; returning False stops the run, which
         then ends like an interruption (partial result, SimulationError).
+    step_hook : callable, optional
+        ``step_hook(t)`` at each step's start (``RealRun.integrate``); its
+        ``attach(run)``, if any, gets the built RealRun first.
 
     Returns
     -------
     RideResult
         ``metadata["timings"]``: wall and CPU time of each phase
-        (:mod:`~coaster_exudyn.real.timings`). If the rigid-train comparison (``car_acc_ideal``) could not be
-        computed it is NaN and ``metadata["ideal_gloads_error"]`` says why
-        (a ``RuntimeWarning`` is issued too).
+        (:mod:`~coaster_exudyn.real.timings`). A rigid-train comparison
+        (``car_acc_ideal``) that failed is NaN, ``metadata["ideal_gloads_error"]``
+        says why (and a ``RuntimeWarning``).
 
     Raises
     ------
@@ -127,13 +125,16 @@ def simulate(track, train, *, ride=None, t_start=0.0, duration=None, tangential=
         run.build()
     if hasattr(callback, "attach"):   # app.control.RunProgress: a Ctrl-C stops the settle's solve
         callback.attach(run.mbs)
+    if hasattr(step_hook, "attach"):
+        step_hook.attach(run)
     if settle:
         with times.phase("settle"):
             run.settle("dalembert")
     with times.phase("start"):
         run.start()
     with times.phase("integrate"):
-        run.integrate(duration, solver, out_dir=out_dir, progress=progress, callback=callback)
+        run.integrate(duration, solver, out_dir=out_dir, progress=progress, callback=callback,
+                      step_hook=step_hook)
     # the recorder's per-step work is the record phase's, not the solver's;
     # its CPU time at the integration's CPU/wall ratio (timings module doc)
     wall, cpu = times.wall["integrate"], times.cpu["integrate"]

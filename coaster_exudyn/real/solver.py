@@ -165,6 +165,32 @@ def _write_start(q, v, acc, ae, a, a_prev, lam, lam_prev, f, extrapolate_lam, be
         ae[j] = lam[j] + f * (lam[j] - lam_prev[j]) if extrapolate_lam else lam[j]
 
 
+def step_start(*hooks):
+    """One function ``f(t)`` that calls ``hooks`` in order with a step's
+    time (the one hook itself when there is one: no extra Python call)."""
+    if len(hooks) == 1:
+        return hooks[0]
+
+    def call(t):
+        for hook in hooks:
+            hook(t)
+    return call
+
+
+class StepStart:
+    """Exudyn's pre-Newton-residual function that only calls ``pre_step(t)``
+    at each step attempt's first call (newtonIt 0, t the step's end time,
+    before Exudyn's initial residual): the step hooks (the impulses' loads)
+    of a run without :class:`NewtonStart`, which calls them itself."""
+
+    def __init__(self, pre_step):
+        self.pre_step = pre_step
+
+    def __call__(self, mbs, t, newton_it, discontinuous_it):
+        if newton_it == 0:
+            self.pre_step(t)
+
+
 _SOS = exu.ConfigurationType.StartOfStep
 _CUR = exu.ConfigurationType.Current
 _NONE = np.zeros(0)
