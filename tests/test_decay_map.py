@@ -214,11 +214,13 @@ def test_analysis_recovers_a_known_response_on_uneven_samples(tmp_path):
     assert [r["element"] for r in dm.regions] == ["approach"]
 
 
-def test_a_stopped_run_is_interrupted_not_done_and_reads_back_as_not_run(tmp_path):
-    """Ctrl-C before a run starts: its record says interrupted (the next start
-    runs it), and the analysis would list it as a failure, never use it."""
+def test_a_stopped_group_is_interrupted_not_done_and_reads_back_as_not_run(tmp_path):
+    """Ctrl-C before a group starts: its record and its runs' records say
+    interrupted (the next start runs them), and the analysis would list
+    them as failures, never use them."""
     from coaster_exudyn.app.control import StopRequest
-    from coaster_exudyn.app.decay_map import load_run, make_jobs, run_job
+    from coaster_exudyn.app.decay_map import make_jobs
+    from coaster_exudyn.app.decay_runs import load_run, make_groups, run_group
     cfg = config(tmp_path, s_from=20.0, s_to=20.0, directions=("lateral",), cases=("normal",))
     tasks = make_tasks(cfg, constant_speed_ride(0.0, 10.0, t_end=10.0))
     jobs = make_jobs(tasks, tmp_path / "out")
@@ -227,9 +229,56 @@ def test_a_stopped_run_is_interrupted_not_done_and_reads_back_as_not_run(tmp_pat
                                         directions=("lateral",), cases=("normal",)),
                                  constant_speed_ride(0.0, 10.0, t_end=10.0)), tmp_path / "out")
     assert len({j.key for j in jobs + other}) == 4
+    (group,) = make_groups(jobs, tmp_path / "out")
+    assert [j.task.direction for j in group.runs] == [None, "lateral"]
     stop = StopRequest()
     stop.request()
-    rec = run_job(jobs[1], stop)
+    rec = run_group(group, stop)
     assert rec["status"] == "interrupted"
-    back = load_run(jobs[1])
-    assert back["partial"] and "interrupted" in back["message"]
+    for job in jobs:
+        back = load_run(job)
+        assert back["partial"] and "interrupted" in back["message"]
+
+
+def test_pulses_forked_off_the_baseline_are_their_separate_runs_to_the_bit(tmp_path):
+    """A group's pulse runs branched off its baseline by os.fork at the
+    pulse (the solver's whole state carried on) give the arrays of the same
+    runs each computed alone, to the bit; each branch counts only what it
+    computed after the branch (no build or settle, its integrated seconds
+    from the branch on), and the baseline does not count its waits."""
+    from coaster_exudyn.app.decay_runs import can_fork
+    if not can_fork():
+        pytest.skip("pulses are branched by os.fork on Linux only")
+    cfg = config(tmp_path, s_from=20.0, s_to=20.0, directions=("lateral", "yaw"),
+                 cases=("tangential",), pre=0.05, post=0.6, f_min=2.0)
+    ride = constant_speed_ride(0.0, 10.0, t_end=10.0)
+    maps = {}
+    for fork in (True, False):
+        out = tmp_path / f"fork_{fork}"
+        dm, code = run_decay_map(cfg, out, workers=1, quiet=True, ride=ride, fork=fork)
+        assert code == 0 and not dm.failures
+        maps[fork] = (dm, out)
+    runs = sorted(p.parent.name for p in (maps[True][1] / "runs").glob("*/run.npz"))
+    assert len(runs) == 3
+    for key in runs:
+        with np.load(maps[True][1] / "runs" / key / "run.npz") as a, \
+                np.load(maps[False][1] / "runs" / key / "run.npz") as b:
+            assert a.files == b.files
+            for name in a.files:
+                np.testing.assert_array_equal(a[name], b[name], err_msg=f"{key} {name}")
+    assert maps[True][0].rows == maps[False][0].rows
+    import json
+    records = [json.loads((maps[True][1] / "runs" / k / "case.json").read_text()) for k in runs]
+    base = [r for r in records if r["label"].endswith("baseline")]
+    branches = [r for r in records if not r["label"].endswith("baseline")]
+    assert len(base) == 1 and len(branches) == 2
+    assert "build" in base[0]["timings"] and base[0]["integrated_s"] == pytest.approx(0.65)
+    for r in branches:
+        assert "build" not in r["timings"] and "settle" not in r["timings"]
+        # branched at the step at which the pulse starts (0.05 s into the run)
+        assert r["integrated_s"] == pytest.approx(0.6, abs=2e-3)
+        assert r["pid"] != base[0]["pid"]
+    # the parent's integration without the time it waited for its branches
+    # (inside its own wall time, beside them): with the waits it would exceed it
+    assert (base[0]["timings"]["integrate"]["wall_s"] + sum(r["wall_time_s"] for r in branches)
+            <= base[0]["wall_time_s"])

@@ -8,14 +8,16 @@ s_i. Each station is run with and without creep forces (``tangential``
 True / False). :mod:`coaster_exudyn.analysis.decay_map` subtracts the
 baseline and fits the decay per car.
 
-The runs are jobs of the one executor (:func:`coaster_exudyn.app.execution.execute`),
-as a study's cases are: in this process, on a local process pool or on Dask;
-each run writes ``DIR/runs/<key>/`` (``case.json``, ``run.npz``), keyed by a
-hash of its inputs, so a map started again runs only what is missing, and
-Ctrl-C stops it within a fraction of a second (the runs done are kept;
-exit 130). A worker receives file paths, numbers and the ideal ride's arrays
-and builds track, train and model itself (track and train once per process,
-loaded by the pool's initializer).
+A station's baseline and its pulse runs are one job of the one executor
+(:func:`coaster_exudyn.app.execution.execute`), as a study's cases are: in
+this process, on a local process pool or on Dask; the pulses branch off the
+baseline at the pulse (:mod:`coaster_exudyn.app.decay_runs`, the numbers of
+separate runs). Each run writes ``DIR/runs/<key>/`` (``case.json``,
+``run.npz``), keyed by a hash of its inputs, so a map started again runs
+only what is missing, and Ctrl-C stops it within a fraction of a second
+(the runs done are kept; exit 130). A worker receives file paths, numbers
+and the ideal ride's arrays and builds track, train and model itself (track
+and train once per process, loaded by the pool's initializer).
 
 Configuration file (layout in ``scripts/decay_map.toml``, read by
 :class:`coaster_exudyn.schema.Reader`): ``track``, ``train``, ``[ride]``,
@@ -29,19 +31,16 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import os
 import time
 from dataclasses import asdict, dataclass, replace
-from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 
-from ..analysis.decay_map import analyse, run_label, stability_from_csv
-from .records import DONE, INTERRUPTED, file_digest, read_case, write_json
+from ..analysis.decay_map import analyse, stability_from_csv
+from .decay_runs import model_files, warm_worker
+from .records import file_digest
 from ..errors import InputError
-
-_BODY_AXIS = {"lateral": 1, "vertical": 2, "yaw": 2}  # body axis of force / torque
 
 from .decay_map_config import DecayMapConfig
 
@@ -89,160 +88,6 @@ class RunJob:
     directory: str
     stop_file: str
     task: RunTask
-
-
-@lru_cache(maxsize=4)
-def model_files(track_path: str, train_path: str):
-    """(Track, Train) of two files, read once per process."""
-    from ..tracks import Track
-    from ..train import Train
-    return Track.from_file(track_path), Train.from_file(train_path)
-
-
-def warm_worker(track_path: str, train_path: str) -> None:
-    """Pool initializer: import the run's modules and read its track and
-    train once, before the first run (see :func:`run_task`)."""
-    from ..excitation import impulse  # noqa: F401
-    from ..ideal import kinematics  # noqa: F401
-    from ..real import simulate  # noqa: F401
-    model_files(track_path, train_path)
-
-
-def pulse_vector(track, train, station, body, direction, force, torque):
-    """World-frame peak vector of the pulse: the body's ideal axis at the station.
-
-    Returns
-    -------
-    (3,) ndarray and bool
-        The vector [N or N m] and True for a torque.
-    """
-    from ..ideal.kinematics import body_index, solve_kinematics
-    kin = solve_kinematics(track, train, np.array([float(station)]))
-    R = kin.body_rotation[0, body_index(body)]
-    axis = R[:, _BODY_AXIS[direction]]
-    if direction == "yaw":
-        return torque * axis, True
-    return force * axis, False
-
-
-def run_task(task: RunTask, stop=None) -> dict:
-    """Run one real-system window (worker side) and keep what the map needs.
-
-    Parameters
-    ----------
-    task : RunTask
-    stop : StopRequest, optional
-        Checked at every output sample; once requested the run ends (partial).
-
-    Returns
-    -------
-    dict
-        ``t`` (nt,) [s], ``car_acc`` (nt, n_cars, 3) [g], ``creep`` (nt,
-        n_wheels, 4): F_x, F_y [N], slip velocities V s_x, V s_y [m/s];
-        ``wheel_s`` (nt, n_wheels) [m], ``wheel_car`` (n_wheels,),
-        ``t_pulse`` [s] (run time of the pulse start), ``partial``,
-        ``message``, ``wall`` [s].
-    """
-    from ..contact import kernel as contact_kernel
-    from ..errors import SimulationError
-    from ..excitation.impulse import Impulse
-    from ..real.builder import RealOptions
-    from ..real.ride import RideSpline
-    from ..real.simulate import simulate
-
-    wall0 = time.perf_counter()
-    track, train = model_files(task.track, task.train)
-    impulses = []
-    t_pulse = math.nan
-    if task.direction is not None:
-        vec, is_torque = pulse_vector(track, train, task.station, task.body, task.direction,
-                                      task.force, task.torque)
-        kw = {"torque" if is_torque else "force": tuple(float(x) for x in vec)}
-        imp = Impulse(body=task.body, s_position=float(task.station),
-                      duration=task.pulse_duration, name=f"pulse_{task.direction}", **kw)
-        t_pulse = imp.start_time(RideSpline(task.ride.t, task.ride.s_z), task.t_start)
-        impulses.append(imp)
-    steps = {k: v for k, v in (("step", task.step), ("output_step", task.output_step))
-             if v is not None}
-    callback = None if stop is None else (lambda t, t_end, s_z: not stop.requested)
-    partial, message = False, ""
-    try:
-        r = simulate(track, train, ride=task.ride, t_start=task.t_start, duration=task.duration,
-                     progress=False, impulses=impulses, callback=callback,
-                     options=RealOptions(tangential=(task.case == "tangential"),
-                                         front_axle_bogie_pitch=task.front_axle_bogie_pitch),
-                     **steps)
-    except SimulationError as exc:
-        r = exc.partial_result
-        partial, message = True, str(exc)
-        if r is None:
-            return {"partial": True, "message": message, "wall": time.perf_counter() - wall0}
-    d = r.wheel_diag
-    creep = np.stack([d[:, :, contact_kernel.D_FX], d[:, :, contact_kernel.D_FY],
-                      d[:, :, contact_kernel.D_V] * d[:, :, contact_kernel.D_SX],
-                      d[:, :, contact_kernel.D_V] * d[:, :, contact_kernel.D_SY]], axis=-1)
-    return {"t": r.t, "car_acc": r.car_acc, "creep": creep, "wheel_s": d[:, :, contact_kernel.D_S],
-            "wheel_car": np.array([int(lab[0]) for lab in r.wheel_labels]),
-            "t_pulse": t_pulse, "partial": partial or r.partial,
-            "message": message or r.message, "wall": time.perf_counter() - wall0,
-            "timings": r.metadata.get("timings")}
-
-
-_ARRAYS = ("t", "car_acc", "creep", "wheel_s", "wheel_car")
-
-
-def run_job(job: RunJob, stop=None) -> dict:
-    """Run one job and record it in its directory: ``run.npz`` (the arrays of
-    :func:`run_task`) and ``case.json`` (status ``done``, ``failed`` or
-    ``interrupted``, the message, wall time [s])."""
-    from .control import StopRequest
-    wall0 = time.perf_counter()
-    stop = stop or StopRequest(job.stop_file or None)
-    d = Path(job.directory)
-    d.mkdir(parents=True, exist_ok=True)
-    record = dict(index=job.index, key=job.key, label=run_label(job.task), status="running",
-                  error="", pid=os.getpid(), started_unix=time.time())
-    write_json(d / "case.json", record)
-    if stop.requested:
-        record.update(status=INTERRUPTED, error="interrupted before the start")
-    else:
-        try:
-            res = run_task(job.task, stop)
-            arrays = {k: res[k] for k in _ARRAYS if k in res}
-            if arrays:
-                tmp = d / "run.tmp.npz"
-                np.savez(tmp, **arrays)
-                os.replace(tmp, d / "run.npz")
-            if stop.requested:
-                record.update(status=INTERRUPTED, error="interrupted")
-            else:
-                # a run the physics stopped early is done: the analysis lists it
-                record.update(status=DONE, partial=bool(res["partial"]), message=res["message"],
-                              t_pulse=res["t_pulse"], run_wall_s=res["wall"],
-                              timings=res.get("timings"))
-        except Exception as exc:   # one failed run, not all
-            record.update(status="failed", error=f"{type(exc).__name__}: {exc}")
-    record["wall_time_s"] = time.perf_counter() - wall0
-    record["finished_unix"] = time.time()
-    write_json(d / "case.json", record)
-    return record
-
-
-def load_run(job: RunJob) -> dict:
-    """A job's run as :func:`run_task` returned it (from its directory)."""
-    rec = read_case(job.directory) or {}
-    if rec.get("status") != DONE:
-        return {"partial": True, "message": rec.get("error") or "not run",
-                "wall": rec.get("wall_time_s", math.nan)}
-    out = {"partial": rec["partial"], "message": rec["message"], "t_pulse": rec["t_pulse"],
-           "wall": rec["run_wall_s"], "timings": rec.get("timings")}
-    path = Path(job.directory) / "run.npz"
-    if path.is_file():
-        with np.load(path) as z:
-            out.update({k: z[k] for k in z.files})
-    elif not out["partial"]:
-        out.update(partial=True, message="run.npz missing")
-    return out
 
 
 def summed_timings(results) -> dict:
@@ -344,7 +189,7 @@ def _ride_kw(config) -> dict:
 
 
 def run_decay_map(config: DecayMapConfig, out_dir, *, workers=None, dask=None, scheduler=None,
-                  quiet=False, ride=None):
+                  quiet=False, ride=None, fork=None):
     """Build the ideal ride, run every station's runs, fit, collect.
 
     Parameters
@@ -361,6 +206,10 @@ def run_decay_map(config: DecayMapConfig, out_dir, *, workers=None, dask=None, s
     ride : object with arrays ``t``, ``s_z``, ``v``, ``a``, optional
         The ideal ride; default ``simulate_ride`` with the config's ride
         settings (through the cache).
+    fork : bool, optional
+        Branch each station's pulse runs off its baseline by ``os.fork``
+        (:mod:`coaster_exudyn.app.decay_runs`; the same numbers); default
+        where it is safe (Linux).
 
     Returns
     -------
@@ -377,6 +226,7 @@ def run_decay_map(config: DecayMapConfig, out_dir, *, workers=None, dask=None, s
     from .. import __version__
     from . import cache
     from .control import EXIT_INTERRUPTED
+    from .decay_runs import load_run, make_groups, run_group
     from .execution import execute
 
     wall0 = time.perf_counter()
@@ -389,10 +239,11 @@ def run_decay_map(config: DecayMapConfig, out_dir, *, workers=None, dask=None, s
     check_stations(config, track, ride)
     tasks = make_tasks(config, ride)
     jobs = make_jobs(tasks, out)
+    groups = make_groups(jobs, out, fork=fork)
     out.mkdir(parents=True, exist_ok=True)
     interrupted, backend = execute(
-        jobs, run_job, out, workers=workers, dask=dask, scheduler=scheduler, quiet=quiet,
-        label="decay map", unit="run",
+        groups, run_group, out, workers=workers, dask=dask, scheduler=scheduler, quiet=quiet,
+        name=f"decay map ({len(jobs)} runs)", label="decay map", unit="group",
         warm=(warm_worker, (str(config.track), str(config.train))))
     if interrupted:
         return None, EXIT_INTERRUPTED
@@ -419,6 +270,8 @@ def run_decay_map(config: DecayMapConfig, out_dir, *, workers=None, dask=None, s
             "wall_s": time.perf_counter() - wall0,
             "run_wall_s": [float(r.get("wall", math.nan)) for r in results],
             "run_phases": summed_timings(results),
-            "run_phases_runs": sum(1 for r in results if r.get("timings"))}
+            "run_phases_runs": sum(1 for r in results if r.get("timings")),
+            "run_integrated_s": float(sum(r.get("integrated_s", 0.0) for r in results
+                                          if r.get("timings")))}
     dm = analyse(config, track, tasks, results, stability=stability, metadata=meta)
     return dm, (1 if dm.failures else 0)

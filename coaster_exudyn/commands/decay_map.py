@@ -23,7 +23,8 @@ def run(config_path, out, *, workers=None, progress=True, overrides=None, dask=N
     """Run the map of a config file (``overrides`` replace its values);
     ``figures="none"`` skips the map figure (its runs draw none);
     ``timings`` prints the runs' phases of ``simulate()`` summed."""
-    from ..app.decay_map import DecayMapConfig, model_files, run_decay_map
+    from ..app.decay_map import DecayMapConfig, run_decay_map
+    from ..app.decay_runs import model_files
     from ..plotting.decay_plots import plot_decay_map
 
     config = DecayMapConfig.from_file(config_path, **(overrides or {}))
@@ -50,8 +51,10 @@ def run(config_path, out, *, workers=None, progress=True, overrides=None, dask=N
         from ..real.timings import format_timings
         n = dm.metadata.get("run_phases_runs", dm.metadata["n_runs"])
         print(f"the runs' phases of simulate(), summed over the {n} of {dm.metadata['n_runs']} "
-              f"runs that recorded them (each in its worker):")
-        print(format_timings(phases, n * (config.pre + config.post)))
+              f"runs that recorded them (each in its worker; a pulse run branched off its "
+              f"baseline counts from the branch on):")
+        print(format_timings(phases, dm.metadata.get("run_integrated_s")
+                             or n * (config.pre + config.post)))
     print(f"{dm.metadata['n_runs']} runs in {dm.metadata['wall_s']:.0f} s wall; wrote "
           f"{', '.join(str(p) for p in [*files, summary, fig] if p is not None)}")
     if dm.failures:

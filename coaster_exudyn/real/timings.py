@@ -10,9 +10,16 @@ comparison, the seat loads), ``save`` writing arrays and metadata. The
 recorder's per-step work is timed by the wall clock alone (the process CPU
 clock is a system call, too slow to read twice a step on a loaded virtual
 machine); its CPU time is taken at the integration's CPU/wall ratio.
+
+A run forked during a phase (a decay map's pulse branched off its baseline
+at the pulse, :mod:`coaster_exudyn.app.decay_runs`) counts in the child
+only what the child did: the phase in which it was forked from the fork on
+(the child's CPU clock starts at zero there), the phases before the fork
+not at all (the parent counts them once).
 """
 from __future__ import annotations
 
+import os
 import time
 from contextlib import contextmanager
 
@@ -20,24 +27,42 @@ PHASES = ("ride", "build", "settle", "start", "integrate", "record", "result", "
 """The phases in run order."""
 
 
+_FORKED = {}
+"""``{pid: perf_counter() at the fork}`` of this process when it was forked
+(written in the child by the fork handler below)."""
+
+
+def _after_fork_in_child():
+    _FORKED[os.getpid()] = time.perf_counter()
+
+
+os.register_at_fork(after_in_child=_after_fork_in_child)
+
+
 class PhaseTimes:
-    """Wall and process CPU time [s] accumulated per phase."""
+    """Wall and process CPU time [s] accumulated per phase (of this process:
+    see the module's note on forks)."""
 
     def __init__(self):
         self.wall = {}
         self.cpu = {}
+        self._pid = os.getpid()
 
     def add(self, name, wall, cpu):
+        if os.getpid() != self._pid:       # a forked copy: the parent's phases are the parent's
+            self.wall, self.cpu, self._pid = {}, {}, os.getpid()
         self.wall[name] = self.wall.get(name, 0.0) + wall
         self.cpu[name] = self.cpu.get(name, 0.0) + cpu
 
     @contextmanager
     def phase(self, name):
         """Time the body of a ``with`` as phase ``name`` (also when it raises)."""
-        w0, c0 = time.perf_counter(), time.process_time()
+        pid, w0, c0 = os.getpid(), time.perf_counter(), time.process_time()
         try:
             yield
         finally:
+            if os.getpid() != pid:         # forked inside the body: from the fork on
+                w0, c0 = _FORKED.get(os.getpid(), w0), 0.0
             self.add(name, time.perf_counter() - w0, time.process_time() - c0)
 
     def as_dict(self) -> dict:
