@@ -254,7 +254,62 @@ def run_label(task) -> str:
     return f"s = {task.station:.1f} m, {task.case}, {task.direction or 'baseline'}"
 
 
-def analyse(config, track, tasks, results, stability=None, metadata=None) -> DecayMap:
+@dataclass(frozen=True)
+class PulseFit:
+    """What one pulse run gives the map (:func:`fit_pulse`): its rows (one
+    per car), the failed fits, and the creep energy per element it passed
+    [J], ``((element, energy), ...)`` in the order they are summed."""
+
+    rows: tuple
+    failures: tuple
+    region_energy: tuple
+
+
+def fit_pulse(config, track, task, res, base) -> PulseFit:
+    """Fit the decay of one perturbed run against its baseline (both done,
+    not partial): the per-car rows and the creep energy per element."""
+    ext = getattr(track, "element_extents", None) or {}
+    labels = list(ext) + [""]            # element_index's -1 (no element): ""
+    # the recorder's samples follow the solver's steps (a step reduced after
+    # a Newton failure moves them off the grid): both runs onto one grid
+    t_end = min(float(res["t"][-1]), float(base["t"][-1]))
+    t = np.arange(0.0, t_end + 1e-9, config.run_output_step)
+    res, b = _resampled(res, t), _resampled(base, t)
+    da = res["car_acc"] - b["car_acc"]
+    n = len(t)
+    t_fit = res["t_pulse"] + config.pulse_duration + config.fit_delay
+    window = min(config.post - config.pulse_duration - config.fit_delay, float(t[-1]) - t_fit)
+    p_rel = relative_creep_power(res, b)                       # (n, n_wheels)
+    after = t >= res["t_pulse"]
+    dt = config.run_output_step
+    e_wheel = np.sum(p_rel[after], axis=0) * dt                # rectangle rule [J]
+    element = element_at(track, task.station)[0]
+    rows, failures = [], []
+    for c in range(da.shape[1]):
+        try:
+            fit = fit_decay(t, da[:, c, RESPONSE_AXIS[task.direction]], t_from=t_fit,
+                            window=window, f_min=config.f_min, f_max=config.f_max,
+                            where="fit")
+        except InputError as exc:   # e.g. a run cut short: one failed fit, not all
+            failures.append(f"{run_label(task)}, car {c + 1}: fit: {exc}")
+            continue
+        rows.append({"s": task.station, "element": element, "direction": task.direction,
+                     "car": c + 1, "case": task.case, "sigma": fit.sigma,
+                     "frequency": fit.frequency, "zeta": fit.zeta, "growing": fit.growing,
+                     "energy_fraction": fit.energy_fraction, "rms": fit.rms,
+                     "creep_energy": float(np.sum(e_wheel[res["wheel_car"] == c + 1]))})
+    # per region: each wheel's samples on the element it is on (by index,
+    # the elements in the order of their names: 0.25 s less than by name)
+    idx = element_index(res["wheel_s"][:n][after].ravel(), ext,
+                        track.length if track.closed else None)
+    e = (p_rel[after] * dt).ravel()
+    energy = tuple((labels[k], float(np.sum(e[idx == k])))
+                   for k in sorted(np.unique(idx).tolist(), key=lambda k: labels[k]))
+    return PulseFit(tuple(rows), tuple(failures), energy)
+
+
+def analyse(config, track, tasks, results, stability=None, metadata=None,
+            fitted=None) -> DecayMap:
     """Fit the decay of every perturbed run against its baseline.
 
     Parameters
@@ -271,56 +326,28 @@ def analyse(config, track, tasks, results, stability=None, metadata=None) -> Dec
         The runs (module docstring), in the order of ``tasks``.
     stability, metadata : dict, optional
         Kept in the result.
+    fitted : dict, optional
+        ``{task index: PulseFit}`` fitted already (:func:`fit_pulse` of the
+        same runs, e.g. while the map's other runs ran); the rest are fitted here.
     """
-
-
+    fitted = fitted or {}
     failures = [f"{run_label(t)}: {r['message']}" for t, r in zip(tasks, results) if r["partial"]]
     base = {(t.station, t.case): r for t, r in zip(tasks, results) if t.direction is None}
     rows = []
     ext = getattr(track, "element_extents", None) or {}
-    labels = list(ext) + [""]            # element_index's -1 (no element): ""
     region_e = {}
-    for task, res in zip(tasks, results):
+    for i, (task, res) in enumerate(zip(tasks, results)):
         if task.direction is None:
             continue
         b = base[(task.station, task.case)]
         if res["partial"] or b["partial"]:
             continue
-        # the recorder's samples follow the solver's steps (a step reduced after
-        # a Newton failure moves them off the grid): both runs onto one grid
-        t_end = min(float(res["t"][-1]), float(b["t"][-1]))
-        t = np.arange(0.0, t_end + 1e-9, config.run_output_step)
-        res, b = _resampled(res, t), _resampled(b, t)
-        da = res["car_acc"] - b["car_acc"]
-        n = len(t)
-        t_fit = res["t_pulse"] + config.pulse_duration + config.fit_delay
-        window = min(config.post - config.pulse_duration - config.fit_delay, float(t[-1]) - t_fit)
-        p_rel = relative_creep_power(res, b)                       # (n, n_wheels)
-        after = t >= res["t_pulse"]
-        dt = config.run_output_step
-        e_wheel = np.sum(p_rel[after], axis=0) * dt                # rectangle rule [J]
-        element = element_at(track, task.station)[0]
-        for c in range(da.shape[1]):
-            try:
-                fit = fit_decay(t, da[:, c, RESPONSE_AXIS[task.direction]], t_from=t_fit,
-                                window=window, f_min=config.f_min, f_max=config.f_max,
-                                where="fit")
-            except InputError as exc:   # e.g. a run cut short: one failed fit, not all
-                failures.append(f"{run_label(task)}, car {c + 1}: fit: {exc}")
-                continue
-            rows.append({"s": task.station, "element": element, "direction": task.direction,
-                         "car": c + 1, "case": task.case, "sigma": fit.sigma,
-                         "frequency": fit.frequency, "zeta": fit.zeta, "growing": fit.growing,
-                         "energy_fraction": fit.energy_fraction, "rms": fit.rms,
-                         "creep_energy": float(np.sum(e_wheel[res["wheel_car"] == c + 1]))})
-        # per region: each wheel's samples on the element it is on (by index,
-        # the elements in the order of their names: 0.25 s less than by name)
-        idx = element_index(res["wheel_s"][:n][after].ravel(), ext,
-                            track.length if track.closed else None)
-        e = (p_rel[after] * dt).ravel()
-        for k in sorted(np.unique(idx).tolist(), key=lambda k: labels[k]):
-            key = (labels[k], task.direction, task.case)
-            region_e[key] = region_e.get(key, 0.0) + float(np.sum(e[idx == k]))
+        part = fitted.get(i) or fit_pulse(config, track, task, res, b)
+        rows.extend(dict(r) for r in part.rows)
+        failures.extend(part.failures)
+        for name, energy in part.region_energy:
+            key = (name, task.direction, task.case)
+            region_e[key] = region_e.get(key, 0.0) + energy
     regions = []
     for (name, direction, case), energy in sorted(
             region_e.items(), key=lambda kv: (ext.get(kv[0][0], (math.inf,))[0], kv[0][1:])):

@@ -37,7 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..analysis.decay_map import analyse, stability_from_csv
+from ..analysis.decay_map import analyse, fit_pulse, stability_from_csv
 from .decay_runs import model_files, warm_worker
 from .records import file_digest
 from ..errors import InputError
@@ -188,6 +188,34 @@ def _ride_kw(config) -> dict:
                 laps=config.ride_laps, on_stall="flag")
 
 
+class _GroupFits:
+    """``on_done`` of the map's executor: a group done, its runs are read
+    and its pulses fitted (:func:`~coaster_exudyn.analysis.decay_map.fit_pulse`)
+    in this process while the workers run the other groups, instead of all
+    after them. ``runs`` and ``fitted`` are keyed by the runs' task index."""
+
+    def __init__(self, config, track, groups):
+        self.config, self.track, self.groups = config, track, groups
+        self.runs, self.fitted = {}, {}
+
+    def __call__(self, record):
+        from .decay_runs import load_run
+        from .records import DONE
+        if record.get("status") != DONE:
+            return
+        group = self.groups[record["index"]]
+        try:
+            runs = {j.index: load_run(j) for j in group.runs}
+            base = runs[group.runs[0].index]
+            for j in group.runs[1:]:
+                if not (base["partial"] or runs[j.index]["partial"]):
+                    self.fitted[j.index] = fit_pulse(self.config, self.track, j.task,
+                                                     runs[j.index], base)
+            self.runs.update(runs)
+        except Exception:   # fitted again by analyse(), which raises the error
+            return
+
+
 def run_decay_map(config: DecayMapConfig, out_dir, *, workers=None, dask=None, scheduler=None,
                   quiet=False, ride=None, fork=None):
     """Build the ideal ride, run every station's runs, fit, collect.
@@ -241,15 +269,16 @@ def run_decay_map(config: DecayMapConfig, out_dir, *, workers=None, dask=None, s
     jobs = make_jobs(tasks, out)
     groups = make_groups(jobs, out, fork=fork)
     out.mkdir(parents=True, exist_ok=True)
+    fits = _GroupFits(config, track, groups)
     interrupted, backend = execute(
         groups, run_group, out, workers=workers, dask=dask, scheduler=scheduler, quiet=quiet,
         name=f"decay map ({len(jobs)} runs)", label="decay map", unit="group",
-        warm=(warm_worker, (str(config.track), str(config.train))))
+        warm=(warm_worker, (str(config.track), str(config.train))), on_done=fits)
     if interrupted:
         return None, EXIT_INTERRUPTED
     # the runs stay in runs/<key>/: the same command again re-analyses them
     # without running them (a copy of all in one file was 108 MB for 72 runs)
-    results = [load_run(j) for j in jobs]
+    results = [fits.runs[j.index] if j.index in fits.runs else load_run(j) for j in jobs]
     stability = None
     if config.stability_csv is not None:
         stability = stability_from_csv(config.stability_csv, config.cases)
@@ -273,5 +302,5 @@ def run_decay_map(config: DecayMapConfig, out_dir, *, workers=None, dask=None, s
             "run_phases_runs": sum(1 for r in results if r.get("timings")),
             "run_integrated_s": float(sum(r.get("integrated_s", 0.0) for r in results
                                           if r.get("timings")))}
-    dm = analyse(config, track, tasks, results, stability=stability, metadata=meta)
+    dm = analyse(config, track, tasks, results, stability=stability, metadata=meta, fitted=fits.fitted)
     return dm, (1 if dm.failures else 0)

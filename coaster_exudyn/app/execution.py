@@ -201,8 +201,9 @@ class StudyProgress:
     a tqdm bar on a terminal, else lines. An interrupted job is not a
     failure: the next start runs it again."""
 
-    def __init__(self, total, already, quiet, label="study", unit="case"):
+    def __init__(self, total, already, quiet, label="study", unit="case", on_done=None):
         self.total, self.quiet, self.label, self.unit = total, quiet, label, unit
+        self.on_done = on_done
         self.done, self.interrupted, self.failed, self.running = already, 0, 0, 0
         self.bar = None
         if not quiet and sys.stderr.isatty():
@@ -237,6 +238,8 @@ class StudyProgress:
                                 f"({record.get('wall_time_s', 0.0):.0f} s); "
                                 f"{self.done} done, {self.interrupted} interrupted, "
                                 f"{self.failed} failed, {left} to go")
+            if self.on_done is not None:
+                self.on_done(record)
         self._postfix()
 
     def close(self):
@@ -311,7 +314,7 @@ def run_study(study, out_dir, workers=None, dask=None, scheduler=None, quiet=Fal
 
 def execute(jobs, run_one, out_dir, *, workers=None, dask=None, scheduler=None, quiet=False,
             name="", label="study", unit="case", figures=False, warm=None, timeline=None,
-            table=False):
+            table=False, on_done=None):
     """Run every job not yet done: the one executor of studies and decay maps.
 
     Parameters
@@ -339,6 +342,9 @@ def execute(jobs, run_one, out_dir, *, workers=None, dask=None, scheduler=None, 
         Marks ``pool_started`` and ``cases_done``; its ``start_method``.
     table : bool
         Import the study table's modules while the workers run.
+    on_done : callable, optional
+        ``on_done(record)`` in this process with each job's record as it
+        comes back (a decay map fits a group's runs while the others run).
 
     Returns
     -------
@@ -367,7 +373,8 @@ def execute(jobs, run_one, out_dir, *, workers=None, dask=None, scheduler=None, 
                 pool, timeline.start_method = _start_pool(min(workers, len(todo)),
                                                           figures=figures, warm=warm)
                 timeline.mark("pool_started")
-            progress = StudyProgress(len(jobs), len(jobs) - len(todo), quiet, label, unit)
+            progress = StudyProgress(len(jobs), len(jobs) - len(todo), quiet, label, unit,
+                                     on_done)
             if not todo:
                 pass
             elif dask or scheduler:
