@@ -9,6 +9,7 @@ or runs off an open track, and on request. :func:`failure_diagnosis` and
 """
 from __future__ import annotations
 
+import functools
 import sys
 import time
 import warnings
@@ -16,6 +17,7 @@ import warnings
 import numpy as np
 
 from .. import G0
+from ..ideal.kinematics import solve_kinematics
 from ..contact import kernel as contact_kernel
 from . import _record
 from .results import RideResult, attach_seat_loads
@@ -188,11 +190,20 @@ class Recorder:
         diagnostic hook); if the comparison raises, ``car_acc_ideal`` is NaN,
         ``metadata["ideal_gloads_error"]`` names the error and a
         ``RuntimeWarning`` is issued."""
-        ideal_gloads = ideal_gloads or ideal_car_gloads
         r = {k: a.copy() for k, a in self.rows.items()}
         t = r["t"]
         n = len(t)
         s_z = np.asarray(self.ride(t_start + t), float) if n else np.zeros(0)
+        kin = None
+        if ideal_gloads is None:
+            # the rigid-train g-loads and the ideal seat loads are made from
+            # the same ideal kinematics at the samples: solved once (a third
+            # of this phase); where it fails each comparison fails on its own
+            try:
+                kin = solve_kinematics(track, train, s_z) if n else None
+            except Exception:
+                kin = None
+            ideal_gloads = functools.partial(ideal_car_gloads, kin=kin)
         v = ride_v(t_start + t) if n else np.zeros(0)
         a = ride_a(t_start + t) if n else np.zeros(0)
         el = r["el"]
@@ -213,7 +224,7 @@ class Recorder:
             dissipated=dissipated, drive_work=drive_work, drive_force=r["lam"],
             constraint_residual=r["res"], wheel_labels=list(self.labels),
             metadata=metadata, partial=partial, message=message)
-        return attach_seat_loads(result, track, train, a, r["car_omega"], r["car_alpha"])
+        return attach_seat_loads(result, track, train, a, r["car_omega"], r["car_alpha"], kin=kin)
 
 
 def element_name(track, s):

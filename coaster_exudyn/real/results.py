@@ -207,9 +207,10 @@ class RideResult:
         return cls(**arrays, wheel_labels=labels, metadata=meta, partial=partial, message=message)
 
 
-def attach_seat_loads(result, track, train, a, car_omega, car_alpha):
+def attach_seat_loads(result, track, train, a, car_omega, car_alpha, kin=None):
     """Add the seat arrays to ``result`` (real: from the recorded car motion;
-    ideal: from the ideal kinematics at the result's s_z, v and ``a`` [m/s^2]).
+    ideal: from the ideal kinematics at the result's s_z, v and ``a`` [m/s^2];
+    ``kin`` that kinematics if solved already).
 
     The ideal part is computed like ``car_acc_ideal``: when it fails (an
     impossible station) it is nan and the real seat loads are kept.
@@ -221,7 +222,8 @@ def attach_seat_loads(result, track, train, a, car_omega, car_alpha):
     try:
         if not n:
             raise ValueError("no samples")
-        kin = solve_kinematics(track, train, result.s_z)
+        if kin is None:
+            kin = solve_kinematics(track, train, result.s_z)
         v = np.asarray(result.v, float)[:, None, None]
         a = np.asarray(a, float)[:, None, None]
         R = kin.car_rotation

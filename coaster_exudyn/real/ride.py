@@ -64,9 +64,11 @@ def initial_state(track, train, kin, index, v, a=0.0) -> InitialState:
                         s_rail=np.array(s_rail, float))
 
 
-def ideal_car_gloads(track, train, s_z, v, a):
-    """Rigid-train chassis CM g-loads per car in car axes [g], gravity felt."""
+def ideal_car_gloads(track, train, s_z, v, a, kin=None):
+    """Rigid-train chassis CM g-loads per car in car axes [g], gravity felt
+    (``kin``: the ideal kinematics at ``s_z`` if solved already)."""
     from ..ideal.kinematics import solve_kinematics
-    kin = solve_kinematics(track, train, s_z)
+    if kin is None:
+        kin = solve_kinematics(track, train, s_z)
     acc = kin.dd_car_com * (v * v)[:, None, None] + kin.d_car_com * a[:, None, None]
     return felt_gloads(kin.car_rotation, acc)
