@@ -293,8 +293,7 @@ def run_study(study, out_dir, workers=None, dask=None, scheduler=None, quiet=Fal
                                                 for s in specs]))
     interrupted, backend = execute(specs, run_case, out, workers=workers, dask=dask,
                                    scheduler=scheduler, quiet=quiet, name=f"study {study.name}",
-                                   figures=any(s.figures for s in specs), timeline=timeline,
-                                   table=True,
+                                   timeline=timeline, table=True,
                                    warm=(_preload, (any(s.figures for s in specs),)))
     from .results import collect
     result = collect(study, specs, out)
@@ -313,7 +312,7 @@ def run_study(study, out_dir, workers=None, dask=None, scheduler=None, quiet=Fal
 
 
 def execute(jobs, run_one, out_dir, *, workers=None, dask=None, scheduler=None, quiet=False,
-            name="", label="study", unit="case", figures=False, warm=None, timeline=None,
+            name="", label="study", unit="case", warm=None, timeline=None,
             table=False, on_done=None):
     """Run every job not yet done: the one executor of studies and decay maps.
 
@@ -333,8 +332,6 @@ def execute(jobs, run_one, out_dir, *, workers=None, dask=None, scheduler=None, 
         For the first status line (``study creep``, ``decay map x``).
     label, unit : str
         The progress output's words for the whole and for one job.
-    figures : bool
-        Whether jobs draw figures (a forking pool loads matplotlib first).
     warm : (function, args), optional
         Run once by every worker before its first job (and by this process
         before a fork, so forked workers inherit it).
@@ -370,8 +367,7 @@ def execute(jobs, run_one, out_dir, *, workers=None, dask=None, scheduler=None, 
             if todo and not (dask or scheduler) and workers > 1:
                 # before the progress bar (its thread) exists: forked workers
                 # must not inherit a thread's locks
-                pool, timeline.start_method = _start_pool(min(workers, len(todo)),
-                                                          figures=figures, warm=warm)
+                pool, timeline.start_method = _start_pool(min(workers, len(todo)), warm=warm)
                 timeline.mark("pool_started")
             progress = StudyProgress(len(jobs), len(jobs) - len(todo), quiet, label, unit,
                                      on_done)
@@ -397,17 +393,17 @@ def execute(jobs, run_one, out_dir, *, workers=None, dask=None, scheduler=None, 
     return stop.requested, backend
 
 
-def _start_pool(workers, figures=True, warm=None):
+def _start_pool(workers, warm=None):
     """(A process pool of ``workers`` started now, its start method); forked
-    after :func:`_preload` (of the plotting modules if ``figures``) and
-    ``warm``; each worker then runs ``warm`` itself (:func:`_init_worker`)."""
+    after ``warm`` (a study's: :func:`_preload`); each worker then runs
+    ``warm`` itself (:func:`_init_worker`)."""
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor
     method = _start_method()
-    if method == "fork":
-        _preload(figures)
-        if warm is not None:
-            warm[0](*warm[1])
+    if method == "fork" and warm is not None:
+        # a study's warm is _preload (the scenario modules, 0.26 s); a
+        # decay map's imports only what its runs need
+        warm[0](*warm[1])
     # forked workers keep numba to one thread: a parent's threading layer
     # (workqueue) does not survive a fork
     threads = 1 if method == "fork" else (os.cpu_count() or 1) // workers
