@@ -3,6 +3,8 @@ input checks, the defaults taken from the train file and simulate, the
 creep-power definition, a tiny map on two worker processes, resumed."""
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
@@ -146,7 +148,7 @@ def test_tiny_map_in_two_worker_processes(tmp_path):
     # free response (only the start position differs); 5 % allows for the
     # Newton tolerance differences of two independent runs
     assert car1[0]["zeta"] == pytest.approx(car1[1]["zeta"], rel=0.05)
-    # started again: every run is found done in out/runs, none runs again,
+    # started again: every group is found done in out/groups, no run runs again,
     # and the map is the same to the bit (the runs are read back losslessly)
     runs = sorted((out / "runs").glob("*/case.json"))
     assert len(runs) == 2 * 2                          # 2 stations x (baseline + lateral)
@@ -258,6 +260,21 @@ def test_pulses_forked_off_the_baseline_are_their_separate_runs_to_the_bit(tmp_p
         dm, code = run_decay_map(cfg, out, workers=1, quiet=True, ride=ride, fork=fork)
         assert code == 0 and not dm.failures
         maps[fork] = (dm, out)
+    # a process that runs another thread does not fork (a lock that thread
+    # held at the fork would stay held in the child): its members run alone
+    import threading
+    release = threading.Event()
+    other = threading.Thread(target=release.wait)
+    other.start()
+    try:
+        dm, code = run_decay_map(cfg, tmp_path / "thread", workers=1, quiet=True, ride=ride)
+    finally:
+        release.set()
+        other.join()
+    assert code == 0 and dm.rows == maps[True][0].rows
+    import os
+    assert {json.loads(p.read_text())["pid"] for p in (tmp_path / "thread" / "runs").glob(
+        "*/case.json")} == {os.getpid()}
     runs = sorted(p.parent.name for p in (maps[True][1] / "runs").glob("*/run.npz"))
     assert len(runs) == 3
     for key in runs:
@@ -267,7 +284,6 @@ def test_pulses_forked_off_the_baseline_are_their_separate_runs_to_the_bit(tmp_p
             for name in a.files:
                 np.testing.assert_array_equal(a[name], b[name], err_msg=f"{key} {name}")
     assert maps[True][0].rows == maps[False][0].rows
-    import json
     records = [json.loads((maps[True][1] / "runs" / k / "case.json").read_text()) for k in runs]
     base = [r for r in records if r["label"].endswith("baseline")]
     branches = [r for r in records if not r["label"].endswith("baseline")]
@@ -278,6 +294,10 @@ def test_pulses_forked_off_the_baseline_are_their_separate_runs_to_the_bit(tmp_p
         # branched at the step at which the pulse starts (0.05 s into the run)
         assert r["integrated_s"] == pytest.approx(0.6, abs=2e-3)
         assert r["pid"] != base[0]["pid"]
+        # a branch's own time is mostly integration (90 % in the shipped map;
+        # a third leaves room for a loaded machine): not less its parent's
+        # waits for the branches before it
+        assert r["timings"]["integrate"]["wall_s"] > r["wall_time_s"] / 3
     # the parent's integration without the time it waited for its branches
     # (inside its own wall time, beside them): with the waits it would exceed it
     assert (base[0]["timings"]["integrate"]["wall_s"] + sum(r["wall_time_s"] for r in branches)

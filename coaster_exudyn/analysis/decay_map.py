@@ -10,7 +10,7 @@ Its decay is fitted per car by :func:`coaster_exudyn.analysis.decay.fit_decay`:
 envelope rate sigma [1/s] (positive = the response grows), dominant
 frequency [Hz] and equivalent damping ratio zeta.
 
-A run is a dict of arrays (see :func:`coaster_exudyn.app.decay_runs.run_group`):
+A run is a dict of arrays (see :func:`coaster_exudyn.app.decay_runs.load_run`):
 ``t`` (nt,) [s], ``car_acc`` (nt, n_cars, 3) [g], ``creep`` (nt, n_wheels, 4):
 F_x, F_y [N] and the slip velocities V s_x, V s_y [m/s], ``wheel_s``
 (nt, n_wheels) [m], ``wheel_car`` (n_wheels,), ``t_pulse`` [s], ``partial``,

@@ -13,8 +13,9 @@ A station's baseline and its pulse runs are one job of the one executor
 this process, on a local process pool or on Dask; the pulses branch off the
 baseline at the pulse (:mod:`coaster_exudyn.app.decay_runs`, the numbers of
 separate runs). Each run writes ``DIR/runs/<key>/`` (``case.json``,
-``run.npz``), keyed by a hash of its inputs, so a map started again runs
-only what is missing, and Ctrl-C stops it within a fraction of a second
+``run.npz``), keyed by a hash of its inputs, and each group
+``DIR/groups/<key>/case.json``, so a map started again runs only the groups
+not done, and Ctrl-C stops it within a fraction of a second
 (the runs done are kept; exit 130). A worker receives file paths, numbers
 and the ideal ride's arrays and builds track, train and model itself (track
 and train once per process, loaded by the pool's initializer).
@@ -206,6 +207,8 @@ class _GroupFits:
         group = self.groups[record["index"]]
         try:
             runs = {j.index: load_run(j) for j in group.runs}
+            if any(r["partial"] and r["message"] == "not run" for r in runs.values()):
+                return      # a record not readable yet (a shared file system): read again below
             base = runs[group.runs[0].index]
             for j in group.runs[1:]:
                 if not (base["partial"] or runs[j.index]["partial"]):
@@ -224,9 +227,10 @@ def run_decay_map(config: DecayMapConfig, out_dir, *, workers=None, dask=None, s
     ----------
     config : DecayMapConfig
     out_dir : path
-        The map's directory: ``runs/<key>/`` per run (resumed when present),
-        ``cache/`` (the ideal ride, :mod:`coaster_exudyn.app.cache`). The
-        same call again loads the runs done and analyses them
+        The map's directory: ``runs/<key>/`` per run, ``groups/<key>/`` per
+        station and case (a group not done runs again whole), ``cache/``
+        (the ideal ride, :mod:`coaster_exudyn.app.cache`). The same call
+        again loads the runs done and analyses them
         (:func:`coaster_exudyn.analysis.decay_map.analyse`) without running them.
     workers, dask, scheduler, quiet
         As for a study (:func:`coaster_exudyn.app.execution.execute`):
@@ -235,9 +239,9 @@ def run_decay_map(config: DecayMapConfig, out_dir, *, workers=None, dask=None, s
         The ideal ride; default ``simulate_ride`` with the config's ride
         settings (through the cache).
     fork : bool, optional
-        Branch each station's pulse runs off its baseline by ``os.fork``
-        (:mod:`coaster_exudyn.app.decay_runs`; the same numbers); default
-        where it is safe (Linux).
+        False: never branch the pulse runs off their baseline by ``os.fork``
+        (:mod:`coaster_exudyn.app.decay_runs`; the same numbers either way);
+        default: wherever a group runs allows it (``decay_runs.can_fork``).
 
     Returns
     -------

@@ -18,8 +18,9 @@ pulse (:class:`PulseBranches`, a step hook of
   its separate run to the bit, and the settle and the 0.3 s before the
   pulse are computed once instead of once per run (15 % of the decay map's
   simulated time with three directions);
-- elsewhere (``fork=False``) each member runs the whole window itself with
-  its pulse armed: the same numbers (``tests/test_decay_map.py`` compares
+- elsewhere (not Linux, a process with other threads, or ``fork=False``)
+  each member runs the whole window itself, its pulse armed at the pulse:
+  the same numbers (``tests/test_decay_map.py`` compares
   the two to the bit), at the cost of separate runs.
 
 Each member run keeps its own directory ``DIR/runs/<key>/`` (``case.json``,
@@ -106,17 +107,24 @@ class GroupJob:
 
 
 def can_fork() -> bool:
-    """True where the pulses are branched by ``os.fork``: Linux (a forked
-    child of a process that loaded Accelerate or Objective-C libraries, as
-    on macOS, is not safe; Windows has no fork)."""
+    """True where this process branches the pulses by ``os.fork``: on Linux
+    (a forked child of a process that loaded Accelerate or Objective-C
+    libraries, as on macOS, is not safe; Windows has no fork) and when it
+    runs no other thread (a lock another thread holds at the fork stays
+    held in the child: a progress bar's monitor thread, a Dask worker's
+    event loop). Decided where the group runs, not where it was made."""
     import sys
-    return hasattr(os, "fork") and sys.platform.startswith("linux")
+    import threading
+    return (hasattr(os, "fork") and sys.platform.startswith("linux")
+            and threading.active_count() == 1)
 
 
 def make_groups(jobs, out_dir, fork=None) -> list:
     """The runs of a map as groups: per station and case its baseline (the
-    job without a direction) and its pulses, in the order of ``jobs``."""
-    fork = can_fork() if fork is None else bool(fork)
+    job without a direction) and its pulses. ``fork`` False: never branch
+    by ``os.fork``; True or None: where the group runs allows it
+    (:func:`can_fork`)."""
+    fork = True if fork is None else bool(fork)
     by = {}
     for job in jobs:
         t = job.task
@@ -144,30 +152,38 @@ class PulseBranches:
 
     ``fork`` True: a child process per member, one after the other, each
     with its pulse armed (:attr:`branch` is its index there, None in the
-    parent, which goes on as the baseline); ``fork`` False: the one member
-    given is armed in this process (a member run on its own).
+    parent, which goes on as the baseline); no more are forked once
+    ``stop`` is requested. ``fork`` False: the one member given is armed in
+    this process (a member run on its own).
 
     After the run, :attr:`children` holds ``(member, exit code)`` of the
-    children the parent waited for, :attr:`wait_wall_s` the wall time it
-    spent forking and waiting [s], :attr:`t_branch` the run time of the
-    step start at which the branches began [s] (None: not reached).
+    children the parent waited for (a negative code: killed by that
+    signal), :attr:`forked` the members forked, :attr:`error` a fork that
+    failed (the members not forked are then run on their own),
+    :attr:`wait_wall_s` the wall time spent forking and waiting [s]
+    (outside this run: ``simulate`` does not count it as integration),
+    :attr:`t_branch` the run time of the step start at which the branches
+    began [s] (None: not reached).
     """
 
-    def __init__(self, members, fork):
-        self.members, self.fork = tuple(members), bool(fork)
+    def __init__(self, members, fork, stop=None):
+        self.members, self.fork, self.stop = tuple(members), bool(fork), stop
         if not self.fork and len(self.members) > 1:
             raise ValueError("without fork a run branches into one member at most")
+        self.parent_pid = os.getpid()
         self.branch = None
-        self.children = []
+        self.children, self.forked = [], []
+        self.error = None
         self.wait_wall_s = 0.0
         self.t_branch = None
-        self.fork_wall = None       # perf_counter() at the fork, in a child
         self.run = None
         self._t_pulse = math.inf
 
     @property
     def in_child(self) -> bool:
-        return self.fork and self.branch is not None
+        """True in a forked child (by its process id: also before it knows
+        its branch)."""
+        return os.getpid() != self.parent_pid
 
     def attach(self, run):
         """The built run: every pulse dormant until branched into."""
@@ -190,11 +206,28 @@ class PulseBranches:
                 self.branch = k
             return
         for k in self.members:
-            w0 = time.perf_counter()
+            if self.stop is not None and self.stop.requested:
+                return
+            try:
+                self._fork(k)
+            except Exception as exc:       # e.g. no memory for a process: the rest alone
+                self.error = exc
+                return
+            if self.in_child:
+                return
+
+    def _fork(self, k):
+        """Fork the child of member ``k`` and (in the parent) wait for it.
+        SIGINT is blocked across the fork, so that a Ctrl-C cannot land in
+        the child before it knows what it is."""
+        import signal
+        w0 = time.perf_counter()
+        mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+        try:
             pid = os.fork()
             if pid == 0:
-                self.fork_wall = time.perf_counter()
                 self.branch = k
+                self.wait_wall_s = 0.0     # the parent's waits were before this child
                 self.run.pulse_loads[k].arm()
                 # numba's threading layer does not survive a fork: the
                 # kernels' serial branches (as in a forked pool worker)
@@ -204,9 +237,18 @@ class PulseBranches:
                 # parent's phases by itself)
                 self.run.recorder.wall_s = 0.0
                 return
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, mask)
+        self.forked.append(k)
+        try:
             _, status = os.waitpid(pid, 0)
-            self.children.append((k, os.waitstatus_to_exitcode(status)))
+        except BaseException:              # a second Ctrl-C: no child left behind
+            os.kill(pid, signal.SIGKILL)
+            os.waitpid(pid, 0)
+            raise
+        finally:
             self.wait_wall_s += time.perf_counter() - w0
+        self.children.append((k, os.waitstatus_to_exitcode(status)))
 
 
 def _simulate(task, pulses, branches, stop):
@@ -261,9 +303,9 @@ def group_pulses(group):
     return out
 
 
-def _start_record(job, pid=None):
+def _start_record(job):
     record = dict(index=job.index, key=job.key, label=run_label(job.task), status="running",
-                  error="", pid=pid or os.getpid(), started_unix=time.time())
+                  error="", pid=os.getpid(), started_unix=time.time())
     write_json(Path(job.directory) / "case.json", record)
     return record
 
@@ -313,15 +355,19 @@ def run_group(group: GroupJob, stop=None) -> dict:
         Path(job.directory).mkdir(parents=True, exist_ok=True)
         members[job.key] = {**_start_record(job), "_wall0": wall0}
     error = ""
+    owner = os.getpid()
     try:
         if stop.requested:
             error = "interrupted before the start"
-        elif group.fork:
+        elif group.fork and can_fork():
             _run_forked(group, members, stop)
         else:
             _run_alone(group, members, stop)
     except Exception as exc:   # one failed group, not the map
         error = f"{type(exc).__name__}: {exc}"
+    finally:
+        if os.getpid() != owner:   # a forked branch never returns from here
+            os._exit(70)
     for job in group.runs:     # a member left running: stopped before its start, or failed
         if (read_case(job.directory) or {}).get("status") == "running":
             rec = {k: v for k, v in members[job.key].items() if k != "_wall0"}
@@ -347,61 +393,80 @@ def run_group(group: GroupJob, stop=None) -> dict:
 
 def _run_forked(group, members, stop):
     """The baseline, the pulses forked off it at the pulse (see the module)."""
+    from ..real.timings import forked_at
     pulses = group_pulses(group)
     base = group.runs[0]
-    branches = PulseBranches(range(len(pulses)), fork=True)
+    branches = PulseBranches(range(len(pulses)), fork=True, stop=stop)
     try:
         res = _simulate(base.task, pulses, branches, stop)
     except BaseException as exc:
         if branches.in_child:      # never back into the worker's loop
-            _child_failed(group.runs[1 + branches.branch], members, exc)
+            _child_failed(group, branches, members, exc)
         raise
     if branches.in_child:
-        code = 1
         try:
             job = group.runs[1 + branches.branch]
-            fork_wall = branches.fork_wall
+            fork_wall = forked_at()
             res["wall"] = time.perf_counter() - fork_wall
             members[job.key]["_wall0"] = fork_wall
             _finish_record(job, members[job.key], res, stop, job.task.duration - branches.t_branch)
-            code = 0
-        finally:
-            os._exit(code)
-    if branches.t_branch is None:
-        # the run ended before the pulse (a failure or a stop): a pulse run
-        # alone would have computed this very run
-        for job in group.runs[1:]:
-            _finish_record(job, dict(members[job.key]), res, stop, 0.0)
-    elif res.get("timings"):
-        res["timings"]["integrate"]["wall_s"] -= branches.wait_wall_s
-        res["wall"] -= branches.wait_wall_s
+        except BaseException as exc:
+            _child_failed(group, branches, members, exc)
+        os._exit(0)
+    res["wall"] -= branches.wait_wall_s
     for k, code in branches.children:
         if code != 0:
-            members[group.runs[1 + k].key]["error"] = f"its branch process ended with exit code {code}"
+            members[group.runs[1 + k].key]["error"] = (
+                f"its branch process ended with exit code {code}" if code > 0 else
+                f"its branch process was killed by signal {-code}")
+    if branches.t_branch is None and (res["partial"] or stop.requested):
+        # the run ended before the pulse (a failure or a stop): a pulse run
+        # alone would have computed this very run; its cost is the baseline's
+        for job in group.runs[1:]:
+            _finish_record(job, dict(members[job.key]), {**res, "timings": None, "wall": 0.0},
+                           stop, 0.0)
+    elif branches.t_branch is None:
+        for job in group.runs[1:]:
+            members[job.key]["error"] = (f"the run ended at t = {res['t'][-1]:.4f} s, before the "
+                                         f"pulses' start at t = {branches._t_pulse:.4f} s")
     _finish_record(base, members[base.key], res, stop, base.task.duration)
+    if branches.t_branch is not None and not stop.requested:
+        # members a failed fork left out: each on its own
+        for k in range(len(pulses)):
+            if k not in branches.forked:
+                _run_member(group, 1 + k, pulses, members, stop)
 
 
-def _child_failed(job, members, exc):
+def _child_failed(group, branches, members, exc):
     """A forked branch that raised: record it failed and end the process."""
     try:
-        rec = members[job.key]
-        rec.pop("_wall0", None)
-        rec.update(status="failed", error=f"{type(exc).__name__}: {exc}", finished_unix=time.time())
-        write_json(Path(job.directory) / "case.json", rec)
+        if branches.branch is not None:
+            job = group.runs[1 + branches.branch]
+            rec = {k: v for k, v in members[job.key].items() if k != "_wall0"}
+            rec.update(status="failed", error=f"{type(exc).__name__}: {exc}", pid=os.getpid(),
+                       finished_unix=time.time())
+            write_json(Path(job.directory) / "case.json", rec)
     finally:
         os._exit(1)
 
 
+def _run_member(group, k, pulses, members, stop):
+    """Member ``k`` of a group on its own (0 the baseline): the whole
+    window, its pulse armed at the pulse."""
+    job = group.runs[k]
+    members[job.key]["_wall0"] = time.perf_counter()
+    branches = PulseBranches(() if k == 0 else (k - 1,), fork=False)
+    res = _simulate(job.task, pulses, branches, stop)
+    _finish_record(job, members[job.key], res, stop, job.task.duration)
+
+
 def _run_alone(group, members, stop):
-    """Each member on its own: the whole window, its pulse armed (no fork)."""
+    """Each member on its own (no fork)."""
     pulses = group_pulses(group)
-    for k, job in enumerate(group.runs):
+    for k in range(len(group.runs)):
         if stop.requested:
             return
-        members[job.key]["_wall0"] = time.perf_counter()
-        branches = PulseBranches(() if k == 0 else (k - 1,), fork=False)
-        res = _simulate(job.task, pulses, branches, stop)
-        _finish_record(job, members[job.key], res, stop, job.task.duration)
+        _run_member(group, k, pulses, members, stop)
 
 
 def load_run(job) -> dict:

@@ -2,7 +2,7 @@
 this process, on a local process pool, or on Dask (:func:`execute`).
 
 A job is a picklable description (a study's :class:`coaster_exudyn.app.study.CaseSpec`,
-a decay map's :class:`coaster_exudyn.app.decay_map.RunJob`) with its own
+a decay map's :class:`coaster_exudyn.app.decay_runs.GroupJob`) with its own
 directory, where its ``case.json`` (:mod:`coaster_exudyn.app.records`) says
 whether it is done; resume, Ctrl-C, progress and the worker pool below are
 the same for both. A pool's workers stay warm: they are forked after this
@@ -441,7 +441,7 @@ def _outcome(future, spec):
         return future.result()
     except Exception as exc:  # a crashed worker
         rec = read_case(spec.directory) or dict(index=spec.index, key=spec.key,
-                                                parameters=spec.parameters)
+                                                parameters=getattr(spec, "parameters", {}))
         rec.update(status="failed", error=f"worker failed: {type(exc).__name__}: {exc}")
         _write_json(Path(spec.directory) / "case.json", rec)
         return rec

@@ -4,8 +4,8 @@ Runs :func:`coaster_exudyn.app.decay_map.run_decay_map` (pulses laterally,
 vertically and in yaw at stations along a ride section, with and without
 creep, baseline subtracted, decay fitted per car) through the same executor
 as a study (local processes, ``--dask local`` or ``--scheduler``; a map
-started again in the same DIR runs only the runs missing; Ctrl-C stops it
-and keeps the runs done, exit 130), writes the CSVs (``decay_map.csv``,
+started again in the same DIR runs only the stations and cases not done;
+Ctrl-C stops it and keeps the runs done, exit 130), writes the CSVs (``decay_map.csv``,
 ``decay_regions.csv``, ``decay_flagged.csv``), the summary
 ``decay_summary.txt`` and the figure ``decay_map.png`` into DIR (the runs
 in ``DIR/runs/``: the command again re-analyses them without running
@@ -82,8 +82,8 @@ def add_parser(subparsers):
                     "section, a short pulse laterally, vertically and in yaw, minus the run "
                     "without it; envelope rate, frequency and damping ratio per car, with and "
                     "without creep, and the creep energy into the relative motion per region. "
-                    "The runs are kept in OUT/runs: started again, the map runs only those "
-                    "missing.")
+                    "The runs are kept in OUT/runs: started again, the map runs only the "
+                    "stations and cases not done.")
     p.add_argument("config", help="decay-map TOML (see scripts/decay_map.toml)")
     p.add_argument("--out", default="out/decay_map", help="output directory (resumed if present)")
     p.add_argument("--workers", type=int, default=None,

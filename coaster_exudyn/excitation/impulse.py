@@ -157,7 +157,7 @@ class Impulse:
         (``handles.drive.frozen``: the system is being settled), so a pulse
         early in the run cannot fire during the static pre-set, and while
         the handle is not :attr:`PulseLoad.armed` (a dormant pulse that a
-        run can be branched into, :mod:`coaster_exudyn.app.decay_group`).
+        run can be branched into, :mod:`coaster_exudyn.app.decay_runs`).
         """
         import exudyn.itemInterface as eii
 
@@ -181,7 +181,7 @@ class PulseLoad:
     the value a load user function evaluated at the step's time would
     return (Exudyn evaluates loads at the step's end time in every Newton
     iteration), with the same floating-point operations, so the run is the
-    same to the bit (``tests/test_decay_map.py``).
+    same to the bit (``tests/test_impulse_load.py``).
 
     Attributes
     ----------

@@ -95,7 +95,8 @@ def simulate(track, train, *, ride=None, t_start=0.0, duration=None, tangential=
         then ends like an interruption (partial result, SimulationError).
     step_hook : callable, optional
         ``step_hook(t)`` at each step's start (``RealRun.integrate``); its
-        ``attach(run)``, if any, gets the built RealRun first.
+        ``attach(run)`` gets the built RealRun first, its ``wait_wall_s``
+        [s] is not counted as integration (both optional).
 
     Returns
     -------
@@ -135,13 +136,7 @@ def simulate(track, train, *, ride=None, t_start=0.0, duration=None, tangential=
     with times.phase("integrate"):
         run.integrate(duration, solver, out_dir=out_dir, progress=progress, callback=callback,
                       step_hook=step_hook)
-    # the recorder's per-step work is the record phase's, not the solver's;
-    # its CPU time at the integration's CPU/wall ratio (timings module doc)
-    wall, cpu = times.wall["integrate"], times.cpu["integrate"]
-    rec_wall = run.recorder.wall_s
-    rec_cpu = rec_wall * cpu / wall if wall > 0 else 0.0
-    times.add("integrate", -rec_wall, -rec_cpu)
-    times.add("record", rec_wall, rec_cpu)
+    _split_record(times, run.recorder.wall_s, getattr(step_hook, "wait_wall_s", 0.0))
     with times.phase("result"):
         result = run.result()
     result.metadata["timings"] = times.as_dict()
@@ -155,6 +150,18 @@ def simulate(track, train, *, ride=None, t_start=0.0, duration=None, tangential=
         raise SimulationError(run.message + (f" (partial results in {out})" if out else ""),
                               partial_result=result)
     return result
+
+
+def _split_record(times, rec_wall, wait_wall):
+    """The integrate phase without the time a step hook spent outside the
+    run (``wait_wall`` [s], a decay map's branches) and without the
+    recorder's per-step work (``rec_wall`` [s]), which is the record phase;
+    its CPU time at the integration's CPU/wall ratio (timings module doc)."""
+    times.add("integrate", -wait_wall, 0.0)
+    wall, cpu = times.wall["integrate"], times.cpu["integrate"]
+    rec_cpu = rec_wall * cpu / wall if wall > 0 else 0.0
+    times.add("integrate", -rec_wall, -rec_cpu)
+    times.add("record", rec_wall, rec_cpu)
 
 
 def _options(options, tangential, solver, step, output_step):

@@ -39,6 +39,12 @@ def _after_fork_in_child():
 os.register_at_fork(after_in_child=_after_fork_in_child)
 
 
+def forked_at():
+    """``time.perf_counter()`` when this process was forked from its parent
+    (None if it was not forked after this module was imported)."""
+    return _FORKED.get(os.getpid())
+
+
 class PhaseTimes:
     """Wall and process CPU time [s] accumulated per phase (of this process:
     see the module's note on forks)."""
