@@ -29,3 +29,18 @@ def test_a_stall_reason_is_printed_once_by_the_command(tmp_path, capsys):
     assert not any(reason in ln for ln in lines if "whole ride:" not in ln)
     message = json.loads((out / "summary.json").read_text())["message"]
     assert message.endswith(f"; {reason}") and message.startswith(lines[0].split(": ", 1)[1])
+
+
+def test_the_default_output_is_not_the_demos(tmp_path, monkeypatch):
+    """Without --out, ``ideal`` and ``track`` write under out/ named after the
+    track file, never into out/ideal or out/track, where ``make demo`` keeps
+    the ideal ride its report reads (a foreign ride there made that report
+    untrue)."""
+    track = tmp_path / "flat.toml"
+    track.write_text('[[elements]]\ntype = "straight"\nlength = 60.0\n')
+    monkeypatch.chdir(tmp_path)
+    cli.main(["ideal", str(track), "--s-start", "10", "--v-start", "5", "--t-end", "1"])
+    assert (tmp_path / "out" / "ideal_flat" / "ideal_ride.npz").is_file()
+    assert cli.main(["track", str(track)]) == 0
+    assert any((tmp_path / "out" / "track_flat").glob("*.png"))
+    assert not (tmp_path / "out" / "ideal").exists() and not (tmp_path / "out" / "track").exists()

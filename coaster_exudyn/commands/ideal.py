@@ -42,7 +42,7 @@ def _run(args) -> int:
     track = Track.from_file(args.track)
     train = Train.from_file(args.train)
     limits = AssessmentLimits.from_file(args.limits)      # bad input before the ride
-    out = Path(args.out)
+    out = Path(args.out) if args.out else Path("out") / f"ideal_{Path(args.track).stem}"
     out.mkdir(parents=True, exist_ok=True)
     s_start = args.s_start
     if s_start is None:   # front of the station, else the track start
@@ -110,8 +110,10 @@ def add_parser(subparsers):
     p.add_argument("--limits", default=None,
                    help="limits table TOML of the assessment (default: the shipped practised "
                    "table)")
-    p.add_argument("--out", default="out/ideal", help="output directory (relative: to the "
-                   "current directory)")
+    p.add_argument("--out", default=None,
+                   help="output directory, relative to the current directory (default: "
+                   "out/ideal_<track file name>; not out/ideal, which holds the demo's ride "
+                   "that its report reads)")
     p.add_argument("--s-start", type=float, default=None,
                    help="start station [m] (default: 1 m before the end of the station)")
     p.add_argument("--v-start", type=float, default=0.0, help="start speed [m/s]")

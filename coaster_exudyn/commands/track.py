@@ -31,7 +31,8 @@ def _run(args) -> int:
               f"a ride (a train would roll back)", file=sys.stderr)
     for key, (val, s) in ride_peaks(ride).items():
         print(f"point mass {key}: {val:.3f} at s = {s:.1f} m")
-    for p in write_track_figures(track, Path(args.out), v0=args.v0):
+    out = Path(args.out) if args.out else Path("out") / f"track_{Path(args.path).stem}"
+    for p in write_track_figures(track, out, v0=args.v0):
         print(f"wrote {p}")
     if args.export_nl2:
         print(f"wrote {track.to_nl2_csv(args.export_nl2, step=args.nl2_step)}")
@@ -47,7 +48,9 @@ def add_parser(subparsers):
                               "if the point-mass ride stalls anywhere (speed below 0.01 m/s "
                               "outside a speed-0 drive at the end of an open track).")
     p.add_argument("path", help="track file (.csv or .toml)")
-    p.add_argument("--out", default="out/track", help="directory for the figures")
+    p.add_argument("--out", default=None,
+                   help="directory for the figures (default: out/track_<track file name>; "
+                   "not out/track, the demo's)")
     p.add_argument("--v0", type=float, default=1.0, help="point-mass start speed [m/s]")
     p.add_argument("--export-nl2", metavar="FILE", default=None,
                    help="also write the track as a NoLimits 2 'Export Track Spline' CSV")
