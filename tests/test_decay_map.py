@@ -302,3 +302,13 @@ def test_pulses_forked_off_the_baseline_are_their_separate_runs_to_the_bit(tmp_p
     # (inside its own wall time, beside them): with the waits it would exceed it
     assert (base[0]["timings"]["integrate"]["wall_s"] + sum(r["wall_time_s"] for r in branches)
             <= base[0]["wall_time_s"])
+
+
+def test_a_pulse_on_a_car_the_train_lacks_is_bad_input_before_any_run(tmp_path):
+    """impulse.body = "car9" on a 3-car train: an InputError naming the key
+    and the train's cars, not 72 failed runs and a summary without fits."""
+    cfg = config(tmp_path, body="car9")
+    with pytest.raises(InputError, match=r"impulse\.body.*has 3 cars \(car1 \.\. car3\), got 'car9'"):
+        run_decay_map(cfg, tmp_path / "out", workers=1, quiet=True,
+                      ride=constant_speed_ride(0.0, 10.0, t_end=10.0))
+    assert not (tmp_path / "out" / "runs").exists()

@@ -207,6 +207,8 @@ class DecayMap:
     def summary_lines(self) -> list:
         """Human-readable summary: per direction and case the zeta range and
         the largest sigma; the flagged regions; the creep energy per region."""
+        if not self.rows:
+            return ["no decay fitted: every run or fit failed (listed below)"]
         lines = []
         for direction in self.config.directions:
             for case in self.config.cases:

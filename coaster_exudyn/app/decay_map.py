@@ -259,6 +259,7 @@ def run_decay_map(config: DecayMapConfig, out_dir, *, workers=None, dask=None, s
     from . import cache
     from .control import EXIT_INTERRUPTED
     from .decay_runs import load_run, make_groups, run_group
+    from .records import DONE, read_case
     from .execution import execute
 
     wall0 = time.perf_counter()
@@ -269,10 +270,18 @@ def run_decay_map(config: DecayMapConfig, out_dir, *, workers=None, dask=None, s
         ride = cache.ideal_ride(track, train, _ride_kw(config),
                                 track_source=(str(config.track), {}))
     check_stations(config, track, ride)
+    from ..excitation.impulse import Impulse
+    try:       # a car the train does not have: before any run
+        Impulse(body=config.body, s_position=0.0, duration=config.pulse_duration,
+                force=(1.0, 0.0, 0.0)).check_body(train)
+    except InputError as exc:
+        raise InputError(exc.detail, source=config.source, where="impulse.body") from None
     tasks = make_tasks(config, ride)
     jobs = make_jobs(tasks, out)
     groups = make_groups(jobs, out, fork=fork)
     out.mkdir(parents=True, exist_ok=True)
+    runs_now = sum(len(g.runs) for g in groups
+                   if (read_case(g.directory) or {}).get("status") != DONE)
     fits = _GroupFits(config, track, groups)
     interrupted, backend = execute(
         groups, run_group, out, workers=workers, dask=dask, scheduler=scheduler, quiet=quiet,
@@ -299,7 +308,7 @@ def run_decay_map(config: DecayMapConfig, out_dir, *, workers=None, dask=None, s
             stability[f"{case}_freq_hz"] = freq
     meta = {"version": __version__, "config": {k: (str(v) if isinstance(v, Path) else v)
                                                for k, v in asdict(config).items()},
-            "n_runs": len(tasks), "backend": backend,
+            "n_runs": len(tasks), "n_runs_run": runs_now, "backend": backend,
             "wall_s": time.perf_counter() - wall0,
             "run_wall_s": [float(r.get("wall", math.nan)) for r in results],
             "run_phases": summed_timings(results),

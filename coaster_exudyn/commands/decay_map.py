@@ -42,7 +42,7 @@ def run(config_path, out, *, workers=None, progress=True, overrides=None, dask=N
     summary = out / "decay_summary.txt"
     summary.write_text("\n".join(lines) + "\n")
     track, _ = model_files(str(config.track), str(config.train))
-    fig = None if figures == "none" else plot_decay_map(
+    fig = None if figures == "none" or not dm.rows else plot_decay_map(
         dm, out / "decay_map.png", elements=getattr(track, "element_extents", None))
     for line in lines:
         print(line)
@@ -55,7 +55,8 @@ def run(config_path, out, *, workers=None, progress=True, overrides=None, dask=N
               f"baseline counts from the branch on):")
         print(format_timings(phases, dm.metadata.get("run_integrated_s")
                              or n * (config.pre + config.post)))
-    print(f"{dm.metadata['n_runs']} runs in {dm.metadata['wall_s']:.0f} s wall; wrote "
+    print(f"{dm.metadata['n_runs']} runs ({dm.metadata.get('n_runs_run', dm.metadata['n_runs'])} "
+          f"run now, the rest done before) in {dm.metadata['wall_s']:.0f} s wall; wrote "
           f"{', '.join(str(p) for p in [*files, summary, fig] if p is not None)}")
     if dm.failures:
         print(f"decay-map: {len(dm.failures)} run(s) failed:", file=sys.stderr)
@@ -102,7 +103,7 @@ def add_parser(subparsers):
     p.add_argument("--quiet", action="store_true", help="no progress line")
     p.add_argument("--timings", action="store_true",
                    help="print the runs' phases of simulate() (build, settle, start, "
-                        "integrate, record, result, save) summed over the runs: the solver "
+                        "integrate, record, result) summed over the runs: the solver "
                         "against the rest")
     p.add_argument("--figures", choices=["none", "summary", "all"], default="summary",
                    help="the map figure decay_map.png (summary, all) or none; its runs "

@@ -107,6 +107,15 @@ class Impulse:
         except InputError as exc:
             raise InputError(exc.detail, source=source, where=r.path(exc.where)) from None
 
+    def check_body(self, train) -> None:
+        """InputError when ``train`` has no such body (a car beyond its cars)."""
+        m = _BODY.match(self.body)
+        if m.group(2) is not None and int(m.group(2)) > train.n_cars:
+            src = getattr(train, "source", None)
+            raise InputError(f"the train{f' ({src})' if src else ''} has {train.n_cars} cars "
+                             f"(car1 .. car{train.n_cars}), got {self.body!r}",
+                             where=f"{self.name}.body")
+
     def body_number(self, handles) -> int:
         """Exudyn body number of :attr:`body` in a built system."""
         m = _BODY.match(self.body)
