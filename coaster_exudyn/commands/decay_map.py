@@ -55,8 +55,9 @@ def run(config_path, out, *, workers=None, progress=True, overrides=None, dask=N
               f"baseline counts from the branch on):")
         print(format_timings(phases, dm.metadata.get("run_integrated_s")
                              or n * (config.pre + config.post)))
-    print(f"{dm.metadata['n_runs']} runs ({dm.metadata.get('n_runs_run', dm.metadata['n_runs'])} "
-          f"run now, the rest done before) in {dm.metadata['wall_s']:.0f} s wall; wrote "
+    n, now = dm.metadata["n_runs"], dm.metadata.get("n_runs_run", dm.metadata["n_runs"])
+    print(f"{n} runs{f' ({now} run now, {n - now} done before)' if now < n else ''} in "
+          f"{dm.metadata['wall_s']:.0f} s wall; wrote "
           f"{', '.join(str(p) for p in [*files, summary, fig] if p is not None)}")
     if dm.failures:
         print(f"decay-map: {len(dm.failures)} run(s) failed:", file=sys.stderr)
