@@ -195,6 +195,8 @@ def test_sigint_stops_a_run_with_a_partial_result(tmp_path):
     assert rc == 130
     summary = json.loads((out / "summary.json").read_text())
     assert summary["interrupted"] and summary["cases"]["tangential"]["status"] == "interrupted"
+    # the time on both clocks: the run's own and the ride's, which the report uses
+    assert "s into the run (ride t = " in summary["cases"]["tangential"]["message"]
     meta = json.loads((out / "real" / "tangential" / "metadata.json").read_text())
     assert meta["partial"] is True
 

@@ -160,7 +160,8 @@ class Recorder:
             self.stop_message = self._wheel_message(t, s, w, what)
             return False
         if self.callback is not None and self.callback(t, self.t_end, s) is False:
-            self.stop_message = f"t = {t:.4f} s, s_z = {s:.3f} m: stopped on request (interrupted)"
+            self.stop_message = (f"{run_time(t, self.t_start)}, s_z = {s:.3f} m: stopped on request "
+                                 f"(interrupted)")
             return False
         if self.progress and t >= self.next_report:
             wall = time.perf_counter() - self.wall0
@@ -180,8 +181,8 @@ class Recorder:
         car, side, wtype, pos = self.labels[w]
         body = "front axle" if car == 0 else f"car {car}"
         where = element_phrase(self.track, s) if self.track is not None else ""
-        return (f"t = {t:.4f} s, s_z = {s:.3f} m{where}: {body}, {side} bogie, {pos} {wtype} "
-                f"wheel {what}")
+        return (f"{run_time(t, self.t_start)}, s_z = {s:.3f} m{where}: {body}, {side} bogie, "
+                f"{pos} {wtype} wheel {what}")
 
     def result(self, ride_v, ride_a, t_start, track, train, metadata, partial, message,
                ideal_gloads=None):
@@ -225,6 +226,13 @@ class Recorder:
             constraint_residual=r["res"], wheel_labels=list(self.labels),
             metadata=metadata, partial=partial, message=message)
         return attach_seat_loads(result, track, train, a, r["car_omega"], r["car_alpha"], kin=kin)
+
+
+def run_time(t, t_start) -> str:
+    """``t = 1.7940 s into the run (ride t = 60.394 s)``: a time of a real
+    run on its own clock (0 at its start) and on the ideal ride's, which
+    the report and the verdict use."""
+    return f"t = {t:.4f} s into the run (ride t = {t_start + t:.3f} s)"
 
 
 def element_name(track, s):

@@ -41,7 +41,7 @@ from .. import __version__
 from ..errors import InputError
 from .bodies import InitialState
 from .builder import RealOptions, build_real_system, front_axle_pitch_joint
-from .recorder import Recorder, element_phrase, failure_diagnosis
+from .recorder import Recorder, element_phrase, failure_diagnosis, run_time
 from .ride import RideSpline, initial_state
 from .solver import NewtonStart, SolverOptions, StepStart, ride_settings, step_start
 from .start import project_velocities, set_initial_accelerations
@@ -268,7 +268,8 @@ class RealRun:
                 why = "; " + failure_diagnosis(rec, handles.contact.diag)
             except Exception as diag_exc:  # pragma: no cover - defensive
                 where, why = "", f"; (no diagnosis: {diag_exc})"
-            message = f"solver failed after t = {t_fail:.4f} s (s_z = {s_fail:.3f} m{where}): {exc}{why}"
+            message = (f"solver failed after {run_time(t_fail, t_start)} (s_z = {s_fail:.3f} m"
+                       f"{where}): {exc}{why}")
             metadata["failure"] = dict(t=t_fail, s_z=s_fail, element=where[11:-1] if where else "")
         finally:   # a later solve of this mbs (another rho, a static one) must not get it
             mbs.SetPreNewtonResidualUserFunction(0)
