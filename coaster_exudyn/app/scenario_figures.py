@@ -63,7 +63,8 @@ def case_figures(figures, case, res, acc, psd, chk, t_start, figs, case_dir, tra
                                          title=f"car {car + 1}: chassis g-loads, {case} contact",
                                          clock=clock))
     if "spectrograms" in figures and psd is not None:
-        files += vp.plot_spectrograms(psd, figs / f"spectrograms_{case}", t_offset=t_start)
+        files += vp.plot_spectrograms(psd, figs / f"spectrograms_{case}", t_offset=t_start,
+                                      case=case)
     if "real_vs_ideal" in figures:
         files.append(rp.plot_real_vs_ideal_gloads(res, case_dir / "gloads_real_vs_ideal.png",
                                                   track=track))

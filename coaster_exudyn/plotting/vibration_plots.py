@@ -114,9 +114,15 @@ def plot_max_psd_vs_frequency(results_by_case, path, axes=("y", "z")) -> Path:
     return _max_psd_figure(results_by_case, path, "frequency", axes)
 
 
-def plot_spectrogram(result, car: int, path, axes=("y", "z"), t_offset=0.0) -> Path:
+def plot_spectrogram(result, car: int, path, axes=("y", "z"), t_offset=0.0, case=None) -> Path:
     """Spectrogram (log10 PSD colour map) of one car (0-based ``car``);
-    ``t_offset`` [s] is added to the times (the ride time of the window)."""
+    ``t_offset`` [s] is added to the times (the ride time of the window).
+    The titles say what signal it is (the chassis g-load high-passed at the
+    result's cutoff, the paper's method, not real minus ideal) and the
+    ``case`` if given."""
+    cutoff = (getattr(result, "parameters", None) or {}).get("cutoff_hz")
+    what = ("chassis g-load" + (f" high-passed at {cutoff:g} Hz" if cutoff else "")
+            + (f", {case} contact" if case else ""))
     fig, grid = _subplots(len(axes), 1, squeeze=False, sharex=True,
                              figsize=(7, 3.0 * len(axes)))
     for row, axis in enumerate(axes):
@@ -126,15 +132,16 @@ def plot_spectrogram(result, car: int, path, axes=("y", "z"), t_offset=0.0) -> P
                              shading="nearest", cmap="viridis")
         fig.colorbar(mesh, ax=ax, label=f"log10 PSD {axis} [log10(g$^2$/Hz)]")
         ax.set_ylabel("frequency f [Hz]")
-        ax.set_title(f"car {car + 1}: {_AXIS_NAME[axis]}", y=1.0)
+        ax.set_title(f"car {car + 1}: {_AXIS_NAME[axis]}, {what}", y=1.0, fontsize="medium")
     grid[-1, 0].set_xlabel("ride time t [s]")
     return _save(fig, path)
 
 
-def plot_spectrograms(result, directory, axes=("y", "z"), t_offset=0.0) -> list[Path]:
+def plot_spectrograms(result, directory, axes=("y", "z"), t_offset=0.0, case=None) -> list[Path]:
     """One spectrogram PNG per car, ``spectrogram_car{i}.png`` in ``directory``."""
     out = Path(directory)
-    return [plot_spectrogram(result, car, out / f"spectrogram_car{car + 1}.png", axes, t_offset)
+    return [plot_spectrogram(result, car, out / f"spectrogram_car{car + 1}.png", axes, t_offset,
+                             case)
             for car in range(result.psd.shape[0])]
 
 
