@@ -207,7 +207,7 @@ class _GroupFits:
         group = self.groups[record["index"]]
         try:
             runs = {j.index: load_run(j) for j in group.runs}
-            if any(r["partial"] and r["message"] == "not run" for r in runs.values()):
+            if not all(r["done"] for r in runs.values()):
                 return      # a record not readable yet (a shared file system): read again below
             base = runs[group.runs[0].index]
             for j in group.runs[1:]:
@@ -220,7 +220,7 @@ class _GroupFits:
 
 
 def run_decay_map(config: DecayMapConfig, out_dir, *, workers=None, dask=None, scheduler=None,
-                  quiet=False, ride=None, fork=None):
+                  quiet=False, ride=None, fork=True):
     """Build the ideal ride, run every station's runs, fit, collect.
 
     Parameters
@@ -241,7 +241,7 @@ def run_decay_map(config: DecayMapConfig, out_dir, *, workers=None, dask=None, s
     fork : bool, optional
         False: never branch the pulse runs off their baseline by ``os.fork``
         (:mod:`coaster_exudyn.app.decay_runs`; the same numbers either way);
-        default: wherever a group runs allows it (``decay_runs.can_fork``).
+        True (default): wherever a group runs allows it (``decay_runs.can_fork``).
 
     Returns
     -------
@@ -273,7 +273,7 @@ def run_decay_map(config: DecayMapConfig, out_dir, *, workers=None, dask=None, s
     from ..excitation.impulse import Impulse
     try:       # a car the train does not have: before any run
         Impulse(body=config.body, s_position=0.0, duration=config.pulse_duration,
-                force=(1.0, 0.0, 0.0)).check_body(train)
+                force=(1.0, 0.0, 0.0)).check_body(train.n_cars, getattr(train, "source", None))
     except InputError as exc:
         raise InputError(exc.detail, source=config.source, where="impulse.body") from None
     tasks = make_tasks(config, ride)

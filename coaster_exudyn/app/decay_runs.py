@@ -119,12 +119,10 @@ def can_fork() -> bool:
             and threading.active_count() == 1)
 
 
-def make_groups(jobs, out_dir, fork=None) -> list:
+def make_groups(jobs, out_dir, fork=True) -> list:
     """The runs of a map as groups: per station and case its baseline (the
     job without a direction) and its pulses. ``fork`` False: never branch
-    by ``os.fork``; True or None: where the group runs allows it
-    (:func:`can_fork`)."""
-    fork = True if fork is None else bool(fork)
+    by ``os.fork``; True: where the group runs allows it (:func:`can_fork`)."""
     by = {}
     for job in jobs:
         t = job.task
@@ -141,7 +139,8 @@ def make_groups(jobs, out_dir, fork=None) -> list:
             raise ValueError(f"group {run_label(members[0].task)} has no baseline run")
         key = hashlib.sha256(" ".join(j.key for j in members).encode()).hexdigest()[:16]
         groups.append(GroupJob(index=i, key=key, directory=str(Path(out_dir) / "groups" / key),
-                               stop_file=members[0].stop_file, runs=tuple(members), fork=fork))
+                               stop_file=members[0].stop_file, runs=tuple(members),
+                               fork=bool(fork)))
     return groups
 
 
@@ -471,13 +470,15 @@ def _run_alone(group, members, stop):
 
 def load_run(job) -> dict:
     """A member run as :func:`run_group` recorded it (from its directory): the
-    arrays of its ``run.npz``, ``partial``, ``message``, ``t_pulse`` [s],
-    ``wall`` [s], ``timings`` and ``integrated_s`` [s]."""
+    arrays of its ``run.npz``, ``done`` (its record says so), ``partial``,
+    ``message``, ``t_pulse`` [s], ``wall`` [s], ``timings`` and
+    ``integrated_s`` [s]."""
     rec = read_case(job.directory) or {}
     if rec.get("status") != DONE:
-        return {"partial": True, "message": rec.get("error") or "not run",
+        return {"done": False, "partial": True, "message": rec.get("error") or "not run",
                 "wall": rec.get("wall_time_s", math.nan)}
-    out = {"partial": rec["partial"], "message": rec["message"], "t_pulse": rec["t_pulse"],
+    out = {"done": True, "partial": rec["partial"], "message": rec["message"],
+           "t_pulse": rec["t_pulse"],
            "wall": rec["run_wall_s"], "timings": rec.get("timings"),
            "integrated_s": rec.get("integrated_s", math.nan)}
     path = Path(job.directory) / "run.npz"

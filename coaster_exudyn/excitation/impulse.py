@@ -107,24 +107,22 @@ class Impulse:
         except InputError as exc:
             raise InputError(exc.detail, source=source, where=r.path(exc.where)) from None
 
-    def check_body(self, train) -> None:
-        """InputError when ``train`` has no such body (a car beyond its cars)."""
+    def check_body(self, n_cars, train_source=None):
+        """The body's name parts (a regex match); InputError when a train of
+        ``n_cars`` cars (read from ``train_source``) has no such car."""
         m = _BODY.match(self.body)
-        if m.group(2) is not None and int(m.group(2)) > train.n_cars:
-            src = getattr(train, "source", None)
-            raise InputError(f"the train{f' ({src})' if src else ''} has {train.n_cars} cars "
-                             f"(car1 .. car{train.n_cars}), got {self.body!r}",
-                             where=f"{self.name}.body")
+        if m.group(2) is not None and int(m.group(2)) > n_cars:
+            of = f" ({train_source})" if train_source else ""
+            raise InputError(f"the train{of} has {n_cars} cars (car1 .. car{n_cars}), got "
+                             f"{self.body!r}", where=f"{self.name}.body")
+        return m
 
     def body_number(self, handles) -> int:
         """Exudyn body number of :attr:`body` in a built system."""
-        m = _BODY.match(self.body)
+        m = self.check_body(len(handles.car_bodies))
         if m.group(1) == "front_axle":
             return handles.front_axle_body
         car = int(m.group(2))
-        if car > len(handles.car_bodies):
-            raise InputError(f"the train has {len(handles.car_bodies)} cars, got {self.body!r}",
-                             where=f"{self.name}.body")
         if m.group(4) is None:
             return handles.car_bodies[car - 1]
         return handles.bogie_bodies[2 * (car - 1) + (0 if m.group(4) == "left" else 1)]
