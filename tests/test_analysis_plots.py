@@ -95,3 +95,19 @@ def test_envelope_figure_draws_the_curve_the_check_applies():
     assert y[0] == zp.allowed(1.5)
     i = list(zp.durations_s).index(1.0)
     assert zp.limits_g[i + 1] < y[0] < zp.limits_g[i]   # strictly between the points
+
+
+def test_psd_below_the_log_floor_is_a_gap_not_a_line_at_the_floor(tmp_path):
+    """A max PSD below the log axes' floor (1e-12 g^2/Hz) used to be drawn
+    at the floor, a flat line that read as data (car 3's lateral max PSD on
+    the demo's drop); it is now a gap, said in the panel."""
+    y, low = vp._above_floor([1e-6, 1e-13, 0.0, 2e-12])
+    assert low and np.isnan(y[1]) and np.isnan(y[2]) and y[0] == 1e-6 and y[3] == 2e-12
+    y, low = vp._above_floor([1e-6, 2e-12])
+    assert not low and np.all(np.isfinite(y))
+    fs = 200.0
+    t = np.arange(0.0, 12.0, 1.0 / fs)
+    acc = np.zeros((t.size, 2, 3))
+    acc[:, 0, 1] = 0.02 * np.sin(2 * np.pi * 5.0 * t)     # car 2 lateral: exactly 0 PSD
+    res = vibration_psd(t, acc, 0.5, 4, 1.0, 0.5)
+    assert vp.plot_max_psd_vs_time(res, tmp_path / "f.png").read_bytes()[:4] == PNG

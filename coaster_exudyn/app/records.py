@@ -17,6 +17,11 @@ from pathlib import Path
 
 from ..errors import InputError
 
+REPORT = Path("real") / "report.html"
+"""A scenario run's report (and ``report.json`` beside it), relative to the
+run's directory: ``run`` writes it, ``report DIR`` and ``plot DIR`` write it
+again from the saved files."""
+
 DONE = "done"
 """Status of a job that ran to its end (a physics stop included)."""
 

@@ -25,7 +25,7 @@ from . import scenario_figures as jobs
 from .control import RunProgress, StopRequest, compiled_here, log
 from ..plotting.layout import files_written
 from .drawing import Drawer
-from .records import sha256_file
+from .records import REPORT, sha256_file
 from .scenario_file import Scenario
 from .scenario_result import CaseOutcome, ScenarioResult
 
@@ -161,10 +161,6 @@ def _interrupted(result, judged, out, files):
     for p in part:
         p.unlink(missing_ok=True)
     files[:] = [f for f in files if Path(f) not in part]
-
-
-REPORT = Path("real") / "report.html"
-"""The run's report (and ``report.json`` beside it), relative to its directory."""
 
 
 def _part(path: Path) -> Path:

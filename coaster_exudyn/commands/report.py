@@ -20,7 +20,8 @@ def add_parser(sub):
                                    "track, ride, seat g-loads, rules per seat, vibration, comfort.",
                        epilog=EXIT_STATUS_HELP)
     p.add_argument("directory", help="run directory (arrays.npz, metadata.json) or study directory")
-    p.add_argument("--out", default=None, help="HTML file (default: DIRECTORY/report.html)")
+    p.add_argument("--out", default=None, help="HTML file (default: a scenario run's own DIRECTORY/real/report.html, "
+                        "written again; else DIRECTORY/report.html)")
     p.add_argument("--limits", default=None,
                    help="limits table TOML (default: the shipped practised table)")
     p.set_defaults(func=_run)

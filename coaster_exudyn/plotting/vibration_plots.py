@@ -28,6 +28,20 @@ _AXIS_NAME = {"x": "longitudinal x", "y": "lateral y", "z": "vertical z"}
 _FLOOR = 1e-12  # log axes cannot show zeros [g^2/Hz]
 
 
+def _above_floor(values):
+    """``values`` with what lies below :data:`_FLOOR` as gaps (NaN), and
+    whether there was any: a line held at the floor looked like data (a
+    car's lateral max PSD on the demo's drop, clamped to 1e-12 g^2/Hz)."""
+    v = np.asarray(values, float)
+    low = v < _FLOOR
+    return np.where(low, np.nan, v), bool(low.any())
+
+
+def _note_floor(ax):
+    ax.text(0.01, 0.02, f"below {_FLOOR:.0e} g$^2$/Hz: not drawn", transform=ax.transAxes,
+            fontsize="x-small", color="0.4", va="bottom")
+
+
 def _cases(results_by_case):
     if hasattr(results_by_case, "psd"):
         return {"": results_by_case}
@@ -64,10 +78,16 @@ def _max_psd_figure(results_by_case, path, which: str, axes, t_offset=0.0, clock
         for row, axis in enumerate(axes):
             ax = grid[row, col]
             j = _AXES.index(axis)
+            floored = False
             for car in range(values.shape[0]):
-                # a short record has one or two spectrogram segments: marked points
-                ax.semilogy(x, np.maximum(values[car, j], _FLOOR), label=f"car {car + 1}",
-                            lw=1.0, marker="o" if len(x) < 5 else None, ms=4)
+                y, low = _above_floor(values[car, j])
+                floored |= low
+                # a short record has one or two spectrogram segments, a line
+                # with gaps single values: marked points
+                ax.semilogy(x, y, label=f"car {car + 1}", lw=1.0,
+                            marker="o" if len(x) < 5 or low else None, ms=4 if len(x) < 5 else 2.5)
+            if floored:
+                _note_floor(ax)
             ax.set_ylabel(f"max PSD {axis} [g$^2$/Hz]")
             ax.set_title(f"{label + ': ' if label else ''}{_signal_name(res)}, "
                          f"{_AXIS_NAME[axis]}", y=1.0)
@@ -165,12 +185,16 @@ def plot_welch_psd(results_by_case, path, axes=("y", "z")) -> Path:
         for row, axis in enumerate(axes):
             ax = grid[row, col]
             j = _AXES.index(axis)
+            floored = False
             for car in range(res.n_cars):
-                line, = ax.semilogy(f, np.maximum(res.welch_psd[car, j], _FLOOR), lw=1.0,
-                                    label=f"car {car + 1}")
+                y, low = _above_floor(res.welch_psd[car, j])
+                floored |= low
+                line, = ax.semilogy(f, y, lw=1.0, label=f"car {car + 1}")
                 ax.fill_between(f, np.maximum(res.welch_lower[car, j], _FLOOR),
                                 np.maximum(res.welch_upper[car, j], _FLOOR),
                                 color=line.get_color(), alpha=0.2, lw=0)
+            if floored:
+                _note_floor(ax)
             ax.set_ylabel(f"PSD {axis} [g$^2$/Hz]")
             ax.set_title(f"{label + ': ' if label else ''}Welch PSD of {_signal_name(res)}, "
                          f"{_AXIS_NAME[axis]} ({level:.0%} band)", y=1.0)
@@ -301,7 +325,12 @@ def plot_acceleration_envelope(check, car: int, path, case: str = "") -> Path:
     excursion duration, as the check interpolates it: :func:`envelope_curve`)
     is drawn with the car's sustained level
     S(D) (:func:`coaster_exudyn.analysis.envelope.sustained_level`); a
-    direction fails where S crosses its envelope.
+    direction fails where S crosses its envelope. S of a ``*_plus``
+    direction is the highest level the g-load stays above for D, of a
+    ``*_minus`` one the lowest it stays below: over the whole window the
+    first falls to the window's least g-load and the second rises to its
+    greatest, so the two curves of an axis cross (the vertical axis'
+    z_minus ends near the ride's largest g, far from its own limit, -2 g).
 
     Parameters
     ----------
@@ -316,7 +345,7 @@ def plot_acceleration_envelope(check, car: int, path, case: str = "") -> Path:
     dt = float(np.median(np.diff(check.t)))
     t_span = float(check.t[-1] - check.t[0])
     d = np.geomspace(max(dt, 0.01), max(t_span, 2 * dt), 80)
-    fig, grid = _subplots(1, 3, figsize=(13, 3.8))
+    fig, grid = _subplots(1, 3, figsize=(13, 4.9))
     for j, axis in enumerate(_AXES):
         ax = grid[j]
         for lim in check.limits.directions:
@@ -324,11 +353,14 @@ def plot_acceleration_envelope(check, car: int, path, case: str = "") -> Path:
                 continue
             x_env, y_env = envelope_curve(lim, d)
             ok = check.row(car, lim.direction).passed
-            ax.plot(x_env, y_env, "k-", lw=1.5)
+            ax.plot(x_env, y_env, "k-", lw=1.5,
+                    label=None if ax.get_legend_handles_labels()[1] else "limit (allowed g-load)")
             s_lev = sustained_level(check.acc_filtered[:, car - 1, j], dt, d,
                                     lim.sign)
+            held = "above" if lim.sign > 0 else "below"
             ax.plot(d, s_lev, "-", lw=1.2,
-                    label=f"{lim.direction} ({'pass' if ok else 'FAIL'})")
+                    label=f"{lim.direction}: level held {held} for the duration "
+                          f"({'pass' if ok else 'FAIL'})")
         ax.axvline(check.limits.min_duration_s, color="0.6", ls=":",
                    label="not assessed below")
         ax.set_xscale("log")
@@ -336,7 +368,9 @@ def plot_acceleration_envelope(check, car: int, path, case: str = "") -> Path:
         ax.set_ylabel(f"sustained g-load {axis} [g]")
         ax.set_title(f"car {car}: {_AXIS_NAME[axis]}", y=1.0)
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize="small")
+        # below the panel: inside, it covered a limit curve (the y panel's 3 g)
+        ax.legend(fontsize="small", loc="upper center", bbox_to_anchor=(0.5, -0.16),
+                  frameon=False)
     fig.suptitle(f"car {car}: sustained g-load against the envelope"
                  + (f", {case} contact" if case else ""))
     return _save(fig, path)

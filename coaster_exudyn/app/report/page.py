@@ -7,10 +7,12 @@ from __future__ import annotations
 import datetime as _dt
 import html
 import json
+import os
 from pathlib import Path
 
 import numpy as np
 
+from ..records import REPORT
 from .cases import comfort_words
 from .markup import CSS, fmt, img, num, table, verdict_box
 from .reading import find_runs
@@ -175,6 +177,17 @@ def write_report(directory, out=None, limits=None, *, scenario=None, assessments
                                assessments=assessments)[0]
 
 
+def default_report_path(directory) -> Path:
+    """Where ``report DIRECTORY`` writes by default: the scenario run's own
+    report (:data:`coaster_exudyn.app.records.REPORT`) when ``directory`` is a scenario run
+    (its ``summary.json`` and ``real/``), so that a run has one report;
+    else ``directory / "report.html"`` (a run directory, ``real/``, a study)."""
+    d = Path(directory)
+    if (d / "summary.json").is_file() and (d / "real").is_dir():
+        return d / REPORT
+    return d / "report.html"
+
+
 def report_with_verdict(directory, out=None, limits=None, *, scenario=None, assessments=None):
     """Write the HTML report of a run, a scenario's ``real/`` or a study directory.
 
@@ -184,7 +197,8 @@ def report_with_verdict(directory, out=None, limits=None, *, scenario=None, asse
         A run directory, the ``real/`` directory of a scenario run, or a
         study directory with runs below it.
     out : str or Path, optional
-        Output file; default ``directory / "report.html"``.
+        Output file; default :func:`default_report_path` (a scenario run's
+        own ``real/report.html``, written again).
     limits : str, Path or AssessmentLimits, optional
         Limits table; default the shipped one.
     scenario : ScenarioResult or dict, optional
@@ -229,8 +243,10 @@ def report_with_verdict(directory, out=None, limits=None, *, scenario=None, asse
                       trace_rows(scenarios, L, now), None))
     body += _case_sections(scenarios, gp_of)
     body += _limits_section(L)
-    out = directory / "report.html" if out is None else Path(out)
+    out = default_report_path(directory) if out is None else Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(_document(title, body), encoding="utf-8")
+    part = out.with_name(out.name + ".part")
+    part.write_text(_document(title, body), encoding="utf-8")
+    os.replace(part, out)       # an interrupted write leaves the report before it
     _write_report_json(out.with_suffix(".json"), verdict, scenarios, assessments is not None)
     return out, verdict
