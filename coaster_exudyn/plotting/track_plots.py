@@ -80,11 +80,17 @@ def write_track_figures(track, out_dir, *, v0=1.0, step=0.5):
     ax.scatter(*r[0], color="g", s=20, label="s = 0")
     ext = np.ptp(np.vstack([r, left, right]), axis=0)
     k = vertical_exaggeration(ext)
-    ax.set_xlabel("x [m]")
+    ax.set_xlabel("x [m]", labelpad=10)     # clear of the tick labels
     ax.set_ylabel("y [m]")
     ax.set_zlabel("z [m]" if k == 1.0 else f"z [m] (vertical scale x{k:g})")
     # true scale horizontally, the height stretched by k (a flat-looking lap otherwise)
-    ax.set_box_aspect((max(ext[0], 1e-9), max(ext[1], 1e-9), max(ext[2], 1e-9) * k), zoom=1.15)
+    box = (max(ext[0], 1e-9), max(ext[1], 1e-9), max(ext[2], 1e-9) * k)
+    ax.set_box_aspect(box, zoom=1.15)
+    # ticks by each axis' drawn length: a short axis with the long one's
+    # count had its labels overlap (the demo's y, 56 m beside 450 m of x)
+    from matplotlib.ticker import MaxNLocator
+    for axis, size in zip((ax.xaxis, ax.yaxis), box):
+        axis.set_major_locator(MaxNLocator(nbins=max(2, int(round(8 * size / max(box[:2]))))))
     ax.view_init(elev=30, azim=-65)
     ax.legend(loc="upper left")
     ax.set_title(f"{tag}: {track.length:.1f} m, {'closed' if track.closed else 'open'}")
