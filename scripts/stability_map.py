@@ -18,9 +18,11 @@ docs/stability.md ("The frozen map's positive real eigenvalues"): on steady
 curves a missing centrifugal stiffness, which ``--ride-frame`` adds
 (:func:`coaster_exudyn.real.ride_frame.linearize_in_ride_frame`: the ride
 frame's centrifugal and Coriolis terms; exact on constant curvature and
-bank only); in a curvature transition (the demo track's s = 300 m) a soft
-bogie roll made divergent by the frozen state's creep stiffness, which
-stays flagged as a frozen-state artefact to be checked in the time domain.
+bank only); in a curvature transition (the demo track's turnaround: a left
+bogie's yaw at 206-212 m without creep, its roll at 302-308 m with creep) a
+soft bogie rotation made divergent by the frozen state, which the ride does
+not share (``scripts/frozen_check.py`` rides through those stations with
+torque pulses: every response decays).
 
 Writes ``stability_map.png`` (via ``plot_stability_map``) and
 ``stability_map.csv`` (s, v, a, least zeta and its frequency, with and

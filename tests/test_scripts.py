@@ -130,6 +130,16 @@ def _circle_ride(mod, out):
     assert report["20"]["time_domain"]["peak"] > 0.0
 
 
+def _frozen_check(mod, out):
+    assert mod.main(["--quick", "--out", str(out)]) == 0
+    lines = (out / "frozen_check.csv").read_text().splitlines()
+    # one station with its frozen divergence, ridden with a pulse about each axis
+    assert lines[0].startswith("case,s_m,frozen_lambda_1_s") and len(lines) == 1 + 3
+    assert all(float(r.split(",")[2]) > 0.0 for r in lines[1:])
+    # docs/stability.md's answer: the ride does not share it (slopes -4.7 to -6.3 1/s)
+    assert all(float(r.split(",")[7]) < -1.0 for r in lines[1:])
+
+
 def _creep_curves(mod, out):
     assert mod.main(["--out", str(out)]) == 0
     assert _is_png(out / "creep_curves.png")
@@ -171,6 +181,7 @@ SHORT = {
     "bench_warmstart": _bench_warmstart,
     "circle_ride": _circle_ride,
     "creep_curves": _creep_curves,
+    "frozen_check": _frozen_check,
     "stability_map": _stability_map,
     "step_study": _step_study,
 }

@@ -22,7 +22,8 @@ damping 2 m J_cm^T [omega x] J_cm on each body's centre of mass (J_cm the
 Jacobian of r_cm). On a steady circle this is exact; along a general ride
 each body's own osculating rotation is used (the alpha x r part of the
 field and the frame's translation are left out). Measured on the demo
-track's turnaround transition (s = 300 m, docs/stability.md) the osculating
+track's turnaround transition (s = 300 m on the track before issue 25's
+change moved it to 302-308 m; docs/stability.md) the osculating
 rotation is not a valid ride frame: a body's angular velocity holds the
 bank's roll rate, and with the terms a soft bogie roll diverges that the
 frozen map kept oscillatory. Use them on steady curves (constant curvature
