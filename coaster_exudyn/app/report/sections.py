@@ -222,7 +222,8 @@ def _comfort_html(case, prefix) -> str:
         f"{html.escape(comfort_words(float(np.max(cv.total_rms))))}).")
     classes = [[""] + ["num"] * 4 + [""] + (["num", ""] if cv is not None else [])
                + ["num"] * 3] * len(rows)
-    return ("<h4>Comfort (ISO 2631-1)</h4>"
+    # informative: the verdict at the top judges the limits table's rules only
+    return ("<h4>Comfort (ISO 2631-1; informative, not part of the verdict)</h4>"
             f"<p>Frequency-weighted r.m.s. (Wd for x and y, Wk for z, axis factors 1.4, 1.4, "
             f"1) and the vibration total value a<sub>v</sub> over the {c.duration_s:.2f} s "
             f"record, in the standard's m/s<sup>2</sup>. Largest: "
