@@ -223,12 +223,12 @@ def test_plot_of_a_scenario_directory_writes_its_report_again(tmp_path, demo_tra
     assert cli.main(["plot", str(d), "--figures", "report", "--quiet"]) == 2
 
 
-def test_report_of_a_scenario_directory_is_the_runs_own_report(tmp_path, demo_track, train):
-    """``report DIR`` of a scenario run writes the run's own
-    ``real/report.html`` again, as ``plot DIR`` does (before the fix: a
-    second copy ``DIR/report.html`` beside the run's, which could disagree
-    with it after ``--limits``); an earlier report is kept until the new one
-    is whole (no part file left)."""
+def test_report_of_a_scenario_whose_file_is_gone_goes_beside_its_own(tmp_path, demo_track,
+                                                                   train, capsys):
+    """``report DIR`` of a scenario run whose scenario file is gone cannot
+    know the run's limits table: the page goes beside the run's own
+    (``DIR/report.html``, said so), which it leaves as it was, and no part
+    file is left (tests/test_scenarios.py: a run's own report written again)."""
     import json
     d = tmp_path / "scenario"
     _synthetic_run(d / "real" / "hill", demo_track, train, 455.0)
@@ -236,14 +236,15 @@ def test_report_of_a_scenario_directory_is_the_runs_own_report(tmp_path, demo_tr
         "name": "synthetic", "track": str(ROOT / "tracks" / "demo.toml"),
         "train": str(ROOT / "models" / "default.toml"),
         "cases": {"hill": {"case": "hill", "directory": "real/hill"}}}))
-    page = d / "real" / "report.html"
-    page.write_text("EARLIER")
+    own = d / "real" / "report.html"
+    own.write_text("EARLIER")
     assert cli.main(["report", str(d)]) in (0, 3)
-    assert not (d / "report.html").exists()
-    assert "hill" in page.read_text(encoding="utf-8")
-    assert json.loads(page.with_suffix(".json").read_text())["line"]
-    assert sorted(p.name for p in (d / "real").glob("report*")) == ["report.html", "report.json"]
-    # a run directory, or a study, keeps DIR/report.html
+    assert "is gone" in capsys.readouterr().out
+    assert own.read_text() == "EARLIER"
+    assert "hill" in (d / "report.html").read_text(encoding="utf-8")
+    assert json.loads((d / "report.json").read_text())["line"]
+    assert not list(d.rglob("*.part.*"))
+    # a run directory keeps DIR/report.html
     assert cli.main(["report", str(d / "real" / "hill")]) in (0, 3)
     assert (d / "real" / "hill" / "report.html").is_file()
 

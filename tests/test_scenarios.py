@@ -252,6 +252,40 @@ def test_report_verdict_is_the_summary_verdict_each_assessed_once(tmp_path, stri
     assert page["assessed"] == "by the run"
 
 
+def test_report_command_keeps_the_runs_own_report_true_to_its_verdict(tmp_path, capsys):
+    """``report DIR`` of a scenario run assesses with the run's own limits
+    table and writes its own real/report.html again (the same FAIL as
+    summary.json); with another table it writes DIR/report.html beside it
+    and leaves the run's report as it was (before the fix: the shipped table,
+    a pass, written over the run's FAIL report); the next run clears that
+    second page."""
+    import json
+    from coaster_exudyn import cli
+    from coaster_exudyn.analysis import assessment
+    track = _straight_track_file(tmp_path)
+    table = assessment.default_limits_path().read_text()
+    old = "limits_g = [6.0, 6.0, 4.0, 4.0, 3.0, 3.0, 2.0, 2.0]"   # [limits.z_plus]
+    (tmp_path / "strict.toml").write_text(table.replace(old, "limits_g = [" + ", ".join(["0.9"] * 8) + "]"))
+    p = tmp_path / "tiny.toml"
+    p.write_text(_scenario_text(track, extra='limits = "strict.toml"').replace(
+        "duration = 1.0", "duration = 0.2"))
+    out = tmp_path / "out"
+    run_scenario(Scenario.from_file(p).with_figures("report"), out, progress=False)
+    own = out / "real" / "report.json"
+    assert json.loads(own.read_text())["verdict"] == "FAIL"
+    assert cli.main(["report", str(out)]) == 3
+    assert json.loads(own.read_text())["verdict"] == "FAIL"
+    assert "<code>strict.toml</code>" in (out / "real" / "report.html").read_text()
+    assert not (out / "report.html").exists()
+    capsys.readouterr()
+    assert cli.main(["report", str(out), "--limits", str(assessment.default_limits_path())]) == 0
+    assert "another limits table" in capsys.readouterr().out
+    assert json.loads((out / "report.json").read_text())["verdict"] == "pass"
+    assert json.loads(own.read_text())["verdict"] == "FAIL"
+    run_scenario(Scenario.from_file(p).with_figures("report"), out, progress=False)
+    assert not (out / "report.html").exists() and not (out / "report.json").exists()
+
+
 def test_scenario_band_rms_csv_and_summary_agree_on_its_bands(tmp_path):
     # the scenario's bands_hz reach band_rms.csv as well as summary.json, and
     # the two hold the same band RMS (summary: the largest over the cars)

@@ -22,6 +22,18 @@ REPORT = Path("real") / "report.html"
 run's directory: ``run`` writes it, ``report DIR`` and ``plot DIR`` write it
 again from the saved files."""
 
+SECOND_REPORT = Path("report.html")
+"""``report DIR``'s page beside a scenario run's own (another limits table,
+or a run that did not finish), relative to the run's directory."""
+
+
+def part_path(path) -> Path:
+    """Where ``path`` is written until it is whole (then renamed):
+    ``report.html`` -> ``report.part.html``."""
+    path = Path(path)
+    return path.with_name(f"{path.stem}.part{path.suffix}")
+
+
 DONE = "done"
 """Status of a job that ran to its end (a physics stop included)."""
 

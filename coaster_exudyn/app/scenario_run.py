@@ -25,7 +25,7 @@ from . import scenario_figures as jobs
 from .control import RunProgress, StopRequest, compiled_here, log
 from ..plotting.layout import files_written
 from .drawing import Drawer
-from .records import REPORT, sha256_file
+from .records import REPORT, SECOND_REPORT, part_path as _part, sha256_file
 from .scenario_file import Scenario
 from .scenario_result import CaseOutcome, ScenarioResult
 
@@ -132,8 +132,9 @@ def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = No
 
 def _clear_reports(out):
     """Remove a report left by an earlier run in ``out`` (or its part, of a
-    run killed before its end): it would contradict this run."""
-    for name in (REPORT, _part(REPORT)):
+    run killed before its end, or ``report DIR``'s second page): it would
+    contradict this run."""
+    for name in (REPORT, _part(REPORT), SECOND_REPORT):
         (out / name).unlink(missing_ok=True)
         (out / name).with_suffix(".json").unlink(missing_ok=True)
 
@@ -161,11 +162,6 @@ def _interrupted(result, judged, out, files):
     for p in part:
         p.unlink(missing_ok=True)
     files[:] = [f for f in files if Path(f) not in part]
-
-
-def _part(path: Path) -> Path:
-    """Where the report is written until the run is complete (then renamed)."""
-    return path.with_name(f"{path.stem}.part{path.suffix}")
 
 
 def input_hashes(scenario) -> dict:

@@ -22,7 +22,7 @@ import numpy as np
 from ..errors import InputError
 
 
-def _scenario_of(result):
+def scenario_of(result):
     """The Scenario a saved result (a ScenarioResult) was run from (a study
     case's overrides applied), or None when its file is gone."""
     from ..app.scenario_file import Scenario
@@ -51,7 +51,7 @@ def plot_scenario_dir(directory, figures="summary", quiet=False, background=Fals
     from ..real.results import RideResult
     d = Path(directory)
     result = ScenarioResult.load(d)
-    scenario = _scenario_of(result)
+    scenario = scenario_of(result)
     if scenario is None:    # its file is gone: the saved track and train, default analysis
         scenario = Scenario.from_dict({"name": result.name, "track": result.track,
                                           "train": result.train}, source=d / "summary.json")

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..records import REPORT
+from ..records import REPORT, SECOND_REPORT, part_path
 from .cases import comfort_words
 from .markup import CSS, fmt, img, num, table, verdict_box
 from .reading import find_runs
@@ -177,14 +177,22 @@ def write_report(directory, out=None, limits=None, *, scenario=None, assessments
                                assessments=assessments)[0]
 
 
-def default_report_path(directory) -> Path:
-    """Where ``report DIRECTORY`` writes by default: the scenario run's own
-    report (:data:`coaster_exudyn.app.records.REPORT`) when ``directory`` is a scenario run
-    (its ``summary.json`` and ``real/``), so that a run has one report;
-    else ``directory / "report.html"`` (a run directory, ``real/``, a study)."""
+def is_scenario_run(directory) -> bool:
+    """Whether ``directory`` is a scenario run's (its ``summary.json`` and ``real/``)."""
     d = Path(directory)
-    if (d / "summary.json").is_file() and (d / "real").is_dir():
-        return d / REPORT
+    return (d / "summary.json").is_file() and (d / "real").is_dir()
+
+
+def default_report_path(directory, own=True) -> Path:
+    """Where ``report DIRECTORY`` writes by default: a scenario run's own
+    report (:data:`coaster_exudyn.app.records.REPORT`) when ``own`` (the
+    run's limits table, a run that finished: the same page as the run's),
+    so that a run has one report; its second page
+    (:data:`~coaster_exudyn.app.records.SECOND_REPORT`) otherwise; else
+    ``directory / "report.html"`` (a run directory, ``real/``, a study)."""
+    d = Path(directory)
+    if is_scenario_run(d):
+        return d / (REPORT if own else SECOND_REPORT)
     return d / "report.html"
 
 
@@ -245,8 +253,14 @@ def report_with_verdict(directory, out=None, limits=None, *, scenario=None, asse
     body += _limits_section(L)
     out = default_report_path(directory) if out is None else Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    part = out.with_name(out.name + ".part")
-    part.write_text(_document(title, body), encoding="utf-8")
-    os.replace(part, out)       # an interrupted write leaves the report before it
-    _write_report_json(out.with_suffix(".json"), verdict, scenarios, assessments is not None)
+    # both files whole before either replaces the one before (a caller that
+    # writes a part itself, as a scenario run does, renames it when done)
+    direct = out.stem.endswith(".part")
+    page, js = (out, out.with_suffix(".json")) if direct else (part_path(out), part_path(
+        out.with_suffix(".json")))
+    page.write_text(_document(title, body), encoding="utf-8")
+    _write_report_json(js, verdict, scenarios, assessments is not None)
+    if not direct:
+        os.replace(js, out.with_suffix(".json"))
+        os.replace(page, out)
     return out, verdict
