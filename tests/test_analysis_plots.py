@@ -100,14 +100,22 @@ def test_envelope_figure_draws_the_curve_the_check_applies():
 def test_psd_below_the_log_floor_is_a_gap_not_a_line_at_the_floor(tmp_path):
     """A max PSD below the log axes' floor (1e-12 g^2/Hz) used to be drawn
     at the floor, a flat line that read as data (car 3's lateral max PSD on
-    the demo's drop); it is now a gap, said in the panel."""
-    y, low = vp._above_floor([1e-6, 1e-13, 0.0, 2e-12])
-    assert low and np.isnan(y[1]) and np.isnan(y[2]) and y[0] == 1e-6 and y[3] == 2e-12
-    y, low = vp._above_floor([1e-6, 2e-12])
-    assert not low and np.all(np.isfinite(y))
+    the demo's drop); it is now a gap, the legend says so, and a value alone
+    between gaps is a marked point."""
     fs = 200.0
     t = np.arange(0.0, 12.0, 1.0 / fs)
     acc = np.zeros((t.size, 2, 3))
     acc[:, 0, 1] = 0.02 * np.sin(2 * np.pi * 5.0 * t)     # car 2 lateral: exactly 0 PSD
     res = vibration_psd(t, acc, 0.5, 4, 1.0, 0.5)
+    fig = vp.max_psd_figure(res, "time", axes=("y",))
+    ax = fig.axes[0]
+    car2 = [ln for ln in ax.get_lines() if ln.get_label() == "car 2"][0]
+    assert np.all(np.isnan(car2.get_ydata()))                 # none drawn at 1e-12
+    assert np.all(np.isfinite([ln.get_ydata() for ln in ax.get_lines()
+                               if ln.get_label() == "car 1"][0]))
+    assert vp.FLOOR_LABEL in [x.get_text() for x in ax.get_legend().get_texts()]
+    # a value alone between two below the floor: its own marked point
+    lone = np.array([1e-13, 3e-10, 1e-13, 2e-10, 3e-10])
+    _, low = vp._floored_line(ax, np.arange(5.0), lone)
+    assert low and any(np.array_equal(ln.get_ydata(), [3e-10]) for ln in ax.get_lines())
     assert vp.plot_max_psd_vs_time(res, tmp_path / "f.png").read_bytes()[:4] == PNG

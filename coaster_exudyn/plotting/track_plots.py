@@ -80,7 +80,7 @@ def write_track_figures(track, out_dir, *, v0=1.0, step=0.5):
     ax.scatter(*r[0], color="g", s=20, label="s = 0")
     ext = np.ptp(np.vstack([r, left, right]), axis=0)
     k = vertical_exaggeration(ext)
-    ax.set_xlabel("x [m]", labelpad=10)     # clear of the tick labels
+    ax.set_xlabel("x [m]", labelpad=18)     # clear of the tick labels
     ax.set_ylabel("y [m]")
     ax.set_zlabel("z [m]" if k == 1.0 else f"z [m] (vertical scale x{k:g})")
     # true scale horizontally, the height stretched by k (a flat-looking lap otherwise)

@@ -37,9 +37,34 @@ def _above_floor(values):
     return np.where(low, np.nan, v), bool(low.any())
 
 
-def _note_floor(ax):
-    ax.text(0.01, 0.02, f"below {_FLOOR:.0e} g$^2$/Hz: not drawn", transform=ax.transAxes,
-            fontsize="x-small", color="0.4", va="bottom")
+def _floored_line(ax, x, values, **kw):
+    """A log line of ``values`` with gaps below the floor and its single
+    values between gaps marked (a line of one point is not drawn); returns
+    (line, whether anything was below the floor)."""
+    y, low = _above_floor(values)
+    line, = ax.semilogy(x, y, **kw)
+    if low:
+        ok = np.isfinite(y)
+        before = np.concatenate(([False], ok[:-1]))
+        after = np.concatenate((ok[1:], [False]))
+        alone = ok & ~before & ~after
+        if alone.any():
+            ax.semilogy(np.asarray(x)[alone], y[alone], "o", ms=2.5, color=line.get_color())
+    return line, low
+
+
+FLOOR_LABEL = f"below {_FLOOR:.0e} g$^2$/Hz: a gap"
+"""The legend's entry when a value lies below the log axes' floor."""
+
+
+def _legend_with_floor(ax, floored, **kw):
+    """The panel's legend, with :data:`FLOOR_LABEL` when ``floored``."""
+    from matplotlib.lines import Line2D
+    handles, labels = ax.get_legend_handles_labels()
+    if floored:
+        handles.append(Line2D([], [], ls="none"))
+        labels.append(FLOOR_LABEL)
+    ax.legend(handles, labels, **kw)
 
 
 def _cases(results_by_case):
@@ -68,7 +93,14 @@ def _signal_name(res) -> str:
 
 
 def _max_psd_figure(results_by_case, path, which: str, axes, t_offset=0.0, clock=None):
+    return _save(max_psd_figure(results_by_case, which, axes, t_offset, clock), path)
+
+
+def max_psd_figure(results_by_case, which: str, axes=("y", "z"), t_offset=0.0, clock=None):
+    """The figure of :func:`plot_max_psd_vs_time` (``which`` "time") or
+    :func:`plot_max_psd_vs_frequency` ("frequency"), not saved."""
     cases = _cases(results_by_case)
+    floored = False
     fig, grid = _subplots(len(axes), len(cases), squeeze=False, fixed=True,
                           sharex=True, figsize=(5.5 * len(cases) + 0.4, 3.2 * len(axes) + 0.6))
     for col, (label, res) in enumerate(cases.items()):
@@ -78,16 +110,11 @@ def _max_psd_figure(results_by_case, path, which: str, axes, t_offset=0.0, clock
         for row, axis in enumerate(axes):
             ax = grid[row, col]
             j = _AXES.index(axis)
-            floored = False
             for car in range(values.shape[0]):
-                y, low = _above_floor(values[car, j])
+                # a short record has one or two spectrogram segments: marked points
+                _, low = _floored_line(ax, x, values[car, j], label=f"car {car + 1}", lw=1.0,
+                                       marker="o" if len(x) < 5 else None, ms=4)
                 floored |= low
-                # a short record has one or two spectrogram segments, a line
-                # with gaps single values: marked points
-                ax.semilogy(x, y, label=f"car {car + 1}", lw=1.0,
-                            marker="o" if len(x) < 5 or low else None, ms=4 if len(x) < 5 else 2.5)
-            if floored:
-                _note_floor(ax)
             ax.set_ylabel(f"max PSD {axis} [g$^2$/Hz]")
             ax.set_title(f"{label + ': ' if label else ''}{_signal_name(res)}, "
                          f"{_AXIS_NAME[axis]}", y=1.0)
@@ -97,11 +124,11 @@ def _max_psd_figure(results_by_case, path, which: str, axes, t_offset=0.0, clock
         named = []
         if which == "time" and clock is not None:
             named = clock.label(grid[:, col])
-    grid[0, 0].legend(fontsize="small", ncol=2)
+    _legend_with_floor(grid[0, 0], floored, fontsize="small", ncol=2)
     from .layout import fixed_layout, top_margin
     fixed_layout(fig, top=top_margin(named, titled=True, suptitle=False), left=0.95,
                  hspace=0.35, wspace=0.32)
-    return _save(fig, path)
+    return fig
 
 
 def plot_max_psd_vs_time(results_by_case, path, axes=("y", "z"), t_offset=0.0,
@@ -179,28 +206,27 @@ def plot_welch_psd(results_by_case, path, axes=("y", "z")) -> Path:
     cases = _cases(results_by_case)
     fig, grid = _subplots(len(axes), len(cases), squeeze=False, sharex=True,
                           figsize=(5.5 * len(cases), 3.2 * len(axes)))
+    floored = False
     for col, (label, res) in enumerate(cases.items()):
         f = res.welch_frequencies
         level = res.parameters.get("confidence", 0.9)
         for row, axis in enumerate(axes):
             ax = grid[row, col]
             j = _AXES.index(axis)
-            floored = False
             for car in range(res.n_cars):
-                y, low = _above_floor(res.welch_psd[car, j])
+                line, low = _floored_line(ax, f, res.welch_psd[car, j], lw=1.0,
+                                          label=f"car {car + 1}")
                 floored |= low
-                line, = ax.semilogy(f, y, lw=1.0, label=f"car {car + 1}")
-                ax.fill_between(f, np.maximum(res.welch_lower[car, j], _FLOOR),
-                                np.maximum(res.welch_upper[car, j], _FLOOR),
+                gap = ~(np.asarray(res.welch_psd[car, j]) >= _FLOOR)   # the line's gaps
+                ax.fill_between(f, np.where(gap, np.nan, np.maximum(res.welch_lower[car, j], _FLOOR)),
+                                np.where(gap, np.nan, res.welch_upper[car, j]),
                                 color=line.get_color(), alpha=0.2, lw=0)
-            if floored:
-                _note_floor(ax)
             ax.set_ylabel(f"PSD {axis} [g$^2$/Hz]")
             ax.set_title(f"{label + ': ' if label else ''}Welch PSD of {_signal_name(res)}, "
                          f"{_AXIS_NAME[axis]} ({level:.0%} band)", y=1.0)
             ax.grid(True, which="both", alpha=0.3)
         grid[-1, col].set_xlabel("frequency f [Hz]")
-    grid[0, 0].legend(fontsize="small", ncol=2)
+    _legend_with_floor(grid[0, 0], floored, fontsize="small", ncol=2)
     return _save(fig, path)
 
 
