@@ -20,9 +20,9 @@ curves a missing centrifugal stiffness, which ``--ride-frame`` adds
 frame's centrifugal and Coriolis terms; exact on constant curvature and
 bank only); in a curvature transition (the demo track's turnaround: a left
 bogie's yaw at 206-212 m without creep, its roll at 302-308 m with creep) a
-soft bogie rotation made divergent by the frozen state, which the ride does
-not share (``scripts/frozen_check.py`` rides through those stations with
-torque pulses: every response decays).
+soft bogie rotation made divergent by the frozen state for the 0.06-0.1 s a
+bogie stays there; the ride shows no lasting growth (``scripts/frozen_check.py``
+rides into each zone with torque pulses and compares the rate with that stay).
 
 Writes ``stability_map.png`` (via ``plot_stability_map``) and
 ``stability_map.csv`` (s, v, a, least zeta and its frequency, with and

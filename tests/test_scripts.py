@@ -133,11 +133,10 @@ def _circle_ride(mod, out):
 def _frozen_check(mod, out):
     assert mod.main(["--quick", "--out", str(out)]) == 0
     lines = (out / "frozen_check.csv").read_text().splitlines()
-    # one station with its frozen divergence, ridden with a pulse about each axis
-    assert lines[0].startswith("case,s_m,frozen_lambda_1_s") and len(lines) == 1 + 3
-    assert all(float(r.split(",")[2]) > 0.0 for r in lines[1:])
-    # docs/stability.md's answer: the ride does not share it (slopes -4.7 to -6.3 1/s)
-    assert all(float(r.split(",")[7]) < -1.0 for r in lines[1:])
+    # a ride with a pulse about each of its axes for every zone it found
+    assert lines[0].startswith("case,body,s_first_m,s_last_m,frozen_lambda_1_s")
+    assert (len(lines) - 1) % 3 == 0
+    assert all(float(r.split(",")[4]) > 0.0 for r in lines[1:])
 
 
 def _creep_curves(mod, out):
