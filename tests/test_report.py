@@ -191,18 +191,26 @@ def test_study_case_report_judges_the_track_and_train_with_the_case_overrides(
         write_report(case / "real")
 
 
-def test_plot_of_a_scenario_directory_writes_its_report_again(tmp_path, demo_track, train):
-    """``plot DIR`` draws what the chosen set names; the summary set holds the
-    report, so the report is written again from the saved files, with the
-    verdict ``report`` gives (before the fix: no report.html)."""
+def _synthetic_scenario(tmp_path, demo_track, train):
+    """A scenario directory (summary.json without a scenario file) holding
+    one synthetic run, ``real/hill``."""
     import json
-    from coaster_exudyn.commands.plot import plot
     d = tmp_path / "scenario"
     _synthetic_run(d / "real" / "hill", demo_track, train, 455.0)
     (d / "summary.json").write_text(json.dumps({
         "name": "synthetic", "track": str(ROOT / "tracks" / "demo.toml"),
         "train": str(ROOT / "models" / "default.toml"),
         "cases": {"hill": {"case": "hill", "directory": "real/hill"}}}))
+    return d
+
+
+def test_plot_of_a_scenario_directory_writes_its_report_again(tmp_path, demo_track, train):
+    """``plot DIR`` draws what the chosen set names; the summary set holds the
+    report, so the report is written again from the saved files, with the
+    verdict ``report`` gives (before the fix: no report.html)."""
+    import json
+    from coaster_exudyn.commands.plot import plot
+    d = _synthetic_scenario(tmp_path, demo_track, train)
     assert plot(d, "report", quiet=True) == 0
     page = d / "real" / "report.html"
     assert page.is_file()
@@ -230,12 +238,7 @@ def test_report_of_a_scenario_whose_file_is_gone_goes_beside_its_own(tmp_path, d
     (``DIR/report.html``, said so), which it leaves as it was, and no part
     file is left (tests/test_scenarios.py: a run's own report written again)."""
     import json
-    d = tmp_path / "scenario"
-    _synthetic_run(d / "real" / "hill", demo_track, train, 455.0)
-    (d / "summary.json").write_text(json.dumps({
-        "name": "synthetic", "track": str(ROOT / "tracks" / "demo.toml"),
-        "train": str(ROOT / "models" / "default.toml"),
-        "cases": {"hill": {"case": "hill", "directory": "real/hill"}}}))
+    d = _synthetic_scenario(tmp_path, demo_track, train)
     own = d / "real" / "report.html"
     own.write_text("EARLIER")
     assert cli.main(["report", str(d)]) in (0, 3)
@@ -254,19 +257,13 @@ def test_plot_fails_when_the_max_psd_figures_cannot_be_analysed(tmp_path, demo_t
     saved run without them (NaN: the rigid-train comparison failed) fails
     the figures, and ``plot`` says so with exit 2 (before the fix: a line
     on stderr, exit 0; ``run`` listed nothing among the case's errors)."""
-    import json
     from coaster_exudyn.errors import InputError
     from coaster_exudyn.commands.plot import plot
     from coaster_exudyn.real.results import RideResult
-    d = tmp_path / "scenario"
-    _synthetic_run(d / "real" / "hill", demo_track, train, 455.0)
+    d = _synthetic_scenario(tmp_path, demo_track, train)
     res = RideResult.load(d / "real" / "hill")
     res.car_acc_ideal[:] = np.nan
     res.save(d / "real" / "hill")
-    (d / "summary.json").write_text(json.dumps({
-        "name": "synthetic", "track": str(ROOT / "tracks" / "demo.toml"),
-        "train": str(ROOT / "models" / "default.toml"),
-        "cases": {"hill": {"case": "hill", "directory": "real/hill"}}}))
     with pytest.raises(InputError, match="max-PSD figures of .*not finite"):
         plot(d, "max_psd_vs_time", quiet=True)
     assert cli.main(["plot", str(d), "--figures", "max_psd_vs_time", "--quiet"]) == 2
