@@ -118,3 +118,21 @@ def test_stiff_creep_limit():
                       * (ws.yaw_stiffness + ws.lateral_stiffness * ws.half_gauge ** 2)
                       / (ws.conicity * (ws.mass * ws.half_gauge ** 2 + ws.yaw_inertia)))
     assert ws.critical_speed() == pytest.approx(limit, rel=1e-9)
+
+
+def test_crossings_known_answer_interpolated_and_bisected():
+    """One family's sigma = v - 25 1/s and f = 1 + 0.1 v Hz over 10..40 m/s:
+    both ways of placing the crossing (linear between the bracket's speeds,
+    the impulse sweep without bisection; bisected on sigma(v)) give 25 m/s
+    and 3.5 Hz, from - to + and back (sweep_families and impulse_sweep share
+    this since the fifteenth session; it was written twice)."""
+    from coaster_exudyn.stability.sweep import crossings
+    v = np.array([10.0, 20.0, 30.0, 40.0])
+    poles = (v - 25.0) + 1j * 2 * np.pi * (1.0 + 0.1 * v)
+    linear = crossings(v, poles, None, family=3, label="f3")
+    assert [(c["family"], c["label"]) for c in linear] == [(3, "f3")]
+    assert linear[0]["speed"] == pytest.approx(25.0, rel=1e-12)
+    assert linear[0]["frequency"] == pytest.approx(3.5, rel=1e-12)
+    bisected = crossings(v, poles, lambda i: (lambda s: s - 25.0), rtol=1e-6)
+    assert bisected[0]["speed"] == pytest.approx(25.0, rel=1e-5)
+    assert crossings(v, -poles.real + 1j * poles.imag, None) == []     # from + to -

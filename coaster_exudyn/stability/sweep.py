@@ -207,24 +207,38 @@ def sweep_families(modes_at, speeds, *, f_min=0.5, f_max=60.0, n_families=12, bi
     fam = track_families(poles, shapes)
     result = SweepResult(v, fam, list(labels), [], False, dict(f_min=f_min, f_max=f_max))
     for k in range(fam.shape[1]):
-        for lo, hi in sign_changes(v, fam[:, k].real):
-            i = int(np.searchsorted(v, lo))
-            s0, s1 = fam[i, k].real, fam[i + 1, k].real
-            if bisect:
-                ref_shape = _family_shape(poles, shapes, fam, i, k)
+        def sigma_near(i, k=k):
+            """sigma(speed) of the pole that resembles family k's at speed i most."""
+            ref, ref_pole = _family_shape(poles, shapes, fam, i, k), fam[i, k]
 
-                def sigma_at(speed, ref=ref_shape, ref_pole=fam[i, k]):
-                    lam, sh = _poles_in_band(*modes_at(speed), f_min, f_max, n_families)
-                    score = _mac(ref[:, None], sh)[0] - np.abs(lam - ref_pole) / abs(ref_pole)
-                    return float(lam[int(np.argmax(score))].real)
-                vc = bisect_critical(sigma_at, lo, hi, rtol=rtol, sigma_lo=s0, sigma_hi=s1)
-            else:
-                vc = lo - s0 * (hi - lo) / (s1 - s0)
-            w = (vc - lo) / (hi - lo)
-            f = (1 - w) * abs(fam[i, k].imag) + w * abs(fam[i + 1, k].imag)
-            result.critical.append(dict(family=k, label=result.labels[k], speed=float(vc),
-                                        frequency=float(f / (2 * math.pi))))
+            def sigma_at(speed):
+                lam, sh = _poles_in_band(*modes_at(speed), f_min, f_max, n_families)
+                score = _mac(ref[:, None], sh)[0] - np.abs(lam - ref_pole) / abs(ref_pole)
+                return float(lam[int(np.argmax(score))].real)
+            return sigma_at
+        result.critical += crossings(v, fam[:, k], sigma_near if bisect else None, rtol, k,
+                                     result.labels[k])
     return result
+
+
+def crossings(v, poles, sigma_near=None, rtol=2e-3, family=0, label=""):
+    """The critical speeds of one family: each sign change of the real parts
+    of its ``poles`` (one per speed of ``v``) from - to + (:func:`.critical.sign_changes`), bisected
+    with ``sigma_near(i)`` (a function sigma(speed) [1/s] for the bracket
+    starting at speed index i; :func:`.critical.bisect_critical`, ``rtol``)
+    or, without it, interpolated linearly; the frequency [Hz] interpolated
+    at that speed. Returns the ``SweepResult.critical`` rows."""
+    out = []
+    for lo, hi in sign_changes(v, poles.real):
+        i = int(np.searchsorted(v, lo))
+        s0, s1 = poles[i].real, poles[i + 1].real
+        vc = (bisect_critical(sigma_near(i), lo, hi, rtol=rtol, sigma_lo=s0, sigma_hi=s1)
+              if sigma_near is not None else lo - s0 * (hi - lo) / (s1 - s0))
+        w = (vc - lo) / (hi - lo)
+        f = (1 - w) * abs(poles[i].imag) + w * abs(poles[i + 1].imag)
+        out.append(dict(family=family, label=label, speed=float(vc),
+                        frequency=float(f / (2 * math.pi))))
+    return out
 
 
 def speed_sweep(track, train, speeds, *, options=None, tangential=None, f_min=0.5, f_max=60.0,
@@ -312,12 +326,6 @@ def impulse_sweep(track, train, speeds, *, options=None, f_min=2.0, f_max=60.0, 
     tangential = True if options is None else bool(options.tangential)
     result = SweepResult(v, poles, [label], [], tangential,
                          dict(f_min=f_min, f_max=f_max, measure="impulse", channels=channels))
-    for lo, hi in sign_changes(v, poles[:, 0].real):
-        i = int(np.searchsorted(v, lo))
-        s0, s1 = poles[i, 0].real, poles[i + 1, 0].real
-        vc = (bisect_critical(lambda s: pole_at(s).real, lo, hi, rtol=rtol, sigma_lo=s0, sigma_hi=s1)
-              if bisect else lo - s0 * (hi - lo) / (s1 - s0))
-        w = (vc - lo) / (hi - lo)
-        f = ((1 - w) * poles[i, 0].imag + w * poles[i + 1, 0].imag) / (2 * math.pi)
-        result.critical.append(dict(family=0, label=label, speed=float(vc), frequency=float(f)))
+    result.critical += crossings(v, poles[:, 0], (lambda i: lambda s: pole_at(s).real)
+                                 if bisect else None, rtol, 0, label)
     return result
