@@ -222,9 +222,9 @@ def sweep_families(modes_at, speeds, *, f_min=0.5, f_max=60.0, n_families=12, bi
 
 
 def crossings(v, poles, sigma_near=None, rtol=2e-3, family=0, label=""):
-    """The critical speeds of one family: each sign change of the real parts
-    of its ``poles`` (one per speed of ``v``) from - to + (:func:`.critical.sign_changes`), bisected
-    with ``sigma_near(i)`` (a function sigma(speed) [1/s] for the bracket
+    """The critical speeds of one family: each sign change from - to + of
+    the real parts of its ``poles`` (one per speed of ``v``;
+    :func:`.critical.sign_changes`), bisected with ``sigma_near(i)`` (a function sigma(speed) [1/s] for the bracket
     starting at speed index i; :func:`.critical.bisect_critical`, ``rtol``)
     or, without it, interpolated linearly; the frequency [Hz] interpolated
     at that speed. Returns the ``SweepResult.critical`` rows."""
