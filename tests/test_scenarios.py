@@ -282,6 +282,10 @@ def test_report_command_keeps_the_runs_own_report_true_to_its_verdict(tmp_path, 
     assert "another limits table" in capsys.readouterr().out
     assert json.loads((out / "report.json").read_text())["verdict"] == "pass"
     assert json.loads(own.read_text())["verdict"] == "FAIL"
+    # nor over the run's own report when asked by --out (exit 2, nothing written)
+    assert cli.main(["report", str(out), "--limits", str(assessment.default_limits_path()),
+                     "--out", str(out / "real" / "report.html")]) == 2
+    assert json.loads(own.read_text())["verdict"] == "FAIL"
     run_scenario(Scenario.from_file(p).with_figures("report"), out, progress=False)
     assert not (out / "report.html").exists() and not (out / "report.json").exists()
 

@@ -193,6 +193,10 @@ def test_a_run_records_its_input_hashes_and_the_report_checks_them(failed_run):
     finally:
         (d / "straight.toml").write_text(text)
     assert "NO: the file changed since the run" in page
+    # another table than the run's is said to be that, not a changed file
+    page = write_report(out / "real", d / "other_table.html").read_text(encoding="utf-8")
+    row = re.search(r"<tr><td>limits</td>(.*?)</tr>", page[page.index("Traceability"):], re.S)
+    assert "not the table the run applied" in row.group(1)
 
 
 def test_report_exits_3_on_fail_and_0_on_pass(failed_run, capsys):

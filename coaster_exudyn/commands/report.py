@@ -65,6 +65,10 @@ def targets(directory, out=None, limits=None):
         note = "another limits table: the run's own report (real/report.html) keeps the run's"
     if out is None:
         out = default_report_path(d, own=not note)
+    elif note and Path(out).resolve() == default_report_path(d).resolve():
+        from ..errors import InputError
+        raise InputError(f"would replace the run's own report with a page that disagrees with "
+                         f"its summary.json ({note}); give another --out", where="--out")
     return out, limits, note
 
 

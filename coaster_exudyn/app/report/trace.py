@@ -60,7 +60,7 @@ def trace_rows(scenarios, L, now) -> list:
     rows.append(["runs saved", ", ".join(dates), "", "", ""])
     seen = set()
 
-    def add(kind, label, path, recorded):
+    def add(kind, label, path, recorded, differs="NO: the file changed since the run"):
         if path is None:
             rows.append([kind, label + " (file not known to this report)", "-", recorded or "-",
                          "-"])
@@ -71,7 +71,7 @@ def trace_rows(scenarios, L, now) -> list:
         seen.add(key)
         now_h = sha256_file(path)
         agree = "-" if recorded is None or now_h is None else (
-            "yes" if recorded == now_h else "NO: the file changed since the run")
+            "yes" if recorded == now_h else differs)
         rows.append([kind, f"{label} (<code>{html.escape(Path(path).name)}</code>)",
                      now_h or "unreadable", recorded or "not recorded", agree])
 
@@ -87,7 +87,9 @@ def trace_rows(scenarios, L, now) -> list:
     recorded = {_recorded_hash(sc.cases[0].result.metadata, sc.summary, "limits") for sc in scenarios}
     recorded.discard(None)
     add("limits", "the shipped practised table" if shipped else "the user's table",
-        L.source or None, recorded.pop() if len(recorded) == 1 else None)
+        L.source or None, recorded.pop() if len(recorded) == 1 else None,
+        # the run records the hash of its table, not its path: this may be another file
+        "NO: not the table the run applied (another table given, or its file changed since)")
     return rows
 
 
