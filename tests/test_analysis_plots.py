@@ -113,7 +113,7 @@ def test_psd_below_the_log_floor_is_a_gap_not_a_line_at_the_floor(tmp_path):
     assert np.all(np.isnan(car2.get_ydata()))                 # none drawn at 1e-12
     assert np.all(np.isfinite([ln.get_ydata() for ln in ax.get_lines()
                                if ln.get_label() == "car 1"][0]))
-    assert vp.FLOOR_LABEL in [x.get_text() for x in ax.get_legend().get_texts()]
+    assert vp.FLOOR_LABEL in [x.get_text() for x in fig.legends[0].get_texts()]
     # a value alone between two below the floor: its own marked point
     lone = np.array([1e-13, 3e-10, 1e-13, 2e-10, 3e-10])
     _, low = vp._floored_line(ax, np.arange(5.0), lone)

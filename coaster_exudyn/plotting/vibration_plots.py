@@ -57,14 +57,15 @@ FLOOR_LABEL = f"below {_FLOOR:.0e} g$^2$/Hz: a gap"
 """The legend's entry when a value lies below the log axes' floor."""
 
 
-def _legend_with_floor(ax, floored, **kw):
-    """The panel's legend, with :data:`FLOOR_LABEL` when ``floored``."""
+def _legend_with_floor(fig, ax, floored, **kw):
+    """The figure's legend below its panels (inside a panel it covered
+    data), from ``ax``'s lines, with :data:`FLOOR_LABEL` when ``floored``."""
     from matplotlib.lines import Line2D
     handles, labels = ax.get_legend_handles_labels()
     if floored:
         handles.append(Line2D([], [], ls="none"))
         labels.append(FLOOR_LABEL)
-    ax.legend(handles, labels, **kw)
+    fig.legend(handles, labels, ncol=len(labels), frameon=False, **kw)
 
 
 def _cases(results_by_case):
@@ -124,10 +125,11 @@ def max_psd_figure(results_by_case, which: str, axes=("y", "z"), t_offset=0.0, c
         named = []
         if which == "time" and clock is not None:
             named = clock.label(grid[:, col])
-    _legend_with_floor(grid[0, 0], floored, fontsize="small", ncol=2)
+    _legend_with_floor(fig, grid[0, 0], floored, fontsize="small", loc="lower center",
+                       bbox_to_anchor=(0.5, 0.0))
     from .layout import fixed_layout, top_margin
     fixed_layout(fig, top=top_margin(named, titled=True, suptitle=False), left=0.95,
-                 hspace=0.35, wspace=0.32)
+                 bottom=0.85, hspace=0.35, wspace=0.32)
     return fig
 
 
@@ -226,7 +228,7 @@ def plot_welch_psd(results_by_case, path, axes=("y", "z")) -> Path:
                          f"{_AXIS_NAME[axis]} ({level:.0%} band)", y=1.0)
             ax.grid(True, which="both", alpha=0.3)
         grid[-1, col].set_xlabel("frequency f [Hz]")
-    _legend_with_floor(grid[0, 0], floored, fontsize="small", ncol=2)
+    _legend_with_floor(fig, grid[0, 0], floored, fontsize="small", loc="outside lower center")
     return _save(fig, path)
 
 
@@ -308,7 +310,9 @@ def plot_element_band_rms(results_by_case, path, axis: str = "z") -> Path:
     handles, labels = grid[0, 0].get_legend_handles_labels()
     handles.append(Patch(facecolor="0.8", hatch="//", alpha=0.45))
     labels.append("hatched: dwell < 1 period of the band's low edge")
-    grid[0, 0].legend(handles, labels, fontsize="small", ncol=3)
+    # below the panels: inside one it covered a bar
+    fig.legend(handles, labels, fontsize="small", ncol=len(labels), frameon=False,
+               loc="outside lower center")
     return _save(fig, path)
 
 
