@@ -252,7 +252,8 @@ def test_report_verdict_is_the_summary_verdict_each_assessed_once(tmp_path, stri
     assert page["assessed"] == "by the run"
 
 
-def test_report_command_keeps_the_runs_own_report_true_to_its_verdict(tmp_path, capsys):
+def test_report_command_keeps_the_runs_own_report_true_to_its_verdict(tmp_path, capsys,
+                                                                       monkeypatch):
     """``report DIR`` of a scenario run assesses with the run's own limits
     table and writes its own real/report.html again (the same FAIL as
     summary.json); with another table it writes DIR/report.html beside it
@@ -270,10 +271,15 @@ def test_report_command_keeps_the_runs_own_report_true_to_its_verdict(tmp_path, 
     p.write_text(_scenario_text(track, extra='limits = "strict.toml"').replace(
         "duration = 1.0", "duration = 0.2"))
     out = tmp_path / "out"
-    run_scenario(Scenario.from_file(p).with_figures("report"), out, progress=False)
+    monkeypatch.chdir(tmp_path)       # the scenario named relative to where it is run
+    run_scenario(Scenario.from_file("tiny.toml").with_figures("report"), out, progress=False)
     own = out / "real" / "report.json"
     assert json.loads(own.read_text())["verdict"] == "FAIL"
+    (tmp_path / "elsewhere").mkdir()
+    monkeypatch.chdir(tmp_path / "elsewhere")   # and reported from another directory
     assert cli.main(["report", str(out)]) == 3
+    trace = (out / "real" / "report.html").read_text()
+    assert "unreadable" not in trace[trace.index("Traceability"):]
     assert json.loads(own.read_text())["verdict"] == "FAIL"
     assert "<code>strict.toml</code>" in (out / "real" / "report.html").read_text()
     assert not (out / "report.html").exists()

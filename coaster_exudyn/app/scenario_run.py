@@ -98,7 +98,10 @@ def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = No
     files = []
     track = scenario.load_track()
     train = scenario.load_train()
-    result = ScenarioResult(name=scenario.name, source=scenario.source,
+    # the scenario file by its absolute path: the report and plot of this
+    # directory find it (and its limits table) from any working directory
+    source = str(Path(scenario.source).resolve()) if scenario.source else ""
+    result = ScenarioResult(name=scenario.name, source=source,
                             track=str(scenario.track_path), train=str(scenario.train_path),
                             kind=scenario.kind, parameters=dict(parameters or {}),
                             input_hashes=input_hashes(scenario), directory=str(out))

@@ -246,9 +246,11 @@ def report_with_verdict(directory, out=None, limits=None, *, scenario=None, asse
     if many:
         body.append(_cases_table(scenarios))
     body.append("<h2>Traceability</h2>")
+    trace = trace_rows(scenarios, L, now)
+    # the digests wrap (64 characters each pushed the page wider than a window)
     body.append(table("traceability", ["item", "what", "SHA-256 (read now)",
                                        "SHA-256 (recorded by the run)", "agree"],
-                      trace_rows(scenarios, L, now), None))
+                      trace, [["", "", "hash", "hash", ""]] * len(trace)))
     body += _case_sections(scenarios, gp_of)
     body += _limits_section(L)
     out = default_report_path(directory) if out is None else Path(out)
