@@ -83,6 +83,8 @@ def test_nonuniform_time_is_resampled(tmp_path):
     header = files[0].read_text().splitlines()[0].split(",")
     assert header[:3] == ["time_s", "car1_x_g2_per_hz", "car1_y_g2_per_hz"]
     assert json.loads(files[2].read_text())["window"] == "hann"
+    # the tables say which signal they hold (a scenario's a_rel figures are another)
+    assert "high-passed" in json.loads(files[2].read_text())["signal"]
 
 
 def test_resample_keeps_uniform_grid():

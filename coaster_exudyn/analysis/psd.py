@@ -146,7 +146,13 @@ class VibrationPSD:
                     w.writerow([f"{x[k]:.9g}"] + [f"{v:.9g}" for v in cols[:, k]])
             written.append(path)
         path = out / "psd_parameters.json"
-        path.write_text(json.dumps(self.parameters, indent=2))
+        # what the tables hold, beside them (the scenario's figures of a_rel
+        # are another signal, ~1e4 times smaller: vibration/)
+        path.write_text(json.dumps(dict(
+            self.parameters,
+            signal="chassis g-load high-passed at cutoff_hz (the paper's method)",
+            time_s="centre of each spectrogram segment from the record's first sample"),
+            indent=2))
         written.append(path)
         return written
 
