@@ -161,7 +161,7 @@ def plot(directory, figures="summary", quiet=False) -> int:
         raise InputError("not a result directory: no summary.json (a scenario run) and no "
                          "arrays.npz + metadata.json (a real-system run)", source=d)
     pngs = sum(1 for f in files if str(f).endswith(".png"))
-    print(f"{pngs} figures ({len(files)} files with their CSV tables and the report) under {d}")
+    print(f"{pngs} figure{'' if pngs == 1 else 's'} ({len(files)} files with their CSV tables and the report) under {d}")
     return 0
 
 

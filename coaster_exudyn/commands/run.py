@@ -41,7 +41,8 @@ def report(result, out, cases=()) -> None:
               f"do are skipped" + (f"; cases not started: {', '.join(missing)}" if missing else ""))
     figs = [f for f in result.files if f.endswith(".png")]
     print(f"window t = {result.t_start:.2f} s + {result.duration:.2f} s; "
-          f"{len(figs)} figures under {Path(out)}; summary {Path(out) / 'summary.json'}")
+          f"{len(figs)} figure{'' if len(figs) == 1 else 's'} under {Path(out)}; "
+          f"summary {Path(out) / 'summary.json'}")
     verdict = result.judgement()
     if verdict is not None:
         print(f"{result.name}: {verdict.line()}")
