@@ -102,12 +102,15 @@ def plot_decay_map(decay_map, path, elements=None) -> Path:
         ax.set_xlabel("front-axle station s at the pulse [m]")
         ax.set_xlim(s_lo, s_hi)
     if elements:
-        top = axes[0, 0].secondary_xaxis("top")
         # elements shorter than 4 % of the axis would only overprint their neighbours
         mids = [(0.5 * (max(a, s_lo) + min(b, s_hi)), n) for n, (a, b) in elements.items()
                 if min(b, s_hi) - max(a, s_lo) > 0.04 * (s_hi - s_lo)]
-        top.set_xticks([m for m, _ in mids], [n for _, n in mids], fontsize=7, rotation=30)
+        for ax in axes[0]:          # over both columns
+            top = ax.secondary_xaxis("top")
+            top.set_xticks([m for m, _ in mids], [n for _, n in mids], fontsize=7, rotation=30)
     fig.suptitle(f"perturbation-decay map: pulse on {cfg.body}, {cfg.pulse_duration * 1e3:.0f} ms "
-                 f"half-sine ({cfg.force:g} N / {cfg.torque:g} N m)", fontsize=10)
+                 f"half-sine ({cfg.force:g} N / {cfg.torque:g} N m)"
+                 + ("; grey and white bands: track elements, named along the top" if elements
+                    else ""), fontsize=10)
     from .layout import save_figure
     return save_figure(fig, path, dpi=120)
