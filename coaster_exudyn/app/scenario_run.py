@@ -98,10 +98,8 @@ def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = No
     files = []
     track = scenario.load_track()
     train = scenario.load_train()
-    # the scenario file by its absolute path: the report and plot of this
-    # directory find it (and its limits table) from any working directory
-    source = str(Path(scenario.source).resolve()) if scenario.source else ""
-    result = ScenarioResult(name=scenario.name, source=source,
+    # by its absolute path: report and plot find it (and its limits) from anywhere
+    result = ScenarioResult(name=scenario.name, source=_absolute(scenario.source),
                             track=str(scenario.track_path), train=str(scenario.train_path),
                             kind=scenario.kind, parameters=dict(parameters or {}),
                             input_hashes=input_hashes(scenario), directory=str(out))
@@ -131,6 +129,11 @@ def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = No
                            else str(f) for f in files}) + ["summary.json"]
     result.save(out)
     return result
+
+
+def _absolute(path) -> str:
+    """``path`` resolved (a file named relative to the working directory), "" for none."""
+    return str(Path(path).resolve()) if path else ""
 
 
 def _clear_reports(out):
