@@ -160,8 +160,8 @@ class Recorder:
             self.stop_message = self._wheel_message(t, s, w, what)
             return False
         if self.callback is not None and self.callback(t, self.t_end, s) is False:
-            self.stop_message = (f"{run_time(t, self.t_start)}, s_z = {s:.3f} m: stopped on request "
-                                 f"(interrupted)")
+            # the caller names the stop (a case's status 'interrupted', the study's line)
+            self.stop_message = f"{run_time(t, self.t_start)}, s_z = {s:.3f} m: stopped on request"
             return False
         if self.progress and t >= self.next_report:
             wall = time.perf_counter() - self.wall0
