@@ -280,6 +280,10 @@ def test_report_command_keeps_the_runs_own_report_true_to_its_verdict(tmp_path, 
     assert cli.main(["report", str(out)]) == 3
     trace = (out / "real" / "report.html").read_text()
     assert "unreadable" not in trace[trace.index("Traceability"):]
+    # the library's default is the command's: the run's table, its own report
+    from coaster_exudyn.app.report import report_with_verdict
+    path, verdict = report_with_verdict(out)
+    assert path == out / "real" / "report.html" and verdict.status == "FAIL"
     assert json.loads(own.read_text())["verdict"] == "FAIL"
     assert "<code>strict.toml</code>" in (out / "real" / "report.html").read_text()
     assert not (out / "report.html").exists()

@@ -89,6 +89,17 @@ def build_scenario(scenario_path, params: dict):
                               track_overrides=track)
 
 
+def scenario_of(result):
+    """The Scenario a saved result (a ScenarioResult) was run from (a study
+    case's overrides applied), or None when its file is gone."""
+    from .scenario_file import Scenario
+    source = result.source
+    if not source or not Path(source).is_file():
+        return None
+    params = result.parameters or {}
+    return build_scenario(source, params) if params else Scenario.from_file(source)
+
+
 #: Scenario keys that are stations (a number [m] or an element reference).
 _STATIONS = {"ride.s_start", "window.s_from", "window.s_to"}
 

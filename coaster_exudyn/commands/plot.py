@@ -22,18 +22,6 @@ import numpy as np
 from ..errors import InputError
 
 
-def scenario_of(result):
-    """The Scenario a saved result (a ScenarioResult) was run from (a study
-    case's overrides applied), or None when its file is gone."""
-    from ..app.scenario_file import Scenario
-    from ..app.study import build_scenario
-    source = result.source
-    if not source or not Path(source).is_file():
-        return None
-    params = result.parameters or {}
-    return build_scenario(source, params) if params else Scenario.from_file(source)
-
-
 def plot_scenario_dir(directory, figures="summary", quiet=False, background=False) -> list:
     """Draw the figures of a scenario result directory; return the files.
 
@@ -47,6 +35,7 @@ def plot_scenario_dir(directory, figures="summary", quiet=False, background=Fals
     from ..app.scenario_file import Scenario
     from ..app.scenario_result import ScenarioResult
     from ..app.scenario_run import scenario_outputs
+    from ..app.study import scenario_of
     from ..ideal.saved import SavedRide
     from ..real.results import RideResult
     d = Path(directory)
@@ -161,7 +150,8 @@ def plot(directory, figures="summary", quiet=False) -> int:
         raise InputError("not a result directory: no summary.json (a scenario run) and no "
                          "arrays.npz + metadata.json (a real-system run)", source=d)
     pngs = sum(1 for f in files if str(f).endswith(".png"))
-    print(f"{pngs} figure{'' if pngs == 1 else 's'} ({len(files)} files with their CSV tables and the report) under {d}")
+    print(f"{pngs} figure{'' if pngs == 1 else 's'} ({len(files)} files with their CSV tables "
+          f"and the report) under {d}")
     return 0
 
 

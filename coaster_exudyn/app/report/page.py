@@ -196,6 +196,46 @@ def default_report_path(directory, own=True) -> Path:
     return d / "report.html"
 
 
+def _same_table(a, b) -> bool:
+    """Whether two limits arguments (a path or None: the shipped table) name one file."""
+    from ...analysis.assessment import default_limits_path
+    return Path(a or default_limits_path()).resolve() == Path(b or default_limits_path()).resolve()
+
+
+def report_target(directory, out=None, limits=None):
+    """(out, limits, note): where the report of ``directory`` goes and with
+    which table. A scenario run is assessed with its own limits table unless
+    ``limits`` names another, and its own report (``real/report.html``) is
+    written again only then and when the run finished; else the page goes
+    beside it (:data:`~coaster_exudyn.app.records.SECOND_REPORT`, ``note``
+    says why), so that the run's own report always agrees with its
+    ``summary.json``. InputError when ``out`` would replace the run's own
+    report with such a page. Other directories: ``out`` and ``limits`` as given."""
+    from ...errors import InputError
+    from ..scenario_result import ScenarioResult
+    from ..study import scenario_of
+    d = Path(directory)
+    if not is_scenario_run(d):
+        return out, limits, ""
+    result = ScenarioResult.load(d)
+    scenario = scenario_of(result)
+    note = ""
+    if limits is None and scenario is not None:
+        limits = scenario.analysis.get("limits")
+    if result.interrupted:
+        note = "the run did not finish: its own report (real/report.html) is for a finished run"
+    elif scenario is None:
+        note = f"the scenario file {result.source} is gone: the run's limits table is not known"
+    elif not _same_table(limits, scenario.analysis.get("limits")):
+        note = "another limits table: the run's own report (real/report.html) keeps the run's"
+    if out is None:
+        out = default_report_path(d, own=not note)
+    elif note and Path(out).resolve() == default_report_path(d).resolve():
+        raise InputError(f"would replace the run's own report with a page that disagrees with "
+                         f"its summary.json ({note}); give another --out", where="--out")
+    return out, limits, note
+
+
 def report_with_verdict(directory, out=None, limits=None, *, scenario=None, assessments=None):
     """Write the HTML report of a run, a scenario's ``real/`` or a study directory.
 
@@ -205,10 +245,11 @@ def report_with_verdict(directory, out=None, limits=None, *, scenario=None, asse
         A run directory, the ``real/`` directory of a scenario run, or a
         study directory with runs below it.
     out : str or Path, optional
-        Output file; default :func:`default_report_path` (a scenario run's
-        own ``real/report.html``, written again).
+        Output file; default :func:`report_target`'s (a scenario run's own
+        ``real/report.html`` only with the run's table, else ``report.html``).
     limits : str, Path or AssessmentLimits, optional
-        Limits table; default the shipped one.
+        Limits table; default a scenario run's own (:func:`report_target`),
+        else the shipped one.
     scenario : ScenarioResult or dict, optional
         The scenario's summary when the caller has it before ``summary.json``
         is written (:func:`coaster_exudyn.app.scenario.run_scenario`); else
@@ -231,6 +272,8 @@ def report_with_verdict(directory, out=None, limits=None, *, scenario=None, asse
     """
     from ...analysis.assessment import AssessmentLimits
     directory = Path(directory)
+    if out is None and not isinstance(limits, AssessmentLimits):
+        out, limits, _ = report_target(directory, None, limits)
     runs = find_runs(directory)
     L = limits if isinstance(limits, AssessmentLimits) else AssessmentLimits.from_file(limits)
     scenarios = build_scenarios(directory, runs, L, scenario, assessments)
