@@ -74,9 +74,10 @@ def dominant_body(lin, shape):
 
 
 def body_wheels(labels, body):
-    """Indices of the wheels that carry ``body`` (``carN``, ``carN.bogie_side``, ``front_axle``)."""
+    """Indices of the wheels that carry ``body`` (``carN``, ``carN.bogie_side``,
+    ``front_axle``: the wheel labels' car 0)."""
     car, _, bogie = body.partition(".bogie_")
-    n = 1 if car == "front_axle" else int(car[3:])
+    n = 0 if car == "front_axle" else int(car[3:])
     return [i for i, lab in enumerate(labels)
             if int(lab[0]) == n and (not bogie or lab[1] == bogie)]
 

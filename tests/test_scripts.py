@@ -137,6 +137,12 @@ def _frozen_check(mod, out):
     assert lines[0].startswith("case,body,s_first_m,s_last_m,frozen_lambda_1_s")
     assert (len(lines) - 1) % 3 == 0
     assert all(float(r.split(",")[4]) > 0.0 for r in lines[1:])
+    # the wheels of a body: the front axle's are the labels' car 0
+    labels = [(0, "left", "running", "front"), (1, "left", "running", "front"),
+              (1, "right", "side", "rear")]
+    assert mod.body_wheels(labels, "front_axle") == [0]
+    assert mod.body_wheels(labels, "car1.bogie_left") == [1]
+    assert mod.body_wheels(labels, "car1") == [1, 2]
 
 
 def _creep_curves(mod, out):

@@ -1,7 +1,6 @@
 """Figures of the ideal (one-DOF) ride, written to files (Agg, never a window)."""
 from __future__ import annotations
 
-
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
