@@ -122,6 +122,25 @@ def test_ideal_ride_stalls_mid_track_with_where_and_why(hill):
     assert pm < ride.stall_s < pm + 3.0
     assert "stalled" in ride.message and "element 'climb'" in ride.message
     assert abs(ride.v[-1]) <= STALL_SPEED + 1e-9
+    # the reason is computed once, by the ride: the message ends with it and
+    # the scenario's stall line quotes it
+    from coaster_exudyn.app.scenario_run import stall_text
+    from coaster_exudyn.tracks.pointmass import stall_reason
+    assert ride.stall_reason == stall_reason(hill, ride.stall_s)
+    assert ride.message.endswith("; " + ride.stall_reason)
+    assert stall_text(ride) == (f"the ideal ride stalls at t = {ride.stall_t:.2f} s: "
+                                f"{ride.stall_reason}")
+
+
+def test_a_start_at_rest_that_never_breaks_away_gives_its_reason_beside_the_message(hill):
+    # at rest on the level platform, no drive under the train's start: a
+    # stall at t = 0 with a message of its own and the track's reason beside
+    ride = simulate_ride(hill, short_car_train(), s_start=25.0, v_start=0.0, s_end=hill.length,
+                         drives=False, on_stall="flag")
+    assert ride.stalled and ride.stall_t == 0.0 and "nothing moves it" in ride.message
+    assert "element 'run'" in ride.stall_reason and ride.stall_reason not in ride.message
+    from coaster_exudyn.app.scenario_run import stall_text
+    assert stall_text(ride).endswith(ride.stall_reason)
 
 
 def test_conservative_chain_stalls_where_its_energy_is_spent(hill):
@@ -163,3 +182,4 @@ def test_a_stop_at_a_terminus_is_not_a_stall():
     flagged = simulate_ride(track, short_car_train(), s_start=20.0, v_start=3.0,
                             s_end=track.length, drag=False, rolling_resistance=False)
     assert not flagged.stalled and "stopped by the brake section 'end'" in flagged.message
+    assert flagged.stall_reason == ""

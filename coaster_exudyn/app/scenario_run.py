@@ -260,7 +260,7 @@ def _ideal_phase(scenario, track, train, limits, out, quiet, result, files, draw
     files += _write_ideal(out / "ideal", ride, track, train,
                           "ideal_ride" in scenario.analysis["figures"], drawer)
     result.ideal_ride_message = ride.message
-    result.stall = stall_text(track, ride)
+    result.stall = stall_text(ride)
     if result.stall:
         log(quiet, f"{scenario.name}: the ideal ride stalls: {result.stall}")
     log(quiet, f"{scenario.name}: assessing every seat over the whole ideal ride")
@@ -318,16 +318,15 @@ def _real_phase(scenario, track, train, ride, limits, out, quiet, stop, result, 
     return results, psds
 
 
-def stall_text(track, ride) -> str:
+def stall_text(ride) -> str:
     """Where and why the ideal ride stalled or rolled back, "" when it did not."""
     if not ride.stalled:
         return ""
-    if ride.stall_s is None:
+    reason = getattr(ride, "stall_reason", "")
+    if ride.stall_s is None or not reason:
         return ride.message or "the ideal ride stalls"
-    from ..tracks.pointmass import stall_reason
-    s_w = float(track.wrap(ride.stall_s)) if track.closed else float(ride.stall_s)
     t = f" at t = {ride.stall_t:.2f} s" if ride.stall_t is not None else ""
-    return f"the ideal ride stalls{t}: {stall_reason(track, s_w)}"
+    return f"the ideal ride stalls{t}: {reason}"
 
 
 def assess_ideal_ride(track, train, ride, limits=None):

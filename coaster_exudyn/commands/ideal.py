@@ -65,7 +65,7 @@ def _run(args) -> int:
         assessments[IDEAL_LABEL].to_csv(out / "assessment.csv")
     except InputError as exc:
         failures.append(f"whole-ride assessment: {exc}")
-    verdict = judge(assessments, stall=stall_text(track, ride) or None, failures=tuple(failures))
+    verdict = judge(assessments, stall=stall_text(ride) or None, failures=tuple(failures))
     np.savez_compressed(out / "ideal_ride.npz", t=ride.t, s_z=ride.s_z, v=ride.v, a=ride.a,
                         kinetic=ride.kinetic, potential=ride.potential,
                         dissipated=ride.dissipated, drive_work=ride.drive_work, gloads=acc)
@@ -77,11 +77,7 @@ def _run(args) -> int:
                    verdict=verdict.to_dict())
     (out / "summary.json").write_text(json.dumps(summary, indent=2, default=str))
     fig = plot_ideal_ride(ride, (t, acc), out / "ideal_ride.png", track=track)
-    reason = None
-    if ride.stalled and ride.stall_s is not None:
-        from ..tracks.pointmass import stall_reason
-        s_w = float(track.wrap(ride.stall_s)) if track.closed else float(ride.stall_s)
-        reason = stall_reason(track, s_w)
+    reason = ride.stall_reason if ride.stalled else ""
     # the message (summary.json keeps it whole) without the reason, which the
     # warning line gives once
     ended = ride.message.removesuffix(f"; {reason}") if reason else ride.message

@@ -228,6 +228,11 @@ class IdealRide:
     message : str
         What ended the ride; for a stall where (time, station) and why
         (the element and drive section, :func:`~coaster_exudyn.tracks.pointmass.stall_reason`).
+    stall_reason : str
+        For a stall, that sentence of why (the element, the drive section or
+        its absence, the slope; computed once, here), "" otherwise. A stop
+        or roll-back ends ``message`` with it; a start at rest that never
+        breaks away has a message of its own and this sentence beside it.
     options : dict
         The parameters of the run.
     """
@@ -245,6 +250,7 @@ class IdealRide:
     message: str
     length: float
     closed: bool
+    stall_reason: str = ""
     options: dict = field(default_factory=dict)
     _poly: object = field(default=None, repr=False)
 
@@ -326,20 +332,23 @@ def quintic_hermite(t, s, v, a):
 
 
 def _stop_verdict(track, t_stop, s_stop, s_track, rolled_back):
-    """(stalled, message) for a ride that ended at a stop event at time
-    ``t_stop`` [s], unwrapped station ``s_stop`` and track station ``s_track``
-    [m]: a stall, unless the train is held at a terminus
-    (:func:`~coaster_exudyn.tracks.pointmass.terminus_section`)."""
+    """(stalled, message, reason) for a ride that ended at a stop event at
+    time ``t_stop`` [s], unwrapped station ``s_stop`` and track station
+    ``s_track`` [m]: a stall, unless the train is held at a terminus
+    (:func:`~coaster_exudyn.tracks.pointmass.terminus_section`); ``reason``
+    the stall's :func:`~coaster_exudyn.tracks.pointmass.stall_reason`, which
+    ends the message ("" for a terminus)."""
     from ..tracks.pointmass import stall_reason, terminus_section
 
     d = None if rolled_back else terminus_section(track, s_track)
     if d is not None:
         return False, (f"stopped by the {d.kind} section {d.name!r} at the end of the track at "
-                       f"t = {t_stop:.3f} s, s_z = {s_stop:.3f} m")
+                       f"t = {t_stop:.3f} s, s_z = {s_stop:.3f} m"), ""
     how = ("rolled back (speed below 0)" if rolled_back else
            f"stopped (speed below {laws.STALL_SPEED:g} m/s; it would roll back or stand)")
+    reason = stall_reason(track, s_track)
     return True, (f"train stalled at t = {t_stop:.3f} s, s_z = {s_stop:.3f} m (track station "
-                  f"{s_track:.3f} m): {how}; {stall_reason(track, s_track)}")
+                  f"{s_track:.3f} m): {how}; {reason}"), reason
 
 
 def simulate_ride(track, train, *, s_start=0.0, v_start=0.0, t_end=None, s_end=None,
@@ -403,12 +412,13 @@ def simulate_ride(track, train, *, s_start=0.0, v_start=0.0, t_end=None, s_end=N
     t, y, a, MV, status = _integrate(track, tab, model, s_start, v_start, t_end, s_end,
                                      a_start, rtol, atol, max_step, dt_out)
     s, v = y[:, 0], y[:, 1]
-    stalled, stall_t, stall_s, message = _how_it_ended(track, tab, status, a_start, s_start,
-                                                       t[-1], s[-1], s_end)
+    stalled, stall_t, stall_s, message, reason = _how_it_ended(
+        track, tab, status, a_start, s_start, t[-1], s[-1], s_end)
     poly = quintic_hermite(t, s, v, a) if len(t) > 1 else None
     ride = IdealRide(t=t, s_z=s, v=v, a=a, kinetic=0.5 * MV[:, 0] * v * v, potential=MV[:, 1],
                      dissipated=y[:, 2], drive_work=y[:, 3], stalled=stalled, stall_s=stall_s,
                      stall_t=stall_t, message=message, length=tab.length, closed=track.closed,
+                     stall_reason=reason,
                      options=dict(s_start=s_start, v_start=v_start, t_end=t_end, s_end=s_end,
                                   drives=drives, drag=drag, rolling_resistance=rolling_resistance,
                                   air_density=air_density, drive_speed_band=drive_speed_band,
@@ -482,25 +492,30 @@ def _integrate(track, tab, model, s_start, v_start, t_end, s_end, a_start, rtol,
 
 
 def _how_it_ended(track, tab, status, a_start, s_start, t_final, s_final, s_end):
-    """(stalled, stall_t [s], stall_s [m], message) of a ride whose
+    """(stalled, stall_t [s], stall_s [m], message, reason) of a ride whose
     integration ended with ``status`` at time ``t_final`` and station
     ``s_final`` (unwrapped): a start that never broke away, a stop or
-    roll-back (:func:`_stop_verdict`), or a regular end."""
+    roll-back (:func:`_stop_verdict`), or a regular end; ``reason`` is the
+    stall's :func:`~coaster_exudyn.tracks.pointmass.stall_reason` ("" when
+    it did not stall)."""
+    from ..tracks.pointmass import stall_reason
     L = tab.length
     wrap = (lambda s: s % L) if track.closed else (lambda s: s)
     stalled = False
     stall_s = stall_t = None
+    reason = ""
     if a_start <= 0.0:
         stalled, stall_t, stall_s = True, 0.0, float(s_start)
         message = (f"train at rest at s_z = {s_start:.3f} m (track station {wrap(s_start):.3f} m) "
                    f"and nothing moves it: acceleration {a_start:.3g} m/s^2 at "
                    f"{3.0 * laws.SPEED_EPS:g} m/s (no drive there, no slope down that beats "
                    f"the rolling resistance)")
+        reason = stall_reason(track, wrap(stall_s))
     elif status in (kernel.STOP, kernel.ROLLBACK):
         stall_t = float(t_final)
         stall_s = float(s_final)
-        stalled, message = _stop_verdict(track, stall_t, stall_s, wrap(stall_s),
-                                         status == kernel.ROLLBACK)
+        stalled, message, reason = _stop_verdict(track, stall_t, stall_s, wrap(stall_s),
+                                                 status == kernel.ROLLBACK)
         if not stalled:
             stall_s = stall_t = None
     elif status == kernel.S_END:
@@ -509,4 +524,4 @@ def _how_it_ended(track, tab, status, a_start, s_start, t_final, s_final, s_end)
         message = f"left the open track at t = {t_final:.3f} s, s_z = {s_final:.3f} m"
     else:
         message = f"reached t_end = {t_final:.3f} s at s_z = {s_final:.3f} m"
-    return stalled, stall_t, stall_s, message
+    return stalled, stall_t, stall_s, message, reason
