@@ -267,3 +267,22 @@ def test_plot_fails_when_the_max_psd_figures_cannot_be_analysed(tmp_path, demo_t
     with pytest.raises(InputError, match="max-PSD figures of .*not finite"):
         plot(d, "max_psd_vs_time", quiet=True)
     assert cli.main(["plot", str(d), "--figures", "max_psd_vs_time", "--quiet"]) == 2
+
+
+def test_a_max_psd_figure_drawn_in_figures_is_not_drawn_again_under_vibration(
+        tmp_path, demo_track, train):
+    """``figures/max_psd_vs_*.png`` and ``vibration/max_psd_vs_*_relative.png``
+    are the same analysis of a_rel (measured: the same pixels on the demo):
+    with both sets chosen, the figure is drawn once, in ``figures/``; the
+    relative vibration alone still draws its own, and the CSV tables stay."""
+    from coaster_exudyn.commands.plot import plot
+    d = _synthetic_scenario(tmp_path, demo_track, train)
+    assert plot(d, "max_psd_vs_time,relative_vibration", quiet=True) == 0
+    vib = d / "vibration"
+    assert (d / "figures" / "max_psd_vs_time.png").is_file()
+    assert not (vib / "max_psd_vs_time_relative.png").exists()
+    for kept in ("max_psd_vs_frequency_relative.png", "max_psd_vs_time_paper_highpass.png",
+                 "relative/hill/max_psd_vs_time.csv"):
+        assert (vib / kept).is_file(), kept
+    assert plot(d, "relative_vibration", quiet=True) == 0
+    assert (vib / "max_psd_vs_time_relative.png").is_file()

@@ -83,19 +83,24 @@ def scenario_figures_job(scenario, results, psds, t_start, out, track=None):
     return files, errors
 
 
-def relative_vibration_files(scenario, results, track, train, d):
+def relative_vibration_files(scenario, results, track, train, d, with_max_psd=()):
     """The vibration as real minus ideal and by the paper's high pass under
     ``d`` (CSV and figures, :func:`~coaster_exudyn.plotting.vibration_plots.
     write_relative_vibration`), with the bands of the metrics (so that
-    ``band_rms.csv`` holds the numbers of ``summary.json``)."""
+    ``band_rms.csv`` holds the numbers of ``summary.json``).
+    ``with_max_psd``: the max-PSD figure names drawn beside it in
+    ``figures/`` (``max_psd_vs_time``, ``max_psd_vs_frequency``, of the
+    scenario's ``analysis.vibration`` signal), which it does not draw again."""
     from ..plotting.vibration_plots import write_relative_vibration
     an = scenario.analysis
     shortest = min(float(r.t[-1] - r.t[0]) for r in results.values())
     bands = [(f"{lo:g}-{hi:g} Hz", lo, hi) for lo, hi in an["bands_hz"]]
+    signal = an.get("vibration", VIBRATION_SIGNALS[0])
+    drawn = [(signal, name.removeprefix("max_psd_vs_")) for name in with_max_psd]
     return write_relative_vibration(results, track, d, train=train, bands=bands,
                                     window_s=min(an["window_s"], shortest),
                                     overlap=an["overlap"], cutoff_hz=an["cutoff_hz"],
-                                    order=an["order"])
+                                    order=an["order"], drawn=drawn)
 
 
 def animation_file(run_dir, path, frames=50):

@@ -495,8 +495,10 @@ def scenario_outputs(scenario, results, track, train, out, quiet, result, assess
     if "relative_vibration" in wanted:
         log(quiet, f"{scenario.name}: relative vibration")
         here = Drawer()             # in this process, whatever ``drawer`` is
+        # the max-PSD figures of the chosen set are drawn in figures/ (the same pixels)
+        beside = [n for n in ("max_psd_vs_time", "max_psd_vs_frequency") if n in an["figures"]]
         files += here.draw("relative_vibration", jobs.relative_vibration_files, scenario,
-                           results, track, train, out / "vibration")
+                           results, track, train, out / "vibration", beside)
         for what, exc in here.errors():
             _flag(result, what, exc, quiet)
     for what, exc in (drawer.errors() if flag_drawn else ()):   # before the report

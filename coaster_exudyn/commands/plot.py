@@ -27,7 +27,6 @@ def plot_scenario_dir(directory, figures="summary", quiet=False, background=Fals
 
     ``background``: the figures on a second process (``app.drawing``), the
     vibration and the report here at the same time (the ``plot`` command)."""
-    from dataclasses import replace
 
     from ..app.control import log
     from ..app.drawing import Drawer
@@ -80,9 +79,8 @@ def plot_scenario_dir(directory, figures="summary", quiet=False, background=Fals
                             if n in names)
             if outputs:
                 before = {k: len(c.errors) for k, c in result.cases.items()}
-                files += scenario_outputs(replace(scenario, analysis={
-                    **scenario.analysis, "figures": outputs}),
-                    results, track, train, d, quiet, result, drawer=drawer, flag_drawn=False)
+                files += scenario_outputs(scenario, results, track, train, d, quiet, result,
+                                          drawer=drawer, only=outputs, flag_drawn=False)
                 # a failed output (the report, the vibration) fails the command
                 failed = list(dict.fromkeys(e for k, c in result.cases.items()
                                             for e in c.errors[before[k]:]))

@@ -434,7 +434,8 @@ def plot_stability_map(s, zeta, freq, path) -> Path:
 def write_relative_vibration(results_by_case, track, out_dir, *, train=None,
                              bands=None, window_s: float = 1.0, overlap: float = 0.5,
                              confidence: float = 0.9, cutoff_hz: float = 0.5,
-                             order: int = 4, paper_highpass: bool = True) -> list[Path]:
+                             order: int = 4, paper_highpass: bool = True,
+                             drawn=()) -> list[Path]:
     """Analyse real-system results as a_rel = real - ideal and write CSV + figures.
 
     For every case the :class:`~coaster_exudyn.analysis.vibration.RelativeVibration`
@@ -450,7 +451,8 @@ def write_relative_vibration(results_by_case, track, out_dir, *, train=None,
       ``band_rms_relative.png``, ``element_band_rms_relative_{y,z}.png``
       (when the track has named elements), and with ``paper_highpass``
       ``max_psd_vs_time_paper_highpass.png``,
-      ``max_psd_vs_frequency_paper_highpass.png``.
+      ``max_psd_vs_frequency_paper_highpass.png`` (each max-PSD figure
+      unless in ``drawn``).
 
     Parameters
     ----------
@@ -468,6 +470,11 @@ def write_relative_vibration(results_by_case, track, out_dir, *, train=None,
         As :meth:`RelativeVibration.from_result`.
     paper_highpass : bool
         Also analyse and plot with the paper's high pass.
+    drawn : collection of (method, "time" | "frequency")
+        Max-PSD figures drawn elsewhere from the same analysis (a scenario
+        run's ``figures/max_psd_vs_*.png`` of its ``analysis.vibration``
+        signal: the same pixels), not drawn again here; their CSV tables
+        are written all the same.
 
     Returns
     -------
@@ -515,9 +522,12 @@ def write_relative_vibration(results_by_case, track, out_dir, *, train=None,
     meta = getattr(res0, "metadata", None) or {}
     t0 = res0.t_start if meta else 0.0
     clock = RideClock.of_result(res0, track) if meta else None
-    files.append(plot_max_psd_vs_time(rel, out / "max_psd_vs_time_relative.png",
-                                      t_offset=t0, clock=clock))
-    files.append(plot_max_psd_vs_frequency(rel, out / "max_psd_vs_frequency_relative.png"))
+    drawn = set(drawn)
+    if ("relative", "time") not in drawn:
+        files.append(plot_max_psd_vs_time(rel, out / "max_psd_vs_time_relative.png",
+                                          t_offset=t0, clock=clock))
+    if ("relative", "frequency") not in drawn:
+        files.append(plot_max_psd_vs_frequency(rel, out / "max_psd_vs_frequency_relative.png"))
     files.append(plot_welch_psd(rel, out / "welch_psd_relative.png"))
     files.append(plot_band_rms(rel, out / "band_rms_relative.png"))
     if len(first.element_names):
@@ -526,8 +536,10 @@ def write_relative_vibration(results_by_case, track, out_dir, *, train=None,
                 rel, out / f"element_band_rms_relative_{axis}.png", axis))
     if paper_highpass:
         hp = analysed["paper_highpass"]
-        files.append(plot_max_psd_vs_time(hp, out / "max_psd_vs_time_paper_highpass.png",
-                                          t_offset=t0, clock=clock))
-        files.append(plot_max_psd_vs_frequency(
-            hp, out / "max_psd_vs_frequency_paper_highpass.png"))
+        if ("paper_highpass", "time") not in drawn:
+            files.append(plot_max_psd_vs_time(hp, out / "max_psd_vs_time_paper_highpass.png",
+                                              t_offset=t0, clock=clock))
+        if ("paper_highpass", "frequency") not in drawn:
+            files.append(plot_max_psd_vs_frequency(
+                hp, out / "max_psd_vs_frequency_paper_highpass.png"))
     return files
