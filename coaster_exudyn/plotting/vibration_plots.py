@@ -481,8 +481,6 @@ def write_relative_vibration(results_by_case, track, out_dir, *, train=None,
     list of pathlib.Path
         Every file written.
     """
-    import csv
-
     from ..analysis import vibration as vib
     out = Path(out_dir)
     kw = dict(bands=vib.DEFAULT_BANDS if bands is None else bands, window_s=window_s,
@@ -501,10 +499,46 @@ def write_relative_vibration(results_by_case, track, out_dir, *, train=None,
     rel = analysed["relative"]
     if not rel:
         return files
+    files.append(_write_band_rms_comparison(rel, out / "band_rms_comparison.csv"))
+    from .elements import RideClock
+    res0 = next(iter(dict(results_by_case).values()))
+    meta = getattr(res0, "metadata", None) or {}
+    t0 = res0.t_start if meta else 0.0
+    clock = RideClock.of_result(res0, track) if meta else None
+    drawn = set(drawn)
+    files += _max_psd_pair(rel, out, "relative", drawn, t0, clock)
+    files.append(plot_welch_psd(rel, out / "welch_psd_relative.png"))
+    files.append(plot_band_rms(rel, out / "band_rms_relative.png"))
+    if len(next(iter(rel.values())).element_names):
+        for axis in ("y", "z"):
+            files.append(plot_element_band_rms(
+                rel, out / f"element_band_rms_relative_{axis}.png", axis))
+    if paper_highpass:
+        files += _max_psd_pair(analysed["paper_highpass"], out, "paper_highpass", drawn, t0,
+                               clock)
+    return files
+
+
+def _max_psd_pair(analysed, out, method, drawn, t0, clock) -> list:
+    """``max_psd_vs_{time,frequency}_<method>.png`` of ``analysed`` (case ->
+    RelativeVibration) under ``out``, but those in ``drawn``."""
+    files = []
+    if (method, "time") not in drawn:
+        files.append(plot_max_psd_vs_time(analysed, out / f"max_psd_vs_time_{method}.png",
+                                          t_offset=t0, clock=clock))
+    if (method, "frequency") not in drawn:
+        files.append(plot_max_psd_vs_frequency(analysed,
+                                               out / f"max_psd_vs_frequency_{method}.png"))
+    return files
+
+
+def _write_band_rms_comparison(rel, path) -> Path:
+    """Band RMS of a_rel per band, car and axis of every case (case ->
+    RelativeVibration) and each case's ratio to the first one, as CSV."""
+    import csv
     names = list(rel)
     first = rel[names[0]]
-    path = out / "band_rms_comparison.csv"
-    with path.open("w", newline="") as fh:
+    with Path(path).open("w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(["band", "lo_hz", "hi_hz", "car", "axis"]
                    + [f"{c}_rms_g" for c in names]
@@ -516,30 +550,4 @@ def write_relative_vibration(results_by_case, track, out_dir, *, train=None,
                     w.writerow([band, f"{lo:g}", f"{hi:g}", car + 1, axis]
                                + [f"{x:.6g}" for x in v]
                                + [f"{x / v[0]:.6g}" if v[0] > 0 else "nan" for x in v[1:]])
-    files.append(path)
-    from .elements import RideClock
-    res0 = next(iter(dict(results_by_case).values()))
-    meta = getattr(res0, "metadata", None) or {}
-    t0 = res0.t_start if meta else 0.0
-    clock = RideClock.of_result(res0, track) if meta else None
-    drawn = set(drawn)
-    if ("relative", "time") not in drawn:
-        files.append(plot_max_psd_vs_time(rel, out / "max_psd_vs_time_relative.png",
-                                          t_offset=t0, clock=clock))
-    if ("relative", "frequency") not in drawn:
-        files.append(plot_max_psd_vs_frequency(rel, out / "max_psd_vs_frequency_relative.png"))
-    files.append(plot_welch_psd(rel, out / "welch_psd_relative.png"))
-    files.append(plot_band_rms(rel, out / "band_rms_relative.png"))
-    if len(first.element_names):
-        for axis in ("y", "z"):
-            files.append(plot_element_band_rms(
-                rel, out / f"element_band_rms_relative_{axis}.png", axis))
-    if paper_highpass:
-        hp = analysed["paper_highpass"]
-        if ("paper_highpass", "time") not in drawn:
-            files.append(plot_max_psd_vs_time(hp, out / "max_psd_vs_time_paper_highpass.png",
-                                              t_offset=t0, clock=clock))
-        if ("paper_highpass", "frequency") not in drawn:
-            files.append(plot_max_psd_vs_frequency(
-                hp, out / "max_psd_vs_frequency_paper_highpass.png"))
-    return files
+    return Path(path)
