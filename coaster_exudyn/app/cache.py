@@ -18,8 +18,9 @@ What the key holds: the track file's content and the overrides applied to it
 geometry, wheel radii and contact stiffness, rolling resistance, drag area,
 ...) except the wheels' tangential (Polach) law, which the ideal ride does
 not use, the ride options, the package version and the source of the ideal
-ride's modules (``coaster_exudyn/ideal/*.py``, so that a changed
-integrator is not answered from an old cache). A study that varies
+ride's and the track's modules (``coaster_exudyn/ideal/*.py``,
+``coaster_exudyn/tracks/*.py``, so that a changed integrator or track
+evaluation is not answered from an old cache). A study that varies
 ``train.wheel_types.*.mu0`` computes one ideal ride; one that varies
 ``train.car.mass`` one per mass.
 
@@ -103,11 +104,14 @@ _code: list = []
 
 
 def _code_digest() -> str:
-    """Digest of the ideal ride's source files (read once per process)."""
+    """Digest of the ideal ride's source files (read once per process): the
+    ride's modules and the track's, whose geometry, drive sections and
+    stall reasons it integrates and quotes."""
     if not _code:
         h = hashlib.sha256()
-        for p in sorted((Path(__file__).resolve().parents[1] / "ideal").glob("*.py")):
-            h.update(p.name.encode())
+        package = Path(__file__).resolve().parents[1]
+        for p in sorted([*(package / "ideal").glob("*.py"), *(package / "tracks").glob("*.py")]):
+            h.update(f"{p.parent.name}/{p.name}".encode())
             h.update(p.read_bytes())
         _code.append(h.hexdigest())
     return _code[0]
