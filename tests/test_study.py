@@ -27,6 +27,10 @@ TRAIN = ROOT / "models" / "default.toml"
 
 TRACK_TEXT = straight_track_toml("runway", "runway", 80.0)
 
+HANG_S = 60.0
+"""Wait for an interrupted study's exit at most this long [s]: only a hang
+fails on it (the machine is shared; the latency is not asserted)."""
+
 
 def _scenario_text(duration=0.2):
     # a straight track and no figures: the cheapest real run with creep
@@ -199,6 +203,33 @@ def test_sigint_stops_a_run_with_a_partial_result(tmp_path):
     assert "s into the run (ride t = " in summary["cases"]["tangential"]["message"]
     meta = json.loads((out / "real" / "tangential" / "metadata.json").read_text())
     assert meta["partial"] is True
+
+
+def test_sigint_in_a_study_skips_its_figures(tmp_path):
+    """Ctrl-C in a study's second case, the first done: exit 130, the table
+    written with the done case, none of the metric-against-parameter
+    figures drawn (before the fix they were, after the signal: 4 figures
+    and 5 s more)."""
+    study = _files(tmp_path, duration=2.0)
+    out = tmp_path / "out"
+    proc = _cli("study", study, "--out", out, "--workers", "1")
+    specs = Study.from_file(study).resolve(out)
+    second = Path(specs[1].directory)
+    deadline = time.monotonic() + 600
+    while (read_case(second) or {}).get("status") != "running":
+        assert proc.poll() is None, proc.communicate()
+        assert time.monotonic() < deadline
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    try:
+        rc = proc.wait(timeout=HANG_S)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        raise
+    assert rc == 130
+    assert read_case(specs[0].directory)["status"] == "done"
+    assert specs[0].key in (out / "results.csv").read_text()
+    assert not list(out.glob("plots/*.png"))
 
 
 def test_interrupted_cases_are_counted_apart_and_not_listed_as_failed(tmp_path, capsys):

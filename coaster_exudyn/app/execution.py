@@ -265,7 +265,7 @@ def run_study(study, out_dir, workers=None, dask=None, scheduler=None, quiet=Fal
     quiet : bool
         No progress output.
     plots : bool
-        Write the metric-against-parameter figures.
+        Write the metric-against-parameter figures (not after a Ctrl-C).
     figures : str
         The figures of every case (:func:`coaster_exudyn.app.figures.figure_names`):
         ``"none"`` (default), ``"summary"`` (the scenario's), ``"all"``.
@@ -298,13 +298,16 @@ def run_study(study, out_dir, workers=None, dask=None, scheduler=None, quiet=Fal
     from .results import collect
     result = collect(study, specs, out)
     timeline.mark("table_written")
-    if plots and result.rows:
+    stopped = interrupted or result.interrupted
+    if plots and result.rows and not stopped:
+        # a Ctrl-C skips the figures (the table is written; `study` again
+        # resumes and draws them)
         from ..plotting.study_plots import plot_metrics_vs_parameters
         plot_metrics_vs_parameters(result, out / "plots")
         timeline.mark("plots_written")
     timeline.write(out / "timeline.json", specs, backend, workers or os.cpu_count() or 1,
                    timeline.start_method)
-    if interrupted or result.interrupted:
+    if stopped:
         code = EXIT_INTERRUPTED
     else:
         code = 0 if not result.failed else 1

@@ -456,8 +456,10 @@ def run_stability_study(study, out_dir, *, workers=None, dask=None, scheduler=No
                              scheduler=scheduler, quiet=quiet, name=f"stability study {study.name}",
                              warm=(warm_worker, ()))
     result = collect(study, specs, out)
-    files = write_charts(study, specs, result, out, plots=plots)
-    if interrupted or result.interrupted:
+    stopped = interrupted or result.interrupted
+    # a Ctrl-C writes the charts' tables, not their figures (run again to resume)
+    files = write_charts(study, specs, result, out, plots=plots and not stopped)
+    if stopped:
         return result, files, EXIT_INTERRUPTED
     return result, files, 0 if not result.failed else 1
 
