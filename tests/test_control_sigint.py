@@ -82,7 +82,10 @@ def _interrupt(scenario, out, marker, *extra):
 
 
 def _summary(out):
-    return json.loads((out / "summary.json").read_text())
+    """summary.json, read as strictly as other tools read JSON (no NaN)."""
+    def refuse(name):
+        raise ValueError(f"summary.json is not JSON: {name}")
+    return json.loads((out / "summary.json").read_text(), parse_constant=refuse)
 
 
 def test_sigint_in_the_ideal_ride(tmp_path):

@@ -59,13 +59,13 @@ Normal-contact-only runs have no creep forces: their E_rel is 0.
 from __future__ import annotations
 
 import csv
-import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from .. import jsonfile
 from .decay import fit_decay
 from ..errors import InputError
 from ..tracks.track import element_index
@@ -193,8 +193,7 @@ class DecayMap:
                     w.writerow({k: _fmt(r.get(k, "")) for k in keys})
             files.append(path)
         path = d / "decay_meta.json"
-        path.write_text(json.dumps({**self.metadata, "failures": list(self.failures)}, indent=2,
-                                   default=str))
+        path.write_text(jsonfile.dumps({**self.metadata, "failures": list(self.failures)}))
         files.append(path)
         if self.stability is not None:
             path = d / "decay_stability.csv"

@@ -35,11 +35,11 @@ from this module.
 from __future__ import annotations
 
 import csv
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from .. import jsonfile
 from .filters import butterworth_highpass
 from .signals import (UNIFORM_RTOL, is_uniform,  # noqa: F401
                       resample_uniform, spectrogram_psd)
@@ -148,11 +148,10 @@ class VibrationPSD:
         path = out / "psd_parameters.json"
         # what the tables hold, beside them (the scenario's figures of a_rel
         # are another signal, ~1e4 times smaller: vibration/)
-        path.write_text(json.dumps(dict(
+        path.write_text(jsonfile.dumps(dict(
             self.parameters,
             signal="chassis g-load high-passed at cutoff_hz (the paper's method)",
-            time_s="centre of each spectrogram segment from the record's first sample"),
-            indent=2))
+            time_s="centre of each spectrogram segment from the record's first sample")))
         written.append(path)
         return written
 

@@ -85,12 +85,12 @@ References
 from __future__ import annotations
 
 import csv
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from .. import jsonfile
 from .filters import butterworth_highpass
 from .psd import (AXES, car_axes_array, max_psd_vs_frequency,
                   max_psd_vs_time)
@@ -438,7 +438,7 @@ class RelativeVibration:
                if self.element_samples[e, c]
                for j, a in enumerate(AXES) for b, (nm, lo, _) in enumerate(self.bands)])
         path = out / "vibration_parameters.json"
-        path.write_text(json.dumps(self.parameters, indent=2))
+        path.write_text(jsonfile.dumps(self.parameters))
         written.append(path)
         return written
 

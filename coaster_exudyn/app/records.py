@@ -15,6 +15,7 @@ import json
 import os
 from pathlib import Path
 
+from .. import jsonfile
 from ..errors import InputError
 
 REPORT = Path("real") / "report.html"
@@ -42,9 +43,10 @@ INTERRUPTED = "interrupted"
 
 
 def write_json(path, data) -> None:
-    """Write ``data`` as JSON to ``path`` atomically (a temporary file replaced)."""
+    """Write ``data`` as JSON to ``path`` atomically (a temporary file replaced;
+    a non-finite number as null, :mod:`coaster_exudyn.jsonfile`)."""
     tmp = Path(str(path) + ".tmp")
-    tmp.write_text(json.dumps(data, indent=2, default=str))
+    tmp.write_text(jsonfile.dumps(data))
     os.replace(tmp, path)
 
 

@@ -203,7 +203,9 @@ def collect(study, specs, out_dir, contact_of=lambda spec: "") -> StudyResult:
                 res.verdicts.append(dict(case=spec.index, key=spec.key, contact=contact,
                                          verdict=v))
             row.update({p: spec.axes.get(p, spec.parameters.get(p)) for p in res.parameters})
-            row.update(c.get("metrics", {}))
+            # a metric saved as null (no value: coaster_exudyn.jsonfile) is NaN
+            row.update({k: math.nan if m is None else m
+                        for k, m in c.get("metrics", {}).items()})
             res.rows.append(row)
     res.to_csv(out / "results.csv")
     res.to_netcdf(out / "results.nc")

@@ -3,13 +3,11 @@ directory (``summary.json``), with a :class:`CaseOutcome` per contact case;
 written by :func:`coaster_exudyn.app.scenario_run.run_scenario`."""
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
-
+from .. import jsonfile
 from .records import read_summary
 
 STATUSES = ("ok", "partial", "interrupted", "failed")
@@ -143,7 +141,7 @@ class ScenarioResult:
         data["partial"] = self.interrupted or any(c.status in ("partial", "interrupted")
                                                   for c in self.cases.values())
         data["cases"] = {k: vars(c) for k, c in self.cases.items()}
-        (d / "summary.json").write_text(json.dumps(data, indent=2, default=_json_default))
+        (d / "summary.json").write_text(jsonfile.dumps(data))
         self.directory = str(d)
         return d / "summary.json"
 
@@ -155,6 +153,9 @@ class ScenarioResult:
         data.pop("ok", None)
         data.pop("partial", None)
         cases = {k: CaseOutcome(**v) for k, v in data.pop("cases", {}).items()}
+        for key in ("t_start", "duration"):     # null: no window (jsonfile)
+            if key in data:
+                data[key] = jsonfile.number(data[key])
         return cls(**data, cases=cases, directory=str(d))
 
     def ride_result(self, case: str):
@@ -164,12 +165,3 @@ class ScenarioResult:
         if c is None or not c.directory:
             raise KeyError(f"no saved time series for case {case!r}; cases: {list(self.cases)}")
         return RideResult.load(Path(self.directory) / c.directory)
-
-
-def _json_default(o):
-    """The JSON value of a numpy array or scalar (else its text)."""
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    if isinstance(o, (np.floating, np.integer, np.bool_)):
-        return o.item()
-    return str(o)

@@ -17,12 +17,12 @@ its limits; 130 interrupted.
 """
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 
 import numpy as np
 
+from .. import jsonfile
 from ..errors import EXIT_STATUS_HELP, InputError
 
 DEFAULT_TRAIN = Path(__file__).resolve().parents[2] / "models" / "default.toml"
@@ -75,7 +75,7 @@ def _run(args) -> int:
                    gloads_min=acc.min(axis=(0, 1)).tolist(),
                    gloads_max=acc.max(axis=(0, 1)).tolist(), options=ride.options,
                    verdict=verdict.to_dict())
-    (out / "summary.json").write_text(json.dumps(summary, indent=2, default=str))
+    (out / "summary.json").write_text(jsonfile.dumps(summary))
     fig = plot_ideal_ride(ride, (t, acc), out / "ideal_ride.png", track=track)
     reason = ride.stall_reason if ride.stalled else ""
     # the message (summary.json keeps it whole) without the reason, which the

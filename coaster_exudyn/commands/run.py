@@ -16,6 +16,7 @@ saved with ``partial: true``).
 """
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 from ..app.control import StopRequest, compiled_here
@@ -40,7 +41,10 @@ def report(result, out, cases=()) -> None:
         print(f"{result.name}: interrupted; no report, and the figures and analyses still to "
               f"do are skipped" + (f"; cases not started: {', '.join(missing)}" if missing else ""))
     figs = [f for f in result.files if f.endswith(".png")]
-    print(f"window t = {result.t_start:.2f} s + {result.duration:.2f} s; "
+    window = ("no window (stopped before it was placed)"
+              if math.isnan(result.t_start) or math.isnan(result.duration)
+              else f"window t = {result.t_start:.2f} s + {result.duration:.2f} s")
+    print(f"{window}; "
           f"{len(figs)} figure{'' if len(figs) == 1 else 's'} under {Path(out)}; "
           f"summary {Path(out) / 'summary.json'}")
     verdict = result.judgement()

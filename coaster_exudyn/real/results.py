@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import jsonfile
 from ..contact import kernel as contact_kernel
 
 DIAG_NAMES = tuple(contact_kernel.DIAG_COLUMNS[i] for i in range(contact_kernel.D_NCOLS))
@@ -189,7 +190,7 @@ class RideResult:
         meta.update(partial=self.partial, message=self.message,
                     wheel_labels=[list(x) for x in self.wheel_labels],
                     wheel_diag_columns=list(DIAG_NAMES))
-        (d / "metadata.json").write_text(json.dumps(meta, indent=2, default=_json_default))
+        (d / "metadata.json").write_text(jsonfile.dumps(meta))
         return d
 
     @classmethod
@@ -243,13 +244,3 @@ def attach_seat_loads(result, track, train, a, car_omega, car_alpha, kin=None):
                                     seat_rotation=real.seat_rotation.tolist(),
                                     car_of_seat=real.car_of_seat.tolist())
     return result
-
-
-def _json_default(o):
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    if isinstance(o, (np.floating, np.integer)):
-        return o.item()
-    if isinstance(o, Path):
-        return str(o)
-    return str(o)

@@ -6,12 +6,12 @@ from __future__ import annotations
 
 import datetime as _dt
 import html
-import json
 import os
 from pathlib import Path
 
 import numpy as np
 
+from ... import jsonfile
 from ..records import REPORT, SECOND_REPORT, part_path
 from .cases import comfort_words
 from .markup import CSS, fmt, img, num, table, verdict_box
@@ -95,7 +95,7 @@ def _write_report_json(path, verdict, scenarios, by_the_run):
                        assessments={k: sum(1 for f in a.findings if f.passed is False)
                                     for k, a in sc.assessments().items()})
                        for sc in scenarios})
-    path.write_text(json.dumps(summary, indent=2, default=str))
+    path.write_text(jsonfile.dumps(summary))
 
 
 def _page_verdict(directory, scenarios):
