@@ -242,15 +242,35 @@ def test_a_stopped_group_is_interrupted_not_done_and_reads_back_as_not_run(tmp_p
         assert back["partial"] and "interrupted" in back["message"]
 
 
+_FRESH = "COASTER_EXUDYN_FRESH_FORK_TEST"
+"""Set in the fresh process the fork test starts when this one cannot fork."""
+
+
 def test_pulses_forked_off_the_baseline_are_their_separate_runs_to_the_bit(tmp_path):
     """A group's pulse runs branched off its baseline by os.fork at the
     pulse (the solver's whole state carried on) give the arrays of the same
     runs each computed alone, to the bit; each branch counts only what it
     computed after the branch (no build or settle, its integrated seconds
     from the branch on), and the baseline does not count its waits."""
+    import os
+    import subprocess
+    import sys
     from coaster_exudyn.app.decay_runs import can_fork
-    if not can_fork():
+    if not sys.platform.startswith("linux"):
         pytest.skip("pulses are branched by os.fork on Linux only")
+    if not can_fork():
+        # this process runs another thread (a Dask test before this one
+        # leaves distributed's offload thread), so it would not fork: the
+        # test runs in a fresh pytest process instead, never skipped on Linux
+        assert os.environ.get(_FRESH) != "1", "a fresh process that cannot fork"
+        proc = subprocess.run(
+            [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-p", "no:xdist",
+             f"{__file__}::test_pulses_forked_off_the_baseline_are_their_separate_runs_to_the_bit",
+             "--basetemp", str(tmp_path / "fresh")],
+            env=dict(os.environ, **{_FRESH: "1"}), capture_output=True, text=True,
+            cwd=str(ROOT))
+        assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+        return
     cfg = config(tmp_path, s_from=20.0, s_to=20.0, directions=("lateral", "yaw"),
                  cases=("tangential",), pre=0.05, post=0.6, f_min=2.0)
     ride = constant_speed_ride(0.0, 10.0, t_end=10.0)
@@ -272,7 +292,6 @@ def test_pulses_forked_off_the_baseline_are_their_separate_runs_to_the_bit(tmp_p
         release.set()
         other.join()
     assert code == 0 and dm.rows == maps[True][0].rows
-    import os
     assert {json.loads(p.read_text())["pid"] for p in (tmp_path / "thread" / "runs").glob(
         "*/case.json")} == {os.getpid()}
     runs = sorted(p.parent.name for p in (maps[True][1] / "runs").glob("*/run.npz"))
