@@ -286,3 +286,55 @@ def test_a_max_psd_figure_drawn_in_figures_is_not_drawn_again_under_vibration(
         assert (vib / kept).is_file(), kept
     assert plot(d, "relative_vibration", quiet=True) == 0
     assert (vib / "max_psd_vs_time_relative.png").is_file()
+
+
+def test_a_report_holds_only_the_cases_its_run_lists(tmp_path, demo_track, train, capsys):
+    """A run interrupted over an earlier one leaves the earlier one's other
+    cases under ``real/`` (the README walk: a "Real run: tangential"
+    section from the run before, its worst finding tagged with it, while
+    summary.json listed only ``normal``). The report takes the cases the
+    run's summary.json lists and says which it left out."""
+    import json
+    import shutil
+    d = _synthetic_scenario(tmp_path, demo_track, train)        # lists real/hill
+    shutil.copytree(d / "real" / "hill", d / "real" / "earlier")
+    assert cli.main(["report", str(d)]) in (0, 3)
+    out = capsys.readouterr().out
+    page = (d / "report.html").read_text(encoding="utf-8")
+    assert "earlier" not in json.loads((d / "report.json").read_text())["worst_label"]
+    assert "Real run: hill" in page and "Real run: earlier" not in page, out
+    assert "left out real/earlier" in page
+    # none of them this run's: an error naming the directory, nothing written
+    (d / "summary.json").write_text(json.dumps({**json.loads((d / "summary.json").read_text()),
+                                                "cases": {}}))
+    (d / "report.html").unlink()
+    assert cli.main(["report", str(d)]) == 2
+    assert "no case of this run was saved" in capsys.readouterr().err
+    assert not (d / "report.html").exists()
+
+
+def test_a_run_removes_what_the_earlier_run_in_its_directory_listed(tmp_path):
+    """A new run in a directory removes the files the earlier run's
+    summary.json lists (the README walk: 61 old figures beside a shorter
+    run's, looking current), and only those: a user's own file stays, with
+    its directory; a listed path outside the directory is never touched.
+    ``plot DIR`` adds what it draws to that list."""
+    import json
+    from coaster_exudyn.app.records import list_files
+    from coaster_exudyn.app.scenario_run import clear_earlier_run
+    d = tmp_path / "run"
+    for rel in ("figures/a.png", "vibration/relative/x/t.csv", "real/old/arrays.npz",
+                "figures/mine.txt"):
+        (d / rel).parent.mkdir(parents=True, exist_ok=True)
+        (d / rel).write_text("x")
+    (tmp_path / "outside.txt").write_text("keep")
+    (d / "summary.json").write_text(json.dumps({"name": "earlier", "files": [
+        "figures/a.png", "real/old/arrays.npz", "../outside.txt", "summary.json"]}))
+    list_files(d, [d / "vibration" / "relative" / "x" / "t.csv", tmp_path / "outside.txt"])
+    listed = json.loads((d / "summary.json").read_text())["files"]
+    assert "vibration/relative/x/t.csv" in listed and listed.count("../outside.txt") == 1
+    assert clear_earlier_run(d) == 4
+    assert (d / "figures" / "mine.txt").read_text() == "x"          # not listed: kept
+    assert not (d / "real").exists() and not (d / "vibration").exists()
+    assert (tmp_path / "outside.txt").read_text() == "keep"
+    assert not (d / "summary.json").exists() and clear_earlier_run(d) == 0

@@ -68,6 +68,25 @@ def read_summary(directory) -> dict:
         raise InputError(f"no readable summary.json: {exc}", source=d) from None
 
 
+def list_files(directory, files) -> None:
+    """Add ``files`` (written later into a scenario run's ``directory``, by
+    ``plot DIR``) to the ``files`` its ``summary.json`` lists, so that the
+    next run there removes them with the rest; nothing else of the record
+    changes. No summary: nothing to do."""
+    d = Path(directory)
+    try:
+        data = read_summary(d)
+    except InputError:
+        return
+    root = d.resolve()
+    rel = {str(Path(f).resolve().relative_to(root)) for f in files
+           if Path(f).resolve().is_relative_to(root)}
+    listed = list(data.get("files") or [])
+    data["files"] = sorted(set(listed) | rel)
+    if data["files"] != sorted(listed):
+        write_json(d / "summary.json", data)
+
+
 _file_digests: dict = {}
 
 

@@ -25,7 +25,7 @@ from . import scenario_figures as jobs
 from .control import RunProgress, StopRequest, compiled_here, log
 from ..plotting.layout import files_written
 from .drawing import Drawer
-from .records import REPORT, SECOND_REPORT, part_path as _part, sha256_file
+from .records import REPORT, SECOND_REPORT, part_path as _part, read_summary, sha256_file
 from .scenario_file import Scenario
 from .scenario_result import CaseOutcome, ScenarioResult
 
@@ -103,7 +103,8 @@ def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = No
                             track=str(scenario.track_path), train=str(scenario.train_path),
                             kind=scenario.kind, parameters=dict(parameters or {}),
                             input_hashes=input_hashes(scenario), directory=str(out))
-    _clear_reports(out)
+    if cleared := clear_earlier_run(out):
+        log(quiet, f"{scenario.name}: removed the {cleared} files of the earlier run in {out}")
     # a drawing process only for figures (the report and the vibration are made here)
     background = bool(background_figures
                       and set(scenario.analysis["figures"]) - {"report", "relative_vibration"})
@@ -136,13 +137,37 @@ def _absolute(path) -> str:
     return str(Path(path).resolve()) if path else ""
 
 
-def _clear_reports(out):
-    """Remove a report left by an earlier run in ``out`` (or its part, of a
-    run killed before its end, or ``report DIR``'s second page): it would
-    contradict this run."""
+def clear_earlier_run(out) -> int:
+    """Remove what an earlier run left in ``out``: its report (or its part,
+    of a run killed before its end, or ``report DIR``'s second page), which
+    would contradict this run, and every file its ``summary.json`` lists
+    (figures, case directories' arrays and tables, ``plot DIR``'s figures),
+    which would sit beside this run's and look current (a case this run
+    does not reach, a figure it does not draw). Only listed files inside
+    ``out`` are removed, then the directories they leave empty. Returns how
+    many files were removed."""
+    out = Path(out)
     for name in (REPORT, _part(REPORT), SECOND_REPORT):
         (out / name).unlink(missing_ok=True)
         (out / name).with_suffix(".json").unlink(missing_ok=True)
+    try:
+        listed = read_summary(out).get("files") or []
+    except InputError:
+        return 0
+    root, removed, dirs = out.resolve(), 0, set()
+    for rel in listed:
+        path = (out / str(rel)).resolve()
+        if not path.is_relative_to(root) or path == root or not path.is_file():
+            continue
+        path.unlink()
+        removed += 1
+        dirs.update(d for d in path.parents if d.is_relative_to(root) and d != root)
+    for d in sorted(dirs, key=lambda x: len(x.parts), reverse=True):
+        try:
+            d.rmdir()               # only if empty: a user's own file keeps its directory
+        except OSError:
+            pass
+    return removed
 
 
 def _publish_report(out, files):

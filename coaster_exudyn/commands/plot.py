@@ -89,6 +89,8 @@ def plot_scenario_dir(directory, figures="summary", quiet=False, background=Fals
         failed = [f"{what}: {exc}" for what, exc in errors] + failed
     finally:
         files += drawer.close()
+        from ..app.records import list_files
+        list_files(d, files)        # the next run in d removes them with the rest
     if failed:
         raise InputError("; ".join(dict.fromkeys(failed)) + f" (the other {len(files)} figure "
                          f"files are written)", source=d)

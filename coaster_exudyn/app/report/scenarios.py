@@ -129,9 +129,14 @@ def _scenario_report(directory, key, rs, L, given, assessments) -> ScenarioRepor
     and train with the case's overrides), the whole ride and the verdict."""
     from ...analysis.verdict import judge
     sdir = key if (rs and scenario_dir(rs[0]) == key) else None
+    summary, note = scenario_summary(sdir, given)
+    rs, left = _the_runs_cases(sdir, rs, summary)
+    if left:
+        note = "; ".join(filter(None, (note, (
+            f"left out {', '.join(left)}: not a case of this run (summary.json does not "
+            "list it: an earlier run's)"))))
     names = [r.name if sdir is not None else
              (str(r.relative_to(directory)) if r != directory else r.name) for r in rs]
-    summary, note = scenario_summary(sdir, given)
     train_overrides, track_overrides = case_overrides(sdir, summary)
     given_a = assessments or {}
     cases = [analyse_case(r, n, L, assessment=given_a.get(f"real {n}"),
@@ -147,6 +152,25 @@ def _scenario_report(directory, key, rs, L, given, assessments) -> ScenarioRepor
         (f"whole-ride assessment: {not_judged}",) if not_judged else ())
     sc.verdict = judge(sc.assessments(), stall=sc.stall, failures=sc.failures)
     return sc
+
+
+def _the_runs_cases(sdir, rs, summary):
+    """(runs, left out): of the run directories ``rs`` of scenario directory
+    ``sdir``, those its ``summary.json`` lists as its cases (a run
+    interrupted over an earlier one leaves the earlier one's other cases
+    beside it); all of them without a summary that lists cases. InputError
+    when none is this run's."""
+    listed = summary.get("cases") if sdir is not None else None
+    if not isinstance(listed, dict):
+        return rs, []
+    mine = {(sdir / c["directory"]).resolve() for c in listed.values()
+            if isinstance(c, dict) and c.get("directory")}
+    kept = [r for r in rs if r.resolve() in mine]
+    left = [str(r.relative_to(sdir)) for r in rs if r.resolve() not in mine]
+    if not kept:
+        raise InputError(f"no case of this run was saved ({', '.join(left)}: an earlier run's, "
+                         "not listed in its summary.json)", source=sdir)
+    return kept, left
 
 
 def _judge_whole_ride(sc, L, assessments) -> str:
