@@ -189,10 +189,20 @@ def test_a_run_records_its_input_hashes_and_the_report_checks_them(failed_run):
     text = (d / "straight.toml").read_text()
     (d / "straight.toml").write_text(text + "\n# edited\n")
     try:
-        page = write_report(out / "real", limits=d / "strict_limits.toml").read_text(encoding="utf-8")
+        written = write_report(out / "real", limits=d / "strict_limits.toml")
+        page = written.read_text(encoding="utf-8")
     finally:
         (d / "straight.toml").write_text(text)
     assert "NO: the file changed since the run" in page
+    # and said at the top, under the verdict, and in report.json (the README
+    # walk: only that one cell said it, the banner and report.json did not)
+    top = page[:page.index("Worst findings")]
+    assert "WARNING: changed since the run: track" in top and "straight.toml" in top
+    changed = json.loads(written.with_suffix(".json").read_text())["inputs_changed"]
+    assert len(changed) == 1 and changed[0].startswith("track") and "straight.toml" in changed[0]
+    written = write_report(out / "real", limits=d / "strict_limits.toml")
+    assert json.loads(written.with_suffix(".json").read_text())["inputs_changed"] == []
+    assert "WARNING: changed since the run" not in written.read_text(encoding="utf-8")
     # another table than the run's is said to be that, not a changed file
     page = write_report(out / "real", d / "other_table.html").read_text(encoding="utf-8")
     row = re.search(r"<tr><td>limits</td>(.*?)</tr>", page[page.index("Traceability"):], re.S)

@@ -10,6 +10,9 @@ limits; 130 interrupted.
 """
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+
 from ..errors import EXIT_STATUS_HELP
 
 
@@ -38,4 +41,10 @@ def _run(args) -> int:
     path, verdict = report_with_verdict(args.directory, out, limits)
     print(f"wrote {path}" + (f" ({note})" if note else ""))
     print(f"{args.directory}: {verdict.line()}")
+    import json
+    changed = json.loads(Path(path).with_suffix(".json").read_text()).get("inputs_changed")
+    if changed:
+        print(f"warning: changed since the run: {'; '.join(changed)}; the report is of the "
+              "files as the run read them (run again to judge the files as they are now)",
+              file=sys.stderr)
     return verdict.exit_status

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import datetime as _dt
 import html
+import re
 import os
 from pathlib import Path
 
@@ -51,11 +52,23 @@ def _scenario_html(sc, gp, title_level="h2") -> list:
     return body
 
 
-def _top_html(scenarios, gp_of, verdict, name) -> list:
-    """Verdict, worst findings, findings map and assessments of the page's top."""
+def changed_inputs(trace) -> list:
+    """The input files (scenario, track, train) of the traceability rows
+    whose content now differs from what the run recorded."""
+    return [f"{row[0]} {re.sub('<[^>]+>', '', html.unescape(str(row[1])))}" for row in trace
+            if row[0] in ("scenario", "track", "train") and str(row[4]).startswith("NO")]
+
+
+def _top_html(scenarios, gp_of, verdict, name, changed=()) -> list:
+    """Verdict, worst findings, findings map and assessments of the page's top;
+    ``changed``: the input files changed since the run (a warning under the
+    verdict: the report is of the run's inputs, not of the files now)."""
     from ...plotting.seat_plots import findings_map_figure
     body = []
-    extra = [f"{sc.name + ': ' if len(scenarios) > 1 else ''}ideal ride: "
+    extra = [f"WARNING: changed since the run: {'; '.join(changed)}. This report is of the "
+             "files as the run read them (their SHA-256 in the traceability table), not of "
+             "the files as they are now; run again to judge these."] if changed else []
+    extra += [f"{sc.name + ': ' if len(scenarios) > 1 else ''}ideal ride: "
              f"{sc.summary['ideal_ride_message']}"
              for sc in scenarios if sc.summary.get("ideal_ride_message") and not sc.stall]
     extra += [sc.ideal_note for sc in scenarios if sc.ideal_note]
@@ -83,13 +96,15 @@ def _top_html(scenarios, gp_of, verdict, name) -> list:
     return body
 
 
-def _write_report_json(path, verdict, scenarios, by_the_run):
+def _write_report_json(path, verdict, scenarios, by_the_run, changed=()):
     """``report.json``: the page's verdict, whose assessments it shows (the
-    run's own, or made here from the saved files) and each scenario's counts."""
+    run's own, or made here from the saved files), the input files changed
+    since the run (``inputs_changed``, [] when none) and each scenario's counts."""
     vd = verdict.to_dict()
     summary = dict(verdict=verdict.status, line=verdict.line(), reasons=list(verdict.reasons),
                    worst=vd["worst"], worst_label=vd["worst_label"],
                    assessed="by the run" if by_the_run else "from the saved files",
+                   inputs_changed=list(changed),
                    scenarios={sc.name: dict(
                        verdict=sc.verdict.status, failed=sc.verdict.n_failed,
                        assessments={k: sum(1 for f in a.findings if f.passed is False)
@@ -285,11 +300,12 @@ def report_with_verdict(directory, out=None, limits=None, *, scenario=None, asse
 
     verdict, title = _page_verdict(directory, scenarios)
     body = [f"<h1>Ride report: {html.escape(title)}</h1>", _subtitle(scenarios, title, L, now)]
-    body += _top_html(scenarios, gp_of, verdict, "")
+    trace = trace_rows(scenarios, L, now)
+    changed = changed_inputs(trace)
+    body += _top_html(scenarios, gp_of, verdict, "", changed)
     if many:
         body.append(_cases_table(scenarios))
     body.append("<h2>Traceability</h2>")
-    trace = trace_rows(scenarios, L, now)
     # the digests wrap (64 characters each pushed the page wider than a window)
     body.append(table("traceability", ["item", "what", "SHA-256 (read now)",
                                        "SHA-256 (recorded by the run)", "agree"],
@@ -304,7 +320,7 @@ def report_with_verdict(directory, out=None, limits=None, *, scenario=None, asse
     page, js = (out, out.with_suffix(".json")) if direct else (part_path(out), part_path(
         out.with_suffix(".json")))
     page.write_text(_document(title, body), encoding="utf-8")
-    _write_report_json(js, verdict, scenarios, assessments is not None)
+    _write_report_json(js, verdict, scenarios, assessments is not None, changed)
     if not direct:
         os.replace(js, out.with_suffix(".json"))
         os.replace(page, out)
