@@ -11,7 +11,7 @@ import coaster_exudyn
 
 PKG = Path(coaster_exudyn.__file__).parent
 LAYERS = [
-    {"errors", "schema", "vec3", "jsonfile", "__init__"},
+    {"errors", "schema", "vec3", "jsonfile", "revision", "__init__"},
     {"tracks", "contact", "excitation", "train"},
     {"ideal"},
     {"analysis"},

@@ -38,6 +38,7 @@ import exudyn as exu
 import numpy as np
 
 from .. import __version__
+from ..revision import source_revision
 from ..errors import InputError
 from .bodies import InitialState
 from .builder import RealOptions, build_real_system, front_axle_pitch_joint
@@ -231,7 +232,8 @@ class RealRun:
         if self.own_accelerations:
             ss.timeIntegration.generalizedAlpha.computeInitialAccelerations = False
         metadata = dict(
-            coaster_exudyn=__version__, exudyn=exu.__version__, python=platform.python_version(),
+            coaster_exudyn=__version__, coaster_exudyn_revision=source_revision(),
+            exudyn=exu.__version__, python=platform.python_version(),
             numpy=np.__version__, track=getattr(track, "name", ""), track_length=float(track.length),
             track_source=_abs(getattr(track, "source", None)),
             train=train.name, train_source=_abs(train.source), n_cars=train.n_cars, t_start=t_start,

@@ -46,10 +46,17 @@ def trace_rows(scenarios, L, now) -> list:
         exu_now = "not installed"
     rows = []
     metas = [c.result.metadata for sc in scenarios for c in sc.cases]
-    runs_v = sorted({str(m.get("coaster_exudyn", "?")) for m in metas})
+    from ...revision import source_revision
+
+    def named(version, revision):
+        return f"{version} (git {revision})" if revision else str(version)
+    runs_v = sorted({named(m.get("coaster_exudyn", "?"), m.get("coaster_exudyn_revision") or
+                           ("not recorded" if "coaster_exudyn_revision" not in m else ""))
+                     for m in metas})
     runs_e = sorted({str(m.get("exudyn", "?")) for m in metas})
     esc = html.escape
-    rows.append(["coaster-exudyn", esc(f"run with {', '.join(runs_v)}; report by {__version__}"),
+    rows.append(["coaster-exudyn", esc(f"run with {', '.join(runs_v)}; report by "
+                                       f"{named(__version__, source_revision())}"),
                  "", "", ""])
     rows.append(["Exudyn", esc(f"run with {', '.join(runs_e)}; installed now {exu_now}"),
                  "", "", ""])
