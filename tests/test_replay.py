@@ -171,3 +171,26 @@ def test_mismatching_solution_is_refused(saved, tmp_path):
     (tmp_path / "solution.txt").write_text((saved / "solution.txt").read_text())
     with pytest.raises(InputError, match="ODE2 coordinates"):
         rebuild(tmp_path)
+
+
+def test_replay_without_a_display_is_an_error_not_an_abort(saved):
+    """Exudyn's renderer aborts the process when there is no display (the
+    README walk: exit 134, 'terminate called without an active
+    exception'); replay says so and exits 2 (a subprocess: an abort here
+    would take pytest with it)."""
+    import os
+    import subprocess
+    import sys
+
+    from coaster_exudyn.commands.replay import has_display
+    from conftest import ROOT
+    if sys.platform.startswith("linux"):
+        assert not has_display({}) and has_display({"DISPLAY": ":0"})
+        assert has_display({"WAYLAND_DISPLAY": "wayland-0"})
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    env["PYTHONPATH"] = str(ROOT)
+    proc = subprocess.run([sys.executable, "-m", "coaster_exudyn", "replay", str(saved)],
+                          env=env, capture_output=True, text=True, timeout=300)
+    if sys.platform.startswith("linux"):
+        assert proc.returncode == 2, proc.stderr
+        assert "no display" in proc.stderr and "--check" in proc.stderr

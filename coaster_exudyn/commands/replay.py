@@ -42,5 +42,23 @@ def _run(args) -> int:
               f"zoom {view['zoom']:g}"
               + (f", wheels coloured 0 to {scale / 1e3:g} kN" if scale else ""))
         return 0
+    if not has_display():
+        from ..errors import InputError
+        # Exudyn's renderer aborts the process without one (exit 134, no message)
+        raise InputError("no display to open Exudyn's viewer on (DISPLAY and WAYLAND_DISPLAY "
+                         "are not set): use --check to verify the run without a window, or "
+                         "`coaster-exudyn animate` to write the ride as a GIF or MP4",
+                         source=args.result_dir)
     replay(args.result_dir, **kw)
     return 0
+
+
+def has_display(environ=None) -> bool:
+    """Whether a window can open: on Linux and other X11/Wayland systems a
+    DISPLAY or WAYLAND_DISPLAY; macOS and Windows always have one."""
+    import os
+    import sys
+    env = os.environ if environ is None else environ
+    if sys.platform == "darwin" or sys.platform.startswith("win"):
+        return True
+    return bool(env.get("DISPLAY") or env.get("WAYLAND_DISPLAY"))
