@@ -152,16 +152,25 @@ def test_study_report_names_each_case_by_its_parameters(tmp_path, demo_track, tr
     each case's axis values (from its ``case.json``) next to it."""
     import json
     study = tmp_path / "study"
-    for key, mu in (("aaaa", 0.3), ("bbbb", 0.6)):
+    for key, mu, index in (("aaaa", 0.3, 1), ("bbbb", 0.6, 0)):
         case = study / "cases" / key
         _synthetic_run(case / "real" / "tangential", demo_track, train, 455.0)
         (case / "case.json").write_text(json.dumps(
-            {"key": key, "axes": {"train.wheel_types.*.mu0": mu, "ride.v_start": 8.0}}))
+            {"key": key, "index": index,
+             "axes": {"train.wheel_types.*.mu0": mu, "ride.v_start": 8.0}}))
         (case / "summary.json").write_text(json.dumps({"name": "mu_scenario"}))
     assert cli.main(["report", str(study)]) == 0
     text = (study / "report.html").read_text()
-    # every case runs the same scenario: told apart by its directory
-    assert "mu_scenario [cases/aaaa]" in text and "mu_scenario [cases/bbbb]" in text
+    # every case runs the same scenario: told apart by its number in the
+    # study (as the study command counts them) and its directory, in the
+    # study's order (the README walk: by hash, the report's first case was
+    # the command's case 5)
+    first, second = "mu_scenario case 0 [cases/bbbb]", "mu_scenario case 1 [cases/aaaa]"
+    assert first in text and second in text and text.index(first) < text.index(second)
+    # each case's findings map under its own heading, not above it
+    h0, h1 = (text.index(f"{n}: worst findings on the track") for n in (first, second))
+    m0, m1 = text.index("case0.findings_map"), text.index("case1.findings_map")
+    assert h0 < m0 < h1 < m1
     for mu in (0.3, 0.6):
         assert f"train.wheel_types.*.mu0 = {mu}, ride.v_start = 8.0" in text
     assert "<th>parameters</th>" in text
@@ -321,7 +330,7 @@ def test_a_run_removes_what_the_earlier_run_in_its_directory_listed(tmp_path):
     ``plot DIR`` adds what it draws to that list."""
     import json
     from coaster_exudyn.app.records import list_files
-    from coaster_exudyn.app.scenario_run import clear_earlier_run
+    from coaster_exudyn.app.records import clear_earlier_run
     d = tmp_path / "run"
     for rel in ("figures/a.png", "vibration/relative/x/t.csv", "real/old/arrays.npz",
                 "figures/mine.txt"):

@@ -14,6 +14,7 @@ def test_source_revision_is_the_checkouts_commit():
         pytest.skip("not a git checkout")
     head = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "HEAD"], capture_output=True,
                           text=True).stdout.strip()
+    source_revision.cache_clear()       # asked now, as the git calls below are
     rev = source_revision()
     assert rev.split(" ")[0] == head and len(head) == 40
     dirty = subprocess.run(["git", "-C", str(ROOT), "status", "--porcelain",

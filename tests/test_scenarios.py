@@ -373,6 +373,20 @@ def test_duration_override_caps_an_s_window():
     assert t0 == pytest.approx(65.0) and dur == pytest.approx(1.0)
 
 
+def test_a_duration_past_the_rides_end_is_cut_and_said():
+    from coaster_exudyn.app.scenario_run import _window_times, window_cut_note
+    s = Scenario.from_file(ROOT / "scripts" / "scenarios" / "demo.toml").with_duration(500.0)
+    t = np.linspace(0.0, 150.0, 1501)
+    ride = SimpleNamespace(t=t, s_z=2.0 * t)   # s_from (drop, 142.6 m) at 71.3 s
+    t0, dur = _window_times(s, ride)
+    assert dur == pytest.approx(150.0 - t0)
+    assert window_cut_note(s.window, dur) == (
+        f"window: duration 500 s reaches past the ideal ride's end; the window is {dur:.2f} s")
+    assert window_cut_note(s.window, 500.0) == ""
+    assert window_cut_note({"duration": 2.0, "s_to": 10.0}, 1.0).startswith(
+        "window: duration 2 s reaches past the window.s_to's end")
+
+
 def test_limits_table_of_the_assessment_names_file_and_key(tmp_path):
     p = tmp_path / "lim.toml"
     p.write_text(_scenario_text(DEMO, extra='limits = "nowhere.toml"'))

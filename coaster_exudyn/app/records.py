@@ -68,6 +68,39 @@ def read_summary(directory) -> dict:
         raise InputError(f"no readable summary.json: {exc}", source=d) from None
 
 
+def clear_earlier_run(out) -> int:
+    """Remove what an earlier run left in ``out``: its report (or its part,
+    of a run killed before its end, or ``report DIR``'s second page), which
+    would contradict this run, and every file its ``summary.json`` lists
+    (figures, case directories' arrays and tables, ``plot DIR``'s figures),
+    which would sit beside this run's and look current (a case this run
+    does not reach, a figure it does not draw). Only listed files inside
+    ``out`` are removed, then the directories they leave empty. Returns how
+    many files were removed."""
+    out = Path(out)
+    for name in (REPORT, part_path(REPORT), SECOND_REPORT):
+        (out / name).unlink(missing_ok=True)
+        (out / name).with_suffix(".json").unlink(missing_ok=True)
+    try:
+        listed = read_summary(out).get("files") or []
+    except InputError:
+        return 0
+    root, removed, dirs = out.resolve(), 0, set()
+    for rel in listed:
+        path = (out / str(rel)).resolve()
+        if not path.is_relative_to(root) or path == root or not path.is_file():
+            continue
+        path.unlink()
+        removed += 1
+        dirs.update(d for d in path.parents if d.is_relative_to(root) and d != root)
+    for d in sorted(dirs, key=lambda x: len(x.parts), reverse=True):
+        try:
+            d.rmdir()               # only if empty: a user's own file keeps its directory
+        except OSError:
+            pass
+    return removed
+
+
 def list_files(directory, files) -> None:
     """Add ``files`` (written later into a scenario run's ``directory``, by
     ``plot DIR``) to the ``files`` its ``summary.json`` lists, so that the

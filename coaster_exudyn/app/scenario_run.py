@@ -25,7 +25,7 @@ from . import scenario_figures as jobs
 from .control import RunProgress, StopRequest, compiled_here, log
 from ..plotting.layout import files_written
 from .drawing import Drawer
-from .records import REPORT, SECOND_REPORT, part_path as _part, read_summary, sha256_file
+from .records import REPORT, clear_earlier_run, part_path as _part, sha256_file
 from .scenario_file import Scenario
 from .scenario_result import CaseOutcome, ScenarioResult
 
@@ -137,39 +137,6 @@ def _absolute(path) -> str:
     return str(Path(path).resolve()) if path else ""
 
 
-def clear_earlier_run(out) -> int:
-    """Remove what an earlier run left in ``out``: its report (or its part,
-    of a run killed before its end, or ``report DIR``'s second page), which
-    would contradict this run, and every file its ``summary.json`` lists
-    (figures, case directories' arrays and tables, ``plot DIR``'s figures),
-    which would sit beside this run's and look current (a case this run
-    does not reach, a figure it does not draw). Only listed files inside
-    ``out`` are removed, then the directories they leave empty. Returns how
-    many files were removed."""
-    out = Path(out)
-    for name in (REPORT, _part(REPORT), SECOND_REPORT):
-        (out / name).unlink(missing_ok=True)
-        (out / name).with_suffix(".json").unlink(missing_ok=True)
-    try:
-        listed = read_summary(out).get("files") or []
-    except InputError:
-        return 0
-    root, removed, dirs = out.resolve(), 0, set()
-    for rel in listed:
-        path = (out / str(rel)).resolve()
-        if not path.is_relative_to(root) or path == root or not path.is_file():
-            continue
-        path.unlink()
-        removed += 1
-        dirs.update(d for d in path.parents if d.is_relative_to(root) and d != root)
-    for d in sorted(dirs, key=lambda x: len(x.parts), reverse=True):
-        try:
-            d.rmdir()               # only if empty: a user's own file keeps its directory
-        except OSError:
-            pass
-    return removed
-
-
 def _publish_report(out, files):
     """The complete run's report under its name: the part this run wrote
     last (listed in ``files``), renamed with its JSON."""
@@ -228,6 +195,8 @@ def _run_phases(scenario, track, train, out, quiet, stop, result, files, drawer=
     judged.update(assessments=assessments, failures=failures)
     try:
         result.t_start, result.duration = _window_times(scenario, ride)
+        if note := window_cut_note(scenario.window, result.duration):
+            log(quiet, f"{scenario.name}: {note}")
     except InputError as exc:
         if not result.stall:
             raise
@@ -550,6 +519,18 @@ def _flag(result, what, exc, quiet):
     for outcome in result.cases.values():
         outcome.errors.append(f"{what}: {exc}")
     log(quiet, f"  {what}: {exc}")
+
+
+def window_cut_note(window, duration) -> str:
+    """What a run says when the window's ``duration`` [s] reaches past its
+    ``s_to`` or the ride's end and the window is cut to ``duration`` (the
+    README walk: 500 s ran 192.8 s without a word), else ""."""
+    asked = window.get("duration")
+    if asked is None or duration >= asked - 1e-9:
+        return ""
+    end = "window.s_to" if window.get("s_to") is not None else "ideal ride"
+    return (f"window: duration {asked:g} s reaches past the {end}'s end; the window is "
+            f"{duration:.2f} s")
 
 
 def _window_times(scenario, ride):

@@ -89,10 +89,16 @@ def _top_html(scenarios, gp_of, verdict, name, changed=()) -> list:
         gp = gp_of(j)
         marks = [(n, f) for n, ((_, f), g) in enumerate(zip(rows, group), 1) if g == j]
         windows = [(float(c.result.s_z[0]), float(c.result.s_z[-1])) for c in sc.cases]
-        body.append(img(findings_map_figure(sc.track, marks, windows), f"{gp}findings_map",
-                        f"worst findings on the plan and elevation of {sc.track.name}"))
-        body.append(f"<h3>Assessments{': ' + html.escape(sc.name) if len(scenarios) > 1 else ''}"
-                    "</h3>" + assessments_table(f"{gp}assessments", sc))
+        figure = img(findings_map_figure(sc.track, marks, windows), f"{gp}findings_map",
+                     f"worst findings on the plan and elevation of {sc.track.name}")
+        if len(scenarios) > 1:
+            # each case's map under its own heading (before: above it, where it
+            # read as the previous case's)
+            body.append(f"<h3>{html.escape(sc.name)}: worst findings on the track and "
+                        "assessments</h3>" + figure)
+        else:
+            body.append(figure + "<h3>Assessments</h3>")
+        body.append(assessments_table(f"{gp}assessments", sc))
     return body
 
 

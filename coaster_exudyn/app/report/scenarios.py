@@ -12,6 +12,7 @@ from pathlib import Path
 from ...analysis.verdict import IDEAL_LABEL
 from ...errors import InputError
 from .cases import analyse_case
+from ..records import read_case
 from .reading import case_axes, case_overrides, scenario_dir, scenario_summary
 
 """The whole-ride assessment's label in a verdict (as run_scenario labels it)."""
@@ -199,10 +200,17 @@ def _judge_whole_ride(sc, L, assessments) -> str:
 
 
 def _tell_apart(scenarios, directory) -> None:
-    """A study's cases share their scenario's name: add each one's directory."""
+    """A study's cases share their scenario's name: add each one's number in
+    the study (its ``case.json`` index, as the study command counts them)
+    and its directory, and put them in the study's order."""
     names = [sc.name for sc in scenarios]
+    order = {}
     for sc in scenarios:
         if names.count(sc.name) > 1 and sc.directory is not None:
             rel = (sc.directory.relative_to(directory) if sc.directory.is_relative_to(directory)
                    else sc.directory.name)
-            sc.name = f"{sc.name} [{rel}]"
+            index = (read_case(sc.directory) or {}).get("index")
+            if isinstance(index, int):
+                order[id(sc)] = index
+            sc.name = f"{sc.name} case {index} [{rel}]" if id(sc) in order else f"{sc.name} [{rel}]"
+    scenarios.sort(key=lambda sc: (id(sc) not in order, order.get(id(sc), 0)))
