@@ -84,6 +84,7 @@ def test_verdict_round_trips_through_json_and_metrics_agree():
     # one verdict and the margin of its worst finding: -0.1 g of |-2 g|
     assert m == {"verdict_passed": 0.0, "worst_margin_rel": pytest.approx(-0.05),
                  "findings_failed": 2.0}
+    assert set(verdict_metrics(v, prefix="window_")) == {f"window_{k}" for k in m}
 
 
 def test_combine_takes_the_gravest_status():
@@ -161,6 +162,14 @@ def test_run_exits_3_on_fail_and_saves_the_verdict(failed_run, capsys):
     case = summary["cases"]["normal"]
     assert case["verdict"]["status"] == "FAIL" and case["metrics"]["verdict_passed"] == 0.0
     assert case["metrics"]["worst_margin_rel"] < 0
+    # the window's own rules beside them: never worse than the case's
+    # verdict (which holds the whole ride too), the same when the worst is
+    # the window's
+    m = case["metrics"]
+    assert m["window_worst_margin_rel"] >= m["worst_margin_rel"]
+    assert m["window_findings_failed"] <= m["findings_failed"]
+    window_worst = "real" in case["verdict"]["worst_label"]
+    assert (m["window_worst_margin_rel"] == m["worst_margin_rel"]) == window_worst
     assert not (out / "real" / "normal" / "envelope.csv").exists()
 
 

@@ -157,14 +157,16 @@ def _finding_from_dict(d):
 _FLOATS = ("margin", "value", "limit", "time", "station")
 
 
-def verdict_metrics(v: Verdict) -> dict:
+def verdict_metrics(v: Verdict, prefix: str = "") -> dict:
     """The study table's numbers of a verdict (floats, for netCDF):
     ``verdict_passed`` (1/0), ``worst_margin_rel`` [-] (the worst finding's
     margin over its limit's magnitude, negative when it fails: the same
-    finding as the verdict's), ``findings_failed`` [-]."""
-    return dict(verdict_passed=float(v.passed),
-                worst_margin_rel=(math.nan if v.worst is None else relative_margin(v.worst)),
-                findings_failed=float(v.n_failed))
+    finding as the verdict's), ``findings_failed`` [-]; each key after
+    ``prefix``."""
+    return {f"{prefix}verdict_passed": float(v.passed),
+            f"{prefix}worst_margin_rel": (math.nan if v.worst is None
+                                          else relative_margin(v.worst)),
+            f"{prefix}findings_failed": float(v.n_failed)}
 
 
 def _findings(assessment):

@@ -10,6 +10,9 @@ The numbers a study compares across its cases, all from a saved
   whole ideal ride, :func:`coaster_exudyn.analysis.verdict.verdict_metrics`;
   added by the scenario run); the worst margin is that of the verdict's
   worst finding, over its limit's magnitude (negative: it fails);
+  ``window_verdict_passed``, ``window_worst_margin_rel``,
+  ``window_findings_failed``: the same of the case's real window alone
+  (its cases share the whole ride, whose finding is often the worst);
 - ``comfort_total_rms_car{c}_m_s2`` [m/s^2]: ISO 2631-1 vibration total value;
 - ``vib_rms_{x,y,z}_{lo}_{hi}hz_g`` [g]: band RMS of the vibration as real
   minus ideal, a_rel = car_acc - car_acc_ideal, over the band [lo, hi) Hz,

@@ -356,6 +356,11 @@ def _judge(result, assessments, failures):
         v = judge(own, stall=stall, failures=tuple(failures + c.failures()))
         c.verdict = v.to_dict()
         c.metrics.update(verdict_metrics(v))
+        # the window's own rules: what tells a study's cases apart when the
+        # worst finding is the whole ride's, which they share
+        window = {k: a for k, a in own.items() if k != IDEAL_LABEL}
+        if window:
+            c.metrics.update(verdict_metrics(judge(window), prefix="window_"))
     every = list(failures) + [f for c in result.cases.values() for f in c.failures()]
     if result.error:
         every.append(result.error)
