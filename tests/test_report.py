@@ -347,3 +347,13 @@ def test_a_run_removes_what_the_earlier_run_in_its_directory_listed(tmp_path):
     assert not (d / "real").exists() and not (d / "vibration").exists()
     assert (tmp_path / "outside.txt").read_text() == "keep"
     assert not (d / "summary.json").exists() and clear_earlier_run(d) == 0
+
+
+def test_plot_of_a_run_directory_says_what_it_wrote(tmp_path, demo_track, train, capsys):
+    """``plot`` names what it wrote beside the figures (the README walk: "with
+    their CSV tables and the report" where no report was written)."""
+    d = tmp_path / "hill"
+    _synthetic_run(d, demo_track, train, 455.0)
+    assert cli.main(["plot", str(d), "--quiet"]) == 0
+    line = capsys.readouterr().out.strip().splitlines()[-1]
+    assert line.endswith(f"under {d}") and "figure" in line and "report" not in line

@@ -150,8 +150,11 @@ def plot(directory, figures="summary", quiet=False) -> int:
         raise InputError("not a result directory: no summary.json (a scenario run) and no "
                          "arrays.npz + metadata.json (a real-system run)", source=d)
     pngs = sum(1 for f in files if str(f).endswith(".png"))
-    print(f"{pngs} figure{'' if pngs == 1 else 's'} ({len(files)} files with their CSV tables "
-          f"and the report) under {d}")
+    others = [what for what, ext in (("CSV tables", ".csv"), ("the report", ".html"),
+                                     ("the animation", ".gif"))
+              if any(str(f).endswith(ext) for f in files)]
+    listed = f" ({len(files)} files with {' and '.join(others)})" if others else ""
+    print(f"{pngs} figure{'' if pngs == 1 else 's'}{listed} under {d}")
     return 0
 
 
