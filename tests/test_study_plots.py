@@ -65,3 +65,28 @@ def test_figure_files_are_named_as_the_readme_says(tmp_path):
     readme = (ROOT / "docs" / "studies.md").read_text()
     assert "`plots/train.wheel_types.all.mu0.png` for `train.wheel_types.*.mu0`" in \
         " ".join(readme.split())
+
+
+def test_a_panel_shows_a_negligible_spread_as_negligible_and_no_cost_is_plotted():
+    """The README walk: vib_rms_x varied by 0.04 % over the creep study and
+    filled its panel; wall_time_s was plotted against mu0; the legend named
+    a contact case without points."""
+    from coaster_exudyn.plotting.study_plots import SPREAD_FLOOR, summary_metrics
+    params = ["train.wheel_types.*.mu0"]
+    rows = [{"case": i, "key": f"k{i}", "contact": "tangential", "status": "done", "error": "",
+             "train.wheel_types.*.mu0": mu, "vib_rms_x_20_80hz_g": 3.5e-4 * (1 + 1e-4 * i),
+             "wall_time_s": 3.0 + i} for i, mu in enumerate((0.3, 0.6, 0.8))]
+    rows.append({"case": 3, "key": "k3", "contact": "normal", "status": "done", "error": "",
+                 "train.wheel_types.*.mu0": None, "vib_rms_x_20_80hz_g": 3.5e-4,
+                 "wall_time_s": 2.0})
+    res = StudyResult(name="s", parameters=params, rows=rows,
+                      units={p: parameter_unit(p) for p in params})
+    assert summary_metrics(["vib_rms_x_20_80hz_g", "wall_time_s", "real_time_factor",
+                            "simulated_s"]) == ["vib_rms_x_20_80hz_g"]
+    fig = parameter_figure(res, params[0])
+    ax = fig.axes[0]
+    lo, hi = ax.get_ylim()
+    assert hi - lo >= 2 * SPREAD_FLOOR * 3.5e-4 * (1 - 1e-9)
+    # the normal case has no mu0: no point, and no legend entry
+    texts = [t.get_text() for lg in fig.legends for t in lg.get_texts()]
+    assert texts == ["tangential"]

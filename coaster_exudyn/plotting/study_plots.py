@@ -22,9 +22,20 @@ def _unit(metric: str) -> str:
     return "-"
 
 
+_COSTS = ("wall_time_s", "real_time_factor", "simulated_s")
+"""The cost of a case, not a result of it: in the table, not plotted against
+the parameters (the README walk: wall_time_s against mu0)."""
+
+SPREAD_FLOOR = 0.01
+"""A panel's y axis spans at least this fraction of its values' magnitude,
+so that a spread of 0.04 % (the README walk: vib_rms_x over the creep
+study) does not fill the panel as if the parameter mattered."""
+
+
 def summary_metrics(names) -> list:
-    """The metrics plotted: those not per car (the table has all of them)."""
-    return [m for m in names if not re.search(r"_car\d+", m)]
+    """The metrics plotted: those not per car and not a case's cost (the
+    table has all of them)."""
+    return [m for m in names if not re.search(r"_car\d+", m) and m not in _COSTS]
 
 
 def plot_metrics_vs_parameters(result, out_dir) -> list:
@@ -74,14 +85,22 @@ def parameter_figure(result, p) -> Figure:
     fig.subplots_adjust(left=0.06, right=0.98, bottom=0.08, top=0.92, wspace=0.45,
                         hspace=0.6)
     unit = result.units.get(p, "")
+    colours = {c: f"C{k}" for k, c in enumerate(contacts)}
+    shown = set()
     for ax, m in zip(axes.flat, metrics):
+        ys = []
         for contact in contacts:
             rows = [r for r in result.rows if r["contact"] == contact
-                    and isinstance(r.get(m), (int, float))
+                    and isinstance(r.get(m), (int, float)) and math.isfinite(r[m])
                     and (not numeric or r.get(p) is not None)]
+            if not rows:            # no point of this contact case: no legend entry for it
+                continue
             x = [r[p] if numeric else labels.index(str(r[p])) for r in rows]
             y = [float(r[m]) for r in rows]
-            ax.plot(x, y, "o", label=contact or "case", alpha=0.8)
+            ax.plot(x, y, "o", color=colours[contact], label=contact or "case", alpha=0.8)
+            shown.add(contact)
+            ys += y
+        _floor_spread(ax, ys)
         ax.set_ylabel(f"{m} [{_unit(m)}]", fontsize=7)
         ax.set_xlabel(f"{p} {unit}" if unit else p, fontsize=7)
         # plain tick values: an offset made 1e-5 differences look large
@@ -94,6 +113,20 @@ def parameter_figure(result, p) -> Figure:
         ax.grid(True, alpha=0.3)
     for ax in list(axes.flat)[len(metrics):]:
         ax.set_visible(False)
-    axes.flat[0].legend(fontsize=7)
+    handles = [axes.flat[0].plot([], [], "o", color=colours[c], label=c or "case")[0]
+               for c in contacts if c in shown]
+    fig.legend(handles=handles, loc="upper right", fontsize=7, title="contact case",
+               title_fontsize=7)
     fig.suptitle(f"{result.name}: metrics against {p}")
     return fig
+
+
+def _floor_spread(ax, ys) -> None:
+    """At least :data:`SPREAD_FLOOR` of the values' magnitude on the y axis."""
+    if not ys:
+        return
+    lo, hi = min(ys), max(ys)
+    span = SPREAD_FLOOR * max(abs(lo), abs(hi))
+    if hi - lo < span:
+        mid = 0.5 * (lo + hi)
+        ax.set_ylim(mid - span, mid + span)
