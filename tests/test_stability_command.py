@@ -120,3 +120,23 @@ def test_check_speed_too_fast_for_the_section(tmp_path, capsys):
     assert rc == 2
     assert __import__("re").search(r"--check: speed 250 m/s is too fast.*allows \(0, 21[0-9]\.[0-9]+\]",
                                    capsys.readouterr().err)
+
+
+def test_every_mode_family_of_a_sweep_has_its_own_line_style():
+    """12 families on matplotlib's 10 colours drew families 10 and 11 as 0
+    and 1 (the README walk): colour, dash and marker tell all apart."""
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    from coaster_exudyn.plotting.stability_plots import speed_sweep_figure
+    n, speeds = 12, np.array([5.0, 20.0, 60.0])
+    rng = np.random.default_rng(1)
+    sweep = SimpleNamespace(labels=[f"mode {k}" for k in range(n)], speeds=speeds,
+                            sigma=-rng.random((3, n)), zeta=rng.random((3, n)),
+                            frequency=np.full((3, n), 10.0), critical=[], tangential=True,
+                            least_damped_family=0)
+    ax = speed_sweep_figure(sweep).axes[0]
+    styles = [(ln.get_color(), ln.get_linestyle(), ln.get_marker()) for ln in ax.get_lines()
+              if ln.get_label().split(":")[0].isdigit()]
+    assert len(styles) == n == len(set(styles))

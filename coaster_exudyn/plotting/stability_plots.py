@@ -18,21 +18,28 @@ def plot_speed_sweep(sweep, path, title=None) -> Path:
         PNG to write.
     title : str, optional
     """
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig, (ax_s, ax_z) = plt.subplots(2, 1, figsize=(12, 7), sharex=True, layout="constrained")
+    speed_sweep_figure(sweep, title).savefig(path, dpi=120)
+    return path
+
+
+def speed_sweep_figure(sweep, title=None):
+    """The figure of :func:`plot_speed_sweep`, not saved."""
+    from matplotlib.figure import Figure
+    fig = Figure(figsize=(12, 7), layout="constrained")
+    ax_s, ax_z = fig.subplots(2, 1, sharex=True)
     least = sweep.least_damped_family
     v = sweep.speeds
     for k, label in enumerate(sweep.labels):
         f = np.nanmean(sweep.frequency[:, k])
         kw = dict(lw=2.5, zorder=3) if k == least else dict(lw=1.0, alpha=0.8)
+        # ten colours, then the same with dashes and squares: no two families alike
+        kw.update(color=f"C{k % 10}", ls=("-", "--", ":")[min(k // 10, 2)],
+                  marker=("o", "s", "^")[min(k // 10, 2)], ms=3)
         name = f"{k}: {label} (~{f:.1f} Hz)" + (" least damped" if k == least else "")
-        ax_s.plot(v, sweep.sigma[:, k], marker="o", ms=3, label=name, **kw)
-        ax_z.plot(v, sweep.zeta[:, k], marker="o", ms=3, **kw)
+        ax_s.plot(v, sweep.sigma[:, k], label=name, **kw)
+        ax_z.plot(v, sweep.zeta[:, k], **kw)
     for ax in (ax_s, ax_z):
         ax.axhline(0.0, color="k", lw=0.8)
         ax.grid(alpha=0.3)
@@ -49,9 +56,7 @@ def plot_speed_sweep(sweep, path, title=None) -> Path:
                 title_fontsize=7)
     ax_s.set_title(title or f"Speed sweep, creep {'on' if sweep.tangential else 'off'}"
                    + ("" if sweep.critical else f": no crossing below {v[-1]:g} m/s"))
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return fig
 
 
 def plot_parameter_chart(rows, key, path, unit="", title=None) -> Path:
