@@ -357,3 +357,19 @@ def test_plot_of_a_run_directory_says_what_it_wrote(tmp_path, demo_track, train,
     assert cli.main(["plot", str(d), "--quiet"]) == 0
     line = capsys.readouterr().out.strip().splitlines()[-1]
     assert line.endswith(f"under {d}") and "figure" in line and "report" not in line
+
+
+def test_a_partial_windows_assessment_says_it_is_partial(tmp_path, demo_track, train):
+    """The README walk: an interrupted run's report listed "real normal ...
+    pass" for the 1.3 s it ran of a 5 s window."""
+    from coaster_exudyn.real.results import RideResult
+    d = tmp_path / "hill"
+    _synthetic_run(d, demo_track, train, 455.0)
+    res = RideResult.load(d)
+    res.partial, res.message = True, "stopped on request at t = 1.3 s"
+    res.save(d)
+    assert cli.main(["report", str(d)]) in (0, 3, 1)
+    text = (d / "report.html").read_text(encoding="utf-8")
+    table = text[text.index('data-table="assessments"'):]
+    table = table[:table.index("</table>")]
+    assert "of a partial window (the run stopped early)" in table

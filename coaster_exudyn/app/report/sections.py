@@ -76,12 +76,17 @@ def assessments_table(key, sc) -> str:
     """One row per assessment of a scenario: window, seats, checks, result,
     worst rule and seat, the highest restraint area."""
     rows, classes = [], []
+    # a run stopped early judged only the part it ran: its rows say so
+    partial = {f"real {c.name}" for c in sc.cases if getattr(c.result, "partial", False)}
     for label, a in sc.assessments().items():
         n_chk = sum(1 for f in a.findings if f.passed is not None)
         n_fail = sum(1 for f in a.findings if f.passed is False)
         w = a.worst()
+        result = "pass" if n_fail == 0 else f"FAIL ({n_fail})"
+        if label in partial:
+            result += " of a partial window (the run stopped early)"
         rows.append([fmt(label), f"{a.t[0]:.2f} - {a.t[-1]:.2f}", str(len(a.names)),
-                     str(n_chk), "pass" if n_fail == 0 else f"FAIL ({n_fail})",
+                     str(n_chk), result,
                      fmt(w.rule if w else "-"), fmt(w.seat if w else "-"),
                      fmt(max(a.restraint_area.values(), key=str) if a.restraint_area else "-")])
         classes.append([""] * 4 + ["pass" if n_fail == 0 else "fail"] + [""] * 3)
