@@ -16,7 +16,7 @@ from pathlib import Path
 def source_revision() -> str:
     """The git commit of the checkout the package runs from, with
     " (modified)" when its ``coaster_exudyn/`` files differ from that
-    commit; "" when it does not run from a git checkout (an installed wheel)
+    commit (a new file not ignored included); "" when it does not run from a git checkout (an installed wheel)
     or git is not there. Asked once per process."""
     package = Path(__file__).resolve().parent
     root = package.parent
@@ -30,7 +30,7 @@ def source_revision() -> str:
         head = git("rev-parse", "HEAD")
         if head.returncode != 0:
             return ""
-        dirty = git("status", "--porcelain", "--untracked-files=no", "--", str(package))
+        dirty = git("status", "--porcelain", "--", str(package))
     except (OSError, subprocess.SubprocessError):
         return ""
     modified = dirty.returncode == 0 and bool(dirty.stdout.strip())

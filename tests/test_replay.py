@@ -184,13 +184,13 @@ def test_replay_without_a_display_is_an_error_not_an_abort(saved):
 
     from coaster_exudyn.commands.replay import has_display
     from conftest import ROOT
-    if sys.platform.startswith("linux"):
-        assert not has_display({}) and has_display({"DISPLAY": ":0"})
-        assert has_display({"WAYLAND_DISPLAY": "wayland-0"})
+    if not sys.platform.startswith("linux"):
+        pytest.skip("macOS and Windows always have a display: replay would open its window")
+    assert not has_display({}) and has_display({"DISPLAY": ":0"})
+    assert has_display({"WAYLAND_DISPLAY": "wayland-0"})
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
     env["PYTHONPATH"] = str(ROOT)
     proc = subprocess.run([sys.executable, "-m", "coaster_exudyn", "replay", str(saved)],
                           env=env, capture_output=True, text=True, timeout=300)
-    if sys.platform.startswith("linux"):
-        assert proc.returncode == 2, proc.stderr
-        assert "no display" in proc.stderr and "--check" in proc.stderr
+    assert proc.returncode == 2, proc.stderr
+    assert "no display" in proc.stderr and "--check" in proc.stderr

@@ -323,30 +323,35 @@ def test_a_report_holds_only_the_cases_its_run_lists(tmp_path, demo_track, train
 
 
 def test_a_run_removes_what_the_earlier_run_in_its_directory_listed(tmp_path):
-    """A new run in a directory removes the files the earlier run's
-    summary.json lists (the README walk: 61 old figures beside a shorter
-    run's, looking current), and only those: a user's own file stays, with
-    its directory; a listed path outside the directory is never touched.
-    ``plot DIR`` adds what it draws to that list."""
+    """What an earlier run's summary.json lists is removed (the README walk:
+    61 old figures beside a shorter run's, looking current), and only that:
+    a user's own file stays, with its directory; a listed path outside the
+    directory, a link and a directory are never touched. ``plot DIR`` adds
+    what it draws to that list."""
     import json
-    from coaster_exudyn.app.records import list_files
-    from coaster_exudyn.app.records import clear_earlier_run
+    from coaster_exudyn.app.records import list_files, listed_files, remove_listed
     d = tmp_path / "run"
     for rel in ("figures/a.png", "vibration/relative/x/t.csv", "real/old/arrays.npz",
-                "figures/mine.txt"):
+                "figures/mine.txt", "keep/target.txt"):
         (d / rel).parent.mkdir(parents=True, exist_ok=True)
         (d / rel).write_text("x")
+    (d / "link.txt").symlink_to(d / "keep" / "target.txt")
     (tmp_path / "outside.txt").write_text("keep")
     (d / "summary.json").write_text(json.dumps({"name": "earlier", "files": [
-        "figures/a.png", "real/old/arrays.npz", "../outside.txt", "summary.json"]}))
+        "figures/a.png", "real/old/arrays.npz", "../outside.txt", str(tmp_path / "outside.txt"),
+        "link.txt", "keep", "summary.json"]}))
     list_files(d, [d / "vibration" / "relative" / "x" / "t.csv", tmp_path / "outside.txt"])
-    listed = json.loads((d / "summary.json").read_text())["files"]
+    listed = listed_files(d)
     assert "vibration/relative/x/t.csv" in listed and listed.count("../outside.txt") == 1
-    assert clear_earlier_run(d) == 4
+    assert remove_listed(d, listed) == 4
     assert (d / "figures" / "mine.txt").read_text() == "x"          # not listed: kept
     assert not (d / "real").exists() and not (d / "vibration").exists()
     assert (tmp_path / "outside.txt").read_text() == "keep"
-    assert not (d / "summary.json").exists() and clear_earlier_run(d) == 0
+    assert (d / "keep" / "target.txt").read_text() == "x" and (d / "link.txt").is_symlink()
+    assert not (d / "summary.json").exists() and listed_files(d) == []
+    # a summary whose files is not a list removes nothing
+    (d / "summary.json").write_text(json.dumps({"files": "figures"}))
+    assert listed_files(d) == []
 
 
 def test_plot_of_a_run_directory_says_what_it_wrote(tmp_path, demo_track, train, capsys):

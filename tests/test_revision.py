@@ -17,8 +17,8 @@ def test_source_revision_is_the_checkouts_commit():
     source_revision.cache_clear()       # asked now, as the git calls below are
     rev = source_revision()
     assert rev.split(" ")[0] == head and len(head) == 40
-    dirty = subprocess.run(["git", "-C", str(ROOT), "status", "--porcelain",
-                            "--untracked-files=no", "--", "coaster_exudyn"],
+    dirty = subprocess.run(["git", "-C", str(ROOT), "status", "--porcelain", "--",
+                            "coaster_exudyn"],
                            capture_output=True, text=True).stdout.strip()
     assert rev.endswith(" (modified)") == bool(dirty)
 

@@ -398,3 +398,56 @@ def test_limits_table_of_the_assessment_names_file_and_key(tmp_path):
     with pytest.raises(InputError) as err:
         Scenario.from_file(p)
     assert err.value.where == "limits.z_plus.limits_g" and "bad_limits.toml" in str(err.value)
+
+
+def test_a_run_replaces_the_earlier_run_in_its_directory_only_when_it_saves(tmp_path):
+    """A second run into the same directory removes what the first wrote and
+    it did not write again (a contact case it does not run), when it saves
+    its summary; a run that fails on its input before that keeps the first
+    run's files (the review: removed at the start, a bad window lost them)."""
+    import json
+    from coaster_exudyn.app.scenario import run_scenario
+    track = _straight_track_file(tmp_path)
+    both = tmp_path / "both.toml"
+    both.write_text(_scenario_text(track).replace("duration = 1.0", "duration = 0.3").replace(
+        "tangential = false", 'cases = ["normal", "tangential"]')
+        + 'figures = []\n')
+    out = tmp_path / "out"
+    run_scenario(Scenario.from_file(both), out, progress=False)
+    assert (out / "real" / "tangential" / "arrays.npz").is_file()
+    bad = tmp_path / "bad.toml"     # the ideal ride never reaches s_from: after the ideal phase
+    bad.write_text(_scenario_text(track).replace("t_start = 0.0\nduration = 1.0",
+                                                 "s_from = 150.0\nduration = 0.3").replace(
+        "v_start = 10.0", "v_start = 10.0\nt_end = 1.0") + 'figures = []\n')
+    bad_scenario = Scenario.from_file(bad)
+    with pytest.raises(InputError, match="never reaches"):
+        run_scenario(bad_scenario, out, progress=False)
+    assert (out / "real" / "tangential" / "arrays.npz").is_file()
+    assert "tangential" in json.loads((out / "summary.json").read_text())["cases"]
+    one = tmp_path / "one.toml"
+    one.write_text(_scenario_text(track).replace("duration = 1.0", "duration = 0.3")
+                   + 'figures = []\n')
+    run_scenario(Scenario.from_file(one), out, progress=False)
+    assert not (out / "real" / "tangential").exists()
+    assert (out / "real" / "normal" / "arrays.npz").is_file()
+    assert list(json.loads((out / "summary.json").read_text())["cases"]) == ["normal"]
+
+
+def test_a_cut_window_is_said_in_the_summary_and_the_report(tmp_path):
+    """The note of a window cut to the ride's end is kept (summary.json
+    window_note, under the report's verdict), not only a progress line that
+    --quiet or a study hides (the review)."""
+    import json
+    from coaster_exudyn.app.scenario import run_scenario
+    track = _straight_track_file(tmp_path)
+    p = tmp_path / "cut.toml"
+    p.write_text(_scenario_text(track).replace("t_start = 0.0\nduration = 1.0",
+                                               "s_from = 25.0\nduration = 500.0").replace(
+        "v_start = 10.0", "v_start = 10.0\nt_end = 0.8") + 'figures = ["report"]\n')
+    out = tmp_path / "out"
+    result = run_scenario(Scenario.from_file(p), out, progress=False)
+    assert result.window_note.startswith("window: duration 500 s reaches past the ideal ride")
+    assert json.loads((out / "summary.json").read_text())["window_note"] == result.window_note
+    import html
+    top = html.unescape((out / "real" / "report.html").read_text(encoding="utf-8"))
+    assert result.window_note in top[:top.index("Worst findings")]

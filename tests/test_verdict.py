@@ -212,6 +212,24 @@ def test_a_run_records_its_input_hashes_and_the_report_checks_them(failed_run):
     written = write_report(out / "real", limits=d / "strict_limits.toml")
     assert json.loads(written.with_suffix(".json").read_text())["inputs_changed"] == []
     assert "WARNING: changed since the run" not in written.read_text(encoding="utf-8")
+    # report DIR with a changed track and a changed limits table (the run's
+    # own, edited): judged now with the files as they are, so the page goes
+    # beside the run's own report, which keeps the run's verdict, and says so
+    main(["report", str(out)])
+    own = (out / "real" / "report.html").read_bytes()
+    limits_text = (d / "strict_limits.toml").read_text()
+    (d / "straight.toml").write_text(text + "\n# edited\n")
+    (d / "strict_limits.toml").write_text(limits_text + "\n# edited\n")
+    try:
+        main(["report", str(out)])
+    finally:
+        (d / "straight.toml").write_text(text)
+        (d / "strict_limits.toml").write_text(limits_text)
+    assert (out / "real" / "report.html").read_bytes() == own
+    beside = json.loads((out / "report.json").read_text())["inputs_changed"]
+    assert beside == ["track straight.toml", "limits strict_limits.toml"]
+    assert "judges the saved runs with the files as they are now" in (
+        out / "report.html").read_text(encoding="utf-8")
     # another table than the run's is said to be that, not a changed file
     page = write_report(out / "real", d / "other_table.html").read_text(encoding="utf-8")
     row = re.search(r"<tr><td>limits</td>(.*?)</tr>", page[page.index("Traceability"):], re.S)
@@ -300,3 +318,21 @@ def test_a_study_case_whose_ideal_ride_stalls_fails_and_says_where_once(tmp_path
     with (tmp_path / "s" / "results.csv").open() as fh:
         rows = list(csv.DictReader(fh))
     assert rows and all(r["verdict"] == "stalled" for r in rows)
+
+
+def test_a_cases_window_metrics_hold_its_failures():
+    """window_* judge the window's rules alone, but a case that stopped early
+    or whose analysis failed does not pass there either (the review: a
+    derailed case could show window_verdict_passed 1 beside verdict_passed 0)."""
+    from coaster_exudyn.app.scenario_result import CaseOutcome, ScenarioResult
+    from coaster_exudyn.analysis.verdict import IDEAL_LABEL
+    from coaster_exudyn.app.scenario_run import _judge
+    passing = [f for f in FINDINGS if f.passed is not False]
+    result = ScenarioResult(name="x", cases={
+        "normal": CaseOutcome(case="normal"),
+        "tangential": CaseOutcome(case="tangential", status="partial", message="derailed")})
+    _judge(result, {"real normal": passing, "real tangential": passing,
+                    IDEAL_LABEL: FINDINGS}, [])
+    ok, bad = result.cases["normal"].metrics, result.cases["tangential"].metrics
+    assert ok["verdict_passed"] == 0.0 and ok["window_verdict_passed"] == 1.0   # the ride fails
+    assert bad["window_verdict_passed"] == 0.0

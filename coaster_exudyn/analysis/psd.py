@@ -39,6 +39,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+
 from .. import jsonfile
 from .filters import butterworth_highpass
 from .signals import (UNIFORM_RTOL, is_uniform,  # noqa: F401

@@ -68,27 +68,39 @@ def read_summary(directory) -> dict:
         raise InputError(f"no readable summary.json: {exc}", source=d) from None
 
 
-def clear_earlier_run(out) -> int:
-    """Remove what an earlier run left in ``out``: its report (or its part,
-    of a run killed before its end, or ``report DIR``'s second page), which
-    would contradict this run, and every file its ``summary.json`` lists
-    (figures, case directories' arrays and tables, ``plot DIR``'s figures),
-    which would sit beside this run's and look current (a case this run
-    does not reach, a figure it does not draw). Only listed files inside
-    ``out`` are removed, then the directories they leave empty. Returns how
-    many files were removed."""
+def clear_reports(out) -> None:
+    """Remove a report an earlier run left in ``out`` (or its part, of a run
+    killed before its end, or ``report DIR``'s second page): it would
+    contradict the run now writing there."""
     out = Path(out)
     for name in (REPORT, part_path(REPORT), SECOND_REPORT):
         (out / name).unlink(missing_ok=True)
         (out / name).with_suffix(".json").unlink(missing_ok=True)
+
+
+def listed_files(out) -> list:
+    """The files an earlier run's ``summary.json`` in ``out`` lists (paths
+    relative to ``out``; [] without a readable summary)."""
     try:
-        listed = read_summary(out).get("files") or []
+        listed = read_summary(out).get("files")
     except InputError:
-        return 0
+        return []
+    return [str(f) for f in listed if isinstance(f, str)] if isinstance(listed, list) else []
+
+
+def remove_listed(out, listed) -> int:
+    """Remove the files ``listed`` (relative to ``out``; an earlier run's,
+    :func:`listed_files`, that the run now in ``out`` did not write again:
+    they would sit beside its files and look current), then the directories
+    they leave empty. Only regular files inside ``out`` are removed (no
+    link, nothing outside it, no directory); returns how many."""
+    out = Path(out)
     root, removed, dirs = out.resolve(), 0, set()
     for rel in listed:
-        path = (out / str(rel)).resolve()
-        if not path.is_relative_to(root) or path == root or not path.is_file():
+        link = out / rel
+        path = link.resolve()
+        if (link.is_symlink() or not path.is_relative_to(root) or path == root
+                or not path.is_file()):
             continue
         path.unlink()
         removed += 1

@@ -106,6 +106,7 @@ class ScenarioResult:
     t_start: float = math.nan
     duration: float = math.nan
     ideal_ride_message: str = ""
+    window_note: str = ""
     stall: str = ""
     verdict: dict = field(default_factory=dict)
     cases: dict = field(default_factory=dict)
@@ -134,7 +135,7 @@ class ScenarioResult:
         d = Path(directory)
         d.mkdir(parents=True, exist_ok=True)
         data = {k: getattr(self, k) for k in ("name", "source", "track", "train", "kind",
-                                              "t_start", "duration", "ideal_ride_message",
+                                              "t_start", "duration", "ideal_ride_message", "window_note",
                                               "stall", "verdict", "files", "parameters",
                                               "interrupted", "error", "input_hashes")}
         data["ok"] = self.ok

@@ -25,7 +25,8 @@ from . import scenario_figures as jobs
 from .control import RunProgress, StopRequest, compiled_here, log
 from ..plotting.layout import files_written
 from .drawing import Drawer
-from .records import REPORT, clear_earlier_run, part_path as _part, sha256_file
+from .records import (REPORT, clear_reports, listed_files, part_path as _part,
+                      remove_listed, sha256_file)
 from .scenario_file import Scenario
 from .scenario_result import CaseOutcome, ScenarioResult
 
@@ -85,9 +86,9 @@ def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = No
     ``figures/g_loads_ideal_car<i>.png``, ``figures/envelope_<case>_car<i>.png``;
     ``track/`` (figure ``track``); ``ideal/ideal_ride.npz``,
     ``ideal/assessment.csv`` (every rule at every seat over the whole ideal
-    ride) and with figure
-    ``ideal_ride`` ``ideal/ideal_ride.png`` and ``ideal/ideal_ride.csv``;
-    ``summary.json``.
+    ride) and with figure ``ideal_ride`` ``ideal/ideal_ride.png`` and
+    ``ideal/ideal_ride.csv``; ``summary.json``. An earlier run's files in
+    ``out_dir`` that this one does not write again are removed as it saves.
     """
     if not isinstance(scenario, Scenario):
         scenario = Scenario.from_file(scenario)
@@ -95,16 +96,14 @@ def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = No
     stop = stop or StopRequest()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    files = []
-    track = scenario.load_track()
-    train = scenario.load_train()
+    files, track, train = [], scenario.load_track(), scenario.load_train()
     # by its absolute path: report and plot find it (and its limits) from anywhere
     result = ScenarioResult(name=scenario.name, source=_absolute(scenario.source),
                             track=str(scenario.track_path), train=str(scenario.train_path),
                             kind=scenario.kind, parameters=dict(parameters or {}),
                             input_hashes=input_hashes(scenario), directory=str(out))
-    if cleared := clear_earlier_run(out):
-        log(quiet, f"{scenario.name}: removed the {cleared} files of the earlier run in {out}")
+    earlier = listed_files(out)     # removed as this run saves (a bad input keeps them)
+    clear_reports(out)
     # a drawing process only for figures (the report and the vibration are made here)
     background = bool(background_figures
                       and set(scenario.analysis["figures"]) - {"report", "relative_vibration"})
@@ -128,8 +127,17 @@ def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = No
         _interrupted(result, judged, out, files)
     result.files = sorted({str(Path(f).relative_to(out)) if Path(f).is_relative_to(out)
                            else str(f) for f in files}) + ["summary.json"]
+    _replace_earlier(out, earlier, result, quiet)
     result.save(out)
     return result
+
+
+def _replace_earlier(out, earlier, result, quiet):
+    """Remove the files of the earlier run in ``out`` (``earlier``, listed by
+    its summary.json) that this run did not write again, as it saves."""
+    if removed := remove_listed(out, sorted(set(earlier) - set(result.files))):
+        log(quiet, f"{result.name}: removed {removed} files of the earlier run in {out} "
+                   "that this run did not write again")
 
 
 def _absolute(path) -> str:
@@ -196,6 +204,7 @@ def _run_phases(scenario, track, train, out, quiet, stop, result, files, drawer=
     try:
         result.t_start, result.duration = _window_times(scenario, ride)
         if note := window_cut_note(scenario.window, result.duration):
+            result.window_note = note       # summary.json, the report, run's last lines
             log(quiet, f"{scenario.name}: {note}")
     except InputError as exc:
         if not result.stall:
@@ -360,7 +369,8 @@ def _judge(result, assessments, failures):
         # worst finding is the whole ride's, which they share
         window = {k: a for k, a in own.items() if k != IDEAL_LABEL}
         if window:
-            c.metrics.update(verdict_metrics(judge(window), prefix="window_"))
+            c.metrics.update(verdict_metrics(judge(window, failures=tuple(c.failures())),
+                                             prefix="window_"))
     every = list(failures) + [f for c in result.cases.values() for f in c.failures()]
     if result.error:
         every.append(result.error)

@@ -134,8 +134,13 @@ def plot_run_dir(directory, figures="summary", quiet=False) -> list:
     names = [n for n in names if n in ("real_vs_ideal", "wheel_forces", "energy_balance")]
     case = "tangential" if res.metadata.get("options", {}).get("tangential") else "normal"
     t_start = res.t_start
-    return case_figures(tuple(names), case, res, np.asarray(res.car_acc), None, None, t_start,
-                        d / "figures", d, track)
+    files = case_figures(tuple(names), case, res, np.asarray(res.car_acc), None, None, t_start,
+                         d / "figures", d, track)
+    sdir = scenario_dir(d.resolve())
+    if sdir is not None:            # a case of a scenario run: its next run removes them
+        from ..app.records import list_files
+        list_files(sdir, files)
+    return files
 
 
 def plot(directory, figures="summary", quiet=False) -> int:

@@ -44,6 +44,8 @@ def report(result, out, cases=()) -> None:
     window = ("no window (stopped before it was placed)"
               if math.isnan(result.t_start) or math.isnan(result.duration)
               else f"window t = {result.t_start:.2f} s + {result.duration:.2f} s")
+    if result.window_note:
+        print(f"{result.name}: {result.window_note}")
     print(f"{window}; "
           f"{len(figs)} figure{'' if len(figs) == 1 else 's'} under {Path(out)}; "
           f"summary {Path(out) / 'summary.json'}")

@@ -47,7 +47,7 @@ def study(path, out, workers=None, dask=None, scheduler=None, quiet=False,
     for f in result.failed:
         print(f"  case {f['index']} ({f['key']}): {f['status']}: {f['error']}")
     if code == 130:
-        print("interrupted (no figures drawn): run the same command again to resume")
+        print("interrupted (no study plots drawn): run the same command again to resume")
         return code
     from ..app.results import verdict as study_verdict
     v = study_verdict(result)
@@ -72,7 +72,7 @@ def stability_study(path, out, workers=None, dask=None, scheduler=None, quiet=Fa
           f"cases done, {len(result.interrupted)} interrupted or not run, {len(result.failed)} failed; "
           f"table {Path(out) / 'results.csv'}" + "".join(f", {f}" for f in files))
     if code == 130:
-        print("interrupted (no figures drawn): run the same command again to resume")
+        print("interrupted (no study plots drawn): run the same command again to resume")
     return code
 
 

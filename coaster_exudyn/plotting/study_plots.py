@@ -113,7 +113,8 @@ def parameter_figure(result, p) -> Figure:
         ax.grid(True, alpha=0.3)
     for ax in list(axes.flat)[len(metrics):]:
         ax.set_visible(False)
-    handles = [axes.flat[0].plot([], [], "o", color=colours[c], label=c or "case")[0]
+    from matplotlib.lines import Line2D
+    handles = [Line2D([], [], ls="", marker="o", color=colours[c], label=c or "case")
                for c in contacts if c in shown]
     fig.legend(handles=handles, loc="upper right", fontsize=7, title="contact case",
                title_fontsize=7)

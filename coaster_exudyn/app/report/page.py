@@ -6,14 +6,14 @@ from __future__ import annotations
 
 import datetime as _dt
 import html
-import re
 import os
 from pathlib import Path
 
 import numpy as np
 
 from ... import jsonfile
-from ..records import REPORT, SECOND_REPORT, part_path
+from ...errors import InputError
+from ..records import REPORT, SECOND_REPORT, part_path, sha256_file
 from .cases import comfort_words
 from .markup import CSS, fmt, img, num, table, verdict_box
 from .reading import find_runs
@@ -52,11 +52,49 @@ def _scenario_html(sc, gp, title_level="h2") -> list:
     return body
 
 
-def changed_inputs(trace) -> list:
-    """The input files (scenario, track, train) of the traceability rows
-    whose content now differs from what the run recorded."""
-    return [f"{row[0]} {re.sub('<[^>]+>', '', html.unescape(str(row[1])))}" for row in trace
-            if row[0] in ("scenario", "track", "train") and str(row[4]).startswith("NO")]
+def input_changes(result, scenario, limits=None) -> list:
+    """The input files of a saved scenario run (a ScenarioResult) whose
+    content now differs from the SHA-256 the run recorded (or that cannot be
+    read now): its scenario, track and train files and, when ``limits`` is
+    the run's own table (the scenario's ``analysis.limits``, or the shipped
+    one), that table. ``scenario``: the run's Scenario (None: its file is
+    gone). Each as "kind file name"."""
+    from ...analysis.assessment import default_limits_path
+    recorded = result.input_hashes or {}
+    files = [("scenario", result.source), ("track", result.track), ("train", result.train)]
+    if scenario is not None:
+        own = scenario.analysis.get("limits")
+        if _same_table(limits, own):
+            files.append(("limits", own or default_limits_path()))
+    out = []
+    for kind, path in files:
+        if not recorded.get(kind) or not path:
+            continue
+        now = sha256_file(path)
+        if now != recorded[kind]:
+            out.append(f"{kind} {Path(path).name}" + (" (unreadable now)" if now is None else ""))
+    return out
+
+
+def _changes_of(scenarios, limits) -> list:
+    """:func:`input_changes` of every scenario run among ``scenarios``."""
+    from ..scenario_result import ScenarioResult
+    from ..study import scenario_of
+    out = []
+    for sc in scenarios:
+        if sc.directory is None or not is_scenario_run(sc.directory):
+            continue
+        try:
+            result = ScenarioResult.load(sc.directory)
+        except InputError:
+            continue
+        try:
+            scenario = scenario_of(result)
+        except InputError:          # not readable as a scenario now: its hash says it changed
+            scenario = None
+        prefix = f"{sc.name}: " if len(scenarios) > 1 else ""
+        out += [prefix + c for c in input_changes(result, scenario, limits)]
+    return out
 
 
 def _top_html(scenarios, gp_of, verdict, name, changed=()) -> list:
@@ -65,13 +103,17 @@ def _top_html(scenarios, gp_of, verdict, name, changed=()) -> list:
     verdict: the report is of the run's inputs, not of the files now)."""
     from ...plotting.seat_plots import findings_map_figure
     body = []
-    extra = [f"WARNING: changed since the run: {'; '.join(changed)}. This report is of the "
-             "files as the run read them (their SHA-256 in the traceability table), not of "
-             "the files as they are now; run again to judge these."] if changed else []
+    extra = [f"WARNING: changed since the run: {'; '.join(changed)}. This page judges the "
+             "saved runs with the files as they are now; the run's own verdict "
+             "(summary.json) was judged with the files it read (their SHA-256 in the "
+             "traceability table). Run again to judge the ride these files describe."
+             ] if changed else []
     extra += [f"{sc.name + ': ' if len(scenarios) > 1 else ''}ideal ride: "
              f"{sc.summary['ideal_ride_message']}"
              for sc in scenarios if sc.summary.get("ideal_ride_message") and not sc.stall]
     extra += [sc.ideal_note for sc in scenarios if sc.ideal_note]
+    extra += [f"{sc.name + ': ' if len(scenarios) > 1 else ''}{sc.summary['window_note']}"
+              for sc in scenarios if sc.summary.get("window_note")]
     extra += [f"{sc.name}: {sc.summary_note}" for sc in scenarios if sc.summary_note]
     body.append(verdict_box(verdict, f" {name}", extra))
     rows, group = [], []
@@ -232,7 +274,6 @@ def report_target(directory, out=None, limits=None):
     says why), so that the run's own report always agrees with its
     ``summary.json``. InputError when ``out`` would replace the run's own
     report with such a page. Other directories: ``out`` and ``limits`` as given."""
-    from ...errors import InputError
     from ..scenario_result import ScenarioResult
     from ..study import scenario_of
     d = Path(directory)
@@ -249,6 +290,10 @@ def report_target(directory, out=None, limits=None):
         note = f"the scenario file {result.source} is gone: the run's limits table is not known"
     elif not _same_table(limits, scenario.analysis.get("limits")):
         note = "another limits table: the run's own report (real/report.html) keeps the run's"
+    elif changes := input_changes(result, scenario, limits):
+        note = (f"changed since the run: {', '.join(changes)}: this page judges the saved runs "
+                "with the files as they are now; the run's own report (real/report.html) "
+                "keeps the run's verdict")
     if out is None:
         out = default_report_path(d, own=not note)
     elif note and Path(out).resolve() == default_report_path(d).resolve():
@@ -307,7 +352,7 @@ def report_with_verdict(directory, out=None, limits=None, *, scenario=None, asse
     verdict, title = _page_verdict(directory, scenarios)
     body = [f"<h1>Ride report: {html.escape(title)}</h1>", _subtitle(scenarios, title, L, now)]
     trace = trace_rows(scenarios, L, now)
-    changed = changed_inputs(trace)
+    changed = _changes_of(scenarios, L.source)
     body += _top_html(scenarios, gp_of, verdict, "", changed)
     if many:
         body.append(_cases_table(scenarios))

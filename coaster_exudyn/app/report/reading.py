@@ -20,7 +20,7 @@ from ..inputs import load_track, load_train, split_parameters
 from ..records import read_case, read_summary
 
 _SUMMARY_KEYS = ("name", "source", "track", "train", "kind", "t_start", "duration",
-                 "ideal_ride_message", "parameters", "interrupted", "error", "stall",
+                 "ideal_ride_message", "window_note", "parameters", "interrupted", "error", "stall",
                  "input_hashes")
 """What the report reads of a :class:`~coaster_exudyn.app.scenario.ScenarioResult`
 handed to it (as ``summary.json`` holds them)."""
