@@ -81,3 +81,21 @@ def test_figure_sets():
     with pytest.raises(InputError) as err:
         figure_names("wheel_force", own)
     assert err.value.where == "--figures" and "wheel_force" in str(err.value)
+
+
+def test_the_restraint_diagram_names_area_1():
+    """Area 1 is every point outside the areas drawn (the limits table); the
+    diagram left it unnamed, so a whole trace sat in unlabelled space (the
+    README walk)."""
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    from coaster_exudyn.analysis.assessment import AssessmentLimits, default_limits_path
+    from coaster_exudyn.plotting.seat_plots import restraint_figure
+    L = AssessmentLimits.from_file(default_limits_path())
+    a = SimpleNamespace(limits=L, names=["car1.row1.left"],
+                        acc_restraint=np.zeros((10, 1, 3)) + [0.0, 0.0, 3.0])
+    texts = [t.get_text() for t in restraint_figure(a, ["car1.row1.left"]).axes[0].texts]
+    assert any(t.startswith("area 1") for t in texts)
+    assert {f"area {area.name}" for area in L.restraint_areas} <= set(texts)

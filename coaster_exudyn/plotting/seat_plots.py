@@ -191,6 +191,9 @@ def restraint_figure(assessment, seats) -> Figure:
         ax.fill(poly[:, 0], poly[:, 1], alpha=0.12, color=f"C{k}")
         c = area.polygon.mean(axis=0)
         ax.text(c[0], c[1], f"area {area.name}", fontsize="small", ha="center")
+    # a sample in none of the areas drawn is in area 1 (limits table): say so
+    ax.text(0.02, 0.98, "area 1: every point outside the areas drawn", transform=ax.transAxes,
+            fontsize="small", va="top")
     for name in seats:
         i = assessment.names.index(name)
         ax.plot(assessment.acc_restraint[:, i, 0], assessment.acc_restraint[:, i, 2], lw=0.8,
