@@ -99,3 +99,16 @@ def test_the_restraint_diagram_names_area_1():
     texts = [t.get_text() for t in restraint_figure(a, ["car1.row1.left"]).axes[0].texts]
     assert any(t.startswith("area 1") for t in texts)
     assert {f"area {area.name}" for area in L.restraint_areas} <= set(texts)
+
+
+def test_the_findings_maps_window_is_a_line_that_breaks_where_the_track_wraps(demo_track):
+    """The real-run window on the elevation is drawn as lines (the legend
+    showed a dot for it: the README walk), split where a closed track's
+    station wraps (no line across the whole lap)."""
+    from coaster_exudyn.plotting.seat_plots import findings_map_figure
+    L = demo_track.length
+    ax = findings_map_figure(demo_track, [], [(L - 20.0, L + 30.0)]).axes[1]
+    pieces = [ln for ln in ax.get_lines() if ln.get_color() == "C0"]
+    assert len(pieces) == 2 and all(ln.get_linestyle() == "-" for ln in pieces)
+    assert all(max(ln.get_xdata()) - min(ln.get_xdata()) <= 30.0 + 1e-9 for ln in pieces)
+    assert [ln.get_label() for ln in pieces][0] == "real-run window"

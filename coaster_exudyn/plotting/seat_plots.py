@@ -54,8 +54,11 @@ def findings_map_figure(track, marks, windows) -> Figure:
         sw = np.mod(ss, track.length) if track.closed else np.clip(ss, 0.0, track.length)
         q = np.asarray(track.position(sw))
         ax1.plot(q[:, 0], q[:, 1], "-", color="C0", lw=3, alpha=0.5)
-        ax2.plot(sw, q[:, 2], ".", color="C0", ms=2.5, alpha=0.6,
-                 label="real-run window" if k == 0 else None)
+        # a line per piece between the wraps of a closed track (drawn as dots
+        # before, which the legend showed as a dot)
+        for j, piece in enumerate(np.split(np.arange(len(sw)), np.flatnonzero(np.diff(sw) < 0) + 1)):
+            ax2.plot(sw[piece], q[piece, 2], "-", color="C0", lw=3, alpha=0.5,
+                     label="real-run window" if k == 0 and j == 0 else None)
     # findings within 1 % of the track length of each other share one label
     clusters = []
     for n, f in sorted(((n, f) for n, f in marks if np.isfinite(f.station)),
