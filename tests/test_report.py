@@ -378,3 +378,47 @@ def test_a_partial_windows_assessment_says_it_is_partial(tmp_path, demo_track, t
     table = text[text.index('data-table="assessments"'):]
     table = table[:table.index("</table>")]
     assert "of a partial window (the run stopped early)" in table
+
+
+def test_a_scenario_runs_report_holds_its_own_cases_not_a_study_below_it(
+        tmp_path, demo_track, train):
+    """The README puts a study in out/creep, under make demo's out: `report
+    out` made the run's own report a page of every run below (the README
+    walk: 17 cases, FAILED, while summary.json said pass)."""
+    import json
+    d = _synthetic_scenario(tmp_path, demo_track, train)
+    case = d / "creep" / "cases" / "k0"
+    _synthetic_run(case / "real" / "tangential", demo_track, train, 455.0, vib=0.0)
+    (case / "summary.json").write_text(json.dumps({"name": "other"}))
+    assert cli.main(["report", str(d)]) in (0, 3)
+    page = (d / "real" / "report.html")
+    if not page.is_file():             # the scenario file is gone: the page goes beside it
+        page = d / "report.html"
+    data = json.loads(page.with_suffix(".json").read_text())
+    assert list(data["scenarios"]) == ["synthetic"]
+    assert "Real run: tangential" not in page.read_text(encoding="utf-8")
+
+
+def test_a_report_of_a_study_stopped_part_way_names_its_missing_cases(
+        tmp_path, demo_track, train, capsys):
+    """A study stopped part-way: the report of its cases done must not pass
+    (the README walk: 2 of 6 cases, PASS, exit 0); it fails on the cases
+    study.json lists that are not done, naming each."""
+    import json
+    study = tmp_path / "study"
+    (study / "cases").mkdir(parents=True)
+    (study / "study.json").write_text(json.dumps({"name": "s", "cases": [
+        {"index": 0, "key": "aaaa"}, {"index": 1, "key": "bbbb"}, {"index": 2, "key": "cccc"}]}))
+    done = study / "cases" / "aaaa"
+    _synthetic_run(done / "real" / "tangential", demo_track, train, 455.0, vib=0.0)
+    (done / "case.json").write_text(json.dumps({"index": 0, "key": "aaaa", "status": "done"}))
+    (done / "summary.json").write_text(json.dumps({"name": "s"}))
+    (study / "cases" / "bbbb").mkdir()
+    (study / "cases" / "bbbb" / "case.json").write_text(json.dumps(
+        {"index": 1, "key": "bbbb", "status": "interrupted"}))
+    rc = cli.main(["report", str(study)])
+    data = json.loads((study / "report.json").read_text())
+    assert rc != 0 and data["verdict"] == "failed"
+    reasons = " ".join(data["reasons"])
+    assert "study case 1 (bbbb): interrupted" in reasons
+    assert "study case 2 (cccc): not run" in reasons

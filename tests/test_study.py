@@ -255,8 +255,14 @@ def test_interrupted_cases_are_counted_apart_and_not_listed_as_failed(tmp_path, 
         _write_json(Path(spec.directory) / "case.json", dict(
             index=spec.index, key=spec.key, status=status,
             error="" if status == "done" else status if status == "interrupted" else "boom",
-            cases={"tangential": dict(status="ok", metrics={"max_gz_car1_g": 1.0})}))
+            cases={"tangential": dict(status="ok", metrics={"max_gz_car1_g": 1.0,
+                                                             "verdict_passed": 1.0})}))
     res = collect(study, specs, out)
+    # a case not done does not pass, whatever its contact case judged
+    stopped = [r for r in res.rows if r["case"] == 1]
+    assert stopped and all(r["verdict"] == "failed" and r["verdict_passed"] == 0.0
+                           for r in stopped)
+    assert [r["verdict_passed"] for r in res.rows if r["case"] == 0] == [1.0]
     assert [f["index"] for f in res.failed] == [2]
     assert [(f["index"], f["status"]) for f in res.interrupted] == [(1, "interrupted"),
                                                                     (3, "missing")]

@@ -206,6 +206,14 @@ def collect(study, specs, out_dir, contact_of=lambda spec: "") -> StudyResult:
             # a metric saved as null (no value: coaster_exudyn.jsonfile) is NaN
             row.update({k: math.nan if m is None else m
                         for k, m in c.get("metrics", {}).items()})
+            if status != DONE:
+                # a case not done does not pass, whatever a contact case of it
+                # judged before the stop (the README walk: a row "interrupted"
+                # and "pass" at once)
+                row["verdict"] = "failed"
+                for k in ("verdict_passed", "window_verdict_passed"):
+                    if k in row:
+                        row[k] = 0.0
             res.rows.append(row)
     res.to_csv(out / "results.csv")
     res.to_netcdf(out / "results.nc")

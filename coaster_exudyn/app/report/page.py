@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import datetime as _dt
 import html
+import json
 import os
 from pathlib import Path
 
@@ -16,7 +17,7 @@ from ...errors import InputError
 from ..records import REPORT, SECOND_REPORT, part_path, sha256_file
 from .cases import comfort_words
 from .markup import CSS, fmt, img, num, table, verdict_box
-from .reading import find_runs
+from .reading import find_runs, scenario_dir
 from .scenarios import IDEAL_LABEL, build_scenarios
 from .sections import (N_PASSING, N_WORST, assessments_table, case_html, restraint_html,
                        ride_html, ride_key, rule_tables, worst_rows, worst_table)
@@ -100,7 +101,8 @@ def _changes_of(scenarios, limits) -> list:
 def _top_html(scenarios, gp_of, verdict, name, changed=()) -> list:
     """Verdict, worst findings, findings map and assessments of the page's top;
     ``changed``: the input files changed since the run (a warning under the
-    verdict: the report is of the run's inputs, not of the files now)."""
+    verdict: the page judges the saved runs with the files as they are now,
+    the run's own verdict was judged with the files it read)."""
     from ...plotting.seat_plots import findings_map_figure
     body = []
     extra = [f"WARNING: changed since the run: {'; '.join(changed)}. This page judges the "
@@ -161,16 +163,40 @@ def _write_report_json(path, verdict, scenarios, by_the_run, changed=()):
     path.write_text(jsonfile.dumps(summary))
 
 
-def _page_verdict(directory, scenarios):
+def _page_verdict(directory, scenarios, gaps=()):
     """(verdict, title) of the page: one scenario's own, or of a study every
-    case's assessments judged together."""
+    case's assessments judged together; ``gaps`` (a study's cases not done,
+    :func:`study_gaps`) fail it."""
     from ...analysis.verdict import judge
-    if len(scenarios) == 1:
+    if len(scenarios) == 1 and not gaps:
         return scenarios[0].verdict, scenarios[0].name
-    combined = {f"{sc.name}: {k}": a for sc in scenarios for k, a in sc.assessments().items()}
-    stalls = "; ".join(f"{sc.name}: {sc.stall}" for sc in scenarios if sc.stall) or None
-    fails = tuple(f"{sc.name}: {x}" for sc in scenarios for x in sc.failures)
-    return judge(combined, stall=stalls, failures=fails), directory.resolve().name
+    many = len(scenarios) > 1
+    combined = {(f"{sc.name}: {k}" if many else k): a
+                for sc in scenarios for k, a in sc.assessments().items()}
+    stalls = "; ".join((f"{sc.name}: " if many else "") + sc.stall
+                       for sc in scenarios if sc.stall) or None
+    fails = tuple((f"{sc.name}: " if many else "") + x for sc in scenarios for x in sc.failures)
+    title = directory.resolve().name if many or gaps else scenarios[0].name
+    return judge(combined, stall=stalls, failures=fails + tuple(gaps)), title
+
+
+def study_gaps(directory) -> list:
+    """The cases of a study directory (its ``study.json``) that are not done
+    (interrupted, failed before saving, never run), each as a failure of the
+    page: a report of a study stopped part-way must not pass on the cases it
+    has (the README walk: 2 of 6 cases, PASS, exit 0)."""
+    from ..records import DONE, read_case
+    try:
+        cases = json.loads((Path(directory) / "study.json").read_text()).get("cases") or []
+    except (OSError, ValueError):
+        return []
+    out = []
+    for c in cases:
+        status = (read_case(Path(directory) / "cases" / str(c.get("key"))) or {}).get("status")
+        if status != DONE:
+            out.append(f"study case {c.get('index')} ({c.get('key')}): "
+                       f"{status or 'not run'}")
+    return out
 
 
 def _subtitle(scenarios, title, L, now) -> str:
@@ -341,6 +367,11 @@ def report_with_verdict(directory, out=None, limits=None, *, scenario=None, asse
     if out is None and not isinstance(limits, AssessmentLimits):
         out, limits, _ = report_target(directory, None, limits)
     runs = find_runs(directory)
+    if is_scenario_run(directory):
+        # its own cases only, not a study's saved below it (the README walk:
+        # `report out` over out/creep made the run's own report a 17-case page)
+        own = directory.resolve()
+        runs = [r for r in runs if scenario_dir(Path(r).resolve()) == own]
     L = limits if isinstance(limits, AssessmentLimits) else AssessmentLimits.from_file(limits)
     scenarios = build_scenarios(directory, runs, L, scenario, assessments)
     now = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
@@ -349,7 +380,7 @@ def report_with_verdict(directory, out=None, limits=None, *, scenario=None, asse
     def gp_of(j):
         return f"case{j}." if many else ""
 
-    verdict, title = _page_verdict(directory, scenarios)
+    verdict, title = _page_verdict(directory, scenarios, study_gaps(directory))
     body = [f"<h1>Ride report: {html.escape(title)}</h1>", _subtitle(scenarios, title, L, now)]
     trace = trace_rows(scenarios, L, now)
     changed = _changes_of(scenarios, L.source)
