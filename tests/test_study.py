@@ -257,6 +257,9 @@ def test_interrupted_cases_are_counted_apart_and_not_listed_as_failed(tmp_path, 
             error="" if status == "done" else status if status == "interrupted" else "boom",
             cases={"tangential": dict(status="ok", metrics={"max_gz_car1_g": 1.0,
                                                              "verdict_passed": 1.0})}))
+    # the interrupted case's contact case had judged its part: pass
+    _write_json(Path(specs[1].directory) / "summary.json",
+                dict(cases={"tangential": dict(verdict=dict(status="pass"))}))
     res = collect(study, specs, out)
     # a case not done does not pass, whatever its contact case judged
     stopped = [r for r in res.rows if r["case"] == 1]

@@ -206,10 +206,10 @@ def collect(study, specs, out_dir, contact_of=lambda spec: "") -> StudyResult:
             # a metric saved as null (no value: coaster_exudyn.jsonfile) is NaN
             row.update({k: math.nan if m is None else m
                         for k, m in c.get("metrics", {}).items()})
-            if status != DONE:
+            if status != DONE and row["verdict"] == "pass":
                 # a case not done does not pass, whatever a contact case of it
                 # judged before the stop (the README walk: a row "interrupted"
-                # and "pass" at once)
+                # and "pass" at once); a stall or a FAIL stays what it is
                 row["verdict"] = "failed"
                 for k in ("verdict_passed", "window_verdict_passed"):
                     if k in row:
