@@ -93,6 +93,16 @@ def _cli(*args, **kw):
                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL), **kw)
 
 
+def _wait_for_status(proc, directory, status, timeout=600.0):
+    """Wait until the case record in ``directory`` has ``status`` (the study
+    process ``proc`` still running), at most ``timeout`` seconds."""
+    deadline = time.monotonic() + timeout
+    while (read_case(directory) or {}).get("status") != status:
+        assert proc.poll() is None, proc.communicate()
+        assert time.monotonic() < deadline
+        time.sleep(0.05)
+
+
 # -- the three backends give the same numbers -----------------------------------
 
 def test_serial_study_runs_every_case_and_writes_the_table(serial, study_file):
@@ -158,11 +168,7 @@ def test_killed_study_resumes_with_the_remaining_cases(tmp_path):
     proc = _cli("study", study, "--out", out, "--workers", "1", "--no-plots")
     specs = Study.from_file(study).resolve(out)
     first = Path(specs[0].directory)
-    deadline = time.monotonic() + 600
-    while (read_case(first) or {}).get("status") != "done":
-        assert proc.poll() is None, proc.communicate()
-        assert time.monotonic() < deadline
-        time.sleep(0.2)
+    _wait_for_status(proc, first, "done")
     proc.kill()
     proc.wait()
     before = (first / "case.json").read_text()
@@ -214,12 +220,7 @@ def test_sigint_in_a_study_skips_its_figures(tmp_path):
     out = tmp_path / "out"
     proc = _cli("study", study, "--out", out, "--workers", "1")
     specs = Study.from_file(study).resolve(out)
-    second = Path(specs[1].directory)
-    deadline = time.monotonic() + 600
-    while (read_case(second) or {}).get("status") != "running":
-        assert proc.poll() is None, proc.communicate()
-        assert time.monotonic() < deadline
-        time.sleep(0.05)
+    _wait_for_status(proc, Path(specs[1].directory), "running")
     proc.send_signal(signal.SIGINT)
     try:
         rc = proc.wait(timeout=HANG_S)
