@@ -451,3 +451,23 @@ def test_a_cut_window_is_said_in_the_summary_and_the_report(tmp_path):
     import html
     top = html.unescape((out / "real" / "report.html").read_text(encoding="utf-8"))
     assert result.window_note in top[:top.index("Worst findings")]
+
+
+def test_a_runs_own_report_is_not_warned_of_the_earlier_runs_inputs(tmp_path):
+    """A run writes its report before its summary.json, which is still the
+    earlier run's then: the changed-inputs check must use this run's own
+    hashes (the final read of the change: a track edited between two runs
+    warned the second run's fresh report of a change)."""
+    import json
+    from coaster_exudyn.app.scenario import run_scenario
+    track = _straight_track_file(tmp_path)
+    p = tmp_path / "r.toml"
+    p.write_text(_scenario_text(track).replace("duration = 1.0", "duration = 0.3")
+                 + 'figures = ["report"]\n')
+    out = tmp_path / "out"
+    run_scenario(Scenario.from_file(p), out, progress=False)
+    track.write_text(track.read_text() + "\n# edited between the runs\n")
+    run_scenario(Scenario.from_file(p), out, progress=False)
+    page = out / "real" / "report.html"
+    assert json.loads(page.with_suffix(".json").read_text())["inputs_changed"] == []
+    assert "changed since the run" not in page.read_text(encoding="utf-8")

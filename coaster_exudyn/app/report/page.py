@@ -17,7 +17,7 @@ from ...errors import InputError
 from ..records import REPORT, SECOND_REPORT, part_path, sha256_file
 from .cases import comfort_words
 from .markup import CSS, fmt, img, num, table, verdict_box
-from .reading import find_runs, scenario_dir
+from .reading import find_runs, scenario_dir, summary_data
 from .scenarios import IDEAL_LABEL, build_scenarios
 from .sections import (N_PASSING, N_WORST, assessments_table, case_html, restraint_html,
                        ride_html, ride_key, rule_tables, worst_rows, worst_table)
@@ -53,16 +53,18 @@ def _scenario_html(sc, gp, title_level="h2") -> list:
     return body
 
 
-def input_changes(result, scenario, limits=None) -> list:
-    """The input files of a saved scenario run (a ScenarioResult) whose
-    content now differs from the SHA-256 the run recorded (or that cannot be
-    read now): its scenario, track and train files and, when ``limits`` is
-    the run's own table (the scenario's ``analysis.limits``, or the shipped
-    one), that table. ``scenario``: the run's Scenario (None: its file is
-    gone). Each as "kind file name"."""
+def input_changes(summary: dict, scenario, limits=None) -> list:
+    """The input files of a scenario run (``summary``: its ``summary.json``
+    data, or the run's own before it is written) whose content now differs
+    from the SHA-256 the run recorded (or that cannot be read now): its
+    scenario, track and train files and, when ``limits`` is the run's own
+    table (the scenario's ``analysis.limits``, or the shipped one), that
+    table. ``scenario``: the run's Scenario (None: its file is gone). Each as
+    "kind file name"."""
     from ...analysis.assessment import default_limits_path
-    recorded = result.input_hashes or {}
-    files = [("scenario", result.source), ("track", result.track), ("train", result.train)]
+    recorded = summary.get("input_hashes") or {}
+    files = [(kind, summary.get(key)) for kind, key in
+             (("scenario", "source"), ("track", "track"), ("train", "train"))]
     if scenario is not None:
         own = scenario.analysis.get("limits")
         if _same_table(limits, own):
@@ -78,23 +80,24 @@ def input_changes(result, scenario, limits=None) -> list:
 
 
 def _changes_of(scenarios, limits) -> list:
-    """:func:`input_changes` of every scenario run among ``scenarios``."""
-    from ..scenario_result import ScenarioResult
+    """:func:`input_changes` of every scenario among ``scenarios``, from the
+    summary it is reported with (a run writing its own report hands its own:
+    the directory's summary.json is still the earlier run's then)."""
+    from types import SimpleNamespace
+
     from ..study import scenario_of
     out = []
     for sc in scenarios:
-        if sc.directory is None or not is_scenario_run(sc.directory):
+        summary = sc.summary or {}
+        if not summary.get("input_hashes"):
             continue
         try:
-            result = ScenarioResult.load(sc.directory)
-        except InputError:
-            continue
-        try:
-            scenario = scenario_of(result)
+            scenario = scenario_of(SimpleNamespace(source=summary.get("source") or "",
+                                                   parameters=summary.get("parameters") or {}))
         except InputError:          # not readable as a scenario now: its hash says it changed
             scenario = None
         prefix = f"{sc.name}: " if len(scenarios) > 1 else ""
-        out += [prefix + c for c in input_changes(result, scenario, limits)]
+        out += [prefix + c for c in input_changes(summary, scenario, limits)]
     return out
 
 
@@ -316,7 +319,7 @@ def report_target(directory, out=None, limits=None):
         note = f"the scenario file {result.source} is gone: the run's limits table is not known"
     elif not _same_table(limits, scenario.analysis.get("limits")):
         note = "another limits table: the run's own report (real/report.html) keeps the run's"
-    elif changes := input_changes(result, scenario, limits):
+    elif changes := input_changes(summary_data(result), scenario, limits):
         note = (f"changed since the run: {', '.join(changes)}: this page judges the saved runs "
                 "with the files as they are now; the run's own report (real/report.html) "
                 "keeps the run's verdict")
