@@ -43,7 +43,6 @@ Prints one line per zone and pulse and writes ``frozen_check.csv``.
 """
 from __future__ import annotations
 
-import argparse
 import csv
 import os
 import sys
@@ -53,7 +52,9 @@ import numpy as np
 
 os.environ.setdefault("MPLBACKEND", "Agg")
 
-ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _stationargs import station_parser  # noqa: E402
+
 PRE, DURATION, PULSE = 0.3, 1.5, 0.02          # [s]
 WINDOW = 0.05                                   # [s]
 WINDOWS = PRE + PULSE + 0.025 + WINDOW * np.arange(10)   # window starts [s], 0.5 s
@@ -155,16 +156,10 @@ def ride_into(track, train, ride, zone, torque, tangential):
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--track", type=Path, default=ROOT / "tracks" / "demo.toml")
-    p.add_argument("--train", type=Path, default=ROOT / "models" / "default.toml")
-    p.add_argument("--s-from", type=float, default=200.0, help="first station [m]")
-    p.add_argument("--s-to", type=float, default=330.0, help="last station [m]")
+    p = station_parser(__doc__.splitlines()[0], s_from=200.0, s_to=330.0,
+                       cases="normal,tangential", out="out/frozen_check")
     p.add_argument("--step", type=float, default=0.5, help="station spacing [m]")
-    p.add_argument("--cases", default="normal,tangential",
-                   help="comma list of normal,tangential (creep forces off / on)")
     p.add_argument("--torque", type=float, default=200.0, help="pulse peak [N m]")
-    p.add_argument("--out", type=Path, default=Path("out/frozen_check"), help="output directory")
     p.add_argument("--quick", action="store_true", help="stations 305-307 m, creep")
     args = p.parse_args(argv)
     if args.quick:

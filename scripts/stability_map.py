@@ -30,7 +30,6 @@ without creep forces when ``--cases normal,tangential``).
 """
 from __future__ import annotations
 
-import argparse
 import os
 import sys
 import time
@@ -40,19 +39,14 @@ import numpy as np
 
 os.environ.setdefault("MPLBACKEND", "Agg")
 
-ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _stationargs import station_parser  # noqa: E402
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--track", type=Path, default=ROOT / "tracks" / "demo.toml")
-    p.add_argument("--train", type=Path, default=ROOT / "models" / "default.toml")
-    p.add_argument("--s-from", type=float, default=10.0, help="first station [m]")
-    p.add_argument("--s-to", type=float, default=300.0, help="last station [m]")
+    p = station_parser(__doc__.splitlines()[0], s_from=10.0, s_to=300.0, cases="tangential",
+                       out="out/stability")
     p.add_argument("--n", type=int, default=12, help="number of stations")
-    p.add_argument("--cases", default="tangential",
-                   help="comma list of normal,tangential (creep forces off / on)")
-    p.add_argument("--out", type=Path, default=Path("out/stability"), help="output directory")
     p.add_argument("--bogie-mount", choices=["pitch_joint", "rigid"], default=None,
                    help="the front axle's left bogie on a pitch joint, or both bogies rigid to "
                         "it (the paper's model); default: as the train file's "
