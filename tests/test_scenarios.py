@@ -268,7 +268,8 @@ def test_report_command_keeps_the_runs_own_report_true_to_its_verdict(tmp_path, 
     old = "limits_g = [6.0, 6.0, 4.0, 4.0, 3.0, 3.0, 2.0, 2.0]"   # [limits.z_plus]
     (tmp_path / "strict.toml").write_text(table.replace(old, "limits_g = [" + ", ".join(["0.9"] * 8) + "]"))
     p = tmp_path / "tiny.toml"
-    p.write_text(_scenario_text(track, extra='limits = "strict.toml"').replace(
+    # the track named relative to the scenario, as the shipped scenarios do
+    p.write_text(_scenario_text(track.name, extra='limits = "strict.toml"').replace(
         "duration = 1.0", "duration = 0.2"))
     out = tmp_path / "out"
     monkeypatch.chdir(tmp_path)       # the scenario named relative to where it is run
@@ -280,6 +281,10 @@ def test_report_command_keeps_the_runs_own_report_true_to_its_verdict(tmp_path, 
     assert cli.main(["report", str(out)]) == 3
     trace = (out / "real" / "report.html").read_text()
     assert "unreadable" not in trace[trace.index("Traceability"):]
+    # the track and train recorded by absolute path: not "unreadable now", not changed
+    assert json.loads(own.read_text())["inputs_changed"] == []
+    from pathlib import Path
+    assert Path(json.loads((out / "summary.json").read_text())["track"]).is_absolute()
     # the library's default is the command's: the run's table, its own report
     from coaster_exudyn.app.report import report_with_verdict
     path, verdict = report_with_verdict(out)

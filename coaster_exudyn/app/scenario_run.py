@@ -97,9 +97,10 @@ def run_scenario(scenario, out_dir, progress=True, stop: StopRequest | None = No
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     files, track, train = [], scenario.load_track(), scenario.load_train()
-    # by its absolute path: report and plot find it (and its limits) from anywhere
+    # by their absolute paths: report and plot find them (and the limits) from anywhere
     result = ScenarioResult(name=scenario.name, source=_absolute(scenario.source),
-                            track=str(scenario.track_path), train=str(scenario.train_path),
+                            track=_absolute(scenario.track_path),
+                            train=_absolute(scenario.train_path),
                             kind=scenario.kind, parameters=dict(parameters or {}),
                             input_hashes=input_hashes(scenario), directory=str(out))
     earlier = listed_files(out)     # removed as this run saves (a bad input keeps them)

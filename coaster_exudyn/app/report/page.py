@@ -73,6 +73,8 @@ def input_changes(summary: dict, scenario, limits=None) -> list:
     for kind, path in files:
         if not recorded.get(kind) or not path:
             continue
+        if not Path(path).is_absolute() and not Path(path).exists():
+            continue    # an older run's path, relative to where it ran: cannot tell
         now = sha256_file(path)
         if now != recorded[kind]:
             out.append(f"{kind} {Path(path).name}" + (" (unreadable now)" if now is None else ""))
